@@ -1,0 +1,21 @@
+use std::{env, path::PathBuf};
+
+fn main() {
+    println!("cargo:rerun-if-changed=wrapper.h");
+    println!("cargo:rustc-link-lib=dylib=mujoco");
+    let bindings = bindgen::Builder::default()
+        .header("wrapper.h")
+        .allowlist_function("mj_.*|mju_.*|mjd_.*")
+        .allowlist_type("mj.*")
+        .allowlist_var("mj.*")
+        .blocklist_function("mjr_.*|mjui_.*|mjv_.*")
+        .prepend_enum_name(false)
+        .no_copy("mj(Model|Data|VFS)_")
+        .no_default("mj(Model|Data|VFS)_")
+        .layout_tests(true)
+        .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()))
+        .generate()
+        .expect("bindgen failed on <mujoco/mujoco.h>: is libmujoco-dev (2.2.2) installed?");
+    let out = PathBuf::from(env::var("OUT_DIR").unwrap()).join("bindings.rs");
+    bindings.write_to_file(out).expect("could not write bindings");
+}

@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Installs what is missing, then runs the whole test suite optimised (design.md §4).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo test --release --workspace

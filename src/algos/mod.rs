@@ -1,0 +1,5 @@
+//! Policy search algorithms: MCTSPO, Deep GA with safe mutation, TRPO.
+
+pub mod config;
+
+pub use config::{AlgoConfig, AlgoSettings, ConfigError};

@@ -1,0 +1,1 @@
+//! `mctspo bench`: throughput measurements printed as `key=value` lines.

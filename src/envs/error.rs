@@ -1,0 +1,23 @@
+//! Errors raised while building or stepping a task.
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum EnvError {
+    #[error("unknown env `{name}` (known: {known})")]
+    UnknownEnv { name: String, known: String },
+    #[error("env `{env}` has no parameter `{key}` (it has: {known})")]
+    UnknownParam { env: String, key: String, known: String },
+    #[error("parameter {key}={value} of env `{env}` is out of range: expected {expected}")]
+    ParamOutOfRange { env: String, key: String, value: f64, expected: String },
+    #[error("`--model` is only for MuJoCo tasks, not `{env}`")]
+    ModelNotSupported { env: String },
+    #[error("could not load model: {0}")]
+    Model(String),
+    #[error("physics engine error: {0}")]
+    Engine(String),
+    /// The simulator found a NaN/Inf state and reset itself (MuJoCo does this silently);
+    /// the episode must end and the run must count it.
+    #[error("simulation diverged ({0}); the engine reset its state")]
+    Diverged(String),
+}

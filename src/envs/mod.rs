@@ -1,0 +1,31 @@
+//! The tasks: the [`Env`] contract every task implements, and the [`registry`] that maps a
+//! name to a constructor, its dimensions, default horizon and parameters.
+//!
+//! Contract (design.md §1): an env is built once per worker thread (`Send`, never shared),
+//! observations and actions are `f64` in caller-owned buffers, and `step` allocates
+//! nothing. The horizon belongs to the rollout, not to the env; `done` is the task's own
+//! termination (goal or failure).
+
+pub mod error;
+pub mod registry;
+
+pub use error::EnvError;
+pub use registry::{EnvConfig, EnvSpec, Family, ParamSpec};
+
+/// What one environment step reports.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    pub reward: f64,
+    /// The task terminated on this step (goal reached or failure), not the horizon.
+    pub done: bool,
+}
+
+/// One task. Built once per worker thread; `step` must not allocate.
+pub trait Env: Send {
+    fn obs_dim(&self) -> usize;
+    fn act_dim(&self) -> usize;
+    /// Restores the task's fixed initial state and writes the first observation.
+    fn reset(&mut self, obs: &mut [f64]);
+    /// Applies `action` (length `act_dim`, unclipped) and writes the next observation.
+    fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, EnvError>;
+}

@@ -1,0 +1,233 @@
+//! Name -> constructor, dimensions, default horizon, parameters and family.
+//!
+//! Every task adds one `&EnvSpec` line to [`ALL`]. `horizon` is a parameter of every
+//! task (it belongs to the rollout, the registry only supplies its default).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use super::{Env, EnvError};
+
+/// Picks algorithm defaults such as the UCB constant c (1.414 classic, 10 MuJoCo).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Family {
+    Classic,
+    Mujoco,
+}
+
+impl Family {
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Classic => "classic",
+            Family::Mujoco => "mujoco",
+        }
+    }
+}
+
+/// One env parameter with its default and inclusive range.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamSpec {
+    pub name: &'static str,
+    pub default: f64,
+    pub min: f64,
+    pub max: f64,
+    /// Only whole numbers are accepted.
+    pub integer: bool,
+    pub help: &'static str,
+}
+
+pub struct EnvSpec {
+    pub name: &'static str,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub horizon: usize,
+    pub family: Family,
+    /// Task parameters other than `horizon` (which every task has).
+    pub params: &'static [ParamSpec],
+    /// Whether `--model PATH` is accepted.
+    pub accepts_model: bool,
+    pub build: fn(&EnvConfig) -> Result<Box<dyn Env>, EnvError>,
+}
+
+impl std::fmt::Debug for EnvSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EnvSpec").field("name", &self.name).finish_non_exhaustive()
+    }
+}
+
+/// Every registered task, in the order `mctspo envs` lists them.
+static ALL: &[&EnvSpec] = &[
+    // envs:register (one line per task)
+];
+
+pub fn all() -> &'static [&'static EnvSpec] {
+    ALL
+}
+
+pub fn find(name: &str) -> Result<&'static EnvSpec, EnvError> {
+    ALL.iter().copied().find(|s| s.name == name).ok_or_else(|| EnvError::UnknownEnv {
+        name: name.to_string(),
+        known: ALL.iter().map(|s| s.name).collect::<Vec<_>>().join(", "),
+    })
+}
+
+impl EnvSpec {
+    /// The parameter specs including the implicit `horizon`.
+    pub fn all_params(&self) -> Vec<ParamSpec> {
+        let mut v = self.params.to_vec();
+        v.push(ParamSpec {
+            name: "horizon",
+            default: self.horizon as f64,
+            min: 1.0,
+            max: 1_000_000.0,
+            integer: true,
+            help: "maximum steps per episode",
+        });
+        v
+    }
+}
+
+/// A task with its parameters checked: the value every worker builds its env from.
+#[derive(Clone, Debug)]
+pub struct EnvConfig {
+    pub spec: &'static EnvSpec,
+    /// Every parameter, defaults included.
+    params: BTreeMap<String, f64>,
+    /// Parameters the user set to something other than the default, for labels.
+    overridden: BTreeMap<String, f64>,
+    pub model: Option<PathBuf>,
+}
+
+impl EnvConfig {
+    /// Validates `overrides` against the task's parameter specs.
+    pub fn new(
+        name: &str,
+        overrides: &[(String, f64)],
+        model: Option<PathBuf>,
+    ) -> Result<Self, EnvError> {
+        let spec = find(name)?;
+        let specs = spec.all_params();
+        let mut params: BTreeMap<String, f64> =
+            specs.iter().map(|p| (p.name.to_string(), p.default)).collect();
+        let mut overridden = BTreeMap::new();
+        for (key, value) in overrides {
+            let Some(p) = specs.iter().find(|p| p.name == key) else {
+                return Err(EnvError::UnknownParam {
+                    env: name.to_string(),
+                    key: key.clone(),
+                    known: specs.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+                });
+            };
+            let whole = !p.integer || value.fract() == 0.0;
+            if !value.is_finite() || *value < p.min || *value > p.max || !whole {
+                return Err(EnvError::ParamOutOfRange {
+                    env: name.to_string(),
+                    key: key.clone(),
+                    value: *value,
+                    expected: format!(
+                        "{}a value in [{}, {}]",
+                        if p.integer { "a whole number, " } else { "" },
+                        p.min,
+                        p.max
+                    ),
+                });
+            }
+            params.insert(key.clone(), *value);
+            if *value != p.default {
+                overridden.insert(key.clone(), *value);
+            } else {
+                overridden.remove(key);
+            }
+        }
+        if model.is_some() && !spec.accepts_model {
+            return Err(EnvError::ModelNotSupported { env: name.to_string() });
+        }
+        Ok(EnvConfig { spec, params, overridden, model })
+    }
+
+    /// Parses `KEY=VALUE` strings, then validates as [`EnvConfig::new`].
+    pub fn from_strings(
+        name: &str,
+        params: &[String],
+        model: Option<PathBuf>,
+    ) -> Result<Self, EnvError> {
+        let mut parsed = Vec::with_capacity(params.len());
+        for kv in params {
+            parsed.push(parse_param(name, kv)?);
+        }
+        Self::new(name, &parsed, model)
+    }
+
+    pub fn name(&self) -> &'static str {
+        self.spec.name
+    }
+
+    /// A parameter's value (default if not set). Panics on a name the task does not have,
+    /// which is a programming error in the task, not bad input.
+    pub fn param(&self, key: &str) -> f64 {
+        match self.params.get(key) {
+            Some(v) => *v,
+            None => panic!("env {} has no parameter {key}", self.spec.name),
+        }
+    }
+
+    pub fn params(&self) -> &BTreeMap<String, f64> {
+        &self.params
+    }
+
+    pub fn horizon(&self) -> usize {
+        self.param("horizon") as usize
+    }
+
+    /// `<env>` or `<env>@KEY=V[@KEY=V]` for a parameterised task (design.md §3); never a
+    /// comma, so labels stay single CSV cells.
+    pub fn label(&self) -> String {
+        let mut s = self.spec.name.to_string();
+        for (k, v) in &self.overridden {
+            s.push('@');
+            let _ = write!(s, "{k}={v}");
+        }
+        s
+    }
+
+    pub fn build(&self) -> Result<Box<dyn Env>, EnvError> {
+        (self.spec.build)(self)
+    }
+}
+
+/// Parses one `KEY=VALUE` env parameter.
+pub fn parse_param(env: &str, kv: &str) -> Result<(String, f64), EnvError> {
+    let bad = || EnvError::ParamOutOfRange {
+        env: env.to_string(),
+        key: kv.to_string(),
+        value: f64::NAN,
+        expected: "KEY=VALUE with a number".to_string(),
+    };
+    let (k, v) = kv.split_once('=').ok_or_else(bad)?;
+    let v: f64 = v.trim().parse().map_err(|_| bad())?;
+    Ok((k.trim().to_string(), v))
+}
+
+/// The `mctspo envs` listing: one line per task.
+pub fn describe_all() -> String {
+    let mut s = String::from("name\tobs_dim\tact_dim\thorizon\tfamily\tparams\n");
+    for spec in all() {
+        let params: Vec<String> = spec
+            .all_params()
+            .iter()
+            .map(|p| format!("{}={} [{}, {}]", p.name, p.default, p.min, p.max))
+            .collect();
+        let _ = writeln!(
+            s,
+            "{}\t{}\t{}\t{}\t{}\t{}",
+            spec.name,
+            spec.obs_dim,
+            spec.act_dim,
+            spec.horizon,
+            spec.family.name(),
+            params.join("; ")
+        );
+    }
+    s
+}

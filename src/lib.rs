@@ -1,0 +1,23 @@
+//! # mctspo
+//!
+//! A benchmark harness for policy search on sparse- and deceptive-reward control tasks,
+//! reproducing "Monte-Carlo Tree Search for Policy Optimization" (MCTSPO, IJCAI 2019).
+//!
+//! The big picture:
+//! - [`envs`]: the six tasks behind one [`envs::Env`] contract and a name registry;
+//! - [`policy`]: the deterministic MLP every search mutates, its seeded init and
+//!   mutation directions, and the one fold that builds a policy from its seed chain;
+//! - [`algos`]: MCTSPO, Deep GA with safe mutation, TRPO, and the safe mutation itself;
+//! - [`rollout`]: one episode of a policy on an env; [`record`]: the step budget and the
+//!   learning-curve files;
+//! - [`sweep`] and [`report`]: grids of runs, Table 1, Figure 2 and the threshold check.
+#![deny(unsafe_code)]
+
+pub mod algos;
+pub mod bench;
+pub mod envs;
+pub mod policy;
+pub mod record;
+pub mod report;
+pub mod rollout;
+pub mod sweep;

@@ -1,0 +1,1 @@
+//! The step budget and the learning-curve recorder.

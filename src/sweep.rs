@@ -1,0 +1,1 @@
+//! Grid presets, the parallel runner and resume.
