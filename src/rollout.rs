@@ -1,1 +1,149 @@
-//! One episode of a policy on an env.
+//! One episode of a policy on an env: reset, act, step until the task terminates or the
+//! horizon is reached, keeping observations and actions in reusable buffers.
+//!
+//! The stored observations and actions are what the batched policy passes (safe
+//! mutation's divergence and curvature, TRPO's gradients) read back, so they are kept
+//! row-major in f32, one row per step. The buffers keep their capacity between episodes,
+//! so a worker's steady state allocates nothing.
+
+use crate::envs::{Env, EnvConfig, EnvError};
+
+/// Anything that maps an observation to an action (the deterministic MLP, TRPO's Gaussian
+/// sampler, a scripted test actor). `action` is the raw output the env receives (widened
+/// to f64) and the episode records.
+pub trait Actor {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]);
+}
+
+/// The stored episode. Row t of `obs` is the observation the actor saw before action t.
+#[derive(Clone, Debug, Default)]
+pub struct Episode {
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub obs: Vec<f32>,
+    pub actions: Vec<f32>,
+    pub rewards: Vec<f64>,
+    /// Undiscounted sum of rewards.
+    pub ret: f64,
+    /// The task terminated (goal or failure) rather than hitting the horizon.
+    pub terminated: bool,
+    /// The physics engine diverged and reset itself; the episode was cut there.
+    pub diverged: bool,
+}
+
+impl Episode {
+    pub fn len(&self) -> usize {
+        self.rewards.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.rewards.is_empty()
+    }
+    pub fn obs_row(&self, t: usize) -> &[f32] {
+        &self.obs[t * self.obs_dim..(t + 1) * self.obs_dim]
+    }
+    pub fn action_row(&self, t: usize) -> &[f32] {
+        &self.actions[t * self.act_dim..(t + 1) * self.act_dim]
+    }
+    fn clear(&mut self, obs_dim: usize, act_dim: usize) {
+        self.obs_dim = obs_dim;
+        self.act_dim = act_dim;
+        self.obs.clear();
+        self.actions.clear();
+        self.rewards.clear();
+        self.ret = 0.0;
+        self.terminated = false;
+        self.diverged = false;
+    }
+}
+
+/// An env with its horizon and the f64/f32 scratch buffers one worker reuses.
+pub struct EpisodeRunner {
+    env: Box<dyn Env>,
+    horizon: usize,
+    obs64: Vec<f64>,
+    obs32: Vec<f32>,
+    act32: Vec<f32>,
+    act64: Vec<f64>,
+}
+
+impl EpisodeRunner {
+    pub fn new(config: &EnvConfig) -> Result<Self, EnvError> {
+        Ok(Self::from_env(config.build()?, config.horizon()))
+    }
+
+    pub fn from_env(env: Box<dyn Env>, horizon: usize) -> Self {
+        let (o, a) = (env.obs_dim(), env.act_dim());
+        EpisodeRunner {
+            env,
+            horizon,
+            obs64: vec![0.0; o],
+            obs32: vec![0.0; o],
+            act32: vec![0.0; a],
+            act64: vec![0.0; a],
+        }
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.obs64.len()
+    }
+    pub fn act_dim(&self) -> usize {
+        self.act64.len()
+    }
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+    pub fn env_mut(&mut self) -> &mut dyn Env {
+        self.env.as_mut()
+    }
+
+    /// Runs one episode into `ep` and returns the number of env steps taken. A diverged
+    /// physics state ends the episode with `ep.diverged` set (counted by the caller's
+    /// recorder); any other env error is returned.
+    pub fn run(&mut self, actor: &mut dyn Actor, ep: &mut Episode) -> Result<usize, EnvError> {
+        let (o, a) = (self.obs_dim(), self.act_dim());
+        ep.clear(o, a);
+        ep.obs.reserve(self.horizon * o);
+        ep.actions.reserve(self.horizon * a);
+        ep.rewards.reserve(self.horizon);
+        self.env.reset(&mut self.obs64);
+        for _ in 0..self.horizon {
+            for (d, s) in self.obs32.iter_mut().zip(&self.obs64) {
+                *d = *s as f32;
+            }
+            actor.act(&self.obs32, &mut self.act32);
+            for (d, s) in self.act64.iter_mut().zip(&self.act32) {
+                *d = f64::from(*s);
+            }
+            let step = match self.env.step(&self.act64, &mut self.obs64) {
+                Ok(s) => s,
+                Err(EnvError::Diverged(_)) => {
+                    // The step ran (and is counted) but its state is garbage: end here.
+                    ep.obs.extend_from_slice(&self.obs32);
+                    ep.actions.extend_from_slice(&self.act32);
+                    ep.rewards.push(0.0);
+                    ep.diverged = true;
+                    return Ok(ep.len());
+                }
+                Err(e) => return Err(e),
+            };
+            ep.obs.extend_from_slice(&self.obs32);
+            ep.actions.extend_from_slice(&self.act32);
+            ep.rewards.push(step.reward);
+            ep.ret += step.reward;
+            if step.done {
+                ep.terminated = true;
+                break;
+            }
+        }
+        Ok(ep.len())
+    }
+}
+
+/// An actor that always outputs the same action (tests, benches).
+pub struct ConstantActor(pub Vec<f32>);
+
+impl Actor for ConstantActor {
+    fn act(&mut self, _obs: &[f32], action: &mut [f32]) {
+        action.copy_from_slice(&self.0);
+    }
+}
