@@ -1,1 +1,397 @@
-//! The step budget and the learning-curve recorder.
+//! The step budget and the learning-curve recorder (design.md §2 "Counting", §3).
+//!
+//! Every env step an algorithm takes reaches the recorder as part of an episode
+//! ([`Recorder::episode`]); the recorder counts them, tracks the best episode return, and
+//! keeps the curve rows: one at each new best, one at least every 1% of the budget, and a
+//! final one. The budget is a cap checked between episodes ([`Recorder::exhausted`]): the
+//! episode in progress finishes and is counted.
+//!
+//! Files: `trial-<k>.json` and `trial-<k>.csv` under `<out>/<env>/<algo>-<config>/`, both
+//! written atomically (temporary file, then rename) at the start with status `running`
+//! and again at the end with status `complete`, so a killed run never looks complete.
+
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde_json::{Map, Value, json};
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum RecordError {
+    #[error("cannot write {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("the step budget must be at least 1 env step, got {0}")]
+    ZeroBudget(u64),
+}
+
+/// Notified as a run progresses (a progress bar, a sweep's overall counter).
+pub trait Progress: Sync {
+    fn on_episode(&self, _env_steps: u64, _budget: u64, _best_return: f64) {}
+    fn on_message(&self, _message: &str) {}
+}
+
+/// A progress sink that ignores everything.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+
+/// Who a run is: everything the JSON record states besides the results.
+#[derive(Clone, Debug)]
+pub struct RunInfo {
+    /// The env label (`mountain-car` or `mountain-car@power=0.002`).
+    pub env: String,
+    pub algo: String,
+    pub config_label: String,
+    /// Every setting, defaults included, plus the env params.
+    pub config: Map<String, Value>,
+    pub trial: u32,
+    pub seed: u32,
+    pub budget: u64,
+    pub threads: usize,
+    /// The direction source's identity (`crate::policy` records it).
+    pub noise: Value,
+    /// Which SIMD path the forward pass ran.
+    pub forward_kernel: String,
+}
+
+impl RunInfo {
+    /// `<out>/<env>/<algo>-<config>/`.
+    pub fn run_dir(&self, out: &Path) -> PathBuf {
+        out.join(&self.env).join(format!("{}-{}", self.algo, self.config_label))
+    }
+    pub fn json_path(&self, out: &Path) -> PathBuf {
+        self.run_dir(out).join(format!("trial-{}.json", self.trial))
+    }
+    pub fn csv_path(&self, out: &Path) -> PathBuf {
+        self.run_dir(out).join(format!("trial-{}.csv", self.trial))
+    }
+}
+
+/// One row of the learning curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurveRow {
+    pub env_steps: u64,
+    pub episodes: u64,
+    pub best_return: f64,
+    pub wall_s: f64,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    pub env_steps: u64,
+    pub episodes: u64,
+    pub best_return: f64,
+    pub wall_s: f64,
+    pub nan_resets: u64,
+    pub json_path: PathBuf,
+}
+
+pub const CSV_HEADER: &str = "env,algo,config,trial,env_steps,episodes,best_return,wall_s";
+
+pub struct Recorder<'p> {
+    info: RunInfo,
+    json_path: PathBuf,
+    csv_path: PathBuf,
+    env_steps: u64,
+    episodes: u64,
+    best_return: f64,
+    nan_resets: u64,
+    rows: Vec<CurveRow>,
+    /// The next env-step count at which a periodic row is due (every 1% of the budget).
+    next_periodic: u64,
+    periodic_every: u64,
+    started: Option<Instant>,
+    progress: &'p dyn Progress,
+}
+
+impl<'p> Recorder<'p> {
+    /// Creates the run directory and writes the `running` record and an empty curve.
+    pub fn start(
+        out: &Path,
+        info: RunInfo,
+        progress: &'p dyn Progress,
+    ) -> Result<Self, RecordError> {
+        if info.budget == 0 {
+            return Err(RecordError::ZeroBudget(0));
+        }
+        let dir = info.run_dir(out);
+        fs::create_dir_all(&dir).map_err(|source| RecordError::Io { path: dir.clone(), source })?;
+        let periodic_every = info.budget.div_ceil(100).max(1);
+        let rec = Recorder {
+            json_path: info.json_path(out),
+            csv_path: info.csv_path(out),
+            info,
+            env_steps: 0,
+            episodes: 0,
+            best_return: f64::NEG_INFINITY,
+            nan_resets: 0,
+            rows: Vec::new(),
+            next_periodic: periodic_every,
+            periodic_every,
+            started: None,
+            progress,
+        };
+        rec.write_csv()?;
+        rec.write_json("running", &Value::Null, &Map::new())?;
+        Ok(rec)
+    }
+
+    /// Starts the search clock (`wall_s` covers the search loop only). Called by the
+    /// algorithm right before its first env step; otherwise the first episode starts it.
+    pub fn mark_search_start(&mut self) {
+        if self.started.is_none() {
+            self.started = Some(Instant::now());
+        }
+    }
+
+    fn wall_s(&self) -> f64 {
+        self.started.map_or(0.0, |t| t.elapsed().as_secs_f64())
+    }
+
+    /// Counts one finished episode of `steps` env steps with return `ret`. Returns true
+    /// when it is a new best (strictly greater), so the caller can keep that policy.
+    pub fn episode(&mut self, steps: u64, ret: f64) -> bool {
+        self.mark_search_start();
+        self.env_steps += steps;
+        self.episodes += 1;
+        let new_best = ret > self.best_return;
+        if new_best {
+            self.best_return = ret;
+        }
+        let periodic = self.env_steps >= self.next_periodic;
+        if periodic {
+            let k = self.env_steps / self.periodic_every;
+            self.next_periodic = (k + 1) * self.periodic_every;
+        }
+        if new_best || periodic {
+            self.push_row();
+        }
+        self.progress.on_episode(self.env_steps, self.info.budget, self.best_return);
+        new_best
+    }
+
+    /// Counts an episode cut short by a diverged physics state (design.md §5).
+    pub fn note_divergence(&mut self) {
+        self.nan_resets += 1;
+    }
+
+    fn push_row(&mut self) {
+        let row = CurveRow {
+            env_steps: self.env_steps,
+            episodes: self.episodes,
+            best_return: self.best_return,
+            wall_s: self.wall_s(),
+        };
+        self.rows.push(row);
+    }
+
+    pub fn env_steps(&self) -> u64 {
+        self.env_steps
+    }
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+    pub fn best_return(&self) -> f64 {
+        self.best_return
+    }
+    pub fn budget(&self) -> u64 {
+        self.info.budget
+    }
+    pub fn remaining(&self) -> u64 {
+        self.info.budget.saturating_sub(self.env_steps)
+    }
+    /// The cap, checked between episodes.
+    pub fn exhausted(&self) -> bool {
+        self.env_steps >= self.info.budget
+    }
+    pub fn info(&self) -> &RunInfo {
+        &self.info
+    }
+    pub fn rows(&self) -> &[CurveRow] {
+        &self.rows
+    }
+    pub fn progress(&self) -> &dyn Progress {
+        self.progress
+    }
+
+    /// Writes the final row, the curve and the `complete` record. `best_policy` is what
+    /// `replay` needs (a seed chain, or the name of a side file); `extra` adds
+    /// algorithm-specific keys (tree size, failed line searches, ...).
+    pub fn finish(
+        mut self,
+        best_policy: Value,
+        extra: Map<String, Value>,
+    ) -> Result<RunSummary, RecordError> {
+        self.push_row();
+        self.write_csv()?;
+        self.write_json("complete", &best_policy, &extra)?;
+        Ok(RunSummary {
+            env_steps: self.env_steps,
+            episodes: self.episodes,
+            best_return: self.best_return,
+            wall_s: self.rows.last().map_or(0.0, |r| r.wall_s),
+            nan_resets: self.nan_resets,
+            json_path: self.json_path.clone(),
+        })
+    }
+
+    fn write_csv(&self) -> Result<(), RecordError> {
+        let mut s = String::with_capacity(64 * (self.rows.len() + 1));
+        s.push_str(CSV_HEADER);
+        s.push('\n');
+        for r in &self.rows {
+            s.push_str(&format!(
+                "{},{},{},{},{},{},{},{}\n",
+                self.info.env,
+                self.info.algo,
+                self.info.config_label,
+                self.info.trial,
+                r.env_steps,
+                r.episodes,
+                r.best_return,
+                r.wall_s
+            ));
+        }
+        write_atomic(&self.csv_path, s.as_bytes())
+    }
+
+    fn write_json(
+        &self,
+        status: &str,
+        best_policy: &Value,
+        extra: &Map<String, Value>,
+    ) -> Result<(), RecordError> {
+        let i = &self.info;
+        let best = if self.best_return.is_finite() { json!(self.best_return) } else { Value::Null };
+        let mut v = json!({
+            "env": i.env,
+            "algo": i.algo,
+            "config_label": i.config_label,
+            "config": i.config,
+            "trial": i.trial,
+            "seed": i.seed,
+            "budget": i.budget,
+            "threads": i.threads,
+            "version": env!("CARGO_PKG_VERSION"),
+            "git_commit": option_env!("MCTSPO_GIT_COMMIT").unwrap_or("unknown"),
+            "status": status,
+            "env_steps": self.env_steps,
+            "episodes": self.episodes,
+            "wall_s": self.rows.last().map_or(0.0, |r| r.wall_s),
+            "best_return": best,
+            "nan_resets": self.nan_resets,
+            "noise": i.noise,
+            "forward_kernel": i.forward_kernel,
+            "best_policy": best_policy,
+        });
+        if let Value::Object(m) = &mut v {
+            for (k, x) in extra {
+                m.insert(k.clone(), x.clone());
+            }
+        }
+        let text = serde_json::to_string_pretty(&v).expect("a JSON value serialises");
+        write_atomic(&self.json_path, text.as_bytes())
+    }
+}
+
+/// Writes `bytes` to `path` through `<path>.tmp` and a rename, so readers never see a
+/// half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let io = |source| RecordError::Io { path: path.to_path_buf(), source };
+    let mut f = fs::File::create(&tmp).map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
+    f.sync_data().ok();
+    drop(f);
+    fs::rename(&tmp, path).map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn info(budget: u64) -> RunInfo {
+        RunInfo {
+            env: "acrobot".into(),
+            algo: "mctspo".into(),
+            config_label: "k0.5_a0.5_c1.414".into(),
+            config: Map::new(),
+            trial: 3,
+            seed: 3,
+            budget,
+            threads: 1,
+            noise: json!("test"),
+            forward_kernel: "scalar".into(),
+        }
+    }
+
+    fn status(path: &Path) -> String {
+        let v: Value = serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap();
+        v["status"].as_str().unwrap().to_string()
+    }
+
+    #[test]
+    fn a_run_killed_midway_stays_running() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
+        r.episode(100, -0.1);
+        let json = r.info().json_path(dir.path());
+        assert_eq!(status(&json), "running");
+        // Dropping the recorder without `finish` models a killed process.
+        drop(r);
+        assert_eq!(status(&json), "running");
+        let csv = fs::read_to_string(info(1000).csv_path(dir.path())).unwrap();
+        assert_eq!(csv, format!("{CSV_HEADER}\n"));
+        assert!(!dir.path().join("acrobot/mctspo-k0.5_a0.5_c1.414/trial-3.json.tmp").exists());
+    }
+
+    #[test]
+    fn rows_at_new_bests_every_percent_and_the_end() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
+        // 10-step episodes: a periodic row is due every 10 steps (1% of 1000).
+        assert!(r.episode(10, -1.0));
+        assert!(!r.episode(10, -2.0));
+        assert!(r.episode(10, 0.5));
+        assert_eq!(r.rows().len(), 3);
+        while !r.exhausted() {
+            r.episode(10, -3.0);
+        }
+        assert_eq!(r.env_steps(), 1000);
+        assert_eq!(r.rows().len(), 100);
+        let s = r.finish(json!([1, 2]), Map::new()).unwrap();
+        assert_eq!(s.best_return, 0.5);
+        assert_eq!(status(&s.json_path), "complete");
+        let csv = fs::read_to_string(info(1000).csv_path(dir.path())).unwrap();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 102);
+        assert!(lines[3].starts_with("acrobot,mctspo,k0.5_a0.5_c1.414,3,30,3,0.5,"));
+        assert!(lines[101].starts_with("acrobot,mctspo,k0.5_a0.5_c1.414,3,1000,100,0.5,"));
+    }
+
+    #[test]
+    fn the_cap_lets_the_episode_in_progress_finish() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut r = Recorder::start(dir.path(), info(250), &NoProgress).unwrap();
+        let mut n = 0;
+        while !r.exhausted() {
+            r.episode(100, 0.0);
+            n += 1;
+        }
+        assert_eq!(n, 3);
+        assert_eq!(r.env_steps(), 300);
+    }
+
+    #[test]
+    fn zero_budget_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(matches!(
+            Recorder::start(dir.path(), info(0), &NoProgress),
+            Err(RecordError::ZeroBudget(0))
+        ));
+    }
+}

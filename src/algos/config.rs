@@ -338,8 +338,8 @@ impl AlgoConfig {
     pub fn label(&self, family: Family) -> String {
         let d = AlgoConfig::new(self.algo_name(), family, &AlgoSettings::default())
             .expect("defaults are valid");
-        let mut s = String::new();
-        let mut extra = |s: &mut String, key: &str, v: String, dv: String| {
+        let mut s;
+        let extra = |s: &mut String, key: &str, v: String, dv: String| {
             if v != dv {
                 s.push('_');
                 s.push_str(key);

@@ -1,5 +1,109 @@
 //! Policy search algorithms: MCTSPO, Deep GA with safe mutation, TRPO.
+//!
+//! [`run`] is the one entry point the CLI and the sweep call: it builds the run's thread
+//! pool, starts the recorder and hands over to the algorithm. [`replay`] rebuilds a
+//! recorded best policy and reruns it.
 
 pub mod config;
 
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+use thiserror::Error;
+
 pub use config::{AlgoConfig, AlgoSettings, ConfigError};
+
+use crate::envs::{EnvConfig, EnvError, Family};
+use crate::record::{Progress, RecordError, RunSummary};
+
+#[derive(Debug, Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("cannot start {threads} worker threads: {message}")]
+    ThreadPool { threads: usize, message: String },
+    #[error("cannot replay {path}: {message}")]
+    Replay { path: PathBuf, message: String },
+    #[error("{0}")]
+    Other(String),
+}
+
+/// The paper's budgets (its figure axes): 5e6 env steps classic, 2e7 MuJoCo.
+pub fn default_budget(family: Family) -> u64 {
+    match family {
+        Family::Classic => 5_000_000,
+        Family::Mujoco => 20_000_000,
+    }
+}
+
+/// Everything one run needs: (env, algo, config, trial) plus run-level settings that never
+/// enter the config label.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub env: EnvConfig,
+    pub algo: AlgoConfig,
+    /// The env-step cap, checked between episodes.
+    pub steps: u64,
+    pub seed: u32,
+    pub trial: u32,
+    pub threads: usize,
+    pub out: PathBuf,
+}
+
+impl RunSpec {
+    pub fn config_label(&self) -> String {
+        self.algo.label(self.env.spec.family)
+    }
+
+    /// The JSON `config` object: every algorithm setting plus the env params.
+    pub fn config_json(&self) -> serde_json::Map<String, Value> {
+        let mut m = self.algo.to_json();
+        for (k, v) in self.env.params() {
+            m.insert(k.clone(), serde_json::json!(v));
+        }
+        m
+    }
+}
+
+/// Runs one (env, algo, config, trial) to its budget, writing the curve and the record.
+pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunError> {
+    if spec.steps == 0 {
+        return Err(RunError::Other("the step budget must be at least 1 (got --steps 0)".into()));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(spec.threads.max(1))
+        .build()
+        .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
+    pool.install(|| match &spec.algo {
+        AlgoConfig::Mctspo(_) | AlgoConfig::DeepGa(_) | AlgoConfig::Trpo(_) => {
+            Err(RunError::Other(format!("--algo {} is not built yet", spec.algo.algo_name())))
+        }
+    })
+}
+
+/// What `mctspo replay` found.
+#[derive(Clone, Debug)]
+pub struct ReplayOutcome {
+    /// The rerun's return, to compare with the record's `best_return`.
+    pub ret: f64,
+    pub recorded: f64,
+    /// TRPO: the return of the mean (noise-free) policy.
+    pub mean_policy_return: Option<f64>,
+}
+
+/// Rebuilds the best policy of the run record at `path` and reruns it.
+pub fn replay(path: &Path) -> Result<ReplayOutcome, RunError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
+    let record: Value = serde_json::from_str(&text)
+        .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
+    let algo = record["algo"].as_str().unwrap_or("");
+    Err(RunError::Replay {
+        path: path.to_path_buf(),
+        message: format!("replay of algo `{algo}` is not built yet"),
+    })
+}
