@@ -17,6 +17,7 @@ pub mod algos;
 pub mod bench;
 pub mod envs;
 pub mod policy;
+pub mod progress;
 pub mod record;
 pub mod report;
 pub mod rollout;

@@ -7,7 +7,6 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
 use mctspo::algos::AlgoSettings;
-use mctspo::envs::registry;
 
 #[derive(Parser)]
 #[command(
@@ -274,20 +273,79 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             print!("{}", mctspo::envs::registry::describe_all());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Rollout(_) | Command::Run(_) | Command::Sweep(_) | Command::Table(_) => {
+        Command::Run(args) => cmd_run(&args),
+        Command::Replay(args) => cmd_replay(&args),
+        Command::Rollout(_) | Command::Sweep(_) | Command::Table(_) => {
             bail!("this command is not built yet")
         }
-        Command::Plot(_) | Command::Check(_) | Command::Replay(_) | Command::Bench(_) => {
+        Command::Plot(_) | Command::Check(_) | Command::Bench(_) => {
             bail!("this command is not built yet")
         }
     }
 }
 
-#[allow(dead_code)]
 fn env_config(a: &EnvArgs) -> Result<mctspo::envs::EnvConfig> {
-    mctspo::envs::EnvConfig::from_strings(&a.env, &a.params, a.model.clone())
-        .with_context(|| format!("env `{}`", a.env))
+    Ok(mctspo::envs::EnvConfig::from_strings(&a.env, &a.params, a.model.clone())?)
 }
 
-#[allow(dead_code)]
-fn unused(_: &registry::ParamSpec) {}
+/// `--steps` accepts `5e6`-style numbers; only whole, positive step counts.
+fn parse_steps(s: &str) -> Result<u64> {
+    let v: f64 = s.trim().parse().with_context(|| format!("--steps {s}: not a number"))?;
+    if !(v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= 1e15) {
+        bail!("--steps {s}: expected a whole number of env steps >= 1");
+    }
+    Ok(v as u64)
+}
+
+fn default_threads() -> usize {
+    std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|&n: &usize| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
+    let env = env_config(&a.env)?;
+    let family = env.spec.family;
+    let algo = mctspo::algos::AlgoConfig::new(&a.algo, family, &a.algo_flags.settings())?;
+    let steps = match &a.steps {
+        Some(s) => parse_steps(s)?,
+        None => mctspo::algos::default_budget(family),
+    };
+    let spec = mctspo::algos::RunSpec {
+        env,
+        algo,
+        steps,
+        seed: a.seed,
+        trial: a.trial.unwrap_or(a.seed),
+        threads: a.threads.unwrap_or_else(default_threads),
+        out: a.out.clone(),
+    };
+    let bar = mctspo::progress::RunBar::new(steps, a.quiet);
+    let summary = mctspo::algos::run(&spec, &bar)?;
+    bar.finish();
+    println!(
+        "env_steps={} episodes={} best_return={} wall_s={:.3} record={}",
+        summary.env_steps,
+        summary.episodes,
+        summary.best_return,
+        summary.wall_s,
+        summary.json_path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
+    let r = mctspo::algos::replay(&a.file)?;
+    println!("return={}", r.ret);
+    if let Some(m) = r.mean_policy_return {
+        println!("mean_policy_return={m}");
+    }
+    if r.ret == r.recorded {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!("replay: return {} differs from the recorded best_return {}", r.ret, r.recorded);
+        Ok(ExitCode::from(1))
+    }
+}
