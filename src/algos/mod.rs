@@ -5,6 +5,7 @@
 //! recorded best policy and reruns it.
 
 pub mod config;
+pub mod mctspo;
 
 use std::path::{Path, PathBuf};
 

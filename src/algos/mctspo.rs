@@ -1,0 +1,24 @@
+//! MCTSPO: Monte-Carlo tree search in policy space (the paper's Algorithms 1-3, with the
+//! authors' semantics of author-implementation.md §2).
+//!
+//! A tree node is a policy: the root is the zero network, its children are fresh
+//! Glorot initialisations, and deeper nodes are safe mutations of their parent. Each
+//! iteration descends with progressive widening and UCB, evaluates exactly one new leaf
+//! with a no-mutation rollout, and backs the value up with MaxUCT.
+//!
+//! Where each concept lives:
+//! - [`tree`]: the arena of nodes and edges addressed by typed ids, candidate buffers;
+//! - [`widening`]: progressive widening `|A(s)| < k N(s)^alpha`;
+//! - [`ucb`]: UCB selection, ties to the oldest edge;
+//! - [`backup`]: the MaxUCT backup that returns the updated Q;
+//! - [`search`]: one iteration (selection, expansion, evaluation, backup) over any
+//!   [`search::Evaluator`];
+//! - [`policy_evaluator`]: the real evaluator: rebuilds parameters along the path (with a
+//!   bounded cache of hot nodes), runs the rollout, computes candidates by safe mutation;
+//! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`.
+
+pub mod backup;
+pub mod search;
+pub mod tree;
+pub mod ucb;
+pub mod widening;

@@ -1,0 +1,268 @@
+//! The search tree: nodes in one arena addressed by [`NodeId`], candidate actions in a
+//! second arena with `n_ca` slots per node. An edge (s, a) has exactly one child (the
+//! transition is deterministic), so the edge's statistics N(s,a) and Q(s,a) are stored in
+//! the child node. Children of a node form a singly linked list in insertion order, which
+//! is also the UCB tie-break order (oldest first).
+//!
+//! No node stores parameters: a node's policy is the fold of the actions on its path from
+//! the root (`crate::policy`), rebuilt by the evaluator.
+
+/// An action of the policy MDP: a mutation direction's seed and its magnitude. At the
+/// root's children the seed is an initialisation seed and the magnitude is ignored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TreeAction {
+    pub seed: u32,
+    pub magnitude: f32,
+}
+
+/// Index of a node in the arena.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NodeId(u32);
+
+impl NodeId {
+    pub const ROOT: NodeId = NodeId(0);
+    const NONE: u32 = u32::MAX;
+
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    /// The action on the edge from the parent (unused at the root).
+    action: TreeAction,
+    parent: u32,
+    first_child: u32,
+    last_child: u32,
+    next_sibling: u32,
+    /// |A(s)|.
+    num_children: u32,
+    /// N(s): revisits, not counting the creation visit.
+    visits: u32,
+    /// N(parent, a): visits of the edge into this node.
+    edge_visits: u32,
+    depth: u32,
+    /// Q(parent, a).
+    edge_q: f64,
+    /// The node's own rollout value v(s) (NaN until evaluated).
+    value: f64,
+    /// How many of this node's candidate slots hold unused candidates.
+    candidates_left: u32,
+}
+
+/// The arena of nodes plus the candidate-action buffers.
+#[derive(Clone, Debug)]
+pub struct Tree {
+    nodes: Vec<Node>,
+    /// `n_ca` slots per node: node i owns `candidates[i*n_ca .. (i+1)*n_ca]`.
+    candidates: Vec<TreeAction>,
+    n_ca: usize,
+    q0: f64,
+}
+
+impl Tree {
+    /// A tree holding only the (not yet evaluated) root.
+    pub fn new(n_ca: usize, q0: f64) -> Self {
+        assert!(n_ca >= 1, "n_ca is validated to be >= 1");
+        let mut t = Tree { nodes: Vec::new(), candidates: Vec::new(), n_ca, q0 };
+        t.push_node(TreeAction { seed: 0, magnitude: 0.0 }, NodeId::NONE, 0);
+        t
+    }
+
+    fn push_node(&mut self, action: TreeAction, parent: u32, depth: u32) -> NodeId {
+        let id = NodeId(u32::try_from(self.nodes.len()).expect("fewer than 2^32 nodes"));
+        self.nodes.push(Node {
+            action,
+            parent,
+            first_child: NodeId::NONE,
+            last_child: NodeId::NONE,
+            next_sibling: NodeId::NONE,
+            num_children: 0,
+            visits: 0,
+            edge_visits: 0,
+            depth,
+            edge_q: self.q0,
+            value: f64::NAN,
+            candidates_left: 0,
+        });
+        self.candidates
+            .extend(std::iter::repeat_n(TreeAction { seed: 0, magnitude: 0.0 }, self.n_ca));
+        id
+    }
+
+    /// Adds the child reached by `action` from `parent` (the newest edge), with
+    /// N(s,a) = 0 and Q(s,a) = Q0.
+    pub fn add_child(&mut self, parent: NodeId, action: TreeAction) -> NodeId {
+        let depth = self.nodes[parent.index()].depth + 1;
+        let child = self.push_node(action, parent.0, depth);
+        let p = &mut self.nodes[parent.index()];
+        if p.last_child == NodeId::NONE {
+            p.first_child = child.0;
+        } else {
+            let last = p.last_child as usize;
+            self.nodes[last].next_sibling = child.0;
+        }
+        let p = &mut self.nodes[parent.index()];
+        p.last_child = child.0;
+        p.num_children += 1;
+        child
+    }
+
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+    pub fn n_ca(&self) -> usize {
+        self.n_ca
+    }
+    pub fn q0(&self) -> f64 {
+        self.q0
+    }
+
+    pub fn parent(&self, n: NodeId) -> Option<NodeId> {
+        let p = self.nodes[n.index()].parent;
+        (p != NodeId::NONE).then_some(NodeId(p))
+    }
+    pub fn action(&self, n: NodeId) -> TreeAction {
+        self.nodes[n.index()].action
+    }
+    pub fn depth(&self, n: NodeId) -> usize {
+        self.nodes[n.index()].depth as usize
+    }
+    pub fn num_children(&self, n: NodeId) -> usize {
+        self.nodes[n.index()].num_children as usize
+    }
+    pub fn visits(&self, n: NodeId) -> u32 {
+        self.nodes[n.index()].visits
+    }
+    pub fn edge_visits(&self, child: NodeId) -> u32 {
+        self.nodes[child.index()].edge_visits
+    }
+    pub fn edge_q(&self, child: NodeId) -> f64 {
+        self.nodes[child.index()].edge_q
+    }
+    pub fn value(&self, n: NodeId) -> f64 {
+        self.nodes[n.index()].value
+    }
+    pub fn is_evaluated(&self, n: NodeId) -> bool {
+        !self.nodes[n.index()].value.is_nan()
+    }
+
+    pub(crate) fn increment_visits(&mut self, n: NodeId) -> u32 {
+        let node = &mut self.nodes[n.index()];
+        node.visits += 1;
+        node.visits
+    }
+    pub(crate) fn set_value(&mut self, n: NodeId, v: f64) {
+        // A NaN return would look "unevaluated"; the evaluator never produces one (a
+        // diverged episode ends early with the return so far).
+        self.nodes[n.index()].value = if v.is_nan() { f64::NEG_INFINITY } else { v };
+    }
+    pub(crate) fn set_edge(&mut self, child: NodeId, visits: u32, q: f64) {
+        let node = &mut self.nodes[child.index()];
+        node.edge_visits = visits;
+        node.edge_q = q;
+    }
+
+    /// The children of `n`, oldest first.
+    pub fn children(&self, n: NodeId) -> Children<'_> {
+        Children { tree: self, next: self.nodes[n.index()].first_child }
+    }
+
+    /// The actions from the root down to `n` (empty for the root): the policy's seed chain.
+    pub fn path_actions(&self, n: NodeId) -> Vec<TreeAction> {
+        let mut v = Vec::with_capacity(self.depth(n));
+        let mut cur = n;
+        while let Some(p) = self.parent(cur) {
+            v.push(self.action(cur));
+            cur = p;
+        }
+        v.reverse();
+        v
+    }
+
+    /// The candidate slots of `n`, to be filled by the evaluator.
+    pub fn candidate_slots_mut(&mut self, n: NodeId) -> &mut [TreeAction] {
+        let s = n.index() * self.n_ca;
+        &mut self.candidates[s..s + self.n_ca]
+    }
+
+    /// Marks all `n_ca` slots of `n` as unused candidates (after filling them).
+    pub(crate) fn set_candidates_full(&mut self, n: NodeId) {
+        self.nodes[n.index()].candidates_left = self.n_ca as u32;
+    }
+
+    pub fn candidates_left(&self, n: NodeId) -> usize {
+        self.nodes[n.index()].candidates_left as usize
+    }
+
+    /// Takes the last unused candidate (the last one computed is used first, as the
+    /// authors' list pop does), or `None` when the buffer is empty.
+    pub(crate) fn pop_candidate(&mut self, n: NodeId) -> Option<TreeAction> {
+        let left = self.nodes[n.index()].candidates_left as usize;
+        if left == 0 {
+            return None;
+        }
+        self.nodes[n.index()].candidates_left -= 1;
+        Some(self.candidates[n.index() * self.n_ca + left - 1])
+    }
+
+    /// Heap bytes held by the tree's arenas (capacity, not length).
+    pub fn heap_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.candidates.capacity() * std::mem::size_of::<TreeAction>()
+    }
+}
+
+/// Iterator over a node's children in insertion order.
+pub struct Children<'a> {
+    tree: &'a Tree,
+    next: u32,
+}
+
+impl Iterator for Children<'_> {
+    type Item = NodeId;
+    fn next(&mut self) -> Option<NodeId> {
+        if self.next == NodeId::NONE {
+            return None;
+        }
+        let id = NodeId(self.next);
+        self.next = self.tree.nodes[id.index()].next_sibling;
+        Some(id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn children_keep_insertion_order_and_paths_read_root_down() {
+        let mut t = Tree::new(4, 0.0);
+        let a = t.add_child(NodeId::ROOT, TreeAction { seed: 1, magnitude: 1.0 });
+        let b = t.add_child(NodeId::ROOT, TreeAction { seed: 2, magnitude: 1.0 });
+        let c = t.add_child(a, TreeAction { seed: 3, magnitude: -0.5 });
+        assert_eq!(t.children(NodeId::ROOT).collect::<Vec<_>>(), vec![a, b]);
+        assert_eq!(t.num_children(NodeId::ROOT), 2);
+        assert_eq!(t.depth(c), 2);
+        let seeds: Vec<u32> = t.path_actions(c).iter().map(|x| x.seed).collect();
+        assert_eq!(seeds, vec![1, 3]);
+        assert!(t.path_actions(NodeId::ROOT).is_empty());
+        assert_eq!(t.edge_q(b), 0.0);
+    }
+
+    #[test]
+    fn candidates_pop_from_the_end() {
+        let mut t = Tree::new(3, 0.0);
+        for (i, s) in t.candidate_slots_mut(NodeId::ROOT).iter_mut().enumerate() {
+            s.seed = 10 + i as u32;
+        }
+        t.set_candidates_full(NodeId::ROOT);
+        let order: Vec<u32> =
+            std::iter::from_fn(|| t.pop_candidate(NodeId::ROOT)).map(|a| a.seed).collect();
+        assert_eq!(order, vec![12, 11, 10]);
+    }
+}

@@ -1,0 +1,68 @@
+//! UCB selection over a node's existing edges: argmax Q(s,a) + c sqrt(ln N(s) / N(s,a))
+//! with the natural log; ties go to the oldest edge (the first maximum in insertion
+//! order, author-implementation.md §2.4).
+
+use super::tree::{NodeId, Tree};
+
+/// The UCB score of one edge. Every edge has been visited (N(s,a) >= 1) by the time UCB
+/// runs, since each new edge is followed on the visit that adds it.
+pub fn ucb_score(q: f64, c: f64, parent_visits: u32, edge_visits: u32) -> f64 {
+    q + c * (f64::from(parent_visits).ln() / f64::from(edge_visits)).sqrt()
+}
+
+/// The child of `node` UCB picks, or `None` for a node without children.
+pub fn select_child(tree: &Tree, node: NodeId, c: f64) -> Option<NodeId> {
+    let n = tree.visits(node);
+    let mut best: Option<(NodeId, f64)> = None;
+    for child in tree.children(node) {
+        let score = ucb_score(tree.edge_q(child), c, n, tree.edge_visits(child).max(1));
+        // Strict `>` keeps the oldest of equal scores.
+        if best.is_none_or(|(_, b)| score > b) {
+            best = Some((child, score));
+        }
+    }
+    best.map(|(c, _)| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tree::TreeAction;
+    use super::*;
+
+    fn action(seed: u32) -> TreeAction {
+        TreeAction { seed, magnitude: 1.0 }
+    }
+
+    #[test]
+    fn score_matches_hand_computation() {
+        // Q = 0.2, c = 1.414, N(s) = 10, N(s,a) = 3: 0.2 + 1.414 sqrt(ln 10 / 3)
+        let expected = 0.2 + 1.414 * (2.302_585_092_994_046_f64 / 3.0).sqrt();
+        assert!((ucb_score(0.2, 1.414, 10, 3) - expected).abs() < 1e-15);
+    }
+
+    #[test]
+    fn picks_the_highest_score_and_ties_go_to_the_oldest() {
+        let mut t = Tree::new(4, 0.0);
+        let a = t.add_child(NodeId::ROOT, action(1));
+        let b = t.add_child(NodeId::ROOT, action(2));
+        let c = t.add_child(NodeId::ROOT, action(3));
+        for _ in 0..6 {
+            t.increment_visits(NodeId::ROOT);
+        }
+        // Equal statistics everywhere: the oldest edge wins.
+        for x in [a, b, c] {
+            t.set_edge(x, 2, 0.0);
+        }
+        assert_eq!(select_child(&t, NodeId::ROOT, 1.414), Some(a));
+        // b less visited: larger exploration bonus.
+        t.set_edge(b, 1, 0.0);
+        assert_eq!(select_child(&t, NodeId::ROOT, 1.414), Some(b));
+        // A better Q outweighs b's bonus (ln 6 = 1.7918):
+        // b: 0 + 1.414 sqrt(1.7918 / 1) = 1.8928; c: 0.9 + 1.414 sqrt(1.7918 / 2) = 2.2384.
+        t.set_edge(c, 2, 0.9);
+        assert_eq!(select_child(&t, NodeId::ROOT, 1.414), Some(c));
+        // With c = 0 only Q matters.
+        assert_eq!(select_child(&t, NodeId::ROOT, 0.0), Some(c));
+        assert_eq!(select_child(&t, a, 1.414), None);
+    }
+}
