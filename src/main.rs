@@ -275,7 +275,8 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         }
         Command::Run(args) => cmd_run(&args),
         Command::Replay(args) => cmd_replay(&args),
-        Command::Rollout(_) | Command::Sweep(_) | Command::Table(_) => {
+        Command::Sweep(args) => cmd_sweep(&args),
+        Command::Rollout(_) | Command::Table(_) => {
             bail!("this command is not built yet")
         }
         Command::Plot(_) | Command::Check(_) | Command::Bench(_) => {
@@ -347,5 +348,56 @@ fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
     } else {
         eprintln!("replay: return {} differs from the recorded best_return {}", r.ret, r.recorded);
         Ok(ExitCode::from(1))
+    }
+}
+
+fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
+    use mctspo::sweep;
+    let preset = sweep::preset(&a.preset)?;
+    let opts = sweep::SweepOptions {
+        envs: a.envs.clone(),
+        algos: a.algos.clone(),
+        trials: a.trials,
+        scale: a.scale,
+        params: a.params.clone(),
+        threads: a.threads.unwrap_or(1),
+    };
+    let mut runs = sweep::plan(&preset, &opts, &a.out)?;
+    if a.dry_run || a.list {
+        for r in &runs {
+            println!("{}", r.list_line());
+        }
+        println!("{}", sweep::total_line(&runs));
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(i) = a.only {
+        let n = runs.len();
+        if i >= n {
+            bail!("--only {i}: the sweep has runs 0..{}", n - 1);
+        }
+        runs = vec![runs.swap_remove(i)];
+    }
+    if let Some(shard) = &a.shard {
+        let (i, n) = sweep::parse_shard(shard)?;
+        runs.retain(|r| r.index % n == i);
+    }
+    let jobs = a.jobs.unwrap_or_else(default_threads);
+    let bar =
+        mctspo::progress::SweepBar::new(!std::io::IsTerminal::is_terminal(&std::io::stderr()));
+    let summary = sweep::execute(&runs, jobs, &bar)?;
+    bar.finish();
+    println!(
+        "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0}",
+        summary.ran,
+        summary.skipped_complete,
+        summary.failed.len(),
+        summary.env_steps,
+        summary.wall_s,
+        summary.env_steps as f64 / summary.wall_s.max(1e-9)
+    );
+    if summary.failed.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        bail!("{} run(s) failed: {}", summary.failed.len(), summary.failed.join("; "))
     }
 }

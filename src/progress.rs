@@ -39,3 +39,55 @@ impl Progress for RunBar {
         self.bar.set_message(message.to_string());
     }
 }
+
+/// A sweep's overall bar: env steps of all runs, runs done, ETA; a line per finished run.
+pub struct SweepBar {
+    bar: ProgressBar,
+    total_runs: std::sync::atomic::AtomicUsize,
+    done: std::sync::atomic::AtomicUsize,
+}
+
+impl SweepBar {
+    pub fn new(hidden: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(
+            Some(0),
+            if hidden { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
+        );
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {msg} runs  {pos}/{len} steps  eta {eta}",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        SweepBar {
+            bar,
+            total_runs: std::sync::atomic::AtomicUsize::new(0),
+            done: std::sync::atomic::AtomicUsize::new(0),
+        }
+    }
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+impl crate::sweep::SweepProgress for SweepBar {
+    fn start(&self, runs: usize, env_steps: u64) {
+        self.total_runs.store(runs, std::sync::atomic::Ordering::Relaxed);
+        self.bar.set_length(env_steps);
+        self.bar.set_message(format!("0/{runs}"));
+    }
+    fn run_steps(&self, delta: u64) {
+        self.bar.inc(delta);
+    }
+    fn run_finished(&self, line: &str) {
+        let done = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        let total = self.total_runs.load(std::sync::atomic::Ordering::Relaxed);
+        self.bar.set_message(format!("{done}/{total}"));
+        if self.bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            self.bar.println(line);
+        }
+    }
+}
