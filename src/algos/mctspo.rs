@@ -18,6 +18,9 @@
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`.
 
 pub mod backup;
+pub mod param_cache;
+pub mod policy_evaluator;
+pub mod runner;
 pub mod search;
 pub mod tree;
 pub mod ucb;

@@ -5,7 +5,11 @@
 //! recorded best policy and reruns it.
 
 pub mod config;
+pub mod deep_ga;
 pub mod mctspo;
+pub mod parallel;
+pub mod replay;
+pub mod safe_mutation;
 
 use std::path::{Path, PathBuf};
 
@@ -66,6 +70,10 @@ impl RunSpec {
         for (k, v) in self.env.params() {
             m.insert(k.clone(), serde_json::json!(v));
         }
+        if let Some(model) = &self.env.model {
+            let abs = std::path::absolute(model).unwrap_or_else(|_| model.clone());
+            m.insert("model".into(), serde_json::json!(abs.display().to_string()));
+        }
         m
     }
 }
@@ -80,7 +88,9 @@ pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunErr
         .build()
         .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
     pool.install(|| match &spec.algo {
-        AlgoConfig::Mctspo(_) | AlgoConfig::DeepGa(_) | AlgoConfig::Trpo(_) => {
+        AlgoConfig::Mctspo(cfg) => mctspo::runner::run_mctspo(spec, cfg, progress),
+        AlgoConfig::DeepGa(cfg) => deep_ga::run_deep_ga(spec, cfg, progress),
+        AlgoConfig::Trpo(_) => {
             Err(RunError::Other(format!("--algo {} is not built yet", spec.algo.algo_name())))
         }
     })
@@ -102,9 +112,11 @@ pub fn replay(path: &Path) -> Result<ReplayOutcome, RunError> {
         .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
     let record: Value = serde_json::from_str(&text)
         .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
-    let algo = record["algo"].as_str().unwrap_or("");
-    Err(RunError::Replay {
-        path: path.to_path_buf(),
-        message: format!("replay of algo `{algo}` is not built yet"),
-    })
+    match record["algo"].as_str().unwrap_or("") {
+        "mctspo" | "deep-ga" => replay::replay_seed_chain(&record, path),
+        algo => Err(RunError::Replay {
+            path: path.to_path_buf(),
+            message: format!("replay of algo `{algo}` is not built yet"),
+        }),
+    }
 }

@@ -1,0 +1,288 @@
+//! Deep GA with safe mutation (the authors' `GATRD`; author-implementation.md §3,
+//! design.md §2): truncation selection with elites, every individual re-evaluated each
+//! generation with one episode (`--episodes-per-eval` for more), children made by the
+//! safe mutation on the parent's own episode of this generation.
+//!
+//! Individuals are seed chains; their parameters are carried from generation to
+//! generation (child = parent + m d(seed), the policy fold's own step), so nothing
+//! replays a chain. Evaluation and mutation run on the run's thread pool; items are
+//! ordered by slot index and reach the recorder in that order, so the result does not
+//! depend on the thread count.
+
+use std::time::{Duration, Instant};
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde_json::{Map, Value, json};
+
+use super::config::DeepGaConfig;
+use super::mctspo::runner::run_info;
+use super::parallel::{Workers, items_certain_to_run};
+use super::safe_mutation::{
+    ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitudes_into,
+};
+use super::{RunError, RunSpec};
+use crate::envs::EnvConfig;
+use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
+use crate::record::{Progress, Recorder, RunSummary};
+use crate::rollout::{Episode, EpisodeRunner};
+
+fn policy_err(e: crate::policy::PolicyError) -> RunError {
+    RunError::Other(e.to_string())
+}
+
+/// One thread's env, actor and safe-mutation buffers.
+struct GaWorker {
+    runner: EpisodeRunner,
+    actor: MlpActor,
+    safe: SafeMutationWorkspace,
+    outcomes: Vec<SafeMutationOutcome>,
+    rollout_time: Duration,
+    mutation_time: Duration,
+}
+
+/// One episode's count for the recorder.
+#[derive(Clone, Copy, Debug)]
+struct EpisodeCount {
+    steps: u64,
+    ret: f64,
+    diverged: bool,
+}
+
+impl GaWorker {
+    fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
+        Ok(GaWorker {
+            runner: EpisodeRunner::new(env)?,
+            actor: MlpActor::zeros(shape.clone()),
+            safe: SafeMutationWorkspace::new(),
+            outcomes: Vec::new(),
+            rollout_time: Duration::ZERO,
+            mutation_time: Duration::ZERO,
+        })
+    }
+
+    /// `episodes` rollouts of `params`; the last one stays in `ep` as the parent batch.
+    fn evaluate(
+        &mut self,
+        params: &[f32],
+        episodes: usize,
+        ep: &mut Episode,
+    ) -> Result<Vec<EpisodeCount>, RunError> {
+        let t0 = Instant::now();
+        self.actor.set_params(params).map_err(policy_err)?;
+        let mut counts = Vec::with_capacity(episodes);
+        for _ in 0..episodes {
+            let steps = self.runner.run(&mut self.actor, ep)?;
+            counts.push(EpisodeCount { steps: steps as u64, ret: ep.ret, diverged: ep.diverged });
+        }
+        self.rollout_time += t0.elapsed();
+        Ok(counts)
+    }
+
+    /// The safe-mutation magnitude of `seed` at `parent` on its episode.
+    fn magnitude(
+        &mut self,
+        shape: &MlpShape,
+        parent: &[f32],
+        ep: &Episode,
+        seed: u32,
+        dmax: f64,
+    ) -> Result<SafeMutationOutcome, RunError> {
+        let t0 = Instant::now();
+        self.outcomes.clear();
+        safe_mutation_magnitudes_into(
+            shape,
+            parent,
+            &ParentBatch::from_episode(ep),
+            &[seed],
+            dmax,
+            &mut self.safe,
+            &mut self.outcomes,
+        )
+        .map_err(policy_err)?;
+        self.mutation_time += t0.elapsed();
+        Ok(self.outcomes[0])
+    }
+}
+
+/// The parents of the next generation's slots: slots 0..T-1 take the top T in rank
+/// order, later slots a parent drawn uniformly from the top T.
+pub fn assign_parents(ranked: &[usize], population: usize, truncation: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    (0..population)
+        .map(|slot| if slot < truncation { ranked[slot] } else { ranked[rng.random_range(0..truncation)] })
+        .collect()
+}
+
+/// Indices sorted by fitness, best first; equal fitness keeps the lower index first.
+pub fn rank(fitness: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..fitness.len()).collect();
+    order.sort_by(|&a, &b| fitness[b].total_cmp(&fitness[a]).then(a.cmp(&b)));
+    order
+}
+
+/// What a Deep GA run did besides its curve.
+#[derive(Clone, Debug, Default)]
+pub struct GaStats {
+    pub generations: u64,
+    pub mutations: u64,
+    pub failed_mutations: u64,
+    /// Summed over workers: time in rollouts and in safe-mutation passes.
+    pub rollout_time: Duration,
+    pub mutation_time: Duration,
+}
+
+pub fn run_deep_ga(
+    spec: &RunSpec,
+    cfg: &DeepGaConfig,
+    progress: &dyn Progress,
+) -> Result<RunSummary, RunError> {
+    let mut recorder = Recorder::start(&spec.out, run_info(spec), progress)?;
+    let (best_chain, stats) = evolve(&spec.env, cfg, spec.seed, &mut recorder)?;
+    let best_policy = match &best_chain {
+        Some(chain) => json!({
+            "kind": "seed_chain",
+            "chain": Value::Array(chain.iter().map(|m| json!([m.seed, f64::from(m.magnitude)])).collect()),
+            "depth": chain.len(),
+        }),
+        None => Value::Null,
+    };
+    let mut extra = Map::new();
+    extra.insert("generations".into(), json!(stats.generations));
+    extra.insert("safe_mutations".into(), json!(stats.mutations));
+    extra.insert("safe_mutation_failures".into(), json!(stats.failed_mutations));
+    Ok(recorder.finish(best_policy, extra)?)
+}
+
+/// The GA loop proper, on the current rayon pool. Returns the best episode's chain.
+pub fn evolve(
+    env: &EnvConfig,
+    cfg: &DeepGaConfig,
+    seed: u32,
+    recorder: &mut Recorder<'_>,
+) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
+    let probe = EpisodeRunner::new(env)?;
+    let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)
+        .map_err(policy_err)?;
+    drop(probe);
+    crate::policy::warm_up();
+    let workers = Workers::for_current_pool(|| GaWorker::new(env, &shape))?;
+    let (pop, np) = (cfg.population, shape.num_params());
+    let max_item_steps = (env.horizon() * cfg.episodes_per_eval) as u64;
+    // Seeds and parent draws: one stream, independent of the parameter generators.
+    let mut rng = ChaCha8Rng::seed_from_u64(0x6465_6570_6761_0000 ^ u64::from(seed));
+
+    let mut chains: Vec<Vec<Mutation>> =
+        (0..pop).map(|_| vec![Mutation::new(rng.random::<u32>(), 1.0)]).collect();
+    let mut params = vec![0.0f32; pop * np];
+    params
+        .par_chunks_mut(np)
+        .zip(chains.par_iter())
+        .try_for_each(|(out, chain)| build_policy(&shape, chain, out))
+        .map_err(policy_err)?;
+    let mut next_params = vec![0.0f32; pop * np];
+    let mut episodes = vec![Episode::default(); pop];
+    let mut fitness = vec![0.0f64; pop];
+    let mut best_chain: Option<Vec<Mutation>> = None;
+    let mut stats = GaStats::default();
+    recorder.mark_search_start();
+
+    'generations: loop {
+        // Evaluate every individual, in waves of the items certain to run under the cap.
+        let mut start = 0;
+        while start < pop {
+            let n = items_certain_to_run(recorder.remaining(), max_item_steps, pop - start);
+            if n == 0 {
+                break 'generations;
+            }
+            let wave: Vec<Result<Vec<EpisodeCount>, RunError>> = episodes[start..start + n]
+                .par_iter_mut()
+                .enumerate()
+                .map(|(j, ep)| {
+                    let i = start + j;
+                    workers.with(|w| w.evaluate(&params[i * np..(i + 1) * np], cfg.episodes_per_eval, ep))
+                })
+                .collect();
+            for (j, counts) in wave.into_iter().enumerate() {
+                let counts = counts?;
+                let i = start + j;
+                let mut sum = 0.0;
+                for c in &counts {
+                    if c.diverged {
+                        recorder.note_divergence();
+                    }
+                    if recorder.episode(c.steps, c.ret) {
+                        best_chain = Some(chains[i].clone());
+                    }
+                    sum += c.ret;
+                }
+                fitness[i] = sum / counts.len() as f64;
+            }
+            start += n;
+        }
+        stats.generations += 1;
+        if recorder.exhausted() {
+            break;
+        }
+        // Selection and the seeds of the next generation, drawn in slot order.
+        let ranked = rank(&fitness);
+        let parents = assign_parents(&ranked, pop, cfg.truncation, &mut rng);
+        let seeds: Vec<u32> = (0..pop).map(|s| if s < cfg.elites { 0 } else { rng.random::<u32>() }).collect();
+        let made: Vec<Result<Option<SafeMutationOutcome>, RunError>> = next_params
+            .par_chunks_mut(np)
+            .enumerate()
+            .map(|(slot, out)| {
+                let p = parents[slot];
+                let parent = &params[p * np..(p + 1) * np];
+                if slot < cfg.elites {
+                    out.copy_from_slice(parent);
+                    return Ok(None);
+                }
+                let o = workers.with(|w| w.magnitude(&shape, parent, &episodes[p], seeds[slot], cfg.dmax))?;
+                mutate_into(&shape, parent, o.mutation(), out).map_err(policy_err)?;
+                Ok(Some(o))
+            })
+            .collect();
+        let mut next_chains = Vec::with_capacity(pop);
+        for (slot, r) in made.into_iter().enumerate() {
+            let mut chain = chains[parents[slot]].clone();
+            if let Some(o) = r? {
+                stats.mutations += 1;
+                stats.failed_mutations += u64::from(o.failed);
+                chain.push(o.mutation());
+            }
+            next_chains.push(chain);
+        }
+        chains = next_chains;
+        std::mem::swap(&mut params, &mut next_params);
+        recorder.progress().on_message(&format!(
+            "best {:.4}  generation {}",
+            recorder.best_return(),
+            stats.generations
+        ));
+    }
+    for w in workers.into_inner() {
+        stats.rollout_time += w.rollout_time;
+        stats.mutation_time += w.mutation_time;
+    }
+    Ok((best_chain, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranking_is_descending_and_stable() {
+        assert_eq!(rank(&[0.1, 0.5, 0.1, -1.0, 0.5]), vec![1, 4, 0, 2, 3]);
+    }
+
+    #[test]
+    fn slots_follow_the_truncation_rule() {
+        let ranked: Vec<usize> = (0..10).rev().collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let parents = assign_parents(&ranked, 10, 3, &mut rng);
+        assert_eq!(&parents[..3], &[9, 8, 7]);
+        assert!(parents[3..].iter().all(|p| [9, 8, 7].contains(p)));
+    }
+}

@@ -1,0 +1,128 @@
+//! A bounded cache of hot nodes' parameters, so no iteration replays the whole seed
+//! chain from the root: the evaluator rebuilds a node from its deepest cached ancestor.
+//! Least-recently-used entries are evicted; the bound is in bytes.
+//!
+//! The policy fold makes every route bit-identical (design.md §2), so the cache changes
+//! speed only, never a result.
+
+use std::collections::HashMap;
+
+use super::tree::NodeId;
+
+pub struct ParamCache {
+    num_params: usize,
+    capacity: usize,
+    /// Slot i holds `storage[i*P .. (i+1)*P]`.
+    storage: Vec<f32>,
+    owner: Vec<NodeId>,
+    last_used: Vec<u64>,
+    slot_of: HashMap<NodeId, usize>,
+    clock: u64,
+}
+
+impl ParamCache {
+    /// A cache holding at most `max_bytes` of parameters (at least one entry).
+    pub fn new(num_params: usize, max_bytes: usize) -> Self {
+        let capacity = (max_bytes / (num_params.max(1) * std::mem::size_of::<f32>())).max(1);
+        ParamCache {
+            num_params,
+            capacity,
+            storage: Vec::new(),
+            owner: Vec::new(),
+            last_used: Vec::new(),
+            slot_of: HashMap::new(),
+            clock: 0,
+        }
+    }
+
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+    pub fn len(&self) -> usize {
+        self.owner.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.owner.is_empty()
+    }
+
+    /// The cached parameters of `node`, marking it used.
+    pub fn get(&mut self, node: NodeId) -> Option<&[f32]> {
+        let slot = *self.slot_of.get(&node)?;
+        self.clock += 1;
+        self.last_used[slot] = self.clock;
+        let p = self.num_params;
+        Some(&self.storage[slot * p..(slot + 1) * p])
+    }
+
+    pub fn contains(&self, node: NodeId) -> bool {
+        self.slot_of.contains_key(&node)
+    }
+
+    /// Stores a copy of `params` for `node`, evicting the least recently used entry when
+    /// full.
+    pub fn insert(&mut self, node: NodeId, params: &[f32]) {
+        debug_assert_eq!(params.len(), self.num_params);
+        self.clock += 1;
+        let p = self.num_params;
+        let slot = if let Some(&s) = self.slot_of.get(&node) {
+            s
+        } else if self.owner.len() < self.capacity {
+            self.owner.push(node);
+            self.last_used.push(0);
+            self.storage.extend_from_slice(params);
+            let s = self.owner.len() - 1;
+            self.slot_of.insert(node, s);
+            s
+        } else {
+            let (s, _) = self
+                .last_used
+                .iter()
+                .enumerate()
+                .min_by_key(|&(_, t)| *t)
+                .expect("capacity >= 1");
+            self.slot_of.remove(&self.owner[s]);
+            self.owner[s] = node;
+            self.slot_of.insert(node, s);
+            s
+        };
+        self.storage[slot * p..(slot + 1) * p].copy_from_slice(params);
+        self.last_used[slot] = self.clock;
+    }
+
+    /// Heap bytes held by the cache.
+    pub fn heap_bytes(&self) -> usize {
+        self.storage.capacity() * 4 + self.owner.capacity() * 4 + self.last_used.capacity() * 8
+            + self.slot_of.capacity() * 16
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn id(tree: &mut super::super::tree::Tree, n: usize) -> Vec<NodeId> {
+        (0..n)
+            .map(|i| {
+                tree.add_child(NodeId::ROOT, super::super::tree::TreeAction { seed: i as u32, magnitude: 1.0 })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn evicts_the_least_recently_used() {
+        let mut t = super::super::tree::Tree::new(1, 0.0);
+        let ids = id(&mut t, 3);
+        let mut c = ParamCache::new(2, 2 * 2 * 4);
+        assert_eq!(c.capacity(), 2);
+        c.insert(ids[0], &[0.0, 0.5]);
+        c.insert(ids[1], &[1.0, 1.5]);
+        assert_eq!(c.get(ids[0]), Some(&[0.0, 0.5][..]));
+        c.insert(ids[2], &[2.0, 2.5]); // evicts ids[1], the least recently used
+        assert!(c.get(ids[1]).is_none());
+        assert_eq!(c.get(ids[0]), Some(&[0.0, 0.5][..]));
+        assert_eq!(c.get(ids[2]), Some(&[2.0, 2.5][..]));
+        c.insert(ids[2], &[3.0, 3.5]);
+        assert_eq!(c.get(ids[2]), Some(&[3.0, 3.5][..]));
+        assert_eq!(c.len(), 2);
+    }
+}

@@ -1,0 +1,89 @@
+//! A whole MCTSPO run: iterate until the budget is spent, then write the best policy's
+//! seed chain into the run record so `mctspo replay` can rebuild and rerun it.
+
+use serde_json::{Map, Value, json};
+
+use super::policy_evaluator::{DEFAULT_CACHE_BYTES, PolicyEvaluator};
+use super::search::{Iteration, SearchParams, SearchScratch, iterate};
+use super::tree::{Tree, TreeAction};
+use crate::algos::config::MctspoConfig;
+use crate::algos::{RunError, RunSpec};
+use crate::policy::{MlpShape, forward_kernel, noise_identity};
+use crate::record::{Progress, Recorder, RunInfo, RunSummary};
+use crate::rollout::EpisodeRunner;
+
+/// The seed chain of a policy as the record stores it: `[[seed, magnitude], ...]`.
+pub fn chain_json(chain: &[TreeAction]) -> Value {
+    Value::Array(chain.iter().map(|a| json!([a.seed, f64::from(a.magnitude)])).collect())
+}
+
+/// The run record's identity fields shared by the seed-chain algorithms.
+pub fn run_info(spec: &RunSpec) -> RunInfo {
+    RunInfo {
+        env: spec.env.label(),
+        algo: spec.algo.algo_name().to_string(),
+        config_label: spec.config_label(),
+        config: spec.config_json(),
+        trial: spec.trial,
+        seed: spec.seed,
+        budget: spec.steps,
+        threads: spec.threads,
+        noise: noise_identity(),
+        forward_kernel: forward_kernel(),
+    }
+}
+
+pub fn run_mctspo(
+    spec: &RunSpec,
+    cfg: &MctspoConfig,
+    progress: &dyn Progress,
+) -> Result<RunSummary, RunError> {
+    let runner = EpisodeRunner::new(&spec.env)?;
+    let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)
+        .map_err(|e| RunError::Other(e.to_string()))?;
+    // Build the shared noise table before the search clock starts.
+    crate::policy::warm_up();
+    let mut recorder = Recorder::start(&spec.out, run_info(spec), progress)?;
+    recorder.mark_search_start();
+    let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
+    let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
+    let mut scratch = SearchScratch::default();
+    let mut ev =
+        PolicyEvaluator::new(shape, runner, &mut recorder, spec.seed, cfg.dmax, DEFAULT_CACHE_BYTES);
+    let mut iterations: u64 = 0;
+    loop {
+        match iterate(&mut tree, &params, &mut ev, &mut scratch)? {
+            Iteration::BudgetExhausted => break,
+            Iteration::Expanded { .. } => {
+                iterations += 1;
+                if iterations % 64 == 0 {
+                    progress.on_message(&format!(
+                        "best {:.4}  nodes {}",
+                        ev.recorder().best_return(),
+                        tree.len()
+                    ));
+                }
+            }
+        }
+    }
+    let best = ev.best_node().map(|n| (n, tree.path_actions(n)));
+    let (failures, mutations, cache_entries) =
+        (ev.safe_mutation_failures, ev.safe_mutations, ev.cache().len());
+    drop(ev);
+    let best_policy = match &best {
+        Some((node, chain)) => json!({
+            "kind": "seed_chain",
+            "chain": chain_json(chain),
+            "depth": chain.len(),
+            "node": node.index(),
+        }),
+        None => Value::Null,
+    };
+    let mut extra = Map::new();
+    extra.insert("iterations".into(), json!(iterations));
+    extra.insert("tree_nodes".into(), json!(tree.len()));
+    extra.insert("safe_mutations".into(), json!(mutations));
+    extra.insert("safe_mutation_failures".into(), json!(failures));
+    extra.insert("param_cache_entries".into(), json!(cache_entries));
+    Ok(recorder.finish(best_policy, extra)?)
+}
