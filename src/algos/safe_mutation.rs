@@ -1,0 +1,232 @@
+//! Safe mutation (author-implementation.md §2.8, algorithms.md §0.4 and §2): the step
+//! along a random direction that keeps the policy's outputs on the parent's own episode
+//! within a divergence bound.
+//!
+//! On the parent's T stored steps (observations `o_t`, recorded actions `a_t`):
+//! - divergence `D(theta') = (1/T) sum_t sum_dims (mu_theta'(o_t) - a_t)^2`;
+//! - curvature along the direction `d` (the Gauss-Newton form of D's Hessian, exact at
+//!   the parent where the residuals vanish): `dT U d = (2/T) sum_t |J_t d|^2 + 1e-5 |d|^2`,
+//!   from one batched forward-mode JVP;
+//! - first step `v = sqrt(2 Dmax / (dT U d + 1e-8))`, or 1 if that is NaN;
+//! - backtracking: for j = 0..15, `theta_try = theta + m_j d` with `m_j = -0.8^j v`; the
+//!   first j with `D(theta_try) <= Dmax` is kept. If none passes, the last try is kept
+//!   anyway (as the authors do) and the outcome says `failed`.
+//!
+//! The magnitude is rounded to f32 before the try is built, and the try is built with the
+//! policy fold's arithmetic, so the child `apply_mutation(parent, (seed, m))` is exactly
+//! the parameters whose divergence was measured. All candidates of one call are computed
+//! at the parent's parameters and share its primal pass (the authors' code moved the
+//! point between candidates; design.md §2 calls that a bug).
+
+use serde::Serialize;
+
+use crate::policy::{Jvp, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into};
+use crate::rollout::Episode;
+
+/// Backtracking ratio.
+pub const BACKTRACK_RATIO: f64 = 0.8;
+/// Divergence evaluations before the search gives up.
+pub const MAX_TRIES: u32 = 15;
+/// Damping added to the curvature: `1e-5 |d|^2`.
+pub const DAMPING: f64 = 1e-5;
+/// Guard added to the curvature in the first step's denominator.
+pub const CURVATURE_EPS: f64 = 1e-8;
+
+/// The parent's stored steps: `steps` rows of observations and of the actions it took.
+#[derive(Clone, Copy, Debug)]
+pub struct ParentBatch<'a> {
+    pub obs: &'a [f32],
+    pub actions: &'a [f32],
+    pub steps: usize,
+}
+
+impl<'a> ParentBatch<'a> {
+    pub fn new(obs: &'a [f32], actions: &'a [f32], steps: usize) -> Self {
+        ParentBatch { obs, actions, steps }
+    }
+    pub fn from_episode(ep: &'a Episode) -> Self {
+        ParentBatch {
+            obs: &ep.obs,
+            actions: &ep.actions,
+            steps: ep.len(),
+        }
+    }
+}
+
+/// One candidate's result.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SafeMutationOutcome {
+    pub seed: u32,
+    /// `m = -0.8^j v` (f32): the child is `parent + m d(seed)`.
+    pub magnitude: f32,
+    /// `D` of the kept try.
+    pub divergence: f64,
+    /// Divergence evaluations made, 1..=15.
+    pub tries: u32,
+    /// No try met `D <= Dmax`; the last one was kept.
+    pub failed: bool,
+    /// `dT U d`.
+    pub curvature: f64,
+    /// `v`.
+    pub initial_step: f64,
+}
+
+impl SafeMutationOutcome {
+    /// The seed-chain entry of the child.
+    pub fn mutation(&self) -> Mutation {
+        Mutation::new(self.seed, self.magnitude)
+    }
+}
+
+/// Reusable buffers of [`safe_mutation_magnitudes`]; they only grow.
+#[derive(Clone, Debug, Default)]
+pub struct SafeMutationWorkspace {
+    jvp: Jvp,
+    ws: Workspace,
+    jd: Vec<f32>,
+    theta_try: Vec<f32>,
+    y_try: Vec<f32>,
+}
+
+impl SafeMutationWorkspace {
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+fn check_batch(shape: &MlpShape, parent: &[f32], batch: &ParentBatch) -> Result<(), PolicyError> {
+    let len = |what, got, expected| {
+        if got == expected {
+            Ok(())
+        } else {
+            Err(PolicyError::Length { what, got, expected })
+        }
+    };
+    len("parameter vector", parent.len(), shape.num_params())?;
+    if batch.steps == 0 {
+        return Err(PolicyError::EmptyBatch(0));
+    }
+    len("observation rows", batch.obs.len(), batch.steps * shape.obs_dim())?;
+    len("action rows", batch.actions.len(), batch.steps * shape.act_dim())
+}
+
+/// `(1/T) sum_t sum_dims (y_t - a_t)^2`, summed in f64 in row order.
+pub fn mean_squared_gap(y: &[f32], actions: &[f32], steps: usize) -> f64 {
+    let s: f64 = y
+        .iter()
+        .zip(actions)
+        .map(|(&p, &a)| {
+            let e = f64::from(p) - f64::from(a);
+            e * e
+        })
+        .sum();
+    s / steps as f64
+}
+
+/// `D(params)` on the parent's batch: one batched forward pass.
+pub fn divergence(
+    shape: &MlpShape,
+    params: &[f32],
+    batch: &ParentBatch,
+    ws: &mut Workspace,
+    y: &mut Vec<f32>,
+) -> Result<f64, PolicyError> {
+    check_batch(shape, params, batch)?;
+    let n = batch.steps * shape.act_dim();
+    if y.len() < n {
+        y.resize(n, 0.0);
+    }
+    forward_batched(shape, params, batch.obs, batch.steps, &mut y[..n], ws)?;
+    Ok(mean_squared_gap(&y[..n], batch.actions, batch.steps))
+}
+
+/// `dT U d = (2/T) sum_t |J_t d|^2 + 1e-5 |d|^2` from tangents `jd` (`T x act_dim`).
+pub fn curvature_from_tangents(jd: &[f32], dir: &[f32], steps: usize) -> f64 {
+    let jj: f64 = jd.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
+    let dd: f64 = dir.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
+    2.0 * jj / steps as f64 + DAMPING * dd
+}
+
+/// `v = sqrt(2 Dmax / (dT U d + 1e-8))`, 1 if NaN.
+pub fn initial_step(dmax: f64, curvature: f64) -> f64 {
+    let v = (2.0 * dmax / (curvature + CURVATURE_EPS)).sqrt();
+    if v.is_nan() { 1.0 } else { v }
+}
+
+/// Safe-mutation magnitudes of `seeds` (one outcome each, in order) for the parent
+/// `parent` on its batch, with bound `dmax`.
+pub fn safe_mutation_magnitudes(
+    shape: &MlpShape,
+    parent: &[f32],
+    batch: &ParentBatch,
+    seeds: &[u32],
+    dmax: f64,
+    ws: &mut SafeMutationWorkspace,
+) -> Result<Vec<SafeMutationOutcome>, PolicyError> {
+    let mut out = Vec::with_capacity(seeds.len());
+    safe_mutation_magnitudes_into(shape, parent, batch, seeds, dmax, ws, &mut out)?;
+    Ok(out)
+}
+
+/// As [`safe_mutation_magnitudes`], appending to `out` (no allocation once the
+/// workspace and `out` have grown).
+pub fn safe_mutation_magnitudes_into(
+    shape: &MlpShape,
+    parent: &[f32],
+    batch: &ParentBatch,
+    seeds: &[u32],
+    dmax: f64,
+    ws: &mut SafeMutationWorkspace,
+    out: &mut Vec<SafeMutationOutcome>,
+) -> Result<(), PolicyError> {
+    if !(dmax.is_finite() && dmax > 0.0) {
+        return Err(PolicyError::BadDmax(dmax));
+    }
+    check_batch(shape, parent, batch)?;
+    let (t, p) = (batch.steps, shape.num_params());
+    let n_out = t * shape.act_dim();
+    ws.jvp.prepare(shape, parent, batch.obs, t)?;
+    if ws.jd.len() < n_out {
+        ws.jd.resize(n_out, 0.0);
+    }
+    if ws.y_try.len() < n_out {
+        ws.y_try.resize(n_out, 0.0);
+    }
+    if ws.theta_try.len() < p {
+        ws.theta_try.resize(p, 0.0);
+    }
+    for &seed in seeds {
+        let dir = direction(p, seed);
+        ws.jvp.apply(shape, parent, batch.obs, dir, &mut ws.jd[..n_out])?;
+        let curvature = curvature_from_tangents(&ws.jd[..n_out], dir, t);
+        let v = initial_step(dmax, curvature);
+        let mut scale = 1.0f64;
+        let mut outcome = SafeMutationOutcome {
+            seed,
+            magnitude: 0.0,
+            divergence: f64::NAN,
+            tries: 0,
+            failed: true,
+            curvature,
+            initial_step: v,
+        };
+        for j in 0..MAX_TRIES {
+            let m = (-(scale * v)) as f32;
+            let theta = &mut ws.theta_try[..p];
+            mutate_into(shape, parent, Mutation::new(seed, m), theta)?;
+            let y = &mut ws.y_try[..n_out];
+            forward_batched(shape, theta, batch.obs, t, y, &mut ws.ws)?;
+            let d = mean_squared_gap(y, batch.actions, t);
+            outcome.magnitude = m;
+            outcome.divergence = d;
+            outcome.tries = j + 1;
+            if d <= dmax {
+                outcome.failed = false;
+                break;
+            }
+            scale *= BACKTRACK_RATIO;
+        }
+        out.push(outcome);
+    }
+    Ok(())
+}

@@ -1,0 +1,92 @@
+//! The batched forward pass over the rows of a stored episode.
+//!
+//! Each layer is one matrix product `Y = X·W + 1 b^T` over all T rows, done by
+//! matrixmultiply's sgemm (through nalgebra's safe `gemm`; matrixmultiply picks its SIMD
+//! kernel at run time). Row-major `X (T x in)`, `W (in x out)` and `Y (T x out)` are read
+//! as the column-major `X^T`, `W^T`, `Y^T`, so `Y^T = W^T X^T` needs no copy. Products with
+//! a side of 5 or less (nalgebra would fall back to a slow loop there) go row by row
+//! through the single-step kernel instead.
+
+use nalgebra::{DMatrixView, DMatrixViewMut};
+
+use super::MlpShape;
+use super::activation::OUTPUT_ACTIVATION;
+use super::error::{PolicyError, check_len};
+use super::forward::dense_row;
+use super::workspace::{Workspace, ensure};
+
+/// Below this, nalgebra's gemm would not call sgemm.
+const SMALL: usize = 5;
+
+/// `y += x·w` for `rows` row-major rows (sgemm with beta = 1).
+pub(crate) fn matmul_acc(x: &[f32], rows: usize, fan_in: usize, w: &[f32], fan_out: usize, y: &mut [f32]) {
+    let xt = DMatrixView::from_slice(&x[..rows * fan_in], fan_in, rows);
+    let wt = DMatrixView::from_slice(&w[..fan_in * fan_out], fan_out, fan_in);
+    let mut yt = DMatrixViewMut::from_slice(&mut y[..rows * fan_out], fan_out, rows);
+    yt.gemm(1.0, &wt, &xt, 1.0);
+}
+
+/// `Y = X·W + 1 b^T` (no activation) for `rows` rows.
+pub(crate) fn dense_batch(x: &[f32], rows: usize, w: &[f32], b: &[f32], y: &mut [f32]) {
+    let fan_out = b.len();
+    let fan_in = w.len() / fan_out;
+    if rows <= SMALL || fan_in <= SMALL || fan_out <= SMALL {
+        for (xr, yr) in x.chunks_exact(fan_in).zip(y.chunks_exact_mut(fan_out)).take(rows) {
+            dense_row(xr, w, b, yr);
+        }
+        return;
+    }
+    for yr in y[..rows * fan_out].chunks_exact_mut(fan_out) {
+        yr.copy_from_slice(b);
+    }
+    matmul_acc(x, rows, fan_in, w, fan_out, y);
+}
+
+/// Forward pass over `rows` observations (row-major in `obs`) into `out` (`rows x act`),
+/// no length checks. Returns nothing; `ws.batch` holds the hidden activations afterwards.
+pub(crate) fn forward_batched_unchecked(
+    shape: &MlpShape,
+    params: &[f32],
+    obs: &[f32],
+    rows: usize,
+    out: &mut [f32],
+    ws: &mut Workspace,
+) {
+    let width = shape.max_width() * rows;
+    let [a, b] = &mut ws.batch;
+    ensure(a, width);
+    ensure(b, width);
+    let last = shape.num_layers() - 1;
+    let (mut cur, mut next) = (a, b);
+    for (l, layer) in shape.layers().iter().enumerate() {
+        let input: &[f32] = if l == 0 { obs } else { &cur[..rows * layer.fan_in] };
+        let w = &params[layer.weights()];
+        let bias = &params[layer.biases()];
+        if l == last {
+            let y = &mut out[..rows * layer.fan_out];
+            dense_batch(input, rows, w, bias, y);
+            OUTPUT_ACTIVATION.apply(y);
+        } else {
+            let y = &mut next[..rows * layer.fan_out];
+            dense_batch(input, rows, w, bias, y);
+            shape.hidden().apply(y);
+            std::mem::swap(&mut cur, &mut next);
+        }
+    }
+}
+
+/// The policy's actions for `rows` observations: row t of `out` is `mu_theta(obs row t)`.
+pub fn forward_batched(
+    shape: &MlpShape,
+    params: &[f32],
+    obs: &[f32],
+    rows: usize,
+    out: &mut [f32],
+    ws: &mut Workspace,
+) -> Result<(), PolicyError> {
+    check_len("parameter vector", params.len(), shape.num_params())?;
+    check_len("observation rows", obs.len(), rows * shape.obs_dim())?;
+    check_len("action rows", out.len(), rows * shape.act_dim())?;
+    forward_batched_unchecked(shape, params, obs, rows, out, ws);
+    Ok(())
+}

@@ -1,0 +1,78 @@
+//! The policy fold of design.md §2: every policy is built from its seed chain by ONE
+//! f32 function.
+//!
+//! `theta_1 = init(seed_1)`, `theta_i = theta_(i-1) + m_i * d(seed_i)`, elementwise in f32
+//! (a multiply, then an add: Rust never fuses them). [`build_policy`] replays a whole chain
+//! through [`apply_mutation`], so a child built incrementally from a cached parent and the
+//! same child rebuilt from the root are bit-identical. (The authors summed the chain in
+//! f64 and cast once; the two agree up to f32 rounding.)
+
+use serde::{Deserialize, Serialize};
+
+use super::error::{PolicyError, check_len};
+use super::init::glorot_init;
+use super::noise::direction;
+use super::MlpShape;
+
+/// One step of a seed chain. For the first element, `seed` picks the initialisation and
+/// `magnitude` is ignored; afterwards `seed` picks the direction and `magnitude` scales it
+/// (safe mutation makes it negative: `-0.8^j * v`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Mutation {
+    pub seed: u32,
+    pub magnitude: f32,
+}
+
+impl Mutation {
+    pub fn new(seed: u32, magnitude: f32) -> Self {
+        Mutation { seed, magnitude }
+    }
+}
+
+/// Builds the parameters of `chain` into `out` (length `shape.num_params()`). An empty
+/// chain is the zero network (MCTSPO's root).
+pub fn build_policy(shape: &MlpShape, chain: &[Mutation], out: &mut [f32]) -> Result<(), PolicyError> {
+    check_len("parameter vector", out.len(), shape.num_params())?;
+    match chain.split_first() {
+        None => out.fill(0.0),
+        Some((first, rest)) => {
+            glorot_init(shape, first.seed, out)?;
+            for &m in rest {
+                apply_mutation(shape, out, m)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `theta += m.magnitude * d(m.seed)`, in place: the one mutation step of the fold.
+pub fn apply_mutation(shape: &MlpShape, theta: &mut [f32], m: Mutation) -> Result<(), PolicyError> {
+    check_len("parameter vector", theta.len(), shape.num_params())?;
+    add_scaled(theta, m.magnitude, direction(theta.len(), m.seed));
+    Ok(())
+}
+
+/// Writes `parent + m.magnitude * d(m.seed)` into `child` without touching the parent:
+/// the same arithmetic as [`apply_mutation`], so the bytes agree.
+pub fn mutate_into(
+    shape: &MlpShape,
+    parent: &[f32],
+    m: Mutation,
+    child: &mut [f32],
+) -> Result<(), PolicyError> {
+    check_len("parent parameter vector", parent.len(), shape.num_params())?;
+    check_len("child parameter vector", child.len(), shape.num_params())?;
+    let d = direction(parent.len(), m.seed);
+    for ((c, &p), &di) in child.iter_mut().zip(parent).zip(d) {
+        *c = p + m.magnitude * di;
+    }
+    Ok(())
+}
+
+/// The fold's arithmetic: `theta[i] = theta[i] + s * d[i]`.
+#[inline]
+fn add_scaled(theta: &mut [f32], s: f32, d: &[f32]) {
+    for (t, &di) in theta.iter_mut().zip(d) {
+        *t += s * di;
+    }
+}
