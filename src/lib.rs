@@ -8,16 +8,19 @@
 //! - [`policy`]: the deterministic MLP every search mutates, its seeded init and
 //!   mutation directions, and the one fold that builds a policy from its seed chain;
 //! - [`algos`]: MCTSPO, Deep GA with safe mutation, TRPO, and the safe mutation itself;
-//! - [`rollout`]: one episode of a policy on an env; [`record`]: the step budget and the
+//! - [`rollout`]: one episode of a policy on an env ([`rollout_csv`]: `mctspo rollout`,
+//!   a file of actions through a task); [`record`]: the step budget and the
 //!   learning-curve files;
 //! - [`sweep`] and [`report`]: grids of runs, Table 1, Figure 2 and the threshold check.
 #![deny(unsafe_code)]
 
 pub mod algos;
+pub mod atomic_write;
 pub mod bench;
 pub mod envs;
 pub mod policy;
 pub mod record;
 pub mod report;
 pub mod rollout;
+pub mod rollout_csv;
 pub mod sweep;

@@ -274,16 +274,68 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             print!("{}", mctspo::envs::registry::describe_all());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Rollout(_) | Command::Run(_) | Command::Sweep(_) | Command::Table(_) => {
+        Command::Rollout(a) => rollout(&a),
+        Command::Bench(a) => bench(&a),
+        Command::Run(_) | Command::Sweep(_) | Command::Table(_) => {
             bail!("this command is not built yet")
         }
-        Command::Plot(_) | Command::Check(_) | Command::Replay(_) | Command::Bench(_) => {
+        Command::Plot(_) | Command::Check(_) | Command::Replay(_) => {
             bail!("this command is not built yet")
         }
     }
 }
 
-#[allow(dead_code)]
+fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
+    use mctspo::rollout_csv::{read_actions, run_rollout};
+    let config = env_config(&a.env)?;
+    let actions = read_actions(&a.actions, &config)?;
+    match &a.out {
+        Some(path) => {
+            mctspo::atomic_write::write_atomically(path, |w| run_rollout(&config, &actions, w))
+                .with_context(|| format!("rollout to {}", path.display()))?;
+        }
+        None => {
+            let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+            run_rollout(&config, &actions, &mut w)?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn bench(a: &BenchArgs) -> Result<ExitCode> {
+    use mctspo::bench;
+    if !(a.seconds.is_finite() && a.seconds > 0.0) {
+        bail!("--seconds {}: expected a positive number of seconds", a.seconds);
+    }
+    let whats: Vec<&str> = match &a.what {
+        Some(w) if bench::WHATS.contains(&w.as_str()) => vec![w.as_str()],
+        Some(w) => bail!("unknown --what `{w}` (known: {})", bench::WHATS.join(", ")),
+        None => bench::WHATS.to_vec(),
+    };
+    let configs = match &a.env {
+        Some(name) => vec![mctspo::envs::EnvConfig::new(name, &[], None)?],
+        None => registry::all()
+            .iter()
+            .map(|s| mctspo::envs::EnvConfig::new(s.name, &[], None))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    for what in whats {
+        match what {
+            "env" => {
+                for config in &configs {
+                    for line in bench::env_lines(config, a.seconds)? {
+                        println!("{line}");
+                    }
+                }
+            }
+            // bench:what-dispatch (one arm per measurement as it is built)
+            other if a.what.is_some() => bail!("bench --what {other} is not built yet"),
+            _ => {}
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn env_config(a: &EnvArgs) -> Result<mctspo::envs::EnvConfig> {
     mctspo::envs::EnvConfig::from_strings(&a.env, &a.params, a.model.clone())
         .with_context(|| format!("env `{}`", a.env))

@@ -6,7 +6,9 @@
 //! nothing. The horizon belongs to the rollout, not to the env; `done` is the task's own
 //! termination (goal or failure).
 
+pub mod acrobot;
 pub mod error;
+pub mod mountain_car;
 pub mod registry;
 
 pub use error::EnvError;
