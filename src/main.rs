@@ -303,36 +303,9 @@ fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
 }
 
 fn bench(a: &BenchArgs) -> Result<ExitCode> {
-    use mctspo::bench;
-    if !(a.seconds.is_finite() && a.seconds > 0.0) {
-        bail!("--seconds {}: expected a positive number of seconds", a.seconds);
-    }
-    let whats: Vec<&str> = match &a.what {
-        Some(w) if bench::WHATS.contains(&w.as_str()) => vec![w.as_str()],
-        Some(w) => bail!("unknown --what `{w}` (known: {})", bench::WHATS.join(", ")),
-        None => bench::WHATS.to_vec(),
-    };
-    let configs = match &a.env {
-        Some(name) => vec![mctspo::envs::EnvConfig::new(name, &[], None)?],
-        None => registry::all()
-            .iter()
-            .map(|s| mctspo::envs::EnvConfig::new(s.name, &[], None))
-            .collect::<Result<Vec<_>, _>>()?,
-    };
-    for what in whats {
-        match what {
-            "env" => {
-                for config in &configs {
-                    for line in bench::env_lines(config, a.seconds)? {
-                        println!("{line}");
-                    }
-                }
-            }
-            // bench:what-dispatch (one arm per measurement as it is built)
-            other if a.what.is_some() => bail!("bench --what {other} is not built yet"),
-            _ => {}
-        }
-    }
+    mctspo::bench::run(a.what.as_deref(), a.env.as_deref(), a.seconds, &mut |line| {
+        println!("{line}")
+    })?;
     Ok(ExitCode::SUCCESS)
 }
 

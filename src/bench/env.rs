@@ -47,14 +47,20 @@ pub fn random_actions(act_dim: usize, rows: usize, seed: u64) -> Vec<f64> {
     (0..rows * act_dim).map(|_| rng.random_range(-1.0..=1.0)).collect()
 }
 
-/// Steps `config`'s task with pre-drawn random actions for about `seconds`.
+/// Steps `config`'s task with pre-drawn random actions for about `seconds` (at least one
+/// batch of 256 steps).
 pub fn bench_env(config: &EnvConfig, seconds: f64) -> Result<EnvBench, EnvError> {
     let mut env = config.build()?;
     let (obs_dim, act_dim) = (env.obs_dim(), env.act_dim());
     let horizon = config.horizon();
     let actions = random_actions(act_dim, ACTION_ROWS, ACTION_SEED);
     let mut obs = vec![0.0; obs_dim];
-    let budget = Duration::from_secs_f64(seconds.max(0.0));
+    // Never panics: NaN or a negative bound measures one batch, +inf runs on.
+    let budget = Duration::try_from_secs_f64(seconds).unwrap_or(if seconds > 0.0 {
+        Duration::MAX
+    } else {
+        Duration::ZERO
+    });
 
     let (mut steps, mut episodes, mut row) = (0u64, 0u64, 0usize);
     let mut t = horizon; // forces a reset first

@@ -1,20 +1,75 @@
 //! `mctspo bench`: throughput measurements printed as `key=value` lines (design.md §6).
 //!
+//! [`run`] validates the request and emits each line as soon as its measurement ends.
 //! [`env_lines`] picks the env measurement for a task: tasks with their own bench (extra
 //! keys such as the engine's share) get an arm there, every other task the generic
 //! [`env::bench_env`].
 
 pub mod env;
 
-use anyhow::Result;
+use thiserror::Error;
 
-use crate::envs::EnvConfig;
+use crate::envs::{EnvConfig, EnvError, registry};
 
 /// What `bench` can measure (`--what`).
 pub const WHATS: &[&str] = &["env", "policy", "mctspo", "deep-ga", "trpo"];
 
+#[derive(Debug, Error)]
+pub enum BenchError {
+    #[error("unknown --what `{what}` (known: {known})")]
+    UnknownWhat { what: String, known: String },
+    #[error("bench --what {what} is not built yet")]
+    NotBuilt { what: String },
+    #[error("--seconds {value}: expected a positive, finite number of seconds")]
+    BadSeconds { value: f64 },
+    #[error(transparent)]
+    Env(#[from] EnvError),
+}
+
+/// Runs the measurements `what` (all built ones if `None`) on task `env` (every
+/// registered task if `None`), each bounded by `seconds`, passing each line to `emit`.
+pub fn run(
+    what: Option<&str>,
+    env: Option<&str>,
+    seconds: f64,
+    emit: &mut dyn FnMut(&str),
+) -> Result<(), BenchError> {
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(BenchError::BadSeconds { value: seconds });
+    }
+    let whats: Vec<&str> = match what {
+        Some(w) if WHATS.contains(&w) => vec![w],
+        Some(w) => {
+            return Err(BenchError::UnknownWhat { what: w.to_string(), known: WHATS.join(", ") });
+        }
+        None => WHATS.to_vec(),
+    };
+    let configs = match env {
+        Some(name) => vec![EnvConfig::new(name, &[], None)?],
+        None => registry::all()
+            .iter()
+            .map(|s| EnvConfig::new(s.name, &[], None))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    for w in whats {
+        match w {
+            "env" => {
+                for config in &configs {
+                    for line in env_lines(config, seconds)? {
+                        emit(&line);
+                    }
+                }
+            }
+            // bench:what-dispatch: one arm per measurement as it is built.
+            other if what.is_some() => return Err(BenchError::NotBuilt { what: other.into() }),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// The `bench=env ...` line(s) for one task, each measurement bounded by `seconds`.
-pub fn env_lines(config: &EnvConfig, seconds: f64) -> Result<Vec<String>> {
+pub fn env_lines(config: &EnvConfig, seconds: f64) -> Result<Vec<String>, BenchError> {
     #[allow(clippy::match_single_binding)]
     match config.name() {
         // bench:env-dispatch: one arm per task with its own env bench, e.g.
