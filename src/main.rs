@@ -276,13 +276,36 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Run(args) => cmd_run(&args),
         Command::Replay(args) => cmd_replay(&args),
         Command::Sweep(args) => cmd_sweep(&args),
-        Command::Rollout(_) | Command::Table(_) => {
-            bail!("this command is not built yet")
-        }
-        Command::Plot(_) | Command::Check(_) | Command::Bench(_) => {
+        Command::Rollout(a) => rollout(&a),
+        Command::Bench(a) => bench(&a),
+        Command::Table(_) | Command::Plot(_) | Command::Check(_) => {
             bail!("this command is not built yet")
         }
     }
+}
+
+fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
+    use mctspo::rollout_csv::{read_actions, run_rollout};
+    let config = env_config(&a.env)?;
+    let actions = read_actions(&a.actions, &config)?;
+    match &a.out {
+        Some(path) => {
+            mctspo::atomic_write::write_atomically(path, |w| run_rollout(&config, &actions, w))
+                .with_context(|| format!("rollout to {}", path.display()))?;
+        }
+        None => {
+            let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+            run_rollout(&config, &actions, &mut w)?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn bench(a: &BenchArgs) -> Result<ExitCode> {
+    mctspo::bench::run(a.what.as_deref(), a.env.as_deref(), a.seconds, &mut |line| {
+        println!("{line}")
+    })?;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn env_config(a: &EnvArgs) -> Result<mctspo::envs::EnvConfig> {
