@@ -274,10 +274,42 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             print!("{}", mctspo::envs::registry::describe_all());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Rollout(_) | Command::Run(_) | Command::Sweep(_) | Command::Table(_) => {
+        Command::Table(a) => {
+            let format = mctspo::report::table::Format::parse(&a.format)?;
+            let records = mctspo::report::records::scan(&a.dir)?;
+            let table = mctspo::report::table::Table::from_records(&records);
+            print!("{}", table.render(format, a.stderr));
+            if format == mctspo::report::table::Format::Csv {
+                for line in &table.incomplete {
+                    eprintln!("note: incomplete run, not averaged: {line}");
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plot(a) => {
+            let records = mctspo::report::records::scan(&a.dir)?;
+            let figure = mctspo::report::plot::Figure::from_records(&records)?;
+            figure.write_svg(&a.out)?;
+            print!("{}", figure.describe());
+            println!("wrote {} ({} panels)", a.out.display(), figure.panels.len());
+            for name in &figure.incomplete {
+                eprintln!("note: incomplete run, not drawn: {name}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Check(a) => {
+            let records = mctspo::report::records::scan(&a.dir)?;
+            let report = mctspo::report::check::check(&records, &a.thresholds)?;
+            for name in &report.incomplete {
+                eprintln!("note: incomplete run, not averaged: {name}");
+            }
+            print!("{}", report.render());
+            Ok(if report.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
+        Command::Rollout(_) | Command::Run(_) | Command::Sweep(_) => {
             bail!("this command is not built yet")
         }
-        Command::Plot(_) | Command::Check(_) | Command::Replay(_) | Command::Bench(_) => {
+        Command::Replay(_) | Command::Bench(_) => {
             bail!("this command is not built yet")
         }
     }

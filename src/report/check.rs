@@ -1,0 +1,263 @@
+//! The CI regression check: final mean best returns against a thresholds file.
+//!
+//! The file is CSV with the header `env,algo,config,min_mean_best_return`; blank lines
+//! and lines starting with `#` are skipped; spaces around fields are ignored. Config `*` matches every config of that env and algo that has a complete
+//! run, and each must meet the minimum. A row that matches no complete run, or a file that
+//! is not of this form, is an error (exit 2 at the command line); a mean below its minimum
+//! is a shortfall (exit 1).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use super::records::RunRecord;
+use super::summary::Summary;
+
+#[derive(Debug, Error)]
+pub enum CheckError {
+    #[error("cannot read thresholds file {}: {reason}", path.display())]
+    Io { path: PathBuf, reason: String },
+    #[error("thresholds file {} line {line}: {message}", path.display())]
+    Malformed { path: PathBuf, line: u64, message: String },
+    #[error(
+        "thresholds file {} line {line}: env={env} algo={algo} config={config} matches no complete run",
+        path.display()
+    )]
+    Unmatched { path: PathBuf, line: u64, env: String, algo: String, config: String },
+}
+
+/// The header a thresholds file must start with.
+pub const THRESHOLD_COLUMNS: [&str; 4] = ["env", "algo", "config", "min_mean_best_return"];
+
+/// One row of a thresholds file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Threshold {
+    pub line: u64,
+    pub env: String,
+    pub algo: String,
+    /// A config label, or `*` for every config of `env` and `algo`.
+    pub config: String,
+    pub min: f64,
+}
+
+/// Reads and validates a thresholds file.
+pub fn read_thresholds(path: &Path) -> Result<Vec<Threshold>, CheckError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CheckError::Io { path: path.to_path_buf(), reason: e.to_string() })?;
+    parse_thresholds(path, &text)
+}
+
+fn fields(line: &str) -> Vec<&str> {
+    line.split(',').map(str::trim).collect()
+}
+
+/// Line-oriented on purpose (labels never hold a comma or quote, design.md §3), so every
+/// error names the file's own line number, blank and comment lines included.
+fn parse_thresholds(path: &Path, text: &str) -> Result<Vec<Threshold>, CheckError> {
+    let bad = |line: u64, message: String| CheckError::Malformed {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i as u64 + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let Some((header_line, header)) = lines.next() else {
+        return Err(bad(
+            1,
+            format!("empty: expected the header `{}`", THRESHOLD_COLUMNS.join(",")),
+        ));
+    };
+    if fields(header) != THRESHOLD_COLUMNS {
+        return Err(bad(
+            header_line,
+            format!("header `{header}`: expected `{}`", THRESHOLD_COLUMNS.join(",")),
+        ));
+    }
+    let mut rows = Vec::new();
+    for (line, text) in lines {
+        let f = fields(text);
+        if f.len() != THRESHOLD_COLUMNS.len() {
+            return Err(bad(line, format!("{} fields in `{text}`: expected 4", f.len())));
+        }
+        for (value, name) in f.iter().zip(THRESHOLD_COLUMNS).take(3) {
+            if value.is_empty() {
+                return Err(bad(line, format!("empty {name}")));
+            }
+        }
+        let min: f64 = f[3].parse().map_err(|_| {
+            bad(line, format!("min_mean_best_return `{}`: expected a number", f[3]))
+        })?;
+        if !min.is_finite() {
+            return Err(bad(line, format!("min_mean_best_return {min}: expected a finite number")));
+        }
+        rows.push(Threshold {
+            line,
+            env: f[0].to_string(),
+            algo: f[1].to_string(),
+            config: f[2].to_string(),
+            min,
+        });
+    }
+    if rows.is_empty() {
+        return Err(bad(header_line, "no threshold rows after the header".into()));
+    }
+    Ok(rows)
+}
+
+/// One (env, algo, config) compared with one threshold row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comparison {
+    pub env: String,
+    pub algo: String,
+    pub config: String,
+    /// Complete trials averaged.
+    pub n: usize,
+    pub mean: f64,
+    pub min: f64,
+    /// The thresholds file line it came from.
+    pub line: u64,
+}
+
+impl Comparison {
+    pub fn passed(&self) -> bool {
+        self.mean >= self.min
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckReport {
+    pub thresholds: usize,
+    pub comparisons: Vec<Comparison>,
+    /// Runs of a checked env and algo that are not complete (not averaged).
+    pub incomplete: Vec<String>,
+}
+
+impl CheckReport {
+    pub fn passed(&self) -> bool {
+        self.comparisons.iter().all(Comparison::passed)
+    }
+
+    /// The shortfalls (one line each) and a closing line, or one OK line.
+    pub fn render(&self) -> String {
+        let total = self.comparisons.len();
+        let failed: Vec<&Comparison> = self.comparisons.iter().filter(|c| !c.passed()).collect();
+        let mut s = String::new();
+        for c in &failed {
+            let _ = writeln!(
+                s,
+                "FAIL env={} algo={} config={}: mean best return {} over {} trial{} is below {} (thresholds line {})",
+                c.env,
+                c.algo,
+                c.config,
+                c.mean,
+                c.n,
+                if c.n == 1 { "" } else { "s" },
+                c.min,
+                c.line
+            );
+        }
+        if failed.is_empty() {
+            let _ = writeln!(
+                s,
+                "OK: {total} configs met the minimums of {} threshold rows",
+                self.thresholds
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "check failed: {} of {total} configs below their minimum",
+                failed.len()
+            );
+        }
+        s
+    }
+}
+
+/// Compares the records with the thresholds file at `path`.
+pub fn check(records: &[RunRecord], path: &Path) -> Result<CheckReport, CheckError> {
+    let thresholds = read_thresholds(path)?;
+    compare(records, path, &thresholds)
+}
+
+fn compare(
+    records: &[RunRecord],
+    path: &Path,
+    thresholds: &[Threshold],
+) -> Result<CheckReport, CheckError> {
+    let summary = Summary::new(records);
+    let mut comparisons = Vec::new();
+    let mut incomplete = Vec::new();
+    for t in thresholds {
+        let mut matched = 0;
+        for g in summary.groups.iter().filter(|g| {
+            g.env == t.env && g.algo == t.algo && (t.config == "*" || g.config == t.config)
+        }) {
+            for r in &g.incomplete {
+                let name = r.name();
+                if !incomplete.contains(&name) {
+                    incomplete.push(name);
+                }
+            }
+            let Some(mean) = g.mean() else { continue };
+            matched += 1;
+            comparisons.push(Comparison {
+                env: g.env.to_string(),
+                algo: g.algo.to_string(),
+                config: g.config.to_string(),
+                n: g.complete.len(),
+                mean,
+                min: t.min,
+                line: t.line,
+            });
+        }
+        if matched == 0 {
+            return Err(CheckError::Unmatched {
+                path: path.to_path_buf(),
+                line: t.line,
+                env: t.env.clone(),
+                algo: t.algo.clone(),
+                config: t.config.clone(),
+            });
+        }
+    }
+    Ok(CheckReport { thresholds: thresholds.len(), comparisons, incomplete })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Vec<Threshold>, CheckError> {
+        parse_thresholds(Path::new("t.csv"), text)
+    }
+
+    #[test]
+    fn comments_blank_lines_and_spaces_are_accepted() {
+        let t = parse(
+            "# CI minimums\nenv,algo,config,min_mean_best_return\n\n acrobot , mctspo , * , 0.25\nant,trpo,kl0.1,-20\n",
+        )
+        .unwrap();
+        assert_eq!(t.len(), 2);
+        assert_eq!((t[0].env.as_str(), t[0].config.as_str(), t[0].min), ("acrobot", "*", 0.25));
+        assert_eq!((t[0].line, t[1].line), (4, 5));
+        assert_eq!(t[1].min, -20.0);
+    }
+
+    #[test]
+    fn malformed_files_name_the_line() {
+        let line_of = |text: &str| match parse(text) {
+            Err(CheckError::Malformed { line, .. }) => line,
+            other => panic!("expected Malformed, got {other:?}"),
+        };
+        assert_eq!(line_of("env,algo,config,min\nacrobot,mctspo,*,1\n"), 1);
+        assert_eq!(line_of("env,algo,config,min_mean_best_return\nacrobot,mctspo,*,high\n"), 2);
+        assert_eq!(line_of("env,algo,config,min_mean_best_return\nacrobot,mctspo,*\n"), 2);
+        assert_eq!(line_of("env,algo,config,min_mean_best_return\nacrobot,,*,1\n"), 2);
+        assert_eq!(line_of("env,algo,config,min_mean_best_return\nacrobot,mctspo,*,NaN\n"), 2);
+        assert_eq!(line_of("env,algo,config,min_mean_best_return\n"), 1);
+    }
+}

@@ -1,0 +1,288 @@
+//! Reading a sweep directory: every per-run record (`trial-<k>.json`) and, on demand, its
+//! learning curve (`trial-<k>.csv`), as design.md §3 lays them out:
+//! `<out>/<env>/<algo>-<config>/trial-<k>.{json,csv}`.
+//!
+//! Every `.json` file under the directory is a run record; `.sweep/` (and any other
+//! directory whose name starts with a dot) and `*.tmp` files are skipped. A record whose
+//! place in the tree disagrees with its own keys is an error, so every run has exactly
+//! one (env, algo, config, trial).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use thiserror::Error;
+
+use super::order;
+
+#[derive(Debug, Error)]
+pub enum RecordError {
+    #[error("cannot read {}: {reason}", path.display())]
+    Io { path: PathBuf, reason: String },
+    #[error("{}: not a valid run record: {reason}", path.display())]
+    Json { path: PathBuf, reason: String },
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
+    #[error("{}: line {line}: {message}", path.display())]
+    Curve { path: PathBuf, line: u64, message: String },
+    #[error("no run records (<env>/<algo>-<config>/trial-<k>.json) under {}", dir.display())]
+    Empty { dir: PathBuf },
+}
+
+/// Whether the run finished. Only complete runs are averaged, checked or plotted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    Running,
+    Complete,
+}
+
+/// One run's record: the keys the reports use, plus where its files are.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunRecord {
+    pub env: String,
+    pub algo: String,
+    pub config: String,
+    pub trial: u32,
+    pub status: Status,
+    /// Env steps used so far (the final count for a complete run).
+    pub env_steps: u64,
+    /// The run's step cap.
+    pub budget: u64,
+    /// The best single-episode return found; `None` before any episode finished
+    /// (a complete run always has one).
+    pub best_return: Option<f64>,
+    pub json_path: PathBuf,
+    pub csv_path: PathBuf,
+}
+
+impl RunRecord {
+    pub fn is_complete(&self) -> bool {
+        self.status == Status::Complete
+    }
+
+    /// `env algo-config trial-k`: how notes name a run (no path).
+    pub fn name(&self) -> String {
+        format!("{} {}-{} trial-{}", self.env, self.algo, self.config, self.trial)
+    }
+}
+
+/// One learning-curve row: the best return known after `env_steps` steps (`None` before
+/// the first episode finished).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    pub env_steps: u64,
+    pub best_return: Option<f64>,
+}
+
+/// The JSON keys the reports read; every other key of the record is left alone.
+#[derive(Deserialize)]
+struct RawRecord {
+    env: String,
+    algo: String,
+    config_label: String,
+    trial: u32,
+    status: String,
+    env_steps: u64,
+    budget: u64,
+    best_return: Option<f64>,
+}
+
+/// Every run record under `dir`, sorted by env, algo, config (the report order) and trial.
+pub fn scan(dir: &Path) -> Result<Vec<RunRecord>, RecordError> {
+    let meta = fs::metadata(dir)
+        .map_err(|e| RecordError::Io { path: dir.to_path_buf(), reason: e.to_string() })?;
+    if !meta.is_dir() {
+        return Err(RecordError::Invalid {
+            path: dir.to_path_buf(),
+            message: "not a directory (expected a sweep or run output directory)".into(),
+        });
+    }
+    let mut files = Vec::new();
+    collect_json(dir, &mut files)?;
+    let mut records = Vec::with_capacity(files.len());
+    for f in files {
+        records.push(parse_record(&f)?);
+    }
+    if records.is_empty() {
+        return Err(RecordError::Empty { dir: dir.to_path_buf() });
+    }
+    records.sort_by(|a, b| {
+        order::cmp_env(&a.env, &b.env)
+            .then_with(|| order::cmp_algo(&a.algo, &b.algo))
+            .then_with(|| order::cmp_config(&a.config, &b.config))
+            .then_with(|| a.trial.cmp(&b.trial))
+    });
+    // Two copies of one run (say, a sweep copied inside another) would be averaged twice.
+    for pair in records.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        if (&a.env, &a.algo, &a.config, a.trial) == (&b.env, &b.algo, &b.config, b.trial) {
+            return Err(RecordError::Invalid {
+                path: b.json_path.clone(),
+                message: format!("the same run as {}", a.json_path.display()),
+            });
+        }
+    }
+    Ok(records)
+}
+
+fn collect_json(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), RecordError> {
+    let io = |e: std::io::Error| RecordError::Io { path: dir.to_path_buf(), reason: e.to_string() };
+    let mut entries = Vec::new();
+    for entry in fs::read_dir(dir).map_err(io)? {
+        entries.push(entry.map_err(io)?.path());
+    }
+    entries.sort();
+    for path in entries {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if name.starts_with('.') || name.ends_with(".tmp") {
+            continue;
+        }
+        let meta = fs::metadata(&path)
+            .map_err(|e| RecordError::Io { path: path.clone(), reason: e.to_string() })?;
+        if meta.is_dir() {
+            collect_json(&path, out)?;
+        } else if name.ends_with(".json") {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
+
+fn parse_record(path: &Path) -> Result<RunRecord, RecordError> {
+    let text = fs::read_to_string(path)
+        .map_err(|e| RecordError::Io { path: path.to_path_buf(), reason: e.to_string() })?;
+    let raw: RawRecord = serde_json::from_str(&text)
+        .map_err(|e| RecordError::Json { path: path.to_path_buf(), reason: e.to_string() })?;
+    let invalid = |message: String| RecordError::Invalid { path: path.to_path_buf(), message };
+    let status = match raw.status.as_str() {
+        "running" => Status::Running,
+        "complete" => Status::Complete,
+        other => return Err(invalid(format!("status `{other}`: expected running or complete"))),
+    };
+    if raw.budget == 0 {
+        return Err(invalid("budget 0: expected a step cap >= 1".into()));
+    }
+    if let Some(b) = raw.best_return {
+        if !b.is_finite() {
+            return Err(invalid(format!("best_return {b}: expected a finite number")));
+        }
+    } else if status == Status::Complete {
+        return Err(invalid("a complete run has best_return null".into()));
+    }
+    // The record must sit where its own keys say: <env>/<algo>-<config>/trial-<k>.json.
+    let expected: PathBuf = [
+        raw.env.clone(),
+        format!("{}-{}", raw.algo, raw.config_label),
+        format!("trial-{}.json", raw.trial),
+    ]
+    .iter()
+    .collect();
+    // (DIR may also be one env's or one run's directory: only the tail has to match.)
+    if !path.ends_with(&expected) {
+        return Err(invalid(format!(
+            "its keys (env {}, algo {}, config_label {}, trial {}) say it belongs at {}",
+            raw.env,
+            raw.algo,
+            raw.config_label,
+            raw.trial,
+            expected.display()
+        )));
+    }
+    Ok(RunRecord {
+        csv_path: path.with_extension("csv"),
+        json_path: path.to_path_buf(),
+        env: raw.env,
+        algo: raw.algo,
+        config: raw.config_label,
+        trial: raw.trial,
+        status,
+        env_steps: raw.env_steps,
+        budget: raw.budget,
+        best_return: raw.best_return,
+    })
+}
+
+/// The columns every curve file has, in this order.
+pub const CURVE_COLUMNS: [&str; 8] =
+    ["env", "algo", "config", "trial", "env_steps", "episodes", "best_return", "wall_s"];
+
+/// Reads a run's curve, checking that it belongs to the run, that env steps never go
+/// back, that the best return never drops, and (for a complete run) that the last row
+/// agrees with the record's `best_return`.
+pub fn read_curve(record: &RunRecord) -> Result<Vec<CurvePoint>, RecordError> {
+    let path = &record.csv_path;
+    let at = |line: u64, message: String| RecordError::Curve { path: path.clone(), line, message };
+    let text = fs::read_to_string(path)
+        .map_err(|e| RecordError::Io { path: path.clone(), reason: e.to_string() })?;
+    let mut reader = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| at(1, e.to_string()))?.clone();
+    let header: Vec<&str> = header.iter().collect();
+    if header != CURVE_COLUMNS {
+        return Err(at(
+            1,
+            format!("header `{}`: expected `{}`", header.join(","), CURVE_COLUMNS.join(",")),
+        ));
+    }
+    let trial = record.trial.to_string();
+    let mut points: Vec<CurvePoint> = Vec::new();
+    for row in reader.records() {
+        let row = row.map_err(|e| at(e.position().map_or(0, |p| p.line()), e.to_string()))?;
+        let line = row.position().map_or(0, |p| p.line());
+        for (i, want) in [&record.env, &record.algo, &record.config, &trial].into_iter().enumerate()
+        {
+            if &row[i] != want {
+                return Err(at(
+                    line,
+                    format!("{} `{}` but the run record says `{want}`", CURVE_COLUMNS[i], &row[i]),
+                ));
+            }
+        }
+        let env_steps: u64 = row[4]
+            .parse()
+            .map_err(|_| at(line, format!("env_steps `{}`: expected a whole number", &row[4])))?;
+        let best_return = match row[6].trim() {
+            "" => None,
+            s => {
+                let v: f64 = s
+                    .parse()
+                    .map_err(|_| at(line, format!("best_return `{s}`: expected a number")))?;
+                // -inf / NaN stand for "no episode yet" as an empty cell does.
+                v.is_finite().then_some(v)
+            }
+        };
+        if let Some(prev) = points.last() {
+            if env_steps < prev.env_steps {
+                return Err(at(
+                    line,
+                    format!("env_steps {env_steps} after {}: steps never go back", prev.env_steps),
+                ));
+            }
+            match (prev.best_return, best_return) {
+                (Some(p), Some(b)) if b < p => {
+                    return Err(at(line, format!("best_return {b} after {p}: a best never drops")));
+                }
+                (Some(p), None) => {
+                    return Err(at(line, format!("best_return missing after {p}")));
+                }
+                _ => {}
+            }
+        }
+        points.push(CurvePoint { env_steps, best_return });
+    }
+    if record.is_complete() {
+        let last = points.last().and_then(|p| p.best_return);
+        let want = record.best_return.unwrap_or(f64::NAN);
+        let agrees = last.is_some_and(|l| (l - want).abs() <= 1e-9 * want.abs().max(1.0));
+        if !agrees {
+            return Err(RecordError::Invalid {
+                path: path.clone(),
+                message: format!(
+                    "last best_return {} disagrees with {} (best_return {want})",
+                    last.map_or("(none)".to_string(), |l| l.to_string()),
+                    record.json_path.display()
+                ),
+            });
+        }
+    }
+    Ok(points)
+}

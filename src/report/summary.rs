@@ -1,0 +1,124 @@
+//! Runs grouped by (env, algo, config): the final best returns of the complete trials and
+//! the trials still running. Table, plot and check all read their numbers from here, so
+//! "best config" and "mean best return" mean the same thing in all three.
+
+use super::records::RunRecord;
+use super::stats;
+
+/// One (env, algo, config) cell.
+#[derive(Clone, Debug)]
+pub struct Group<'a> {
+    pub env: &'a str,
+    pub algo: &'a str,
+    pub config: &'a str,
+    /// Complete trials, by trial index.
+    pub complete: Vec<&'a RunRecord>,
+    /// Trials not complete, by trial index: named in notes, never averaged.
+    pub incomplete: Vec<&'a RunRecord>,
+}
+
+impl Group<'_> {
+    /// The final best return of each complete trial, by trial index.
+    pub fn finals(&self) -> Vec<f64> {
+        // A complete record always carries a best return (records::scan checks it).
+        self.complete.iter().filter_map(|r| r.best_return).collect()
+    }
+
+    /// Mean final best return over the complete trials.
+    pub fn mean(&self) -> Option<f64> {
+        stats::mean(&self.finals())
+    }
+
+    pub fn std_error(&self) -> Option<f64> {
+        stats::std_error(&self.finals())
+    }
+}
+
+/// All groups, in report order (records arrive sorted from `records::scan`).
+#[derive(Clone, Debug)]
+pub struct Summary<'a> {
+    pub groups: Vec<Group<'a>>,
+}
+
+impl<'a> Summary<'a> {
+    /// Groups `records`, which must be in report order (as `records::scan` returns them).
+    pub fn new(records: &'a [RunRecord]) -> Self {
+        let mut groups: Vec<Group<'a>> = Vec::new();
+        for r in records {
+            let same = groups.last().is_some_and(|g| {
+                g.env == r.env.as_str() && g.algo == r.algo.as_str() && g.config == r.config
+            });
+            if !same {
+                groups.push(Group {
+                    env: &r.env,
+                    algo: &r.algo,
+                    config: &r.config,
+                    complete: Vec::new(),
+                    incomplete: Vec::new(),
+                });
+            }
+            let g = groups.last_mut().expect("just pushed");
+            if r.is_complete() { g.complete.push(r) } else { g.incomplete.push(r) }
+        }
+        Summary { groups }
+    }
+
+    /// The env labels present, in report order.
+    pub fn envs(&self) -> Vec<&'a str> {
+        let mut v: Vec<&'a str> = Vec::new();
+        for g in &self.groups {
+            if v.last() != Some(&g.env) {
+                v.push(g.env);
+            }
+        }
+        v
+    }
+
+    /// The (algo, config) rows present in any env, in report order.
+    pub fn rows(&self) -> Vec<(&'a str, &'a str)> {
+        let mut v: Vec<(&'a str, &'a str)> =
+            self.groups.iter().map(|g| (g.algo, g.config)).collect();
+        v.sort_by(|a, b| {
+            super::order::cmp_algo(a.0, b.0).then_with(|| super::order::cmp_config(a.1, b.1))
+        });
+        v.dedup();
+        v
+    }
+
+    pub fn get(&self, env: &str, algo: &str, config: &str) -> Option<&Group<'a>> {
+        self.groups.iter().find(|g| g.env == env && g.algo == algo && g.config == config)
+    }
+
+    /// The algorithms present in `env`, in report order.
+    pub fn algos_in(&self, env: &str) -> Vec<&'a str> {
+        let mut v: Vec<&'a str> = Vec::new();
+        for g in self.groups.iter().filter(|g| g.env == env) {
+            if v.last() != Some(&g.algo) {
+                v.push(g.algo);
+            }
+        }
+        v
+    }
+
+    /// The highest mean final best return of `algo` in `env` over its configs with a
+    /// complete trial; `None` if it has none.
+    pub fn best_mean(&self, env: &str, algo: &str) -> Option<f64> {
+        self.groups
+            .iter()
+            .filter(|g| g.env == env && g.algo == algo)
+            .filter_map(|g| g.mean())
+            .max_by(f64::total_cmp)
+    }
+
+    /// The config of `algo` with the highest mean final best return in `env`; on a tie
+    /// the first in report order.
+    pub fn best_group(&self, env: &str, algo: &str) -> Option<&Group<'a>> {
+        let best = self.best_mean(env, algo)?;
+        self.groups.iter().find(|g| g.env == env && g.algo == algo && g.mean() == Some(best))
+    }
+
+    /// Every run that is not complete, in report order.
+    pub fn incomplete(&self) -> impl Iterator<Item = &'a RunRecord> + '_ {
+        self.groups.iter().flat_map(|g| g.incomplete.iter().copied())
+    }
+}
