@@ -202,6 +202,13 @@ fn format_steps(v: f64) -> String {
     format!("{s}{unit}")
 }
 
+/// A y tick: at most three decimals, trailing zeros dropped (500, 0.25, -0.2).
+fn format_tick(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
 const PANEL_W: u32 = 520;
 const PANEL_H: u32 = 380;
 
@@ -237,6 +244,9 @@ fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>
             .x_labels(6)
             .y_labels(6)
             .x_label_formatter(&|v| format_steps(*v))
+            .y_label_formatter(&|v| format_tick(*v))
+            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", 12))
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
         for s in &panel.series {
@@ -263,7 +273,8 @@ fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
+            // Best-so-far curves rise, so the upper left is usually empty.
+            .position(SeriesLabelPosition::UpperLeft)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.5))
             .label_font(("sans-serif", 13))
@@ -315,5 +326,8 @@ mod tests {
         assert_eq!(format_steps(2_500_000.0), "2.5M");
         assert_eq!(format_steps(25_000.0), "25k");
         assert_eq!(format_steps(500.0), "500");
+        assert_eq!(format_tick(500.0), "500");
+        assert_eq!(format_tick(-0.2), "-0.2");
+        assert_eq!(format_tick(-0.00001), "0");
     }
 }
