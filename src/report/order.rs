@@ -13,8 +13,8 @@ use std::cmp::Ordering;
 pub const ENV_ORDER: [&str; 6] =
     ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
 
-/// The algorithm families in report order.
-pub const ALGO_ORDER: [&str; 3] = ["mctspo", "deep-ga", "trpo"];
+/// The algorithm families in report order: the order the algorithm configs list them.
+pub use crate::algos::config::ALGO_NAMES as ALGO_ORDER;
 
 fn rank(list: &[&str], name: &str) -> usize {
     list.iter().position(|n| *n == name).unwrap_or(list.len())
