@@ -26,7 +26,7 @@ enum Command {
     /// Run a file of actions through a task and print every step.
     Rollout(RolloutArgs),
     /// One run of one algorithm on one task.
-    Run(RunArgs),
+    Run(Box<RunArgs>),
     /// A grid of runs (presets table1 and quick).
     Sweep(SweepArgs),
     /// Table 1 from a sweep directory.

@@ -27,8 +27,10 @@ fn curve_without_wall(path: &Path) -> String {
 #[test]
 fn same_seed_same_curve_bytes() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    let sa = run(&spec("acrobot", 20_000, 7, a.path(), AlgoSettings::default()), &NoProgress).unwrap();
-    let sb = run(&spec("acrobot", 20_000, 7, b.path(), AlgoSettings::default()), &NoProgress).unwrap();
+    let sa =
+        run(&spec("acrobot", 20_000, 7, a.path(), AlgoSettings::default()), &NoProgress).unwrap();
+    let sb =
+        run(&spec("acrobot", 20_000, 7, b.path(), AlgoSettings::default()), &NoProgress).unwrap();
     assert_eq!(sa.env_steps, sb.env_steps);
     assert_eq!(sa.best_return.to_bits(), sb.best_return.to_bits());
     let rel = "acrobot/mctspo-k0.5_a0.5_c1.414/trial-7.csv";
@@ -46,7 +48,8 @@ fn same_seed_same_curve_bytes() {
 #[test]
 fn the_budget_is_a_cap_checked_between_episodes() {
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&spec("mountain-car", 1_050, 0, dir.path(), AlgoSettings::default()), &NoProgress).unwrap();
+    let s = run(&spec("mountain-car", 1_050, 0, dir.path(), AlgoSettings::default()), &NoProgress)
+        .unwrap();
     // Episodes are at most 100 steps: the run stops at the first episode boundary at or
     // past the cap, so it overshoots by less than one episode.
     assert!(s.env_steps >= 1_050 && s.env_steps < 1_150, "{}", s.env_steps);
@@ -55,8 +58,13 @@ fn the_budget_is_a_cap_checked_between_episodes() {
 #[test]
 fn replay_equals_the_record_through_the_binary() {
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&spec("mountain-car", 30_000, 3, dir.path(), AlgoSettings::default()), &NoProgress).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_mctspo")).arg("replay").arg(&s.json_path).output().unwrap();
+    let s = run(&spec("mountain-car", 30_000, 3, dir.path(), AlgoSettings::default()), &NoProgress)
+        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
+        .arg("replay")
+        .arg(&s.json_path)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert_eq!(stdout.lines().next().unwrap(), format!("return={}", s.best_return));
@@ -66,7 +74,8 @@ fn replay_equals_the_record_through_the_binary() {
     v["best_return"] = serde_json::json!(s.best_return + 0.5);
     let tampered = dir.path().join("tampered.json");
     std::fs::write(&tampered, serde_json::to_string(&v).unwrap()).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_mctspo")).arg("replay").arg(&tampered).output().unwrap();
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_mctspo")).arg("replay").arg(&tampered).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
 }
 
@@ -75,7 +84,8 @@ fn reaches_the_mountain_car_goal() {
     // Seed 3 first reached the goal at about 24,500 env steps when measured (all of seeds
     // 0-9 succeed within 250,000 steps); 60,000 leaves room.
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&spec("mountain-car", 60_000, 3, dir.path(), AlgoSettings::default()), &NoProgress).unwrap();
+    let s = run(&spec("mountain-car", 60_000, 3, dir.path(), AlgoSettings::default()), &NoProgress)
+        .unwrap();
     assert!(s.best_return >= 0.9, "best return {}", s.best_return);
 }
 
@@ -84,7 +94,8 @@ fn records_say_what_ran() {
     let dir = tempfile::tempdir().unwrap();
     let settings = AlgoSettings { q0: Some("neg-inf".into()), ..Default::default() };
     let s = run(&spec("acrobot", 5_000, 1, dir.path(), settings), &NoProgress).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&s.json_path).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&s.json_path).unwrap()).unwrap();
     assert_eq!(v["status"], "complete");
     assert_eq!(v["config_label"], "k0.5_a0.5_c1.414_q0neg-inf");
     assert_eq!(v["config"]["q0"], "neg-inf");

@@ -108,9 +108,22 @@ impl GaWorker {
 
 /// The parents of the next generation's slots: slots 0..T-1 take the top T in rank
 /// order, later slots a parent drawn uniformly from the top T.
-pub fn assign_parents(ranked: &[usize], population: usize, truncation: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+pub fn assign_parents(
+    ranked: &[usize],
+    population: usize,
+    truncation: usize,
+    rng: &mut ChaCha8Rng,
+) -> Vec<usize> {
     (0..population)
-        .map(|slot| if slot < truncation { ranked[slot] } else { ranked[rng.random_range(0..truncation)] })
+        .map(
+            |slot| {
+                if slot < truncation {
+                    ranked[slot]
+                } else {
+                    ranked[rng.random_range(0..truncation)]
+                }
+            },
+        )
         .collect()
 }
 
@@ -200,7 +213,9 @@ pub fn evolve(
                 .enumerate()
                 .map(|(j, ep)| {
                     let i = start + j;
-                    workers.with(|w| w.evaluate(&params[i * np..(i + 1) * np], cfg.episodes_per_eval, ep))
+                    workers.with(|w| {
+                        w.evaluate(&params[i * np..(i + 1) * np], cfg.episodes_per_eval, ep)
+                    })
                 })
                 .collect();
             for (j, counts) in wave.into_iter().enumerate() {
@@ -227,7 +242,8 @@ pub fn evolve(
         // Selection and the seeds of the next generation, drawn in slot order.
         let ranked = rank(&fitness);
         let parents = assign_parents(&ranked, pop, cfg.truncation, &mut rng);
-        let seeds: Vec<u32> = (0..pop).map(|s| if s < cfg.elites { 0 } else { rng.random::<u32>() }).collect();
+        let seeds: Vec<u32> =
+            (0..pop).map(|s| if s < cfg.elites { 0 } else { rng.random::<u32>() }).collect();
         let made: Vec<Result<Option<SafeMutationOutcome>, RunError>> = next_params
             .par_chunks_mut(np)
             .enumerate()
@@ -238,7 +254,8 @@ pub fn evolve(
                     out.copy_from_slice(parent);
                     return Ok(None);
                 }
-                let o = workers.with(|w| w.magnitude(&shape, parent, &episodes[p], seeds[slot], cfg.dmax))?;
+                let o = workers
+                    .with(|w| w.magnitude(&shape, parent, &episodes[p], seeds[slot], cfg.dmax))?;
                 mutate_into(&shape, parent, o.mutation(), out).map_err(policy_err)?;
                 Ok(Some(o))
             })

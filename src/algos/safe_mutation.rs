@@ -20,7 +20,9 @@
 
 use serde::Serialize;
 
-use crate::policy::{Jvp, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into};
+use crate::policy::{
+    Jvp, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into,
+};
 use crate::rollout::Episode;
 
 /// Backtracking ratio.
@@ -45,11 +47,7 @@ impl<'a> ParentBatch<'a> {
         ParentBatch { obs, actions, steps }
     }
     pub fn from_episode(ep: &'a Episode) -> Self {
-        ParentBatch {
-            obs: &ep.obs,
-            actions: &ep.actions,
-            steps: ep.len(),
-        }
+        ParentBatch { obs: &ep.obs, actions: &ep.actions, steps: ep.len() }
     }
 }
 
@@ -96,11 +94,7 @@ impl SafeMutationWorkspace {
 
 fn check_batch(shape: &MlpShape, parent: &[f32], batch: &ParentBatch) -> Result<(), PolicyError> {
     let len = |what, got, expected| {
-        if got == expected {
-            Ok(())
-        } else {
-            Err(PolicyError::Length { what, got, expected })
-        }
+        if got == expected { Ok(()) } else { Err(PolicyError::Length { what, got, expected }) }
     };
     len("parameter vector", parent.len(), shape.num_params())?;
     if batch.steps == 0 {

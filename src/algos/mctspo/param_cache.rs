@@ -74,12 +74,8 @@ impl ParamCache {
             self.slot_of.insert(node, s);
             s
         } else {
-            let (s, _) = self
-                .last_used
-                .iter()
-                .enumerate()
-                .min_by_key(|&(_, t)| *t)
-                .expect("capacity >= 1");
+            let (s, _) =
+                self.last_used.iter().enumerate().min_by_key(|&(_, t)| *t).expect("capacity >= 1");
             self.slot_of.remove(&self.owner[s]);
             self.owner[s] = node;
             self.slot_of.insert(node, s);
@@ -91,7 +87,9 @@ impl ParamCache {
 
     /// Heap bytes held by the cache.
     pub fn heap_bytes(&self) -> usize {
-        self.storage.capacity() * 4 + self.owner.capacity() * 4 + self.last_used.capacity() * 8
+        self.storage.capacity() * 4
+            + self.owner.capacity() * 4
+            + self.last_used.capacity() * 8
             + self.slot_of.capacity() * 16
     }
 }
@@ -103,7 +101,10 @@ mod tests {
     fn id(tree: &mut super::super::tree::Tree, n: usize) -> Vec<NodeId> {
         (0..n)
             .map(|i| {
-                tree.add_child(NodeId::ROOT, super::super::tree::TreeAction { seed: i as u32, magnitude: 1.0 })
+                tree.add_child(
+                    NodeId::ROOT,
+                    super::super::tree::TreeAction { seed: i as u32, magnitude: 1.0 },
+                )
             })
             .collect()
     }

@@ -48,8 +48,14 @@ pub fn run_mctspo(
     let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
     let mut scratch = SearchScratch::default();
-    let mut ev =
-        PolicyEvaluator::new(shape, runner, &mut recorder, spec.seed, cfg.dmax, DEFAULT_CACHE_BYTES);
+    let mut ev = PolicyEvaluator::new(
+        shape,
+        runner,
+        &mut recorder,
+        spec.seed,
+        cfg.dmax,
+        DEFAULT_CACHE_BYTES,
+    );
     let mut iterations: u64 = 0;
     loop {
         match iterate(&mut tree, &params, &mut ev, &mut scratch)? {

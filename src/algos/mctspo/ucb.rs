@@ -36,7 +36,7 @@ mod tests {
     #[test]
     fn score_matches_hand_computation() {
         // Q = 0.2, c = 1.414, N(s) = 10, N(s,a) = 3: 0.2 + 1.414 sqrt(ln 10 / 3)
-        let expected = 0.2 + 1.414 * (2.302_585_092_994_046_f64 / 3.0).sqrt();
+        let expected = 0.2 + 1.414 * (std::f64::consts::LN_10 / 3.0).sqrt();
         assert!((ucb_score(0.2, 1.414, 10, 3) - expected).abs() < 1e-15);
     }
 
