@@ -5,7 +5,9 @@
 //! keys such as the engine's share) get an arm there, every other task the generic
 //! [`env::bench_env`].
 
+pub mod deep_ga;
 pub mod env;
+pub mod mctspo;
 
 use thiserror::Error;
 
@@ -24,6 +26,8 @@ pub enum BenchError {
     BadSeconds { value: f64 },
     #[error(transparent)]
     Env(#[from] EnvError),
+    #[error("{0}")]
+    Run(String),
 }
 
 /// Runs the measurements `what` (all built ones if `None`) on task `env` (every
@@ -58,6 +62,16 @@ pub fn run(
                     for line in env_lines(config, seconds)? {
                         emit(&line);
                     }
+                }
+            }
+            "mctspo" | "deep-ga" => {
+                for config in &configs {
+                    let line = if w == "mctspo" {
+                        mctspo::bench_mctspo(config, seconds)?
+                    } else {
+                        deep_ga::bench_deep_ga(config, seconds)?
+                    };
+                    emit(&line);
                 }
             }
             // bench:what-dispatch: one arm per measurement as it is built.

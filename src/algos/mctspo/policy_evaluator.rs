@@ -50,6 +50,8 @@ pub struct PolicyEvaluator<'r, 'p> {
     pub times: EvaluatorTimes,
     pub safe_mutation_failures: u64,
     pub safe_mutations: u64,
+    /// Divergence evaluations made by the line searches.
+    pub safe_mutation_tries: u64,
 }
 
 /// 64 MiB of cached parameters: about 1,400 nodes of the paper's networks.
@@ -82,6 +84,7 @@ impl<'r, 'p> PolicyEvaluator<'r, 'p> {
             times: EvaluatorTimes::default(),
             safe_mutation_failures: 0,
             safe_mutations: 0,
+            safe_mutation_tries: 0,
             shape,
             runner,
             recorder,
@@ -177,6 +180,7 @@ impl<'r, 'p> PolicyEvaluator<'r, 'p> {
         self.times.safe_mutation += t0.elapsed();
         for ((c, &seed), o) in out.iter_mut().zip(&self.seed_buf).zip(&self.outcomes) {
             self.safe_mutations += 1;
+            self.safe_mutation_tries += u64::from(o.tries);
             if o.failed {
                 self.safe_mutation_failures += 1;
             }

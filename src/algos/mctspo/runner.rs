@@ -73,8 +73,8 @@ pub fn run_mctspo(
         }
     }
     let best = ev.best_node().map(|n| (n, tree.path_actions(n)));
-    let (failures, mutations, cache_entries) =
-        (ev.safe_mutation_failures, ev.safe_mutations, ev.cache().len());
+    let (failures, mutations, tries, cache_entries) =
+        (ev.safe_mutation_failures, ev.safe_mutations, ev.safe_mutation_tries, ev.cache().len());
     drop(ev);
     let best_policy = match &best {
         Some((node, chain)) => json!({
@@ -90,6 +90,7 @@ pub fn run_mctspo(
     extra.insert("tree_nodes".into(), json!(tree.len()));
     extra.insert("safe_mutations".into(), json!(mutations));
     extra.insert("safe_mutation_failures".into(), json!(failures));
+    extra.insert("safe_mutation_tries".into(), json!(tries));
     extra.insert("param_cache_entries".into(), json!(cache_entries));
     Ok(recorder.finish(best_policy, extra)?)
 }

@@ -1,0 +1,134 @@
+//! `bench --what mctspo`: where an MCTSPO run's time goes, and what a tree node costs.
+//!
+//! - `overhead_share`: after a warm-up that grows the tree to at least 1,000 nodes, the
+//!   share of wall time outside rollouts (env steps + single-step forwards) and safe
+//!   mutation (JVP and line-search passes): tree walks, parameter rebuilds, the cache,
+//!   recording.
+//! - `bytes_per_node`: heap bytes held by the tree (both arenas, by capacity) after
+//!   50,000 iterations of the real search code driven by a synthetic evaluator, divided
+//!   by the node count (the parameter cache excluded).
+//! - `steps_per_s`: env steps per second of the measured phase.
+
+use std::time::Instant;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::BenchError;
+use crate::algos::config::{AlgoConfig, AlgoSettings};
+use crate::algos::mctspo::policy_evaluator::{DEFAULT_CACHE_BYTES, PolicyEvaluator};
+use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
+use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
+use crate::algos::{RunError, RunSpec};
+use crate::envs::EnvConfig;
+use crate::policy::MlpShape;
+use crate::record::{NoProgress, Recorder};
+use crate::rollout::EpisodeRunner;
+
+/// Random values and seeds: drives the real tree code without policies or envs.
+pub struct SyntheticEvaluator {
+    rng: ChaCha8Rng,
+}
+
+impl SyntheticEvaluator {
+    pub fn new(seed: u64) -> Self {
+        SyntheticEvaluator { rng: ChaCha8Rng::seed_from_u64(seed) }
+    }
+    fn fill(&mut self, out: &mut [TreeAction]) {
+        for a in out {
+            *a = TreeAction { seed: self.rng.random(), magnitude: -self.rng.random::<f32>() };
+        }
+    }
+}
+
+impl Evaluator for SyntheticEvaluator {
+    fn evaluate(
+        &mut self,
+        _: &Tree,
+        _: NodeId,
+        out: &mut [TreeAction],
+    ) -> Result<Option<f64>, RunError> {
+        self.fill(out);
+        Ok(Some(self.rng.random::<f64>() - 0.9))
+    }
+    fn refill(&mut self, _: &Tree, _: NodeId, out: &mut [TreeAction]) -> Result<bool, RunError> {
+        self.fill(out);
+        Ok(true)
+    }
+}
+
+/// Heap bytes per node after `iterations` synthetic iterations at k = alpha = 0.5.
+pub fn bytes_per_node(iterations: usize) -> (f64, usize) {
+    let mut tree = Tree::new(4, 0.0);
+    let mut ev = SyntheticEvaluator::new(1);
+    let mut scratch = SearchScratch::default();
+    let params = SearchParams { k: 0.5, alpha: 0.5, c: 1.414 };
+    for _ in 0..iterations {
+        iterate(&mut tree, &params, &mut ev, &mut scratch)
+            .expect("synthetic evaluation cannot fail");
+    }
+    (tree.heap_bytes() as f64 / tree.len() as f64, tree.len())
+}
+
+pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
+    let run = |e: RunError| BenchError::Run(e.to_string());
+    let algo = AlgoConfig::new("mctspo", config.spec.family, &AlgoSettings::default())
+        .map_err(|e| run(e.into()))?;
+    let AlgoConfig::Mctspo(cfg) = &algo else { unreachable!("asked for mctspo") };
+    let out = std::env::temp_dir().join(format!("mctspo-bench-{}", std::process::id()));
+    let spec = RunSpec {
+        env: config.clone(),
+        algo: algo.clone(),
+        steps: u64::MAX / 4,
+        seed: 0,
+        trial: 0,
+        threads: 1,
+        out: out.clone(),
+    };
+    let runner = EpisodeRunner::new(config)?;
+    let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)
+        .map_err(|e| BenchError::Run(e.to_string()))?;
+    crate::policy::warm_up();
+    let mut recorder =
+        Recorder::start(&out, crate::algos::mctspo::runner::run_info(&spec), &NoProgress)
+            .map_err(|e| run(e.into()))?;
+    let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
+    let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
+    let mut scratch = SearchScratch::default();
+    let mut ev =
+        PolicyEvaluator::new(shape, runner, &mut recorder, 0, cfg.dmax, DEFAULT_CACHE_BYTES);
+    let warm = Instant::now();
+    while tree.len() < 1_000 && warm.elapsed().as_secs_f64() < 60.0 * seconds.max(1.0) {
+        iterate(&mut tree, &params, &mut ev, &mut scratch).map_err(run)?;
+    }
+    let (t_roll, t_safe) = (ev.times.rollouts, ev.times.safe_mutation);
+    let steps0 = ev.recorder().env_steps();
+    let t0 = Instant::now();
+    while t0.elapsed().as_secs_f64() < seconds {
+        for _ in 0..16 {
+            if let Iteration::BudgetExhausted =
+                iterate(&mut tree, &params, &mut ev, &mut scratch).map_err(run)?
+            {
+                break;
+            }
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let inside = (ev.times.rollouts - t_roll).as_secs_f64()
+        + (ev.times.safe_mutation - t_safe).as_secs_f64();
+    let steps = ev.recorder().env_steps() - steps0;
+    let nodes = tree.len();
+    drop(ev);
+    drop(recorder);
+    let _ = std::fs::remove_dir_all(&out);
+    let (bpn, synthetic_nodes) = bytes_per_node(50_000);
+    Ok(format!(
+        "bench=mctspo env={} overhead_share={:.4} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={}",
+        config.label(),
+        (1.0 - inside / wall).max(0.0),
+        bpn,
+        steps as f64 / wall,
+        nodes,
+        synthetic_nodes
+    ))
+}
