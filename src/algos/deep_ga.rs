@@ -174,6 +174,18 @@ pub fn evolve(
     seed: u32,
     recorder: &mut Recorder<'_>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
+    evolve_observed(env, cfg, seed, recorder, &mut |_, _| {})
+}
+
+/// [`evolve`], showing `observe` every fully evaluated generation: the individuals'
+/// chains by slot and their fitness.
+pub fn evolve_observed(
+    env: &EnvConfig,
+    cfg: &DeepGaConfig,
+    seed: u32,
+    recorder: &mut Recorder<'_>,
+    observe: &mut dyn FnMut(&[Vec<Mutation>], &[f64]),
+) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
     let probe = EpisodeRunner::new(env)?;
     let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)
         .map_err(policy_err)?;
@@ -236,6 +248,7 @@ pub fn evolve(
             start += n;
         }
         stats.generations += 1;
+        observe(&chains, &fitness);
         if recorder.exhausted() {
             break;
         }
