@@ -1,0 +1,150 @@
+//! Pins the sweep runner: the paper's grid as `--dry-run` lists it, a tiny sweep that
+//! ends in a table and an SVG, and resume after SIGKILL giving the same final files as
+//! an uninterrupted sweep (wall time aside).
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn mctspo() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mctspo"))
+}
+
+#[test]
+fn dry_run_lists_the_papers_720_runs() {
+    let out = mctspo().args(["sweep", "--preset", "table1", "--dry-run", "--out", "/nonexistent"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let registered = mctspo::envs::registry::all().len();
+    if registered == 6 {
+        assert_eq!(lines.len(), 721);
+        assert_eq!(*lines.last().unwrap(), "total runs=720 env_steps=7200000000");
+    }
+    // 20 trials per classic setting, 10 per MuJoCo setting; 8 settings per env.
+    for env in ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"] {
+        let n = lines.iter().filter(|l| l.contains(&format!(" env={env} "))).count();
+        if mctspo::envs::registry::find(env).is_ok() {
+            let per = if ["hopper", "half-cheetah", "ant"].contains(&env) { 10 } else { 20 };
+            assert_eq!(n, 8 * per, "{env}");
+        }
+    }
+    assert_eq!(lines[0], "0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000");
+    // Indices are stable and consecutive.
+    for (i, l) in lines[..lines.len() - 1].iter().enumerate() {
+        assert!(l.starts_with(&format!("{i} env=")), "{l}");
+    }
+}
+
+#[test]
+fn param_grids_are_labelled() {
+    let out = mctspo()
+        .args(["sweep", "--preset", "quick", "--envs", "mountain-car", "--algos", "mctspo"])
+        .args(["--param", "power=0.0015,0.002", "--trials", "1", "--list", "--out", "/x"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains(" env=mountain-car algo=mctspo"));
+    assert!(text.contains(" env=mountain-car@power=0.002 algo=mctspo"));
+    assert!(text.ends_with("total runs=2 env_steps=600000\n"), "{text}");
+    let bad = mctspo().args(["sweep", "--preset", "quick", "--param", "nope=1,2", "--list", "--out", "/x"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).starts_with("error: "));
+}
+
+const TINY: &[&str] = &[
+    "sweep", "--preset", "quick", "--envs", "acrobot,mountain-car", "--algos", "mctspo,deep-ga",
+    "--trials", "2", "--scale", "0.05", "--jobs", "2",
+];
+
+/// Every result file of a sweep, with wall-clock fields removed.
+fn results_without_wall(dir: &Path) -> Vec<(String, String)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            if p.is_dir() {
+                if name != ".sweep" {
+                    stack.push(p);
+                }
+                continue;
+            }
+            let text = std::fs::read_to_string(&p).unwrap();
+            let cleaned = if name.ends_with(".csv") {
+                text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
+            } else if name.ends_with(".json") {
+                let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+                v["wall_s"] = serde_json::Value::Null;
+                v.to_string()
+            } else {
+                text
+            };
+            files.push((p.strip_prefix(dir).unwrap().display().to_string(), cleaned));
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn a_tiny_sweep_gives_a_table_and_a_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mctspo().args(TINY).arg("--out").arg(dir.path()).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = mctspo().arg("table").arg(dir.path()).output().unwrap();
+    assert!(table.status.success());
+    let t = String::from_utf8(table.stdout).unwrap();
+    assert!(t.contains("| mctspo | k0.5_a0.5_c1.414 |") && t.contains("| deep-ga | p100 |"), "{t}");
+    assert!(!t.contains(dir.path().to_str().unwrap()));
+    let svg = dir.path().join("fig.svg");
+    let plot = mctspo().arg("plot").arg(dir.path()).arg("--out").arg(&svg).output().unwrap();
+    assert!(plot.status.success(), "{}", String::from_utf8_lossy(&plot.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") || text.starts_with("<?xml"));
+    assert!(text.contains("acrobot") && text.contains("mountain-car"));
+    // Run again: everything is complete, nothing reruns.
+    let again = mctspo().args(TINY).arg("--out").arg(dir.path()).output().unwrap();
+    assert!(String::from_utf8_lossy(&again.stdout).contains("ran=0 skipped_complete=8"));
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_files() {
+    let reference = tempfile::tempdir().unwrap();
+    let st = mctspo().args(TINY).arg("--out").arg(reference.path()).output().unwrap();
+    assert!(st.status.success());
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = mctspo()
+        .args(TINY)
+        .arg("--out")
+        .arg(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it once at least one run is complete and before the sweep finishes.
+    let start = Instant::now();
+    let count_complete = |d: &Path| {
+        results_without_wall(d)
+            .iter()
+            .filter(|(n, t)| n.ends_with(".json") && t.contains("\"status\":\"complete\""))
+            .count()
+    };
+    loop {
+        std::thread::sleep(Duration::from_millis(20));
+        let done = std::panic::catch_unwind(|| count_complete(dir.path())).unwrap_or(0);
+        if done >= 1 || start.elapsed() > Duration::from_secs(60) {
+            break;
+        }
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let partial = std::panic::catch_unwind(|| count_complete(dir.path())).unwrap_or(0);
+    let resumed = mctspo().args(TINY).arg("--out").arg(dir.path()).output().unwrap();
+    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    let summary = String::from_utf8(resumed.stdout).unwrap();
+    assert!(summary.contains(&format!("skipped_complete={partial}")) || partial == 8, "{summary}");
+    assert_eq!(results_without_wall(dir.path()), results_without_wall(reference.path()));
+}
