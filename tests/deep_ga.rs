@@ -74,7 +74,10 @@ fn elites_come_through_unchanged_and_slots_follow_the_rule() {
             let parent = &prev_chains[ranked[slot]];
             assert_eq!(&chains[slot][..parent.len()], &parent[..]);
             assert_eq!(chains[slot].len(), parent.len() + 1);
-            assert!(chains[slot].last().unwrap().magnitude < 0.0, "safe mutation steps are -0.8^j v");
+            assert!(
+                chains[slot].last().unwrap().magnitude < 0.0,
+                "safe mutation steps are -0.8^j v"
+            );
         }
         // Later slots: a mutated child of one of the top 6.
         let top: Vec<&Vec<Mutation>> = ranked[..6].iter().map(|&i| &prev_chains[i]).collect();

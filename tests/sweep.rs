@@ -12,7 +12,10 @@ fn mctspo() -> Command {
 
 #[test]
 fn dry_run_lists_the_papers_720_runs() {
-    let out = mctspo().args(["sweep", "--preset", "table1", "--dry-run", "--out", "/nonexistent"]).output().unwrap();
+    let out = mctspo()
+        .args(["sweep", "--preset", "table1", "--dry-run", "--out", "/nonexistent"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
@@ -47,14 +50,28 @@ fn param_grids_are_labelled() {
     assert!(text.contains(" env=mountain-car algo=mctspo"));
     assert!(text.contains(" env=mountain-car@power=0.002 algo=mctspo"));
     assert!(text.ends_with("total runs=2 env_steps=600000\n"), "{text}");
-    let bad = mctspo().args(["sweep", "--preset", "quick", "--param", "nope=1,2", "--list", "--out", "/x"]).output().unwrap();
+    let bad = mctspo()
+        .args(["sweep", "--preset", "quick", "--param", "nope=1,2", "--list", "--out", "/x"])
+        .output()
+        .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).starts_with("error: "));
 }
 
 const TINY: &[&str] = &[
-    "sweep", "--preset", "quick", "--envs", "acrobot,mountain-car", "--algos", "mctspo,deep-ga",
-    "--trials", "2", "--scale", "0.05", "--jobs", "2",
+    "sweep",
+    "--preset",
+    "quick",
+    "--envs",
+    "acrobot,mountain-car",
+    "--algos",
+    "mctspo,deep-ga",
+    "--trials",
+    "2",
+    "--scale",
+    "0.05",
+    "--jobs",
+    "2",
 ];
 
 /// Every result file of a sweep, with wall-clock fields removed.

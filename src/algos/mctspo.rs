@@ -18,6 +18,7 @@
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`.
 
 pub mod backup;
+pub mod node_worker;
 pub mod param_cache;
 pub mod policy_evaluator;
 pub mod runner;

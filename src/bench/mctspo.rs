@@ -16,7 +16,10 @@ use rand_chacha::ChaCha8Rng;
 
 use super::BenchError;
 use crate::algos::config::{AlgoConfig, AlgoSettings};
-use crate::algos::mctspo::policy_evaluator::{DEFAULT_CACHE_BYTES, PolicyEvaluator};
+use crate::algos::mctspo::node_worker::NodeWorker;
+use crate::algos::mctspo::policy_evaluator::{
+    DEFAULT_CACHE_BYTES, EvaluationState, PolicyEvaluator,
+};
 use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
 use crate::algos::{RunError, RunSpec};
@@ -95,14 +98,15 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
     let mut scratch = SearchScratch::default();
-    let mut ev =
-        PolicyEvaluator::new(shape, runner, &mut recorder, 0, cfg.dmax, DEFAULT_CACHE_BYTES);
+    let worker = NodeWorker::from_runner(runner, &shape);
+    let state = EvaluationState::new(shape, &mut recorder, 0, cfg.dmax, DEFAULT_CACHE_BYTES);
+    let mut ev = PolicyEvaluator::new(state, worker);
     let warm = Instant::now();
     while tree.len() < 1_000 && warm.elapsed().as_secs_f64() < 60.0 * seconds.max(1.0) {
         iterate(&mut tree, &params, &mut ev, &mut scratch).map_err(run)?;
     }
-    let (t_roll, t_safe) = (ev.times.rollouts, ev.times.safe_mutation);
-    let steps0 = ev.recorder().env_steps();
+    let (t_roll, t_safe) = (ev.worker.times.rollouts, ev.worker.times.safe_mutation);
+    let steps0 = ev.state.recorder().env_steps();
     let t0 = Instant::now();
     while t0.elapsed().as_secs_f64() < seconds {
         for _ in 0..16 {
@@ -114,9 +118,9 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    let inside = (ev.times.rollouts - t_roll).as_secs_f64()
-        + (ev.times.safe_mutation - t_safe).as_secs_f64();
-    let steps = ev.recorder().env_steps() - steps0;
+    let inside = (ev.worker.times.rollouts - t_roll).as_secs_f64()
+        + (ev.worker.times.safe_mutation - t_safe).as_secs_f64();
+    let steps = ev.state.recorder().env_steps() - steps0;
     let nodes = tree.len();
     drop(ev);
     drop(recorder);

@@ -4,93 +4,65 @@
 //! Parameters are never stored per node. A node's parameters are rebuilt from its
 //! deepest ancestor in the [`ParamCache`] by the policy fold, and each newly evaluated
 //! node is cached (it is the next place widening is likely to happen).
-
-use std::time::{Duration, Instant};
+//!
+//! [`EvaluationState`] is the sequential part every evaluation shares (the cache, the
+//! candidate-seed stream, the recorder, the best node); [`NodeWorker`] the part that can
+//! run on any thread. [`PolicyEvaluator`] is one of each: the paper's sequential search.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::node_worker::{CandidateStats, NodeWorker, RolloutCount, policy_err};
 use super::param_cache::ParamCache;
 use super::search::Evaluator;
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::RunError;
-use crate::algos::safe_mutation::{
-    ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitudes_into,
-};
-use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
+use crate::policy::{MlpShape, Mutation, build_policy, mutate_into};
 use crate::record::Recorder;
-use crate::rollout::{Episode, EpisodeRunner};
-
-/// Time spent in env steps + single-step forwards (rollouts) and in batched policy passes
-/// (safe mutation's JVP and line search); the rest of a run is overhead.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct EvaluatorTimes {
-    pub rollouts: Duration,
-    pub safe_mutation: Duration,
-}
-
-pub struct PolicyEvaluator<'r, 'p> {
-    shape: MlpShape,
-    runner: EpisodeRunner,
-    actor: MlpActor,
-    recorder: &'r mut Recorder<'p>,
-    cache: ParamCache,
-    /// Scratch: the parameters of the node being rebuilt, and of its parent.
-    node_params: Vec<f32>,
-    parent_params: Vec<f32>,
-    chain: Vec<NodeId>,
-    episode: Episode,
-    /// Candidate seeds: a stream independent of everything that rebuilds parameters.
-    seeds: ChaCha8Rng,
-    seed_buf: Vec<u32>,
-    dmax: f64,
-    safe: SafeMutationWorkspace,
-    outcomes: Vec<SafeMutationOutcome>,
-    best_node: Option<NodeId>,
-    pub times: EvaluatorTimes,
-    pub safe_mutation_failures: u64,
-    pub safe_mutations: u64,
-    /// Divergence evaluations made by the line searches.
-    pub safe_mutation_tries: u64,
-}
 
 /// 64 MiB of cached parameters: about 1,400 nodes of the paper's networks.
 pub const DEFAULT_CACHE_BYTES: usize = 64 << 20;
 
-impl<'r, 'p> PolicyEvaluator<'r, 'p> {
+pub struct EvaluationState<'r, 'p> {
+    shape: MlpShape,
+    recorder: &'r mut Recorder<'p>,
+    cache: ParamCache,
+    parent_params: Vec<f32>,
+    chain: Vec<NodeId>,
+    /// Candidate seeds: a stream independent of everything that rebuilds parameters.
+    seeds: ChaCha8Rng,
+    seed_buf: Vec<u32>,
+    dmax: f64,
+    best_node: Option<NodeId>,
+    pub candidate_stats: CandidateStats,
+}
+
+impl<'r, 'p> EvaluationState<'r, 'p> {
     pub fn new(
         shape: MlpShape,
-        runner: EpisodeRunner,
         recorder: &'r mut Recorder<'p>,
         seed: u32,
         dmax: f64,
         cache_bytes: usize,
     ) -> Self {
         let p = shape.num_params();
-        PolicyEvaluator {
-            actor: MlpActor::zeros(shape.clone()),
+        EvaluationState {
             cache: ParamCache::new(p, cache_bytes),
-            node_params: vec![0.0; p],
             parent_params: vec![0.0; p],
             chain: Vec::new(),
-            episode: Episode::default(),
-            // Distinct from the parameter generators (which are seeded by node seeds).
             seeds: ChaCha8Rng::seed_from_u64(0x6d63_7473_706f_0000 ^ u64::from(seed)),
             seed_buf: Vec::new(),
             dmax,
-            safe: SafeMutationWorkspace::new(),
-            outcomes: Vec::new(),
             best_node: None,
-            times: EvaluatorTimes::default(),
-            safe_mutation_failures: 0,
-            safe_mutations: 0,
-            safe_mutation_tries: 0,
+            candidate_stats: CandidateStats::default(),
             shape,
-            runner,
             recorder,
         }
     }
 
+    pub fn shape(&self) -> &MlpShape {
+        &self.shape
+    }
     pub fn recorder(&self) -> &Recorder<'p> {
         self.recorder
     }
@@ -100,10 +72,13 @@ impl<'r, 'p> PolicyEvaluator<'r, 'p> {
     pub fn cache(&self) -> &ParamCache {
         &self.cache
     }
+    pub fn dmax(&self) -> f64 {
+        self.dmax
+    }
 
-    /// Rebuilds the parameters of `node` into `self.node_params`: from its deepest cached
-    /// ancestor (or the root) down, one fold step per edge.
-    fn rebuild(&mut self, tree: &Tree, node: NodeId) -> Result<(), RunError> {
+    /// Rebuilds the parameters of `node` into `out`: from its deepest cached ancestor (or
+    /// the root) down, one fold step per edge.
+    pub fn rebuild(&mut self, tree: &Tree, node: NodeId, out: &mut [f32]) -> Result<(), RunError> {
         self.chain.clear();
         let mut cur = node;
         let mut start: Option<NodeId> = None;
@@ -116,82 +91,89 @@ impl<'r, 'p> PolicyEvaluator<'r, 'p> {
             cur = tree.parent(cur).expect("a non-root node has a parent");
         }
         match start {
-            Some(c) => self.node_params.copy_from_slice(self.cache.get(c).expect("present")),
-            None => self.node_params.fill(0.0),
+            Some(c) => out.copy_from_slice(self.cache.get(c).expect("present")),
+            None => out.fill(0.0),
         }
         // Walk back down: the depth-1 step is an initialisation, deeper ones mutations.
         for &n in self.chain.iter().rev() {
             let a = tree.action(n);
             let m = Mutation::new(a.seed, a.magnitude);
             if tree.depth(n) == 1 {
-                build_policy(&self.shape, &[m], &mut self.node_params).map_err(policy_err)?;
+                build_policy(&self.shape, &[m], out).map_err(policy_err)?;
             } else {
-                self.parent_params.copy_from_slice(&self.node_params);
-                mutate_into(&self.shape, &self.parent_params, m, &mut self.node_params)
-                    .map_err(policy_err)?;
+                self.parent_params.copy_from_slice(out);
+                mutate_into(&self.shape, &self.parent_params, m, out).map_err(policy_err)?;
             }
         }
         Ok(())
     }
 
-    /// One counted rollout of `self.node_params` into `self.episode`; returns its return.
-    fn rollout(&mut self, tree: &Tree, node: NodeId) -> Result<f64, RunError> {
-        let t0 = Instant::now();
-        self.actor.set_params(&self.node_params).map_err(policy_err)?;
-        let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
-        self.times.rollouts += t0.elapsed();
-        if self.episode.diverged {
-            self.recorder.note_divergence();
-        }
-        let ret = self.episode.ret;
-        if self.recorder.episode(steps as u64, ret) {
-            self.best_node = Some(node);
-        }
-        let _ = tree;
-        Ok(ret)
+    pub fn cache_insert(&mut self, node: NodeId, params: &[f32]) {
+        self.cache.insert(node, params);
     }
 
-    fn root_candidates(&mut self, out: &mut [TreeAction]) {
+    /// Counts one rollout of `node`; keeps `node` if it set a new best.
+    pub fn count_rollout(&mut self, node: NodeId, r: RolloutCount) {
+        if r.diverged {
+            self.recorder.note_divergence();
+        }
+        if self.recorder.episode(r.steps, r.ret) {
+            self.best_node = Some(node);
+        }
+    }
+
+    /// The root's candidates: fresh seeds with magnitude Dmax; nothing is sampled.
+    pub fn root_candidates(&mut self, out: &mut [TreeAction]) {
         for c in out {
             *c = TreeAction { seed: self.seeds.random::<u32>(), magnitude: self.dmax as f32 };
         }
     }
 
-    /// Candidates of the node whose parameters and episode are current: fresh seeds, and
-    /// magnitudes by safe mutation on the episode (all at the node's own parameters).
-    fn mutation_candidates(&mut self, out: &mut [TreeAction]) -> Result<(), RunError> {
+    /// The next `n` candidate seeds of the stream.
+    pub fn draw_seeds(&mut self, n: usize) -> &[u32] {
         self.seed_buf.clear();
-        for _ in 0..out.len() {
+        for _ in 0..n {
             let s = self.seeds.random::<u32>();
             self.seed_buf.push(s);
         }
-        let t0 = Instant::now();
-        self.outcomes.clear();
-        safe_mutation_magnitudes_into(
-            &self.shape,
-            &self.node_params,
-            &ParentBatch::from_episode(&self.episode),
-            &self.seed_buf,
-            self.dmax,
-            &mut self.safe,
-            &mut self.outcomes,
-        )
-        .map_err(policy_err)?;
-        self.times.safe_mutation += t0.elapsed();
-        for ((c, &seed), o) in out.iter_mut().zip(&self.seed_buf).zip(&self.outcomes) {
-            self.safe_mutations += 1;
-            self.safe_mutation_tries += u64::from(o.tries);
-            if o.failed {
-                self.safe_mutation_failures += 1;
-            }
-            *c = TreeAction { seed, magnitude: o.magnitude };
-        }
-        Ok(())
+        &self.seed_buf
     }
 }
 
-fn policy_err(e: crate::policy::PolicyError) -> RunError {
-    RunError::Other(e.to_string())
+pub struct PolicyEvaluator<'r, 'p> {
+    pub state: EvaluationState<'r, 'p>,
+    pub worker: NodeWorker,
+    node_params: Vec<f32>,
+    seeds: Vec<u32>,
+}
+
+impl<'r, 'p> PolicyEvaluator<'r, 'p> {
+    pub fn new(state: EvaluationState<'r, 'p>, worker: NodeWorker) -> Self {
+        let p = state.shape().num_params();
+        PolicyEvaluator { state, worker, node_params: vec![0.0; p], seeds: Vec::new() }
+    }
+
+    /// Rollout and candidates of the node whose parameters are in `node_params`.
+    fn evaluate_current(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        out: &mut [TreeAction],
+    ) -> Result<f64, RunError> {
+        let r = self.worker.rollout(&self.node_params)?;
+        self.state.count_rollout(node, r);
+        if node == NodeId::ROOT {
+            self.state.root_candidates(out);
+        } else {
+            self.seeds.clear();
+            self.seeds.extend_from_slice(self.state.draw_seeds(out.len()));
+            let st =
+                self.worker.candidates(&self.node_params, &self.seeds, self.state.dmax(), out)?;
+            self.state.candidate_stats += st;
+        }
+        let _ = tree;
+        Ok(r.ret)
+    }
 }
 
 impl Evaluator for PolicyEvaluator<'_, '_> {
@@ -201,16 +183,13 @@ impl Evaluator for PolicyEvaluator<'_, '_> {
         node: NodeId,
         candidates: &mut [TreeAction],
     ) -> Result<Option<f64>, RunError> {
-        if self.recorder.exhausted() {
+        if self.state.recorder().exhausted() {
             return Ok(None);
         }
-        self.rebuild(tree, node)?;
-        let ret = self.rollout(tree, node)?;
-        if node == NodeId::ROOT {
-            self.root_candidates(candidates);
-        } else {
-            self.mutation_candidates(candidates)?;
-            self.cache.insert(node, &self.node_params);
+        self.state.rebuild(tree, node, &mut self.node_params)?;
+        let ret = self.evaluate_current(tree, node, candidates)?;
+        if node != NodeId::ROOT {
+            self.state.cache_insert(node, &self.node_params);
         }
         Ok(Some(ret))
     }
@@ -222,15 +201,14 @@ impl Evaluator for PolicyEvaluator<'_, '_> {
         candidates: &mut [TreeAction],
     ) -> Result<bool, RunError> {
         if node == NodeId::ROOT {
-            self.root_candidates(candidates);
+            self.state.root_candidates(candidates);
             return Ok(true);
         }
-        if self.recorder.exhausted() {
+        if self.state.recorder().exhausted() {
             return Ok(false);
         }
-        self.rebuild(tree, node)?;
-        self.rollout(tree, node)?;
-        self.mutation_candidates(candidates)?;
+        self.state.rebuild(tree, node, &mut self.node_params)?;
+        self.evaluate_current(tree, node, candidates)?;
         Ok(true)
     }
 }

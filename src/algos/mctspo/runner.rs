@@ -3,7 +3,8 @@
 
 use serde_json::{Map, Value, json};
 
-use super::policy_evaluator::{DEFAULT_CACHE_BYTES, PolicyEvaluator};
+use super::node_worker::NodeWorker;
+use super::policy_evaluator::{DEFAULT_CACHE_BYTES, EvaluationState, PolicyEvaluator};
 use super::search::{Iteration, SearchParams, SearchScratch, iterate};
 use super::tree::{Tree, TreeAction};
 use crate::algos::config::MctspoConfig;
@@ -48,14 +49,10 @@ pub fn run_mctspo(
     let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
     let mut scratch = SearchScratch::default();
-    let mut ev = PolicyEvaluator::new(
-        shape,
-        runner,
-        &mut recorder,
-        spec.seed,
-        cfg.dmax,
-        DEFAULT_CACHE_BYTES,
-    );
+    let worker = NodeWorker::from_runner(runner, &shape);
+    let state =
+        EvaluationState::new(shape, &mut recorder, spec.seed, cfg.dmax, DEFAULT_CACHE_BYTES);
+    let mut ev = PolicyEvaluator::new(state, worker);
     let mut iterations: u64 = 0;
     loop {
         match iterate(&mut tree, &params, &mut ev, &mut scratch)? {
@@ -65,16 +62,16 @@ pub fn run_mctspo(
                 if iterations % 64 == 0 {
                     progress.on_message(&format!(
                         "best {:.4}  nodes {}",
-                        ev.recorder().best_return(),
+                        ev.state.recorder().best_return(),
                         tree.len()
                     ));
                 }
             }
         }
     }
-    let best = ev.best_node().map(|n| (n, tree.path_actions(n)));
-    let (failures, mutations, tries, cache_entries) =
-        (ev.safe_mutation_failures, ev.safe_mutations, ev.safe_mutation_tries, ev.cache().len());
+    let best = ev.state.best_node().map(|n| (n, tree.path_actions(n)));
+    let stats = ev.state.candidate_stats;
+    let cache_entries = ev.state.cache().len();
     drop(ev);
     let best_policy = match &best {
         Some((node, chain)) => json!({
@@ -88,9 +85,9 @@ pub fn run_mctspo(
     let mut extra = Map::new();
     extra.insert("iterations".into(), json!(iterations));
     extra.insert("tree_nodes".into(), json!(tree.len()));
-    extra.insert("safe_mutations".into(), json!(mutations));
-    extra.insert("safe_mutation_failures".into(), json!(failures));
-    extra.insert("safe_mutation_tries".into(), json!(tries));
+    extra.insert("safe_mutations".into(), json!(stats.mutations));
+    extra.insert("safe_mutation_failures".into(), json!(stats.failures));
+    extra.insert("safe_mutation_tries".into(), json!(stats.tries));
     extra.insert("param_cache_entries".into(), json!(cache_entries));
     Ok(recorder.finish(best_policy, extra)?)
 }
