@@ -2,10 +2,19 @@ use std::{env, path::PathBuf};
 
 fn main() {
     println!("cargo:rerun-if-changed=wrapper.h");
+    println!("cargo:rerun-if-changed=shim/guard.h");
+    println!("cargo:rerun-if-changed=shim/guard.c");
+    // The guard first: it references libmujoco, which is linked after it.
+    cc::Build::new()
+        .file("shim/guard.c")
+        .std("c11")
+        .warnings(true)
+        .extra_warnings(true)
+        .compile("mctspo_mjguard");
     println!("cargo:rustc-link-lib=dylib=mujoco");
     let bindings = bindgen::Builder::default()
         .header("wrapper.h")
-        .allowlist_function("mj_.*|mju_.*|mjd_.*")
+        .allowlist_function("mj_.*|mju_.*|mjd_.*|mjg_.*")
         .allowlist_type("mj.*")
         .allowlist_var("mj.*")
         .blocklist_function("mjr_.*|mjui_.*|mjv_.*")

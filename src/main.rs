@@ -277,6 +277,13 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Rollout(_) | Command::Run(_) | Command::Sweep(_) | Command::Table(_) => {
             bail!("this command is not built yet")
         }
+        Command::Bench(b) if b.what.as_deref() == Some("env") && b.env.is_some() => {
+            let env = b.env.as_deref().unwrap_or_default();
+            let config = mctspo::envs::EnvConfig::new(env, &[], None)
+                .with_context(|| format!("env `{env}`"))?;
+            println!("{}", mctspo::bench::mujoco_env::bench_mujoco_env(&config, b.seconds)?);
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Plot(_) | Command::Check(_) | Command::Replay(_) | Command::Bench(_) => {
             bail!("this command is not built yet")
         }

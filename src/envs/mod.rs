@@ -7,6 +7,7 @@
 //! termination (goal or failure).
 
 pub mod error;
+pub mod mujoco;
 pub mod registry;
 
 pub use error::EnvError;

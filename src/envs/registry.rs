@@ -59,6 +59,9 @@ impl std::fmt::Debug for EnvSpec {
 /// Every registered task, in the order `mctspo envs` lists them.
 static ALL: &[&EnvSpec] = &[
     // envs:register (one line per task)
+    &super::mujoco::HOPPER_SPEC,
+    &super::mujoco::HALF_CHEETAH_SPEC,
+    &super::mujoco::ANT_SPEC,
 ];
 
 pub fn all() -> &'static [&'static EnvSpec] {

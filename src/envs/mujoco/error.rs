@@ -1,0 +1,32 @@
+//! Errors of the safe MuJoCo layer, and how they become task errors.
+
+use thiserror::Error;
+
+use crate::envs::EnvError;
+
+#[derive(Clone, Debug, Error)]
+pub enum MjError {
+    #[error(
+        "libmujoco is version {library} but mctspo was built against headers {header}; \
+         install the matching libmujoco-dev (2.2.2) and rebuild"
+    )]
+    Version { library: i32, header: u32 },
+    /// MuJoCo refused the model; `message` is MuJoCo's own text.
+    #[error("could not load MJCF `{source_name}`: {message}")]
+    Load { source_name: String, message: String },
+    /// A path or name MuJoCo cannot take (interior NUL byte, not UTF-8).
+    #[error("invalid {what} `{value}`: {why}")]
+    Invalid { what: &'static str, value: String, why: &'static str },
+    /// MuJoCo raised a fatal error (mju_error) inside a guarded call; the mjData was reset.
+    #[error("MuJoCo fatal error in {call}: {message}")]
+    Fatal { call: &'static str, message: String },
+}
+
+impl From<MjError> for EnvError {
+    fn from(e: MjError) -> Self {
+        match e {
+            MjError::Fatal { .. } => EnvError::Engine(e.to_string()),
+            _ => EnvError::Model(e.to_string()),
+        }
+    }
+}

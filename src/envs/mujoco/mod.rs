@@ -1,0 +1,22 @@
+//! MuJoCo 2.2.2 behind a safe layer, and the locomotion tasks on it.
+//!
+//! - [`model`] / [`data`]: `Model` (owned mjModel, `Send + Sync`, shared as
+//!   `Arc<Model>`) and `Data` (owned mjData, `Send`, holds its `Arc<Model>`). All
+//!   stepping goes through the C guard of `mujoco-sys`: a MuJoCo fatal error comes back as
+//!   [`MjError::Fatal`] (never "Press Enter", exit or MUJOCO_LOG.TXT), and each call
+//!   reports the warning counters that moved, including MuJoCo's silent NaN reset.
+//! - [`locomotion`]: the one task (Roboschool observation, MCTSPO sparse reward);
+//!   [`robots`]: Hopper, HalfCheetah and Ant as registry entries. Their MJCF files in
+//!   `models/` are embedded in the binary and loaded through an in-memory mjVFS.
+
+pub mod data;
+pub mod error;
+pub mod locomotion;
+pub mod model;
+pub mod robots;
+
+pub use data::{Contact, Data, StepReport, Warning};
+pub use error::MjError;
+pub use locomotion::{Locomotion, Robot};
+pub use model::{JointType, Model, ObjType};
+pub use robots::{ANT_SPEC, HALF_CHEETAH_SPEC, HOPPER_SPEC};
