@@ -26,6 +26,10 @@ impl From<MjError> for EnvError {
     fn from(e: MjError) -> Self {
         match e {
             MjError::Fatal { .. } => EnvError::Engine(e.to_string()),
+            // EnvError::Model already says "could not load model".
+            MjError::Load { source_name, message } => {
+                EnvError::Model(format!("{source_name}: {message}"))
+            }
             _ => EnvError::Model(e.to_string()),
         }
     }
