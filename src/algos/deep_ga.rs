@@ -177,6 +177,9 @@ pub fn evolve(
     evolve_observed(env, cfg, seed, recorder, &mut |_, _| {})
 }
 
+/// Shown each fully evaluated generation: chains by slot and their fitness.
+pub type GenerationObserver<'a> = dyn FnMut(&[Vec<Mutation>], &[f64]) + 'a;
+
 /// [`evolve`], showing `observe` every fully evaluated generation: the individuals'
 /// chains by slot and their fitness.
 pub fn evolve_observed(
@@ -184,7 +187,7 @@ pub fn evolve_observed(
     cfg: &DeepGaConfig,
     seed: u32,
     recorder: &mut Recorder<'_>,
-    observe: &mut dyn FnMut(&[Vec<Mutation>], &[f64]),
+    observe: &mut GenerationObserver<'_>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
     let probe = EpisodeRunner::new(env)?;
     let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)

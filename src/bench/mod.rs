@@ -8,6 +8,7 @@
 pub mod deep_ga;
 pub mod env;
 pub mod mctspo;
+pub mod mujoco_env;
 
 use thiserror::Error;
 
@@ -84,11 +85,12 @@ pub fn run(
 
 /// The `bench=env ...` line(s) for one task, each measurement bounded by `seconds`.
 pub fn env_lines(config: &EnvConfig, seconds: f64) -> Result<Vec<String>, BenchError> {
-    #[allow(clippy::match_single_binding)]
     match config.name() {
-        // bench:env-dispatch: one arm per task with its own env bench, e.g.
-        //   "bipedal-walker" => walker_env::bench_walker_env(config, seconds),
-        //   _ if config.spec.family == Family::Mujoco => mujoco_env::bench_mujoco_env(..),
+        // bench:env-dispatch: one arm per task with its own env bench.
+        _ if config.spec.family == crate::envs::Family::Mujoco => Ok(vec![
+            mujoco_env::bench_mujoco_env(config, seconds)
+                .map_err(|e| BenchError::Run(e.to_string()))?,
+        ]),
         _ => Ok(vec![env::bench_env(config, seconds)?.to_string()]),
     }
 }

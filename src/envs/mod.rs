@@ -9,6 +9,7 @@
 pub mod acrobot;
 pub mod error;
 pub mod mountain_car;
+pub mod mujoco;
 pub mod registry;
 
 pub use error::EnvError;

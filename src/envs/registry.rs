@@ -61,6 +61,9 @@ static ALL: &[&EnvSpec] = &[
     // envs:register (one line per task)
     &super::acrobot::SPEC,
     &super::mountain_car::SPEC,
+    &super::mujoco::HOPPER_SPEC,
+    &super::mujoco::HALF_CHEETAH_SPEC,
+    &super::mujoco::ANT_SPEC,
 ];
 
 pub fn all() -> &'static [&'static EnvSpec] {
