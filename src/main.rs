@@ -277,6 +277,13 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Rollout(_) | Command::Run(_) | Command::Sweep(_) | Command::Table(_) => {
             bail!("this command is not built yet")
         }
+        Command::Bench(b)
+            if b.env.as_deref() == Some("bipedal-walker") && b.what.as_deref() == Some("env") =>
+        {
+            let config = mctspo::envs::EnvConfig::new("bipedal-walker", &[], None)?;
+            println!("{}", mctspo::bench::walker_env::bench_walker_env(&config, b.seconds)?);
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Plot(_) | Command::Check(_) | Command::Replay(_) | Command::Bench(_) => {
             bail!("this command is not built yet")
         }

@@ -18,6 +18,10 @@ pub enum EnvError {
     Engine(String),
     /// The simulator found a NaN/Inf state and reset itself (MuJoCo does this silently);
     /// the episode must end and the run must count it.
+    #[error("env `{env}`: the action has {got} values, expected {expected}")]
+    ActionLength { env: &'static str, expected: usize, got: usize },
+    #[error("env `{env}`: action value {index} is {value}, expected a finite number")]
+    NonFiniteAction { env: &'static str, index: usize, value: f64 },
     #[error("simulation diverged ({0}); the engine reset its state")]
     Diverged(String),
 }

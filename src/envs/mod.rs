@@ -6,6 +6,7 @@
 //! nothing. The horizon belongs to the rollout, not to the env; `done` is the task's own
 //! termination (goal or failure).
 
+pub mod bipedal_walker;
 pub mod error;
 pub mod registry;
 

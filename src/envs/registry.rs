@@ -59,6 +59,7 @@ impl std::fmt::Debug for EnvSpec {
 /// Every registered task, in the order `mctspo envs` lists them.
 static ALL: &[&EnvSpec] = &[
     // envs:register (one line per task)
+    &super::bipedal_walker::SPEC,
 ];
 
 pub fn all() -> &'static [&'static EnvSpec] {
