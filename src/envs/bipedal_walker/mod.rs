@@ -8,7 +8,8 @@
 //!   the legs and the four motorised hip/knee joints, then takes one zero-action step
 //!   whose observation is the first one.
 //! - Step: the action is clipped to [-1, 1]; joint k gets motor speed
-//!   `SPEED_k * sign(a_k)` and torque limit `80 |a_k|`; one `Step(1/50, 180, 60)`; ten
+//!   `SPEED_k * sign(a_k)` and torque limit `80 |a_k|`; one `Step(1/50, 240, 60)` (gym
+//!   asks for 180 velocity iterations; see below); ten
 //!   lidar rays report the closest terrain hit (gym v3's callback; with this terrain the
 //!   v2 "first reported" hit is the same fixture); the 24-value observation.
 //! - Reward `(-sum_k |a_k| / 10 + 100 [x > goal]) / 100` with the clipped action, goal
@@ -21,17 +22,19 @@
 //!   reaches its limit (the zero-action rollout's step 15: 2.4 stops it 0.03 rad early).
 //!   Each step therefore enables a joint's limit only when its angle is at or beyond
 //!   one of its limits, which is 2.3's rule; a change of state zeroes the limit
-//!   impulses, as 2.3's did.
+//!   impulses, as 2.3's did (2.4's `EnableLimit` also wakes the two bodies, which
+//!   2.3's state change did not; the walker is awake while its joints move anyway).
 //! - 2.3 solved a joint's point and limit constraints as one 3x3 block, 2.4 in
 //!   sequence, which converges more slowly: with gym's 180 velocity iterations the
-//!   impact when the knees lock differs from 2.3 by 0.13 in the observation, with 300
-//!   by 0.03 (and the first steps after the reset get closer too). The port uses 300
-//!   ([`VELOCITY_ITERATIONS`]); [`WalkerOptions::velocity_iterations`] restores 180.
+//!   impact when the knees lock (zero-action rollout, step 16) differs from 2.3 by 0.13
+//!   in the observation, with 240 by 0.07, with 300 by 0.03, and the first steps after
+//!   the reset get closer too. The port uses 240 ([`VELOCITY_ITERATIONS`]), inside the
+//!   golden envelope of 0.1 at about 1.25x gym's step cost (300 costs about 1.5x);
+//!   [`WalkerOptions::velocity_iterations`] sets any other count (180: gym's).
 //! - Box2D 2.4 wakes bodies on `SetMotorSpeed`/`SetMaxMotorTorque` only when the value
 //!   changes, 2.3 on every call (which wakes a sleeping body and leaves an awake one
 //!   alone). Each step therefore wakes any sleeping hull or leg before setting the
 //!   motors, which is exactly what 2.3's calls did (environments.md §3.9).
-//!
 //! - The hip joints' reference angle is the leg's initial angle (+-0.05): pybox2d's
 //!   `revoluteJointDef(bodyA=.., bodyB=..)` sets it to `bodyB.angle - bodyA.angle`, so
 //!   the hip angle in the observation and the hip limits are relative to it. (The
@@ -88,10 +91,10 @@ pub const INIT_X: f64 = TERRAIN_STEP * TERRAIN_STARTPAD as f64 / 2.0;
 pub const INIT_Y: f64 = TERRAIN_HEIGHT + 2.0 * LEG_H;
 /// Box2D velocity iterations gym asks for (6·30).
 pub const GYM_VELOCITY_ITERATIONS: i32 = 180;
-/// The velocity iterations this port uses by default (10·30; see the module docs:
+/// The velocity iterations this port uses by default (8·30; see the module docs:
 /// Box2D 2.4 solves a revolute joint's limit and point constraints one after the other
 /// where 2.3 solved them as one 3x3 block, and needs more sweeps to reach 2.3's impulses).
-pub const VELOCITY_ITERATIONS: i32 = 300;
+pub const VELOCITY_ITERATIONS: i32 = 240;
 /// Box2D position iterations, gym's 2·30.
 pub const POSITION_ITERATIONS: i32 = 60;
 /// The authors' reset seed (SeedEnv(reset_seed=0)).
@@ -474,10 +477,10 @@ impl BipedalWalker {
     fn rebuild(&mut self) {
         // `new` built this exact world (same seed, terrain length and push) successfully,
         // so only an allocation failure inside Box2D could make this fail.
-        let push = self.options.push_override.unwrap_or(self.plan.push);
         if let Err(e) = self.plan.generate(self.options.seed, self.options.terrain_length) {
             panic!("walker reset: seeding failed after succeeding before: {e}");
         }
+        let push = self.options.push_override.unwrap_or(self.plan.push);
         match build_world(&self.plan, push) {
             Ok(b) => self.bodies = b,
             Err(e) => panic!("walker reset: Box2D failed to rebuild the world: {e}"),
