@@ -9,6 +9,7 @@ pub mod deep_ga;
 pub mod env;
 pub mod mctspo;
 pub mod mujoco_env;
+pub mod walker_env;
 
 use thiserror::Error;
 
@@ -87,6 +88,10 @@ pub fn run(
 pub fn env_lines(config: &EnvConfig, seconds: f64) -> Result<Vec<String>, BenchError> {
     match config.name() {
         // bench:env-dispatch: one arm per task with its own env bench.
+        "bipedal-walker" => Ok(vec![
+            walker_env::bench_walker_env(config, seconds)
+                .map_err(|e| BenchError::Run(e.to_string()))?,
+        ]),
         _ if config.spec.family == crate::envs::Family::Mujoco => Ok(vec![
             mujoco_env::bench_mujoco_env(config, seconds)
                 .map_err(|e| BenchError::Run(e.to_string()))?,

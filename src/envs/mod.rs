@@ -7,6 +7,7 @@
 //! termination (goal or failure).
 
 pub mod acrobot;
+pub mod bipedal_walker;
 pub mod error;
 pub mod mountain_car;
 pub mod mujoco;
