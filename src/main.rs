@@ -277,6 +277,12 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Rollout(_) | Command::Run(_) | Command::Sweep(_) | Command::Table(_) => {
             bail!("this command is not built yet")
         }
+        Command::Bench(b) if b.what.as_deref() == Some("policy") => {
+            mctspo::bench::policy::run(b.env.as_deref(), b.seconds, &mut |line| {
+                println!("{line}")
+            })?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Plot(_) | Command::Check(_) | Command::Replay(_) | Command::Bench(_) => {
             bail!("this command is not built yet")
         }

@@ -20,7 +20,9 @@
 
 use serde::Serialize;
 
-use crate::policy::{Jvp, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into};
+use crate::policy::{
+    Jvp, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into,
+};
 use crate::rollout::Episode;
 
 /// Backtracking ratio.
@@ -45,11 +47,7 @@ impl<'a> ParentBatch<'a> {
         ParentBatch { obs, actions, steps }
     }
     pub fn from_episode(ep: &'a Episode) -> Self {
-        ParentBatch {
-            obs: &ep.obs,
-            actions: &ep.actions,
-            steps: ep.len(),
-        }
+        ParentBatch { obs: &ep.obs, actions: &ep.actions, steps: ep.len() }
     }
 }
 
@@ -96,11 +94,7 @@ impl SafeMutationWorkspace {
 
 fn check_batch(shape: &MlpShape, parent: &[f32], batch: &ParentBatch) -> Result<(), PolicyError> {
     let len = |what, got, expected| {
-        if got == expected {
-            Ok(())
-        } else {
-            Err(PolicyError::Length { what, got, expected })
-        }
+        if got == expected { Ok(()) } else { Err(PolicyError::Length { what, got, expected }) }
     };
     len("parameter vector", parent.len(), shape.num_params())?;
     if batch.steps == 0 {
@@ -142,9 +136,25 @@ pub fn divergence(
 
 /// `dT U d = (2/T) sum_t |J_t d|^2 + 1e-5 |d|^2` from tangents `jd` (`T x act_dim`).
 pub fn curvature_from_tangents(jd: &[f32], dir: &[f32], steps: usize) -> f64 {
-    let jj: f64 = jd.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
-    let dd: f64 = dir.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
-    2.0 * jj / steps as f64 + DAMPING * dd
+    2.0 * sum_of_squares(jd) / steps as f64 + DAMPING * sum_of_squares(dir)
+}
+
+/// `sum x^2` in f64, in eight interleaved partial sums added in a fixed order (one
+/// serial chain over 14k parameters would cost more than the JVP's products).
+pub fn sum_of_squares(xs: &[f32]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = xs.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            let x = f64::from(c[k]);
+            acc[k] += x * x;
+        }
+    }
+    for (k, &x) in tail.iter().enumerate() {
+        acc[k] += f64::from(x) * f64::from(x);
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 
 /// `v = sqrt(2 Dmax / (dT U d + 1e-8))`, 1 if NaN.

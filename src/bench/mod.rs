@@ -1,1 +1,3 @@
 //! `mctspo bench`: throughput measurements printed as `key=value` lines.
+
+pub mod policy;

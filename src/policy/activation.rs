@@ -22,9 +22,8 @@ impl Activation {
         match self {
             Activation::Relu => {
                 for x in xs.iter_mut() {
-                    if *x < 0.0 {
-                        *x = 0.0;
-                    }
+                    // A select, not a branch: vectorises; NaN stays NaN.
+                    *x = if *x < 0.0 { 0.0 } else { *x };
                 }
             }
             Activation::Tanh => {
@@ -42,9 +41,7 @@ impl Activation {
         match self {
             Activation::Relu => {
                 for (d, &y) in dz.iter_mut().zip(a) {
-                    if y <= 0.0 {
-                        *d = 0.0;
-                    }
+                    *d = if y > 0.0 { *d } else { 0.0 };
                 }
             }
             Activation::Tanh => {

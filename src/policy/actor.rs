@@ -1,10 +1,10 @@
 //! The deterministic MLP as a rollout [`Actor`].
 
+use super::MlpShape;
 use super::error::{PolicyError, check_len};
 use super::fold::{Mutation, build_policy};
 use super::forward::forward_unchecked;
 use super::workspace::Workspace;
-use super::MlpShape;
 use crate::rollout::Actor;
 
 /// A shape, its parameters and a single-step workspace: `act` is `mu_theta(obs)`.
@@ -19,21 +19,13 @@ impl MlpActor {
     /// The zero network of `shape`.
     pub fn zeros(shape: MlpShape) -> Self {
         let params = vec![0.0; shape.num_params()];
-        MlpActor {
-            shape,
-            params,
-            ws: Workspace::new(),
-        }
+        MlpActor { shape, params, ws: Workspace::new() }
     }
 
     /// An actor with the given parameters (length `shape.num_params()`).
     pub fn new(shape: MlpShape, params: Vec<f32>) -> Result<Self, PolicyError> {
         check_len("parameter vector", params.len(), shape.num_params())?;
-        Ok(MlpActor {
-            shape,
-            params,
-            ws: Workspace::new(),
-        })
+        Ok(MlpActor { shape, params, ws: Workspace::new() })
     }
 
     /// The policy of a seed chain (through [`build_policy`]).

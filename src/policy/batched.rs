@@ -19,7 +19,14 @@ use super::workspace::{Workspace, ensure};
 const SMALL: usize = 5;
 
 /// `y += x·w` for `rows` row-major rows (sgemm with beta = 1).
-pub(crate) fn matmul_acc(x: &[f32], rows: usize, fan_in: usize, w: &[f32], fan_out: usize, y: &mut [f32]) {
+pub(crate) fn matmul_acc(
+    x: &[f32],
+    rows: usize,
+    fan_in: usize,
+    w: &[f32],
+    fan_out: usize,
+    y: &mut [f32],
+) {
     let xt = DMatrixView::from_slice(&x[..rows * fan_in], fan_in, rows);
     let wt = DMatrixView::from_slice(&w[..fan_in * fan_out], fan_out, fan_in);
     let mut yt = DMatrixViewMut::from_slice(&mut y[..rows * fan_out], fan_out, rows);

@@ -9,11 +9,7 @@ pub enum PolicyError {
     #[error("layer sizes must all be positive, got {sizes:?}")]
     EmptyLayer { sizes: Vec<usize> },
     #[error("{what} has length {got}, expected {expected}")]
-    Length {
-        what: &'static str,
-        got: usize,
-        expected: usize,
-    },
+    Length { what: &'static str, got: usize, expected: usize },
     #[error("the network has {got} parameters, more than the noise table's {max}")]
     TooManyParams { got: usize, max: usize },
     #[error("a batch needs at least one step, got {0}")]
@@ -23,14 +19,10 @@ pub enum PolicyError {
 }
 
 /// Checks a slice length, naming the slice in the error.
-pub(crate) fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), PolicyError> {
-    if got == expected {
-        Ok(())
-    } else {
-        Err(PolicyError::Length {
-            what,
-            got,
-            expected,
-        })
-    }
+pub(crate) fn check_len(
+    what: &'static str,
+    got: usize,
+    expected: usize,
+) -> Result<(), PolicyError> {
+    if got == expected { Ok(()) } else { Err(PolicyError::Length { what, got, expected }) }
 }

@@ -9,10 +9,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::MlpShape;
 use super::error::{PolicyError, check_len};
 use super::init::glorot_init;
 use super::noise::direction;
-use super::MlpShape;
 
 /// One step of a seed chain. For the first element, `seed` picks the initialisation and
 /// `magnitude` is ignored; afterwards `seed` picks the direction and `magnitude` scales it
@@ -31,7 +31,11 @@ impl Mutation {
 
 /// Builds the parameters of `chain` into `out` (length `shape.num_params()`). An empty
 /// chain is the zero network (MCTSPO's root).
-pub fn build_policy(shape: &MlpShape, chain: &[Mutation], out: &mut [f32]) -> Result<(), PolicyError> {
+pub fn build_policy(
+    shape: &MlpShape,
+    chain: &[Mutation],
+    out: &mut [f32],
+) -> Result<(), PolicyError> {
     check_len("parameter vector", out.len(), shape.num_params())?;
     match chain.split_first() {
         None => out.fill(0.0),

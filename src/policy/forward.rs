@@ -18,11 +18,7 @@ const BLOCK: usize = 32;
 /// The name of the single-step kernel, for run records (`forward_kernel`).
 pub fn single_step_kernel() -> &'static str {
     if cfg!(target_arch = "x86_64") {
-        if cfg!(target_feature = "avx2") {
-            "blocked32-avx2"
-        } else {
-            "blocked32-sse2"
-        }
+        if cfg!(target_feature = "avx2") { "blocked32-avx2" } else { "blocked32-sse2" }
     } else if cfg!(target_arch = "aarch64") {
         "blocked32-neon"
     } else {
@@ -38,7 +34,8 @@ pub fn batched_kernel() -> &'static str {
         if std::arch::is_x86_feature_detected!("avx512f") {
             return "matrixmultiply-sgemm-avx512";
         }
-        if std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2") {
+        if std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2")
+        {
             return "matrixmultiply-sgemm-fma-avx2";
         }
         if std::arch::is_x86_feature_detected!("avx") {
@@ -59,7 +56,14 @@ pub fn forward_kernel() -> String {
 
 /// One block of `B` outputs starting at `j0`.
 #[inline(always)]
-fn block<const B: usize>(x: &[f32], w: &[f32], fan_out: usize, j0: usize, b: &[f32], y: &mut [f32]) {
+fn block<const B: usize>(
+    x: &[f32],
+    w: &[f32],
+    fan_out: usize,
+    j0: usize,
+    b: &[f32],
+    y: &mut [f32],
+) {
     let mut acc = [0.0f32; B];
     acc.copy_from_slice(&b[j0..j0 + B]);
     for (row, &xi) in w.chunks_exact(fan_out).zip(x) {
@@ -92,7 +96,13 @@ pub(crate) fn dense_row(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 }
 
 /// Forward pass for one observation into `out` (length `act_dim`), no length checks.
-pub(crate) fn forward_unchecked(shape: &MlpShape, params: &[f32], obs: &[f32], out: &mut [f32], ws: &mut Workspace) {
+pub(crate) fn forward_unchecked(
+    shape: &MlpShape,
+    params: &[f32],
+    obs: &[f32],
+    out: &mut [f32],
+    ws: &mut Workspace,
+) {
     let width = shape.max_width();
     let [a, b] = &mut ws.single;
     ensure(a, width);

@@ -40,7 +40,13 @@ impl Jvp {
 
     /// Runs the primal pass of `params` over `rows` observations and keeps it. After
     /// this, [`Jvp::outputs`] holds `mu_theta(o_t)` row by row.
-    pub fn prepare(&mut self, shape: &MlpShape, params: &[f32], obs: &[f32], rows: usize) -> Result<(), PolicyError> {
+    pub fn prepare(
+        &mut self,
+        shape: &MlpShape,
+        params: &[f32],
+        obs: &[f32],
+        rows: usize,
+    ) -> Result<(), PolicyError> {
         check_len("parameter vector", params.len(), shape.num_params())?;
         check_len("observation rows", obs.len(), rows * shape.obs_dim())?;
         self.offsets.clear();
@@ -107,7 +113,11 @@ impl Jvp {
         let last = shape.num_layers() - 1;
         for (l, layer) in shape.layers().iter().enumerate() {
             let (fi, fo) = (layer.fan_in, layer.fan_out);
-            let a_in: &[f32] = if l == 0 { obs } else { &self.acts[self.offsets[l - 1]..self.offsets[l - 1] + rows * fi] };
+            let a_in: &[f32] = if l == 0 {
+                obs
+            } else {
+                &self.acts[self.offsets[l - 1]..self.offsets[l - 1] + rows * fi]
+            };
             let a_out = &self.acts[self.offsets[l]..self.offsets[l] + rows * fo];
             let dz: &mut [f32] = if l == last { &mut *jd } else { &mut next[..rows * fo] };
             // dZ = A dW + 1 db^T ...

@@ -33,9 +33,8 @@ pub use forward::{batched_kernel, forward, forward_kernel, single_step_kernel};
 pub use init::{glorot_init, glorot_limit};
 pub use jvp::Jvp;
 pub use noise::{
-    NOISE_CHUNK, NOISE_LEN, NOISE_SEED, direction, noise_identity, noise_table, splitmix64, warm_up,
-    window_start,
+    NOISE_CHUNK, NOISE_LEN, NOISE_SEED, direction, noise_identity, noise_table, splitmix64,
+    warm_up, window_start,
 };
 pub use shape::{LayerSpec, MlpShape, PAPER_HIDDEN};
 pub use workspace::Workspace;
-

@@ -46,10 +46,7 @@ fn fill_chunk(k: usize, chunk: &mut [f32]) {
 
 fn build() -> NoiseTable {
     let mut data = vec![0.0f32; NOISE_LEN];
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-        .clamp(1, 16);
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 16);
     // Plain scoped threads rather than rayon: the table may first be wanted from inside
     // a rayon worker, and a nested parallel build there could wait on blocked workers.
     let chunks: Vec<(usize, &mut [f32])> = data.chunks_mut(NOISE_CHUNK).enumerate().collect();

@@ -49,14 +49,10 @@ impl MlpShape {
     /// `sizes` = `[input, hidden..., output]`, at least two entries, all positive.
     pub fn new(sizes: &[usize], hidden: Activation) -> Result<Self, PolicyError> {
         if sizes.len() < 2 {
-            return Err(PolicyError::TooFewLayers {
-                sizes: sizes.to_vec(),
-            });
+            return Err(PolicyError::TooFewLayers { sizes: sizes.to_vec() });
         }
         if sizes.contains(&0) {
-            return Err(PolicyError::EmptyLayer {
-                sizes: sizes.to_vec(),
-            });
+            return Err(PolicyError::EmptyLayer { sizes: sizes.to_vec() });
         }
         let mut layers = Vec::with_capacity(sizes.len() - 1);
         let mut offset = 0;
@@ -65,25 +61,12 @@ impl MlpShape {
             let w_offset = offset;
             let b_offset = w_offset + fan_in * fan_out;
             offset = b_offset + fan_out;
-            layers.push(LayerSpec {
-                fan_in,
-                fan_out,
-                w_offset,
-                b_offset,
-            });
+            layers.push(LayerSpec { fan_in, fan_out, w_offset, b_offset });
         }
         if offset > NOISE_LEN {
-            return Err(PolicyError::TooManyParams {
-                got: offset,
-                max: NOISE_LEN,
-            });
+            return Err(PolicyError::TooManyParams { got: offset, max: NOISE_LEN });
         }
-        Ok(MlpShape {
-            sizes: sizes.to_vec(),
-            hidden,
-            layers,
-            num_params: offset,
-        })
+        Ok(MlpShape { sizes: sizes.to_vec(), hidden, layers, num_params: offset })
     }
 
     /// The paper's network: `obs -> 128 -> 64 -> 32 -> act`.
