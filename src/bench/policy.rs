@@ -136,6 +136,12 @@ pub fn measure(name: &str, shape: &MlpShape, seconds: f64) -> Result<String, Ben
         black_box(&theta);
     });
 
+    // The same seed every time: the window stays in cache (the arithmetic's own cost).
+    let t_mutation_cached = time_per_call(seconds / 4.0, || {
+        apply_mutation(shape, &mut theta, Mutation::new(17, 1e-3)).expect("checked sizes");
+        black_box(&theta);
+    });
+
     let batch = ParentBatch::new(&obs, &actions, BATCH_ROWS);
     let mut sws = SafeMutationWorkspace::new();
     let mut outcomes = Vec::with_capacity(CANDIDATES);
@@ -157,13 +163,14 @@ pub fn measure(name: &str, shape: &MlpShape, seconds: f64) -> Result<String, Ben
     let sizes: Vec<String> = shape.sizes().iter().map(|n| n.to_string()).collect();
     Ok(format!(
         "bench=policy env={name} net={} params={p} forward_gflops={:.2} batched_gflops={:.2} \
-         mutation_us={:.3} mutation_over_batched={:.4} safe_mutation_over_batched={:.3} \
+         mutation_us={:.3} mutation_cached_us={:.3} mutation_over_batched={:.4} safe_mutation_over_batched={:.3} \
          forward_ns={:.0} batched_us={:.2} safe_mutation_us={:.2} safe_tries_mean={:.2} \
          safe_failed_share={:.3} single_kernel={} batched_kernel={}",
         sizes.join("-"),
         flops / t_single / 1e9,
         flops * BATCH_ROWS as f64 / t_batched / 1e9,
         t_mutation * 1e6,
+        t_mutation_cached * 1e6,
         t_mutation / t_batched,
         t_safe / t_batched,
         t_single * 1e9,

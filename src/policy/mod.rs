@@ -24,7 +24,7 @@ mod noise;
 mod shape;
 mod workspace;
 
-pub use activation::{Activation, OUTPUT_ACTIVATION};
+pub use activation::{Activation, OUTPUT_ACTIVATION, tanh};
 pub use actor::MlpActor;
 pub use batched::forward_batched;
 pub use error::PolicyError;
