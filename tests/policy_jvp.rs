@@ -111,3 +111,24 @@ fn curvature_matches_second_derivative_of_divergence() {
         assert!(u > gauss_newton);
     }
 }
+
+#[test]
+fn stacked_directions_match_one_at_a_time() {
+    let (shape, p) = setup(&[15, 128, 64, 32, 3], Activation::Relu);
+    let rows = 64;
+    let obs = normal_rows(rows, 15, 8, 1.0);
+    let dirs: Vec<&[f32]> =
+        [4u32, 5, 6].iter().map(|&s| direction(shape.num_params(), s)).collect();
+    let mut jvp = Jvp::new();
+    jvp.prepare(&shape, &p, &obs, rows).unwrap();
+    let n = rows * 3;
+    let mut stacked = vec![0.0f32; 3 * n];
+    jvp.apply_many(&shape, &p, &obs, &dirs, &mut stacked).unwrap();
+    for (k, dir) in dirs.iter().enumerate() {
+        let mut one = vec![0.0f32; n];
+        jvp.apply(&shape, &p, &obs, dir, &mut one).unwrap();
+        for (a, b) in one.iter().zip(&stacked[k * n..(k + 1) * n]) {
+            assert!((a - b).abs() <= 1e-6 * (1.0 + a.abs()), "{a} vs {b}");
+        }
+    }
+}

@@ -81,6 +81,7 @@ impl SafeMutationOutcome {
 pub struct SafeMutationWorkspace {
     jvp: Jvp,
     ws: Workspace,
+    dirs: Vec<&'static [f32]>,
     jd: Vec<f32>,
     theta_try: Vec<f32>,
     y_try: Vec<f32>,
@@ -163,6 +164,54 @@ pub fn initial_step(dmax: f64, curvature: f64) -> f64 {
     if v.is_nan() { 1.0 } else { v }
 }
 
+/// Directions whose JVPs share one stacked pass.
+const JVP_GROUP: usize = 8;
+
+/// The backtracking search along `seed`'s direction from the first step `v`.
+#[allow(clippy::too_many_arguments)]
+fn line_search(
+    shape: &MlpShape,
+    parent: &[f32],
+    batch: &ParentBatch,
+    seed: u32,
+    dmax: f64,
+    curvature: f64,
+    v: f64,
+    ws: &mut SafeMutationWorkspace,
+) -> SafeMutationOutcome {
+    let (t, p) = (batch.steps, shape.num_params());
+    let n_out = t * shape.act_dim();
+    let mut outcome = SafeMutationOutcome {
+        seed,
+        magnitude: 0.0,
+        divergence: f64::NAN,
+        tries: 0,
+        failed: true,
+        curvature,
+        initial_step: v,
+    };
+    let mut scale = 1.0f64;
+    for j in 0..MAX_TRIES {
+        let m = (-(scale * v)) as f32;
+        let theta = &mut ws.theta_try[..p];
+        mutate_into(shape, parent, Mutation::new(seed, m), theta)
+            .expect("sizes checked by the caller");
+        let y = &mut ws.y_try[..n_out];
+        forward_batched(shape, theta, batch.obs, t, y, &mut ws.ws)
+            .expect("sizes checked by the caller");
+        let d = mean_squared_gap(y, batch.actions, t);
+        outcome.magnitude = m;
+        outcome.divergence = d;
+        outcome.tries = j + 1;
+        if d <= dmax {
+            outcome.failed = false;
+            break;
+        }
+        scale *= BACKTRACK_RATIO;
+    }
+    outcome
+}
+
 /// Safe-mutation magnitudes of `seeds` (one outcome each, in order) for the parent
 /// `parent` on its batch, with bound `dmax`.
 pub fn safe_mutation_magnitudes(
@@ -196,8 +245,9 @@ pub fn safe_mutation_magnitudes_into(
     let (t, p) = (batch.steps, shape.num_params());
     let n_out = t * shape.act_dim();
     ws.jvp.prepare(shape, parent, batch.obs, t)?;
-    if ws.jd.len() < n_out {
-        ws.jd.resize(n_out, 0.0);
+    let group = seeds.len().clamp(1, JVP_GROUP);
+    if ws.jd.len() < group * n_out {
+        ws.jd.resize(group * n_out, 0.0);
     }
     if ws.y_try.len() < n_out {
         ws.y_try.resize(n_out, 0.0);
@@ -205,38 +255,17 @@ pub fn safe_mutation_magnitudes_into(
     if ws.theta_try.len() < p {
         ws.theta_try.resize(p, 0.0);
     }
-    for &seed in seeds {
-        let dir = direction(p, seed);
-        ws.jvp.apply(shape, parent, batch.obs, dir, &mut ws.jd[..n_out])?;
-        let curvature = curvature_from_tangents(&ws.jd[..n_out], dir, t);
-        let v = initial_step(dmax, curvature);
-        let mut scale = 1.0f64;
-        let mut outcome = SafeMutationOutcome {
-            seed,
-            magnitude: 0.0,
-            divergence: f64::NAN,
-            tries: 0,
-            failed: true,
-            curvature,
-            initial_step: v,
-        };
-        for j in 0..MAX_TRIES {
-            let m = (-(scale * v)) as f32;
-            let theta = &mut ws.theta_try[..p];
-            mutate_into(shape, parent, Mutation::new(seed, m), theta)?;
-            let y = &mut ws.y_try[..n_out];
-            forward_batched(shape, theta, batch.obs, t, y, &mut ws.ws)?;
-            let d = mean_squared_gap(y, batch.actions, t);
-            outcome.magnitude = m;
-            outcome.divergence = d;
-            outcome.tries = j + 1;
-            if d <= dmax {
-                outcome.failed = false;
-                break;
-            }
-            scale *= BACKTRACK_RATIO;
+    for chunk in seeds.chunks(JVP_GROUP) {
+        ws.dirs.clear();
+        ws.dirs.extend(chunk.iter().map(|&s| direction(p, s)));
+        let jd = &mut ws.jd[..chunk.len() * n_out];
+        ws.jvp.apply_many(shape, parent, batch.obs, &ws.dirs, jd)?;
+        for (i, &seed) in chunk.iter().enumerate() {
+            let dir = ws.dirs[i];
+            let curvature = curvature_from_tangents(&ws.jd[i * n_out..(i + 1) * n_out], dir, t);
+            let v = initial_step(dmax, curvature);
+            out.push(line_search(shape, parent, batch, seed, dmax, curvature, v, ws));
         }
-        out.push(outcome);
     }
     Ok(())
 }

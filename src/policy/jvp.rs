@@ -99,13 +99,33 @@ impl Jvp {
         dir: &[f32],
         jd: &mut [f32],
     ) -> Result<(), PolicyError> {
+        self.apply_many(shape, params, obs, &[dir], jd)
+    }
+
+    /// [`Jvp::apply`] for several directions at once: `jd` holds, direction after
+    /// direction, `rows x act_dim` tangents each. The directions' `dA W` products are
+    /// stacked into one taller product per layer, so each weight matrix is packed once.
+    pub fn apply_many(
+        &mut self,
+        shape: &MlpShape,
+        params: &[f32],
+        obs: &[f32],
+        dirs: &[&[f32]],
+        jd: &mut [f32],
+    ) -> Result<(), PolicyError> {
         let rows = self.rows;
+        let k = dirs.len();
         check_len("parameter vector", params.len(), self.prepared_params)?;
         check_len("parameter vector", params.len(), shape.num_params())?;
-        check_len("direction", dir.len(), shape.num_params())?;
+        for dir in dirs {
+            check_len("direction", dir.len(), shape.num_params())?;
+        }
         check_len("observation rows", obs.len(), rows * shape.obs_dim())?;
-        check_len("tangent rows", jd.len(), rows * shape.act_dim())?;
-        let width = rows * shape.max_width();
+        check_len("tangent rows", jd.len(), k * rows * shape.act_dim())?;
+        if rows == 0 || k == 0 {
+            return Ok(());
+        }
+        let width = k * rows * shape.max_width();
         let [t0, t1] = &mut self.tangent;
         ensure(t0, width);
         ensure(t1, width);
@@ -119,17 +139,20 @@ impl Jvp {
                 &self.acts[self.offsets[l - 1]..self.offsets[l - 1] + rows * fi]
             };
             let a_out = &self.acts[self.offsets[l]..self.offsets[l] + rows * fo];
-            let dz: &mut [f32] = if l == last { &mut *jd } else { &mut next[..rows * fo] };
-            // dZ = A dW + 1 db^T ...
-            dense_batch(a_in, rows, &dir[layer.weights()], &dir[layer.biases()], dz);
-            // ... + dA W (the first layer's input has no tangent).
-            if l > 0 {
-                add_matmul(&cur[..rows * fi], rows, fi, &params[layer.weights()], fo, dz);
+            let dz: &mut [f32] = if l == last { &mut *jd } else { &mut next[..k * rows * fo] };
+            // dZ = A dW + 1 db^T, direction by direction ...
+            for (dir, dzk) in dirs.iter().zip(dz.chunks_exact_mut(rows * fo)) {
+                dense_batch(a_in, rows, &dir[layer.weights()], &dir[layer.biases()], dzk);
             }
-            if l == last {
-                OUTPUT_ACTIVATION.chain(a_out, dz);
-            } else {
-                shape.hidden().chain(a_out, dz);
+            // ... + dA W for all directions in one product (the input has no tangent).
+            if l > 0 {
+                add_matmul(&cur[..k * rows * fi], k * rows, fi, &params[layer.weights()], fo, dz);
+            }
+            let act = if l == last { OUTPUT_ACTIVATION } else { shape.hidden() };
+            for dzk in dz.chunks_exact_mut(rows * fo) {
+                act.chain(a_out, dzk);
+            }
+            if l != last {
                 std::mem::swap(&mut cur, &mut next);
             }
         }
