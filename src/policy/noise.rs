@@ -20,8 +20,11 @@ use rand_distr::{Distribution, StandardNormal};
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 
-/// Entries in the table: 2^24 f32 (64 MiB).
-pub const NOISE_LEN: usize = 1 << 24;
+/// Entries in the table: 2^22 f32 (16 MiB, about 4.2 million distinct windows; the
+/// authors' code had 65,536 seeds). Small enough to stay in a server's last-level cache:
+/// a mutation then costs its arithmetic, about 1 us for 14k parameters, where a 64 MiB
+/// table (2^24) makes every fresh window a cache miss and doubles it.
+pub const NOISE_LEN: usize = 1 << 22;
 /// The table's fixed generator seed.
 pub const NOISE_SEED: u64 = 0x4d43_5453_504f_2019;
 /// Entries per independently seeded chunk (one ChaCha stream each).
@@ -137,7 +140,7 @@ mod tests {
         let n = t.len() as f64;
         let mean = t.iter().map(|&x| f64::from(x)).sum::<f64>() / n;
         let var = t.iter().map(|&x| (f64::from(x) - mean).powi(2)).sum::<f64>() / n;
-        // Standard errors over 2^24 draws: mean 2.4e-4, variance 3.5e-4.
+        // Standard errors over 2^22 draws: mean 4.9e-4, variance 6.9e-4.
         assert!(mean.abs() < 2e-3, "mean {mean}");
         assert!((var - 1.0).abs() < 3e-3, "var {var}");
     }
