@@ -71,7 +71,8 @@ pub fn tanh(x: f32) -> f32 {
     let a = x.abs();
     let a = if a > 9.0 { 9.0 } else { a }; // a NaN stays NaN
     let y = -2.0 * a;
-    let kf = (y * INV_LN2 + ROUND) - ROUND;
+    let shifted = y * INV_LN2 + ROUND; // = ROUND + k exactly, k = round(y / ln2)
+    let kf = shifted - ROUND;
     let r = (y - kf * LN2_HI) - kf * LN2_LO;
     let p = r + r
         * r
@@ -80,7 +81,9 @@ pub fn tanh(x: f32) -> f32 {
                 + r * (1.0 / 24.0
                     + r * (1.0 / 120.0
                         + r * (1.0 / 720.0 + r * (1.0 / 5040.0 + r * (1.0 / 40320.0)))))));
-    let two_k = f32::from_bits(((kf as i32 + 127) as u32) << 23);
+    // 2^k from k's bits (integer ops only, so the loop vectorises): k = bits - bits(ROUND).
+    let k = shifted.to_bits().wrapping_sub(ROUND.to_bits());
+    let two_k = f32::from_bits(k.wrapping_add(127) << 23);
     let e = two_k * p + (two_k - 1.0);
     let t = -e / (2.0 + e);
     t.copysign(x)
