@@ -9,6 +9,7 @@ pub mod deep_ga;
 pub mod env;
 pub mod mctspo;
 pub mod mujoco_env;
+pub mod policy;
 pub mod walker_env;
 
 use thiserror::Error;
@@ -75,6 +76,9 @@ pub fn run(
                     };
                     emit(&line);
                 }
+            }
+            "policy" => {
+                policy::run(env, seconds, emit).map_err(|e| BenchError::Run(e.to_string()))?
             }
             // bench:what-dispatch: one arm per measurement as it is built.
             other if what.is_some() => return Err(BenchError::NotBuilt { what: other.into() }),
