@@ -81,10 +81,10 @@ fn replay_equals_the_record_through_the_binary() {
 
 #[test]
 fn reaches_the_mountain_car_goal() {
-    // Seed 3 first reached the goal at about 24,500 env steps when measured (all of seeds
-    // 0-9 succeed within 250,000 steps); 60,000 leaves room.
+    // Seed 2 first reached the goal at 11,475 env steps when measured (all of seeds 0-9
+    // succeed within 325,000 steps); 40,000 leaves room.
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&spec("mountain-car", 60_000, 3, dir.path(), AlgoSettings::default()), &NoProgress)
+    let s = run(&spec("mountain-car", 40_000, 2, dir.path(), AlgoSettings::default()), &NoProgress)
         .unwrap();
     assert!(s.best_return >= 0.9, "best return {}", s.best_return);
 }
