@@ -278,6 +278,10 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Rollout(_) | Command::Sweep(_) | Command::Table(_) => {
             bail!("this command is not built yet")
         }
+        Command::Bench(args) if args.what.as_deref() == Some("trpo") => {
+            println!("{}", mctspo::bench::trpo::run(args.env.as_deref(), args.seconds)?);
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Plot(_) | Command::Check(_) | Command::Bench(_) => {
             bail!("this command is not built yet")
         }

@@ -5,6 +5,12 @@
 //! recorded best policy and reruns it.
 
 pub mod config;
+pub mod conjugate_gradient;
+pub mod gae;
+pub mod linear_baseline;
+pub mod surrogate;
+pub mod trpo;
+pub mod trpo_step;
 
 use std::path::{Path, PathBuf};
 
@@ -79,7 +85,8 @@ pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunErr
         .build()
         .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
     pool.install(|| match &spec.algo {
-        AlgoConfig::Mctspo(_) | AlgoConfig::DeepGa(_) | AlgoConfig::Trpo(_) => {
+        AlgoConfig::Trpo(cfg) => trpo::run(spec, cfg, progress),
+        AlgoConfig::Mctspo(_) | AlgoConfig::DeepGa(_) => {
             Err(RunError::Other(format!("--algo {} is not built yet", spec.algo.algo_name())))
         }
     })
@@ -102,6 +109,9 @@ pub fn replay(path: &Path) -> Result<ReplayOutcome, RunError> {
     let record: Value = serde_json::from_str(&text)
         .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
     let algo = record["algo"].as_str().unwrap_or("");
+    if algo == "trpo" {
+        return trpo::replay(path, &record);
+    }
     Err(RunError::Replay {
         path: path.to_path_buf(),
         message: format!("replay of algo `{algo}` is not built yet"),

@@ -1,1 +1,2 @@
 //! `mctspo bench`: throughput measurements printed as `key=value` lines.
+pub mod trpo;

@@ -1,0 +1,484 @@
+//! TRPO (`--algo trpo`), rllab/garage style with the paper's settings (design.md §2,
+//! author-implementation.md §4, algorithms.md §3).
+//!
+//! One iteration: sample a batch with the Gaussian MLP; compute returns and GAE
+//! advantages with the linear baseline fitted on the previous batch, standardise them,
+//! refit the baseline on this batch; then one natural-gradient step with a KL line search
+//! ([`super::trpo_step`]).
+//!
+//! Sampling (design.md §2 "Counting", "Parallel work never changes a result"): episodes
+//! 0, 1, 2, ... of a batch are ordered by index; episode i runs iff the env steps of the
+//! episodes before it are below min(batch, remaining budget). Episodes run in parallel in
+//! waves: with `u` steps counted, the next ceil((limit - u) / horizon) episodes are certain
+//! to run whatever their lengths, so exactly those start. Episode i of iteration k draws
+//! its action noise from its own stream, ChaCha8 keyed by (run seed, k, i), so a batch is
+//! the same for any thread count, and results reach the recorder in index order.
+//!
+//! The best return is the best sampled (noisy) episode, as in the paper. Its policy
+//! parameters go to `trial-<k>.params.bin` and the record's `best_policy` names the file,
+//! the iteration and the episode index, so `replay` re-samples that exact episode.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde_json::{Map, Value, json};
+
+use super::config::TrpoConfig;
+use super::gae::{discount_cumsum, gae_advantages, standardize};
+use super::linear_baseline::LinearBaseline;
+use super::surrogate::SurrogateBatch;
+use super::trpo_step::{StepOutcome, trpo_step};
+use super::{ReplayOutcome, RunError, RunSpec};
+use crate::envs::{Env, EnvConfig, EnvError};
+use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp};
+use crate::record::{Progress, Recorder, RunInfo, RunSummary, write_atomic};
+use crate::rollout::{Episode, EpisodeRunner};
+
+/// Builds one env for one worker (the registry's `EnvConfig::build`, or a test task).
+pub type EnvFactory<'a> = &'a (dyn Fn() -> Result<Box<dyn Env>, EnvError> + Sync);
+
+/// Where sampled episodes are counted: the run's [`Recorder`], or a bench counter.
+pub trait EpisodeSink {
+    /// Env steps left in the budget.
+    fn remaining(&self) -> u64;
+    /// Counts one episode; true when it is a new best.
+    fn episode(&mut self, steps: u64, ret: f64) -> bool;
+    fn note_divergence(&mut self);
+}
+
+impl EpisodeSink for Recorder<'_> {
+    fn remaining(&self) -> u64 {
+        Recorder::remaining(self)
+    }
+    fn episode(&mut self, steps: u64, ret: f64) -> bool {
+        Recorder::episode(self, steps, ret)
+    }
+    fn note_divergence(&mut self) {
+        Recorder::note_divergence(self)
+    }
+}
+
+/// The action-noise stream of episode `episode` of iteration `iteration`.
+pub fn action_noise(seed: u32, iteration: u64, episode: u64) -> ChaCha8Rng {
+    let mut key = [0u8; 32];
+    key[..8].copy_from_slice(b"trpo-act");
+    key[8..12].copy_from_slice(&seed.to_le_bytes());
+    key[12..20].copy_from_slice(&iteration.to_le_bytes());
+    key[20..28].copy_from_slice(&episode.to_le_bytes());
+    ChaCha8Rng::from_seed(key)
+}
+
+/// The record's `noise`: the identity of the action-noise streams and of the init.
+pub fn noise_json() -> Value {
+    json!({
+        "kind": "trpo-action-noise",
+        "generator": "ChaCha8Rng (rand_chacha 0.10)",
+        "key": "b\"trpo-act\" ++ seed u32 LE ++ iteration u64 LE ++ episode u64 LE ++ 4 zero bytes",
+        "normal": "rand_distr 0.6 StandardNormal (f64), act_dim draws per step",
+        "init": "ChaCha8Rng key b\"trpo-ini\" ++ seed u32 LE ++ zeros; Glorot-uniform, zero biases, log-std 0",
+    })
+}
+
+/// The record's `forward_kernel`: the sampler is scalar f64 (the same on every CPU, so
+/// replay is exact anywhere); the batched passes use matrixmultiply's dgemm, whose kernel
+/// follows the CPU.
+pub fn forward_kernel() -> String {
+    format!("sampler=scalar-f64 batch=dgemm-{}", dgemm_isa())
+}
+
+#[cfg(target_arch = "x86_64")]
+fn dgemm_isa() -> &'static str {
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        "avx512f"
+    } else if std::arch::is_x86_feature_detected!("fma")
+        && std::arch::is_x86_feature_detected!("avx2")
+    {
+        "fma-avx2"
+    } else if std::arch::is_x86_feature_detected!("avx") {
+        "avx"
+    } else {
+        "sse2"
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn dgemm_isa() -> &'static str {
+    "generic"
+}
+
+/// What one iteration did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterationStats {
+    pub iteration: u64,
+    pub episodes: usize,
+    pub env_steps: u64,
+    /// Mean undiscounted return of the batch's (noisy) episodes.
+    pub mean_return: f64,
+    /// The update; None when the budget ran out with this batch (no update is needed).
+    pub step: Option<StepOutcome>,
+    pub sampling_s: f64,
+    /// Baseline predictions, advantages and the baseline fit.
+    pub baseline_s: f64,
+}
+
+/// The best sampled episode so far and the parameters that sampled it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BestEpisode {
+    pub iteration: u64,
+    pub episode: u64,
+    pub ret: f64,
+    pub params: Vec<f32>,
+}
+
+/// The TRPO learner: policy, baseline, per-worker envs and episode buffers.
+pub struct Trpo<'f> {
+    cfg: TrpoConfig,
+    net: GaussianMlp,
+    params: Vec<f32>,
+    seed: u32,
+    iteration: u64,
+    baseline: LinearBaseline,
+    make_env: EnvFactory<'f>,
+    horizon: usize,
+    /// Idle runners; a worker takes one (or builds one) per episode.
+    runners: Mutex<Vec<EpisodeRunner>>,
+    episodes: Vec<Episode>,
+    best: Option<BestEpisode>,
+    rejected: u64,
+}
+
+fn widen(p: &[f32]) -> Vec<f64> {
+    p.iter().map(|&v| f64::from(v)).collect()
+}
+
+impl<'f> Trpo<'f> {
+    pub fn new(
+        make_env: EnvFactory<'f>,
+        horizon: usize,
+        cfg: &TrpoConfig,
+        seed: u32,
+    ) -> Result<Self, RunError> {
+        if horizon == 0 {
+            return Err(RunError::Other("the horizon must be at least 1 step (got 0)".into()));
+        }
+        let env = make_env()?;
+        let net = GaussianMlp::trpo(env.obs_dim(), env.act_dim());
+        Ok(Trpo {
+            cfg: cfg.clone(),
+            params: net.init(seed),
+            baseline: LinearBaseline::new(net.obs_dim()),
+            net,
+            seed,
+            iteration: 0,
+            make_env,
+            horizon,
+            runners: Mutex::new(vec![EpisodeRunner::from_env(env, horizon)]),
+            episodes: Vec::new(),
+            best: None,
+            rejected: 0,
+        })
+    }
+
+    pub fn net(&self) -> &GaussianMlp {
+        &self.net
+    }
+    /// The current policy parameters (network, then log-std).
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+    /// The next iteration's index.
+    pub fn iteration(&self) -> u64 {
+        self.iteration
+    }
+    pub fn best(&self) -> Option<&BestEpisode> {
+        self.best.as_ref()
+    }
+    /// Updates whose line search found no acceptable step.
+    pub fn rejected_updates(&self) -> u64 {
+        self.rejected
+    }
+    /// The episodes of the last batch (buffers beyond it are stale).
+    pub fn episodes(&self) -> &[Episode] {
+        &self.episodes
+    }
+
+    /// Samples one batch, then updates the policy (unless the budget is spent).
+    pub fn iterate(&mut self, sink: &mut dyn EpisodeSink) -> Result<IterationStats, RunError> {
+        let t0 = Instant::now();
+        let n = self.sample(sink)?;
+        let sampling_s = t0.elapsed().as_secs_f64();
+        let eps = &self.episodes[..n];
+        let env_steps = eps.iter().map(|e| e.len() as u64).sum();
+        let mean_return =
+            if n == 0 { f64::NAN } else { eps.iter().map(|e| e.ret).sum::<f64>() / n as f64 };
+        let (step, baseline_s) = if n > 0 && sink.remaining() > 0 {
+            let (s, b) = self.update(n);
+            if !s.accepted {
+                self.rejected += 1;
+            }
+            (Some(s), b)
+        } else {
+            (None, 0.0)
+        };
+        let stats = IterationStats {
+            iteration: self.iteration,
+            episodes: n,
+            env_steps,
+            mean_return,
+            step,
+            sampling_s,
+            baseline_s,
+        };
+        self.iteration += 1;
+        Ok(stats)
+    }
+
+    /// Runs the batch's episodes in waves and counts them in index order; returns how many.
+    fn sample(&mut self, sink: &mut dyn EpisodeSink) -> Result<usize, RunError> {
+        let limit = (self.cfg.batch as u64).min(sink.remaining());
+        let theta = widen(&self.params);
+        let (net, runners, make_env) = (&self.net, &self.runners, self.make_env);
+        let (horizon, seed, it) = (self.horizon, self.seed, self.iteration);
+        let (mut used, mut n) = (0u64, 0usize);
+        while used < limit {
+            let wave = (limit - used).div_ceil(horizon as u64) as usize;
+            if self.episodes.len() < n + wave {
+                self.episodes.resize_with(n + wave, Episode::default);
+            }
+            let results: Vec<Result<(), EnvError>> = self.episodes[n..n + wave]
+                .par_iter_mut()
+                .enumerate()
+                .map(|(j, ep)| {
+                    let idle = runners.lock().unwrap_or_else(|e| e.into_inner()).pop();
+                    let mut runner = match idle {
+                        Some(r) => r,
+                        None => EpisodeRunner::from_env(make_env()?, horizon),
+                    };
+                    let noise = action_noise(seed, it, (n + j) as u64);
+                    let mut actor = GaussianActor::new(net, &theta, Some(noise));
+                    let r = runner.run(&mut actor, ep).map(|_| ());
+                    runners.lock().unwrap_or_else(|e| e.into_inner()).push(runner);
+                    r
+                })
+                .collect();
+            for (j, r) in results.into_iter().enumerate() {
+                r?;
+                let ep = &self.episodes[n + j];
+                if ep.diverged {
+                    sink.note_divergence();
+                }
+                if sink.episode(ep.len() as u64, ep.ret) {
+                    self.best = Some(BestEpisode {
+                        iteration: it,
+                        episode: (n + j) as u64,
+                        ret: ep.ret,
+                        params: self.params.clone(),
+                    });
+                }
+                used += ep.len() as u64;
+            }
+            n += wave;
+        }
+        Ok(n)
+    }
+
+    /// Advantages, baseline fit and one TRPO step on the first `n` episodes.
+    fn update(&mut self, n: usize) -> (StepOutcome, f64) {
+        let t0 = Instant::now();
+        let (gamma, lambda) = (self.cfg.discount, self.cfg.gae_lambda);
+        let eps = &self.episodes[..n];
+        let total: usize = eps.iter().map(Episode::len).sum();
+        let mut adv = Vec::with_capacity(total);
+        let mut returns = Vec::with_capacity(total);
+        let (mut b, mut tmp) = (Vec::new(), Vec::new());
+        for ep in eps {
+            self.baseline.predict(ep, &mut b);
+            tmp.clear();
+            tmp.resize(ep.len(), 0.0);
+            gae_advantages(&ep.rewards, &b, gamma, lambda, &mut tmp);
+            adv.extend_from_slice(&tmp);
+            discount_cumsum(&ep.rewards, gamma, &mut tmp);
+            returns.extend_from_slice(&tmp);
+        }
+        standardize(&mut adv);
+        self.baseline.fit(eps, &returns);
+        let baseline_s = t0.elapsed().as_secs_f64();
+
+        let t1 = Instant::now();
+        let mut obs = Vec::with_capacity(total * self.net.obs_dim());
+        let mut actions = Vec::with_capacity(total * self.net.act_dim());
+        for ep in eps {
+            obs.extend_from_slice(&ep.obs);
+            actions.extend_from_slice(&ep.actions);
+        }
+        let theta_old = widen(&self.params);
+        let mut batch = SurrogateBatch::new(&self.net, &theta_old, &obs, &actions, &adv);
+        let build_s = t1.elapsed().as_secs_f64();
+        let mut step = trpo_step(&mut batch, &mut self.params, self.cfg.max_kl, self.cfg.cg_iters);
+        step.cg_s += build_s;
+        (step, baseline_s)
+    }
+}
+
+/// A finished run: the recorder's summary and every iteration's statistics.
+#[derive(Clone, Debug)]
+pub struct TrpoRun {
+    pub summary: RunSummary,
+    pub iterations: Vec<IterationStats>,
+}
+
+/// The parameters as the side file stores them: little-endian f32.
+pub fn params_bytes(params: &[f32]) -> Vec<u8> {
+    params.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+/// Runs TRPO on the envs `make_env` builds until `info.budget` env steps are counted,
+/// writing the curve, the record and the best policy's side file under `out`. `extra`
+/// adds keys to the record.
+pub fn run_with_env(
+    make_env: EnvFactory,
+    horizon: usize,
+    cfg: &TrpoConfig,
+    info: RunInfo,
+    out: &Path,
+    progress: &dyn Progress,
+    mut extra: Map<String, Value>,
+) -> Result<TrpoRun, RunError> {
+    let file = format!("trial-{}.params.bin", info.trial);
+    let params_path = info.run_dir(out).join(&file);
+    let mut trpo = Trpo::new(make_env, horizon, cfg, info.seed)?;
+    let mut rec = Recorder::start(out, info, progress)?;
+    rec.mark_search_start();
+    let mut iterations = Vec::new();
+    while !rec.exhausted() {
+        iterations.push(trpo.iterate(&mut rec)?);
+    }
+    let best_policy = match trpo.best() {
+        Some(best) => {
+            write_atomic(&params_path, &params_bytes(&best.params))?;
+            json!({ "params_file": file, "iteration": best.iteration, "episode": best.episode })
+        }
+        None => Value::Null,
+    };
+    let log_std: Vec<f64> =
+        trpo.net().log_std(trpo.params()).iter().map(|&v| f64::from(v)).collect();
+    extra.insert("iterations".into(), json!(iterations.len()));
+    extra.insert("rejected_updates".into(), json!(trpo.rejected_updates()));
+    extra.insert("final_log_std".into(), json!(log_std));
+    let summary = rec.finish(best_policy, extra)?;
+    Ok(TrpoRun { summary, iterations })
+}
+
+/// `mctspo run --algo trpo`: the registry's env, inside the pool `algos::run` installed.
+pub fn run(
+    spec: &RunSpec,
+    cfg: &TrpoConfig,
+    progress: &dyn Progress,
+) -> Result<RunSummary, RunError> {
+    let env = &spec.env;
+    let make_env = || env.build();
+    let info = RunInfo {
+        env: env.label(),
+        algo: "trpo".into(),
+        config_label: spec.config_label(),
+        config: spec.config_json(),
+        trial: spec.trial,
+        seed: spec.seed,
+        budget: spec.steps,
+        threads: spec.threads,
+        noise: noise_json(),
+        forward_kernel: forward_kernel(),
+    };
+    let mut extra = Map::new();
+    if let Some(m) = &env.model {
+        extra.insert("env_model".into(), json!(m.display().to_string()));
+    }
+    Ok(run_with_env(&make_env, env.horizon(), cfg, info, &spec.out, progress, extra)?.summary)
+}
+
+/// Rebuilds the record's env from the registry: the name from the label, every
+/// parameter from `config`, the model from `env_model`.
+fn env_from_record(path: &Path, record: &Value) -> Result<EnvConfig, RunError> {
+    let err = |m: &str| RunError::Replay { path: path.to_path_buf(), message: m.to_string() };
+    let label = record["env"].as_str().ok_or_else(|| err("the record has no `env`"))?;
+    let name = label.split('@').next().unwrap_or(label);
+    let spec = crate::envs::registry::find(name)?;
+    let config = record["config"].as_object().ok_or_else(|| err("the record has no `config`"))?;
+    let overrides: Vec<(String, f64)> = spec
+        .all_params()
+        .iter()
+        .filter_map(|p| config.get(p.name).and_then(Value::as_f64).map(|v| (p.name.into(), v)))
+        .collect();
+    let model = record["env_model"].as_str().map(PathBuf::from);
+    Ok(EnvConfig::new(name, &overrides, model)?)
+}
+
+/// `mctspo replay` of a TRPO record.
+pub fn replay(path: &Path, record: &Value) -> Result<ReplayOutcome, RunError> {
+    let env = env_from_record(path, record)?;
+    replay_with_env(path, record, &|| env.build(), env.horizon())
+}
+
+/// Re-samples the record's best episode (its parameters from the side file, its noise
+/// stream from (seed, iteration, episode)) on the envs `make_env` builds, and runs the
+/// mean policy once.
+pub fn replay_with_env(
+    path: &Path,
+    record: &Value,
+    make_env: EnvFactory,
+    horizon: usize,
+) -> Result<ReplayOutcome, RunError> {
+    let err = |m: String| RunError::Replay { path: path.to_path_buf(), message: m };
+    if record["noise"] != noise_json() {
+        return Err(err(format!(
+            "the record's noise stream {} is not this build's {}",
+            record["noise"],
+            noise_json()
+        )));
+    }
+    let bp = &record["best_policy"];
+    let file = bp["params_file"]
+        .as_str()
+        .ok_or_else(|| err(format!("best_policy {bp} names no params_file")))?;
+    let iteration =
+        bp["iteration"].as_u64().ok_or_else(|| err(format!("best_policy {bp}: no iteration")))?;
+    let episode =
+        bp["episode"].as_u64().ok_or_else(|| err(format!("best_policy {bp}: no episode")))?;
+    let seed = record["seed"]
+        .as_u64()
+        .and_then(|s| u32::try_from(s).ok())
+        .ok_or_else(|| err(format!("seed {} is not a u32", record["seed"])))?;
+    let recorded = record["best_return"]
+        .as_f64()
+        .ok_or_else(|| err(format!("best_return {} is not a number", record["best_return"])))?;
+    let side = path.parent().unwrap_or(Path::new("")).join(file);
+    let bytes = std::fs::read(&side).map_err(|e| err(format!("{}: {e}", side.display())))?;
+    let env = make_env()?;
+    let net = GaussianMlp::trpo(env.obs_dim(), env.act_dim());
+    if bytes.len() != 4 * net.n_params() {
+        return Err(err(format!(
+            "{} holds {} bytes; a {}->{} Gaussian MLP needs {} ({} f32)",
+            side.display(),
+            bytes.len(),
+            net.obs_dim(),
+            net.act_dim(),
+            4 * net.n_params(),
+            net.n_params()
+        )));
+    }
+    let params: Vec<f64> = bytes
+        .chunks_exact(4)
+        .map(|b| f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+        .collect();
+    let mut runner = EpisodeRunner::from_env(env, horizon);
+    let mut ep = Episode::default();
+    let noise = action_noise(seed, iteration, episode);
+    runner.run(&mut GaussianActor::new(&net, &params, Some(noise)), &mut ep)?;
+    let ret = ep.ret;
+    runner.run(&mut GaussianActor::new(&net, &params, None), &mut ep)?;
+    Ok(ReplayOutcome { ret, recorded, mean_policy_return: Some(ep.ret) })
+}

@@ -1,0 +1,99 @@
+//! One TRPO update (rllab's `ConjugateGradientOptimizer`, algorithms.md §3.1, §3.4):
+//! g = grad L at theta_old; x = CG(F + 1e-5 I, g) in `cg_iters` iterations;
+//! beta = sqrt(2 delta / (x^T (F + 1e-5 I) x + 1e-8)) (1 if NaN); then theta_old - 0.8^j
+//! beta x for j = 0..14, accepting the first candidate whose loss is below the loss at
+//! theta_old and whose mean KL is <= delta, else keeping theta_old.
+//!
+//! Candidates are rounded to f32 (the policy's canonical parameters) before they are
+//! evaluated, so the accepted policy is exactly the one whose loss and KL were checked.
+
+use std::time::Instant;
+
+use super::conjugate_gradient::{RESIDUAL_TOL, conjugate_gradient, dot};
+use super::surrogate::SurrogateBatch;
+
+/// rllab's `reg_coeff` (damping of the Fisher matrix).
+pub const DAMPING: f64 = 1e-5;
+pub const BACKTRACK_RATIO: f64 = 0.8;
+pub const MAX_BACKTRACKS: usize = 15;
+
+/// What one update did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepOutcome {
+    pub loss_before: f64,
+    /// The loss of the kept parameters (the accepted candidate's, else `loss_before`).
+    pub loss_after: f64,
+    /// Mean KL(old || kept): the accepted candidate's, else 0.
+    pub kl: f64,
+    pub accepted: bool,
+    /// Candidates tried (1 = the full step was accepted).
+    pub tries: usize,
+    /// beta = sqrt(2 delta / x^T A x).
+    pub step_size: f64,
+    pub cg_products: usize,
+    /// Seconds in the gradient, CG and step size.
+    pub cg_s: f64,
+    /// Seconds in the line search (the loss at theta_old included).
+    pub linesearch_s: f64,
+}
+
+/// Updates `theta` (the parameters that sampled `batch`) in place.
+pub fn trpo_step(
+    batch: &mut SurrogateBatch,
+    theta: &mut [f32],
+    max_kl: f64,
+    cg_iters: usize,
+) -> StepOutcome {
+    let t0 = Instant::now();
+    let n = theta.len();
+    let theta_old: Vec<f64> = theta.iter().map(|&v| f64::from(v)).collect();
+    debug_assert_eq!(theta_old.as_slice(), batch.theta_old());
+    let mut g = vec![0.0; n];
+    batch.loss_grad(&mut g);
+    let mut x = vec![0.0; n];
+    let cg_products =
+        conjugate_gradient(|v, out| batch.fvp(v, DAMPING, out), &g, cg_iters, RESIDUAL_TOL, &mut x);
+    let mut ax = vec![0.0; n];
+    batch.fvp(&x, DAMPING, &mut ax);
+    let mut step_size = (2.0 * max_kl / (dot(&x, &ax) + 1e-8)).sqrt();
+    if step_size.is_nan() {
+        step_size = 1.0;
+    }
+    let cg_s = t0.elapsed().as_secs_f64();
+
+    let t1 = Instant::now();
+    let (loss_before, _) = batch.loss_kl(&theta_old);
+    let mut cand32 = vec![0.0f32; n];
+    let mut cand = vec![0.0f64; n];
+    let mut outcome = StepOutcome {
+        loss_before,
+        loss_after: loss_before,
+        kl: 0.0,
+        accepted: false,
+        tries: 0,
+        step_size,
+        cg_products,
+        cg_s,
+        linesearch_s: 0.0,
+    };
+    for j in 0..MAX_BACKTRACKS {
+        let ratio = BACKTRACK_RATIO.powi(j as i32) * step_size;
+        for ((c32, c), (old, xi)) in
+            cand32.iter_mut().zip(cand.iter_mut()).zip(theta_old.iter().zip(&x))
+        {
+            *c32 = (old - ratio * xi) as f32;
+            *c = f64::from(*c32);
+        }
+        let (loss, kl) = batch.loss_kl(&cand);
+        outcome.tries = j + 1;
+        if loss < loss_before && kl <= max_kl {
+            theta.copy_from_slice(&cand32);
+            outcome.accepted = true;
+            outcome.loss_after = loss;
+            outcome.kl = kl;
+            break;
+        }
+    }
+    outcome.linesearch_s = t1.elapsed().as_secs_f64();
+    outcome
+}
