@@ -266,3 +266,31 @@ impl SurrogateBatch {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_likelihood_is_the_gaussian_log_density() {
+        let (a, mu, sd) = ([0.3, -1.2], [0.1, 0.4], [0.5f64, 2.0f64]);
+        let rho = [sd[0].ln(), sd[1].ln()];
+        let density: f64 = (0..2)
+            .map(|i| {
+                let z = (a[i] - mu[i]) / sd[i];
+                (-0.5 * z * z).exp() / (sd[i] * (2.0 * std::f64::consts::PI).sqrt())
+            })
+            .product();
+        assert!((log_likelihood(&a, &mu, &rho, &sd) - density.ln()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn kl_matches_the_closed_form() {
+        // KL(N(m0, s0^2) || N(m1, s1^2)) = ln(s1/s0) + (s0^2 + (m0 - m1)^2) / (2 s1^2) - 1/2.
+        let (m0, s0, m1, s1) = (0.2f64, 0.7f64, -0.5f64, 1.3f64);
+        let exact = (s1 / s0).ln() + (s0 * s0 + (m0 - m1) * (m0 - m1)) / (2.0 * s1 * s1) - 0.5;
+        let k = kl_diag(&[m0], &[s0.ln()], &[s0], &[m1], &[s1.ln()], &[s1]);
+        assert!((k - exact).abs() < 1e-8, "{k} vs {exact}");
+        assert_eq!(kl_diag(&[m0], &[s0.ln()], &[s0], &[m0], &[s0.ln()], &[s0]), 0.0);
+    }
+}

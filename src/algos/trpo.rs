@@ -482,3 +482,28 @@ pub fn replay_with_env(
     runner.run(&mut GaussianActor::new(&net, &params, None), &mut ep)?;
     Ok(ReplayOutcome { ret, recorded, mean_policy_return: Some(ep.ret) })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngExt;
+
+    fn first_draws(mut r: ChaCha8Rng) -> [u64; 4] {
+        [r.random(), r.random(), r.random(), r.random()]
+    }
+
+    #[test]
+    fn each_episode_has_its_own_reproducible_noise_stream() {
+        let base = first_draws(action_noise(3, 10, 4));
+        assert_eq!(base, first_draws(action_noise(3, 10, 4)));
+        for other in [action_noise(4, 10, 4), action_noise(3, 11, 4), action_noise(3, 10, 5)] {
+            assert_ne!(base, first_draws(other));
+        }
+    }
+
+    #[test]
+    fn side_file_bytes_are_little_endian_f32() {
+        let b = params_bytes(&[1.0, -2.5]);
+        assert_eq!(b, [0, 0, 128, 63, 0, 0, 32, 192]);
+    }
+}
