@@ -5,11 +5,17 @@
 //! recorded best policy and reruns it.
 
 pub mod config;
+pub mod conjugate_gradient;
 pub mod deep_ga;
+pub mod gae;
+pub mod linear_baseline;
 pub mod mctspo;
 pub mod parallel;
 pub mod replay;
 pub mod safe_mutation;
+pub mod surrogate;
+pub mod trpo;
+pub mod trpo_step;
 
 use std::path::{Path, PathBuf};
 
@@ -90,9 +96,7 @@ pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunErr
     pool.install(|| match &spec.algo {
         AlgoConfig::Mctspo(cfg) => mctspo::runner::run_mctspo(spec, cfg, progress),
         AlgoConfig::DeepGa(cfg) => deep_ga::run_deep_ga(spec, cfg, progress),
-        AlgoConfig::Trpo(_) => {
-            Err(RunError::Other(format!("--algo {} is not built yet", spec.algo.algo_name())))
-        }
+        AlgoConfig::Trpo(cfg) => trpo::run(spec, cfg, progress),
     })
 }
 
@@ -114,9 +118,10 @@ pub fn replay(path: &Path) -> Result<ReplayOutcome, RunError> {
         .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
     match record["algo"].as_str().unwrap_or("") {
         "mctspo" | "deep-ga" => replay::replay_seed_chain(&record, path),
+        "trpo" => trpo::replay(path, &record),
         algo => Err(RunError::Replay {
             path: path.to_path_buf(),
-            message: format!("replay of algo `{algo}` is not built yet"),
+            message: format!("the record's algo `{algo}` is not one of mctspo, deep-ga, trpo"),
         }),
     }
 }

@@ -10,6 +10,7 @@ pub mod env;
 pub mod mctspo;
 pub mod mujoco_env;
 pub mod policy;
+pub mod trpo;
 pub mod walker_env;
 
 use thiserror::Error;
@@ -79,6 +80,14 @@ pub fn run(
             }
             "policy" => {
                 policy::run(env, seconds, emit).map_err(|e| BenchError::Run(e.to_string()))?
+            }
+            "trpo" => {
+                for config in &configs {
+                    emit(
+                        &trpo::run(Some(config.name()), seconds)
+                            .map_err(|e| BenchError::Run(e.to_string()))?,
+                    );
+                }
             }
             // bench:what-dispatch: one arm per measurement as it is built.
             other if what.is_some() => return Err(BenchError::NotBuilt { what: other.into() }),

@@ -18,6 +18,7 @@ mod batched;
 mod error;
 mod fold;
 mod forward;
+pub mod gaussian_mlp;
 mod init;
 mod jvp;
 mod noise;
