@@ -185,3 +185,51 @@ fn bench_env_prints_one_key_value_line_per_task() {
         assert!(kv[2].1.parse::<f64>().unwrap() > 0.0);
     }
 }
+
+#[test]
+fn a_malformed_model_exits_2_with_mujocos_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("bad.xml");
+    std::fs::write(&model, "<mujoco><worldbody><geom type=\"box\"</worldbody></mujoco>").unwrap();
+    let actions = dir.path().join("a.csv");
+    std::fs::write(&actions, "a0,a1,a2\n0,0,0\n").unwrap();
+    let out_file = dir.path().join("out.csv");
+    let o = mctspo(&[
+        "rollout",
+        "--env",
+        "hopper",
+        "--model",
+        model.to_str().unwrap(),
+        "--actions",
+        actions.to_str().unwrap(),
+        "--out",
+        out_file.to_str().unwrap(),
+    ]);
+    let line = assert_bad_input(&o, "malformed model");
+    // MuJoCo's own parser message reaches the user.
+    assert!(line.contains("XML parse error") || line.contains("XML_ERROR"), "{line}");
+    assert!(!out_file.exists());
+    // A missing file: MuJoCo's file-not-found message.
+    let o = mctspo(&[
+        "rollout",
+        "--env",
+        "hopper",
+        "--model",
+        "/nonexistent/m.xml",
+        "--actions",
+        actions.to_str().unwrap(),
+    ]);
+    let line = assert_bad_input(&o, "missing model");
+    assert!(line.contains("FILE_NOT_FOUND"), "{line}");
+    // `--model` is only for MuJoCo tasks.
+    let o = mctspo(&[
+        "rollout",
+        "--env",
+        "acrobot",
+        "--model",
+        model.to_str().unwrap(),
+        "--actions",
+        actions.to_str().unwrap(),
+    ]);
+    assert_bad_input(&o, "model on a classic task");
+}
