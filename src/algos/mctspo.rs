@@ -19,6 +19,7 @@
 
 pub mod backup;
 pub mod node_worker;
+pub mod parallel_leaves;
 pub mod param_cache;
 pub mod policy_evaluator;
 pub mod runner;

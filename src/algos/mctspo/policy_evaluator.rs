@@ -177,6 +177,10 @@ impl<'r, 'p> PolicyEvaluator<'r, 'p> {
 }
 
 impl Evaluator for PolicyEvaluator<'_, '_> {
+    fn has_budget(&self) -> bool {
+        !self.state.recorder().exhausted()
+    }
+
     fn evaluate(
         &mut self,
         tree: &Tree,

@@ -4,10 +4,12 @@
 use serde_json::{Map, Value, json};
 
 use super::node_worker::NodeWorker;
+use super::parallel_leaves::{Round, RoundScratch, iterate_round};
 use super::policy_evaluator::{DEFAULT_CACHE_BYTES, EvaluationState, PolicyEvaluator};
 use super::search::{Iteration, SearchParams, SearchScratch, iterate};
 use super::tree::{Tree, TreeAction};
 use crate::algos::config::MctspoConfig;
+use crate::algos::parallel::Workers;
 use crate::algos::{RunError, RunSpec};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
 use crate::record::{Progress, Recorder, RunInfo, RunSummary};
@@ -34,45 +36,96 @@ pub fn run_info(spec: &RunSpec) -> RunInfo {
     }
 }
 
+/// Which search loop a run uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SearchMode {
+    /// The paper's search: one leaf per iteration.
+    Sequential,
+    /// Rounds of up to B leaves evaluated in parallel (B = 1 equals `Sequential`).
+    Rounds(usize),
+}
+
+/// Runs MCTSPO: sequentially for `--parallel-leaves 1`, in rounds otherwise.
 pub fn run_mctspo(
     spec: &RunSpec,
     cfg: &MctspoConfig,
     progress: &dyn Progress,
 ) -> Result<RunSummary, RunError> {
+    let mode = match cfg.parallel_leaves {
+        1 => SearchMode::Sequential,
+        b => SearchMode::Rounds(b),
+    };
+    run_mctspo_mode(spec, cfg, progress, mode)
+}
+
+/// Runs MCTSPO with an explicit search loop.
+pub fn run_mctspo_mode(
+    spec: &RunSpec,
+    cfg: &MctspoConfig,
+    progress: &dyn Progress,
+    mode: SearchMode,
+) -> Result<RunSummary, RunError> {
     let runner = EpisodeRunner::new(&spec.env)?;
     let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)
         .map_err(|e| RunError::Other(e.to_string()))?;
+    let horizon = runner.horizon() as u64;
     // Build the shared noise table before the search clock starts.
     crate::policy::warm_up();
     let mut recorder = Recorder::start(&spec.out, run_info(spec), progress)?;
     recorder.mark_search_start();
     let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
-    let mut scratch = SearchScratch::default();
-    let worker = NodeWorker::from_runner(runner, &shape);
-    let state =
-        EvaluationState::new(shape, &mut recorder, spec.seed, cfg.dmax, DEFAULT_CACHE_BYTES);
-    let mut ev = PolicyEvaluator::new(state, worker);
+    let mut state = EvaluationState::new(
+        shape.clone(),
+        &mut recorder,
+        spec.seed,
+        cfg.dmax,
+        DEFAULT_CACHE_BYTES,
+    );
+    let report = |iterations: u64, state: &EvaluationState<'_, '_>, tree: &Tree| {
+        if iterations % 64 == 0 {
+            progress.on_message(&format!(
+                "best {:.4}  nodes {}",
+                state.recorder().best_return(),
+                tree.len()
+            ));
+        }
+    };
     let mut iterations: u64 = 0;
-    loop {
-        match iterate(&mut tree, &params, &mut ev, &mut scratch)? {
-            Iteration::BudgetExhausted => break,
-            Iteration::Expanded { .. } => {
+    match mode {
+        SearchMode::Sequential => {
+            let mut scratch = SearchScratch::default();
+            let mut ev = PolicyEvaluator::new(state, NodeWorker::from_runner(runner, &shape));
+            while let Iteration::Expanded { .. } =
+                iterate(&mut tree, &params, &mut ev, &mut scratch)?
+            {
                 iterations += 1;
-                if iterations % 64 == 0 {
-                    progress.on_message(&format!(
-                        "best {:.4}  nodes {}",
-                        ev.state.recorder().best_return(),
-                        tree.len()
-                    ));
-                }
+                report(iterations, &ev.state, &tree);
+            }
+            state = ev.state;
+        }
+        SearchMode::Rounds(leaves) => {
+            drop(runner);
+            let workers = Workers::for_current_pool(|| NodeWorker::new(&spec.env, &shape))?;
+            let mut scratch = RoundScratch::default();
+            while let Round::Expanded(done) = iterate_round(
+                &mut tree,
+                &params,
+                &mut state,
+                &workers,
+                leaves,
+                horizon,
+                &mut scratch,
+            )? {
+                iterations += done.len() as u64;
+                report(iterations, &state, &tree);
             }
         }
     }
-    let best = ev.state.best_node().map(|n| (n, tree.path_actions(n)));
-    let stats = ev.state.candidate_stats;
-    let cache_entries = ev.state.cache().len();
-    drop(ev);
+    let best = state.best_node().map(|n| (n, tree.path_actions(n)));
+    let stats = state.candidate_stats;
+    let cache_entries = state.cache().len();
+    drop(state);
     let best_policy = match &best {
         Some((node, chain)) => json!({
             "kind": "seed_chain",

@@ -31,6 +31,13 @@ pub trait Evaluator {
         candidates: &mut [TreeAction],
     ) -> Result<Option<f64>, RunError>;
 
+    /// Whether another rollout may start (the budget is a cap checked between episodes).
+    /// The search asks before it adds a node, so a run never ends with a node it created
+    /// but could not evaluate.
+    fn has_budget(&self) -> bool {
+        true
+    }
+
     /// Refills the empty candidate buffer of an evaluated node: a non-root node is
     /// re-sampled (one more counted rollout), the root draws fresh seeds without
     /// sampling. `Ok(false)`: the budget ran out first.
@@ -99,6 +106,9 @@ pub fn iterate(
                     tree.pop_candidate(s).expect("a refilled buffer holds n_ca >= 1 candidates")
                 }
             };
+            if !evaluator.has_budget() {
+                return Ok(Iteration::BudgetExhausted);
+            }
             let child = tree.add_child(s, action);
             scratch.path.push(child);
             let Some(v) = evaluator.evaluate(tree, child, &mut scratch.candidates)? else {

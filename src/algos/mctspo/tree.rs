@@ -156,6 +156,11 @@ impl Tree {
         node.visits += 1;
         node.visits
     }
+    /// Undoes a revisit of a descent that could not finish (parallel leaves).
+    pub(crate) fn decrement_visits(&mut self, n: NodeId) {
+        let node = &mut self.nodes[n.index()];
+        node.visits -= 1;
+    }
     pub(crate) fn set_value(&mut self, n: NodeId, v: f64) {
         // A NaN return would look "unevaluated"; the evaluator never produces one (a
         // diverged episode ends early with the return so far).

@@ -10,11 +10,13 @@ pub fn ucb_score(q: f64, c: f64, parent_visits: u32, edge_visits: u32) -> f64 {
     q + c * (f64::from(parent_visits).ln() / f64::from(edge_visits)).sqrt()
 }
 
-/// The child of `node` UCB picks, or `None` for a node without children.
+/// The child of `node` UCB picks among its evaluated children, or `None` when it has
+/// none. (A child is unevaluated only while parallel leaves evaluate it, or after the
+/// budget ran out.)
 pub fn select_child(tree: &Tree, node: NodeId, c: f64) -> Option<NodeId> {
     let n = tree.visits(node);
     let mut best: Option<(NodeId, f64)> = None;
-    for child in tree.children(node) {
+    for child in tree.children(node).filter(|&ch| tree.is_evaluated(ch)) {
         let score = ucb_score(tree.edge_q(child), c, n, tree.edge_visits(child).max(1));
         // Strict `>` keeps the oldest of equal scores.
         if best.is_none_or(|(_, b)| score > b) {
@@ -49,6 +51,9 @@ mod tests {
         for _ in 0..6 {
             t.increment_visits(NodeId::ROOT);
         }
+        for x in [a, b, c] {
+            t.set_value(x, 0.0);
+        }
         // Equal statistics everywhere: the oldest edge wins.
         for x in [a, b, c] {
             t.set_edge(x, 2, 0.0);
@@ -64,5 +69,9 @@ mod tests {
         // With c = 0 only Q matters.
         assert_eq!(select_child(&t, NodeId::ROOT, 0.0), Some(c));
         assert_eq!(select_child(&t, a, 1.414), None);
+        // An unevaluated child (being evaluated by a parallel round) is never picked.
+        let d = t.add_child(NodeId::ROOT, action(4));
+        t.set_edge(d, 1, 5.0);
+        assert_eq!(select_child(&t, NodeId::ROOT, 1.414), Some(c));
     }
 }

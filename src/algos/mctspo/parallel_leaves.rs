@@ -1,0 +1,245 @@
+//! Parallel MCTSPO: each round selects up to B distinct leaves, evaluates them in
+//! parallel, and backs them up in selection order (leaf parallelisation with virtual
+//! visits; Chaslot et al. 2008, algorithms.md §4.3).
+//!
+//! Selection is sequential and is the sequential search's descent with two changes:
+//! - the edge count N(s,a) is incremented when a descent passes the edge (a virtual
+//!   visit) instead of at backup, so later descents of the same round see it and the
+//!   exploration term steers them elsewhere; the backup then only updates Q;
+//! - a child still being evaluated this round is not selectable; a descent that finds
+//!   nothing selectable is undone (its N(s) increments rolled back) and ends the round.
+//!
+//! Every new leaf is a new node, so the leaves of a round are distinct. With B = 1 no
+//! descent can observe a virtual visit, and the search is the sequential one exactly.
+//! The result depends on (seed, B) only: selection, candidate seeds and recording are
+//! sequential in leaf order; only the rollouts and safe mutations run in parallel, each
+//! leaf on its own worker state.
+
+use rayon::prelude::*;
+
+use super::node_worker::{CandidateStats, NodeWorker, RolloutCount};
+use super::policy_evaluator::EvaluationState;
+use super::search::SearchParams;
+use super::tree::{NodeId, Tree, TreeAction};
+use super::ucb::select_child;
+use super::widening::progressive_widening_allows;
+use crate::algos::RunError;
+use crate::algos::parallel::{Workers, items_certain_to_run};
+
+/// One selected leaf and the edges from the root to it.
+#[derive(Clone, Debug, Default)]
+struct Selection {
+    leaf: Option<NodeId>,
+    path: Vec<NodeId>,
+}
+
+/// Reusable buffers of [`iterate_round`].
+#[derive(Default)]
+pub struct RoundScratch {
+    selections: Vec<Selection>,
+    descent: Vec<NodeId>,
+    visited: Vec<NodeId>,
+    params: Vec<Vec<f32>>,
+    seeds: Vec<Vec<u32>>,
+    refill: Vec<TreeAction>,
+    refill_params: Vec<f32>,
+}
+
+/// What a round did.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Round {
+    /// These leaves (distinct nodes) were evaluated and backed up, in this order.
+    Expanded(Vec<NodeId>),
+    BudgetExhausted,
+}
+
+/// Refills `node`'s empty candidate buffer on the first worker (one counted rollout for a
+/// non-root node), as the sequential evaluator does. `false`: the budget ran out first.
+fn refill(
+    tree: &mut Tree,
+    node: NodeId,
+    state: &mut EvaluationState<'_, '_>,
+    workers: &Workers<NodeWorker>,
+    scratch: &mut RoundScratch,
+) -> Result<bool, RunError> {
+    let n_ca = tree.n_ca();
+    scratch.refill.resize(n_ca, TreeAction { seed: 0, magnitude: 0.0 });
+    if node == NodeId::ROOT {
+        state.root_candidates(&mut scratch.refill);
+    } else {
+        if state.recorder().exhausted() {
+            return Ok(false);
+        }
+        scratch.refill_params.resize(state.shape().num_params(), 0.0);
+        state.rebuild(tree, node, &mut scratch.refill_params)?;
+        let mut w = workers.first();
+        let r = w.rollout(&scratch.refill_params)?;
+        state.count_rollout(node, r);
+        let seeds = state.draw_seeds(n_ca).to_vec();
+        let st = w.candidates(&scratch.refill_params, &seeds, state.dmax(), &mut scratch.refill)?;
+        state.candidate_stats += st;
+    }
+    tree.candidate_slots_mut(node).copy_from_slice(&scratch.refill);
+    tree.set_candidates_full(node);
+    Ok(true)
+}
+
+/// One descent with virtual visits. Returns the new leaf, or `None` when nothing is
+/// selectable or the budget no longer covers this leaf (the descent is then undone).
+#[allow(clippy::too_many_arguments)]
+fn descend(
+    tree: &mut Tree,
+    params: &SearchParams,
+    state: &mut EvaluationState<'_, '_>,
+    workers: &Workers<NodeWorker>,
+    scratch: &mut RoundScratch,
+    index: usize,
+    max_leaf_steps: u64,
+) -> Result<Option<NodeId>, RunError> {
+    scratch.descent.clear();
+    scratch.visited.clear();
+    let certain = |state: &EvaluationState<'_, '_>| {
+        items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) > index
+    };
+    let mut s = NodeId::ROOT;
+    let leaf = loop {
+        let visits = tree.increment_visits(s);
+        scratch.visited.push(s);
+        if progressive_widening_allows(tree.num_children(s), visits, params.k, params.alpha) {
+            let action = match tree.pop_candidate(s) {
+                Some(a) => a,
+                None => {
+                    if !refill(tree, s, state, workers, scratch)? || !certain(state) {
+                        break None;
+                    }
+                    tree.pop_candidate(s).expect("a refilled buffer holds n_ca >= 1 candidates")
+                }
+            };
+            let child = tree.add_child(s, action);
+            scratch.descent.push(child);
+            break Some(child);
+        }
+        match select_child(tree, s, params.c) {
+            Some(child) => {
+                scratch.descent.push(child);
+                s = child;
+            }
+            None => break None,
+        }
+    };
+    match leaf {
+        Some(leaf) => {
+            // Virtual visits: the edges count this descent now, not at backup.
+            for &child in &scratch.descent {
+                let (v, q) = (tree.edge_visits(child), tree.edge_q(child));
+                tree.set_edge(child, v + 1, q);
+            }
+            Ok(Some(leaf))
+        }
+        None => {
+            for &n in &scratch.visited {
+                tree.decrement_visits(n);
+            }
+            Ok(None)
+        }
+    }
+}
+
+/// One round of up to `leaves` leaves. The root is evaluated alone on the first round.
+pub fn iterate_round(
+    tree: &mut Tree,
+    params: &SearchParams,
+    state: &mut EvaluationState<'_, '_>,
+    workers: &Workers<NodeWorker>,
+    leaves: usize,
+    max_leaf_steps: u64,
+    scratch: &mut RoundScratch,
+) -> Result<Round, RunError> {
+    let n_ca = tree.n_ca();
+    let p = state.shape().num_params();
+    if !tree.is_evaluated(NodeId::ROOT) {
+        if state.recorder().exhausted() {
+            return Ok(Round::BudgetExhausted);
+        }
+        let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
+        let zeros = vec![0.0f32; p];
+        let r = workers.first().rollout(&zeros)?;
+        state.count_rollout(NodeId::ROOT, r);
+        state.root_candidates(&mut cands);
+        tree.set_value(NodeId::ROOT, r.ret);
+        tree.candidate_slots_mut(NodeId::ROOT).copy_from_slice(&cands);
+        tree.set_candidates_full(NodeId::ROOT);
+        return Ok(Round::Expanded(vec![NodeId::ROOT]));
+    }
+    // Selection, in leaf order.
+    scratch.selections.clear();
+    for index in 0..leaves {
+        if items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) <= index {
+            break;
+        }
+        match descend(tree, params, state, workers, scratch, index, max_leaf_steps)? {
+            Some(leaf) => scratch
+                .selections
+                .push(Selection { leaf: Some(leaf), path: scratch.descent.clone() }),
+            None => break,
+        }
+    }
+    let n = scratch.selections.len();
+    if n == 0 {
+        // No leaf is pending at the start of a round, so the first descent can only fail
+        // for want of budget.
+        return Ok(Round::BudgetExhausted);
+    }
+    // Parameters and candidate seeds, sequentially in leaf order.
+    scratch.params.resize_with(n, Vec::new);
+    scratch.seeds.resize_with(n, Vec::new);
+    for b in 0..n {
+        let leaf = scratch.selections[b].leaf.expect("selected");
+        scratch.params[b].resize(p, 0.0);
+        let mut buf = std::mem::take(&mut scratch.params[b]);
+        state.rebuild(tree, leaf, &mut buf)?;
+        scratch.params[b] = buf;
+        scratch.seeds[b].clear();
+        let seeds = state.draw_seeds(n_ca);
+        scratch.seeds[b].extend_from_slice(seeds);
+    }
+    // Rollouts and safe mutations in parallel; results in leaf order.
+    let dmax = state.dmax();
+    let params_ref = &scratch.params;
+    let seeds_ref = &scratch.seeds;
+    type LeafResult = Result<(RolloutCount, CandidateStats, Vec<TreeAction>), RunError>;
+    let results: Vec<LeafResult> = (0..n)
+        .into_par_iter()
+        .map(|b| {
+            workers.with(|w| {
+                let r = w.rollout(&params_ref[b])?;
+                let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
+                let st = w.candidates(&params_ref[b], &seeds_ref[b], dmax, &mut cands)?;
+                Ok((r, st, cands))
+            })
+        })
+        .collect();
+    let mut evaluated = Vec::with_capacity(n);
+    for (b, res) in results.into_iter().enumerate() {
+        let (r, st, cands) = res?;
+        let leaf = scratch.selections[b].leaf.expect("selected");
+        state.count_rollout(leaf, r);
+        state.candidate_stats += st;
+        tree.set_value(leaf, r.ret);
+        tree.candidate_slots_mut(leaf).copy_from_slice(&cands);
+        tree.set_candidates_full(leaf);
+        state.cache_insert(leaf, &scratch.params[b]);
+        evaluated.push(leaf);
+    }
+    // MaxUCT backups in leaf order; the edge counts were taken at selection.
+    for sel in &scratch.selections {
+        let mut q = tree.value(sel.leaf.expect("selected"));
+        for &child in sel.path.iter().rev() {
+            let updated = tree.edge_q(child).max(q);
+            let v = tree.edge_visits(child);
+            tree.set_edge(child, v, updated);
+            q = updated;
+        }
+    }
+    Ok(Round::Expanded(evaluated))
+}

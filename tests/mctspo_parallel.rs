@@ -1,0 +1,114 @@
+//! Pins parallel MCTSPO (`--parallel-leaves B`): B = 1 in rounds is the sequential search
+//! exactly, the result depends on (seed, B) and never on the thread count, and the
+//! leaves of one round are distinct nodes.
+
+use std::path::Path;
+
+use mctspo::algos::mctspo::runner::{SearchMode, run_mctspo_mode};
+use mctspo::algos::{AlgoConfig, AlgoSettings, RunSpec, run};
+use mctspo::envs::EnvConfig;
+use mctspo::record::NoProgress;
+
+fn spec(env: &str, steps: u64, threads: usize, leaves: usize, out: &Path) -> RunSpec {
+    let env = EnvConfig::new(env, &[], None).unwrap();
+    let s = AlgoSettings { parallel_leaves: Some(leaves), ..Default::default() };
+    let algo = AlgoConfig::new("mctspo", env.spec.family, &s).unwrap();
+    RunSpec { env, algo, steps, seed: 4, trial: 4, threads, out: out.to_path_buf() }
+}
+
+fn curve_without_wall(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
+        .collect()
+}
+
+fn record(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn one_leaf_rounds_are_the_sequential_search() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let s = spec("mountain-car", 60_000, 1, 1, a.path());
+    let AlgoConfig::Mctspo(cfg) = s.algo.clone() else { unreachable!() };
+    let seq = run_mctspo_mode(&s, &cfg, &NoProgress, SearchMode::Sequential).unwrap();
+    let s2 = RunSpec { out: b.path().to_path_buf(), ..s };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let rounds =
+        pool.install(|| run_mctspo_mode(&s2, &cfg, &NoProgress, SearchMode::Rounds(1))).unwrap();
+    assert_eq!(seq.env_steps, rounds.env_steps);
+    assert_eq!(seq.best_return.to_bits(), rounds.best_return.to_bits());
+    let rel = "mountain-car/mctspo-k0.5_a0.5_c1.414/trial-4.csv";
+    assert_eq!(curve_without_wall(&a.path().join(rel)), curve_without_wall(&b.path().join(rel)));
+    let (ra, rb) = (record(&seq.json_path), record(&rounds.json_path));
+    for key in ["tree_nodes", "iterations", "safe_mutations", "safe_mutation_tries", "best_policy"]
+    {
+        assert_eq!(ra[key], rb[key], "{key}");
+    }
+}
+
+#[test]
+fn four_leaves_give_the_same_curve_on_one_and_two_threads() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let one = run(&spec("acrobot", 40_000, 1, 4, a.path()), &NoProgress).unwrap();
+    let two = run(&spec("acrobot", 40_000, 2, 4, b.path()), &NoProgress).unwrap();
+    assert_eq!(one.env_steps, two.env_steps);
+    let rel = "acrobot/mctspo-k0.5_a0.5_c1.414_pl4/trial-4.csv";
+    assert_eq!(curve_without_wall(&a.path().join(rel)), curve_without_wall(&b.path().join(rel)));
+    let (ra, rb) = (record(&one.json_path), record(&two.json_path));
+    assert_eq!(ra["config"]["parallel_leaves"], 4);
+    for key in ["tree_nodes", "iterations", "safe_mutations", "best_policy", "best_return"] {
+        assert_eq!(ra[key], rb[key], "{key}");
+    }
+    // The cap holds for rounds too: less than one episode past the budget.
+    assert!(one.env_steps >= 40_000 && one.env_steps < 40_100);
+    // Replay works on a parallel run's record.
+    let out = mctspo::algos::replay(&one.json_path).unwrap();
+    assert_eq!(out.ret.to_bits(), out.recorded.to_bits());
+}
+
+#[test]
+fn the_leaves_of_a_round_are_distinct_nodes() {
+    use mctspo::algos::mctspo::node_worker::NodeWorker;
+    use mctspo::algos::mctspo::parallel_leaves::{Round, RoundScratch, iterate_round};
+    use mctspo::algos::mctspo::policy_evaluator::EvaluationState;
+    use mctspo::algos::mctspo::search::SearchParams;
+    use mctspo::algos::mctspo::tree::Tree;
+    use mctspo::algos::parallel::Workers;
+    use mctspo::policy::{Activation, MlpShape};
+    use mctspo::record::Recorder;
+
+    let dir = tempfile::tempdir().unwrap();
+    let s = spec("acrobot", 30_000, 2, 4, dir.path());
+    let shape = MlpShape::paper(6, 1, Activation::Relu).unwrap();
+    let info = mctspo::algos::mctspo::runner::run_info(&s);
+    let mut recorder = Recorder::start(dir.path(), info, &NoProgress).unwrap();
+    let mut state = EvaluationState::new(shape.clone(), &mut recorder, 4, 1.0, 1 << 24);
+    let mut tree = Tree::new(4, 0.0);
+    let params = SearchParams { k: 0.5, alpha: 0.5, c: 1.414 };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let mut scratch = RoundScratch::default();
+    let mut full_rounds = 0;
+    pool.install(|| {
+        let workers = Workers::for_current_pool(|| NodeWorker::new(&s.env, &shape)).unwrap();
+        while let Round::Expanded(leaves) =
+            iterate_round(&mut tree, &params, &mut state, &workers, 4, 100, &mut scratch).unwrap()
+        {
+            let mut sorted = leaves.clone();
+            sorted.sort();
+            sorted.dedup();
+            assert_eq!(sorted.len(), leaves.len(), "a round evaluated one node twice: {leaves:?}");
+            assert!(leaves.iter().all(|&l| tree.is_evaluated(l)));
+            full_rounds += usize::from(leaves.len() == 4);
+        }
+    });
+    // Once the tree has grown, rounds are full.
+    assert!(full_rounds > 10, "{full_rounds}");
+    // Every visit count is consistent: N(root) = sum of its edges' counts minus nothing
+    // pending (each descent through an edge counted once).
+    let edge_sum: u32 =
+        tree.children(mctspo::algos::mctspo::tree::NodeId::ROOT).map(|c| tree.edge_visits(c)).sum();
+    assert_eq!(tree.visits(mctspo::algos::mctspo::tree::NodeId::ROOT), edge_sum);
+}
