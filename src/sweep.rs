@@ -117,12 +117,12 @@ pub fn preset(name: &str) -> Result<Preset, SweepError> {
 /// cores while mountain-car's budget lets MCTSPO reach the goal in most trials.
 fn quick_envs() -> Vec<EnvPlan> {
     vec![
-        EnvPlan { env: "acrobot", steps: 100_000, trials: 3 },
+        EnvPlan { env: "acrobot", steps: 1_000_000, trials: 3 },
         EnvPlan { env: "mountain-car", steps: 300_000, trials: 3 },
-        EnvPlan { env: "bipedal-walker", steps: 50_000, trials: 2 },
-        EnvPlan { env: "hopper", steps: 25_000, trials: 2 },
-        EnvPlan { env: "half-cheetah", steps: 25_000, trials: 2 },
-        EnvPlan { env: "ant", steps: 25_000, trials: 2 },
+        EnvPlan { env: "bipedal-walker", steps: 200_000, trials: 2 },
+        EnvPlan { env: "hopper", steps: 100_000, trials: 2 },
+        EnvPlan { env: "half-cheetah", steps: 100_000, trials: 2 },
+        EnvPlan { env: "ant", steps: 100_000, trials: 2 },
     ]
 }
 
