@@ -1,4 +1,5 @@
-//! Compiles the walker's Box2D shim (C++, via `cc`) against Debian's libbox2d 2.4.1.
+//! Compiles the walker's Box2D shim (C++, via `cc`) against Debian's libbox2d 2.4.1, and
+//! records the git commit for run records (`git_commit`).
 
 use std::process::Command;
 
@@ -25,6 +26,27 @@ fn main() {
     }
     build.compile("mctspo_box2d_shim");
     println!("cargo:rustc-link-lib=dylib=box2d");
+    record_git_commit();
+}
+
+/// `MCTSPO_GIT_COMMIT` for the run records; "unknown" outside a git checkout.
+fn record_git_commit() {
+    let git = |args: &[&str]| {
+        Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    if let Some(head) = git(&["rev-parse", "--git-path", "HEAD"]) {
+        println!("cargo:rerun-if-changed={head}");
+    }
+    if let Some(refs) = git(&["rev-parse", "--git-path", "refs/heads"]) {
+        println!("cargo:rerun-if-changed={refs}");
+    }
+    let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".to_string());
+    println!("cargo:rustc-env=MCTSPO_GIT_COMMIT={commit}");
 }
 
 fn pkg_config(arg: &str) -> Option<String> {

@@ -195,6 +195,9 @@ struct SweepArgs {
     /// Threads per run (default 1).
     #[arg(long)]
     threads: Option<usize>,
+    /// MCTSPO leaves evaluated per round in every mctspo run (default 1, the paper's search).
+    #[arg(long = "parallel-leaves")]
+    parallel_leaves: Option<usize>,
     /// A grid over an env parameter: KEY=V1,V2 (repeatable).
     #[arg(long = "param", value_name = "KEY=V1,V2")]
     params: Vec<String>,
@@ -413,6 +416,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         scale: a.scale,
         params: a.params.clone(),
         threads: a.threads.unwrap_or(1),
+        parallel_leaves: a.parallel_leaves,
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
     if a.dry_run || a.list {

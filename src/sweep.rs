@@ -137,6 +137,8 @@ pub struct SweepOptions {
     pub params: Vec<String>,
     /// Threads per run (default 1).
     pub threads: usize,
+    /// MCTSPO leaves per round for every mctspo run (default: the preset's, 1).
+    pub parallel_leaves: Option<usize>,
 }
 
 /// One planned run.
@@ -270,8 +272,12 @@ pub fn plan(
                 {
                     continue;
                 }
+                let mut settings = g.settings.clone();
+                if g.algo == "mctspo" {
+                    settings.parallel_leaves = opts.parallel_leaves.or(settings.parallel_leaves);
+                }
                 let algo =
-                    AlgoConfig::new(g.algo, spec.family, &g.settings).map_err(RunError::from)?;
+                    AlgoConfig::new(g.algo, spec.family, &settings).map_err(RunError::from)?;
                 for trial in 0..opts.trials.unwrap_or(ep.trials) {
                     runs.push(PlannedRun {
                         index: runs.len(),
