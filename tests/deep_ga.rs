@@ -2,27 +2,19 @@
 //! slot rule holds, every evaluation is counted, and the result does not depend on the
 //! thread count.
 
+mod run_support;
+
 use std::path::Path;
 
 use mctspo::algos::config::DeepGaConfig;
 use mctspo::algos::deep_ga::evolve_observed;
 use mctspo::algos::{AlgoConfig, AlgoSettings, RunSpec, run};
-use mctspo::envs::EnvConfig;
 use mctspo::policy::Mutation;
 use mctspo::record::{NoProgress, Recorder};
+use run_support::{curve_without_wall, run_spec};
 
 fn spec(env: &str, steps: u64, threads: usize, out: &Path, s: AlgoSettings) -> RunSpec {
-    let env = EnvConfig::new(env, &[], None).unwrap();
-    let algo = AlgoConfig::new("deep-ga", env.spec.family, &s).unwrap();
-    RunSpec { env, algo, steps, seed: 5, trial: 5, threads, out: out.to_path_buf() }
-}
-
-fn curve_without_wall(path: &Path) -> String {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
-        .collect()
+    run_spec("deep-ga", env, steps, 5, threads, out, s)
 }
 
 #[test]

@@ -2,30 +2,18 @@
 //! exactly, the result depends on (seed, B) and never on the thread count, and the
 //! leaves of one round are distinct nodes.
 
+mod run_support;
+
 use std::path::Path;
 
 use mctspo::algos::mctspo::runner::{SearchMode, run_mctspo_mode};
 use mctspo::algos::{AlgoConfig, AlgoSettings, RunSpec, run};
-use mctspo::envs::EnvConfig;
 use mctspo::record::NoProgress;
+use run_support::{curve_without_wall, read_record, run_spec};
 
 fn spec(env: &str, steps: u64, threads: usize, leaves: usize, out: &Path) -> RunSpec {
-    let env = EnvConfig::new(env, &[], None).unwrap();
     let s = AlgoSettings { parallel_leaves: Some(leaves), ..Default::default() };
-    let algo = AlgoConfig::new("mctspo", env.spec.family, &s).unwrap();
-    RunSpec { env, algo, steps, seed: 4, trial: 4, threads, out: out.to_path_buf() }
-}
-
-fn curve_without_wall(path: &Path) -> String {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
-        .collect()
-}
-
-fn record(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    run_spec("mctspo", env, steps, 4, threads, out, s)
 }
 
 #[test]
@@ -42,7 +30,7 @@ fn one_leaf_rounds_are_the_sequential_search() {
     assert_eq!(seq.best_return.to_bits(), rounds.best_return.to_bits());
     let rel = "mountain-car/mctspo-k0.5_a0.5_c1.414/trial-4.csv";
     assert_eq!(curve_without_wall(&a.path().join(rel)), curve_without_wall(&b.path().join(rel)));
-    let (ra, rb) = (record(&seq.json_path), record(&rounds.json_path));
+    let (ra, rb) = (read_record(&seq.json_path), read_record(&rounds.json_path));
     for key in ["tree_nodes", "iterations", "safe_mutations", "safe_mutation_tries", "best_policy"]
     {
         assert_eq!(ra[key], rb[key], "{key}");
@@ -57,7 +45,7 @@ fn four_leaves_give_the_same_curve_on_one_and_two_threads() {
     assert_eq!(one.env_steps, two.env_steps);
     let rel = "acrobot/mctspo-k0.5_a0.5_c1.414_pl4/trial-4.csv";
     assert_eq!(curve_without_wall(&a.path().join(rel)), curve_without_wall(&b.path().join(rel)));
-    let (ra, rb) = (record(&one.json_path), record(&two.json_path));
+    let (ra, rb) = (read_record(&one.json_path), read_record(&two.json_path));
     assert_eq!(ra["config"]["parallel_leaves"], 4);
     for key in ["tree_nodes", "iterations", "safe_mutations", "best_policy", "best_return"] {
         assert_eq!(ra[key], rb[key], "{key}");

@@ -2,26 +2,17 @@
 //! curve bytes, wall time aside), `replay` rebuilds the recorded best policy and gets
 //! exactly the recorded return, and the faithful search reaches MountainCar's goal.
 
+mod run_support;
+
 use std::path::Path;
 use std::process::Command;
 
-use mctspo::algos::{AlgoConfig, AlgoSettings, RunSpec, run};
-use mctspo::envs::EnvConfig;
+use mctspo::algos::{AlgoSettings, RunSpec, run};
 use mctspo::record::NoProgress;
+use run_support::{curve_without_wall, run_spec};
 
 fn spec(env: &str, steps: u64, seed: u32, out: &Path, settings: AlgoSettings) -> RunSpec {
-    let env = EnvConfig::new(env, &[], None).unwrap();
-    let algo = AlgoConfig::new("mctspo", env.spec.family, &settings).unwrap();
-    RunSpec { env, algo, steps, seed, trial: seed, threads: 1, out: out.to_path_buf() }
-}
-
-/// The curve without its wall-clock column.
-fn curve_without_wall(path: &Path) -> String {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
-        .collect()
+    run_spec("mctspo", env, steps, seed, 1, out, settings)
 }
 
 #[test]

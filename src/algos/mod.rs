@@ -70,6 +70,23 @@ impl RunSpec {
         self.algo.label(self.env.spec.family)
     }
 
+    /// The run record's identity fields, with the algorithm's direction or noise source
+    /// and forward kernel.
+    pub fn run_info(&self, noise: Value, forward_kernel: String) -> crate::record::RunInfo {
+        crate::record::RunInfo {
+            env: self.env.label(),
+            algo: self.algo.algo_name().to_string(),
+            config_label: self.config_label(),
+            config: self.config_json(),
+            trial: self.trial,
+            seed: self.seed,
+            budget: self.steps,
+            threads: self.threads,
+            noise,
+            forward_kernel,
+        }
+    }
+
     /// The JSON `config` object: every algorithm setting plus the env params.
     pub fn config_json(&self) -> serde_json::Map<String, Value> {
         let mut m = self.algo.to_json();

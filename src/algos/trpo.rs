@@ -381,18 +381,7 @@ pub fn run(
 ) -> Result<RunSummary, RunError> {
     let env = &spec.env;
     let make_env = || env.build();
-    let info = RunInfo {
-        env: env.label(),
-        algo: "trpo".into(),
-        config_label: spec.config_label(),
-        config: spec.config_json(),
-        trial: spec.trial,
-        seed: spec.seed,
-        budget: spec.steps,
-        threads: spec.threads,
-        noise: noise_json(),
-        forward_kernel: forward_kernel(),
-    };
+    let info = spec.run_info(noise_json(), forward_kernel());
     let mut extra = Map::new();
     if let Some(m) = &env.model {
         extra.insert("env_model".into(), json!(m.display().to_string()));

@@ -22,18 +22,7 @@ pub fn chain_json(chain: &[TreeAction]) -> Value {
 
 /// The run record's identity fields shared by the seed-chain algorithms.
 pub fn run_info(spec: &RunSpec) -> RunInfo {
-    RunInfo {
-        env: spec.env.label(),
-        algo: spec.algo.algo_name().to_string(),
-        config_label: spec.config_label(),
-        config: spec.config_json(),
-        trial: spec.trial,
-        seed: spec.seed,
-        budget: spec.steps,
-        threads: spec.threads,
-        noise: noise_identity(),
-        forward_kernel: forward_kernel(),
-    }
+    spec.run_info(noise_identity(), forward_kernel())
 }
 
 /// Which search loop a run uses.
