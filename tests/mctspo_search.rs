@@ -97,3 +97,47 @@ fn records_say_what_ran() {
     assert!(v["episodes"].as_u64().unwrap() >= v["iterations"].as_u64().unwrap());
     assert!(v["best_policy"]["chain"].is_array());
 }
+
+#[test]
+fn an_empty_buffer_is_refilled_with_one_counted_episode() {
+    use mctspo::algos::mctspo::node_worker::NodeWorker;
+    use mctspo::algos::mctspo::policy_evaluator::{EvaluationState, PolicyEvaluator};
+    use mctspo::algos::mctspo::search::Evaluator;
+    use mctspo::algos::mctspo::tree::{NodeId, Tree, TreeAction};
+    let dir = tempfile::tempdir().unwrap();
+    let env = mctspo::envs::EnvConfig::new("acrobot", &[], None).unwrap();
+    let algo =
+        mctspo::algos::AlgoConfig::new("mctspo", env.spec.family, &Default::default()).unwrap();
+    let spec = mctspo::algos::RunSpec {
+        env: env.clone(),
+        algo,
+        steps: 1_000_000,
+        seed: 0,
+        trial: 0,
+        threads: 1,
+        out: dir.path().to_path_buf(),
+    };
+    let info = mctspo::algos::mctspo::runner::run_info(&spec);
+    let mut recorder =
+        mctspo::record::Recorder::start(dir.path(), info, &mctspo::record::NoProgress).unwrap();
+    let shape = mctspo::policy::MlpShape::paper(6, 1, mctspo::policy::Activation::Relu).unwrap();
+    let state = EvaluationState::new(shape.clone(), &mut recorder, 0, 1.0, 1 << 24);
+    let mut ev = PolicyEvaluator::new(state, NodeWorker::new(&env, &shape).unwrap());
+    let mut tree = Tree::new(4, 0.0);
+    let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; 4];
+    Evaluator::evaluate(&mut ev, &tree, NodeId::ROOT, &mut cands).unwrap();
+    let child = tree.add_child(NodeId::ROOT, cands[3]);
+    Evaluator::evaluate(&mut ev, &tree, child, &mut cands).unwrap();
+    let (episodes, steps) = (ev.state.recorder().episodes(), ev.state.recorder().env_steps());
+    assert_eq!(episodes, 2);
+    assert!(Evaluator::refill(&mut ev, &tree, child, &mut cands).unwrap());
+    // One more episode of the node's policy: the same 100 steps (acrobot's horizon).
+    assert_eq!(ev.state.recorder().episodes(), episodes + 1);
+    assert_eq!(ev.state.recorder().env_steps(), steps + 100);
+    // Safe-mutation candidates: negative magnitudes, fresh seeds.
+    assert!(cands.iter().all(|c| c.magnitude < 0.0));
+    // The root refills without sampling.
+    assert!(Evaluator::refill(&mut ev, &tree, NodeId::ROOT, &mut cands).unwrap());
+    assert_eq!(ev.state.recorder().episodes(), episodes + 1);
+    assert!(cands.iter().all(|c| c.magnitude == 1.0));
+}

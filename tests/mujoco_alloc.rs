@@ -1,44 +1,13 @@
 //! `Env::step` (and `reset`) of the MuJoCo tasks allocate nothing (design.md §4): a
 //! counting global allocator watches this thread while the tasks run.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::alloc::System;
 
 use mctspo::envs::EnvConfig;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static WATCHING: Cell<bool> = const { Cell::new(false) };
-}
-
-// SAFETY: forwards every call to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if WATCHING.with(|w| w.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: the caller's contract is passed on.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as above.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if WATCHING.with(|w| w.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: as above.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 #[test]
 fn mujoco_steps_and_resets_allocate_nothing() {
@@ -51,8 +20,7 @@ fn mujoco_steps_and_resets_allocate_nothing() {
             })
             .collect();
         env.reset(&mut obs);
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
-        WATCHING.with(|w| w.set(true));
+        let region = Region::new(GLOBAL);
         let (mut t, mut steps) = (0, 0);
         for a in &actions {
             let s = env.step(a, &mut obs).expect("clean step");
@@ -63,8 +31,8 @@ fn mujoco_steps_and_resets_allocate_nothing() {
                 t = 0;
             }
         }
-        WATCHING.with(|w| w.set(false));
-        let n = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let change = region.change();
+        let n = change.allocations + change.reallocations;
         assert_eq!(n, 0, "{name}: {n} allocations in {steps} steps");
     }
 }

@@ -1,43 +1,14 @@
 //! `Env::step` of the walker makes no (Rust) heap allocation. Box2D's own C++ allocations
 //! go through its block allocator and are not seen here.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use std::alloc::System;
 
 use mctspo::envs::Env;
 use mctspo::envs::bipedal_walker::{BipedalWalker, WalkerOptions};
-
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator unchanged; the counter is a const-initialised
-// thread-local Cell, which needs no allocation.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as our caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as our caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as our caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocs() -> u64 {
-    ALLOCS.with(Cell::get)
-}
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 #[test]
 fn step_does_not_allocate() {
@@ -51,9 +22,10 @@ fn step_does_not_allocate() {
             let x = (t + 37 * episode) as f64;
             let a =
                 [(0.3 * x).sin() * 1.3, (0.7 * x).cos(), -(0.2 * x).sin(), 0.9 * (1.1 * x).cos()];
-            let before = allocs();
+            let region = Region::new(GLOBAL);
             let s = env.step(&a, &mut obs).unwrap();
-            during += allocs() - before;
+            let change = region.change();
+            during += change.allocations + change.reallocations;
             steps += 1;
             if s.done {
                 break;
@@ -63,7 +35,7 @@ fn step_does_not_allocate() {
     assert!(steps > 50);
     assert_eq!(during, 0, "{during} allocations in {steps} steps");
     // The counter does see allocations (a reset builds a world).
-    let before = allocs();
+    let region = Region::new(GLOBAL);
     env.reset(&mut obs);
-    assert!(allocs() > before);
+    assert!(region.change().allocations > 0);
 }
