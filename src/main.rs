@@ -422,15 +422,18 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         println!("{}", sweep::total_line(&runs));
         return Ok(ExitCode::SUCCESS);
     }
+    if let Some(i) = a.only
+        && i >= runs.len()
+    {
+        bail!("--only {i}: the sweep has runs 0..{}", runs.len() - 1);
+    }
+    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    // The whole plan, before selecting, so every task of a sharded sweep writes the same.
+    sweep::write_plan(&runs, &a.out)?;
     if let Some(i) = a.only {
-        let n = runs.len();
-        if i >= n {
-            bail!("--only {i}: the sweep has runs 0..{}", n - 1);
-        }
         runs = vec![runs.swap_remove(i)];
     }
-    if let Some(shard) = &a.shard {
-        let (i, n) = sweep::parse_shard(shard)?;
+    if let Some((i, n)) = shard {
         runs.retain(|r| r.index % n == i);
     }
     let jobs = a.jobs.unwrap_or_else(default_threads);

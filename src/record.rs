@@ -296,23 +296,59 @@ impl<'p> Recorder<'p> {
     }
 }
 
-/// Writes `bytes` to `path` through `<path>.tmp` and a rename, so readers never see a
-/// half-written file.
+/// Writes `bytes` to `path` through a temporary sibling and a rename, so readers never
+/// see a half-written file. The sibling is `<path>.<pid>-<n>.tmp`, unique to this process
+/// and call, so processes sharing an output directory (a Slurm array writing
+/// `.sweep/plan.txt`, say) never write into each other's temporary file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
+    tmp.push(format!(".{}-{n}.tmp", std::process::id()));
     let tmp = PathBuf::from(tmp);
     let io = |source| RecordError::Io { path: path.to_path_buf(), source };
-    let mut f = fs::File::create(&tmp).map_err(io)?;
-    f.write_all(bytes).map_err(io)?;
-    f.sync_data().ok();
-    drop(f);
-    fs::rename(&tmp, path).map_err(io)
+    let written = fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_data().ok();
+        Ok(())
+    });
+    let result = written.and_then(|()| fs::rename(&tmp, path));
+    if result.is_err() {
+        // Leave no stray temporary behind (it may not exist; that is fine).
+        fs::remove_file(&tmp).ok();
+    }
+    result.map_err(io)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn concurrent_atomic_writes_of_one_file_never_mix() {
+        // Many writers of the same path (as Slurm array tasks writing one plan file):
+        // every write succeeds, the file ends as one writer's whole content, and no
+        // temporary file is left behind.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("plan.txt");
+        let contents: Vec<String> =
+            (0..8).map(|i| format!("{i}\n").repeat(20_000 + 1000 * i)).collect();
+        std::thread::scope(|s| {
+            for c in &contents {
+                let path = &path;
+                s.spawn(move || {
+                    for _ in 0..20 {
+                        write_atomic(path, c.as_bytes()).unwrap();
+                    }
+                });
+            }
+        });
+        let text = fs::read_to_string(&path).unwrap();
+        assert!(contents.contains(&text));
+        let names: Vec<_> =
+            fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("plan.txt")]);
+    }
 
     fn info(budget: u64) -> RunInfo {
         RunInfo {

@@ -342,19 +342,24 @@ impl Progress for RunProgress<'_> {
     }
 }
 
+/// Writes the whole sweep's `--list` lines to `<out>/.sweep/plan.txt`. Call it with every
+/// run of the plan (before `--only`/`--shard` select some), so that every process of a
+/// sharded sweep writes the same content; the atomic write makes concurrent writers safe.
+pub fn write_plan(runs: &[PlannedRun], out: &Path) -> Result<(), SweepError> {
+    let state = out.join(".sweep");
+    std::fs::create_dir_all(&state)
+        .map_err(|e| SweepError::Bad(format!("cannot create {}: {e}", state.display())))?;
+    let plan_text: String = runs.iter().map(|r| r.list_line() + "\n").collect();
+    write_atomic(&state.join("plan.txt"), plan_text.as_bytes()).map_err(RunError::from)?;
+    Ok(())
+}
+
 /// Runs every run not yet complete on `jobs` workers (one run per worker at a time).
 pub fn execute(
     runs: &[PlannedRun],
     jobs: usize,
     progress: &dyn SweepProgress,
 ) -> Result<SweepSummary, SweepError> {
-    let out = runs.first().map(|r| r.spec.out.clone()).unwrap_or_default();
-    let state = out.join(".sweep");
-    std::fs::create_dir_all(&state)
-        .map_err(|e| SweepError::Bad(format!("cannot create {}: {e}", state.display())))?;
-    let plan_text: String = runs.iter().map(|r| r.list_line() + "\n").collect();
-    write_atomic(&state.join("plan.txt"), plan_text.as_bytes()).map_err(RunError::from)?;
-
     let todo: Vec<&PlannedRun> = runs.iter().filter(|r| !r.is_complete()).collect();
     let skipped = runs.len() - todo.len();
     progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());

@@ -165,3 +165,78 @@ fn a_killed_sweep_resumes_to_the_same_files() {
     assert!(summary.contains(&format!("skipped_complete={partial}")) || partial == 8, "{summary}");
     assert_eq!(results_without_wall(dir.path()), results_without_wall(reference.path()));
 }
+
+const ARRAY: &[&str] = &[
+    "sweep",
+    "--preset",
+    "quick",
+    "--envs",
+    "mountain-car",
+    "--algos",
+    "mctspo,deep-ga",
+    "--trials",
+    "2",
+    "--scale",
+    "0.02",
+];
+
+#[test]
+fn only_out_of_range_is_bad_input_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    for bad in [&["--only", "4"][..], &["--shard", "2/2"][..]] {
+        let r = mctspo().args(ARRAY).args(bad).arg("--out").arg(&out).output().unwrap();
+        assert_eq!(r.status.code(), Some(2), "{bad:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(err.starts_with("error: ") && err.contains(bad[1]), "{err}");
+        assert!(!out.exists(), "{bad:?} left output behind");
+    }
+}
+
+/// The Slurm array's shape: one process per index, all at once, into one directory,
+/// must end with the same files as one plain sweep, and the shared plan file must be
+/// the whole `--list` (not one task's run).
+#[test]
+fn one_process_per_index_into_a_shared_dir_equals_a_plain_sweep() {
+    let list = mctspo().args(ARRAY).args(["--list", "--out", "/x"]).output().unwrap();
+    let list = String::from_utf8(list.stdout).unwrap();
+    let (runs, total) = list.trim_end().rsplit_once('\n').unwrap();
+    assert!(total.starts_with("total runs=4 "), "{total}");
+
+    let reference = tempfile::tempdir().unwrap();
+    let st = mctspo().args(ARRAY).arg("--out").arg(reference.path()).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+
+    let shared = tempfile::tempdir().unwrap();
+    let children: Vec<_> = (0..4)
+        .map(|i| {
+            mctspo()
+                .args(ARRAY)
+                .args(["--only", &i.to_string()])
+                .arg("--out")
+                .arg(shared.path())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("ran=1 skipped_complete=0"));
+    }
+    assert_eq!(results_without_wall(shared.path()), results_without_wall(reference.path()));
+    let plan = std::fs::read_to_string(shared.path().join(".sweep/plan.txt")).unwrap();
+    assert_eq!(plan, format!("{runs}\n"));
+
+    // Resume: rerunning an index whose run is complete does nothing; shards cover the
+    // indices congruent to I mod N.
+    let rerun = |extra: &[&str]| {
+        let o = mctspo().args(ARRAY).args(extra).arg("--out").arg(shared.path()).output();
+        String::from_utf8(o.unwrap().stdout).unwrap()
+    };
+    assert!(rerun(&["--only", "2"]).contains("ran=0 skipped_complete=1"));
+    assert!(rerun(&["--shard", "1/3"]).contains("ran=0 skipped_complete=1"));
+    assert!(rerun(&["--shard", "0/3"]).contains("ran=0 skipped_complete=2"));
+}
