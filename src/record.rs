@@ -296,28 +296,41 @@ impl<'p> Recorder<'p> {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary sibling and a rename, so readers never
-/// see a half-written file. The sibling is `<path>.<pid>-<n>.tmp`, unique to this process
-/// and call, so processes sharing an output directory (a Slurm array writing
-/// `.sweep/plan.txt`, say) never write into each other's temporary file.
+/// Writes `bytes` to `path` through `<path>.tmp` and a rename, so readers never see a
+/// half-written file. For a file with one writer at a time (a run's own records): a
+/// writer killed mid-write leaves `<path>.tmp`, which the rerun overwrites.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    write_through(&PathBuf::from(tmp), path, bytes)
+}
+
+/// As [`write_atomic`], for a file that several processes may write at once (the
+/// `.sweep/plan.txt` of a sweep run as a Slurm array): the temporary sibling is
+/// `<path>.<pid>-<n>.tmp`, unique to this process and call, so no writer ever writes
+/// into, or renames away, another's temporary file; the file ends as one writer's whole
+/// content.
+pub fn write_atomic_shared(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(format!(".{}-{n}.tmp", std::process::id()));
     let tmp = PathBuf::from(tmp);
-    let io = |source| RecordError::Io { path: path.to_path_buf(), source };
-    let written = fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(bytes)?;
-        f.sync_data().ok();
-        Ok(())
-    });
-    let result = written.and_then(|()| fs::rename(&tmp, path));
+    let result = write_through(&tmp, path, bytes);
     if result.is_err() {
-        // Leave no stray temporary behind (it may not exist; that is fine).
+        // Nobody else would ever overwrite this name: leave no stray temporary.
         fs::remove_file(&tmp).ok();
     }
-    result.map_err(io)
+    result
+}
+
+fn write_through(tmp: &Path, path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    let io = |source| RecordError::Io { path: path.to_path_buf(), source };
+    let mut f = fs::File::create(tmp).map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
+    f.sync_data().ok();
+    drop(f);
+    fs::rename(tmp, path).map_err(io)
 }
 
 #[cfg(test)]
@@ -338,7 +351,7 @@ mod tests {
                 let path = &path;
                 s.spawn(move || {
                     for _ in 0..20 {
-                        write_atomic(path, c.as_bytes()).unwrap();
+                        write_atomic_shared(path, c.as_bytes()).unwrap();
                     }
                 });
             }

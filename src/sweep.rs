@@ -16,7 +16,7 @@ use thiserror::Error;
 use crate::algos::{AlgoConfig, AlgoSettings, RunError, RunSpec, default_budget};
 use crate::envs::registry::{self, parse_param};
 use crate::envs::{EnvConfig, EnvError, Family};
-use crate::record::{Progress, write_atomic};
+use crate::record::{Progress, write_atomic_shared};
 
 #[derive(Debug, Error)]
 pub enum SweepError {
@@ -350,7 +350,7 @@ pub fn write_plan(runs: &[PlannedRun], out: &Path) -> Result<(), SweepError> {
     std::fs::create_dir_all(&state)
         .map_err(|e| SweepError::Bad(format!("cannot create {}: {e}", state.display())))?;
     let plan_text: String = runs.iter().map(|r| r.list_line() + "\n").collect();
-    write_atomic(&state.join("plan.txt"), plan_text.as_bytes()).map_err(RunError::from)?;
+    write_atomic_shared(&state.join("plan.txt"), plan_text.as_bytes()).map_err(RunError::from)?;
     Ok(())
 }
 
