@@ -297,22 +297,71 @@ impl<'p> Recorder<'p> {
 }
 
 /// Writes `bytes` to `path` through `<path>.tmp` and a rename, so readers never see a
-/// half-written file.
+/// half-written file. For a file with one writer at a time (a run's own records): a
+/// writer killed mid-write leaves `<path>.tmp`, which the rerun overwrites.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
+    write_through(&PathBuf::from(tmp), path, bytes)
+}
+
+/// As [`write_atomic`], for a file that several processes may write at once (the
+/// `.sweep/plan.txt` of a sweep run as a Slurm array): the temporary sibling is
+/// `<path>.<pid>-<n>.tmp`, unique to this process and call, so no writer ever writes
+/// into, or renames away, another's temporary file; the file ends as one writer's whole
+/// content.
+pub fn write_atomic_shared(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".{}-{n}.tmp", std::process::id()));
     let tmp = PathBuf::from(tmp);
+    let result = write_through(&tmp, path, bytes);
+    if result.is_err() {
+        // Nobody else would ever overwrite this name: leave no stray temporary.
+        fs::remove_file(&tmp).ok();
+    }
+    result
+}
+
+fn write_through(tmp: &Path, path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     let io = |source| RecordError::Io { path: path.to_path_buf(), source };
-    let mut f = fs::File::create(&tmp).map_err(io)?;
+    let mut f = fs::File::create(tmp).map_err(io)?;
     f.write_all(bytes).map_err(io)?;
     f.sync_data().ok();
     drop(f);
-    fs::rename(&tmp, path).map_err(io)
+    fs::rename(tmp, path).map_err(io)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn concurrent_atomic_writes_of_one_file_never_mix() {
+        // Many writers of the same path (as Slurm array tasks writing one plan file):
+        // every write succeeds, the file ends as one writer's whole content, and no
+        // temporary file is left behind.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("plan.txt");
+        let contents: Vec<String> =
+            (0..8).map(|i| format!("{i}\n").repeat(20_000 + 1000 * i)).collect();
+        std::thread::scope(|s| {
+            for c in &contents {
+                let path = &path;
+                s.spawn(move || {
+                    for _ in 0..20 {
+                        write_atomic_shared(path, c.as_bytes()).unwrap();
+                    }
+                });
+            }
+        });
+        let text = fs::read_to_string(&path).unwrap();
+        assert!(contents.contains(&text));
+        let names: Vec<_> =
+            fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("plan.txt")]);
+    }
 
     fn info(budget: u64) -> RunInfo {
         RunInfo {
