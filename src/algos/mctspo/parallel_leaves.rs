@@ -6,8 +6,11 @@
 //! - the edge count N(s,a) is incremented when a descent passes the edge (a virtual
 //!   visit) instead of at backup, so later descents of the same round see it and the
 //!   exploration term steers them elsewhere; the backup then only updates Q;
-//! - a child still being evaluated this round is not selectable; a descent that finds
-//!   nothing selectable is undone (its N(s) increments rolled back) and ends the round.
+//! - a child still being evaluated this round is not selectable. A descent that finds
+//!   nothing selectable keeps its virtual visits until the round ends (a virtual loss on
+//!   that path), so the next descent goes elsewhere; at most B such descents are tried a
+//!   round, and their visits are undone after the backups. A widening decided on N(s)
+//!   that includes such a visit stands.
 //!
 //! Every new leaf is a new node, so the leaves of a round are distinct. With B = 1 no
 //! descent can observe a virtual visit, and the search is the sequential one exactly.
@@ -39,6 +42,9 @@ pub struct RoundScratch {
     selections: Vec<Selection>,
     descent: Vec<NodeId>,
     visited: Vec<NodeId>,
+    /// Virtual visits of blocked descents, undone when the round ends.
+    blocked_nodes: Vec<NodeId>,
+    blocked_edges: Vec<NodeId>,
     params: Vec<Vec<f32>>,
     seeds: Vec<Vec<u32>>,
     refill: Vec<TreeAction>,
@@ -84,8 +90,16 @@ fn refill(
     Ok(true)
 }
 
-/// One descent with virtual visits. Returns the new leaf, or `None` when nothing is
-/// selectable or the budget no longer covers this leaf (the descent is then undone).
+/// How a descent ended.
+enum Descent {
+    Leaf(NodeId),
+    /// Every selectable path ran into children still being evaluated.
+    Blocked,
+    /// The budget no longer covers this leaf (the descent was undone).
+    OutOfBudget,
+}
+
+/// One descent with virtual visits.
 #[allow(clippy::too_many_arguments)]
 fn descend(
     tree: &mut Tree,
@@ -95,13 +109,14 @@ fn descend(
     scratch: &mut RoundScratch,
     index: usize,
     max_leaf_steps: u64,
-) -> Result<Option<NodeId>, RunError> {
+) -> Result<Descent, RunError> {
     scratch.descent.clear();
     scratch.visited.clear();
     let certain = |state: &EvaluationState<'_, '_>| {
         items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) > index
     };
     let mut s = NodeId::ROOT;
+    let mut blocked = false;
     let leaf = loop {
         let visits = tree.increment_visits(s);
         scratch.visited.push(s);
@@ -124,25 +139,46 @@ fn descend(
                 scratch.descent.push(child);
                 s = child;
             }
-            None => break None,
+            None => {
+                blocked = true;
+                break None;
+            }
         }
     };
+    if leaf.is_some() || blocked {
+        // Virtual visits: the edges count this descent now, not at backup.
+        for &child in &scratch.descent {
+            let (v, q) = (tree.edge_visits(child), tree.edge_q(child));
+            tree.set_edge(child, v + 1, q);
+        }
+    }
     match leaf {
-        Some(leaf) => {
-            // Virtual visits: the edges count this descent now, not at backup.
-            for &child in &scratch.descent {
-                let (v, q) = (tree.edge_visits(child), tree.edge_q(child));
-                tree.set_edge(child, v + 1, q);
-            }
-            Ok(Some(leaf))
+        Some(leaf) => Ok(Descent::Leaf(leaf)),
+        None if blocked => {
+            scratch.blocked_nodes.extend_from_slice(&scratch.visited);
+            scratch.blocked_edges.extend_from_slice(&scratch.descent);
+            Ok(Descent::Blocked)
         }
         None => {
             for &n in &scratch.visited {
                 tree.decrement_visits(n);
             }
-            Ok(None)
+            Ok(Descent::OutOfBudget)
         }
     }
+}
+
+/// Undoes the virtual visits of the round's blocked descents.
+fn undo_blocked(tree: &mut Tree, scratch: &mut RoundScratch) {
+    for &n in &scratch.blocked_nodes {
+        tree.decrement_visits(n);
+    }
+    for &child in &scratch.blocked_edges {
+        let (v, q) = (tree.edge_visits(child), tree.edge_q(child));
+        tree.set_edge(child, v - 1, q);
+    }
+    scratch.blocked_nodes.clear();
+    scratch.blocked_edges.clear();
 }
 
 /// One round of up to `leaves` leaves. The root is evaluated alone on the first round.
@@ -173,19 +209,23 @@ pub fn iterate_round(
     }
     // Selection, in leaf order.
     scratch.selections.clear();
-    for index in 0..leaves {
+    let mut blocked = 0;
+    while scratch.selections.len() < leaves && blocked < leaves {
+        let index = scratch.selections.len();
         if items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) <= index {
             break;
         }
         match descend(tree, params, state, workers, scratch, index, max_leaf_steps)? {
-            Some(leaf) => scratch
+            Descent::Leaf(leaf) => scratch
                 .selections
                 .push(Selection { leaf: Some(leaf), path: scratch.descent.clone() }),
-            None => break,
+            Descent::Blocked => blocked += 1,
+            Descent::OutOfBudget => break,
         }
     }
     let n = scratch.selections.len();
     if n == 0 {
+        undo_blocked(tree, scratch);
         // No leaf is pending at the start of a round, so the first descent can only fail
         // for want of budget.
         return Ok(Round::BudgetExhausted);
@@ -241,5 +281,6 @@ pub fn iterate_round(
             q = updated;
         }
     }
+    undo_blocked(tree, scratch);
     Ok(Round::Expanded(evaluated))
 }

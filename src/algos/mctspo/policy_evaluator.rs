@@ -35,6 +35,8 @@ pub struct EvaluationState<'r, 'p> {
     dmax: f64,
     best_node: Option<NodeId>,
     pub candidate_stats: CandidateStats,
+    /// Fold steps (initialisations and mutations) applied while rebuilding parameters.
+    pub rebuild_steps: u64,
 }
 
 impl<'r, 'p> EvaluationState<'r, 'p> {
@@ -55,6 +57,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             dmax,
             best_node: None,
             candidate_stats: CandidateStats::default(),
+            rebuild_steps: 0,
             shape,
             recorder,
         }
@@ -95,6 +98,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             None => out.fill(0.0),
         }
         // Walk back down: the depth-1 step is an initialisation, deeper ones mutations.
+        self.rebuild_steps += self.chain.len() as u64;
         for &n in self.chain.iter().rev() {
             let a = tree.action(n);
             let m = Mutation::new(a.seed, a.magnitude);

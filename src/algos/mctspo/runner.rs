@@ -114,6 +114,7 @@ pub fn run_mctspo_mode(
     let best = state.best_node().map(|n| (n, tree.path_actions(n)));
     let stats = state.candidate_stats;
     let cache_entries = state.cache().len();
+    let rebuild_steps = state.rebuild_steps;
     drop(state);
     let best_policy = match &best {
         Some((node, chain)) => json!({
@@ -131,5 +132,6 @@ pub fn run_mctspo_mode(
     extra.insert("safe_mutation_failures".into(), json!(stats.failures));
     extra.insert("safe_mutation_tries".into(), json!(stats.tries));
     extra.insert("param_cache_entries".into(), json!(cache_entries));
+    extra.insert("rebuild_fold_steps".into(), json!(rebuild_steps));
     Ok(recorder.finish(best_policy, extra)?)
 }
