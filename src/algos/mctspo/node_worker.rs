@@ -85,15 +85,23 @@ impl NodeWorker {
 
     /// One no-mutation rollout of `params`; the episode stays as the candidates' data.
     pub fn rollout(&mut self, params: &[f32]) -> Result<RolloutCount, RunError> {
+        let mut ep = std::mem::take(&mut self.episode);
+        let r = self.rollout_into(params, &mut ep);
+        self.episode = ep;
+        r
+    }
+
+    /// One no-mutation rollout of `params` into `episode`.
+    pub fn rollout_into(
+        &mut self,
+        params: &[f32],
+        episode: &mut Episode,
+    ) -> Result<RolloutCount, RunError> {
         let t0 = Instant::now();
         self.actor.set_params(params).map_err(policy_err)?;
-        let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
+        let steps = self.runner.run(&mut self.actor, episode)?;
         self.times.rollouts += t0.elapsed();
-        Ok(RolloutCount {
-            steps: steps as u64,
-            ret: self.episode.ret,
-            diverged: self.episode.diverged,
-        })
+        Ok(RolloutCount { steps: steps as u64, ret: episode.ret, diverged: episode.diverged })
     }
 
     /// Candidate children of the node whose parameters are `params` and whose episode is
@@ -105,12 +113,27 @@ impl NodeWorker {
         dmax: f64,
         out: &mut [TreeAction],
     ) -> Result<CandidateStats, RunError> {
+        let ep = std::mem::take(&mut self.episode);
+        let r = self.candidates_from(params, &ep, seeds, dmax, out);
+        self.episode = ep;
+        r
+    }
+
+    /// Candidate children of the node with parameters `params` and episode `episode`.
+    pub fn candidates_from(
+        &mut self,
+        params: &[f32],
+        episode: &Episode,
+        seeds: &[u32],
+        dmax: f64,
+        out: &mut [TreeAction],
+    ) -> Result<CandidateStats, RunError> {
         let t0 = Instant::now();
         self.outcomes.clear();
         safe_mutation_magnitudes_into(
             &self.shape,
             params,
-            &ParentBatch::from_episode(&self.episode),
+            &ParentBatch::from_episode(episode),
             seeds,
             dmax,
             &mut self.safe,

@@ -28,6 +28,10 @@ use super::ucb::select_child;
 use super::widening::progressive_widening_allows;
 use crate::algos::RunError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
+use crate::rollout::Episode;
+
+/// Each leaf's safe mutations run as this many parallel tasks.
+const CANDIDATE_TASKS: usize = 1;
 
 /// One selected leaf and the edges from the root to it.
 #[derive(Clone, Debug, Default)]
@@ -47,6 +51,7 @@ pub struct RoundScratch {
     blocked_edges: Vec<NodeId>,
     params: Vec<Vec<f32>>,
     seeds: Vec<Vec<u32>>,
+    episodes: Vec<Episode>,
     refill: Vec<TreeAction>,
     refill_params: Vec<f32>,
 }
@@ -210,7 +215,7 @@ pub fn iterate_round(
     // Selection, in leaf order.
     scratch.selections.clear();
     let mut blocked = 0;
-    while scratch.selections.len() < leaves && blocked < leaves {
+    while scratch.selections.len() < leaves && blocked < 4 * leaves {
         let index = scratch.selections.len();
         if items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) <= index {
             break;
@@ -243,30 +248,54 @@ pub fn iterate_round(
         let seeds = state.draw_seeds(n_ca);
         scratch.seeds[b].extend_from_slice(seeds);
     }
-    // Rollouts and safe mutations in parallel; results in leaf order.
+    // Rollouts in parallel, then the candidates' safe mutations as finer tasks (each
+    // leaf's seeds in `CANDIDATE_TASKS` slices, so unequal line searches balance across
+    // threads; a candidate's result does not depend on which others share its call).
     let dmax = state.dmax();
+    scratch.episodes.resize_with(n, Episode::default);
     let params_ref = &scratch.params;
     let seeds_ref = &scratch.seeds;
-    type LeafResult = Result<(RolloutCount, CandidateStats, Vec<TreeAction>), RunError>;
-    let results: Vec<LeafResult> = (0..n)
-        .into_par_iter()
-        .map(|b| {
+    let rollouts: Vec<Result<RolloutCount, RunError>> = scratch.episodes[..n]
+        .par_iter_mut()
+        .enumerate()
+        .map(|(b, ep)| workers.with(|w| w.rollout_into(&params_ref[b], ep)))
+        .collect();
+    let rollouts = rollouts.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let per_task = n_ca.div_ceil(CANDIDATE_TASKS.min(n_ca));
+    let tasks: Vec<(usize, usize, usize)> = (0..n)
+        .flat_map(|b| (0..n_ca).step_by(per_task).map(move |lo| (b, lo, (lo + per_task).min(n_ca))))
+        .collect();
+    let episodes_ref = &scratch.episodes;
+    type CandidateResult = Result<(CandidateStats, Vec<TreeAction>), RunError>;
+    let made: Vec<CandidateResult> = tasks
+        .par_iter()
+        .map(|&(b, lo, hi)| {
             workers.with(|w| {
-                let r = w.rollout(&params_ref[b])?;
-                let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
-                let st = w.candidates(&params_ref[b], &seeds_ref[b], dmax, &mut cands)?;
-                Ok((r, st, cands))
+                let mut out = vec![TreeAction { seed: 0, magnitude: 0.0 }; hi - lo];
+                let st = w.candidates_from(
+                    &params_ref[b],
+                    &episodes_ref[b],
+                    &seeds_ref[b][lo..hi],
+                    dmax,
+                    &mut out,
+                )?;
+                Ok((st, out))
             })
         })
         .collect();
     let mut evaluated = Vec::with_capacity(n);
-    for (b, res) in results.into_iter().enumerate() {
-        let (r, st, cands) = res?;
+    let mut made = made.into_iter();
+    for (b, r) in rollouts.into_iter().enumerate() {
         let leaf = scratch.selections[b].leaf.expect("selected");
         state.count_rollout(leaf, r);
-        state.candidate_stats += st;
+        let mut filled = 0;
+        while filled < n_ca {
+            let (st, out) = made.next().expect("one result per task")?;
+            state.candidate_stats += st;
+            tree.candidate_slots_mut(leaf)[filled..filled + out.len()].copy_from_slice(&out);
+            filled += out.len();
+        }
         tree.set_value(leaf, r.ret);
-        tree.candidate_slots_mut(leaf).copy_from_slice(&cands);
         tree.set_candidates_full(leaf);
         state.cache_insert(leaf, &scratch.params[b]);
         evaluated.push(leaf);

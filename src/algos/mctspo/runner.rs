@@ -81,6 +81,7 @@ pub fn run_mctspo_mode(
         }
     };
     let mut iterations: u64 = 0;
+    let mut rounds: u64 = 0;
     match mode {
         SearchMode::Sequential => {
             let mut scratch = SearchScratch::default();
@@ -107,6 +108,7 @@ pub fn run_mctspo_mode(
                 &mut scratch,
             )? {
                 iterations += done.len() as u64;
+                rounds += 1;
                 report(iterations, &state, &tree);
             }
         }
@@ -127,6 +129,9 @@ pub fn run_mctspo_mode(
     };
     let mut extra = Map::new();
     extra.insert("iterations".into(), json!(iterations));
+    if let SearchMode::Rounds(_) = mode {
+        extra.insert("rounds".into(), json!(rounds));
+    }
     extra.insert("tree_nodes".into(), json!(tree.len()));
     extra.insert("safe_mutations".into(), json!(stats.mutations));
     extra.insert("safe_mutation_failures".into(), json!(stats.failures));
