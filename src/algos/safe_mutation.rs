@@ -21,7 +21,7 @@
 use serde::Serialize;
 
 use crate::policy::{
-    Jvp, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into,
+    Jvp, JvpTangents, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into,
 };
 use crate::rollout::Episode;
 
@@ -79,15 +79,47 @@ impl SafeMutationOutcome {
 /// Reusable buffers of [`safe_mutation_magnitudes`]; they only grow.
 #[derive(Clone, Debug, Default)]
 pub struct SafeMutationWorkspace {
+    parent: PreparedParent,
+    scratch: CandidateScratch,
+}
+
+impl SafeMutationWorkspace {
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// The parent's primal pass over its batch, computed once and read by every candidate
+/// (from any thread).
+#[derive(Clone, Debug, Default)]
+pub struct PreparedParent {
     jvp: Jvp,
+}
+
+impl PreparedParent {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Runs the parent's pass over its batch.
+    pub fn prepare(&mut self, shape: &MlpShape, parent: &[f32], batch: &ParentBatch) -> Result<(), PolicyError> {
+        check_batch(shape, parent, batch)?;
+        self.jvp.prepare(shape, parent, batch.obs, batch.steps)
+    }
+}
+
+/// One thread's buffers for candidates' curvature and line search.
+#[derive(Clone, Debug, Default)]
+pub struct CandidateScratch {
     ws: Workspace,
+    tangents: JvpTangents,
     dirs: Vec<&'static [f32]>,
     jd: Vec<f32>,
     theta_try: Vec<f32>,
     y_try: Vec<f32>,
 }
 
-impl SafeMutationWorkspace {
+impl CandidateScratch {
     pub fn new() -> Self {
         Self::default()
     }
@@ -177,7 +209,7 @@ fn line_search(
     dmax: f64,
     curvature: f64,
     v: f64,
-    ws: &mut SafeMutationWorkspace,
+    ws: &mut CandidateScratch,
 ) -> SafeMutationOutcome {
     let (t, p) = (batch.steps, shape.num_params());
     let n_out = t * shape.act_dim();
@@ -241,10 +273,30 @@ pub fn safe_mutation_magnitudes_into(
     if !(dmax.is_finite() && dmax > 0.0) {
         return Err(PolicyError::BadDmax(dmax));
     }
+    ws.parent.prepare(shape, parent, batch)?;
+    candidate_magnitudes_into(shape, parent, batch, &ws.parent, seeds, dmax, &mut ws.scratch, out)
+}
+
+/// The candidates of a parent whose pass is `prepared` (by [`PreparedParent::prepare`] on
+/// the same parameters and batch): what [`safe_mutation_magnitudes_into`] does after its
+/// preparation, the same floats for each seed whichever seeds share the call.
+#[allow(clippy::too_many_arguments)]
+pub fn candidate_magnitudes_into(
+    shape: &MlpShape,
+    parent: &[f32],
+    batch: &ParentBatch,
+    prepared: &PreparedParent,
+    seeds: &[u32],
+    dmax: f64,
+    ws: &mut CandidateScratch,
+    out: &mut Vec<SafeMutationOutcome>,
+) -> Result<(), PolicyError> {
+    if !(dmax.is_finite() && dmax > 0.0) {
+        return Err(PolicyError::BadDmax(dmax));
+    }
     check_batch(shape, parent, batch)?;
     let (t, p) = (batch.steps, shape.num_params());
     let n_out = t * shape.act_dim();
-    ws.jvp.prepare(shape, parent, batch.obs, t)?;
     let group = seeds.len().clamp(1, JVP_GROUP);
     if ws.jd.len() < group * n_out {
         ws.jd.resize(group * n_out, 0.0);
@@ -259,7 +311,7 @@ pub fn safe_mutation_magnitudes_into(
         ws.dirs.clear();
         ws.dirs.extend(chunk.iter().map(|&s| direction(p, s)));
         let jd = &mut ws.jd[..chunk.len() * n_out];
-        ws.jvp.apply_many(shape, parent, batch.obs, &ws.dirs, jd)?;
+        prepared.jvp.apply_many_shared(shape, parent, batch.obs, &ws.dirs, jd, &mut ws.tangents)?;
         for (i, &seed) in chunk.iter().enumerate() {
             let dir = ws.dirs[i];
             let curvature = curvature_from_tangents(&ws.jd[i * n_out..(i + 1) * n_out], dir, t);

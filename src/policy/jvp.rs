@@ -21,6 +21,10 @@ use super::workspace::ensure;
 
 /// The primal cache and tangent scratch of a batched JVP. Reusable across calls and
 /// shapes; buffers only grow.
+/// Scratch tangents of [`Jvp::apply_many_shared`] (one per thread).
+#[derive(Clone, Debug, Default)]
+pub struct JvpTangents([Vec<f32>; 2]);
+
 #[derive(Clone, Debug, Default)]
 pub struct Jvp {
     /// Every layer's output `A_1 .. A_L`, each `rows x fan_out`, one after another.
@@ -113,6 +117,23 @@ impl Jvp {
         dirs: &[&[f32]],
         jd: &mut [f32],
     ) -> Result<(), PolicyError> {
+        let mut tangents = JvpTangents(std::mem::take(&mut self.tangent));
+        let r = self.apply_many_shared(shape, params, obs, dirs, jd, &mut tangents);
+        self.tangent = tangents.0;
+        r
+    }
+
+    /// [`Jvp::apply_many`] reading the prepared pass only, with the tangent buffers
+    /// supplied by the caller: several threads can share one prepared pass.
+    pub fn apply_many_shared(
+        &self,
+        shape: &MlpShape,
+        params: &[f32],
+        obs: &[f32],
+        dirs: &[&[f32]],
+        jd: &mut [f32],
+        tangents: &mut JvpTangents,
+    ) -> Result<(), PolicyError> {
         let rows = self.rows;
         let k = dirs.len();
         check_len("parameter vector", params.len(), self.prepared_params)?;
@@ -126,7 +147,7 @@ impl Jvp {
             return Ok(());
         }
         let width = k * rows * shape.max_width();
-        let [t0, t1] = &mut self.tangent;
+        let [t0, t1] = &mut tangents.0;
         ensure(t0, width);
         ensure(t1, width);
         let (mut cur, mut next) = (t0, t1);

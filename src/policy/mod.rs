@@ -32,7 +32,7 @@ pub use error::PolicyError;
 pub use fold::{Mutation, apply_mutation, build_policy, mutate_into};
 pub use forward::{batched_kernel, forward, forward_kernel, single_step_kernel};
 pub use init::{glorot_init, glorot_limit};
-pub use jvp::Jvp;
+pub use jvp::{Jvp, JvpTangents};
 pub use noise::{
     NOISE_CHUNK, NOISE_LEN, NOISE_SEED, direction, noise_identity, noise_table, splitmix64,
     warm_up, window_start,

@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 use super::tree::TreeAction;
 use crate::algos::RunError;
 use crate::algos::safe_mutation::{
-    ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitudes_into,
+    CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, SafeMutationWorkspace,
+    candidate_magnitudes_into, safe_mutation_magnitudes_into,
 };
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, PolicyError};
@@ -62,6 +63,7 @@ pub struct NodeWorker {
     actor: MlpActor,
     episode: Episode,
     safe: SafeMutationWorkspace,
+    candidate_scratch: CandidateScratch,
     outcomes: Vec<SafeMutationOutcome>,
     pub times: EvaluatorTimes,
 }
@@ -78,6 +80,7 @@ impl NodeWorker {
             actor: MlpActor::zeros(shape.clone()),
             episode: Episode::default(),
             safe: SafeMutationWorkspace::new(),
+            candidate_scratch: CandidateScratch::new(),
             outcomes: Vec::new(),
             times: EvaluatorTimes::default(),
         }
@@ -119,6 +122,48 @@ impl NodeWorker {
         r
     }
 
+    /// The parent pass of the node with parameters `params` and episode `episode`, for
+    /// [`NodeWorker::candidates_prepared`] on any thread.
+    pub fn prepare(
+        &mut self,
+        params: &[f32],
+        episode: &Episode,
+        prepared: &mut PreparedParent,
+    ) -> Result<(), RunError> {
+        let t0 = Instant::now();
+        prepared.prepare(&self.shape, params, &ParentBatch::from_episode(episode)).map_err(policy_err)?;
+        self.times.safe_mutation += t0.elapsed();
+        Ok(())
+    }
+
+    /// Candidates of a node whose parent pass is `prepared`: the same floats as
+    /// [`NodeWorker::candidates`] for each seed.
+    pub fn candidates_prepared(
+        &mut self,
+        params: &[f32],
+        episode: &Episode,
+        prepared: &PreparedParent,
+        seeds: &[u32],
+        dmax: f64,
+        out: &mut [TreeAction],
+    ) -> Result<CandidateStats, RunError> {
+        let t0 = Instant::now();
+        self.outcomes.clear();
+        candidate_magnitudes_into(
+            &self.shape,
+            params,
+            &ParentBatch::from_episode(episode),
+            prepared,
+            seeds,
+            dmax,
+            &mut self.candidate_scratch,
+            &mut self.outcomes,
+        )
+        .map_err(policy_err)?;
+        self.times.safe_mutation += t0.elapsed();
+        Ok(self.outcome_actions(out))
+    }
+
     /// Candidate children of the node with parameters `params` and episode `episode`.
     pub fn candidates_from(
         &mut self,
@@ -141,6 +186,11 @@ impl NodeWorker {
         )
         .map_err(policy_err)?;
         self.times.safe_mutation += t0.elapsed();
+        Ok(self.outcome_actions(out))
+    }
+
+    /// Copies the last outcomes into `out` and counts them.
+    fn outcome_actions(&self, out: &mut [TreeAction]) -> CandidateStats {
         let mut stats = CandidateStats::default();
         for (c, o) in out.iter_mut().zip(&self.outcomes) {
             stats.mutations += 1;
@@ -148,6 +198,6 @@ impl NodeWorker {
             stats.tries += u64::from(o.tries);
             *c = TreeAction { seed: o.seed, magnitude: o.magnitude };
         }
-        Ok(stats)
+        stats
     }
 }

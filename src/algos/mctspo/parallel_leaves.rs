@@ -28,10 +28,8 @@ use super::ucb::select_child;
 use super::widening::progressive_widening_allows;
 use crate::algos::RunError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
+use crate::algos::safe_mutation::PreparedParent;
 use crate::rollout::Episode;
-
-/// Each leaf's safe mutations run as this many parallel tasks.
-const CANDIDATE_TASKS: usize = 1;
 
 /// One selected leaf and the edges from the root to it.
 #[derive(Clone, Debug, Default)]
@@ -52,6 +50,7 @@ pub struct RoundScratch {
     params: Vec<Vec<f32>>,
     seeds: Vec<Vec<u32>>,
     episodes: Vec<Episode>,
+    prepared: Vec<PreparedParent>,
     refill: Vec<TreeAction>,
     refill_params: Vec<f32>,
 }
@@ -248,38 +247,44 @@ pub fn iterate_round(
         let seeds = state.draw_seeds(n_ca);
         scratch.seeds[b].extend_from_slice(seeds);
     }
-    // Rollouts in parallel, then the candidates' safe mutations as finer tasks (each
-    // leaf's seeds in `CANDIDATE_TASKS` slices, so unequal line searches balance across
-    // threads; a candidate's result does not depend on which others share its call).
+    // Rollouts and each leaf's parent pass in parallel, then one task per candidate
+    // reading the shared pass, so unequal line searches balance across threads (a
+    // candidate's floats do not depend on which others share its call).
     let dmax = state.dmax();
     scratch.episodes.resize_with(n, Episode::default);
+    scratch.prepared.resize_with(n, PreparedParent::new);
     let params_ref = &scratch.params;
     let seeds_ref = &scratch.seeds;
     let rollouts: Vec<Result<RolloutCount, RunError>> = scratch.episodes[..n]
         .par_iter_mut()
+        .zip(scratch.prepared[..n].par_iter_mut())
         .enumerate()
-        .map(|(b, ep)| workers.with(|w| w.rollout_into(&params_ref[b], ep)))
+        .map(|(b, (ep, prep))| {
+            workers.with(|w| {
+                let r = w.rollout_into(&params_ref[b], ep)?;
+                w.prepare(&params_ref[b], ep, prep)?;
+                Ok(r)
+            })
+        })
         .collect();
     let rollouts = rollouts.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let per_task = n_ca.div_ceil(CANDIDATE_TASKS.min(n_ca));
-    let tasks: Vec<(usize, usize, usize)> = (0..n)
-        .flat_map(|b| (0..n_ca).step_by(per_task).map(move |lo| (b, lo, (lo + per_task).min(n_ca))))
-        .collect();
-    let episodes_ref = &scratch.episodes;
-    type CandidateResult = Result<(CandidateStats, Vec<TreeAction>), RunError>;
+    let tasks: Vec<(usize, usize)> = (0..n).flat_map(|b| (0..n_ca).map(move |c| (b, c))).collect();
+    let (episodes_ref, prepared_ref) = (&scratch.episodes, &scratch.prepared);
+    type CandidateResult = Result<(CandidateStats, TreeAction), RunError>;
     let made: Vec<CandidateResult> = tasks
         .par_iter()
-        .map(|&(b, lo, hi)| {
+        .map(|&(b, c)| {
             workers.with(|w| {
-                let mut out = vec![TreeAction { seed: 0, magnitude: 0.0 }; hi - lo];
-                let st = w.candidates_from(
+                let mut out = [TreeAction { seed: 0, magnitude: 0.0 }];
+                let st = w.candidates_prepared(
                     &params_ref[b],
                     &episodes_ref[b],
-                    &seeds_ref[b][lo..hi],
+                    &prepared_ref[b],
+                    &seeds_ref[b][c..c + 1],
                     dmax,
                     &mut out,
                 )?;
-                Ok((st, out))
+                Ok((st, out[0]))
             })
         })
         .collect();
@@ -288,12 +293,10 @@ pub fn iterate_round(
     for (b, r) in rollouts.into_iter().enumerate() {
         let leaf = scratch.selections[b].leaf.expect("selected");
         state.count_rollout(leaf, r);
-        let mut filled = 0;
-        while filled < n_ca {
-            let (st, out) = made.next().expect("one result per task")?;
+        for c in 0..n_ca {
+            let (st, action) = made.next().expect("one result per task")?;
             state.candidate_stats += st;
-            tree.candidate_slots_mut(leaf)[filled..filled + out.len()].copy_from_slice(&out);
-            filled += out.len();
+            tree.candidate_slots_mut(leaf)[c] = action;
         }
         tree.set_value(leaf, r.ret);
         tree.set_candidates_full(leaf);
