@@ -5,7 +5,8 @@ mod common;
 
 use common::normal_rows;
 use mctspo::algos::safe_mutation::{
-    BACKTRACK_RATIO, MAX_TRIES, ParentBatch, SafeMutationWorkspace, divergence, initial_step,
+    BACKTRACK_RATIO, CandidateScratch, MAX_TRIES, ParentBatch, PreparedParent,
+    SafeMutationWorkspace, candidate_magnitudes_into, divergence, initial_step,
     safe_mutation_magnitudes, safe_mutation_magnitudes_into,
 };
 use mctspo::policy::{
@@ -147,6 +148,26 @@ fn candidates_are_independent_of_their_company() {
     }
     again.reverse();
     assert_eq!(all, again);
+    // A shared parent pass read by per-candidate calls (as parallel leaves do, each with
+    // its own scratch) gives the same outcomes too.
+    let mut prepared = PreparedParent::new();
+    prepared.prepare(&p.shape, &p.params, &batch).unwrap();
+    let mut shared = Vec::new();
+    for s in [5u32, 6, 7, 8] {
+        let mut scratch = CandidateScratch::new();
+        candidate_magnitudes_into(
+            &p.shape,
+            &p.params,
+            &batch,
+            &prepared,
+            &[s],
+            1.0,
+            &mut scratch,
+            &mut shared,
+        )
+        .unwrap();
+    }
+    assert_eq!(all, shared);
 }
 
 #[test]

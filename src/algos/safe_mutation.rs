@@ -21,7 +21,8 @@
 use serde::Serialize;
 
 use crate::policy::{
-    Jvp, JvpTangents, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched, mutate_into,
+    Jvp, JvpTangents, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched,
+    mutate_into,
 };
 use crate::rollout::Episode;
 
@@ -102,7 +103,12 @@ impl PreparedParent {
     }
 
     /// Runs the parent's pass over its batch.
-    pub fn prepare(&mut self, shape: &MlpShape, parent: &[f32], batch: &ParentBatch) -> Result<(), PolicyError> {
+    pub fn prepare(
+        &mut self,
+        shape: &MlpShape,
+        parent: &[f32],
+        batch: &ParentBatch,
+    ) -> Result<(), PolicyError> {
         check_batch(shape, parent, batch)?;
         self.jvp.prepare(shape, parent, batch.obs, batch.steps)
     }

@@ -131,7 +131,9 @@ impl NodeWorker {
         prepared: &mut PreparedParent,
     ) -> Result<(), RunError> {
         let t0 = Instant::now();
-        prepared.prepare(&self.shape, params, &ParentBatch::from_episode(episode)).map_err(policy_err)?;
+        prepared
+            .prepare(&self.shape, params, &ParentBatch::from_episode(episode))
+            .map_err(policy_err)?;
         self.times.safe_mutation += t0.elapsed();
         Ok(())
     }

@@ -18,7 +18,7 @@
 //! sequential in leaf order; only the rollouts and safe mutations run in parallel, each
 //! leaf on its own worker state.
 
-use rayon::prelude::*;
+use std::sync::OnceLock;
 
 use super::node_worker::{CandidateStats, NodeWorker, RolloutCount};
 use super::policy_evaluator::EvaluationState;
@@ -255,39 +255,55 @@ pub fn iterate_round(
     scratch.prepared.resize_with(n, PreparedParent::new);
     let params_ref = &scratch.params;
     let seeds_ref = &scratch.seeds;
-    let rollouts: Vec<Result<RolloutCount, RunError>> = scratch.episodes[..n]
-        .par_iter_mut()
-        .zip(scratch.prepared[..n].par_iter_mut())
-        .enumerate()
-        .map(|(b, (ep, prep))| {
-            workers.with(|w| {
-                let r = w.rollout_into(&params_ref[b], ep)?;
-                w.prepare(&params_ref[b], ep, prep)?;
-                Ok(r)
-            })
-        })
-        .collect();
-    let rollouts = rollouts.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let tasks: Vec<(usize, usize)> = (0..n).flat_map(|b| (0..n_ca).map(move |c| (b, c))).collect();
-    let (episodes_ref, prepared_ref) = (&scratch.episodes, &scratch.prepared);
-    type CandidateResult = Result<(CandidateStats, TreeAction), RunError>;
-    let made: Vec<CandidateResult> = tasks
-        .par_iter()
-        .map(|&(b, c)| {
-            workers.with(|w| {
-                let mut out = [TreeAction { seed: 0, magnitude: 0.0 }];
-                let st = w.candidates_prepared(
-                    &params_ref[b],
-                    &episodes_ref[b],
-                    &prepared_ref[b],
-                    &seeds_ref[b][c..c + 1],
-                    dmax,
-                    &mut out,
-                )?;
-                Ok((st, out[0]))
-            })
-        })
-        .collect();
+    let cand_slots: Vec<OnceLock<Result<(CandidateStats, TreeAction), RunError>>> =
+        (0..n * n_ca).map(|_| OnceLock::new()).collect();
+    let roll_slots: Vec<OnceLock<Result<RolloutCount, RunError>>> =
+        (0..n).map(|_| OnceLock::new()).collect();
+    // One parallel section a round: each leaf's task rolls out and prepares, then spawns
+    // its candidates' tasks, which any idle thread may take.
+    rayon::scope(|scope| {
+        let (cand_slots, roll_slots) = (&cand_slots, &roll_slots);
+        for (b, (ep, prep)) in
+            scratch.episodes[..n].iter_mut().zip(scratch.prepared[..n].iter_mut()).enumerate()
+        {
+            scope.spawn(move |scope| {
+                let r = workers.with(|w| {
+                    let r = w.rollout_into(&params_ref[b], ep)?;
+                    w.prepare(&params_ref[b], ep, prep)?;
+                    Ok(r)
+                });
+                let ok = r.is_ok();
+                let _ = roll_slots[b].set(r);
+                if !ok {
+                    return;
+                }
+                let (ep, prep): (&Episode, &PreparedParent) = (ep, prep);
+                for c in 0..n_ca {
+                    scope.spawn(move |_| {
+                        let res = workers.with(|w| {
+                            let mut out = [TreeAction { seed: 0, magnitude: 0.0 }];
+                            let st = w.candidates_prepared(
+                                &params_ref[b],
+                                ep,
+                                prep,
+                                &seeds_ref[b][c..c + 1],
+                                dmax,
+                                &mut out,
+                            )?;
+                            Ok((st, out[0]))
+                        });
+                        let _ = cand_slots[b * n_ca + c].set(res);
+                    });
+                }
+            });
+        }
+    });
+    let mut rollouts = Vec::with_capacity(n);
+    for slot in roll_slots {
+        rollouts.push(slot.into_inner().expect("every leaf task ran")?);
+    }
+    let made: Vec<Result<(CandidateStats, TreeAction), RunError>> =
+        cand_slots.into_iter().map(|s| s.into_inner().expect("every candidate task ran")).collect();
     let mut evaluated = Vec::with_capacity(n);
     let mut made = made.into_iter();
     for (b, r) in rollouts.into_iter().enumerate() {
