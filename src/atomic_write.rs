@@ -23,20 +23,37 @@ pub fn write_atomically<T, E>(
 where
     E: From<io::Error>,
 {
-    let tmp = tmp_path(path);
+    write_atomically_via(&tmp_path(path), path, fill)
+}
+
+/// [`write_atomically`] through a given temporary name (one unique to the writer when
+/// several processes may write `path` at once).
+pub fn write_atomically_via<T, E>(
+    tmp: &Path,
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> Result<T, E>,
+) -> Result<T, E>
+where
+    E: From<io::Error>,
+{
     let result = (|| {
-        let mut w = BufWriter::new(File::create(&tmp)?);
+        let mut w = BufWriter::new(File::create(tmp)?);
         let value = fill(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
         drop(file);
-        fs::rename(&tmp, path)?;
+        fs::rename(tmp, path)?;
         Ok(value)
     })();
     if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+        let _ = fs::remove_file(tmp);
     }
     result
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomically(path, |w| w.write_all(bytes))
 }
 
 #[cfg(test)]

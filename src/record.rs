@@ -11,7 +11,6 @@
 //! and again at the end with status `complete`, so a killed run never looks complete.
 
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -300,9 +299,8 @@ impl<'p> Recorder<'p> {
 /// half-written file. For a file with one writer at a time (a run's own records): a
 /// writer killed mid-write leaves `<path>.tmp`, which the rerun overwrites.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    write_through(&PathBuf::from(tmp), path, bytes)
+    crate::atomic_write::write_bytes_atomically(path, bytes)
+        .map_err(|source| RecordError::Io { path: path.to_path_buf(), source })
 }
 
 /// As [`write_atomic`], for a file that several processes may write at once (the
@@ -315,22 +313,8 @@ pub fn write_atomic_shared(path: &Path, bytes: &[u8]) -> Result<(), RecordError>
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(format!(".{}-{n}.tmp", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    let result = write_through(&tmp, path, bytes);
-    if result.is_err() {
-        // Nobody else would ever overwrite this name: leave no stray temporary.
-        fs::remove_file(&tmp).ok();
-    }
-    result
-}
-
-fn write_through(tmp: &Path, path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
-    let io = |source| RecordError::Io { path: path.to_path_buf(), source };
-    let mut f = fs::File::create(tmp).map_err(io)?;
-    f.write_all(bytes).map_err(io)?;
-    f.sync_data().ok();
-    drop(f);
-    fs::rename(tmp, path).map_err(io)
+    crate::atomic_write::write_atomically_via(&PathBuf::from(tmp), path, |w| w.write_all(bytes))
+        .map_err(|source| RecordError::Io { path: path.to_path_buf(), source })
 }
 
 #[cfg(test)]

@@ -155,16 +155,8 @@ impl Figure {
     /// partial figure under the final name.
     pub fn write_svg(&self, out: &Path) -> Result<(), PlotError> {
         let svg = self.to_svg()?;
-        let mut tmp = out.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = PathBuf::from(tmp);
-        let fail =
-            |e: std::io::Error| PlotError::Write { path: out.to_path_buf(), reason: e.to_string() };
-        std::fs::write(&tmp, svg).map_err(fail)?;
-        std::fs::rename(&tmp, out).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            fail(e)
-        })
+        crate::atomic_write::write_bytes_atomically(out, svg.as_bytes())
+            .map_err(|e| PlotError::Write { path: out.to_path_buf(), reason: e.to_string() })
     }
 }
 
