@@ -7,8 +7,7 @@ use std::time::{Duration, Instant};
 use super::tree::TreeAction;
 use crate::algos::RunError;
 use crate::algos::safe_mutation::{
-    CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, SafeMutationWorkspace,
-    candidate_magnitudes_into, safe_mutation_magnitudes_into,
+    CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
 };
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, PolicyError};
@@ -62,7 +61,7 @@ pub struct NodeWorker {
     runner: EpisodeRunner,
     actor: MlpActor,
     episode: Episode,
-    safe: SafeMutationWorkspace,
+    prepared: PreparedParent,
     candidate_scratch: CandidateScratch,
     outcomes: Vec<SafeMutationOutcome>,
     pub times: EvaluatorTimes,
@@ -79,7 +78,7 @@ impl NodeWorker {
             runner,
             actor: MlpActor::zeros(shape.clone()),
             episode: Episode::default(),
-            safe: SafeMutationWorkspace::new(),
+            prepared: PreparedParent::new(),
             candidate_scratch: CandidateScratch::new(),
             outcomes: Vec::new(),
             times: EvaluatorTimes::default(),
@@ -166,7 +165,8 @@ impl NodeWorker {
         Ok(self.outcome_actions(out))
     }
 
-    /// Candidate children of the node with parameters `params` and episode `episode`.
+    /// Candidate children of the node with parameters `params` and episode `episode`:
+    /// its parent pass, then every seed read against it.
     pub fn candidates_from(
         &mut self,
         params: &[f32],
@@ -175,20 +175,12 @@ impl NodeWorker {
         dmax: f64,
         out: &mut [TreeAction],
     ) -> Result<CandidateStats, RunError> {
-        let t0 = Instant::now();
-        self.outcomes.clear();
-        safe_mutation_magnitudes_into(
-            &self.shape,
-            params,
-            &ParentBatch::from_episode(episode),
-            seeds,
-            dmax,
-            &mut self.safe,
-            &mut self.outcomes,
-        )
-        .map_err(policy_err)?;
-        self.times.safe_mutation += t0.elapsed();
-        Ok(self.outcome_actions(out))
+        let mut prepared = std::mem::take(&mut self.prepared);
+        let result = self
+            .prepare(params, episode, &mut prepared)
+            .and_then(|()| self.candidates_prepared(params, episode, &prepared, seeds, dmax, out));
+        self.prepared = prepared;
+        result
     }
 
     /// Copies the last outcomes into `out` and counts them.
