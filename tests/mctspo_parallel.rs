@@ -1,6 +1,6 @@
-//! Pins parallel MCTSPO (`--parallel-leaves B`): B = 1 in rounds is the sequential search
-//! exactly, the result depends on (seed, B) and never on the thread count, and the
-//! leaves of one round are distinct nodes.
+//! Pins parallel MCTSPO (`--parallel-leaves B`): a window of one leaf is the sequential
+//! search exactly, the result depends on (seed, B) and never on the thread count, and the
+//! leaves in flight at once are distinct nodes.
 
 mod run_support;
 
@@ -17,7 +17,7 @@ fn spec(env: &str, steps: u64, threads: usize, leaves: usize, out: &Path) -> Run
 }
 
 #[test]
-fn one_leaf_rounds_are_the_sequential_search() {
+fn a_one_leaf_window_is_the_sequential_search() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let s = spec("mountain-car", 60_000, 1, 1, a.path());
     let AlgoConfig::Mctspo(cfg) = s.algo.clone() else { unreachable!() };
@@ -25,7 +25,7 @@ fn one_leaf_rounds_are_the_sequential_search() {
     let s2 = RunSpec { out: b.path().to_path_buf(), ..s };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let rounds =
-        pool.install(|| run_mctspo_mode(&s2, &cfg, &NoProgress, SearchMode::Rounds(1))).unwrap();
+        pool.install(|| run_mctspo_mode(&s2, &cfg, &NoProgress, SearchMode::Window(1))).unwrap();
     assert_eq!(seq.env_steps, rounds.env_steps);
     assert_eq!(seq.best_return.to_bits(), rounds.best_return.to_bits());
     let rel = "mountain-car/mctspo-k0.5_a0.5_c1.414/trial-4.csv";
@@ -50,7 +50,7 @@ fn four_leaves_give_the_same_curve_on_one_and_two_threads() {
     for key in ["tree_nodes", "iterations", "safe_mutations", "best_policy", "best_return"] {
         assert_eq!(ra[key], rb[key], "{key}");
     }
-    // The cap holds for rounds too: less than one episode past the budget.
+    // The cap holds for the window too: less than one episode past the budget.
     assert!(one.env_steps >= 40_000 && one.env_steps < 40_100);
     // Replay works on a parallel run's record.
     let out = mctspo::algos::replay(&one.json_path).unwrap();
@@ -58,12 +58,12 @@ fn four_leaves_give_the_same_curve_on_one_and_two_threads() {
 }
 
 #[test]
-fn the_leaves_of_a_round_are_distinct_nodes() {
+fn the_leaves_in_flight_are_distinct_nodes() {
     use mctspo::algos::mctspo::node_worker::NodeWorker;
-    use mctspo::algos::mctspo::parallel_leaves::{Round, RoundScratch, iterate_round};
+    use mctspo::algos::mctspo::parallel_leaves::{WindowScratch, run_window};
     use mctspo::algos::mctspo::policy_evaluator::EvaluationState;
     use mctspo::algos::mctspo::search::SearchParams;
-    use mctspo::algos::mctspo::tree::Tree;
+    use mctspo::algos::mctspo::tree::{NodeId, Tree};
     use mctspo::algos::parallel::Workers;
     use mctspo::policy::{Activation, MlpShape};
     use mctspo::record::Recorder;
@@ -77,26 +77,33 @@ fn the_leaves_of_a_round_are_distinct_nodes() {
     let mut tree = Tree::new(4, 0.0);
     let params = SearchParams { k: 0.5, alpha: 0.5, c: 1.414 };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    let mut scratch = RoundScratch::default();
-    let mut full_rounds = 0;
-    pool.install(|| {
+    let mut scratch = WindowScratch::default();
+    let mut full_windows = 0;
+    let evaluated = pool.install(|| {
         let workers = Workers::for_current_pool(|| NodeWorker::new(&s.env, &shape)).unwrap();
-        while let Round::Expanded(leaves) =
-            iterate_round(&mut tree, &params, &mut state, &workers, 4, 100, &mut scratch).unwrap()
-        {
-            let mut sorted = leaves.clone();
-            sorted.sort();
-            sorted.dedup();
-            assert_eq!(sorted.len(), leaves.len(), "a round evaluated one node twice: {leaves:?}");
-            assert!(leaves.iter().all(|&l| tree.is_evaluated(l)));
-            full_rounds += usize::from(leaves.len() == 4);
-        }
+        let mut on_leaf =
+            |leaf: NodeId, pending: &[NodeId], _: &EvaluationState<'_, '_>, t: &Tree| {
+                assert!(t.is_evaluated(leaf));
+                let mut all = pending.to_vec();
+                all.push(leaf);
+                all.sort();
+                all.dedup();
+                assert_eq!(
+                    all.len(),
+                    pending.len() + 1,
+                    "a node in flight twice: {leaf:?} {pending:?}"
+                );
+                assert!(pending.iter().all(|&p| !t.is_evaluated(p)));
+                full_windows += usize::from(pending.len() == 3);
+            };
+        run_window(&mut tree, &params, &mut state, &workers, 4, 100, &mut scratch, &mut on_leaf)
+            .unwrap()
     });
-    // Once the tree has grown, rounds are full.
-    assert!(full_rounds > 10, "{full_rounds}");
-    // Every visit count is consistent: N(root) = sum of its edges' counts minus nothing
-    // pending (each descent through an edge counted once).
-    let edge_sum: u32 =
-        tree.children(mctspo::algos::mctspo::tree::NodeId::ROOT).map(|c| tree.edge_visits(c)).sum();
-    assert_eq!(tree.visits(mctspo::algos::mctspo::tree::NodeId::ROOT), edge_sum);
+    assert_eq!(evaluated as usize, tree.len());
+    // Once the tree has grown, the window stays full.
+    assert!(full_windows > 100, "{full_windows}");
+    // With nothing in flight, every visit count is consistent: N(root) = sum of its
+    // edges' counts (each descent through an edge counted once, blocked ones undone).
+    let edge_sum: u32 = tree.children(NodeId::ROOT).map(|c| tree.edge_visits(c)).sum();
+    assert_eq!(tree.visits(NodeId::ROOT), edge_sum);
 }

@@ -1,24 +1,27 @@
-//! Parallel MCTSPO: each round selects up to B distinct leaves, evaluates them in
-//! parallel, and backs them up in selection order (leaf parallelisation with virtual
-//! visits; Chaslot et al. 2008, algorithms.md §4.3).
+//! Parallel MCTSPO: up to B leaves in flight at once (leaf parallelisation with virtual
+//! visits; Chaslot et al. 2008, algorithms.md §4.3), in a sliding window that keeps the
+//! result a function of (seed, B) alone.
 //!
-//! Selection is sequential and is the sequential search's descent with two changes:
+//! Leaves are numbered in selection order, and leaf j is selected only after leaves
+//! 0..=j-B have been recorded and backed up, in index order: the tree a selection sees
+//! never depends on which evaluation finished first, and with B = 1 the search is the
+//! sequential one exactly. Selection is the sequential descent with two changes:
 //! - the edge count N(s,a) is incremented when a descent passes the edge (a virtual
-//!   visit) instead of at backup, so later descents of the same round see it and the
-//!   exploration term steers them elsewhere; the backup then only updates Q;
-//! - a child still being evaluated this round is not selectable. A descent that finds
-//!   nothing selectable keeps its virtual visits until the round ends (a virtual loss on
-//!   that path), so the next descent goes elsewhere; at most B such descents are tried a
-//!   round, and their visits are undone after the backups. A widening decided on N(s)
+//!   visit) instead of at backup, so the next descent's exploration term steers it
+//!   elsewhere; the backup then only updates Q;
+//! - a child still being evaluated is not selectable. A descent that runs only into such
+//!   children keeps its virtual visits while the window is filled (a virtual loss on that
+//!   path, so the next descent goes elsewhere); at most 4B such descents are tried per
+//!   admission, and their visits are undone afterwards. A widening decided on an N(s)
 //!   that includes such a visit stands.
 //!
-//! Every new leaf is a new node, so the leaves of a round are distinct. With B = 1 no
-//! descent can observe a virtual visit, and the search is the sequential one exactly.
-//! The result depends on (seed, B) only: selection, candidate seeds and recording are
-//! sequential in leaf order; only the rollouts and safe mutations run in parallel, each
-//! leaf on its own worker state.
+//! Every new leaf is a new node, so the leaves in flight are distinct. A leaf's rollout
+//! and safe mutations run as one task on the run's pool; the coordinating thread helps
+//! the pool while it waits for the oldest leaf.
 
-use std::sync::OnceLock;
+use std::collections::{HashMap, VecDeque};
+use std::sync::Arc;
+use std::sync::mpsc;
 
 use super::node_worker::{CandidateStats, NodeWorker, RolloutCount};
 use super::policy_evaluator::EvaluationState;
@@ -28,39 +31,17 @@ use super::ucb::select_child;
 use super::widening::progressive_widening_allows;
 use crate::algos::RunError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
-use crate::algos::safe_mutation::PreparedParent;
-use crate::rollout::Episode;
 
-/// One selected leaf and the edges from the root to it.
-#[derive(Clone, Debug, Default)]
-struct Selection {
-    leaf: Option<NodeId>,
-    path: Vec<NodeId>,
-}
-
-/// Reusable buffers of [`iterate_round`].
+/// Reusable buffers of [`run_window`].
 #[derive(Default)]
-pub struct RoundScratch {
-    selections: Vec<Selection>,
+pub struct WindowScratch {
     descent: Vec<NodeId>,
     visited: Vec<NodeId>,
-    /// Virtual visits of blocked descents, undone when the round ends.
+    /// Virtual visits of blocked descents, undone once the window is filled.
     blocked_nodes: Vec<NodeId>,
     blocked_edges: Vec<NodeId>,
-    params: Vec<Vec<f32>>,
-    seeds: Vec<Vec<u32>>,
-    episodes: Vec<Episode>,
-    prepared: Vec<PreparedParent>,
     refill: Vec<TreeAction>,
     refill_params: Vec<f32>,
-}
-
-/// What a round did.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Round {
-    /// These leaves (distinct nodes) were evaluated and backed up, in this order.
-    Expanded(Vec<NodeId>),
-    BudgetExhausted,
 }
 
 /// Refills `node`'s empty candidate buffer on the first worker (one counted rollout for a
@@ -70,7 +51,7 @@ fn refill(
     node: NodeId,
     state: &mut EvaluationState<'_, '_>,
     workers: &Workers<NodeWorker>,
-    scratch: &mut RoundScratch,
+    scratch: &mut WindowScratch,
 ) -> Result<bool, RunError> {
     let n_ca = tree.n_ca();
     scratch.refill.resize(n_ca, TreeAction { seed: 0, magnitude: 0.0 });
@@ -110,7 +91,7 @@ fn descend(
     params: &SearchParams,
     state: &mut EvaluationState<'_, '_>,
     workers: &Workers<NodeWorker>,
-    scratch: &mut RoundScratch,
+    scratch: &mut WindowScratch,
     index: usize,
     max_leaf_steps: u64,
 ) -> Result<Descent, RunError> {
@@ -172,8 +153,8 @@ fn descend(
     }
 }
 
-/// Undoes the virtual visits of the round's blocked descents.
-fn undo_blocked(tree: &mut Tree, scratch: &mut RoundScratch) {
+/// Undoes the virtual visits of blocked descents.
+fn undo_blocked(tree: &mut Tree, scratch: &mut WindowScratch) {
     for &n in &scratch.blocked_nodes {
         tree.decrement_visits(n);
     }
@@ -185,150 +166,147 @@ fn undo_blocked(tree: &mut Tree, scratch: &mut RoundScratch) {
     scratch.blocked_edges.clear();
 }
 
-/// One round of up to `leaves` leaves. The root is evaluated alone on the first round.
-pub fn iterate_round(
+/// Evaluates the root (the zero network) with one counted rollout; its candidates are
+/// fresh seeds with magnitude Dmax. `false`: the budget is already spent.
+fn evaluate_root(
+    tree: &mut Tree,
+    state: &mut EvaluationState<'_, '_>,
+    workers: &Workers<NodeWorker>,
+) -> Result<bool, RunError> {
+    if state.recorder().exhausted() {
+        return Ok(false);
+    }
+    let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; tree.n_ca()];
+    let zeros = vec![0.0f32; state.shape().num_params()];
+    let r = workers.first().rollout(&zeros)?;
+    state.count_rollout(NodeId::ROOT, r);
+    state.root_candidates(&mut cands);
+    tree.set_value(NodeId::ROOT, r.ret);
+    tree.candidate_slots_mut(NodeId::ROOT).copy_from_slice(&cands);
+    tree.set_candidates_full(NodeId::ROOT);
+    Ok(true)
+}
+
+/// Told each evaluated leaf, the leaves still in flight, the state and the tree.
+pub type LeafObserver<'a> =
+    dyn FnMut(NodeId, &[NodeId], &EvaluationState<'_, '_>, &Tree) + Send + 'a;
+
+/// A leaf being evaluated by the window search.
+struct InFlight {
+    index: usize,
+    leaf: NodeId,
+    path: Vec<NodeId>,
+    params: Arc<Vec<f32>>,
+}
+
+/// What a leaf's task sends back: its rollout and its candidates in seed order.
+type LeafOutcome = Result<(RolloutCount, CandidateStats, Vec<TreeAction>), RunError>;
+
+/// The sliding-window search: leaves are numbered in selection order, up to `width` are
+/// in flight at once, and leaf j is selected only after leaves 0..=j-width have been
+/// recorded and backed up, in index order. The tree a selection sees therefore depends
+/// on (seed, width) only, never on which task finished first; with `width = 1` it is the
+/// sequential search. A long episode delays only the admission of the next leaf, not a
+/// whole round. `on_leaf` is told the evaluated leaf and the leaves still in flight.
+#[allow(clippy::too_many_arguments)]
+pub fn run_window(
     tree: &mut Tree,
     params: &SearchParams,
     state: &mut EvaluationState<'_, '_>,
     workers: &Workers<NodeWorker>,
-    leaves: usize,
+    width: usize,
     max_leaf_steps: u64,
-    scratch: &mut RoundScratch,
-) -> Result<Round, RunError> {
+    scratch: &mut WindowScratch,
+    on_leaf: &mut LeafObserver<'_>,
+) -> Result<u64, RunError> {
     let n_ca = tree.n_ca();
     let p = state.shape().num_params();
-    if !tree.is_evaluated(NodeId::ROOT) {
-        if state.recorder().exhausted() {
-            return Ok(Round::BudgetExhausted);
-        }
-        let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
-        let zeros = vec![0.0f32; p];
-        let r = workers.first().rollout(&zeros)?;
-        state.count_rollout(NodeId::ROOT, r);
-        state.root_candidates(&mut cands);
-        tree.set_value(NodeId::ROOT, r.ret);
-        tree.candidate_slots_mut(NodeId::ROOT).copy_from_slice(&cands);
-        tree.set_candidates_full(NodeId::ROOT);
-        return Ok(Round::Expanded(vec![NodeId::ROOT]));
+    if !evaluate_root(tree, state, workers)? {
+        return Ok(0);
     }
-    // Selection, in leaf order.
-    scratch.selections.clear();
-    let mut blocked = 0;
-    while scratch.selections.len() < leaves && blocked < 4 * leaves {
-        let index = scratch.selections.len();
-        if items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) <= index {
-            break;
-        }
-        match descend(tree, params, state, workers, scratch, index, max_leaf_steps)? {
-            Descent::Leaf(leaf) => scratch
-                .selections
-                .push(Selection { leaf: Some(leaf), path: scratch.descent.clone() }),
-            Descent::Blocked => blocked += 1,
-            Descent::OutOfBudget => break,
-        }
-    }
-    let n = scratch.selections.len();
-    if n == 0 {
-        undo_blocked(tree, scratch);
-        // No leaf is pending at the start of a round, so the first descent can only fail
-        // for want of budget.
-        return Ok(Round::BudgetExhausted);
-    }
-    // Parameters and candidate seeds, sequentially in leaf order.
-    scratch.params.resize_with(n, Vec::new);
-    scratch.seeds.resize_with(n, Vec::new);
-    for b in 0..n {
-        let leaf = scratch.selections[b].leaf.expect("selected");
-        scratch.params[b].resize(p, 0.0);
-        let mut buf = std::mem::take(&mut scratch.params[b]);
-        state.rebuild(tree, leaf, &mut buf)?;
-        scratch.params[b] = buf;
-        scratch.seeds[b].clear();
-        let seeds = state.draw_seeds(n_ca);
-        scratch.seeds[b].extend_from_slice(seeds);
-    }
-    // Rollouts and each leaf's parent pass in parallel, then one task per candidate
-    // reading the shared pass, so unequal line searches balance across threads (a
-    // candidate's floats do not depend on which others share its call).
+    on_leaf(NodeId::ROOT, &[], state, tree);
     let dmax = state.dmax();
-    scratch.episodes.resize_with(n, Episode::default);
-    scratch.prepared.resize_with(n, PreparedParent::new);
-    let params_ref = &scratch.params;
-    let seeds_ref = &scratch.seeds;
-    let cand_slots: Vec<OnceLock<Result<(CandidateStats, TreeAction), RunError>>> =
-        (0..n * n_ca).map(|_| OnceLock::new()).collect();
-    let roll_slots: Vec<OnceLock<Result<RolloutCount, RunError>>> =
-        (0..n).map(|_| OnceLock::new()).collect();
-    // One parallel section a round: each leaf's task rolls out and prepares, then spawns
-    // its candidates' tasks, which any idle thread may take.
-    rayon::scope(|scope| {
-        let (cand_slots, roll_slots) = (&cand_slots, &roll_slots);
-        for (b, (ep, prep)) in
-            scratch.episodes[..n].iter_mut().zip(scratch.prepared[..n].iter_mut()).enumerate()
-        {
-            scope.spawn(move |scope| {
-                let r = workers.with(|w| {
-                    let r = w.rollout_into(&params_ref[b], ep)?;
-                    w.prepare(&params_ref[b], ep, prep)?;
-                    Ok(r)
-                });
-                let ok = r.is_ok();
-                let _ = roll_slots[b].set(r);
-                if !ok {
-                    return;
+    rayon::scope(|scope| -> Result<u64, RunError> {
+        let (tx, rx) = mpsc::channel::<(usize, LeafOutcome)>();
+        let mut in_flight: VecDeque<InFlight> = VecDeque::new();
+        let mut arrived: HashMap<usize, LeafOutcome> = HashMap::new();
+        let mut next_index = 0usize;
+        let mut evaluated = 1u64;
+        loop {
+            // Admit leaves while the window has room and the budget covers them.
+            let mut blocked = 0;
+            while in_flight.len() < width && blocked < 4 * width {
+                let k = in_flight.len();
+                if items_certain_to_run(state.recorder().remaining(), max_leaf_steps, k + 1) <= k {
+                    break;
                 }
-                let (ep, prep): (&Episode, &PreparedParent) = (ep, prep);
-                for c in 0..n_ca {
-                    scope.spawn(move |_| {
-                        let res = workers.with(|w| {
-                            let mut out = [TreeAction { seed: 0, magnitude: 0.0 }];
-                            let st = w.candidates_prepared(
-                                &params_ref[b],
-                                ep,
-                                prep,
-                                &seeds_ref[b][c..c + 1],
-                                dmax,
-                                &mut out,
-                            )?;
-                            Ok((st, out[0]))
+                match descend(tree, params, state, workers, scratch, k, max_leaf_steps)? {
+                    Descent::Leaf(leaf) => {
+                        let mut leaf_params = vec![0.0f32; p];
+                        state.rebuild(tree, leaf, &mut leaf_params)?;
+                        let seeds = state.draw_seeds(n_ca).to_vec();
+                        let index = next_index;
+                        next_index += 1;
+                        let leaf_params = Arc::new(leaf_params);
+                        let task_params = Arc::clone(&leaf_params);
+                        let tx = tx.clone();
+                        scope.spawn(move |_| {
+                            let outcome = workers.with(|w| -> LeafOutcome {
+                                // The worker's own episode buffer: no allocation a leaf.
+                                let r = w.rollout(&task_params)?;
+                                let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
+                                let st = w.candidates(&task_params, &seeds, dmax, &mut cands)?;
+                                Ok((r, st, cands))
+                            });
+                            let _ = tx.send((index, outcome));
                         });
-                        let _ = cand_slots[b * n_ca + c].set(res);
-                    });
+                        in_flight.push_back(InFlight {
+                            index,
+                            leaf,
+                            path: scratch.descent.clone(),
+                            params: leaf_params,
+                        });
+                    }
+                    Descent::Blocked => blocked += 1,
+                    Descent::OutOfBudget => break,
                 }
-            });
-        }
-    });
-    let mut rollouts = Vec::with_capacity(n);
-    for slot in roll_slots {
-        rollouts.push(slot.into_inner().expect("every leaf task ran")?);
-    }
-    let made: Vec<Result<(CandidateStats, TreeAction), RunError>> =
-        cand_slots.into_iter().map(|s| s.into_inner().expect("every candidate task ran")).collect();
-    let mut evaluated = Vec::with_capacity(n);
-    let mut made = made.into_iter();
-    for (b, r) in rollouts.into_iter().enumerate() {
-        let leaf = scratch.selections[b].leaf.expect("selected");
-        state.count_rollout(leaf, r);
-        for c in 0..n_ca {
-            let (st, action) = made.next().expect("one result per task")?;
+            }
+            undo_blocked(tree, scratch);
+            let Some(head) = in_flight.pop_front() else { break };
+            // Wait for the oldest leaf, helping the pool meanwhile.
+            let outcome = loop {
+                if let Some(o) = arrived.remove(&head.index) {
+                    break o;
+                }
+                match rx.try_recv() {
+                    Ok((i, o)) => {
+                        arrived.insert(i, o);
+                    }
+                    Err(_) => {
+                        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                            std::thread::yield_now();
+                        }
+                    }
+                }
+            };
+            let (r, st, cands) = outcome?;
+            state.count_rollout(head.leaf, r);
             state.candidate_stats += st;
-            tree.candidate_slots_mut(leaf)[c] = action;
+            tree.set_value(head.leaf, r.ret);
+            tree.candidate_slots_mut(head.leaf).copy_from_slice(&cands);
+            tree.set_candidates_full(head.leaf);
+            state.cache_insert(head.leaf, &head.params);
+            let mut q = r.ret;
+            for &child in head.path.iter().rev() {
+                let updated = tree.edge_q(child).max(q);
+                let v = tree.edge_visits(child);
+                tree.set_edge(child, v, updated);
+                q = updated;
+            }
+            evaluated += 1;
+            let pending: Vec<NodeId> = in_flight.iter().map(|f| f.leaf).collect();
+            on_leaf(head.leaf, &pending, state, tree);
         }
-        tree.set_value(leaf, r.ret);
-        tree.set_candidates_full(leaf);
-        state.cache_insert(leaf, &scratch.params[b]);
-        evaluated.push(leaf);
-    }
-    // MaxUCT backups in leaf order; the edge counts were taken at selection.
-    for sel in &scratch.selections {
-        let mut q = tree.value(sel.leaf.expect("selected"));
-        for &child in sel.path.iter().rev() {
-            let updated = tree.edge_q(child).max(q);
-            let v = tree.edge_visits(child);
-            tree.set_edge(child, v, updated);
-            q = updated;
-        }
-    }
-    undo_blocked(tree, scratch);
-    Ok(Round::Expanded(evaluated))
+        Ok(evaluated)
+    })
 }

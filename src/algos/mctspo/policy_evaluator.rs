@@ -17,7 +17,7 @@ use super::param_cache::ParamCache;
 use super::search::Evaluator;
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::RunError;
-use crate::policy::{MlpShape, Mutation, build_policy, mutate_into};
+use crate::policy::{MlpShape, Mutation, apply_mutation, build_policy};
 use crate::record::Recorder;
 
 /// 64 MiB of cached parameters: about 1,400 nodes of the paper's networks.
@@ -27,7 +27,6 @@ pub struct EvaluationState<'r, 'p> {
     shape: MlpShape,
     recorder: &'r mut Recorder<'p>,
     cache: ParamCache,
-    parent_params: Vec<f32>,
     chain: Vec<NodeId>,
     /// Candidate seeds: a stream independent of everything that rebuilds parameters.
     seeds: ChaCha8Rng,
@@ -50,7 +49,6 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         let p = shape.num_params();
         EvaluationState {
             cache: ParamCache::new(p, cache_bytes),
-            parent_params: vec![0.0; p],
             chain: Vec::new(),
             seeds: ChaCha8Rng::seed_from_u64(0x6d63_7473_706f_0000 ^ u64::from(seed)),
             seed_buf: Vec::new(),
@@ -105,8 +103,8 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             if tree.depth(n) == 1 {
                 build_policy(&self.shape, &[m], out).map_err(policy_err)?;
             } else {
-                self.parent_params.copy_from_slice(out);
-                mutate_into(&self.shape, &self.parent_params, m, out).map_err(policy_err)?;
+                // In place: the fold's own step, so the bytes equal any other route's.
+                apply_mutation(&self.shape, out, m).map_err(policy_err)?;
             }
         }
         Ok(())

@@ -4,9 +4,10 @@
 use serde_json::{Map, Value, json};
 
 use super::node_worker::NodeWorker;
-use super::parallel_leaves::{Round, RoundScratch, iterate_round};
+use super::parallel_leaves::{WindowScratch, run_window};
 use super::policy_evaluator::{DEFAULT_CACHE_BYTES, EvaluationState, PolicyEvaluator};
 use super::search::{Iteration, SearchParams, SearchScratch, iterate};
+use super::tree::NodeId;
 use super::tree::{Tree, TreeAction};
 use crate::algos::config::MctspoConfig;
 use crate::algos::parallel::Workers;
@@ -30,11 +31,12 @@ pub fn run_info(spec: &RunSpec) -> RunInfo {
 pub enum SearchMode {
     /// The paper's search: one leaf per iteration.
     Sequential,
-    /// Rounds of up to B leaves evaluated in parallel (B = 1 equals `Sequential`).
-    Rounds(usize),
+    /// Up to B leaves evaluated in parallel, in a sliding window (B = 1 equals
+    /// `Sequential`).
+    Window(usize),
 }
 
-/// Runs MCTSPO: sequentially for `--parallel-leaves 1`, in rounds otherwise.
+/// Runs MCTSPO: sequentially for `--parallel-leaves 1`, with B leaves in flight otherwise.
 pub fn run_mctspo(
     spec: &RunSpec,
     cfg: &MctspoConfig,
@@ -42,7 +44,7 @@ pub fn run_mctspo(
 ) -> Result<RunSummary, RunError> {
     let mode = match cfg.parallel_leaves {
         1 => SearchMode::Sequential,
-        b => SearchMode::Rounds(b),
+        b => SearchMode::Window(b),
     };
     run_mctspo_mode(spec, cfg, progress, mode)
 }
@@ -81,7 +83,6 @@ pub fn run_mctspo_mode(
         }
     };
     let mut iterations: u64 = 0;
-    let mut rounds: u64 = 0;
     match mode {
         SearchMode::Sequential => {
             let mut scratch = SearchScratch::default();
@@ -94,23 +95,25 @@ pub fn run_mctspo_mode(
             }
             state = ev.state;
         }
-        SearchMode::Rounds(leaves) => {
+        SearchMode::Window(width) => {
             drop(runner);
             let workers = Workers::for_current_pool(|| NodeWorker::new(&spec.env, &shape))?;
-            let mut scratch = RoundScratch::default();
-            while let Round::Expanded(done) = iterate_round(
+            let mut scratch = WindowScratch::default();
+            let mut done = 0u64;
+            let mut on_leaf = |_: NodeId, _: &[NodeId], st: &EvaluationState<'_, '_>, t: &Tree| {
+                done += 1;
+                report(done, st, t);
+            };
+            iterations = run_window(
                 &mut tree,
                 &params,
                 &mut state,
                 &workers,
-                leaves,
+                width,
                 horizon,
                 &mut scratch,
-            )? {
-                iterations += done.len() as u64;
-                rounds += 1;
-                report(iterations, &state, &tree);
-            }
+                &mut on_leaf,
+            )?;
         }
     }
     let best = state.best_node().map(|n| (n, tree.path_actions(n)));
@@ -129,9 +132,6 @@ pub fn run_mctspo_mode(
     };
     let mut extra = Map::new();
     extra.insert("iterations".into(), json!(iterations));
-    if let SearchMode::Rounds(_) = mode {
-        extra.insert("rounds".into(), json!(rounds));
-    }
     extra.insert("tree_nodes".into(), json!(tree.len()));
     extra.insert("safe_mutations".into(), json!(stats.mutations));
     extra.insert("safe_mutation_failures".into(), json!(stats.failures));
