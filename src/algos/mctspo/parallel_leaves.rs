@@ -1,6 +1,7 @@
 //! Parallel MCTSPO: up to B leaves in flight at once (leaf parallelisation with virtual
-//! visits; Chaslot et al. 2008, algorithms.md §4.3), in a sliding window that keeps the
-//! result a function of (seed, B) alone.
+//! visits; Chaslot et al. 2008, algorithms.md §4.3; the in-flight visit counts are the
+//! "unobserved samples" of WU-UCT, Liu et al., ICLR 2020), in a sliding window that keeps
+//! the result a function of (seed, B) alone.
 //!
 //! Leaves are numbered in selection order, and leaf j is selected only after leaves
 //! 0..=j-B have been recorded and backed up, in index order: the tree a selection sees
