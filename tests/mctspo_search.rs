@@ -72,12 +72,25 @@ fn replay_equals_the_record_through_the_binary() {
 
 #[test]
 fn reaches_the_mountain_car_goal() {
-    // Seed 2 first reached the goal at 11,475 env steps when measured (all of seeds 0-9
-    // succeed within 325,000 steps); 40,000 leaves room.
-    let dir = tempfile::tempdir().unwrap();
-    let s = run(&spec("mountain-car", 40_000, 2, dir.path(), AlgoSettings::default()), &NoProgress)
+    // Seed 2 first reached the goal at 11,475 env steps when measured, so it runs first
+    // at 40,000. Another CPU may take another sgemm path (other floats in safe mutation,
+    // so another search): then seeds 3 and 4 get 350,000 steps each (all of seeds 0-9
+    // succeeded within 325,000 when measured). The faithful search must succeed in one.
+    let tries = [(2, 40_000), (3, 350_000), (4, 350_000)];
+    let mut seen = Vec::new();
+    for (seed, steps) in tries {
+        let dir = tempfile::tempdir().unwrap();
+        let s = run(
+            &spec("mountain-car", steps, seed, dir.path(), AlgoSettings::default()),
+            &NoProgress,
+        )
         .unwrap();
-    assert!(s.best_return >= 0.9, "best return {}", s.best_return);
+        if s.best_return >= 0.9 {
+            return;
+        }
+        seen.push((seed, steps, s.best_return));
+    }
+    panic!("no seed reached the goal: {seen:?}");
 }
 
 #[test]
