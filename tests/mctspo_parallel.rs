@@ -79,26 +79,32 @@ fn the_leaves_in_flight_are_distinct_nodes() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let mut scratch = WindowScratch::default();
     let mut full_windows = 0;
-    let evaluated = pool.install(|| {
-        let workers = Workers::for_current_pool(|| NodeWorker::new(&s.env, &shape)).unwrap();
-        let mut on_leaf =
-            |leaf: NodeId, pending: &[NodeId], _: &EvaluationState<'_, '_>, t: &Tree| {
-                assert!(t.is_evaluated(leaf));
-                let mut all = pending.to_vec();
-                all.push(leaf);
-                all.sort();
-                all.dedup();
-                assert_eq!(
-                    all.len(),
-                    pending.len() + 1,
-                    "a node in flight twice: {leaf:?} {pending:?}"
-                );
-                assert!(pending.iter().all(|&p| !t.is_evaluated(p)));
-                full_windows += usize::from(pending.len() == 3);
-            };
-        run_window(&mut tree, &params, &mut state, &workers, 4, 100, &mut scratch, &mut on_leaf)
-            .unwrap()
-    });
+    let workers =
+        pool.install(|| Workers::for_current_pool(|| NodeWorker::new(&s.env, &shape))).unwrap();
+    let mut own = NodeWorker::new(&s.env, &shape).unwrap();
+    let mut on_leaf = |leaf: NodeId, pending: &[NodeId], _: &EvaluationState<'_, '_>, t: &Tree| {
+        assert!(t.is_evaluated(leaf));
+        let mut all = pending.to_vec();
+        all.push(leaf);
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), pending.len() + 1, "a node in flight twice: {leaf:?} {pending:?}");
+        assert!(pending.iter().all(|&p| !t.is_evaluated(p)));
+        full_windows += usize::from(pending.len() == 3);
+    };
+    let evaluated = run_window(
+        &mut tree,
+        &params,
+        &mut state,
+        &pool,
+        &workers,
+        &mut own,
+        4,
+        100,
+        &mut scratch,
+        &mut on_leaf,
+    )
+    .unwrap();
     assert_eq!(evaluated as usize, tree.len());
     // Once the tree has grown, the window stays full.
     assert!(full_windows > 100, "{full_windows}");

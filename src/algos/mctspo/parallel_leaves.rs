@@ -17,8 +17,10 @@
 //!   that includes such a visit stands.
 //!
 //! Every new leaf is a new node, so the leaves in flight are distinct. A leaf's rollout
-//! and safe mutations run as one task on the run's pool; the coordinating thread helps
-//! the pool while it waits for the oldest leaf.
+//! and safe mutations run as one task on a pool of `--threads` workers; the coordinating
+//! thread (selection, refills with its own worker, recording, backups) sleeps while it
+//! waits for the oldest leaf instead of running a task itself, so it is ready to admit
+//! the next leaf the moment the oldest is done.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
@@ -51,7 +53,7 @@ fn refill(
     tree: &mut Tree,
     node: NodeId,
     state: &mut EvaluationState<'_, '_>,
-    workers: &Workers<NodeWorker>,
+    own: &mut NodeWorker,
     scratch: &mut WindowScratch,
 ) -> Result<bool, RunError> {
     let n_ca = tree.n_ca();
@@ -64,7 +66,7 @@ fn refill(
         }
         scratch.refill_params.resize(state.shape().num_params(), 0.0);
         state.rebuild(tree, node, &mut scratch.refill_params)?;
-        let mut w = workers.first();
+        let w = own;
         let r = w.rollout(&scratch.refill_params)?;
         state.count_rollout(node, r);
         let seeds = state.draw_seeds(n_ca).to_vec();
@@ -91,7 +93,7 @@ fn descend(
     tree: &mut Tree,
     params: &SearchParams,
     state: &mut EvaluationState<'_, '_>,
-    workers: &Workers<NodeWorker>,
+    own: &mut NodeWorker,
     scratch: &mut WindowScratch,
     index: usize,
     max_leaf_steps: u64,
@@ -110,7 +112,7 @@ fn descend(
             let action = match tree.pop_candidate(s) {
                 Some(a) => a,
                 None => {
-                    if !refill(tree, s, state, workers, scratch)? || !certain(state) {
+                    if !refill(tree, s, state, own, scratch)? || !certain(state) {
                         break None;
                     }
                     tree.pop_candidate(s).expect("a refilled buffer holds n_ca >= 1 candidates")
@@ -172,14 +174,14 @@ fn undo_blocked(tree: &mut Tree, scratch: &mut WindowScratch) {
 fn evaluate_root(
     tree: &mut Tree,
     state: &mut EvaluationState<'_, '_>,
-    workers: &Workers<NodeWorker>,
+    own: &mut NodeWorker,
 ) -> Result<bool, RunError> {
     if state.recorder().exhausted() {
         return Ok(false);
     }
     let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; tree.n_ca()];
     let zeros = vec![0.0f32; state.shape().num_params()];
-    let r = workers.first().rollout(&zeros)?;
+    let r = own.rollout(&zeros)?;
     state.count_rollout(NodeId::ROOT, r);
     state.root_candidates(&mut cands);
     tree.set_value(NodeId::ROOT, r.ret);
@@ -214,7 +216,9 @@ pub fn run_window(
     tree: &mut Tree,
     params: &SearchParams,
     state: &mut EvaluationState<'_, '_>,
+    pool: &rayon::ThreadPool,
     workers: &Workers<NodeWorker>,
+    own: &mut NodeWorker,
     width: usize,
     max_leaf_steps: u64,
     scratch: &mut WindowScratch,
@@ -222,12 +226,12 @@ pub fn run_window(
 ) -> Result<u64, RunError> {
     let n_ca = tree.n_ca();
     let p = state.shape().num_params();
-    if !evaluate_root(tree, state, workers)? {
+    if !evaluate_root(tree, state, own)? {
         return Ok(0);
     }
     on_leaf(NodeId::ROOT, &[], state, tree);
     let dmax = state.dmax();
-    rayon::scope(|scope| -> Result<u64, RunError> {
+    pool.in_place_scope(|scope| -> Result<u64, RunError> {
         let (tx, rx) = mpsc::channel::<(usize, LeafOutcome)>();
         let mut in_flight: VecDeque<InFlight> = VecDeque::new();
         let mut arrived: HashMap<usize, LeafOutcome> = HashMap::new();
@@ -241,7 +245,7 @@ pub fn run_window(
                 if items_certain_to_run(state.recorder().remaining(), max_leaf_steps, k + 1) <= k {
                     break;
                 }
-                match descend(tree, params, state, workers, scratch, k, max_leaf_steps)? {
+                match descend(tree, params, state, own, scratch, k, max_leaf_steps)? {
                     Descent::Leaf(leaf) => {
                         let mut leaf_params = vec![0.0f32; p];
                         state.rebuild(tree, leaf, &mut leaf_params)?;
@@ -274,21 +278,13 @@ pub fn run_window(
             }
             undo_blocked(tree, scratch);
             let Some(head) = in_flight.pop_front() else { break };
-            // Wait for the oldest leaf, helping the pool meanwhile.
+            // Wait (asleep) for the oldest leaf; the pool's threads do the evaluations.
             let outcome = loop {
                 if let Some(o) = arrived.remove(&head.index) {
                     break o;
                 }
-                match rx.try_recv() {
-                    Ok((i, o)) => {
-                        arrived.insert(i, o);
-                    }
-                    Err(_) => {
-                        if rayon::yield_now() != Some(rayon::Yield::Executed) {
-                            std::thread::yield_now();
-                        }
-                    }
-                }
+                let (i, o) = rx.recv().expect("a spawned leaf task always sends its outcome");
+                arrived.insert(i, o);
             };
             let (r, st, cands) = outcome?;
             state.count_rollout(head.leaf, r);

@@ -96,8 +96,15 @@ pub fn run_mctspo_mode(
             state = ev.state;
         }
         SearchMode::Window(width) => {
-            drop(runner);
-            let workers = Workers::for_current_pool(|| NodeWorker::new(&spec.env, &shape))?;
+            // `--threads` evaluation workers in a pool of their own; this thread
+            // coordinates (and refills with its own worker).
+            let pool =
+                rayon::ThreadPoolBuilder::new().num_threads(spec.threads.max(1)).build().map_err(
+                    |e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() },
+                )?;
+            let workers =
+                pool.install(|| Workers::for_current_pool(|| NodeWorker::new(&spec.env, &shape)))?;
+            let mut own = NodeWorker::from_runner(runner, &shape);
             let mut scratch = WindowScratch::default();
             let mut done = 0u64;
             let mut on_leaf = |_: NodeId, _: &[NodeId], st: &EvaluationState<'_, '_>, t: &Tree| {
@@ -108,7 +115,9 @@ pub fn run_mctspo_mode(
                 &mut tree,
                 &params,
                 &mut state,
+                &pool,
                 &workers,
+                &mut own,
                 width,
                 horizon,
                 &mut scratch,
