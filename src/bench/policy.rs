@@ -18,20 +18,11 @@ use thiserror::Error;
 use crate::algos::safe_mutation::{
     ParentBatch, SafeMutationWorkspace, safe_mutation_magnitudes_into,
 };
+use crate::envs::registry;
 use crate::policy::{
     Activation, MlpShape, Mutation, Workspace, apply_mutation, batched_kernel, forward,
     forward_batched, glorot_init, single_step_kernel, warm_up,
 };
-
-/// Observation and action sizes of each task's network (environments.md).
-pub const TASK_DIMS: [(&str, usize, usize); 6] = [
-    ("acrobot", 6, 1),
-    ("mountain-car", 2, 1),
-    ("bipedal-walker", 24, 4),
-    ("hopper", 15, 3),
-    ("half-cheetah", 26, 6),
-    ("ant", 28, 8),
-];
 
 /// Rows of the batched pass (one classic episode).
 pub const BATCH_ROWS: usize = 100;
@@ -40,8 +31,8 @@ pub const CANDIDATES: usize = 4;
 
 #[derive(Debug, Error)]
 pub enum BenchError {
-    #[error("unknown env `{name}` (known: {known})")]
-    UnknownEnv { name: String, known: String },
+    #[error(transparent)]
+    Env(#[from] crate::envs::EnvError),
     #[error("--seconds must be finite and positive, got {0}")]
     BadSeconds(f64),
     #[error(transparent)]
@@ -83,16 +74,11 @@ pub fn run(env: Option<&str>, seconds: f64, emit: &mut dyn FnMut(&str)) -> Resul
         return Err(BenchError::BadSeconds(seconds));
     }
     let tasks: Vec<(&str, usize, usize)> = match env {
-        None => TASK_DIMS.to_vec(),
-        Some(name) => match TASK_DIMS.iter().find(|t| t.0 == name) {
-            Some(t) => vec![*t],
-            None => {
-                return Err(BenchError::UnknownEnv {
-                    name: name.to_string(),
-                    known: TASK_DIMS.map(|t| t.0).join(", "),
-                });
-            }
-        },
+        None => registry::all().iter().map(|t| (t.name, t.obs_dim, t.act_dim)).collect(),
+        Some(name) => {
+            let t = registry::find(name)?;
+            vec![(t.name, t.obs_dim, t.act_dim)]
+        }
     };
     warm_up();
     for (name, obs_dim, act_dim) in tasks {
