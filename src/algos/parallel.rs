@@ -29,11 +29,6 @@ impl<W: Send> Workers<W> {
     pub fn into_inner(self) -> Vec<W> {
         self.slots.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner())).collect()
     }
-
-    /// The first worker (for sequential work outside the parallel sections).
-    pub fn first(&self) -> std::sync::MutexGuard<'_, W> {
-        self.slots[0].lock().unwrap_or_else(|e| e.into_inner())
-    }
 }
 
 /// How many of the next `available` items are certain to run when `remaining` steps are

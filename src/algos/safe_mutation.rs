@@ -131,6 +131,10 @@ impl CandidateScratch {
     }
 }
 
+fn check_dmax(dmax: f64) -> Result<(), PolicyError> {
+    if dmax.is_finite() && dmax > 0.0 { Ok(()) } else { Err(PolicyError::BadDmax(dmax)) }
+}
+
 fn check_batch(shape: &MlpShape, parent: &[f32], batch: &ParentBatch) -> Result<(), PolicyError> {
     let len = |what, got, expected| {
         if got == expected { Ok(()) } else { Err(PolicyError::Length { what, got, expected }) }
@@ -276,9 +280,7 @@ pub fn safe_mutation_magnitudes_into(
     ws: &mut SafeMutationWorkspace,
     out: &mut Vec<SafeMutationOutcome>,
 ) -> Result<(), PolicyError> {
-    if !(dmax.is_finite() && dmax > 0.0) {
-        return Err(PolicyError::BadDmax(dmax));
-    }
+    check_dmax(dmax)?;
     ws.parent.prepare(shape, parent, batch)?;
     candidate_magnitudes_into(shape, parent, batch, &ws.parent, seeds, dmax, &mut ws.scratch, out)
 }
@@ -297,9 +299,7 @@ pub fn candidate_magnitudes_into(
     ws: &mut CandidateScratch,
     out: &mut Vec<SafeMutationOutcome>,
 ) -> Result<(), PolicyError> {
-    if !(dmax.is_finite() && dmax > 0.0) {
-        return Err(PolicyError::BadDmax(dmax));
-    }
+    check_dmax(dmax)?;
     check_batch(shape, parent, batch)?;
     let (t, p) = (batch.steps, shape.num_params());
     let n_out = t * shape.act_dim();

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use super::tree::TreeAction;
 use crate::algos::RunError;
 use crate::algos::safe_mutation::{
-    CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
+    ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitudes_into,
 };
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, PolicyError};
@@ -61,8 +61,7 @@ pub struct NodeWorker {
     runner: EpisodeRunner,
     actor: MlpActor,
     episode: Episode,
-    prepared: PreparedParent,
-    candidate_scratch: CandidateScratch,
+    safe: SafeMutationWorkspace,
     outcomes: Vec<SafeMutationOutcome>,
     pub times: EvaluatorTimes,
 }
@@ -78,8 +77,7 @@ impl NodeWorker {
             runner,
             actor: MlpActor::zeros(shape.clone()),
             episode: Episode::default(),
-            prepared: PreparedParent::new(),
-            candidate_scratch: CandidateScratch::new(),
+            safe: SafeMutationWorkspace::new(),
             outcomes: Vec::new(),
             times: EvaluatorTimes::default(),
         }
@@ -87,23 +85,12 @@ impl NodeWorker {
 
     /// One no-mutation rollout of `params`; the episode stays as the candidates' data.
     pub fn rollout(&mut self, params: &[f32]) -> Result<RolloutCount, RunError> {
-        let mut ep = std::mem::take(&mut self.episode);
-        let r = self.rollout_into(params, &mut ep);
-        self.episode = ep;
-        r
-    }
-
-    /// One no-mutation rollout of `params` into `episode`.
-    pub fn rollout_into(
-        &mut self,
-        params: &[f32],
-        episode: &mut Episode,
-    ) -> Result<RolloutCount, RunError> {
         let t0 = Instant::now();
         self.actor.set_params(params).map_err(policy_err)?;
-        let steps = self.runner.run(&mut self.actor, episode)?;
+        let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
         self.times.rollouts += t0.elapsed();
-        Ok(RolloutCount { steps: steps as u64, ret: episode.ret, diverged: episode.diverged })
+        let ep = &self.episode;
+        Ok(RolloutCount { steps: steps as u64, ret: ep.ret, diverged: ep.diverged })
     }
 
     /// Candidate children of the node whose parameters are `params` and whose episode is
@@ -115,72 +102,20 @@ impl NodeWorker {
         dmax: f64,
         out: &mut [TreeAction],
     ) -> Result<CandidateStats, RunError> {
-        let ep = std::mem::take(&mut self.episode);
-        let r = self.candidates_from(params, &ep, seeds, dmax, out);
-        self.episode = ep;
-        r
-    }
-
-    /// The parent pass of the node with parameters `params` and episode `episode`, for
-    /// [`NodeWorker::candidates_prepared`] on any thread.
-    pub fn prepare(
-        &mut self,
-        params: &[f32],
-        episode: &Episode,
-        prepared: &mut PreparedParent,
-    ) -> Result<(), RunError> {
-        let t0 = Instant::now();
-        prepared
-            .prepare(&self.shape, params, &ParentBatch::from_episode(episode))
-            .map_err(policy_err)?;
-        self.times.safe_mutation += t0.elapsed();
-        Ok(())
-    }
-
-    /// Candidates of a node whose parent pass is `prepared`: the same floats as
-    /// [`NodeWorker::candidates`] for each seed.
-    pub fn candidates_prepared(
-        &mut self,
-        params: &[f32],
-        episode: &Episode,
-        prepared: &PreparedParent,
-        seeds: &[u32],
-        dmax: f64,
-        out: &mut [TreeAction],
-    ) -> Result<CandidateStats, RunError> {
         let t0 = Instant::now();
         self.outcomes.clear();
-        candidate_magnitudes_into(
+        safe_mutation_magnitudes_into(
             &self.shape,
             params,
-            &ParentBatch::from_episode(episode),
-            prepared,
+            &ParentBatch::from_episode(&self.episode),
             seeds,
             dmax,
-            &mut self.candidate_scratch,
+            &mut self.safe,
             &mut self.outcomes,
         )
         .map_err(policy_err)?;
         self.times.safe_mutation += t0.elapsed();
         Ok(self.outcome_actions(out))
-    }
-
-    /// Candidate children of the node with parameters `params` and episode `episode`:
-    /// its parent pass, then every seed read against it.
-    pub fn candidates_from(
-        &mut self,
-        params: &[f32],
-        episode: &Episode,
-        seeds: &[u32],
-        dmax: f64,
-        out: &mut [TreeAction],
-    ) -> Result<CandidateStats, RunError> {
-        let mut prepared = std::mem::take(&mut self.prepared);
-        let result = self
-            .prepare(params, episode, &mut prepared)
-            .and_then(|()| self.candidates_prepared(params, episode, &prepared, seeds, dmax, out));
-        self.prepared = prepared;
-        result
     }
 
     /// Copies the last outcomes into `out` and counts them.
