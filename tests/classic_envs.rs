@@ -1,4 +1,4 @@
-//! Acrobot and MountainCar against the authors' own code (`../shared/golden/`), the spec's
+//! Acrobot and MountainCar against the authors' own code (`tests/data/golden/`), the spec's
 //! check values (environments.md §1.6, §2.4) and the reward rules of design.md §2.
 
 use std::path::Path;
@@ -9,7 +9,7 @@ use mctspo::envs::mountain_car::MountainCar;
 use mctspo::envs::{Env, EnvConfig};
 
 fn golden(name: &str) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/golden").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden").join(name);
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 

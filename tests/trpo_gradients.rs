@@ -2,9 +2,9 @@
 //! product against finite differences of the loss and the mean KL, conjugate gradient
 //! against a direct solve, and the KL bound after an accepted step.
 
-use mctspo::algos::conjugate_gradient::{RESIDUAL_TOL, conjugate_gradient, dot};
-use mctspo::algos::surrogate::{CHUNK_ROWS, SurrogateBatch};
-use mctspo::algos::trpo_step::{DAMPING, trpo_step};
+use mctspo::algos::trpo::conjugate_gradient::{RESIDUAL_TOL, conjugate_gradient, dot};
+use mctspo::algos::trpo::surrogate::{CHUNK_ROWS, SurrogateBatch};
+use mctspo::algos::trpo::trpo_step::{DAMPING, trpo_step};
 use mctspo::policy::gaussian_mlp::GaussianMlp;
 use nalgebra::{DMatrix, DVector};
 use rand::{RngExt, SeedableRng};

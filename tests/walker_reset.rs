@@ -1,4 +1,4 @@
-//! The walker's seed-0 reset against `../shared/golden/bipedal-walker-reset.json` (the
+//! The walker's seed-0 reset against `tests/data/golden/bipedal-walker-reset.json` (the
 //! authors' env under gym 0.10.11 seeding): every draw, terrain vertex and the push force
 //! exactly; the first observation within the golden README's Box2D 2.3-vs-2.4 envelope.
 
@@ -10,7 +10,7 @@ use mctspo::envs::{Env, EnvConfig};
 use serde_json::Value;
 
 fn golden() -> Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/golden/bipedal-walker-reset.json");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/golden/bipedal-walker-reset.json");
     let text = std::fs::read_to_string(path).expect("golden reset file");
     serde_json::from_str(&text).expect("golden reset JSON")
 }

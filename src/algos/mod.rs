@@ -5,17 +5,12 @@
 //! recorded best policy and reruns it.
 
 pub mod config;
-pub mod conjugate_gradient;
 pub mod deep_ga;
-pub mod gae;
-pub mod linear_baseline;
 pub mod mctspo;
 pub mod parallel;
 pub mod replay;
 pub mod safe_mutation;
-pub mod surrogate;
 pub mod trpo;
-pub mod trpo_step;
 
 use std::path::{Path, PathBuf};
 

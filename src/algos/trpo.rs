@@ -4,7 +4,7 @@
 //! One iteration: sample a batch with the Gaussian MLP; compute returns and GAE
 //! advantages with the linear baseline fitted on the previous batch, standardise them,
 //! refit the baseline on this batch; then one natural-gradient step with a KL line search
-//! ([`super::trpo_step`]).
+//! ([`trpo_step`]).
 //!
 //! Sampling (design.md §2 "Counting", "Parallel work never changes a result"): episodes
 //! 0, 1, 2, ... of a batch are ordered by index; episode i runs iff the env steps of the
@@ -27,11 +27,17 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
+pub mod conjugate_gradient;
+pub mod gae;
+pub mod linear_baseline;
+pub mod surrogate;
+pub mod trpo_step;
+
 use super::config::TrpoConfig;
-use super::gae::{discount_cumsum, gae_advantages, standardize};
-use super::linear_baseline::LinearBaseline;
-use super::surrogate::SurrogateBatch;
-use super::trpo_step::{StepOutcome, trpo_step};
+use gae::{discount_cumsum, gae_advantages, standardize};
+use linear_baseline::LinearBaseline;
+use surrogate::SurrogateBatch;
+use trpo_step::{StepOutcome, trpo_step};
 use super::{ReplayOutcome, RunError, RunSpec};
 use crate::envs::{Env, EnvConfig, EnvError};
 use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp};

@@ -12,7 +12,7 @@
 //! the goal step; computed as the authors did, `(-|a|/10 + T·[goal]) / T` with T = 100.
 //!
 //! Everything is f64 and evaluated in the reference's order, so a rollout agrees with the
-//! authors' code to round-off (`../shared/golden/acrobot-const-pos.csv`).
+//! authors' code to round-off (`tests/data/golden/acrobot-const-pos.csv`).
 
 use std::f64::consts::PI;
 

@@ -10,7 +10,7 @@
 //!
 //! Reward: `-|a|/1000` on the raw action (the dynamics see `clip(a, -1, 1)`), plus 1 on
 //! the goal step; computed as the authors did, `(-|a|/10 + T·[goal]) / T` with T = 100.
-//! All in f64 (`../shared/golden/mountain-car-const-pos.csv`).
+//! All in f64 (`tests/data/golden/mountain-car-const-pos.csv`).
 
 use super::acrobot::REWARD_T;
 use super::registry::{EnvConfig, EnvSpec, Family, ParamSpec};
