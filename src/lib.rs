@@ -24,4 +24,5 @@ pub mod record;
 pub mod report;
 pub mod rollout;
 pub mod rollout_csv;
+pub mod run_record;
 pub mod sweep;

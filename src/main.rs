@@ -4,9 +4,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use mctspo::algos::AlgoSettings;
+use mctspo::algos::settings::all_flags;
+use mctspo::algos::{Algo, RawSettings};
+use mctspo::record::Count;
+use mctspo::sweep::PresetName;
 
 #[derive(Parser)]
 #[command(
@@ -66,82 +69,91 @@ struct RolloutArgs {
     out: Option<PathBuf>,
 }
 
-/// Algorithm flags; which apply depends on --algo (design.md §6).
-#[derive(Args, Clone, Default)]
+/// Algorithm flags; which apply depends on --algo. Each flag, its help line and its
+/// default come from the algorithm's settings declaration (`algos::config`), so this
+/// list never goes out of step with the library.
+#[derive(Clone, Default)]
 struct AlgoFlags {
-    /// MCTSPO widening coefficient k (default 0.5).
-    #[arg(long)]
-    k: Option<f64>,
-    /// MCTSPO widening exponent alpha in (0, 1] (default 0.5).
-    #[arg(long)]
-    alpha: Option<f64>,
-    /// MCTSPO UCB constant (default 1.414 classic, 10 MuJoCo).
-    #[arg(long)]
-    c: Option<f64>,
-    /// Safe-mutation divergence bound Dmax (default 1.0).
-    #[arg(long)]
-    dmax: Option<f64>,
-    /// MCTSPO candidate actions per node (default 4).
-    #[arg(long = "n-ca")]
-    n_ca: Option<usize>,
-    /// MCTSPO initial edge value: zero (paper-era code, default) or neg-inf (2021 code).
-    #[arg(long)]
-    q0: Option<String>,
-    /// Hidden activation of the deterministic MLP: relu (authors' code, default) or tanh (paper text).
-    #[arg(long = "hidden-activation")]
-    hidden_activation: Option<String>,
-    /// MCTSPO leaves evaluated per round (default 1: the paper's sequential search).
-    #[arg(long = "parallel-leaves")]
-    parallel_leaves: Option<usize>,
-    /// Deep GA population (default 100).
-    #[arg(long)]
-    population: Option<usize>,
-    /// Deep GA truncation size (default 20).
-    #[arg(long)]
-    truncation: Option<usize>,
-    /// Deep GA elites kept unmutated (default 3).
-    #[arg(long)]
-    elites: Option<usize>,
-    /// Deep GA episodes per evaluation (default 1; the authors' argparser reads 5).
-    #[arg(long = "episodes-per-eval")]
-    episodes_per_eval: Option<usize>,
-    /// TRPO max KL (default 0.1).
-    #[arg(long = "max-kl")]
-    max_kl: Option<f64>,
-    /// TRPO batch in env steps (default 1000 classic, 5000 MuJoCo).
-    #[arg(long)]
-    batch: Option<usize>,
-    /// TRPO conjugate-gradient iterations (default 10).
-    #[arg(long = "cg-iters")]
-    cg_iters: Option<usize>,
-    /// TRPO discount (default 0.99).
-    #[arg(long)]
-    discount: Option<f64>,
-    /// TRPO GAE lambda (default 1.0).
-    #[arg(long = "gae-lambda")]
-    gae_lambda: Option<f64>,
+    settings: RawSettings,
 }
 
-impl AlgoFlags {
-    fn settings(&self) -> AlgoSettings {
-        AlgoSettings {
-            k: self.k,
-            alpha: self.alpha,
-            c: self.c,
-            dmax: self.dmax,
-            n_ca: self.n_ca,
-            q0: self.q0.clone(),
-            hidden_activation: self.hidden_activation.clone(),
-            parallel_leaves: self.parallel_leaves,
-            population: self.population,
-            truncation: self.truncation,
-            elites: self.elites,
-            episodes_per_eval: self.episodes_per_eval,
-            max_kl: self.max_kl,
-            batch: self.batch,
-            cg_iters: self.cg_iters,
-            discount: self.discount,
-            gae_lambda: self.gae_lambda,
+impl clap::FromArgMatches for AlgoFlags {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut s = Self::default();
+        s.update_from_arg_matches(m)?;
+        Ok(s)
+    }
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        for (def, _) in all_flags() {
+            if let Some(values) = m.get_many::<String>(def.flag) {
+                for v in values {
+                    self.settings.insert_once(def.flag, v).map_err(|e| {
+                        clap::Error::raw(clap::error::ErrorKind::ArgumentConflict, format!("{e}\n"))
+                    })?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Args for AlgoFlags {
+    fn augment_args(mut cmd: clap::Command) -> clap::Command {
+        for (def, algos) in all_flags() {
+            let mut help = format!("[{}] {} (default {})", algos.join(", "), def.help, def.default);
+            if let Some(choices) = def.choices {
+                help.push_str(&format!(" [values: {}]", choices.join(", ")));
+            }
+            cmd = cmd.arg(
+                clap::Arg::new(def.flag)
+                    .long(def.flag)
+                    .value_name("VALUE")
+                    .help(help)
+                    .action(clap::ArgAction::Append)
+                    .allow_negative_numbers(true),
+            );
+        }
+        cmd
+    }
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
+/// `--format` of `table`.
+#[derive(Clone, Copy, ValueEnum)]
+enum FormatArg {
+    Md,
+    Csv,
+}
+
+impl FormatArg {
+    fn format(self) -> mctspo::report::table::Format {
+        match self {
+            FormatArg::Md => mctspo::report::table::Format::Markdown,
+            FormatArg::Csv => mctspo::report::table::Format::Csv,
+        }
+    }
+}
+
+/// `--what` of `bench`.
+#[derive(Clone, Copy, ValueEnum)]
+enum WhatArg {
+    Env,
+    Policy,
+    Mctspo,
+    DeepGa,
+    Trpo,
+}
+
+impl WhatArg {
+    fn name(self) -> &'static str {
+        match self {
+            WhatArg::Env => "env",
+            WhatArg::Policy => "policy",
+            WhatArg::Mctspo => "mctspo",
+            WhatArg::DeepGa => "deep-ga",
+            WhatArg::Trpo => "trpo",
         }
     }
 }
@@ -150,14 +162,19 @@ impl AlgoFlags {
 struct RunArgs {
     #[command(flatten)]
     env: EnvArgs,
-    /// mctspo, deep-ga or trpo.
-    #[arg(long)]
-    algo: String,
+    /// The algorithm.
+    #[arg(long, value_enum)]
+    algo: Algo,
     #[command(flatten)]
     algo_flags: AlgoFlags,
-    /// Env-step budget (accepts 5e6; default 5e6 classic, 2e7 MuJoCo).
+    /// Env-step budget in charged steps (accepts 5e6; default 5e6 classic, 2e7 MuJoCo).
     #[arg(long)]
     steps: Option<String>,
+    /// How episodes are charged against the budget: nominal (the authors' accounting:
+    /// one horizon per MCTSPO or Deep GA episode, TRPO's real steps) or real (the env
+    /// steps that ran).
+    #[arg(long, value_enum, default_value_t = Count::Nominal)]
+    count: Count,
     /// Run seed (default 0).
     #[arg(long, default_value_t = 0)]
     seed: u32,
@@ -178,12 +195,15 @@ struct RunArgs {
 #[derive(Args)]
 struct SweepArgs {
     /// table1 (the paper's grid) or quick (every family on every task, a few minutes).
-    #[arg(long)]
-    preset: String,
+    #[arg(long, value_enum)]
+    preset: PresetName,
     #[arg(long, value_delimiter = ',')]
     envs: Option<Vec<String>>,
-    #[arg(long, value_delimiter = ',')]
-    algos: Option<Vec<String>>,
+    #[arg(long, value_delimiter = ',', value_enum)]
+    algos: Option<Vec<Algo>>,
+    /// How episodes are charged against the budget (see `run --help`).
+    #[arg(long, value_enum, default_value_t = Count::Nominal)]
+    count: Count,
     #[arg(long)]
     trials: Option<u32>,
     /// Multiply every budget by F (rounded up to at least one horizon).
@@ -220,9 +240,9 @@ struct SweepArgs {
 #[derive(Args)]
 struct TableArgs {
     dir: PathBuf,
-    /// md (default) or csv.
-    #[arg(long, default_value = "md")]
-    format: String,
+    /// Markdown or CSV.
+    #[arg(long, value_enum, default_value = "md")]
+    format: FormatArg,
     /// Add +- standard error.
     #[arg(long)]
     stderr: bool,
@@ -251,9 +271,9 @@ struct ReplayArgs {
 struct BenchArgs {
     #[arg(long)]
     env: Option<String>,
-    /// env, policy, mctspo, deep-ga or trpo (default: all).
-    #[arg(long)]
-    what: Option<String>,
+    /// What to measure (default: all).
+    #[arg(long, value_enum)]
+    what: Option<WhatArg>,
     /// Bound on each measurement, in seconds.
     #[arg(long, default_value_t = 2.0)]
     seconds: f64,
@@ -282,7 +302,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Rollout(a) => rollout(&a),
         Command::Bench(a) => bench(&a),
         Command::Table(a) => {
-            let format = mctspo::report::table::Format::parse(&a.format)?;
+            let format = a.format.format();
             let records = mctspo::report::records::scan(&a.dir)?;
             let table = mctspo::report::table::Table::from_records(&records);
             print!("{}", table.render(format, a.stderr));
@@ -334,7 +354,7 @@ fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
 }
 
 fn bench(a: &BenchArgs) -> Result<ExitCode> {
-    mctspo::bench::run(a.what.as_deref(), a.env.as_deref(), a.seconds, &mut |line| {
+    mctspo::bench::run(a.what.map(WhatArg::name), a.env.as_deref(), a.seconds, &mut |line| {
         println!("{line}")
     })?;
     Ok(ExitCode::SUCCESS)
@@ -364,7 +384,7 @@ fn default_threads() -> usize {
 fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     let env = env_config(&a.env)?;
     let family = env.spec.family;
-    let algo = mctspo::algos::AlgoConfig::new(&a.algo, family, &a.algo_flags.settings())?;
+    let algo = mctspo::algos::AlgoConfig::new(a.algo, family, &a.algo_flags.settings)?;
     let steps = match &a.steps {
         Some(s) => parse_steps(s)?,
         None => mctspo::algos::default_budget(family),
@@ -373,6 +393,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         env,
         algo,
         steps,
+        count: a.count,
         seed: a.seed,
         trial: a.trial.unwrap_or(a.seed),
         threads: a.threads.unwrap_or_else(default_threads),
@@ -408,7 +429,7 @@ fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
 
 fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
     use mctspo::sweep;
-    let preset = sweep::preset(&a.preset)?;
+    let preset = a.preset.preset();
     let opts = sweep::SweepOptions {
         envs: a.envs.clone(),
         algos: a.algos.clone(),
@@ -417,6 +438,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         params: a.params.clone(),
         threads: a.threads.unwrap_or(1),
         parallel_leaves: a.parallel_leaves,
+        count: a.count,
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
     if a.dry_run || a.list {

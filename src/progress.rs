@@ -84,6 +84,9 @@ impl crate::sweep::SweepProgress for SweepBar {
         let done = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         let total = self.total_runs.load(std::sync::atomic::Ordering::Relaxed);
         self.bar.set_message(format!("{done}/{total}"));
+        self.note(line);
+    }
+    fn note(&self, line: &str) {
         if self.bar.is_hidden() {
             eprintln!("{line}");
         } else {

@@ -12,10 +12,13 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use serde_json::{Map, Value, json};
+use serde_json::{Map, Value};
 use thiserror::Error;
+
+use crate::algos::config::Algo;
+pub use crate::run_record::{BestPolicy, Count, RunLocation, RunRecord, Status};
 
 #[derive(Debug, Error)]
 pub enum RecordError {
@@ -40,7 +43,7 @@ impl Progress for NoProgress {}
 pub struct RunInfo {
     /// The env label (`mountain-car` or `mountain-car@power=0.002`).
     pub env: String,
-    pub algo: String,
+    pub algo: Algo,
     pub config_label: String,
     /// Every setting, defaults included, plus the env params.
     pub config: Map<String, Value>,
@@ -52,18 +55,20 @@ pub struct RunInfo {
     pub noise: Value,
     /// Which SIMD path the forward pass ran.
     pub forward_kernel: String,
+    pub count: Count,
+    /// What one episode is charged, whatever its length (`--count nominal` for MCTSPO
+    /// and Deep GA: the horizon); `None` charges the steps that ran.
+    pub charge_per_episode: Option<u64>,
 }
 
 impl RunInfo {
-    /// `<out>/<env>/<algo>-<config>/`.
-    pub fn run_dir(&self, out: &Path) -> PathBuf {
-        out.join(&self.env).join(format!("{}-{}", self.algo, self.config_label))
-    }
-    pub fn json_path(&self, out: &Path) -> PathBuf {
-        self.run_dir(out).join(format!("trial-{}.json", self.trial))
-    }
-    pub fn csv_path(&self, out: &Path) -> PathBuf {
-        self.run_dir(out).join(format!("trial-{}.csv", self.trial))
+    pub fn location(&self) -> RunLocation {
+        RunLocation {
+            env: self.env.clone(),
+            algo: self.algo,
+            config: self.config_label.clone(),
+            trial: self.trial,
+        }
     }
 }
 
@@ -79,7 +84,10 @@ pub struct CurveRow {
 /// What a finished run reports.
 #[derive(Clone, Debug)]
 pub struct RunSummary {
+    /// Charged env steps (the budget's unit).
     pub env_steps: u64,
+    /// The env.step calls that ran.
+    pub real_env_steps: u64,
     pub episodes: u64,
     pub best_return: f64,
     pub wall_s: f64,
@@ -89,11 +97,17 @@ pub struct RunSummary {
 
 pub const CSV_HEADER: &str = "env,algo,config,trial,env_steps,episodes,best_return,wall_s";
 
+/// How often a run in flight rewrites its files with the curve so far, at the latest
+/// (besides every 1% of the budget), so its progress can be watched from them.
+pub const REFRESH_EVERY: Duration = Duration::from_secs(30);
+
 pub struct Recorder<'p> {
     info: RunInfo,
     json_path: PathBuf,
     csv_path: PathBuf,
+    /// Charged against the budget.
     env_steps: u64,
+    real_env_steps: u64,
     episodes: u64,
     best_return: f64,
     nan_resets: u64,
@@ -102,6 +116,7 @@ pub struct Recorder<'p> {
     next_periodic: u64,
     periodic_every: u64,
     started: Option<Instant>,
+    last_refresh: Instant,
     progress: &'p dyn Progress,
 }
 
@@ -115,14 +130,16 @@ impl<'p> Recorder<'p> {
         if info.budget == 0 {
             return Err(RecordError::ZeroBudget(0));
         }
-        let dir = info.run_dir(out);
+        let location = info.location();
+        let dir = location.dir(out);
         fs::create_dir_all(&dir).map_err(|source| RecordError::Io { path: dir.clone(), source })?;
         let periodic_every = info.budget.div_ceil(100).max(1);
         let rec = Recorder {
-            json_path: info.json_path(out),
-            csv_path: info.csv_path(out),
+            json_path: location.json_path(out),
+            csv_path: location.csv_path(out),
             info,
             env_steps: 0,
+            real_env_steps: 0,
             episodes: 0,
             best_return: f64::NEG_INFINITY,
             nan_resets: 0,
@@ -130,10 +147,11 @@ impl<'p> Recorder<'p> {
             next_periodic: periodic_every,
             periodic_every,
             started: None,
+            last_refresh: Instant::now(),
             progress,
         };
         rec.write_csv()?;
-        rec.write_json("running", &Value::Null, &Map::new())?;
+        rec.write_json(Status::Running, None, &Map::new())?;
         Ok(rec)
     }
 
@@ -149,11 +167,19 @@ impl<'p> Recorder<'p> {
         self.started.map_or(0.0, |t| t.elapsed().as_secs_f64())
     }
 
+    /// What an episode of `steps` env steps is charged.
+    pub fn charge(&self, steps: u64) -> u64 {
+        self.info.charge_per_episode.unwrap_or(steps)
+    }
+
     /// Counts one finished episode of `steps` env steps with return `ret`. Returns true
     /// when it is a new best (strictly greater), so the caller can keep that policy.
+    /// Every 1% of the budget (or [`REFRESH_EVERY`]) the files are rewritten with the
+    /// curve so far; a failed rewrite is left for the final write to report.
     pub fn episode(&mut self, steps: u64, ret: f64) -> bool {
         self.mark_search_start();
-        self.env_steps += steps;
+        self.env_steps += self.charge(steps);
+        self.real_env_steps += steps;
         self.episodes += 1;
         let new_best = ret > self.best_return;
         if new_best {
@@ -167,27 +193,48 @@ impl<'p> Recorder<'p> {
         if new_best || periodic {
             self.push_row();
         }
+        if periodic || self.last_refresh.elapsed() >= REFRESH_EVERY {
+            self.refresh();
+        }
         self.progress.on_episode(self.env_steps, self.info.budget, self.best_return);
         new_best
     }
 
-    /// Counts an episode cut short by a diverged physics state (design.md §5).
+    /// Rewrites the `running` files with the curve so far.
+    fn refresh(&mut self) {
+        self.last_refresh = Instant::now();
+        let mut snapshot = self.rows.clone();
+        snapshot.push(self.current_row());
+        // Best effort: a full disk shows up at the final write, which does fail the run.
+        let _ = write_atomic(&self.csv_path, self.csv_text(&snapshot).as_bytes());
+        let _ = self.write_json(Status::Running, None, &Map::new());
+    }
+
+    /// Counts an episode cut short by a diverged physics state.
     pub fn note_divergence(&mut self) {
         self.nan_resets += 1;
     }
 
-    fn push_row(&mut self) {
-        let row = CurveRow {
+    fn current_row(&self) -> CurveRow {
+        CurveRow {
             env_steps: self.env_steps,
             episodes: self.episodes,
             best_return: self.best_return,
             wall_s: self.wall_s(),
-        };
+        }
+    }
+
+    fn push_row(&mut self) {
+        let row = self.current_row();
         self.rows.push(row);
     }
 
+    /// Charged env steps so far.
     pub fn env_steps(&self) -> u64 {
         self.env_steps
+    }
+    pub fn real_env_steps(&self) -> u64 {
+        self.real_env_steps
     }
     pub fn episodes(&self) -> u64 {
         self.episodes
@@ -198,6 +245,7 @@ impl<'p> Recorder<'p> {
     pub fn budget(&self) -> u64 {
         self.info.budget
     }
+    /// Charged steps left before the cap.
     pub fn remaining(&self) -> u64 {
         self.info.budget.saturating_sub(self.env_steps)
     }
@@ -214,20 +262,24 @@ impl<'p> Recorder<'p> {
     pub fn progress(&self) -> &dyn Progress {
         self.progress
     }
+    pub fn json_path(&self) -> &Path {
+        &self.json_path
+    }
 
     /// Writes the final row, the curve and the `complete` record. `best_policy` is what
-    /// `replay` needs (a seed chain, or the name of a side file); `extra` adds
-    /// algorithm-specific keys (tree size, failed line searches, ...).
+    /// `replay` needs; `extra` adds algorithm-specific keys (tree size, failed line
+    /// searches, ...).
     pub fn finish(
         mut self,
-        best_policy: Value,
+        best_policy: Option<BestPolicy>,
         extra: Map<String, Value>,
     ) -> Result<RunSummary, RecordError> {
         self.push_row();
         self.write_csv()?;
-        self.write_json("complete", &best_policy, &extra)?;
+        self.write_json(Status::Complete, best_policy, &extra)?;
         Ok(RunSummary {
             env_steps: self.env_steps,
+            real_env_steps: self.real_env_steps,
             episodes: self.episodes,
             best_return: self.best_return,
             wall_s: self.rows.last().map_or(0.0, |r| r.wall_s),
@@ -236,15 +288,15 @@ impl<'p> Recorder<'p> {
         })
     }
 
-    fn write_csv(&self) -> Result<(), RecordError> {
-        let mut s = String::with_capacity(64 * (self.rows.len() + 1));
+    fn csv_text(&self, rows: &[CurveRow]) -> String {
+        let mut s = String::with_capacity(64 * (rows.len() + 1));
         s.push_str(CSV_HEADER);
         s.push('\n');
-        for r in &self.rows {
+        for r in rows {
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
                 self.info.env,
-                self.info.algo,
+                self.info.algo.name(),
                 self.info.config_label,
                 self.info.trial,
                 r.env_steps,
@@ -253,44 +305,54 @@ impl<'p> Recorder<'p> {
                 r.wall_s
             ));
         }
-        write_atomic(&self.csv_path, s.as_bytes())
+        s
+    }
+
+    fn write_csv(&self) -> Result<(), RecordError> {
+        write_atomic(&self.csv_path, self.csv_text(&self.rows).as_bytes())
+    }
+
+    /// The record as it stands.
+    pub fn record(
+        &self,
+        status: Status,
+        best_policy: Option<BestPolicy>,
+        extra: &Map<String, Value>,
+    ) -> RunRecord {
+        let i = &self.info;
+        RunRecord {
+            env: i.env.clone(),
+            algo: i.algo,
+            config_label: i.config_label.clone(),
+            config: i.config.clone(),
+            trial: i.trial,
+            seed: i.seed,
+            budget: i.budget,
+            threads: i.threads,
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            git_commit: option_env!("MCTSPO_GIT_COMMIT").unwrap_or("unknown").to_string(),
+            status,
+            count: i.count,
+            env_steps: self.env_steps,
+            real_env_steps: Some(self.real_env_steps),
+            episodes: self.episodes,
+            wall_s: self.rows.last().map_or(0.0, |r| r.wall_s),
+            best_return: self.best_return.is_finite().then_some(self.best_return),
+            nan_resets: self.nan_resets,
+            noise: i.noise.clone(),
+            forward_kernel: i.forward_kernel.clone(),
+            best_policy,
+            extra: extra.clone(),
+        }
     }
 
     fn write_json(
         &self,
-        status: &str,
-        best_policy: &Value,
+        status: Status,
+        best_policy: Option<BestPolicy>,
         extra: &Map<String, Value>,
     ) -> Result<(), RecordError> {
-        let i = &self.info;
-        let best = if self.best_return.is_finite() { json!(self.best_return) } else { Value::Null };
-        let mut v = json!({
-            "env": i.env,
-            "algo": i.algo,
-            "config_label": i.config_label,
-            "config": i.config,
-            "trial": i.trial,
-            "seed": i.seed,
-            "budget": i.budget,
-            "threads": i.threads,
-            "version": env!("CARGO_PKG_VERSION"),
-            "git_commit": option_env!("MCTSPO_GIT_COMMIT").unwrap_or("unknown"),
-            "status": status,
-            "env_steps": self.env_steps,
-            "episodes": self.episodes,
-            "wall_s": self.rows.last().map_or(0.0, |r| r.wall_s),
-            "best_return": best,
-            "nan_resets": self.nan_resets,
-            "noise": i.noise,
-            "forward_kernel": i.forward_kernel,
-            "best_policy": best_policy,
-        });
-        if let Value::Object(m) = &mut v {
-            for (k, x) in extra {
-                m.insert(k.clone(), x.clone());
-            }
-        }
-        let text = serde_json::to_string_pretty(&v).expect("a JSON value serialises");
+        let text = self.record(status, best_policy, extra).to_json_pretty();
         write_atomic(&self.json_path, text.as_bytes())
     }
 }
@@ -350,21 +412,22 @@ mod tests {
     fn info(budget: u64) -> RunInfo {
         RunInfo {
             env: "acrobot".into(),
-            algo: "mctspo".into(),
+            algo: Algo::Mctspo,
             config_label: "k0.5_a0.5_c1.414".into(),
             config: Map::new(),
             trial: 3,
             seed: 3,
             budget,
             threads: 1,
-            noise: json!("test"),
+            noise: serde_json::json!("test"),
             forward_kernel: "scalar".into(),
+            count: Count::Real,
+            charge_per_episode: None,
         }
     }
 
     fn status(path: &Path) -> String {
-        let v: Value = serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap();
-        v["status"].as_str().unwrap().to_string()
+        RunRecord::read(path).unwrap().status.name().to_string()
     }
 
     #[test]
@@ -372,13 +435,18 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
         r.episode(100, -0.1);
-        let json = r.info().json_path(dir.path());
+        let json = r.json_path().to_path_buf();
         assert_eq!(status(&json), "running");
         // Dropping the recorder without `finish` models a killed process.
         drop(r);
         assert_eq!(status(&json), "running");
-        let csv = fs::read_to_string(info(1000).csv_path(dir.path())).unwrap();
-        assert_eq!(csv, format!("{CSV_HEADER}\n"));
+        // The files were refreshed at the 1% mark with the curve so far.
+        let csv = fs::read_to_string(info(1000).location().csv_path(dir.path())).unwrap();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], CSV_HEADER);
+        assert!(lines.last().unwrap().starts_with("acrobot,mctspo,k0.5_a0.5_c1.414,3,100,1,-0.1,"));
+        let rec = RunRecord::read(&json).unwrap();
+        assert_eq!((rec.env_steps, rec.episodes, rec.best_return), (100, 1, Some(-0.1)));
         assert!(!dir.path().join("acrobot/mctspo-k0.5_a0.5_c1.414/trial-3.json.tmp").exists());
     }
 
@@ -396,10 +464,10 @@ mod tests {
         }
         assert_eq!(r.env_steps(), 1000);
         assert_eq!(r.rows().len(), 100);
-        let s = r.finish(json!([1, 2]), Map::new()).unwrap();
+        let s = r.finish(None, Map::new()).unwrap();
         assert_eq!(s.best_return, 0.5);
         assert_eq!(status(&s.json_path), "complete");
-        let csv = fs::read_to_string(info(1000).csv_path(dir.path())).unwrap();
+        let csv = fs::read_to_string(info(1000).location().csv_path(dir.path())).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 102);
         assert!(lines[3].starts_with("acrobot,mctspo,k0.5_a0.5_c1.414,3,30,3,0.5,"));
@@ -417,6 +485,41 @@ mod tests {
         }
         assert_eq!(n, 3);
         assert_eq!(r.env_steps(), 300);
+    }
+
+    #[test]
+    fn nominal_counting_charges_a_horizon_per_episode_and_keeps_the_real_steps() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut nominal = info(1000);
+        nominal.count = Count::Nominal;
+        nominal.charge_per_episode = Some(100);
+        let mut r = Recorder::start(dir.path(), nominal, &NoProgress).unwrap();
+        let mut n = 0;
+        while !r.exhausted() {
+            // Episodes that end early, after 37 steps.
+            r.episode(37, -1.0);
+            n += 1;
+        }
+        assert_eq!(n, 10);
+        assert_eq!((r.env_steps(), r.real_env_steps()), (1000, 370));
+        let s = r.finish(None, Map::new()).unwrap();
+        let rec = RunRecord::read(&s.json_path).unwrap();
+        assert_eq!(
+            (rec.count, rec.env_steps, rec.real_env_steps),
+            (Count::Nominal, 1000, Some(370))
+        );
+
+        // Counted as it ran: the same episodes charge 37 each, and the cap lets the
+        // episode in progress finish.
+        let dir = tempfile::tempdir().unwrap();
+        let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
+        let mut n = 0;
+        while !r.exhausted() {
+            r.episode(37, -1.0);
+            n += 1;
+        }
+        assert_eq!(n, 28);
+        assert_eq!((r.env_steps(), r.real_env_steps()), (28 * 37, 28 * 37));
     }
 
     #[test]

@@ -10,13 +10,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
-use serde_json::Value;
 use thiserror::Error;
 
-use crate::algos::{AlgoConfig, AlgoSettings, RunError, RunSpec, default_budget};
+use crate::algos::{Algo, AlgoConfig, RawSettings, RunError, RunSpec, default_budget};
 use crate::envs::registry::{self, parse_param};
 use crate::envs::{EnvConfig, EnvError, Family};
-use crate::record::{Progress, write_atomic_shared};
+use crate::record::{Count, Progress, RunRecord, Status, write_atomic_shared};
 
 #[derive(Debug, Error)]
 pub enum SweepError {
@@ -33,8 +32,8 @@ pub enum SweepError {
 /// One algorithm setting of a preset's grid.
 #[derive(Clone, Debug)]
 pub struct GridSetting {
-    pub algo: &'static str,
-    pub settings: AlgoSettings,
+    pub algo: Algo,
+    pub settings: RawSettings,
 }
 
 /// Per-env budget and trial count of a preset.
@@ -54,40 +53,55 @@ pub struct Preset {
     pub grid: fn(Family) -> Vec<GridSetting>,
 }
 
-fn mctspo_setting(k: f64) -> GridSetting {
-    GridSetting {
-        algo: "mctspo",
-        settings: AlgoSettings { k: Some(k), alpha: Some(k), ..Default::default() },
-    }
+fn mctspo_setting(k: &str) -> GridSetting {
+    GridSetting { algo: Algo::Mctspo, settings: RawSettings::from_pairs(&[("k", k), ("alpha", k)]) }
 }
-fn ga_setting(p: usize) -> GridSetting {
-    GridSetting {
-        algo: "deep-ga",
-        settings: AlgoSettings { population: Some(p), ..Default::default() },
-    }
+fn ga_setting(p: &str) -> GridSetting {
+    GridSetting { algo: Algo::DeepGa, settings: RawSettings::from_pairs(&[("population", p)]) }
 }
-fn trpo_setting(kl: f64) -> GridSetting {
-    GridSetting { algo: "trpo", settings: AlgoSettings { max_kl: Some(kl), ..Default::default() } }
+fn trpo_setting(kl: &str) -> GridSetting {
+    GridSetting { algo: Algo::Trpo, settings: RawSettings::from_pairs(&[("max-kl", kl)]) }
 }
 
 /// The paper's grid: MCTSPO k = alpha in {0.3, 0.5, 0.8} (c by family), Deep GA
 /// population {100, 500, 1000}, TRPO max KL {0.1, 1.0}.
 fn table1_grid(_family: Family) -> Vec<GridSetting> {
     vec![
-        mctspo_setting(0.3),
-        mctspo_setting(0.5),
-        mctspo_setting(0.8),
-        ga_setting(100),
-        ga_setting(500),
-        ga_setting(1000),
-        trpo_setting(0.1),
-        trpo_setting(1.0),
+        mctspo_setting("0.3"),
+        mctspo_setting("0.5"),
+        mctspo_setting("0.8"),
+        ga_setting("100"),
+        ga_setting("500"),
+        ga_setting("1000"),
+        trpo_setting("0.1"),
+        trpo_setting("1.0"),
     ]
 }
 
 /// One setting per family at its default (quick preset).
 fn quick_grid(_family: Family) -> Vec<GridSetting> {
-    vec![mctspo_setting(0.5), ga_setting(100), trpo_setting(0.1)]
+    vec![mctspo_setting("0.5"), ga_setting("100"), trpo_setting("0.1")]
+}
+
+/// The presets by name (`--preset`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresetName {
+    /// The paper's grid at the paper's budgets.
+    Table1,
+    /// Every family on every task at a small budget: a few minutes on two cores.
+    Quick,
+}
+
+impl PresetName {
+    pub fn name(self) -> &'static str {
+        match self {
+            PresetName::Table1 => "table1",
+            PresetName::Quick => "quick",
+        }
+    }
+    pub fn preset(self) -> Preset {
+        preset(self.name()).expect("every preset name has a preset")
+    }
 }
 
 pub fn preset(name: &str) -> Result<Preset, SweepError> {
@@ -130,7 +144,7 @@ fn quick_envs() -> Vec<EnvPlan> {
 #[derive(Clone, Debug, Default)]
 pub struct SweepOptions {
     pub envs: Option<Vec<String>>,
-    pub algos: Option<Vec<String>>,
+    pub algos: Option<Vec<Algo>>,
     pub trials: Option<u32>,
     pub scale: Option<f64>,
     /// `KEY=V1,V2` grids over env parameters.
@@ -139,6 +153,8 @@ pub struct SweepOptions {
     pub threads: usize,
     /// MCTSPO leaves per round for every mctspo run (default: the preset's, 1).
     pub parallel_leaves: Option<usize>,
+    /// How episodes are charged against the budget.
+    pub count: Count,
 }
 
 /// One planned run.
@@ -162,19 +178,57 @@ impl PlannedRun {
         )
     }
     pub fn json_path(&self) -> PathBuf {
-        self.spec
-            .out
-            .join(self.spec.env.label())
-            .join(format!("{}-{}", self.spec.algo.algo_name(), self.spec.config_label()))
-            .join(format!("trial-{}.json", self.spec.trial))
+        self.spec.location().json_path(&self.spec.out)
     }
-    /// Whether this run's record exists and says `complete`.
+
+    /// Whether this run is done, and if not, why a record that is there does not count.
+    pub fn resume_state(&self) -> ResumeState {
+        let path = self.json_path();
+        if !path.exists() {
+            return ResumeState::NotStarted;
+        }
+        let record = match RunRecord::read(&path) {
+            Ok(r) => r,
+            Err(e) => return ResumeState::Rerun(format!("unreadable record ({e})")),
+        };
+        match record.status {
+            Status::Running => return ResumeState::Rerun("interrupted (status running)".into()),
+            Status::Failed => return ResumeState::Rerun("failed before".into()),
+            Status::Complete => {}
+        }
+        let planned = self.spec.run_info(serde_json::Value::Null, String::new());
+        if record.count != self.spec.count {
+            return ResumeState::Rerun(format!(
+                "recorded with --count {}, planned --count {}",
+                record.count.name(),
+                self.spec.count.name()
+            ));
+        }
+        if record.budget != planned.budget || record.seed != planned.seed {
+            return ResumeState::Rerun(format!(
+                "recorded budget {} seed {}, planned budget {} seed {}",
+                record.budget, record.seed, planned.budget, planned.seed
+            ));
+        }
+        if record.config != planned.config {
+            return ResumeState::Rerun("recorded with other settings".into());
+        }
+        ResumeState::Complete
+    }
+
+    /// Whether this run's record exists, is complete and matches the plan.
     pub fn is_complete(&self) -> bool {
-        std::fs::read_to_string(self.json_path())
-            .ok()
-            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-            .is_some_and(|v| v["status"] == "complete")
+        self.resume_state() == ResumeState::Complete
     }
+}
+
+/// What resume finds for a planned run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ResumeState {
+    NotStarted,
+    Complete,
+    /// A record is there but the run must run again, for the reason given.
+    Rerun(String),
 }
 
 /// Parses `KEY=V1,V2` into the key and its values.
@@ -213,15 +267,6 @@ pub fn plan(
             }
         }
         env_plans.retain(|p| wanted.iter().any(|w| w == p.env));
-    }
-    if let Some(algos) = &opts.algos {
-        for a in algos {
-            if !crate::algos::config::ALGO_NAMES.contains(&a.as_str()) {
-                return Err(
-                    RunError::Config(crate::algos::ConfigError::UnknownAlgo(a.clone())).into()
-                );
-            }
-        }
     }
     let grids: Vec<(String, Vec<f64>)> =
         opts.params.iter().map(|p| parse_param_grid(p)).collect::<Result<_, _>>()?;
@@ -268,13 +313,15 @@ pub fn plan(
             };
             for g in (preset.grid)(spec.family) {
                 if let Some(algos) = &opts.algos
-                    && !algos.iter().any(|a| a == g.algo)
+                    && !algos.contains(&g.algo)
                 {
                     continue;
                 }
                 let mut settings = g.settings.clone();
-                if g.algo == "mctspo" {
-                    settings.parallel_leaves = opts.parallel_leaves.or(settings.parallel_leaves);
+                if g.algo == Algo::Mctspo
+                    && let Some(b) = opts.parallel_leaves
+                {
+                    settings.set("parallel-leaves", &b.to_string());
                 }
                 let algo =
                     AlgoConfig::new(g.algo, spec.family, &settings).map_err(RunError::from)?;
@@ -285,6 +332,7 @@ pub fn plan(
                             env: env.clone(),
                             algo: algo.clone(),
                             steps,
+                            count: opts.count,
                             seed: trial,
                             trial,
                             threads: opts.threads.max(1),
@@ -323,6 +371,8 @@ pub trait SweepProgress: Sync {
     fn start(&self, _runs: usize, _env_steps: u64) {}
     fn run_steps(&self, _delta: u64) {}
     fn run_finished(&self, _line: &str) {}
+    /// A line to show as it is (a run that resume will run again, and why).
+    fn note(&self, _line: &str) {}
 }
 
 /// What a sweep did.
@@ -330,6 +380,8 @@ pub trait SweepProgress: Sync {
 pub struct SweepSummary {
     pub ran: usize,
     pub skipped_complete: usize,
+    /// Runs whose record was there but did not count, with the reason.
+    pub reruns: Vec<String>,
     pub failed: Vec<String>,
     pub env_steps: u64,
     pub wall_s: f64,
@@ -366,7 +418,20 @@ pub fn execute(
     jobs: usize,
     progress: &dyn SweepProgress,
 ) -> Result<SweepSummary, SweepError> {
-    let todo: Vec<&PlannedRun> = runs.iter().filter(|r| !r.is_complete()).collect();
+    let mut todo: Vec<&PlannedRun> = Vec::new();
+    let mut reruns = Vec::new();
+    for r in runs {
+        match r.resume_state() {
+            ResumeState::Complete => {}
+            ResumeState::NotStarted => todo.push(r),
+            ResumeState::Rerun(why) => {
+                let line = format!("rerun {}: {why}", r.list_line());
+                progress.note(&line);
+                reruns.push(line);
+                todo.push(r);
+            }
+        }
+    }
     let skipped = runs.len() - todo.len();
     progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());
     let next = AtomicUsize::new(0);
@@ -408,6 +473,7 @@ pub fn execute(
     Ok(SweepSummary {
         ran: todo.len(),
         skipped_complete: skipped,
+        reruns,
         failed: failed.into_inner().expect("workers done"),
         env_steps: steps.into_inner(),
         wall_s: started.elapsed().as_secs_f64(),

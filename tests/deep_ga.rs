@@ -8,19 +8,19 @@ use std::path::Path;
 
 use mctspo::algos::config::DeepGaConfig;
 use mctspo::algos::deep_ga::evolve_observed;
-use mctspo::algos::{AlgoConfig, AlgoSettings, RunSpec, run};
+use mctspo::algos::{AlgoConfig, RawSettings, RunSpec, run};
 use mctspo::policy::Mutation;
 use mctspo::record::{NoProgress, Recorder};
 use run_support::{curve_without_wall, run_spec};
 
-fn spec(env: &str, steps: u64, threads: usize, out: &Path, s: AlgoSettings) -> RunSpec {
-    run_spec("deep-ga", env, steps, 5, threads, out, s)
+fn spec(env: &str, steps: u64, threads: usize, out: &Path, s: RawSettings) -> RunSpec {
+    run_spec(mctspo::algos::Algo::DeepGa, env, steps, 5, threads, out, s)
 }
 
 #[test]
 fn one_and_two_threads_give_the_same_curve() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    let s = AlgoSettings { population: Some(30), truncation: Some(5), ..Default::default() };
+    let s = RawSettings::from_pairs(&[("population", "30"), ("truncation", "5")]);
     // 30 x 100 steps a generation; 10,050 steps end inside the 4th generation.
     let ra = run(&spec("acrobot", 10_050, 1, a.path(), s.clone()), &NoProgress).unwrap();
     let rb = run(&spec("acrobot", 10_050, 2, b.path(), s), &NoProgress).unwrap();
@@ -35,7 +35,7 @@ fn one_and_two_threads_give_the_same_curve() {
 #[test]
 fn elites_come_through_unchanged_and_slots_follow_the_rule() {
     let dir = tempfile::tempdir().unwrap();
-    let settings = AlgoSettings { population: Some(24), truncation: Some(6), ..Default::default() };
+    let settings = RawSettings::from_pairs(&[("population", "24"), ("truncation", "6")]);
     let rs = spec("mountain-car", 24 * 100 * 6, 1, dir.path(), settings);
     let AlgoConfig::DeepGa(cfg) = rs.algo.clone() else { unreachable!() };
     let cfg: DeepGaConfig = cfg;
@@ -88,7 +88,7 @@ fn elites_come_through_unchanged_and_slots_follow_the_rule() {
 #[test]
 fn replay_reproduces_the_best_return() {
     let dir = tempfile::tempdir().unwrap();
-    let s = AlgoSettings { population: Some(20), ..Default::default() };
+    let s = RawSettings::from_pairs(&[("population", "20")]);
     let r = run(&spec("mountain-car", 8_000, 2, dir.path(), s), &NoProgress).unwrap();
     let out = mctspo::algos::replay(&r.json_path).unwrap();
     assert_eq!(out.ret.to_bits(), out.recorded.to_bits());

@@ -7,13 +7,13 @@ mod run_support;
 use std::path::Path;
 
 use mctspo::algos::mctspo::runner::{SearchMode, run_mctspo_mode};
-use mctspo::algos::{AlgoConfig, AlgoSettings, RunSpec, run};
+use mctspo::algos::{AlgoConfig, RawSettings, RunSpec, run};
 use mctspo::record::NoProgress;
 use run_support::{curve_without_wall, read_record, run_spec};
 
 fn spec(env: &str, steps: u64, threads: usize, leaves: usize, out: &Path) -> RunSpec {
-    let s = AlgoSettings { parallel_leaves: Some(leaves), ..Default::default() };
-    run_spec("mctspo", env, steps, 4, threads, out, s)
+    let s = RawSettings::from_pairs(&[("parallel-leaves", &leaves.to_string())]);
+    run_spec(mctspo::algos::Algo::Mctspo, env, steps, 4, threads, out, s)
 }
 
 #[test]

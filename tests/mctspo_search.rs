@@ -7,28 +7,26 @@ mod run_support;
 use std::path::Path;
 use std::process::Command;
 
-use mctspo::algos::{AlgoSettings, RunSpec, run};
+use mctspo::algos::{RawSettings, RunSpec, run};
 use mctspo::record::NoProgress;
 use run_support::{curve_without_wall, run_spec};
 
-fn spec(env: &str, steps: u64, seed: u32, out: &Path, settings: AlgoSettings) -> RunSpec {
-    run_spec("mctspo", env, steps, seed, 1, out, settings)
+fn spec(env: &str, steps: u64, seed: u32, out: &Path, settings: RawSettings) -> RunSpec {
+    run_spec(mctspo::algos::Algo::Mctspo, env, steps, seed, 1, out, settings)
 }
 
 #[test]
 fn same_seed_same_curve_bytes() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    let sa =
-        run(&spec("acrobot", 20_000, 7, a.path(), AlgoSettings::default()), &NoProgress).unwrap();
-    let sb =
-        run(&spec("acrobot", 20_000, 7, b.path(), AlgoSettings::default()), &NoProgress).unwrap();
+    let sa = run(&spec("acrobot", 20_000, 7, a.path(), RawSettings::new()), &NoProgress).unwrap();
+    let sb = run(&spec("acrobot", 20_000, 7, b.path(), RawSettings::new()), &NoProgress).unwrap();
     assert_eq!(sa.env_steps, sb.env_steps);
     assert_eq!(sa.best_return.to_bits(), sb.best_return.to_bits());
     let rel = "acrobot/mctspo-k0.5_a0.5_c1.414/trial-7.csv";
     assert_eq!(curve_without_wall(&a.path().join(rel)), curve_without_wall(&b.path().join(rel)));
     // A different seed searches differently.
     let c = tempfile::tempdir().unwrap();
-    run(&spec("acrobot", 20_000, 8, c.path(), AlgoSettings::default()), &NoProgress).unwrap();
+    run(&spec("acrobot", 20_000, 8, c.path(), RawSettings::new()), &NoProgress).unwrap();
     let rel8 = "acrobot/mctspo-k0.5_a0.5_c1.414/trial-8.csv";
     assert_ne!(
         curve_without_wall(&a.path().join(rel)).replace(",7,", ","),
@@ -39,8 +37,8 @@ fn same_seed_same_curve_bytes() {
 #[test]
 fn the_budget_is_a_cap_checked_between_episodes() {
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&spec("mountain-car", 1_050, 0, dir.path(), AlgoSettings::default()), &NoProgress)
-        .unwrap();
+    let s =
+        run(&spec("mountain-car", 1_050, 0, dir.path(), RawSettings::new()), &NoProgress).unwrap();
     // Episodes are at most 100 steps: the run stops at the first episode boundary at or
     // past the cap, so it overshoots by less than one episode.
     assert!(s.env_steps >= 1_050 && s.env_steps < 1_150, "{}", s.env_steps);
@@ -49,8 +47,8 @@ fn the_budget_is_a_cap_checked_between_episodes() {
 #[test]
 fn replay_equals_the_record_through_the_binary() {
     let dir = tempfile::tempdir().unwrap();
-    let s = run(&spec("mountain-car", 30_000, 3, dir.path(), AlgoSettings::default()), &NoProgress)
-        .unwrap();
+    let s =
+        run(&spec("mountain-car", 30_000, 3, dir.path(), RawSettings::new()), &NoProgress).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
         .arg("replay")
         .arg(&s.json_path)
@@ -80,11 +78,9 @@ fn reaches_the_mountain_car_goal() {
     let mut seen = Vec::new();
     for (seed, steps) in tries {
         let dir = tempfile::tempdir().unwrap();
-        let s = run(
-            &spec("mountain-car", steps, seed, dir.path(), AlgoSettings::default()),
-            &NoProgress,
-        )
-        .unwrap();
+        let s =
+            run(&spec("mountain-car", steps, seed, dir.path(), RawSettings::new()), &NoProgress)
+                .unwrap();
         if s.best_return >= 0.9 {
             return;
         }
@@ -96,7 +92,7 @@ fn reaches_the_mountain_car_goal() {
 #[test]
 fn records_say_what_ran() {
     let dir = tempfile::tempdir().unwrap();
-    let settings = AlgoSettings { q0: Some("neg-inf".into()), ..Default::default() };
+    let settings = RawSettings::from_pairs(&[("q0", "neg-inf")]);
     let s = run(&spec("acrobot", 5_000, 1, dir.path(), settings), &NoProgress).unwrap();
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&s.json_path).unwrap()).unwrap();
@@ -119,12 +115,17 @@ fn an_empty_buffer_is_refilled_with_one_counted_episode() {
     use mctspo::algos::mctspo::tree::{NodeId, Tree, TreeAction};
     let dir = tempfile::tempdir().unwrap();
     let env = mctspo::envs::EnvConfig::new("acrobot", &[], None).unwrap();
-    let algo =
-        mctspo::algos::AlgoConfig::new("mctspo", env.spec.family, &Default::default()).unwrap();
+    let algo = mctspo::algos::AlgoConfig::new(
+        mctspo::algos::Algo::Mctspo,
+        env.spec.family,
+        &Default::default(),
+    )
+    .unwrap();
     let spec = mctspo::algos::RunSpec {
         env: env.clone(),
         algo,
         steps: 1_000_000,
+        count: mctspo::record::Count::Nominal,
         seed: 0,
         trial: 0,
         threads: 1,

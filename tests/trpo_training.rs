@@ -138,9 +138,11 @@ fn replay_reproduces_the_best_return_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let make_env = || point_env(false);
     let r = run(dir.path(), &make_env, 500, 4_000, 7, 2);
-    let rec = record(&r);
-    let bp = &rec["best_policy"];
-    assert_eq!(bp["params_file"], "trial-7.params.bin");
+    let rec = mctspo::record::RunRecord::read(&r.summary.json_path).unwrap();
+    assert!(matches!(
+        &rec.best_policy,
+        Some(mctspo::record::BestPolicy::ParamsFile { params_file, .. }) if params_file == "trial-7.params.bin"
+    ));
     let side = r.summary.json_path.with_file_name("trial-7.params.bin");
     // Little-endian f32 of the 1 -> 128 -> 64 -> 32 -> 1 network plus one log-std.
     let n_params = 128 + 128 + 128 * 64 + 64 + 64 * 32 + 32 + 32 + 1 + 1;
@@ -157,7 +159,7 @@ fn replay_reproduces_the_best_return_exactly() {
     assert!(e.to_string().contains("trial-7.params.bin"), "{e}");
     // So is a record whose noise stream is not this build's.
     let mut other = rec.clone();
-    other["noise"] = Value::String("another generator".into());
+    other.noise = Value::String("another generator".into());
     assert!(trpo::replay_with_env(&r.summary.json_path, &other, &make_env, HORIZON).is_err());
 }
 

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde_json::{Map, Value, json};
+use serde_json::{Map, json};
 
 use super::config::DeepGaConfig;
 use super::mctspo::runner::run_info;
@@ -25,11 +25,11 @@ use super::safe_mutation::{
 use super::{RunError, RunSpec};
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
-use crate::record::{Progress, Recorder, RunSummary};
+use crate::record::{BestPolicy, Progress, Recorder, RunSummary};
 use crate::rollout::{Episode, EpisodeRunner};
 
 fn policy_err(e: crate::policy::PolicyError) -> RunError {
-    RunError::Other(e.to_string())
+    RunError::Policy(e)
 }
 
 /// One thread's env, actor and safe-mutation buffers.
@@ -152,14 +152,9 @@ pub fn run_deep_ga(
 ) -> Result<RunSummary, RunError> {
     let mut recorder = Recorder::start(&spec.out, run_info(spec), progress)?;
     let (best_chain, stats) = evolve(&spec.env, cfg, spec.seed, &mut recorder)?;
-    let best_policy = match &best_chain {
-        Some(chain) => json!({
-            "kind": "seed_chain",
-            "chain": Value::Array(chain.iter().map(|m| json!([m.seed, f64::from(m.magnitude)])).collect()),
-            "depth": chain.len(),
-        }),
-        None => Value::Null,
-    };
+    let best_policy = best_chain
+        .as_ref()
+        .map(|chain| BestPolicy::seed_chain(chain.iter().map(|m| (m.seed, m.magnitude)), None));
     let mut extra = Map::new();
     extra.insert("generations".into(), json!(stats.generations));
     extra.insert("safe_mutations".into(), json!(stats.mutations));

@@ -10,6 +10,7 @@ pub mod mctspo;
 pub mod parallel;
 pub mod replay;
 pub mod safe_mutation;
+pub mod settings;
 pub mod trpo;
 
 use std::path::{Path, PathBuf};
@@ -17,25 +18,36 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use thiserror::Error;
 
-pub use config::{AlgoConfig, AlgoSettings, ConfigError};
+pub use config::{Algo, AlgoConfig};
+pub use settings::{ConfigError, RawSettings};
 
 use crate::envs::{EnvConfig, EnvError, Family};
-use crate::record::{Progress, RecordError, RunSummary};
+use crate::policy::PolicyError;
+use crate::record::{Count, Progress, RecordError, RunInfo, RunSummary};
+use crate::run_record::RecordReadError;
 
+/// Why a run (or a replay) stopped. Each source keeps its own variant, so a caller can
+/// tell a policy error from an engine error from an I/O error.
 #[derive(Debug, Error)]
 pub enum RunError {
     #[error(transparent)]
     Env(#[from] EnvError),
     #[error(transparent)]
+    Policy(#[from] PolicyError),
+    #[error(transparent)]
     Record(#[from] RecordError),
+    #[error(transparent)]
+    ReadRecord(#[from] RecordReadError),
     #[error(transparent)]
     Config(#[from] ConfigError),
     #[error("cannot start {threads} worker threads: {message}")]
     ThreadPool { threads: usize, message: String },
+    #[error("the step budget must be at least 1 env step (got {0})")]
+    ZeroBudget(u64),
+    #[error("the horizon must be at least 1 step (got 0)")]
+    ZeroHorizon,
     #[error("cannot replay {path}: {message}")]
     Replay { path: PathBuf, message: String },
-    #[error("{0}")]
-    Other(String),
 }
 
 /// The paper's budgets (its figure axes): 5e6 env steps classic, 2e7 MuJoCo.
@@ -52,8 +64,10 @@ pub fn default_budget(family: Family) -> u64 {
 pub struct RunSpec {
     pub env: EnvConfig,
     pub algo: AlgoConfig,
-    /// The env-step cap, checked between episodes.
+    /// The env-step cap, checked between episodes, in charged steps.
     pub steps: u64,
+    /// How episodes are charged against `steps`.
+    pub count: Count,
     pub seed: u32,
     pub trial: u32,
     pub threads: usize,
@@ -61,16 +75,41 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
+    /// The algorithm's label, with `_countreal` when the count is not the default.
     pub fn config_label(&self) -> String {
-        self.algo.label(self.env.spec.family)
+        let mut label = self.algo.label(self.env.spec.family);
+        if self.count != Count::Nominal {
+            label.push_str("_count");
+            label.push_str(self.count.name());
+        }
+        label
+    }
+
+    /// What one episode is charged: the horizon for MCTSPO and Deep GA under the
+    /// authors' nominal count; TRPO's batches are always charged the steps that ran.
+    pub fn charge_per_episode(&self) -> Option<u64> {
+        match (self.count, self.algo.algo()) {
+            (Count::Nominal, Algo::Mctspo | Algo::DeepGa) => Some(self.env.horizon() as u64),
+            _ => None,
+        }
+    }
+
+    /// Where this run's files go.
+    pub fn location(&self) -> crate::record::RunLocation {
+        crate::record::RunLocation {
+            env: self.env.label(),
+            algo: self.algo.algo(),
+            config: self.config_label(),
+            trial: self.trial,
+        }
     }
 
     /// The run record's identity fields, with the algorithm's direction or noise source
     /// and forward kernel.
-    pub fn run_info(&self, noise: Value, forward_kernel: String) -> crate::record::RunInfo {
-        crate::record::RunInfo {
+    pub fn run_info(&self, noise: Value, forward_kernel: String) -> RunInfo {
+        RunInfo {
             env: self.env.label(),
-            algo: self.algo.algo_name().to_string(),
+            algo: self.algo.algo(),
             config_label: self.config_label(),
             config: self.config_json(),
             trial: self.trial,
@@ -79,18 +118,20 @@ impl RunSpec {
             threads: self.threads,
             noise,
             forward_kernel,
+            count: self.count,
+            charge_per_episode: self.charge_per_episode(),
         }
     }
 
-    /// The JSON `config` object: every algorithm setting plus the env params.
+    /// The JSON `config` object: every algorithm setting plus the env params, and the
+    /// model file's absolute path for a run on another MJCF file.
     pub fn config_json(&self) -> serde_json::Map<String, Value> {
         let mut m = self.algo.to_json();
         for (k, v) in self.env.params() {
             m.insert(k.clone(), serde_json::json!(v));
         }
         if let Some(model) = &self.env.model {
-            let abs = std::path::absolute(model).unwrap_or_else(|_| model.clone());
-            m.insert("model".into(), serde_json::json!(abs.display().to_string()));
+            m.insert("model".into(), serde_json::json!(model.display().to_string()));
         }
         m
     }
@@ -99,7 +140,7 @@ impl RunSpec {
 /// Runs one (env, algo, config, trial) to its budget, writing the curve and the record.
 pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunError> {
     if spec.steps == 0 {
-        return Err(RunError::Other("the step budget must be at least 1 (got --steps 0)".into()));
+        return Err(RunError::ZeroBudget(0));
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.threads.max(1))
@@ -122,18 +163,9 @@ pub struct ReplayOutcome {
     pub mean_policy_return: Option<f64>,
 }
 
-/// Rebuilds the best policy of the run record at `path` and reruns it.
+/// Rebuilds the best policy of the run record at `path` and reruns it. Only a complete
+/// record replays, and its side file must sit beside it.
 pub fn replay(path: &Path) -> Result<ReplayOutcome, RunError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
-    let record: Value = serde_json::from_str(&text)
-        .map_err(|e| RunError::Replay { path: path.to_path_buf(), message: e.to_string() })?;
-    match record["algo"].as_str().unwrap_or("") {
-        "mctspo" | "deep-ga" => replay::replay_seed_chain(&record, path),
-        "trpo" => trpo::replay(path, &record),
-        algo => Err(RunError::Replay {
-            path: path.to_path_buf(),
-            message: format!("the record's algo `{algo}` is not one of mctspo, deep-ga, trpo"),
-        }),
-    }
+    let record = crate::run_record::RunRecord::read(path)?;
+    replay::replay_record(&record, path)
 }

@@ -18,7 +18,7 @@
 //! parameters go to `trial-<k>.params.bin` and the record's `best_policy` names the file,
 //! the iteration and the episode index, so `replay` re-samples that exact episode.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -34,15 +34,15 @@ pub mod surrogate;
 pub mod trpo_step;
 
 use super::config::TrpoConfig;
+use super::{ReplayOutcome, RunError, RunSpec};
+use crate::envs::{Env, EnvError};
+use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp};
+use crate::record::{BestPolicy, Progress, Recorder, RunInfo, RunRecord, RunSummary, write_atomic};
+use crate::rollout::{Episode, EpisodeRunner};
 use gae::{discount_cumsum, gae_advantages, standardize};
 use linear_baseline::LinearBaseline;
 use surrogate::SurrogateBatch;
 use trpo_step::{StepOutcome, trpo_step};
-use super::{ReplayOutcome, RunError, RunSpec};
-use crate::envs::{Env, EnvConfig, EnvError};
-use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp};
-use crate::record::{Progress, Recorder, RunInfo, RunSummary, write_atomic};
-use crate::rollout::{Episode, EpisodeRunner};
 
 /// Builds one env for one worker (the registry's `EnvConfig::build`, or a test task).
 pub type EnvFactory<'a> = &'a (dyn Fn() -> Result<Box<dyn Env>, EnvError> + Sync);
@@ -169,7 +169,7 @@ impl<'f> Trpo<'f> {
         seed: u32,
     ) -> Result<Self, RunError> {
         if horizon == 0 {
-            return Err(RunError::Other("the horizon must be at least 1 step (got 0)".into()));
+            return Err(RunError::ZeroHorizon);
         }
         let env = make_env()?;
         let net = GaussianMlp::trpo(env.obs_dim(), env.act_dim());
@@ -354,8 +354,9 @@ pub fn run_with_env(
     progress: &dyn Progress,
     mut extra: Map<String, Value>,
 ) -> Result<TrpoRun, RunError> {
-    let file = format!("trial-{}.params.bin", info.trial);
-    let params_path = info.run_dir(out).join(&file);
+    let location = info.location();
+    let file = location.file_name(".params.bin");
+    let params_path = location.params_path(out);
     let mut trpo = Trpo::new(make_env, horizon, cfg, info.seed)?;
     let mut rec = Recorder::start(out, info, progress)?;
     rec.mark_search_start();
@@ -366,9 +367,13 @@ pub fn run_with_env(
     let best_policy = match trpo.best() {
         Some(best) => {
             write_atomic(&params_path, &params_bytes(&best.params))?;
-            json!({ "params_file": file, "iteration": best.iteration, "episode": best.episode })
+            Some(BestPolicy::ParamsFile {
+                params_file: file,
+                iteration: best.iteration,
+                episode: best.episode,
+            })
         }
-        None => Value::Null,
+        None => None,
     };
     let log_std: Vec<f64> =
         trpo.net().log_std(trpo.params()).iter().map(|&v| f64::from(v)).collect();
@@ -389,69 +394,55 @@ pub fn run(
     let make_env = || env.build();
     let info = spec.run_info(noise_json(), forward_kernel());
     let mut extra = Map::new();
+    // Kept for readers of older records; the same absolute path as `config.model`.
     if let Some(m) = &env.model {
         extra.insert("env_model".into(), json!(m.display().to_string()));
     }
     Ok(run_with_env(&make_env, env.horizon(), cfg, info, &spec.out, progress, extra)?.summary)
 }
 
-/// Rebuilds the record's env from the registry: the name from the label, every
-/// parameter from `config`, the model from `env_model`.
-fn env_from_record(path: &Path, record: &Value) -> Result<EnvConfig, RunError> {
-    let err = |m: &str| RunError::Replay { path: path.to_path_buf(), message: m.to_string() };
-    let label = record["env"].as_str().ok_or_else(|| err("the record has no `env`"))?;
-    let name = label.split('@').next().unwrap_or(label);
-    let spec = crate::envs::registry::find(name)?;
-    let config = record["config"].as_object().ok_or_else(|| err("the record has no `config`"))?;
-    let overrides: Vec<(String, f64)> = spec
-        .all_params()
-        .iter()
-        .filter_map(|p| config.get(p.name).and_then(Value::as_f64).map(|v| (p.name.into(), v)))
-        .collect();
-    let model = record["env_model"].as_str().map(PathBuf::from);
-    Ok(EnvConfig::new(name, &overrides, model)?)
-}
-
-/// `mctspo replay` of a TRPO record.
-pub fn replay(path: &Path, record: &Value) -> Result<ReplayOutcome, RunError> {
-    let env = env_from_record(path, record)?;
-    replay_with_env(path, record, &|| env.build(), env.horizon())
-}
-
-/// Re-samples the record's best episode (its parameters from the side file, its noise
-/// stream from (seed, iteration, episode)) on the envs `make_env` builds, and runs the
-/// mean policy once.
+/// `mctspo replay` of a TRPO record on the envs `make_env` builds: the side file the
+/// record names, beside it.
 pub fn replay_with_env(
     path: &Path,
-    record: &Value,
+    record: &RunRecord,
     make_env: EnvFactory,
     horizon: usize,
 ) -> Result<ReplayOutcome, RunError> {
     let err = |m: String| RunError::Replay { path: path.to_path_buf(), message: m };
-    if record["noise"] != noise_json() {
+    match &record.best_policy {
+        Some(BestPolicy::ParamsFile { params_file, iteration, episode }) => {
+            let side = super::replay::side_file(path, params_file)?;
+            replay_params(path, record, &side, *iteration, *episode, make_env, horizon)
+        }
+        other => Err(err(format!("best_policy {other:?} names no params_file"))),
+    }
+}
+
+/// Re-samples the record's best episode (its parameters from the side file `side`, its
+/// noise stream from (seed, iteration, episode)) on the envs `make_env` builds, and runs
+/// the mean policy once.
+pub fn replay_params(
+    path: &Path,
+    record: &RunRecord,
+    side: &Path,
+    iteration: u64,
+    episode: u64,
+    make_env: EnvFactory,
+    horizon: usize,
+) -> Result<ReplayOutcome, RunError> {
+    let err = |m: String| RunError::Replay { path: path.to_path_buf(), message: m };
+    if record.noise != noise_json() {
         return Err(err(format!(
             "the record's noise stream {} is not this build's {}",
-            record["noise"],
+            record.noise,
             noise_json()
         )));
     }
-    let bp = &record["best_policy"];
-    let file = bp["params_file"]
-        .as_str()
-        .ok_or_else(|| err(format!("best_policy {bp} names no params_file")))?;
-    let iteration =
-        bp["iteration"].as_u64().ok_or_else(|| err(format!("best_policy {bp}: no iteration")))?;
-    let episode =
-        bp["episode"].as_u64().ok_or_else(|| err(format!("best_policy {bp}: no episode")))?;
-    let seed = record["seed"]
-        .as_u64()
-        .and_then(|s| u32::try_from(s).ok())
-        .ok_or_else(|| err(format!("seed {} is not a u32", record["seed"])))?;
-    let recorded = record["best_return"]
-        .as_f64()
-        .ok_or_else(|| err(format!("best_return {} is not a number", record["best_return"])))?;
-    let side = path.parent().unwrap_or(Path::new("")).join(file);
-    let bytes = std::fs::read(&side).map_err(|e| err(format!("{}: {e}", side.display())))?;
+    let seed = record.seed;
+    let recorded =
+        record.best_return.ok_or_else(|| err("the record has no best_return".to_string()))?;
+    let bytes = std::fs::read(side).map_err(|e| err(format!("{}: {e}", side.display())))?;
     let env = make_env()?;
     let net = GaussianMlp::trpo(env.obs_dim(), env.act_dim());
     if bytes.len() != 4 * net.n_params() {

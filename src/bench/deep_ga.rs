@@ -5,15 +5,16 @@
 use std::time::Instant;
 
 use super::BenchError;
-use crate::algos::config::{AlgoConfig, AlgoSettings};
+use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::deep_ga::evolve;
+use crate::algos::settings::RawSettings;
 use crate::algos::{RunError, RunSpec};
 use crate::envs::EnvConfig;
 use crate::record::{NoProgress, Recorder};
 
 pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
-    let algo = AlgoConfig::new("deep-ga", config.spec.family, &AlgoSettings::default())
+    let algo = AlgoConfig::new(Algo::DeepGa, config.spec.family, &RawSettings::new())
         .map_err(|e| run(e.into()))?;
     let AlgoConfig::DeepGa(cfg) = &algo else { unreachable!("asked for deep-ga") };
     let out = std::env::temp_dir().join(format!("mctspo-bench-ga-{}", std::process::id()));
@@ -30,6 +31,7 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
             env: config.clone(),
             algo: algo.clone(),
             steps: generations * gen_steps,
+            count: crate::record::Count::Real,
             seed: 0,
             trial: 0,
             threads: 1,

@@ -15,13 +15,14 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::BenchError;
-use crate::algos::config::{AlgoConfig, AlgoSettings};
+use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::mctspo::node_worker::NodeWorker;
 use crate::algos::mctspo::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationState, PolicyEvaluator,
 };
 use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
+use crate::algos::settings::RawSettings;
 use crate::algos::{RunError, RunSpec};
 use crate::envs::EnvConfig;
 use crate::policy::MlpShape;
@@ -75,7 +76,7 @@ pub fn bytes_per_node(iterations: usize) -> (f64, usize) {
 
 pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
-    let algo = AlgoConfig::new("mctspo", config.spec.family, &AlgoSettings::default())
+    let algo = AlgoConfig::new(Algo::Mctspo, config.spec.family, &RawSettings::new())
         .map_err(|e| run(e.into()))?;
     let AlgoConfig::Mctspo(cfg) = &algo else { unreachable!("asked for mctspo") };
     let out = std::env::temp_dir().join(format!("mctspo-bench-{}", std::process::id()));
@@ -83,6 +84,7 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         env: config.clone(),
         algo: algo.clone(),
         steps: u64::MAX / 4,
+        count: crate::record::Count::Real,
         seed: 0,
         trial: 0,
         threads: 1,

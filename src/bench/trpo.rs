@@ -6,7 +6,8 @@
 use std::time::Instant;
 
 use crate::algos::RunError;
-use crate::algos::config::{AlgoConfig, AlgoSettings, TrpoConfig};
+use crate::algos::config::{Algo, AlgoConfig, TrpoConfig};
+use crate::algos::settings::RawSettings;
 use crate::algos::trpo::{EnvFactory, EpisodeSink, Trpo};
 use crate::envs::EnvConfig;
 
@@ -92,7 +93,7 @@ pub fn measure(
 pub fn run(env: Option<&str>, seconds: f64) -> Result<String, RunError> {
     let name = env.unwrap_or(DEFAULT_ENV);
     let env = EnvConfig::new(name, &[], None)?;
-    let cfg = match AlgoConfig::new("trpo", env.spec.family, &AlgoSettings::default())? {
+    let cfg = match AlgoConfig::new(Algo::Trpo, env.spec.family, &RawSettings::new())? {
         AlgoConfig::Trpo(c) => c,
         _ => unreachable!("`trpo` gives a TRPO config"),
     };

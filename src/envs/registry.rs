@@ -149,6 +149,9 @@ impl EnvConfig {
         if model.is_some() && !spec.accepts_model {
             return Err(EnvError::ModelNotSupported { env: name.to_string() });
         }
+        // Resolved once, against the working directory of the run, so the record's path
+        // means the same file from anywhere.
+        let model = model.map(|m| std::path::absolute(&m).unwrap_or(m));
         Ok(EnvConfig { spec, params, overridden, model })
     }
 

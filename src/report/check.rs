@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::records::RunRecord;
+use super::records::ScannedRun;
 use super::summary::Summary;
 
 #[derive(Debug, Error)]
@@ -178,13 +178,13 @@ impl CheckReport {
 }
 
 /// Compares the records with the thresholds file at `path`.
-pub fn check(records: &[RunRecord], path: &Path) -> Result<CheckReport, CheckError> {
+pub fn check(records: &[ScannedRun], path: &Path) -> Result<CheckReport, CheckError> {
     let thresholds = read_thresholds(path)?;
     compare(records, path, &thresholds)
 }
 
 fn compare(
-    records: &[RunRecord],
+    records: &[ScannedRun],
     path: &Path,
     thresholds: &[Threshold],
 ) -> Result<CheckReport, CheckError> {

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use thiserror::Error;
 
-use super::records::{self, CurvePoint, RecordError, RunRecord};
+use super::records::{self, CurvePoint, RecordError, ScannedRun};
 use super::stats;
 use super::summary::Summary;
 
@@ -101,7 +101,7 @@ fn series_points(curves: &[Vec<Option<f64>>], grid: &[u64]) -> Vec<(f64, f64, f6
 
 impl Figure {
     /// Reads the curves of the chosen configs' complete trials.
-    pub fn from_records(records: &[RunRecord]) -> Result<Figure, PlotError> {
+    pub fn from_records(records: &[ScannedRun]) -> Result<Figure, PlotError> {
         let summary = Summary::new(records);
         let mut panels = Vec::new();
         for env in summary.envs() {

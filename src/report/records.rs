@@ -10,7 +10,6 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
 use thiserror::Error;
 
 use super::order;
@@ -29,22 +28,24 @@ pub enum RecordError {
     Empty { dir: PathBuf },
 }
 
-/// Whether the run finished. Only complete runs are averaged, checked or plotted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    Running,
-    Complete,
-}
+pub use crate::run_record::{Count, Status};
 
-/// One run's record: the keys the reports use, plus where its files are.
+/// One run found under a directory: the keys the reports use, from its typed record
+/// ([`crate::run_record::RunRecord`]), plus where its files are.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RunRecord {
+pub struct ScannedRun {
     pub env: String,
     pub algo: String,
+    /// The cell's config: the record's label, with `_countreal` added for a record that
+    /// was charged real steps without saying so in its label (records written before
+    /// `--count` existed), so runs of different counts never share a cell.
     pub config: String,
+    /// The label as the record and its curve file state it.
+    pub config_label: String,
     pub trial: u32,
     pub status: Status,
-    /// Env steps used so far (the final count for a complete run).
+    pub count: Count,
+    /// Env steps charged so far (the final count for a complete run).
     pub env_steps: u64,
     /// The run's step cap.
     pub budget: u64,
@@ -55,14 +56,14 @@ pub struct RunRecord {
     pub csv_path: PathBuf,
 }
 
-impl RunRecord {
+impl ScannedRun {
     pub fn is_complete(&self) -> bool {
         self.status == Status::Complete
     }
 
     /// `env algo-config trial-k`: how notes name a run (no path).
     pub fn name(&self) -> String {
-        format!("{} {}-{} trial-{}", self.env, self.algo, self.config, self.trial)
+        format!("{} {}-{} trial-{}", self.env, self.algo, self.config_label, self.trial)
     }
 }
 
@@ -74,21 +75,8 @@ pub struct CurvePoint {
     pub best_return: Option<f64>,
 }
 
-/// The JSON keys the reports read; every other key of the record is left alone.
-#[derive(Deserialize)]
-struct RawRecord {
-    env: String,
-    algo: String,
-    config_label: String,
-    trial: u32,
-    status: String,
-    env_steps: u64,
-    budget: u64,
-    best_return: Option<f64>,
-}
-
 /// Every run record under `dir`, sorted by env, algo, config (the report order) and trial.
-pub fn scan(dir: &Path) -> Result<Vec<RunRecord>, RecordError> {
+pub fn scan(dir: &Path) -> Result<Vec<ScannedRun>, RecordError> {
     let meta = fs::metadata(dir)
         .map_err(|e| RecordError::Io { path: dir.to_path_buf(), reason: e.to_string() })?;
     if !meta.is_dir() {
@@ -148,17 +136,16 @@ fn collect_json(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), RecordError> {
     Ok(())
 }
 
-fn parse_record(path: &Path) -> Result<RunRecord, RecordError> {
-    let text = fs::read_to_string(path)
-        .map_err(|e| RecordError::Io { path: path.to_path_buf(), reason: e.to_string() })?;
-    let raw: RawRecord = serde_json::from_str(&text)
-        .map_err(|e| RecordError::Json { path: path.to_path_buf(), reason: e.to_string() })?;
+fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
+    let raw = crate::run_record::RunRecord::read(path).map_err(|e| match e {
+        crate::run_record::RecordReadError::Io { source, .. } => {
+            RecordError::Io { path: path.to_path_buf(), reason: source.to_string() }
+        }
+        crate::run_record::RecordReadError::Json { source, .. } => {
+            RecordError::Json { path: path.to_path_buf(), reason: source.to_string() }
+        }
+    })?;
     let invalid = |message: String| RecordError::Invalid { path: path.to_path_buf(), message };
-    let status = match raw.status.as_str() {
-        "running" => Status::Running,
-        "complete" => Status::Complete,
-        other => return Err(invalid(format!("status `{other}`: expected running or complete"))),
-    };
     if raw.budget == 0 {
         return Err(invalid("budget 0: expected a step cap >= 1".into()));
     }
@@ -166,36 +153,39 @@ fn parse_record(path: &Path) -> Result<RunRecord, RecordError> {
         if !b.is_finite() {
             return Err(invalid(format!("best_return {b}: expected a finite number")));
         }
-    } else if status == Status::Complete {
+    } else if raw.status == Status::Complete {
         return Err(invalid("a complete run has best_return null".into()));
     }
     // The record must sit where its own keys say: <env>/<algo>-<config>/trial-<k>.json.
-    let expected: PathBuf = [
-        raw.env.clone(),
-        format!("{}-{}", raw.algo, raw.config_label),
-        format!("trial-{}.json", raw.trial),
-    ]
-    .iter()
-    .collect();
     // (DIR may also be one env's or one run's directory: only the tail has to match.)
+    let location = raw.location();
+    let expected = location.relative_json();
     if !path.ends_with(&expected) {
         return Err(invalid(format!(
             "its keys (env {}, algo {}, config_label {}, trial {}) say it belongs at {}",
             raw.env,
-            raw.algo,
+            raw.algo.name(),
             raw.config_label,
             raw.trial,
             expected.display()
         )));
     }
-    Ok(RunRecord {
-        csv_path: path.with_extension("csv"),
+    let suffix = format!("_count{}", Count::Real.name());
+    let config = if raw.count == Count::Real && !raw.config_label.ends_with(&suffix) {
+        format!("{}{suffix}", raw.config_label)
+    } else {
+        raw.config_label.clone()
+    };
+    Ok(ScannedRun {
+        csv_path: path.with_file_name(location.file_name(".csv")),
         json_path: path.to_path_buf(),
         env: raw.env,
-        algo: raw.algo,
-        config: raw.config_label,
+        algo: raw.algo.name().to_string(),
+        config,
+        config_label: raw.config_label,
         trial: raw.trial,
-        status,
+        status: raw.status,
+        count: raw.count,
         env_steps: raw.env_steps,
         budget: raw.budget,
         best_return: raw.best_return,
@@ -209,7 +199,7 @@ pub const CURVE_COLUMNS: [&str; 8] =
 /// Reads a run's curve, checking that it belongs to the run, that env steps never go
 /// back, that the best return never drops, and (for a complete run) that the last row
 /// agrees with the record's `best_return`.
-pub fn read_curve(record: &RunRecord) -> Result<Vec<CurvePoint>, RecordError> {
+pub fn read_curve(record: &ScannedRun) -> Result<Vec<CurvePoint>, RecordError> {
     let path = &record.csv_path;
     let at = |line: u64, message: String| RecordError::Curve { path: path.clone(), line, message };
     let text = fs::read_to_string(path)
@@ -228,7 +218,8 @@ pub fn read_curve(record: &RunRecord) -> Result<Vec<CurvePoint>, RecordError> {
     for row in reader.records() {
         let row = row.map_err(|e| at(e.position().map_or(0, |p| p.line()), e.to_string()))?;
         let line = row.position().map_or(0, |p| p.line());
-        for (i, want) in [&record.env, &record.algo, &record.config, &trial].into_iter().enumerate()
+        for (i, want) in
+            [&record.env, &record.algo, &record.config_label, &trial].into_iter().enumerate()
         {
             if &row[i] != want {
                 return Err(at(

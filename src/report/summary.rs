@@ -2,7 +2,7 @@
 //! the trials still running. Table, plot and check all read their numbers from here, so
 //! "best config" and "mean best return" mean the same thing in all three.
 
-use super::records::RunRecord;
+use super::records::ScannedRun;
 use super::stats;
 
 /// One (env, algo, config) cell.
@@ -12,9 +12,9 @@ pub struct Group<'a> {
     pub algo: &'a str,
     pub config: &'a str,
     /// Complete trials, by trial index.
-    pub complete: Vec<&'a RunRecord>,
+    pub complete: Vec<&'a ScannedRun>,
     /// Trials not complete, by trial index: named in notes, never averaged.
-    pub incomplete: Vec<&'a RunRecord>,
+    pub incomplete: Vec<&'a ScannedRun>,
 }
 
 impl Group<'_> {
@@ -42,7 +42,7 @@ pub struct Summary<'a> {
 
 impl<'a> Summary<'a> {
     /// Groups `records`, which must be in report order (as `records::scan` returns them).
-    pub fn new(records: &'a [RunRecord]) -> Self {
+    pub fn new(records: &'a [ScannedRun]) -> Self {
         let mut groups: Vec<Group<'a>> = Vec::new();
         for r in records {
             let same = groups.last().is_some_and(|g| {
@@ -118,7 +118,7 @@ impl<'a> Summary<'a> {
     }
 
     /// Every run that is not complete, in report order.
-    pub fn incomplete(&self) -> impl Iterator<Item = &'a RunRecord> + '_ {
+    pub fn incomplete(&self) -> impl Iterator<Item = &'a ScannedRun> + '_ {
         self.groups.iter().flat_map(|g| g.incomplete.iter().copied())
     }
 }

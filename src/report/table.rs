@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 use thiserror::Error;
 
-use super::records::RunRecord;
+use super::records::ScannedRun;
 use super::stats::format_sig;
 use super::summary::Summary;
 
@@ -66,7 +66,7 @@ pub struct Table {
 }
 
 impl Table {
-    pub fn from_records(records: &[RunRecord]) -> Table {
+    pub fn from_records(records: &[ScannedRun]) -> Table {
         let summary = Summary::new(records);
         let envs = summary.envs();
         let rows = summary

@@ -1,5 +1,5 @@
 //! Synthetic sweep directories for the report tests: per-run files laid out and keyed as
-//! design.md §3 says the recorder writes them.
+//! the recorder writes them.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -105,7 +105,8 @@ impl<'a> Run<'a> {
             "nan_resets": 0,
             "noise": "chacha8",
             "forward_kernel": "avx2",
-            "best_policy": {"seeds": [1, 2, 3]},
+            "count": "nominal",
+            "best_policy": {"kind": "seed_chain", "chain": [[1, 0.5], [2, -0.25]], "depth": 2},
         });
         std::fs::write(
             dir.join(format!("trial-{}.json", self.trial)),

@@ -4,22 +4,32 @@
 
 use std::path::Path;
 
-use mctspo::algos::{AlgoConfig, AlgoSettings, RunSpec};
+use mctspo::algos::{Algo, AlgoConfig, RawSettings, RunSpec};
 use mctspo::envs::EnvConfig;
+use mctspo::record::Count;
 
 /// A run of `algo` on `env` with default env params.
 pub fn run_spec(
-    algo: &str,
+    algo: Algo,
     env: &str,
     steps: u64,
     seed: u32,
     threads: usize,
     out: &Path,
-    settings: AlgoSettings,
+    settings: RawSettings,
 ) -> RunSpec {
     let env = EnvConfig::new(env, &[], None).unwrap();
     let algo = AlgoConfig::new(algo, env.spec.family, &settings).unwrap();
-    RunSpec { env, algo, steps, seed, trial: seed, threads, out: out.to_path_buf() }
+    RunSpec {
+        env,
+        algo,
+        steps,
+        count: Count::Nominal,
+        seed,
+        trial: seed,
+        threads,
+        out: out.to_path_buf(),
+    }
 }
 
 /// A curve file without its last (wall-clock) column.

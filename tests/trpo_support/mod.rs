@@ -5,7 +5,8 @@
 //! |x - 1| < 0.05, so episodes have different lengths.
 #![allow(dead_code)]
 
-use mctspo::algos::config::{AlgoConfig, AlgoSettings, TrpoConfig};
+use mctspo::algos::RawSettings;
+use mctspo::algos::config::{AlgoConfig, TrpoConfig};
 use mctspo::envs::{Env, EnvError, Family, Step};
 use mctspo::record::RunInfo;
 use serde_json::Map;
@@ -43,8 +44,9 @@ pub fn point_env(terminate: bool) -> Result<Box<dyn Env>, EnvError> {
 }
 
 pub fn trpo_config(batch: usize, max_kl: f64) -> TrpoConfig {
-    let s = AlgoSettings { batch: Some(batch), max_kl: Some(max_kl), ..Default::default() };
-    match AlgoConfig::new("trpo", Family::Classic, &s).unwrap() {
+    let s =
+        RawSettings::from_pairs(&[("batch", &batch.to_string()), ("max-kl", &max_kl.to_string())]);
+    match AlgoConfig::new(mctspo::algos::Algo::Trpo, Family::Classic, &s).unwrap() {
         AlgoConfig::Trpo(c) => c,
         _ => unreachable!(),
     }
@@ -53,7 +55,7 @@ pub fn trpo_config(batch: usize, max_kl: f64) -> TrpoConfig {
 pub fn run_info(budget: u64, seed: u32, threads: usize) -> RunInfo {
     RunInfo {
         env: "point".into(),
-        algo: "trpo".into(),
+        algo: mctspo::algos::Algo::Trpo,
         config_label: "test".into(),
         config: Map::new(),
         trial: seed,
@@ -62,6 +64,8 @@ pub fn run_info(budget: u64, seed: u32, threads: usize) -> RunInfo {
         threads,
         noise: mctspo::algos::trpo::noise_json(),
         forward_kernel: mctspo::algos::trpo::forward_kernel(),
+        count: mctspo::record::Count::Nominal,
+        charge_per_episode: None,
     }
 }
 

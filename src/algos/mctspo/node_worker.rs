@@ -53,7 +53,7 @@ impl std::ops::AddAssign for CandidateStats {
 }
 
 pub(crate) fn policy_err(e: PolicyError) -> RunError {
-    RunError::Other(e.to_string())
+    RunError::Policy(e)
 }
 
 pub struct NodeWorker {

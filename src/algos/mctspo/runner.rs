@@ -13,7 +13,7 @@ use crate::algos::config::MctspoConfig;
 use crate::algos::parallel::Workers;
 use crate::algos::{RunError, RunSpec};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
-use crate::record::{Progress, Recorder, RunInfo, RunSummary};
+use crate::record::{BestPolicy, Progress, Recorder, RunInfo, RunSummary};
 use crate::rollout::EpisodeRunner;
 
 /// The seed chain of a policy as the record stores it: `[[seed, magnitude], ...]`.
@@ -57,8 +57,7 @@ pub fn run_mctspo_mode(
     mode: SearchMode,
 ) -> Result<RunSummary, RunError> {
     let runner = EpisodeRunner::new(&spec.env)?;
-    let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)
-        .map_err(|e| RunError::Other(e.to_string()))?;
+    let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)?;
     let horizon = runner.horizon() as u64;
     // Build the shared noise table before the search clock starts.
     crate::policy::warm_up();
@@ -130,15 +129,9 @@ pub fn run_mctspo_mode(
     let cache_entries = state.cache().len();
     let rebuild_steps = state.rebuild_steps;
     drop(state);
-    let best_policy = match &best {
-        Some((node, chain)) => json!({
-            "kind": "seed_chain",
-            "chain": chain_json(chain),
-            "depth": chain.len(),
-            "node": node.index(),
-        }),
-        None => Value::Null,
-    };
+    let best_policy = best.as_ref().map(|(node, chain)| {
+        BestPolicy::seed_chain(chain.iter().map(|a| (a.seed, a.magnitude)), Some(node.index()))
+    });
     let mut extra = Map::new();
     extra.insert("iterations".into(), json!(iterations));
     extra.insert("tree_nodes".into(), json!(tree.len()));

@@ -1,0 +1,264 @@
+//! The run record, `trial-<k>.json`: one type, written by the recorder and read by
+//! `table`, `plot`, `check`, sweep resume and `replay` (docs/design.md §3).
+//!
+//! Every key the README's "Output files" documents is a field here, so renaming one is a
+//! compile error rather than a silent change of the format. Keys this build does not
+//! know (an algorithm's counters, or keys a later build adds) are kept in `extra` and
+//! written back unchanged. Records written before a key existed still read: a record
+//! without `count` was charged the env steps that ran (`real`), one without
+//! `real_env_steps` ran exactly its `env_steps`.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use crate::algos::config::Algo;
+
+/// Whether a run finished.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// In progress, or interrupted: the numbers are partial.
+    Running,
+    /// Ran to its budget. Only complete runs are averaged, checked, plotted or replayed.
+    Complete,
+    /// Ended without a result worth reporting (every episode diverged, say).
+    Failed,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Running => "running",
+            Status::Complete => "complete",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// How env steps are charged against the budget (`--count`).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Count {
+    /// The authors' accounting: every episode MCTSPO or Deep GA runs is charged one
+    /// horizon, however early it ended; TRPO's batches are charged the steps that ran.
+    #[default]
+    Nominal,
+    /// Every env step that ran is charged, and nothing else.
+    Real,
+}
+
+impl Count {
+    pub fn name(self) -> &'static str {
+        match self {
+            Count::Nominal => "nominal",
+            Count::Real => "real",
+        }
+    }
+    /// What a record written before `count` existed was charged.
+    fn legacy() -> Count {
+        Count::Real
+    }
+}
+
+/// Enough to rebuild the best policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum BestPolicy {
+    /// MCTSPO and Deep GA: the fold of `(seed, magnitude)` steps from the root.
+    SeedChain {
+        kind: SeedChainKind,
+        chain: Vec<(u32, f64)>,
+        depth: usize,
+        /// MCTSPO: the tree node that holds it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        node: Option<usize>,
+    },
+    /// TRPO: the parameters in a side file beside the record, and which sampled episode
+    /// of which iteration scored the best return.
+    ParamsFile { params_file: String, iteration: u64, episode: u64 },
+}
+
+/// The tag `"kind": "seed_chain"` of a seed chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeedChainKind {
+    SeedChain,
+}
+
+impl BestPolicy {
+    pub fn seed_chain(chain: impl IntoIterator<Item = (u32, f32)>, node: Option<usize>) -> Self {
+        let chain: Vec<(u32, f64)> = chain.into_iter().map(|(s, m)| (s, f64::from(m))).collect();
+        BestPolicy::SeedChain { kind: SeedChainKind::SeedChain, depth: chain.len(), chain, node }
+    }
+}
+
+/// One run's `trial-<k>.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The env label (`mountain-car`, or `mountain-car@power=0.002`).
+    pub env: String,
+    pub algo: Algo,
+    pub config_label: String,
+    /// Every algorithm setting, defaults included, plus the env params and (for a run on
+    /// another MJCF file) `model`, the file's absolute path.
+    pub config: Map<String, Value>,
+    pub trial: u32,
+    pub seed: u32,
+    pub budget: u64,
+    #[serde(default)]
+    pub threads: usize,
+    pub version: String,
+    pub git_commit: String,
+    pub status: Status,
+    #[serde(default = "Count::legacy")]
+    pub count: Count,
+    /// The env steps charged against the budget: the curve's x axis.
+    pub env_steps: u64,
+    /// The env.step calls that ran (equal to `env_steps` under `--count real`).
+    #[serde(default)]
+    pub real_env_steps: Option<u64>,
+    pub episodes: u64,
+    pub wall_s: f64,
+    /// `None` before any episode ended.
+    pub best_return: Option<f64>,
+    pub nan_resets: u64,
+    pub noise: Value,
+    pub forward_kernel: String,
+    pub best_policy: Option<BestPolicy>,
+    /// Algorithm-specific counters (tree size, failed line searches, ...).
+    #[serde(flatten)]
+    pub extra: Map<String, Value>,
+}
+
+/// Why a record file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordReadError {
+    #[error("cannot read {}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}: not a valid run record: {source}", path.display())]
+    Json { path: PathBuf, source: serde_json::Error },
+}
+
+impl RunRecord {
+    pub fn read(path: &Path) -> Result<RunRecord, RecordReadError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| RecordReadError::Io { path: path.to_path_buf(), source })?;
+        serde_json::from_str(&text)
+            .map_err(|source| RecordReadError::Json { path: path.to_path_buf(), source })
+    }
+
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a run record serialises")
+    }
+
+    /// Where this record's run lives.
+    pub fn location(&self) -> RunLocation {
+        RunLocation {
+            env: self.env.clone(),
+            algo: self.algo,
+            config: self.config_label.clone(),
+            trial: self.trial,
+        }
+    }
+
+    /// The env steps that ran.
+    pub fn real_env_steps(&self) -> u64 {
+        self.real_env_steps.unwrap_or(self.env_steps)
+    }
+}
+
+/// Which run a file belongs to, and the one place that knows the output layout:
+/// `<out>/<env>/<algo>-<config>/trial-<k>.{json,csv,params.bin}`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RunLocation {
+    pub env: String,
+    pub algo: Algo,
+    pub config: String,
+    pub trial: u32,
+}
+
+impl RunLocation {
+    /// `<env>/<algo>-<config>` relative to the output directory.
+    pub fn relative_dir(&self) -> PathBuf {
+        Path::new(&self.env).join(format!("{}-{}", self.algo.name(), self.config))
+    }
+    pub fn dir(&self, out: &Path) -> PathBuf {
+        out.join(self.relative_dir())
+    }
+    fn file(&self, out: &Path, suffix: &str) -> PathBuf {
+        self.dir(out).join(self.file_name(suffix))
+    }
+    /// `trial-<k><suffix>`.
+    pub fn file_name(&self, suffix: &str) -> String {
+        format!("trial-{}{suffix}", self.trial)
+    }
+    pub fn json_path(&self, out: &Path) -> PathBuf {
+        self.file(out, ".json")
+    }
+    pub fn csv_path(&self, out: &Path) -> PathBuf {
+        self.file(out, ".csv")
+    }
+    pub fn params_path(&self, out: &Path) -> PathBuf {
+        self.file(out, ".params.bin")
+    }
+    /// The record's path relative to the output directory, which a record found under
+    /// a directory must end with.
+    pub fn relative_json(&self) -> PathBuf {
+        self.relative_dir().join(self.file_name(".json"))
+    }
+    /// `env algo-config trial-k`: how notes name a run (no path).
+    pub fn name(&self) -> String {
+        format!("{} {}-{} trial-{}", self.env, self.algo.name(), self.config, self.trial)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_layout_is_env_then_algo_config_then_trial() {
+        let loc = RunLocation {
+            env: "mountain-car@power=0.002".into(),
+            algo: Algo::DeepGa,
+            config: "p100".into(),
+            trial: 3,
+        };
+        let out = Path::new("/o");
+        assert_eq!(
+            loc.json_path(out),
+            Path::new("/o/mountain-car@power=0.002/deep-ga-p100/trial-3.json")
+        );
+        assert_eq!(
+            loc.csv_path(out),
+            Path::new("/o/mountain-car@power=0.002/deep-ga-p100/trial-3.csv")
+        );
+        assert_eq!(
+            loc.params_path(out),
+            Path::new("/o/mountain-car@power=0.002/deep-ga-p100/trial-3.params.bin")
+        );
+        assert_eq!(loc.name(), "mountain-car@power=0.002 deep-ga-p100 trial-3");
+    }
+
+    #[test]
+    fn best_policies_round_trip_in_both_forms() {
+        for p in [
+            BestPolicy::seed_chain([(7, 0.5f32), (9, -0.25)], Some(4)),
+            BestPolicy::seed_chain([(1, 1.0f32)], None),
+            BestPolicy::ParamsFile {
+                params_file: "trial-0.params.bin".into(),
+                iteration: 3,
+                episode: 1,
+            },
+        ] {
+            let text = serde_json::to_string(&p).unwrap();
+            assert_eq!(serde_json::from_str::<BestPolicy>(&text).unwrap(), p, "{text}");
+        }
+        let text = serde_json::to_string(&BestPolicy::seed_chain([(7, 0.5f32)], None)).unwrap();
+        assert_eq!(text, r#"{"kind":"seed_chain","chain":[[7,0.5]],"depth":1}"#);
+    }
+}
