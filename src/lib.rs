@@ -17,6 +17,7 @@
 pub mod algos;
 pub mod atomic_write;
 pub mod bench;
+pub mod claim;
 pub mod envs;
 pub mod policy;
 pub mod progress;

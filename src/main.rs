@@ -181,8 +181,8 @@ struct RunArgs {
     /// Trial index for the file names (default: the seed).
     #[arg(long)]
     trial: Option<u32>,
-    /// Worker threads (default: RAYON_NUM_THREADS if set, else all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 1024 (default: RAYON_NUM_THREADS if set, else all cores).
+    #[arg(long, value_parser = parse_workers)]
     threads: Option<usize>,
     /// Output directory.
     #[arg(long)]
@@ -209,11 +209,11 @@ struct SweepArgs {
     /// Multiply every budget by F (rounded up to at least one horizon).
     #[arg(long)]
     scale: Option<f64>,
-    /// Runs side by side (default: all cores).
-    #[arg(long)]
+    /// Runs side by side, 1 to 1024 (default: all cores).
+    #[arg(long, value_parser = parse_workers)]
     jobs: Option<usize>,
-    /// Threads per run (default 1).
-    #[arg(long)]
+    /// Threads per run, 1 to 1024 (default 1).
+    #[arg(long, value_parser = parse_workers)]
     threads: Option<usize>,
     /// MCTSPO leaves evaluated per round in every mctspo run (default 1, the paper's search).
     #[arg(long = "parallel-leaves")]
@@ -293,7 +293,7 @@ fn main() -> ExitCode {
 fn dispatch(command: Command) -> Result<ExitCode> {
     match command {
         Command::Envs => {
-            print!("{}", mctspo::envs::registry::describe_all());
+            emit_text(&mctspo::envs::registry::describe_all());
             Ok(ExitCode::SUCCESS)
         }
         Command::Run(args) => cmd_run(&args),
@@ -305,7 +305,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             let format = a.format.format();
             let records = mctspo::report::records::scan(&a.dir)?;
             let table = mctspo::report::table::Table::from_records(&records);
-            print!("{}", table.render(format, a.stderr));
+            emit_text(&table.render(format, a.stderr));
             if format == mctspo::report::table::Format::Csv {
                 for line in &table.incomplete {
                     eprintln!("note: incomplete run, not averaged: {line}");
@@ -317,8 +317,8 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             let records = mctspo::report::records::scan(&a.dir)?;
             let figure = mctspo::report::plot::Figure::from_records(&records)?;
             figure.write_svg(&a.out)?;
-            print!("{}", figure.describe());
-            println!("wrote {} ({} panels)", a.out.display(), figure.panels.len());
+            emit_text(&figure.describe());
+            emit(&format!("wrote {} ({} panels)", a.out.display(), figure.panels.len()));
             for name in &figure.incomplete {
                 eprintln!("note: incomplete run, not drawn: {name}");
             }
@@ -330,7 +330,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             for name in &report.incomplete {
                 eprintln!("note: incomplete run, not averaged: {name}");
             }
-            print!("{}", report.render());
+            emit_text(&report.render());
             Ok(if report.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
     }
@@ -355,7 +355,7 @@ fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
 
 fn bench(a: &BenchArgs) -> Result<ExitCode> {
     mctspo::bench::run(a.what.map(WhatArg::name), a.env.as_deref(), a.seconds, &mut |line| {
-        println!("{line}")
+        emit(line)
     })?;
     Ok(ExitCode::SUCCESS)
 }
@@ -367,10 +367,21 @@ fn env_config(a: &EnvArgs) -> Result<mctspo::envs::EnvConfig> {
 /// `--steps` accepts `5e6`-style numbers; only whole, positive step counts.
 fn parse_steps(s: &str) -> Result<u64> {
     let v: f64 = s.trim().parse().with_context(|| format!("--steps {s}: not a number"))?;
-    if !(v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= 1e15) {
+    if !(v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= mctspo::sweep::MAX_BUDGET as f64) {
         bail!("--steps {s}: expected a whole number of env steps >= 1");
     }
     Ok(v as u64)
+}
+
+/// The most worker threads or side-by-side runs a process starts.
+const MAX_WORKERS: usize = 1024;
+
+/// `--threads` / `--jobs`: a whole number of workers in 1..=1024.
+fn parse_workers(s: &str) -> std::result::Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=MAX_WORKERS).contains(&n) => Ok(n),
+        _ => Err(format!("expected a whole number of workers from 1 to {MAX_WORKERS}")),
+    }
 }
 
 fn default_threads() -> usize {
@@ -379,6 +390,7 @@ fn default_threads() -> usize {
         .and_then(|v| v.parse().ok())
         .filter(|&n: &usize| n > 0)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(MAX_WORKERS)
 }
 
 fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
@@ -402,22 +414,23 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     let bar = mctspo::progress::RunBar::new(steps, a.quiet);
     let summary = mctspo::algos::run(&spec, &bar)?;
     bar.finish();
-    println!(
-        "env_steps={} episodes={} best_return={} wall_s={:.3} record={}",
+    emit(&format!(
+        "env_steps={} real_env_steps={} episodes={} best_return={} wall_s={:.3} record={}",
         summary.env_steps,
+        summary.real_env_steps,
         summary.episodes,
         summary.best_return,
         summary.wall_s,
         summary.json_path.display()
-    );
+    ));
     Ok(ExitCode::SUCCESS)
 }
 
 fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
     let r = mctspo::algos::replay(&a.file)?;
-    println!("return={}", r.ret);
+    emit(&format!("return={}", r.ret));
     if let Some(m) = r.mean_policy_return {
-        println!("mean_policy_return={m}");
+        emit(&format!("mean_policy_return={m}"));
     }
     if r.ret == r.recorded {
         Ok(ExitCode::SUCCESS)
@@ -441,19 +454,24 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         count: a.count,
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
+    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    if let Some(i) = a.only {
+        if i >= runs.len() {
+            bail!("--only {i}: the sweep has runs 0..{}", runs.len() - 1);
+        }
+        if let Some((k, n)) = shard
+            && i % n != k
+        {
+            bail!("--only {i} is not in --shard {k}/{n}: the two select no run together");
+        }
+    }
     if a.dry_run || a.list {
         for r in &runs {
-            println!("{}", r.list_line());
+            emit(&r.list_line());
         }
-        println!("{}", sweep::total_line(&runs));
+        emit(&sweep::total_line(&runs));
         return Ok(ExitCode::SUCCESS);
     }
-    if let Some(i) = a.only
-        && i >= runs.len()
-    {
-        bail!("--only {i}: the sweep has runs 0..{}", runs.len() - 1);
-    }
-    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
     // The whole plan, before selecting, so every task of a sharded sweep writes the same.
     sweep::write_plan(&runs, &a.out)?;
     if let Some(i) = a.only {
@@ -463,22 +481,78 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         runs.retain(|r| r.index % n == i);
     }
     let jobs = a.jobs.unwrap_or_else(default_threads);
+    let held = if a.only.is_some() { sweep::HeldRuns::Wait } else { sweep::HeldRuns::Skip };
+    let state = std::sync::Arc::new(sweep::SweepState::default());
+    stop_on_signals(state.clone())?;
     let bar =
         mctspo::progress::SweepBar::new(!std::io::IsTerminal::is_terminal(&std::io::stderr()));
-    let summary = sweep::execute(&runs, jobs, &bar)?;
+    let summary = sweep::execute(&runs, jobs, held, &state, &bar)?;
     bar.finish();
-    println!(
-        "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0}",
+    emit(&format!(
+        "sweep ran={} skipped_complete={} held_elsewhere={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0}",
         summary.ran,
         summary.skipped_complete,
+        summary.held_elsewhere.len(),
         summary.failed.len(),
         summary.env_steps,
         summary.wall_s,
         summary.env_steps as f64 / summary.wall_s.max(1e-9)
-    );
+    ));
     if summary.failed.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {
-        bail!("{} run(s) failed: {}", summary.failed.len(), summary.failed.join("; "))
+        eprintln!("error: {} run(s) failed: {}", summary.failed.len(), summary.failed.join("; "));
+        Ok(ExitCode::from(1))
+    }
+}
+
+/// On SIGINT or SIGTERM a sweep starts no more runs: it says how far it got and which
+/// runs a resume will run again (their records say `running`, with the curve so far),
+/// and exits with 128 + the signal's number.
+fn stop_on_signals(state: std::sync::Arc<mctspo::sweep::SweepState>) -> Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
+        .context("cannot install the signal handlers")?;
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
+            let finished = state.finished.load(std::sync::atomic::Ordering::Relaxed);
+            let in_flight = state.in_flight.lock().map(|v| v.clone()).unwrap_or_default();
+            let rerun = if in_flight.is_empty() {
+                "none".to_string()
+            } else {
+                let indices: Vec<&str> =
+                    in_flight.iter().map(|(l, _)| l.split(' ').next().unwrap_or("?")).collect();
+                indices.join(",")
+            };
+            // The runs in flight are given up: free them for the resume at once.
+            for (_, claim) in &in_flight {
+                let _ = std::fs::remove_file(claim);
+            }
+            eprintln!(
+                "sweep: stopped by {name}: {finished} run(s) finished; in flight, rerun on resume: {rerun}"
+            );
+            std::process::exit(128 + sig);
+        }
+    });
+    Ok(())
+}
+
+/// Prints one line on stdout. A reader that has gone (`| head -1`) ends the program
+/// quietly with the status a process killed by SIGPIPE has, never a panic.
+fn emit(line: &str) {
+    emit_text(&format!("{line}\n"));
+}
+
+/// As [`emit`], for text that brings its own line ends.
+fn emit_text(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(141);
+        }
+        eprintln!("error: cannot write to stdout: {e}");
+        std::process::exit(2);
     }
 }

@@ -205,6 +205,10 @@ impl RunLocation {
     pub fn params_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".params.bin")
     }
+    /// The claim a process holds while it runs this run.
+    pub fn claim_path(&self, out: &Path) -> PathBuf {
+        self.file(out, ".claim")
+    }
     /// The record's path relative to the output directory, which a record found under
     /// a directory must end with.
     pub fn relative_json(&self) -> PathBuf {

@@ -29,6 +29,9 @@ pub enum SweepError {
     Bad(String),
 }
 
+/// The largest step budget a run accepts (as `run --steps`).
+pub const MAX_BUDGET: u64 = 1_000_000_000_000_000;
+
 /// One algorithm setting of a preset's grid.
 #[derive(Clone, Debug)]
 pub struct GridSetting {
@@ -213,6 +216,10 @@ impl PlannedRun {
         if record.config != planned.config {
             return ResumeState::Rerun("recorded with other settings".into());
         }
+        let csv = self.spec.location().csv_path(&self.spec.out);
+        if let Err(why) = curve_ends_at_record(&record, &csv) {
+            return ResumeState::Rerun(format!("damaged: {why}"));
+        }
         ResumeState::Complete
     }
 
@@ -220,6 +227,31 @@ impl PlannedRun {
     pub fn is_complete(&self) -> bool {
         self.resume_state() == ResumeState::Complete
     }
+}
+
+/// Whether a complete record's curve file ends at its final row: the header, then a last
+/// row with the record's env steps, episodes and best return.
+fn curve_ends_at_record(record: &RunRecord, csv: &Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let mut lines = text.lines();
+    if lines.next() != Some(crate::record::CSV_HEADER) {
+        return Err(format!("{} has no curve header", csv.display()));
+    }
+    let last = lines.last().ok_or_else(|| format!("{} has no rows", csv.display()))?;
+    let cells: Vec<&str> = last.split(',').collect();
+    let expected = [
+        record.env.clone(),
+        record.algo.name().to_string(),
+        record.config_label.clone(),
+        record.trial.to_string(),
+        record.env_steps.to_string(),
+        record.episodes.to_string(),
+        record.best_return.map_or(String::new(), |b| b.to_string()),
+    ];
+    if cells.len() != 8 || cells[..7] != expected {
+        return Err(format!("the last row of {} is not the record's final row", csv.display()));
+    }
+    Ok(())
 }
 
 /// What resume finds for a planned run.
@@ -270,6 +302,13 @@ pub fn plan(
     }
     let grids: Vec<(String, Vec<f64>)> =
         opts.params.iter().map(|p| parse_param_grid(p)).collect::<Result<_, _>>()?;
+    for (i, (key, _)) in grids.iter().enumerate() {
+        if grids[..i].iter().any(|(k, _)| k == key) {
+            return Err(SweepError::Bad(format!(
+                "--param {key} is given twice: list its values once, as {key}=V1,V2"
+            )));
+        }
+    }
     for (key, _) in &grids {
         let used = env_plans.iter().any(|p| {
             registry::find(p.env).is_ok_and(|s| s.all_params().iter().any(|q| q.name == key))
@@ -308,7 +347,17 @@ pub fn plan(
             let env = EnvConfig::new(ep.env, &variant, None)?;
             let horizon = env.horizon() as u64;
             let steps = match opts.scale {
-                Some(f) => ((ep.steps as f64 * f).ceil() as u64).max(horizon),
+                Some(f) => {
+                    let scaled = (ep.steps as f64 * f).ceil();
+                    if scaled > MAX_BUDGET as f64 {
+                        return Err(SweepError::Bad(format!(
+                            "--scale {f}: {}'s budget would be {scaled:e} env steps, more than the \
+                             largest budget, {MAX_BUDGET:e}",
+                            ep.env
+                        )));
+                    }
+                    (scaled as u64).max(horizon)
+                }
                 None => ep.steps,
             };
             for g in (preset.grid)(spec.family) {
@@ -380,6 +429,8 @@ pub trait SweepProgress: Sync {
 pub struct SweepSummary {
     pub ran: usize,
     pub skipped_complete: usize,
+    /// Runs another live process holds (its sweep will finish them).
+    pub held_elsewhere: Vec<String>,
     /// Runs whose record was there but did not count, with the reason.
     pub reruns: Vec<String>,
     pub failed: Vec<String>,
@@ -412,10 +463,33 @@ pub fn write_plan(runs: &[PlannedRun], out: &Path) -> Result<(), SweepError> {
     Ok(())
 }
 
+/// How a sweep treats runs that another process holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HeldRuns {
+    /// Skip them and say so (a whole sweep: the holder will finish them).
+    Skip,
+    /// Wait for the holder, then run what it left undone (`--only`: the caller's exit
+    /// status must say whether the run is done).
+    Wait,
+}
+
+/// What the sweep's workers share: for the progress line on a signal.
+#[derive(Debug, Default)]
+pub struct SweepState {
+    pub finished: AtomicUsize,
+    /// The `--list` lines of the runs in flight, with the claim each holds.
+    pub in_flight: Mutex<Vec<(String, PathBuf)>>,
+}
+
 /// Runs every run not yet complete on `jobs` workers (one run per worker at a time).
+/// Each run is claimed first (see [`crate::claim`]), so processes sharing the output
+/// directory never run one run twice; whether it is still to do is decided under the
+/// claim.
 pub fn execute(
     runs: &[PlannedRun],
     jobs: usize,
+    held: HeldRuns,
+    state: &SweepState,
     progress: &dyn SweepProgress,
 ) -> Result<SweepSummary, SweepError> {
     let mut todo: Vec<&PlannedRun> = Vec::new();
@@ -432,18 +506,61 @@ pub fn execute(
             }
         }
     }
-    let skipped = runs.len() - todo.len();
+    let mut skipped = runs.len() - todo.len();
     progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());
     let next = AtomicUsize::new(0);
     let failed = Mutex::new(Vec::new());
+    let held_elsewhere = Mutex::new(Vec::new());
+    let done_meanwhile = AtomicUsize::new(0);
+    let ran = AtomicUsize::new(0);
     let steps = AtomicU64::new(0);
+    let heartbeat = crate::claim::Heartbeat::default();
+    let workers_left = AtomicUsize::new(jobs.max(1).min(todo.len().max(1)));
     let started = std::time::Instant::now();
     std::thread::scope(|scope| {
-        for _ in 0..jobs.max(1).min(todo.len().max(1)) {
+        scope.spawn(|| {
+            let tick = std::time::Duration::from_millis(200);
+            let mut since = std::time::Duration::ZERO;
+            while workers_left.load(Ordering::Acquire) > 0 {
+                std::thread::sleep(tick);
+                since += tick;
+                if since >= crate::claim::HEARTBEAT {
+                    heartbeat.beat();
+                    since = std::time::Duration::ZERO;
+                }
+            }
+        });
+        for _ in 0..workers_left.load(Ordering::Acquire) {
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(run) = todo.get(i) else { break };
+                    let claim = match claim_run(run, held) {
+                        Ok(Claimed::Yes(c)) => c,
+                        Ok(Claimed::Elsewhere(holder)) => {
+                            let line = format!("held elsewhere ({holder}) {}", run.list_line());
+                            progress.note(&line);
+                            held_elsewhere.lock().expect("no panics under the lock").push(line);
+                            continue;
+                        }
+                        Ok(Claimed::DoneMeanwhile) => {
+                            done_meanwhile.fetch_add(1, Ordering::Relaxed);
+                            continue;
+                        }
+                        Err(e) => {
+                            let msg = format!("FAILED {}: cannot claim it: {e}", run.list_line());
+                            progress.run_finished(&msg);
+                            failed.lock().expect("no panics under the lock").push(msg);
+                            continue;
+                        }
+                    };
+                    heartbeat.hold(&claim);
+                    state
+                        .in_flight
+                        .lock()
+                        .expect("no panics under the lock")
+                        .push((run.list_line(), claim.path().to_path_buf()));
+                    ran.fetch_add(1, Ordering::Relaxed);
                     let rp = RunProgress { sweep: progress, last: AtomicU64::new(0) };
                     let line = match crate::algos::run(&run.spec, &rp) {
                         Ok(s) => {
@@ -458,26 +575,65 @@ pub fn execute(
                         }
                         Err(e) => {
                             let msg = format!("FAILED {}: {e}", run.list_line());
-                            failed
-                                .lock()
-                                .expect("no worker panics holding the lock")
-                                .push(msg.clone());
+                            failed.lock().expect("no panics under the lock").push(msg.clone());
                             msg
                         }
                     };
+                    heartbeat.release(&claim);
+                    drop(claim);
+                    state
+                        .in_flight
+                        .lock()
+                        .expect("no panics under the lock")
+                        .retain(|(l, _)| *l != run.list_line());
+                    state.finished.fetch_add(1, Ordering::Relaxed);
                     progress.run_finished(&line);
                 }
+                workers_left.fetch_sub(1, Ordering::AcqRel);
             });
         }
     });
+    skipped += done_meanwhile.into_inner();
     Ok(SweepSummary {
-        ran: todo.len(),
+        ran: ran.into_inner(),
         skipped_complete: skipped,
+        held_elsewhere: held_elsewhere.into_inner().expect("workers done"),
         reruns,
         failed: failed.into_inner().expect("workers done"),
         env_steps: steps.into_inner(),
         wall_s: started.elapsed().as_secs_f64(),
     })
+}
+
+enum Claimed {
+    Yes(crate::claim::Claim),
+    Elsewhere(String),
+    /// Another process finished it between planning and claiming.
+    DoneMeanwhile,
+}
+
+/// Claims `run`; under the claim, looks again whether it is still to do.
+fn claim_run(run: &PlannedRun, held: HeldRuns) -> std::io::Result<Claimed> {
+    use crate::claim::{ClaimOutcome, try_claim};
+    let path = run.spec.location().claim_path(&run.spec.out);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    loop {
+        match try_claim(&path)? {
+            ClaimOutcome::Claimed(c) => {
+                return Ok(if run.is_complete() {
+                    Claimed::DoneMeanwhile
+                } else {
+                    Claimed::Yes(c)
+                });
+            }
+            ClaimOutcome::HeldElsewhere { holder } => match held {
+                HeldRuns::Skip => return Ok(Claimed::Elsewhere(holder)),
+                HeldRuns::Wait => std::thread::sleep(std::time::Duration::from_secs(1)),
+            },
+        }
+    }
 }
 
 #[cfg(test)]

@@ -10,6 +10,12 @@ pub enum EnvError {
     UnknownParam { env: String, key: String, known: String },
     #[error("parameter {key}={value} of env `{env}` is out of range: expected {expected}")]
     ParamOutOfRange { env: String, key: String, value: f64, expected: String },
+    #[error("--param {arg}: expected KEY=VALUE, such as power=0.002")]
+    ParamSyntax { arg: String },
+    #[error("--param {key}={text}: `{text}` is not a number")]
+    ParamNotANumber { key: String, text: String },
+    #[error("--param {key} is given twice ({first} and {second})")]
+    ParamRepeated { key: String, first: f64, second: f64 },
     #[error("`--model` is only for MuJoCo tasks, not `{env}`")]
     ModelNotSupported { env: String },
     #[error("could not load model: {0}")]

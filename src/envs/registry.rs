@@ -161,9 +161,13 @@ impl EnvConfig {
         params: &[String],
         model: Option<PathBuf>,
     ) -> Result<Self, EnvError> {
-        let mut parsed = Vec::with_capacity(params.len());
+        let mut parsed: Vec<(String, f64)> = Vec::with_capacity(params.len());
         for kv in params {
-            parsed.push(parse_param(name, kv)?);
+            let (key, value) = parse_param(name, kv)?;
+            if let Some((_, first)) = parsed.iter().find(|(k, _)| *k == key) {
+                return Err(EnvError::ParamRepeated { key, first: *first, second: value });
+            }
+            parsed.push((key, value));
         }
         Self::new(name, &parsed, model)
     }
@@ -206,16 +210,16 @@ impl EnvConfig {
 }
 
 /// Parses one `KEY=VALUE` env parameter.
-pub fn parse_param(env: &str, kv: &str) -> Result<(String, f64), EnvError> {
-    let bad = || EnvError::ParamOutOfRange {
-        env: env.to_string(),
-        key: kv.to_string(),
-        value: f64::NAN,
-        expected: "KEY=VALUE with a number".to_string(),
+pub fn parse_param(_env: &str, kv: &str) -> Result<(String, f64), EnvError> {
+    let Some((k, v)) = kv.split_once('=').filter(|(k, _)| !k.trim().is_empty()) else {
+        return Err(EnvError::ParamSyntax { arg: kv.to_string() });
     };
-    let (k, v) = kv.split_once('=').ok_or_else(bad)?;
-    let v: f64 = v.trim().parse().map_err(|_| bad())?;
-    Ok((k.trim().to_string(), v))
+    let key = k.trim().to_string();
+    let value: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| EnvError::ParamNotANumber { key: key.clone(), text: v.to_string() })?;
+    Ok((key, value))
 }
 
 /// The `mctspo envs` listing: one line per task.

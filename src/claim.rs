@@ -1,0 +1,223 @@
+//! Run claims: two processes never run the same run at once, on one machine or on nodes
+//! that share the output file system.
+//!
+//! Before a run starts, its process creates `trial-<k>.claim` beside the record with an
+//! exclusive create (`O_EXCL`), which exactly one creator wins. The holder refreshes the
+//! claim's modification time every [`HEARTBEAT`] while the run goes on and removes it
+//! when the run ends. A claim whose time is older than [`STALE_AFTER`] belongs to a holder
+//! that died (SIGKILL, a lost node) and may be taken over, by one taker at a time; so may
+//! one whose holder was a process of this host that is no longer running.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, SystemTime};
+
+/// How often a holder refreshes its claims.
+pub const HEARTBEAT: Duration = Duration::from_secs(10);
+/// How long a claim may go unrefreshed before it counts as abandoned.
+pub const STALE_AFTER: Duration = Duration::from_secs(60);
+
+/// What an attempt to claim a run found.
+#[derive(Debug)]
+pub enum ClaimOutcome {
+    /// This process now holds the run.
+    Claimed(Claim),
+    /// A live holder has it; its claim file says who.
+    HeldElsewhere { holder: String },
+}
+
+/// A held claim; dropping it releases the run.
+#[derive(Debug)]
+pub struct Claim {
+    path: PathBuf,
+}
+
+impl Claim {
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Marks the holder alive.
+    pub fn refresh(&self) {
+        if let Ok(f) = OpenOptions::new().write(true).open(&self.path) {
+            let _ = f.set_modified(SystemTime::now());
+        }
+    }
+}
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        let _ = fs::remove_file(&self.path);
+    }
+}
+
+/// Who this process is, as a claim file states it.
+fn holder_line() -> String {
+    let host =
+        fs::read_to_string("/etc/hostname").map(|h| h.trim().to_string()).unwrap_or_default();
+    format!("pid={} host={}\n", std::process::id(), if host.is_empty() { "?" } else { &host })
+}
+
+/// Whether the claim's holder is a process of this host that no longer runs (a sweep
+/// killed with SIGKILL): then the claim is abandoned at once, not after [`STALE_AFTER`].
+fn holder_is_gone(path: &Path) -> bool {
+    let Ok(text) = fs::read_to_string(path) else { return false };
+    let field =
+        |key: &str| text.split_whitespace().find_map(|kv| kv.strip_prefix(key)).map(str::to_string);
+    let (Some(pid), Some(host)) = (field("pid="), field("host=")) else { return false };
+    let this_host = holder_line();
+    let same_host = this_host.split_whitespace().any(|kv| kv == format!("host={host}"));
+    same_host
+        && pid.parse::<u32>().is_ok()
+        && Path::new("/proc/self").exists()
+        && !Path::new("/proc").join(&pid).exists()
+}
+
+fn is_stale(path: &Path, stale_after: Duration) -> bool {
+    if holder_is_gone(path) {
+        return true;
+    }
+    let Ok(meta) = fs::metadata(path) else { return false };
+    let Ok(modified) = meta.modified() else { return false };
+    SystemTime::now().duration_since(modified).is_ok_and(|age| age > stale_after)
+}
+
+/// Tries to claim the run whose claim file is `path` (its directory must exist).
+pub fn try_claim(path: &Path) -> std::io::Result<ClaimOutcome> {
+    try_claim_with(path, STALE_AFTER)
+}
+
+/// [`try_claim`] with another staleness limit (tests).
+pub fn try_claim_with(path: &Path, stale_after: Duration) -> std::io::Result<ClaimOutcome> {
+    let held = |path: &Path| {
+        let holder = fs::read_to_string(path).unwrap_or_default().trim().to_string();
+        Ok(ClaimOutcome::HeldElsewhere { holder })
+    };
+    match create_claim(path)? {
+        Some(claim) => return Ok(ClaimOutcome::Claimed(claim)),
+        None if !is_stale(path, stale_after) => return held(path),
+        None => {}
+    }
+    // Abandoned. Only the process holding `<claim>.takeover` may remove it, and it looks
+    // again under that lock, so a claim made meanwhile by another taker is never removed.
+    let mut lock = path.as_os_str().to_owned();
+    lock.push(".takeover");
+    let lock = PathBuf::from(lock);
+    match OpenOptions::new().write(true).create_new(true).open(&lock) {
+        Ok(_) => {
+            let outcome = (|| {
+                if is_stale(path, stale_after) {
+                    let _ = fs::remove_file(path);
+                }
+                match create_claim(path)? {
+                    Some(claim) => Ok(ClaimOutcome::Claimed(claim)),
+                    None => held(path),
+                }
+            })();
+            let _ = fs::remove_file(&lock);
+            outcome
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            // A taker that died between lock and release leaves the lock behind.
+            if is_stale(&lock, stale_after) {
+                let _ = fs::remove_file(&lock);
+            }
+            held(path)
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Creates the claim file exclusively; `None` when it exists.
+fn create_claim(path: &Path) -> std::io::Result<Option<Claim>> {
+    match OpenOptions::new().write(true).create_new(true).open(path) {
+        Ok(mut f) => {
+            f.write_all(holder_line().as_bytes())?;
+            Ok(Some(Claim { path: path.to_path_buf() }))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+/// Keeps the claims a process holds alive: every [`HEARTBEAT`], each registered claim
+/// file gets a fresh modification time.
+#[derive(Default)]
+pub struct Heartbeat {
+    held: std::sync::Mutex<Vec<PathBuf>>,
+}
+
+impl Heartbeat {
+    pub fn hold(&self, claim: &Claim) {
+        self.held.lock().expect("heartbeat lock").push(claim.path.clone());
+    }
+    pub fn release(&self, claim: &Claim) {
+        self.held.lock().expect("heartbeat lock").retain(|p| p != &claim.path);
+    }
+    /// Refreshes every held claim once.
+    pub fn beat(&self) {
+        for p in self.held.lock().expect("heartbeat lock").iter() {
+            if let Ok(f) = File::options().write(true).open(p) {
+                let _ = f.set_modified(SystemTime::now());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_claimant_wins_and_release_frees_the_run() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("trial-0.claim");
+        let ClaimOutcome::Claimed(c) = try_claim(&p).unwrap() else { panic!("first claim") };
+        assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::HeldElsewhere { .. }));
+        drop(c);
+        assert!(!p.exists());
+        assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::Claimed(_)));
+    }
+
+    #[test]
+    fn an_abandoned_claim_is_taken_over_by_exactly_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("trial-0.claim");
+        fs::write(&p, "pid=1 host=gone\n").unwrap();
+        let old = SystemTime::now() - Duration::from_secs(3600);
+        File::options().write(true).open(&p).unwrap().set_modified(old).unwrap();
+        let winners = std::thread::scope(|s| {
+            let hs: Vec<_> = (0..8).map(|_| s.spawn(|| try_claim(&p).unwrap())).collect();
+            let outcomes: Vec<ClaimOutcome> = hs.into_iter().map(|h| h.join().unwrap()).collect();
+            outcomes.iter().filter(|o| matches!(o, ClaimOutcome::Claimed(_))).count()
+        });
+        assert_eq!(winners, 1);
+    }
+
+    #[test]
+    fn a_claim_of_a_dead_local_process_is_abandoned_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("trial-0.claim");
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let host = holder_line().split_whitespace().nth(1).unwrap().to_string();
+        fs::write(&p, format!("pid={dead} {host}\n")).unwrap();
+        assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::Claimed(_)));
+        // A live local holder keeps it.
+        fs::write(&p, format!("pid={} {host}\n", std::process::id())).unwrap();
+        assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::HeldElsewhere { .. }));
+    }
+
+    #[test]
+    fn a_refreshed_claim_stays_held() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("trial-0.claim");
+        let ClaimOutcome::Claimed(c) = try_claim(&p).unwrap() else { panic!() };
+        let old = SystemTime::now() - Duration::from_secs(3600);
+        File::options().write(true).open(&p).unwrap().set_modified(old).unwrap();
+        c.refresh();
+        assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::HeldElsewhere { .. }));
+    }
+}

@@ -1,0 +1,421 @@
+//! Nothing lost, nothing misleading. Pins what a hostile but realistic user found:
+//! concurrent sweeps into one directory never run a run twice and end with the files of
+//! an uninterrupted sweep; a damaged run is rerun on resume; a closed pipe ends quietly;
+//! sizes that cannot fit and malformed values are refused before anything is written;
+//! SIGTERM stops a sweep with one line and leaves records that show their progress.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use mctspo::record::{RunRecord, Status};
+
+fn mctspo() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mctspo"))
+}
+
+fn run(args: &[&str]) -> Output {
+    mctspo().args(args).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Every curve under `dir`, relative path -> content without the wall-clock column.
+fn curves(dir: &Path) -> Vec<(PathBuf, String)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "csv") {
+                let text: String = std::fs::read_to_string(&p)
+                    .unwrap()
+                    .lines()
+                    .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
+                    .collect();
+                out.push((p.strip_prefix(dir).unwrap().to_path_buf(), text));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn leftovers(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if p.is_dir() {
+                stack.push(p);
+            } else if name.ends_with(".claim")
+                || name.ends_with(".tmp")
+                || name.contains(".takeover")
+            {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+const SMALL: [&str; 13] = [
+    "sweep",
+    "--preset",
+    "quick",
+    "--envs",
+    "mountain-car",
+    "--algos",
+    "mctspo,deep-ga",
+    "--trials",
+    "3",
+    "--scale",
+    "0.01",
+    "--jobs",
+    "1",
+];
+
+#[test]
+fn concurrent_sweeps_into_one_directory_run_each_run_once() {
+    let reference = tempfile::tempdir().unwrap();
+    let o = mctspo().args(SMALL).args(["--out", s(reference.path())]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let want = curves(reference.path());
+    assert_eq!(want.len(), 6);
+    for _round in 0..4 {
+        let dir = tempfile::tempdir().unwrap();
+        let children: Vec<_> = (0..3)
+            .map(|_| {
+                mctspo()
+                    .args(SMALL)
+                    .args(["--out", s(dir.path())])
+                    .stdout(Stdio::piped())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        let mut ran = 0;
+        for c in children {
+            let o = c.wait_with_output().unwrap();
+            assert!(o.status.success(), "{}", stderr(&o));
+            let line = String::from_utf8(o.stdout).unwrap();
+            let n: usize = line
+                .split_whitespace()
+                .find_map(|kv| kv.strip_prefix("ran="))
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("no ran= in {line}"));
+            ran += n;
+        }
+        assert_eq!(ran, 6, "every run ran exactly once across the three sweeps");
+        assert_eq!(curves(dir.path()), want);
+        assert!(leftovers(dir.path()).is_empty(), "{:?}", leftovers(dir.path()));
+        let o = run(&["plot", s(dir.path()), "--out", s(&dir.path().join("p.svg"))]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_complete_record_beside_a_damaged_curve_is_rerun() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "sweep",
+        "--preset",
+        "quick",
+        "--envs",
+        "mountain-car",
+        "--algos",
+        "deep-ga",
+        "--trials",
+        "1",
+        "--scale",
+        "0.01",
+    ];
+    let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = dir.path().join("mountain-car/deep-ga-p100/trial-0.csv");
+    let whole = std::fs::read_to_string(&csv).unwrap();
+    std::fs::write(&csv, "env,algo,config,trial,env_steps,episodes,best_return,wall_s\n").unwrap();
+    let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("damaged"), "says why it reruns: {}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("ran=1"));
+    let strip = |t: &str| -> String {
+        t.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
+    };
+    assert_eq!(strip(&std::fs::read_to_string(&csv).unwrap()), strip(&whole));
+}
+
+#[test]
+fn a_complete_run_of_another_count_is_rerun_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let one = |count: &str| {
+        run(&[
+            "sweep",
+            "--preset",
+            "quick",
+            "--envs",
+            "acrobot",
+            "--algos",
+            "trpo",
+            "--trials",
+            "1",
+            "--scale",
+            "0.002",
+            "--count",
+            count,
+            "--out",
+            s(&out),
+        ])
+    };
+    assert!(one("nominal").status.success());
+    // A record at the planned path, complete, but written with another count.
+    let json = out.join("acrobot/trpo-kl0.1/trial-0.json");
+    let mut r = RunRecord::read(&json).unwrap();
+    r.count = mctspo::record::Count::Real;
+    std::fs::write(&json, r.to_json_pretty()).unwrap();
+    let o = one("nominal");
+    assert!(o.status.success());
+    assert!(
+        stderr(&o).contains("recorded with --count real, planned --count nominal"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::record::Count::Nominal);
+}
+
+#[test]
+fn a_closed_pipe_ends_the_listing_quietly() {
+    let mut child = mctspo()
+        .args(["sweep", "--preset", "table1", "--list", "--out", "/nonexistent"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    // The reader is gone (as with `| head -1`).
+    let o = child.wait_with_output().unwrap();
+    assert!(first.starts_with("0 env=acrobot"));
+    assert_ne!(o.status.code(), Some(101), "no panic");
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}
+
+/// Bad input: exit 2, one `error:` line naming the problem, and nothing written.
+#[test]
+fn sizes_and_values_that_make_no_sense_are_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    let o = s(&out);
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "run",
+                "--env",
+                "acrobot",
+                "--algo",
+                "mctspo",
+                "--n-ca",
+                "100000000000",
+                "--out",
+                o,
+            ],
+            "[1, 1024]",
+        ),
+        (
+            vec![
+                "run",
+                "--env",
+                "acrobot",
+                "--algo",
+                "deep-ga",
+                "--population",
+                "10000000000",
+                "--out",
+                o,
+            ],
+            "[2, 1000000]",
+        ),
+        (
+            vec!["run", "--env", "acrobot", "--algo", "mctspo", "--threads", "10000", "--out", o],
+            "from 1 to 1024",
+        ),
+        (
+            vec!["run", "--env", "acrobot", "--algo", "mctspo", "--threads", "0", "--out", o],
+            "from 1 to 1024",
+        ),
+        (vec!["sweep", "--preset", "quick", "--jobs", "0", "--out", o], "from 1 to 1024"),
+        (
+            vec!["sweep", "--preset", "quick", "--scale", "1e30", "--dry-run", "--out", o],
+            "more than the largest budget",
+        ),
+        (
+            vec!["run", "--env", "acrobot", "--algo", "mctspo", "--steps", "1e16", "--out", o],
+            "--steps 1e16",
+        ),
+        (
+            vec![
+                "run",
+                "--env",
+                "mountain-car",
+                "--algo",
+                "mctspo",
+                "--param",
+                "y_goal",
+                "--out",
+                o,
+            ],
+            "--param y_goal: expected KEY=VALUE",
+        ),
+        (
+            vec![
+                "run",
+                "--env",
+                "mountain-car",
+                "--algo",
+                "mctspo",
+                "--param",
+                "power=abc",
+                "--out",
+                o,
+            ],
+            "`abc` is not a number",
+        ),
+        (
+            vec![
+                "run",
+                "--env",
+                "mountain-car",
+                "--algo",
+                "mctspo",
+                "--param",
+                "power=0.002",
+                "--param",
+                "power=0.003",
+                "--out",
+                o,
+            ],
+            "given twice",
+        ),
+        (
+            vec![
+                "sweep",
+                "--preset",
+                "quick",
+                "--param",
+                "power=0.002",
+                "--param",
+                "power=0.003",
+                "--dry-run",
+                "--out",
+                o,
+            ],
+            "given twice",
+        ),
+        (
+            vec!["sweep", "--preset", "quick", "--shard", "3/2", "--dry-run", "--out", o],
+            "--shard 3/2",
+        ),
+        (
+            vec!["sweep", "--preset", "quick", "--only", "0", "--shard", "1/2", "--out", o],
+            "select no run together",
+        ),
+        (
+            vec!["run", "--env", "acrobot", "--algo", "mctspo", "--count", "sometimes", "--out", o],
+            "[possible values: nominal, real]",
+        ),
+    ];
+    for (args, says) in cases {
+        let r = run(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        let err = stderr(&r);
+        assert!(err.starts_with("error:"), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?} should say {says}: {err}");
+        assert!(!out.exists(), "{args:?} wrote into --out");
+    }
+}
+
+#[test]
+fn a_huge_setting_gives_a_short_label() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run(&[
+        "run",
+        "--env",
+        "acrobot",
+        "--algo",
+        "mctspo",
+        "--k",
+        "1e300",
+        "--c",
+        "1e308",
+        "--steps",
+        "300",
+        "--quiet",
+        "--out",
+        s(dir.path()),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(dir.path().join("acrobot/mctspo-k1e300_a0.5_c1e308/trial-0.json").exists());
+}
+
+#[test]
+fn sigterm_stops_a_sweep_with_one_line_and_progress_in_its_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let child = mctspo()
+        .args([
+            "sweep",
+            "--preset",
+            "quick",
+            "--envs",
+            "acrobot",
+            "--algos",
+            "mctspo",
+            "--trials",
+            "2",
+            "--jobs",
+            "1",
+            "--out",
+            s(dir.path()),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let json = dir.path().join("acrobot/mctspo-k0.5_a0.5_c1.414/trial-0.json");
+    // Wait until the first run has recorded progress (its files are refreshed every 1%
+    // of the budget).
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        if let Ok(r) = RunRecord::read(&json)
+            && r.env_steps > 0
+        {
+            break;
+        }
+        assert!(Instant::now() < deadline, "no progress recorded");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let pid = child.id().to_string();
+    assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
+    let err = stderr(&o);
+    let line = err.lines().find(|l| l.contains("stopped by SIGTERM")).expect(&err);
+    assert!(line.contains("0 run(s) finished") && line.contains("rerun on resume: 0"), "{line}");
+    let r = RunRecord::read(&json).unwrap();
+    assert_eq!(r.status, Status::Running);
+    assert!(r.env_steps > 0 && r.env_steps < r.budget);
+    let csv = std::fs::read_to_string(json.with_extension("csv")).unwrap();
+    assert!(csv.lines().count() > 1, "the curve so far is in the file");
+}
