@@ -1,66 +1,78 @@
-<!-- HalfCheetah for mctspo (MuJoCo 2.2): geometry, stiffness/damping, joint ranges and
-     total mass (14 kg) of gym's MuJoCo-native half_cheetah; driven as Roboschool's
-     (power 0.9 x power_coef 120, 90, 60, 140, 60, 30 = 108, 81, 54, 126, 54, 27 N m),
-     timestep 0.0165/4 s, gravity 9.8, Euler. Actuators in Roboschool's joint order:
-     bthigh, bshin, bfoot, fthigh, fshin, ffoot. -->
+<!-- HalfCheetah for mctspo (MuJoCo 2.2): Roboschool's half_cheetah.xml as Bullet's MJCF
+     importer built it. The rules are those of the upstream importer (bullet3's
+     BulletMJCFImporter); the Bullet fork Roboschool was built against could not be read.
+     - Geometry and joint ranges are Roboschool's: gym's cheetah with fthigh -1.5..0.8,
+       fshin -1.2..1.1 and ffoot -3.1..-0.3 rad.
+     - Mass: the importer reads neither settotalmass nor density and gives each body
+       1000 kg/m^3 x its geoms' volume, MuJoCo's default density, so neither is set here.
+       Roboschool gives bfoot and ffoot an explicit <inertial mass="10"/>, which replaces
+       their geoms' mass. That element has no pos (MuJoCo requires one) and no inertia.
+       Choice: each foot's 10 kg is written as its geom's mass, so MuJoCo puts the centre
+       of mass at the foot capsule's centre with the capsule's inertia scaled to 10 kg,
+       the same rule as every other body here. (The upstream importer would put these
+       two bodies' centre of mass at the body origin, the ankle joint, as it does for
+       every body whose geoms are placed by pos rather than fromto; its inertias are
+       Bullet's own. MuJoCo's rule is kept for all bodies alike.)
+     - The importer ignores joint armature, damping and stiffness: none here (gym's
+       cheetah stands on stiffness 240/180/120/180/120/60).
+     - Friction (a choice): Bullet multiplies the two bodies' frictions; Roboschool's
+       geoms and its ground plane both say 0.8, so robot geoms and floor carry
+       0.8 x 0.8 = 0.64 (MuJoCo takes the larger of the two, which is then 0.64).
+     - Kept from Roboschool's XML for MuJoCo's own contact and limit model (Bullet does
+       not read them): condim 3, solimp, solref, solimplimit, solreflimit, and
+       conaffinity 0 on the robot (no self-collision; only the floor collides with it).
+     - Driven as Roboschool's (power 0.9 x power_coef 120, 90, 60, 140, 60, 30 = 108, 81,
+       54, 126, 54, 27 N m), timestep 0.0165/4 s, gravity 9.8, Euler. Actuators in
+       Roboschool's joint order: bthigh, bshin, bfoot, fthigh, fshin, ffoot. -->
 <mujoco model="half_cheetah">
-  <compiler angle="radian" inertiafromgeom="true" settotalmass="14"/>
+  <compiler angle="radian" inertiafromgeom="true"/>
   <option timestep="0.004125" gravity="0 0 -9.8" integrator="Euler"/>
   <size njmax="100" nconmax="25"/>
   <default>
-    <joint armature="0.1" damping="0.01" limited="true" solimplimit="0 0.8 0.03"
-           solreflimit="0.02 1" stiffness="8"/>
-    <geom contype="1" conaffinity="0" condim="3" friction="0.4 0.1 0.1" solimp="0.0 0.8 0.01"
+    <joint armature="0" damping="0" stiffness="0" limited="true" solimplimit="0 0.8 0.03"
+           solreflimit="0.02 1"/>
+    <geom contype="1" conaffinity="0" condim="3" friction="0.64 0.1 0.1" solimp="0.0 0.8 0.01"
           solref="0.02 1" rgba="0.8 0.6 0.4 1"/>
     <motor ctrllimited="true" ctrlrange="-1 1"/>
   </default>
   <worldbody>
     <light directional="true" pos="0 0 3" dir="0 0 -1"/>
     <geom name="floor" type="plane" pos="0 0 0" size="40 40 40" conaffinity="1" condim="3"
-          rgba="0.8 0.9 0.8 1"/>
+          friction="0.64 0.1 0.1" rgba="0.8 0.9 0.8 1"/>
     <site name="target" type="sphere" pos="3 0 0" size="1" rgba="0.2 0.8 0.2 0.2"/>
     <body name="torso" pos="0 0 0.7">
-      <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" armature="0" damping="0"
-             stiffness="0" limited="false"/>
-      <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" armature="0" damping="0"
-             stiffness="0" limited="false"/>
-      <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 0" armature="0" damping="0"
-             stiffness="0" limited="false"/>
+      <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" limited="false"/>
+      <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" limited="false"/>
+      <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 0" limited="false"/>
       <geom name="torso_geom" type="capsule" fromto="-0.5 0 0 0.5 0 0" size="0.046"/>
       <geom name="head" type="capsule" pos="0.6 0 0.1" axisangle="0 1 0 0.87" size="0.046 0.15"/>
       <body name="bthigh" pos="-0.5 0 0">
-        <joint name="bthigh" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.52 1.05"
-               damping="6" stiffness="240"/>
+        <joint name="bthigh" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.52 1.05"/>
         <geom name="bthigh_geom" type="capsule" pos="0.1 0 -0.13" axisangle="0 1 0 -3.8"
               size="0.046 0.145"/>
         <body name="bshin" pos="0.16 0 -0.25">
-          <joint name="bshin" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.785 0.785"
-                 damping="4.5" stiffness="180"/>
+          <joint name="bshin" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.785 0.785"/>
           <geom name="bshin_geom" type="capsule" pos="-0.14 0 -0.07" axisangle="0 1 0 -2.03"
                 size="0.046 0.15"/>
           <body name="bfoot" pos="-0.28 0 -0.14">
-            <joint name="bfoot" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.4 0.785"
-                   damping="3" stiffness="120"/>
+            <joint name="bfoot" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.4 0.785"/>
             <geom name="bfoot_geom" type="capsule" pos="0.03 0 -0.097" axisangle="0 1 0 -0.27"
-                  size="0.046 0.094"/>
+                  size="0.046 0.094" mass="10"/>
           </body>
         </body>
       </body>
       <body name="fthigh" pos="0.5 0 0">
-        <joint name="fthigh" type="hinge" axis="0 1 0" pos="0 0 0" range="-1 0.7"
-               damping="4.5" stiffness="180"/>
+        <joint name="fthigh" type="hinge" axis="0 1 0" pos="0 0 0" range="-1.5 0.8"/>
         <geom name="fthigh_geom" type="capsule" pos="-0.07 0 -0.12" axisangle="0 1 0 0.52"
               size="0.046 0.133"/>
         <body name="fshin" pos="-0.14 0 -0.24">
-          <joint name="fshin" type="hinge" axis="0 1 0" pos="0 0 0" range="-1.2 0.87"
-                 damping="3" stiffness="120"/>
+          <joint name="fshin" type="hinge" axis="0 1 0" pos="0 0 0" range="-1.2 1.1"/>
           <geom name="fshin_geom" type="capsule" pos="0.065 0 -0.09" axisangle="0 1 0 -0.6"
                 size="0.046 0.106"/>
           <body name="ffoot" pos="0.13 0 -0.18">
-            <joint name="ffoot" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.5 0.5"
-                   damping="1.5" stiffness="60"/>
+            <joint name="ffoot" type="hinge" axis="0 1 0" pos="0 0 0" range="-3.1 -0.3"/>
             <geom name="ffoot_geom" type="capsule" pos="0.045 0 -0.07" axisangle="0 1 0 -0.6"
-                  size="0.046 0.07"/>
+                  size="0.046 0.07" mass="10"/>
           </body>
         </body>
       </body>

@@ -1,40 +1,53 @@
-<!-- Hopper for mctspo (MuJoCo 2.2): geometry, masses and joint ranges of gym's
-     MuJoCo-native hopper, written here in local coordinates; driven as Roboschool's
-     hopper (power 0.75 x power_coef 100 = 75 N m per joint), timestep 0.0165/4 s,
-     gravity 9.8, Euler. Actuators follow Roboschool's joint order: thigh, leg, foot. -->
+<!-- Hopper for mctspo (MuJoCo 2.2): Roboschool's hopper.xml as Bullet's MJCF importer
+     built it. The rules are those of the upstream importer (bullet3's
+     BulletMJCFImporter); the Bullet fork Roboschool was built against could not be read.
+     - Geometry, joints and ranges are Roboschool's: its XML has global coordinates with
+       every body pos deleted, so here every body sits at the origin and joints and
+       geoms carry their global positions (local and global coordinates coincide). The
+       root hinge ignore3 (here rooty) is at the world origin, not at the torso as in
+       gym's hopper; thigh, leg, foot hinges at z 1.05, 0.6, 0.1, ranges -150..0,
+       -150..0, -45..45 degrees.
+     - Mass: the importer gives each body 1000 kg/m^3 x its geoms' volume, which is also
+       MuJoCo's default density, so no density is set (total 15.82 kg, as gym's hopper).
+     - The importer ignores joint armature, damping and stiffness: none here.
+     - Friction (a choice): Bullet multiplies the two bodies' frictions; Roboschool's
+       geoms and its ground plane both say 0.8, so robot geoms and floor carry
+       0.8 x 0.8 = 0.64 (MuJoCo takes the larger of the two, which is then 0.64).
+     - Kept from Roboschool's XML for MuJoCo's own contact model (Bullet does not read
+       them): condim 1 on the robot (the floor's condim 3 wins), margin 0.001, solimp,
+       solref, contype/conaffinity 1.
+     - Driven as Roboschool's (power 0.75 x power_coef 100 = 75 N m per joint), timestep
+       0.0165/4 s, gravity 9.8, Euler. Actuators in Roboschool's joint order: thigh, leg,
+       foot. -->
 <mujoco model="hopper">
   <compiler angle="degree" inertiafromgeom="true"/>
   <option timestep="0.004125" gravity="0 0 -9.8" integrator="Euler"/>
   <size njmax="80" nconmax="20"/>
   <default>
-    <joint armature="1" damping="1" limited="true"/>
-    <geom contype="1" conaffinity="1" condim="1" margin="0.001"
+    <joint armature="0" damping="0" stiffness="0" limited="true"/>
+    <geom contype="1" conaffinity="1" condim="1" margin="0.001" friction="0.64 0.1 0.1"
           solimp="0.8 0.8 0.01" solref="0.02 1" rgba="0.8 0.6 0.4 1"/>
     <motor ctrllimited="true" ctrlrange="-1 1"/>
   </default>
   <worldbody>
     <light directional="true" pos="0 0 3" dir="0 0 -1"/>
     <geom name="floor" type="plane" pos="0 0 0" size="20 20 0.125" condim="3" conaffinity="1"
-          rgba="0.8 0.9 0.8 1"/>
+          friction="0.64 0.1 0.1" rgba="0.8 0.9 0.8 1"/>
     <site name="target" type="sphere" pos="3 0 0" size="1" rgba="0.2 0.8 0.2 0.2"/>
-    <body name="torso" pos="0 0 1.25">
-      <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" armature="0" damping="0"
-             stiffness="0" limited="false"/>
-      <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" ref="1.25" armature="0"
-             damping="0" stiffness="0" limited="false"/>
-      <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 0" armature="0" damping="0"
-             stiffness="0" limited="false"/>
-      <geom name="torso_geom" type="capsule" fromto="0 0 0.2 0 0 -0.2" size="0.05" friction="0.9"/>
-      <body name="thigh" pos="0 0 -0.2">
-        <joint name="thigh_joint" type="hinge" axis="0 -1 0" pos="0 0 0" range="-150 0"/>
-        <geom name="thigh_geom" type="capsule" fromto="0 0 0 0 0 -0.45" size="0.05" friction="0.9"/>
-        <body name="leg" pos="0 0 -0.45">
-          <joint name="leg_joint" type="hinge" axis="0 -1 0" pos="0 0 0" range="-150 0"/>
-          <geom name="leg_geom" type="capsule" fromto="0 0 0 0 0 -0.5" size="0.04" friction="0.9"/>
-          <body name="foot" pos="0 0 -0.5">
-            <joint name="foot_joint" type="hinge" axis="0 -1 0" pos="0 0 0" range="-45 45"/>
-            <geom name="foot_geom" type="capsule" fromto="-0.13 0 0 0.26 0 0" size="0.06"
-                  friction="2.0"/>
+    <body name="torso" pos="0 0 0">
+      <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" limited="false"/>
+      <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" ref="1.25" limited="false"/>
+      <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 0" limited="false"/>
+      <geom name="torso_geom" type="capsule" fromto="0 0 1.45 0 0 1.05" size="0.05"/>
+      <body name="thigh" pos="0 0 0">
+        <joint name="thigh_joint" type="hinge" axis="0 -1 0" pos="0 0 1.05" range="-150 0"/>
+        <geom name="thigh_geom" type="capsule" fromto="0 0 1.05 0 0 0.6" size="0.05"/>
+        <body name="leg" pos="0 0 0">
+          <joint name="leg_joint" type="hinge" axis="0 -1 0" pos="0 0 0.6" range="-150 0"/>
+          <geom name="leg_geom" type="capsule" fromto="0 0 0.6 0 0 0.1" size="0.04"/>
+          <body name="foot" pos="0 0 0">
+            <joint name="foot_joint" type="hinge" axis="0 -1 0" pos="0 0 0.1" range="-45 45"/>
+            <geom name="foot_geom" type="capsule" fromto="-0.13 0 0.1 0.26 0 0.1" size="0.06"/>
           </body>
         </body>
       </body>

@@ -1,9 +1,14 @@
-//! The three MJCF models against the facts of environments.md §5.3 (gym's MuJoCo-native
-//! robots) and the task decisions of design.md §2 (timestep, gravity, gears, order).
+//! The six MJCF models against the task's decisions (timestep 0.004125 s, gravity 9.8,
+//! Euler, Roboschool's torques as gears, actuators in Roboschool's joint order, the target
+//! site, small `<size>` limits), and the `-gym` bodies against the facts of gym's
+//! MuJoCo-native robots (masses as MuJoCo computes them from gym's XMLs, joint ranges):
+//! the bodies the three robots had before the defaults became Roboschool's.
 
 use std::f64::consts::PI;
 
-use mctspo::envs::mujoco::robots::{ANT, HALF_CHEETAH, HOPPER};
+use mctspo::envs::mujoco::robots::{
+    ANT, ANT_GYM, HALF_CHEETAH, HALF_CHEETAH_GYM, HOPPER, HOPPER_GYM,
+};
 use mctspo::envs::mujoco::{JointType, Model, ObjType, Robot};
 use mctspo::envs::{EnvConfig, registry};
 
@@ -23,12 +28,11 @@ fn close(a: f64, b: f64, tol: f64, what: &str) {
     assert!((a - b).abs() <= tol, "{what}: {a} vs {b}");
 }
 
-fn common(r: &Robot, nq: usize, nv: usize, nu: usize, total_mass: f64) {
+fn common(r: &Robot, nq: usize, nv: usize, nu: usize) {
     let m = r.embedded_model().unwrap();
     assert_eq!((m.nq(), m.nv(), m.nu()), (nq, nv, nu), "{} nq/nv/nu", r.name);
     assert_eq!(m.load_warning(), None, "{} loads with a warning", r.name);
-    close(m.body_mass().iter().sum(), total_mass, 1e-4, "total mass");
-    // design.md §2: 0.0165 s per env step = 4 x 0.004125, gravity 9.8, Euler.
+    // 0.0165 s per env step = 4 x 0.004125, gravity 9.8, Euler.
     assert_eq!(m.timestep(), 0.004125);
     assert_eq!(m.gravity(), [0.0, 0.0, -9.8]);
     assert_eq!(m.integrator(), mujoco_sys::mjINT_EULER as i32);
@@ -49,7 +53,7 @@ fn common(r: &Robot, nq: usize, nv: usize, nu: usize, total_mass: f64) {
     for foot in r.feet {
         assert!(m.name2id(ObjType::Body, foot).is_some(), "foot {foot}");
     }
-    // Small <size> limits, so an mjData stays small (rust-notes §1.7.7).
+    // Small <size> limits, so an mjData stays small (MuJoCo's defaults make it megabytes).
     let (njmax, nconmax) = m.size_limits();
     assert!(njmax <= 200 && nconmax <= 50, "{njmax} {nconmax}");
     // The registry agrees with the model.
@@ -64,10 +68,14 @@ fn common(r: &Robot, nq: usize, nv: usize, nu: usize, total_mass: f64) {
 
 #[test]
 fn dims() {
+    for (r, g) in [(&HOPPER, &HOPPER_GYM), (&HALF_CHEETAH, &HALF_CHEETAH_GYM), (&ANT, &ANT_GYM)] {
+        assert_eq!(g.name, format!("{}-gym", r.name));
+        assert_eq!((r.obs_dim(), r.act_dim()), (g.obs_dim(), g.act_dim()));
+    }
     assert_eq!((HOPPER.obs_dim(), HOPPER.act_dim()), (15, 3));
     assert_eq!((HALF_CHEETAH.obs_dim(), HALF_CHEETAH.act_dim()), (26, 6));
     assert_eq!((ANT.obs_dim(), ANT.act_dim()), (28, 8));
-    for name in ["hopper", "half-cheetah", "ant"] {
+    for name in ["hopper", "half-cheetah", "ant", "hopper-gym", "half-cheetah-gym", "ant-gym"] {
         let env = EnvConfig::new(name, &[], None).unwrap().build().unwrap();
         let spec = registry::find(name).unwrap();
         assert_eq!((env.obs_dim(), env.act_dim()), (spec.obs_dim, spec.act_dim));
@@ -75,9 +83,23 @@ fn dims() {
 }
 
 #[test]
-fn hopper_matches_gym_facts() {
-    common(&HOPPER, 6, 6, 3, 15.82);
-    let m = HOPPER.embedded_model().unwrap();
+fn every_model_follows_the_task_decisions() {
+    common(&HOPPER, 6, 6, 3);
+    common(&HALF_CHEETAH, 9, 9, 6);
+    common(&ANT, 15, 14, 8);
+    common(&HOPPER_GYM, 6, 6, 3);
+    common(&HALF_CHEETAH_GYM, 9, 9, 6);
+    common(&ANT_GYM, 15, 14, 8);
+}
+
+fn total_mass(r: &Robot) -> f64 {
+    r.embedded_model().unwrap().body_mass().iter().sum()
+}
+
+#[test]
+fn hopper_gym_matches_gym_facts() {
+    close(total_mass(&HOPPER_GYM), 15.82, 1e-4, "total mass");
+    let m = HOPPER_GYM.embedded_model().unwrap();
     for (b, mass) in
         [("torso", 3.665191), ("thigh", 4.057891), ("leg", 2.781357), ("foot", 5.315575)]
     {
@@ -94,9 +116,9 @@ fn hopper_matches_gym_facts() {
 }
 
 #[test]
-fn half_cheetah_matches_gym_facts() {
-    common(&HALF_CHEETAH, 9, 9, 6, 14.0);
-    let m = HALF_CHEETAH.embedded_model().unwrap();
+fn half_cheetah_gym_matches_gym_facts() {
+    close(total_mass(&HALF_CHEETAH_GYM), 14.0, 1e-4, "total mass");
+    let m = HALF_CHEETAH_GYM.embedded_model().unwrap();
     let table = [
         ("torso", 6.250209, None),
         ("bthigh", 1.543515, Some((-0.52, 1.05))),
@@ -115,9 +137,9 @@ fn half_cheetah_matches_gym_facts() {
 }
 
 #[test]
-fn ant_matches_gym_facts() {
-    common(&ANT, 15, 14, 8, 0.91088);
-    let m = ANT.embedded_model().unwrap();
+fn ant_gym_matches_gym_facts() {
+    close(total_mass(&ANT_GYM), 0.91088, 1e-4, "total mass");
+    let m = ANT_GYM.embedded_model().unwrap();
     close(body_mass(&m, "torso"), 0.327249, 1e-6, "torso");
     let legs = [
         ("front_left_leg", "aux_1", "front_left_foot", (30.0, 70.0)),

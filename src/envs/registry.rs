@@ -65,6 +65,9 @@ static ALL: &[&EnvSpec] = &[
     &super::mujoco::HOPPER_SPEC,
     &super::mujoco::HALF_CHEETAH_SPEC,
     &super::mujoco::ANT_SPEC,
+    &super::mujoco::HOPPER_GYM_SPEC,
+    &super::mujoco::HALF_CHEETAH_GYM_SPEC,
+    &super::mujoco::ANT_GYM_SPEC,
 ];
 
 pub fn all() -> &'static [&'static EnvSpec] {

@@ -6,8 +6,10 @@
 //!   [`MjError::Fatal`] (never "Press Enter", exit or MUJOCO_LOG.TXT), and each call
 //!   reports the warning counters that moved, including MuJoCo's silent NaN reset.
 //! - [`locomotion`]: the one task (Roboschool observation, MCTSPO sparse reward);
-//!   [`robots`]: Hopper, HalfCheetah and Ant as registry entries. Their MJCF files in
-//!   `models/` are embedded in the binary and loaded through an in-memory mjVFS.
+//!   [`robots`]: Hopper, HalfCheetah and Ant as registry entries, each with two bodies
+//!   (`models/*.xml`, Roboschool's robots as Bullet built them; `models/gym/*.xml`, gym's,
+//!   registered as `<robot>-gym`). The MJCF files are embedded in the binary and loaded
+//!   through an in-memory mjVFS.
 
 pub mod data;
 pub mod error;
@@ -19,4 +21,6 @@ pub use data::{Contact, Data, StepReport, Warning};
 pub use error::MjError;
 pub use locomotion::{Locomotion, Robot};
 pub use model::{JointType, Model, ObjType};
-pub use robots::{ANT_SPEC, HALF_CHEETAH_SPEC, HOPPER_SPEC};
+pub use robots::{
+    ANT_GYM_SPEC, ANT_SPEC, HALF_CHEETAH_GYM_SPEC, HALF_CHEETAH_SPEC, HOPPER_GYM_SPEC, HOPPER_SPEC,
+};

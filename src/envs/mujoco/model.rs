@@ -338,6 +338,27 @@ impl Model {
         let r = unsafe { slice(self.m().jnt_range, 2 * self.njnt()) };
         (r[2 * j], r[2 * j + 1])
     }
+    /// Position of joint `j`'s anchor in its body's frame.
+    pub fn jnt_pos(&self, j: usize) -> [f64; 3] {
+        // SAFETY: njnt x 3.
+        let p = unsafe { slice(self.m().jnt_pos, 3 * self.njnt()) };
+        [p[3 * j], p[3 * j + 1], p[3 * j + 2]]
+    }
+    /// Spring stiffness of each joint.
+    pub fn jnt_stiffness(&self) -> &[f64] {
+        // SAFETY: njnt x 1.
+        unsafe { slice(self.m().jnt_stiffness, self.njnt()) }
+    }
+    /// Viscous damping of each degree of freedom.
+    pub fn dof_damping(&self) -> &[f64] {
+        // SAFETY: nv x 1.
+        unsafe { slice(self.m().dof_damping, self.nv()) }
+    }
+    /// Armature (added rotor inertia) of each degree of freedom.
+    pub fn dof_armature(&self) -> &[f64] {
+        // SAFETY: nv x 1.
+        unsafe { slice(self.m().dof_armature, self.nv()) }
+    }
     pub fn geom_bodyid(&self) -> &[i32] {
         // SAFETY: ngeom x 1.
         unsafe { slice(self.m().geom_bodyid, self.ngeom()) }

@@ -1,53 +1,86 @@
 //! The three robots of the paper's MuJoCo tasks and their registry entries. Each is the
-//! same [`Locomotion`] task with its own facts (environments.md §4.2, design.md §2).
+//! same [`Locomotion`] task with its own facts: joints, feet, torques and fall rule.
+//!
+//! Every robot comes with two bodies, embedded from `models/`:
+//! - the default (`hopper`, `half-cheetah`, `ant`): Roboschool's robots as Bullet's MJCF
+//!   importer built them (`models/*.xml`);
+//! - the `-gym` variant: gym's MuJoCo-native bodies (`models/gym/*.xml`).
+//!
+//! Both share everything else, so a `-gym` task differs from its default only in the
+//! MJCF it loads.
 
 use std::sync::OnceLock;
 
 use super::locomotion::{AliveRule, Locomotion, Robot};
 use crate::envs::{Env, EnvConfig, EnvError, EnvSpec, Family, ParamSpec};
 
-pub static HOPPER: Robot = Robot {
-    name: "hopper",
-    file: "hopper.xml",
-    xml: include_str!("../../../models/hopper.xml"),
-    torso: "torso",
-    joints: &["thigh_joint", "leg_joint", "foot_joint"],
-    feet: &["foot"],
-    power: 0.75,
-    power_coef: &[100.0, 100.0, 100.0],
-    alive: AliveRule { min_z: Some(0.8), max_abs_pitch: Some(1.0), no_floor_contact: &[] },
-    cache: OnceLock::new(),
-};
+const fn hopper(name: &'static str, file: &'static str, xml: &'static str) -> Robot {
+    Robot {
+        name,
+        file,
+        xml,
+        torso: "torso",
+        joints: &["thigh_joint", "leg_joint", "foot_joint"],
+        feet: &["foot"],
+        power: 0.75,
+        power_coef: &[100.0, 100.0, 100.0],
+        alive: AliveRule { min_z: Some(0.8), max_abs_pitch: Some(1.0), no_floor_contact: &[] },
+        cache: OnceLock::new(),
+    }
+}
 
-pub static HALF_CHEETAH: Robot = Robot {
-    name: "half-cheetah",
-    file: "half_cheetah.xml",
-    xml: include_str!("../../../models/half_cheetah.xml"),
-    torso: "torso",
-    joints: &["bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot"],
-    feet: &["ffoot", "fshin", "fthigh", "bfoot", "bshin", "bthigh"],
-    power: 0.90,
-    power_coef: &[120.0, 90.0, 60.0, 140.0, 60.0, 30.0],
-    // Alive while |pitch| < 1 and none of fshin, fthigh, bshin, bthigh touches the floor.
-    alive: AliveRule { min_z: None, max_abs_pitch: Some(1.0), no_floor_contact: &[1, 2, 4, 5] },
-    cache: OnceLock::new(),
-};
+const fn half_cheetah(name: &'static str, file: &'static str, xml: &'static str) -> Robot {
+    Robot {
+        name,
+        file,
+        xml,
+        torso: "torso",
+        joints: &["bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot"],
+        feet: &["ffoot", "fshin", "fthigh", "bfoot", "bshin", "bthigh"],
+        power: 0.90,
+        power_coef: &[120.0, 90.0, 60.0, 140.0, 60.0, 30.0],
+        // Alive while |pitch| < 1 and none of fshin, fthigh, bshin, bthigh touches the floor.
+        alive: AliveRule { min_z: None, max_abs_pitch: Some(1.0), no_floor_contact: &[1, 2, 4, 5] },
+        cache: OnceLock::new(),
+    }
+}
 
-pub static ANT: Robot = Robot {
-    name: "ant",
-    file: "ant.xml",
-    xml: include_str!("../../../models/ant.xml"),
-    torso: "torso",
-    joints: &["hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3", "hip_4", "ankle_4"],
-    feet: &["front_left_foot", "front_right_foot", "left_back_foot", "right_back_foot"],
-    power: 2.5,
-    power_coef: &[100.0; 8],
-    alive: AliveRule { min_z: Some(0.26), max_abs_pitch: None, no_floor_contact: &[] },
-    cache: OnceLock::new(),
-};
+const fn ant(name: &'static str, file: &'static str, xml: &'static str) -> Robot {
+    Robot {
+        name,
+        file,
+        xml,
+        torso: "torso",
+        joints: &["hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3", "hip_4", "ankle_4"],
+        feet: &["front_left_foot", "front_right_foot", "left_back_foot", "right_back_foot"],
+        power: 2.5,
+        power_coef: &[100.0; 8],
+        alive: AliveRule { min_z: Some(0.26), max_abs_pitch: None, no_floor_contact: &[] },
+        cache: OnceLock::new(),
+    }
+}
+
+pub static HOPPER: Robot = hopper("hopper", "hopper.xml", include_str!("../../../models/hopper.xml"));
+pub static HALF_CHEETAH: Robot = half_cheetah(
+    "half-cheetah",
+    "half_cheetah.xml",
+    include_str!("../../../models/half_cheetah.xml"),
+);
+pub static ANT: Robot = ant("ant", "ant.xml", include_str!("../../../models/ant.xml"));
+
+pub static HOPPER_GYM: Robot =
+    hopper("hopper-gym", "gym_hopper.xml", include_str!("../../../models/gym/hopper.xml"));
+pub static HALF_CHEETAH_GYM: Robot = half_cheetah(
+    "half-cheetah-gym",
+    "gym_half_cheetah.xml",
+    include_str!("../../../models/gym/half_cheetah.xml"),
+);
+pub static ANT_GYM: Robot =
+    ant("ant-gym", "gym_ant.xml", include_str!("../../../models/gym/ant.xml"));
 
 /// Every robot, in registry order.
-pub static ROBOTS: [&Robot; 3] = [&HOPPER, &HALF_CHEETAH, &ANT];
+pub static ROBOTS: [&Robot; 6] =
+    [&HOPPER, &HALF_CHEETAH, &ANT, &HOPPER_GYM, &HALF_CHEETAH_GYM, &ANT_GYM];
 
 /// The robot behind a registry name.
 pub fn robot(name: &str) -> Option<&'static Robot> {
@@ -67,38 +100,31 @@ fn build(robot: &'static Robot, config: &EnvConfig) -> Result<Box<dyn Env>, EnvE
     Ok(Box::new(Locomotion::new(robot, config)?))
 }
 
-pub static HOPPER_SPEC: EnvSpec = EnvSpec {
-    name: "hopper",
-    obs_dim: 15,
-    act_dim: 3,
-    horizon: 500,
-    family: Family::Mujoco,
-    params: PARAMS,
-    accepts_model: true,
-    build: |c| build(&HOPPER, c),
-};
+const fn spec(
+    name: &'static str,
+    obs_dim: usize,
+    act_dim: usize,
+    build: fn(&EnvConfig) -> Result<Box<dyn Env>, EnvError>,
+) -> EnvSpec {
+    EnvSpec {
+        name,
+        obs_dim,
+        act_dim,
+        horizon: 500,
+        family: Family::Mujoco,
+        params: PARAMS,
+        accepts_model: true,
+        build,
+    }
+}
 
-pub static HALF_CHEETAH_SPEC: EnvSpec = EnvSpec {
-    name: "half-cheetah",
-    obs_dim: 26,
-    act_dim: 6,
-    horizon: 500,
-    family: Family::Mujoco,
-    params: PARAMS,
-    accepts_model: true,
-    build: |c| build(&HALF_CHEETAH, c),
-};
-
-pub static ANT_SPEC: EnvSpec = EnvSpec {
-    name: "ant",
-    obs_dim: 28,
-    act_dim: 8,
-    horizon: 500,
-    family: Family::Mujoco,
-    params: PARAMS,
-    accepts_model: true,
-    build: |c| build(&ANT, c),
-};
+pub static HOPPER_SPEC: EnvSpec = spec("hopper", 15, 3, |c| build(&HOPPER, c));
+pub static HALF_CHEETAH_SPEC: EnvSpec = spec("half-cheetah", 26, 6, |c| build(&HALF_CHEETAH, c));
+pub static ANT_SPEC: EnvSpec = spec("ant", 28, 8, |c| build(&ANT, c));
+pub static HOPPER_GYM_SPEC: EnvSpec = spec("hopper-gym", 15, 3, |c| build(&HOPPER_GYM, c));
+pub static HALF_CHEETAH_GYM_SPEC: EnvSpec =
+    spec("half-cheetah-gym", 26, 6, |c| build(&HALF_CHEETAH_GYM, c));
+pub static ANT_GYM_SPEC: EnvSpec = spec("ant-gym", 28, 8, |c| build(&ANT_GYM, c));
 
 /// Builds the concrete task for a MuJoCo registry entry (the benchmark and tests need
 /// more than the `Env` trait shows).

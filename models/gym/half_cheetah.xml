@@ -1,0 +1,77 @@
+<!-- HalfCheetah for mctspo (MuJoCo 2.2): geometry, stiffness/damping, joint ranges and
+     total mass (14 kg) of gym's MuJoCo-native half_cheetah; driven as Roboschool's
+     (power 0.9 x power_coef 120, 90, 60, 140, 60, 30 = 108, 81, 54, 126, 54, 27 N m),
+     timestep 0.0165/4 s, gravity 9.8, Euler. Actuators in Roboschool's joint order:
+     bthigh, bshin, bfoot, fthigh, fshin, ffoot. -->
+<mujoco model="half_cheetah">
+  <compiler angle="radian" inertiafromgeom="true" settotalmass="14"/>
+  <option timestep="0.004125" gravity="0 0 -9.8" integrator="Euler"/>
+  <size njmax="100" nconmax="25"/>
+  <default>
+    <joint armature="0.1" damping="0.01" limited="true" solimplimit="0 0.8 0.03"
+           solreflimit="0.02 1" stiffness="8"/>
+    <geom contype="1" conaffinity="0" condim="3" friction="0.4 0.1 0.1" solimp="0.0 0.8 0.01"
+          solref="0.02 1" rgba="0.8 0.6 0.4 1"/>
+    <motor ctrllimited="true" ctrlrange="-1 1"/>
+  </default>
+  <worldbody>
+    <light directional="true" pos="0 0 3" dir="0 0 -1"/>
+    <geom name="floor" type="plane" pos="0 0 0" size="40 40 40" conaffinity="1" condim="3"
+          rgba="0.8 0.9 0.8 1"/>
+    <site name="target" type="sphere" pos="3 0 0" size="1" rgba="0.2 0.8 0.2 0.2"/>
+    <body name="torso" pos="0 0 0.7">
+      <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" armature="0" damping="0"
+             stiffness="0" limited="false"/>
+      <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" armature="0" damping="0"
+             stiffness="0" limited="false"/>
+      <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 0" armature="0" damping="0"
+             stiffness="0" limited="false"/>
+      <geom name="torso_geom" type="capsule" fromto="-0.5 0 0 0.5 0 0" size="0.046"/>
+      <geom name="head" type="capsule" pos="0.6 0 0.1" axisangle="0 1 0 0.87" size="0.046 0.15"/>
+      <body name="bthigh" pos="-0.5 0 0">
+        <joint name="bthigh" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.52 1.05"
+               damping="6" stiffness="240"/>
+        <geom name="bthigh_geom" type="capsule" pos="0.1 0 -0.13" axisangle="0 1 0 -3.8"
+              size="0.046 0.145"/>
+        <body name="bshin" pos="0.16 0 -0.25">
+          <joint name="bshin" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.785 0.785"
+                 damping="4.5" stiffness="180"/>
+          <geom name="bshin_geom" type="capsule" pos="-0.14 0 -0.07" axisangle="0 1 0 -2.03"
+                size="0.046 0.15"/>
+          <body name="bfoot" pos="-0.28 0 -0.14">
+            <joint name="bfoot" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.4 0.785"
+                   damping="3" stiffness="120"/>
+            <geom name="bfoot_geom" type="capsule" pos="0.03 0 -0.097" axisangle="0 1 0 -0.27"
+                  size="0.046 0.094"/>
+          </body>
+        </body>
+      </body>
+      <body name="fthigh" pos="0.5 0 0">
+        <joint name="fthigh" type="hinge" axis="0 1 0" pos="0 0 0" range="-1 0.7"
+               damping="4.5" stiffness="180"/>
+        <geom name="fthigh_geom" type="capsule" pos="-0.07 0 -0.12" axisangle="0 1 0 0.52"
+              size="0.046 0.133"/>
+        <body name="fshin" pos="-0.14 0 -0.24">
+          <joint name="fshin" type="hinge" axis="0 1 0" pos="0 0 0" range="-1.2 0.87"
+                 damping="3" stiffness="120"/>
+          <geom name="fshin_geom" type="capsule" pos="0.065 0 -0.09" axisangle="0 1 0 -0.6"
+                size="0.046 0.106"/>
+          <body name="ffoot" pos="0.13 0 -0.18">
+            <joint name="ffoot" type="hinge" axis="0 1 0" pos="0 0 0" range="-0.5 0.5"
+                   damping="1.5" stiffness="60"/>
+            <geom name="ffoot_geom" type="capsule" pos="0.045 0 -0.07" axisangle="0 1 0 -0.6"
+                  size="0.046 0.07"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="bthigh" joint="bthigh" gear="108"/>
+    <motor name="bshin" joint="bshin" gear="81"/>
+    <motor name="bfoot" joint="bfoot" gear="54"/>
+    <motor name="fthigh" joint="fthigh" gear="126"/>
+    <motor name="fshin" joint="fshin" gear="54"/>
+    <motor name="ffoot" joint="ffoot" gear="27"/>
+  </actuator>
+</mujoco>
