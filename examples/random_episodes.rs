@@ -2,10 +2,12 @@
 //! episodes last, and whether MuJoCo ever diverges (its silent NaN reset, reported by the
 //! task as `Diverged`).
 //!
-//! Usage: `cargo run --release --example random_episodes -- ENV EPISODES [SEED]`
+//! Usage: `cargo run --release --example random_episodes -- ENV EPISODES [SEED [through]]`
 //!
 //! Episode k draws its actions from ChaCha8 seeded with SEED + k (default SEED 0): each
 //! value standard normal, clipped to [-1, 1], until the episode ends or its horizon (500).
+//! With `through`, a fall or the goal does not end the episode: it runs the whole horizon,
+//! which tests the physics in the states after a fall (goals are then not counted).
 //! Prints one line: goals, mean length, NaN resets, other engine errors, the largest
 //! number of contacts and constraint rows seen against the model's `<size>` limits, and
 //! the largest forward distance of the body's mean x.
@@ -36,6 +38,14 @@ fn main() {
         eprintln!("error: SEED must be a whole number");
         std::process::exit(2)
     });
+    let through = match args.get(3).map(String::as_str) {
+        None => false,
+        Some("through") => true,
+        Some(other) => {
+            eprintln!("error: the fourth argument must be `through`, got `{other}`");
+            std::process::exit(2)
+        }
+    };
     let config = EnvConfig::new(&args[0], &[], None).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(2)
@@ -66,7 +76,7 @@ fn main() {
                     max_con = max_con.max(env.data().ncon());
                     max_efc = max_efc.max(env.data().nefc());
                     best_dx = best_dx.max(body_mean_x(&env) - x0);
-                    if s.done {
+                    if s.done && !through {
                         if s.reward > 500.0 {
                             goals += 1;
                         }
@@ -86,7 +96,7 @@ fn main() {
         }
     }
     println!(
-        "{} episodes={episodes} seed={seed} goals={goals} mean_len={:.1} nan_resets={nan} \
+        "{} episodes={episodes} seed={seed} through={through} goals={goals} mean_len={:.1} nan_resets={nan} \
          other_errors={other} max_ncon={max_con}/{nconmax} max_nefc={max_efc}/{njmax} \
          best_dx={best_dx:.3}",
         config.name(),

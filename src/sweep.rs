@@ -207,9 +207,20 @@ pub fn plan(
     let mut env_plans: Vec<EnvPlan> = preset.envs.clone();
     if let Some(wanted) = &opts.envs {
         for w in wanted {
-            registry::find(w)?;
+            let spec = registry::find(w)?;
             if !env_plans.iter().any(|p| p.env == w.as_str()) {
-                return Err(SweepError::Bad(format!("env `{w}` is not in preset {}", preset.name)));
+                // A task outside the preset (such as `hopper-gym`) takes the budget and
+                // trials the preset gives the first task of its family.
+                let Some(same_family) = env_plans.iter().find(|p| {
+                    registry::find(p.env).is_ok_and(|s| s.family == spec.family)
+                }) else {
+                    return Err(SweepError::Bad(format!(
+                        "env `{w}` is not in preset {} and no env of its family is",
+                        preset.name
+                    )));
+                };
+                let plan = EnvPlan { env: spec.name, ..*same_family };
+                env_plans.push(plan);
             }
         }
         env_plans.retain(|p| wanted.iter().any(|w| w == p.env));

@@ -1,6 +1,7 @@
-//! The locomotion task (design.md §2): determinism, goal, falls, reward terms, the lag
-//! of the foot contacts, warning-free random rollouts, the target parameter, model
-//! errors, and that the task steps the same physics as a bare mj_step loop.
+//! The locomotion task on all six bodies (the default robots and their `-gym`
+//! variants): determinism, goal, falls, reward terms, the lag of the foot contacts,
+//! warning-free random rollouts, the target parameter, model errors, and that the task
+//! steps the same physics as a bare mj_step loop.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -9,7 +10,10 @@ use mctspo::envs::mujoco::robots::{self, HALF_CHEETAH};
 use mctspo::envs::mujoco::{Data, Locomotion, ObjType, locomotion::FRAME_SKIP};
 use mctspo::envs::{Env, EnvConfig, EnvError, Step};
 
-const NAMES: [&str; 3] = ["hopper", "half-cheetah", "ant"];
+const NAMES: [&str; 6] =
+    ["hopper", "half-cheetah", "ant", "hopper-gym", "half-cheetah-gym", "ant-gym"];
+/// The default bodies' names carry no suffix, the gym bodies' `-gym`.
+const BODIES: [&str; 2] = ["", "-gym"];
 
 fn env(name: &str, params: &[(&str, f64)]) -> Locomotion {
     let p: Vec<(String, f64)> = params.iter().map(|(k, v)| (k.to_string(), *v)).collect();
@@ -146,7 +150,7 @@ fn expected_fall_reward(e: &Locomotion, obs: &[f64]) -> f64 {
 #[test]
 fn robot_pushed_over_ends_with_minus_one_and_done() {
     // Hopper and HalfCheetah: pitched past 1 rad (rooty is qpos[2]).
-    for name in ["hopper", "half-cheetah"] {
+    for name in ["hopper", "half-cheetah", "hopper-gym", "half-cheetah-gym"] {
         let mut e = env(name, &[]);
         let mut obs = vec![0.0; e.obs_dim()];
         e.reset(&mut obs);
@@ -158,8 +162,15 @@ fn robot_pushed_over_ends_with_minus_one_and_done() {
         assert!(obs[7] >= 1.0, "{name}: pitch {}", obs[7]);
         assert!((s.reward - expected_fall_reward(&e, &obs)).abs() < 1e-12, "{name}: {s:?}");
     }
-    // Hopper pushed hard backwards: it falls within a few steps, the last reward holds -1.
-    let mut e = env("hopper", &[]);
+    for body in BODIES {
+        hopper_pushed_backwards_falls(&format!("hopper{body}"));
+        ant_pushed_down_falls(&format!("ant{body}"));
+    }
+}
+
+fn hopper_pushed_backwards_falls(name: &str) {
+    // Pushed hard backwards: it falls within a few steps, the last reward holds -1.
+    let mut e = env(name, &[]);
     let mut obs = vec![0.0; e.obs_dim()];
     e.reset(&mut obs);
     let mut qvel = vec![0.0; 6];
@@ -174,29 +185,38 @@ fn robot_pushed_over_ends_with_minus_one_and_done() {
             break;
         }
         // Still alive: the same costs without the -1.
-        assert!((s.reward - expected_fall_reward(&e, &obs) - 1.0).abs() < 1e-12, "{s:?}");
+        assert!((s.reward - expected_fall_reward(&e, &obs) - 1.0).abs() < 1e-12, "{name} {s:?}");
     }
-    let (t, s) = last.expect("the pushed hopper must fall");
-    assert!(t < 60, "fell only after {t} steps");
-    assert!((s.reward - expected_fall_reward(&e, &obs)).abs() < 1e-12, "{s:?}");
-    // Ant pushed down: torso below 0.26 m.
-    let mut e = env("ant", &[]);
+    let (t, s) = last.unwrap_or_else(|| panic!("the pushed {name} must fall"));
+    assert!(t < 60, "{name} fell only after {t} steps");
+    assert!((s.reward - expected_fall_reward(&e, &obs)).abs() < 1e-12, "{name} {s:?}");
+}
+
+fn ant_pushed_down_falls(name: &str) {
+    // Torso below 0.26 m.
+    let mut e = env(name, &[]);
     e.reset(&mut vec![0.0; 28]);
     let mut qpos = e.data().qpos().to_vec();
     qpos[2] = 0.2;
     e.set_state(&qpos, &[0.0; 14]).unwrap();
     let mut obs = vec![0.0; 28];
     let s = e.step(&[0.0; 8], &mut obs).unwrap();
-    assert!(s.done, "{s:?}");
-    assert!(obs[0] + e.initial_z() <= 0.26);
-    assert!((s.reward - expected_fall_reward(&e, &obs)).abs() < 1e-12, "{s:?}");
+    assert!(s.done, "{name} {s:?}");
+    assert!(obs[0] + e.initial_z() <= 0.26, "{name}");
+    assert!((s.reward - expected_fall_reward(&e, &obs)).abs() < 1e-12, "{name} {s:?}");
 }
 
 #[test]
 fn half_cheetah_falls_one_step_after_a_thigh_touches_the_floor() {
+    for body in BODIES {
+        half_cheetah_lowered_falls(&format!("half-cheetah{body}"));
+    }
+}
+
+fn half_cheetah_lowered_falls(name: &str) {
     // Lowered so the shins and thighs hit the floor: the alive test reads the previous
     // step's contacts, so the first step is alive and the second ends the episode.
-    let mut e = env("half-cheetah", &[]);
+    let mut e = env(name, &[]);
     let mut obs = vec![0.0; 26];
     e.reset(&mut obs);
     let mut qpos = e.data().qpos().to_vec();
@@ -214,10 +234,20 @@ fn half_cheetah_falls_one_step_after_a_thigh_touches_the_floor() {
 
 #[test]
 fn electricity_and_joint_limit_terms_match_a_hand_computation() {
+    // The joint ranges of Roboschool's half_cheetah.xml and of gym's.
+    let roboschool =
+        [(-0.52, 1.05), (-0.785, 0.785), (-0.4, 0.785), (-1.5, 0.8), (-1.2, 1.1), (-3.1, -0.3)];
+    let gym =
+        [(-0.52, 1.05), (-0.785, 0.785), (-0.4, 0.785), (-1.0, 0.7), (-1.2, 0.87), (-0.5, 0.5)];
+    electricity_by_hand("half-cheetah", roboschool);
+    electricity_by_hand("half-cheetah-gym", gym);
+}
+
+fn electricity_by_hand(name: &str, ranges: [(f64, f64); 6]) {
     // HalfCheetah: only the floor collides with it (no foot-collision cost); on the first
     // step after a reset the alive test sees no contacts; far from the target. So the
     // reward is exactly electricity + joints-at-limit.
-    let mut e = env("half-cheetah", &[]);
+    let mut e = env(name, &[]);
     let mut obs = vec![0.0; 26];
     e.reset(&mut obs);
     let mut qpos = e.data().qpos().to_vec();
@@ -231,11 +261,9 @@ fn electricity_and_joint_limit_terms_match_a_hand_computation() {
     e.set_state(&qpos, &qvel).unwrap();
     let action = [0.5, -2.0, 0.3, 1.5, -0.2, 0.0];
     let s = e.step(&action, &mut obs).unwrap();
-    assert!(!s.done, "{s:?}");
+    assert!(!s.done, "{name} {s:?}");
 
-    // Hand computation from the state after the step and environments.md's ranges.
-    let ranges =
-        [(-0.52, 1.05), (-0.785, 0.785), (-0.4, 0.785), (-1.0, 0.7), (-1.2, 0.87), (-0.5, 0.5)];
+    // Hand computation from the state after the step and the stated ranges.
     let clipped: Vec<f64> = action.iter().map(|a| a.clamp(-1.0, 1.0)).collect();
     let (mut sum_aw, mut sum_a2, mut at_limit) = (0.0, 0.0, 0);
     for (j, joint) in HALF_CHEETAH.joints.iter().enumerate() {
@@ -248,13 +276,13 @@ fn electricity_and_joint_limit_terms_match_a_hand_computation() {
         if rel.abs() > 0.99 {
             at_limit += 1;
         }
-        assert!((obs[8 + 2 * j] - rel.clamp(-5.0, 5.0)).abs() < 1e-12);
-        assert!((obs[9 + 2 * j] - omega.clamp(-5.0, 5.0)).abs() < 1e-12);
+        assert!((obs[8 + 2 * j] - rel.clamp(-5.0, 5.0)).abs() < 1e-12, "{name} {joint}");
+        assert!((obs[9 + 2 * j] - omega.clamp(-5.0, 5.0)).abs() < 1e-12, "{name} {joint}");
     }
-    assert!(at_limit >= 1, "bthigh was put beyond its limit");
+    assert!(at_limit >= 1, "{name}: bthigh was put beyond its limit");
     let electricity = -2.0 * sum_aw / 6.0 - 0.1 * sum_a2 / 6.0;
     let expected = electricity - 0.2 * at_limit as f64;
-    assert!((s.reward - expected).abs() < 1e-12, "reward {} expected {expected}", s.reward);
+    assert!((s.reward - expected).abs() < 1e-12, "{name}: reward {} expected {expected}", s.reward);
 }
 
 #[test]
@@ -341,7 +369,7 @@ fn the_task_steps_the_same_physics_as_a_bare_mj_step_loop() {
             // Bit for bit, except that the task's closing mj_step1 has already
             // renormalised the Ant's free-joint quaternion in place (MuJoCo 2.2's
             // kinematics does; the raw loop's next mj_step does the same before using it).
-            let quat = if name == "ant" { 3..7 } else { 0..0 };
+            let quat = if name.starts_with("ant") { 3..7 } else { 0..0 };
             for (i, (p, q)) in e.data().qpos().iter().zip(raw.qpos()).enumerate() {
                 if quat.contains(&i) {
                     assert!((p - q).abs() <= 4.0 * f64::EPSILON, "{name} qpos[{i}]: {p} vs {q}");
@@ -431,14 +459,20 @@ fn observation_geometry() {
         assert!(obs[6].abs() < 1e-12 && obs[7].abs() < 1e-12);
         assert!(obs.iter().all(|o| o.abs() <= 5.0));
     }
-    // A hopper moving forward at 1 m/s shows 0.3 in obs[3]; pitched by 0.5 rad shows it in obs[7].
-    let mut e = env("hopper", &[]);
-    let mut obs = vec![0.0; 15];
-    e.reset(&mut obs);
-    let mut qpos = e.data().qpos().to_vec();
-    qpos[2] = 0.5;
-    e.set_state(&qpos, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
-    e.step(&[0.0; 3], &mut obs).unwrap();
-    assert!((obs[3] - 0.3).abs() < 0.02, "{}", obs[3]);
-    assert!((obs[7] - 0.5).abs() < 0.01, "{}", obs[7]);
+    // A hopper moving forward at 1 m/s shows 0.3 in obs[3]; pitched by 0.5 rad shows it in
+    // obs[7]. Lifted 1 m so that no contact acts during the step (the default hopper's
+    // root hinge is at the ground, so pitching it there would press its foot in).
+    for body in BODIES {
+        let name = format!("hopper{body}");
+        let mut e = env(&name, &[]);
+        let mut obs = vec![0.0; 15];
+        e.reset(&mut obs);
+        let mut qpos = e.data().qpos().to_vec();
+        qpos[1] += 1.0;
+        qpos[2] = 0.5;
+        e.set_state(&qpos, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+        e.step(&[0.0; 3], &mut obs).unwrap();
+        assert!((obs[3] - 0.3).abs() < 0.02, "{name}: {}", obs[3]);
+        assert!((obs[7] - 0.5).abs() < 0.01, "{name}: {}", obs[7]);
+    }
 }

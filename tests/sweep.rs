@@ -19,8 +19,8 @@ fn dry_run_lists_the_papers_720_runs() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    let registered = mctspo::envs::registry::all().len();
-    if registered == 6 {
+    let six = ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
+    if six.iter().all(|e| mctspo::envs::registry::find(e).is_ok()) {
         assert_eq!(lines.len(), 721);
         assert_eq!(*lines.last().unwrap(), "total runs=720 env_steps=7200000000");
     }
