@@ -8,9 +8,12 @@
 //! value standard normal, clipped to [-1, 1], until the episode ends or its horizon (500).
 //! With `through`, a fall or the goal does not end the episode: it runs the whole horizon,
 //! which tests the physics in the states after a fall (goals are then not counted).
+//! The environment variable `MCTSPO_MODEL=PATH` loads another MJCF for the task (as
+//! `--model` does), for comparing variants of a body.
 //! Prints one line: goals, mean length, NaN resets, other engine errors, the largest
-//! number of contacts and constraint rows seen against the model's `<size>` limits, and
-//! the largest forward distance of the body's mean x.
+//! number of contacts and constraint rows seen against the model's `<size>` limits, the
+//! largest forward distance of the body's mean x (and its episode), the highest torso z
+//! and the largest |qvel| entry.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -46,7 +49,8 @@ fn main() {
             std::process::exit(2)
         }
     };
-    let config = EnvConfig::new(&args[0], &[], None).unwrap_or_else(|e| {
+    let model = std::env::var_os("MCTSPO_MODEL").map(std::path::PathBuf::from);
+    let config = EnvConfig::new(&args[0], &[], model).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(2)
     });
@@ -59,6 +63,7 @@ fn main() {
     let (na, no) = (env.act_dim(), env.obs_dim());
     let (mut goals, mut nan, mut other, mut steps) = (0u64, 0u64, 0u64, 0u64);
     let (mut max_con, mut max_efc, mut best_dx) = (0usize, 0usize, f64::NEG_INFINITY);
+    let (mut best_ep, mut max_z, mut max_v) = (0u64, f64::NEG_INFINITY, 0.0f64);
     let mut obs = vec![0.0; no];
     let mut act = vec![0.0; na];
     for k in 0..episodes {
@@ -75,7 +80,12 @@ fn main() {
                 Ok(s) => {
                     max_con = max_con.max(env.data().ncon());
                     max_efc = max_efc.max(env.data().nefc());
-                    best_dx = best_dx.max(body_mean_x(&env) - x0);
+                    let dx = body_mean_x(&env) - x0;
+                    if dx > best_dx {
+                        (best_dx, best_ep) = (dx, k);
+                    }
+                    max_z = max_z.max(obs[0] + env.initial_z());
+                    max_v = env.data().qvel().iter().fold(max_v, |m, v| m.max(v.abs()));
                     if s.done && !through {
                         if s.reward > 500.0 {
                             goals += 1;
@@ -98,7 +108,7 @@ fn main() {
     println!(
         "{} episodes={episodes} seed={seed} through={through} goals={goals} mean_len={:.1} nan_resets={nan} \
          other_errors={other} max_ncon={max_con}/{nconmax} max_nefc={max_efc}/{njmax} \
-         best_dx={best_dx:.3}",
+         best_dx={best_dx:.3} (episode {best_ep}) max_torso_z={max_z:.3} max_abs_qvel={max_v:.1}",
         config.name(),
         steps as f64 / episodes as f64
     );

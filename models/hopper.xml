@@ -18,7 +18,14 @@
        solref, contype/conaffinity 1.
      - Driven as Roboschool's (power 0.75 x power_coef 100 = 75 N m per joint), timestep
        0.0165/4 s, gravity 9.8, Euler. Actuators in Roboschool's joint order: thigh, leg,
-       foot. -->
+       foot.
+     - Numerics: no armature or solver setting is added; 1000 random episodes gave no
+       NaN reset. Known limit: without armature the limbs are light and, flailing after
+       a fall, spin at up to ~90 rad/s, where a 0.004125 s step is coarse; with the root
+       hinge this far from the centre of mass the simulation then no longer conserves
+       momentum (a fallen hopper run on past its fall can drift tens of metres). An
+       episode ends at the fall, and while the hopper is upright the error measured
+       small (docs/robots.md). -->
 <mujoco model="hopper">
   <compiler angle="degree" inertiafromgeom="true"/>
   <option timestep="0.004125" gravity="0 0 -9.8" integrator="Euler"/>
