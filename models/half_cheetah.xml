@@ -10,9 +10,9 @@
        Choice: each foot's 10 kg is written as its geom's mass, so MuJoCo puts the centre
        of mass at the foot capsule's centre with the capsule's inertia scaled to 10 kg,
        the same rule as every other body here. (The upstream importer would put these
-       two bodies' centre of mass at the body origin, the ankle joint, as it does for
-       every body whose geoms are placed by pos rather than fromto; its inertias are
-       Bullet's own. MuJoCo's rule is kept for all bodies alike.)
+       two bodies' centre of mass at the body origin, the ankle joint: it uses the
+       middle of a body's last geom if that geom has fromto, else the body origin, and
+       its inertias are Bullet's own. MuJoCo's rule is kept for all bodies alike.)
      - The importer ignores joint armature, damping and stiffness: none here (gym's
        cheetah stands on stiffness 240/180/120/180/120/60).
      - Friction (a choice): Bullet multiplies the two bodies' frictions; Roboschool's
