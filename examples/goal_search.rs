@@ -108,10 +108,13 @@ fn main() {
         Param::Blocks => horizon.div_ceil(BLOCK) * na,
     };
     let mut mean = vec![0.0; dim];
-    let mut std = vec![match param {
-        Param::Gait => 0.7,
-        Param::Blocks => 0.8,
-    }; dim];
+    let mut std = vec![
+        match param {
+            Param::Gait => 0.7,
+            Param::Blocks => 0.8,
+        };
+        dim
+    ];
     if param == Param::Gait {
         std[3 * na] = 1.5;
         for j in 0..na {

@@ -211,9 +211,10 @@ pub fn plan(
             if !env_plans.iter().any(|p| p.env == w.as_str()) {
                 // A task outside the preset (such as `hopper-gym`) takes the budget and
                 // trials the preset gives the first task of its family.
-                let Some(same_family) = env_plans.iter().find(|p| {
-                    registry::find(p.env).is_ok_and(|s| s.family == spec.family)
-                }) else {
+                let Some(same_family) = env_plans
+                    .iter()
+                    .find(|p| registry::find(p.env).is_ok_and(|s| s.family == spec.family))
+                else {
                     return Err(SweepError::Bad(format!(
                         "env `{w}` is not in preset {} and no env of its family is",
                         preset.name

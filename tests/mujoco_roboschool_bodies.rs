@@ -55,10 +55,8 @@ fn expected_masses(r: &Robot, explicit: &[(&str, f64)]) -> Vec<(String, f64)> {
             let name = b.attribute("name").unwrap().to_string();
             let volume: f64 =
                 b.children().filter(|g| g.has_tag_name("geom")).map(geom_volume).sum();
-            let mass = explicit
-                .iter()
-                .find(|(n, _)| *n == name)
-                .map_or(DENSITY * volume, |(_, m)| *m);
+            let mass =
+                explicit.iter().find(|(n, _)| *n == name).map_or(DENSITY * volume, |(_, m)| *m);
             (name, mass)
         })
         .collect()
@@ -84,10 +82,8 @@ fn check_masses(r: &Robot, explicit: &[(&str, f64)]) -> f64 {
 fn every_body_weighs_1000_times_its_geom_volume() {
     check_masses(&HOPPER, &[]);
     check_masses(&ANT, &[]);
-    let cheetah = check_masses(
-        &HALF_CHEETAH,
-        &[("bfoot", CHEETAH_FOOT_MASS), ("ffoot", CHEETAH_FOOT_MASS)],
-    );
+    let cheetah =
+        check_masses(&HALF_CHEETAH, &[("bfoot", CHEETAH_FOOT_MASS), ("ffoot", CHEETAH_FOOT_MASS)]);
     // The two feet are most of the cheetah: far from gym's 14 kg in all.
     assert!(cheetah > 2.0 * CHEETAH_FOOT_MASS + 14.0, "{cheetah}");
 }
@@ -128,9 +124,8 @@ fn joint_ranges_are_roboschools() {
         assert_range(&HALF_CHEETAH, joint, lo, hi);
     }
     // Roboschool's ant.xml (degrees): hips +-40, ankles per leg.
-    for (k, (lo, hi)) in [(30.0, 100.0), (-100.0, -30.0), (-100.0, -30.0), (30.0, 100.0)]
-        .into_iter()
-        .enumerate()
+    for (k, (lo, hi)) in
+        [(30.0, 100.0), (-100.0, -30.0), (-100.0, -30.0), (30.0, 100.0)].into_iter().enumerate()
     {
         assert_range(&ANT, &format!("hip_{}", k + 1), -40.0 * DEG, 40.0 * DEG);
         assert_range(&ANT, &format!("ankle_{}", k + 1), lo * DEG, hi * DEG);

@@ -42,7 +42,11 @@ fn a_named_gym_task_gets_the_mujoco_grid_and_budget() {
             let expected = runs_of(&all, robot);
             assert!(!expected.is_empty(), "{preset} {robot}");
             assert_eq!(runs_of(&lines, &gym), expected, "{preset} {gym}");
-            assert_eq!(lines.len(), expected.len() + 1, "{preset} {gym}: only its runs and a total");
+            assert_eq!(
+                lines.len(),
+                expected.len() + 1,
+                "{preset} {gym}: only its runs and a total"
+            );
         }
     }
     // Beside its default robot, in the order asked.

@@ -60,7 +60,8 @@ const fn ant(name: &'static str, file: &'static str, xml: &'static str) -> Robot
     }
 }
 
-pub static HOPPER: Robot = hopper("hopper", "hopper.xml", include_str!("../../../models/hopper.xml"));
+pub static HOPPER: Robot =
+    hopper("hopper", "hopper.xml", include_str!("../../../models/hopper.xml"));
 pub static HALF_CHEETAH: Robot = half_cheetah(
     "half-cheetah",
     "half_cheetah.xml",
