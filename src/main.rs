@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use mctspo::algos::AlgoSettings;
 
@@ -35,6 +35,8 @@ enum Command {
     Plot(PlotArgs),
     /// Compare final mean best returns with a thresholds file.
     Check(CheckArgs),
+    /// Judge the cells of a sweep directory NEW against those of BASE.
+    Compare(CompareArgs),
     /// Rebuild a run's best policy and rerun it.
     Replay(ReplayArgs),
     /// Throughput measurements as key=value lines.
@@ -226,6 +228,46 @@ struct TableArgs {
     /// Add +- standard error.
     #[arg(long)]
     stderr: bool,
+    /// The statistic of each cell over its complete trials' final best returns.
+    #[arg(long, value_enum, default_value_t = TableStat::Mean)]
+    stat: TableStat,
+    /// Add a 95% percentile-bootstrap interval per cell.
+    #[arg(long)]
+    ci: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TableStat {
+    /// Mean final best return.
+    Mean,
+    /// Median final best return.
+    Median,
+    /// Interquartile mean: floor(n/4) trials dropped from each end.
+    Iqm,
+    /// Fraction of trials that reached the goal.
+    Success,
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// The reference sweep directory (say, the last release's records).
+    base: PathBuf,
+    /// The sweep directory to judge.
+    new: PathBuf,
+    /// The statistic compared.
+    #[arg(long, value_enum, default_value_t = CompareStat::Mean)]
+    stat: CompareStat,
+    /// The interval is two-sided at level 1 - alpha.
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    alpha: f64,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum CompareStat {
+    /// Mean final best return.
+    Mean,
+    /// Fraction of trials that reached the goal.
+    Success,
 }
 
 #[derive(Args)]
@@ -282,10 +324,18 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Rollout(a) => rollout(&a),
         Command::Bench(a) => bench(&a),
         Command::Table(a) => {
+            use mctspo::report::statistic::Statistic;
             let format = mctspo::report::table::Format::parse(&a.format)?;
+            let stat = match a.stat {
+                TableStat::Mean => Statistic::Mean,
+                TableStat::Median => Statistic::Median,
+                TableStat::Iqm => Statistic::Iqm,
+                TableStat::Success => Statistic::Success,
+            };
+            let options = mctspo::report::table::TableOptions { stat, stderr: a.stderr, ci: a.ci };
             let records = mctspo::report::records::scan(&a.dir)?;
-            let table = mctspo::report::table::Table::from_records(&records);
-            print!("{}", table.render(format, a.stderr));
+            let table = mctspo::report::table::Table::build(&records, options)?;
+            print!("{}", table.render(format));
             if format == mctspo::report::table::Format::Csv {
                 for line in &table.incomplete {
                     eprintln!("note: incomplete run, not averaged: {line}");
@@ -312,6 +362,22 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             }
             print!("{}", report.render());
             Ok(if report.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
+        Command::Compare(a) => {
+            use mctspo::report::statistic::Statistic;
+            let stat = match a.stat {
+                CompareStat::Mean => Statistic::Mean,
+                CompareStat::Success => Statistic::Success,
+            };
+            mctspo::report::compare::check_alpha(a.alpha)?;
+            let base = mctspo::report::records::scan(&a.base)?;
+            let new = mctspo::report::records::scan(&a.new)?;
+            let comparison = mctspo::report::compare::compare(&base, &new, stat, a.alpha)?;
+            for note in &comparison.notes {
+                eprintln!("note: {note}");
+            }
+            print!("{}", comparison.render());
+            Ok(if comparison.any_worse() { ExitCode::from(1) } else { ExitCode::SUCCESS })
         }
     }
 }

@@ -53,6 +53,8 @@ pub static SPEC: EnvSpec = EnvSpec {
     family: Family::Classic,
     params: &PARAMS,
     accepts_model: false,
+    // `T·[goal] / T` in the reward.
+    goal_bonus: Some(1.0),
     build,
 };
 

@@ -47,6 +47,10 @@ pub struct EnvSpec {
     pub params: &'static [ParamSpec],
     /// Whether `--model PATH` is accepted.
     pub accepts_model: bool,
+    /// The sparse reward of the goal step (`None` for a task without a goal): a run
+    /// reached the goal iff its final best return is at least half of it (the other
+    /// rewards are action costs, small beside the bonus).
+    pub goal_bonus: Option<f64>,
     pub build: fn(&EnvConfig) -> Result<Box<dyn Env>, EnvError>,
 }
 
@@ -217,7 +221,7 @@ pub fn parse_param(env: &str, kv: &str) -> Result<(String, f64), EnvError> {
 
 /// The `mctspo envs` listing: one line per task.
 pub fn describe_all() -> String {
-    let mut s = String::from("name\tobs_dim\tact_dim\thorizon\tfamily\tparams\n");
+    let mut s = String::from("name\tobs_dim\tact_dim\thorizon\tfamily\tparams\tgoal_bonus\n");
     for spec in all() {
         let params: Vec<String> = spec
             .all_params()
@@ -226,13 +230,14 @@ pub fn describe_all() -> String {
             .collect();
         let _ = writeln!(
             s,
-            "{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{}\t{}\t{}\t{}\t{}",
             spec.name,
             spec.obs_dim,
             spec.act_dim,
             spec.horizon,
             spec.family.name(),
-            params.join("; ")
+            params.join("; "),
+            spec.goal_bonus.map_or("-".to_string(), |b| b.to_string())
         );
     }
     s

@@ -5,9 +5,12 @@
 //! test those groups; [`order`] is the one ordering they all share.
 
 pub mod check;
+pub mod compare;
+pub mod goal;
 pub mod order;
 pub mod plot;
 pub mod records;
+pub mod statistic;
 pub mod stats;
 pub mod summary;
 pub mod table;

@@ -36,6 +36,16 @@ pub enum Status {
     Complete,
 }
 
+impl Status {
+    /// The record's `status` text.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Running => "running",
+            Status::Complete => "complete",
+        }
+    }
+}
+
 /// One run's record: the keys the reports use, plus where its files are.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunRecord {

@@ -1,7 +1,15 @@
-//! Mean and standard error over trials, the only statistics the reports use.
-//!
-//! The standard error is the sample standard deviation (n - 1 in the denominator) over
-//! sqrt(n); it is undefined for a single trial.
+//! Statistics over trials, as pure functions of slices: here the mean and the standard
+//! error (the sample standard deviation, n - 1 in the denominator, over sqrt(n);
+//! undefined for a single trial) and the number format of the tables; the robust
+//! aggregates, success counts, bootstrap intervals and the probability of improvement
+//! in the submodules.
+
+pub mod bootstrap;
+pub mod improvement;
+pub mod iqm;
+pub mod median;
+pub mod quantile;
+pub mod success;
 
 /// The arithmetic mean; `None` for no values.
 pub fn mean(values: &[f64]) -> Option<f64> {

@@ -1,14 +1,19 @@
-//! Table 1: rows algorithm x config, columns the envs, each cell the mean over complete
-//! trials of the final best return; the best config of each algorithm in each env in bold
-//! (Markdown); optional +- standard error. A pure function of the records: no path, time
-//! or wall-clock figure appears in it. Runs still running are named in notes, never
+//! Table 1: rows algorithm x config, columns the envs, each cell a statistic over the
+//! complete trials of the final best return (by default the mean; or the median, the
+//! interquartile mean, or the success rate with its count), optionally with +- standard
+//! error (mean only) and a 95% percentile-bootstrap interval; the best config of each
+//! algorithm in each env in bold (Markdown). A pure function of the records: no path,
+//! time or wall-clock figure appears in it. Runs still running are named in notes, never
 //! averaged.
 
 use std::fmt::Write as _;
 
 use thiserror::Error;
 
+use super::goal::GoalError;
 use super::records::RunRecord;
+use super::statistic::Statistic;
+use super::stats::bootstrap::{self, Interval};
 use super::stats::format_sig;
 use super::summary::Summary;
 
@@ -16,6 +21,10 @@ use super::summary::Summary;
 pub enum TableError {
     #[error("unknown table format `{0}`: expected md or csv")]
     Format(String),
+    #[error("--stderr is the standard error of the mean: it goes with --stat mean, not {0}")]
+    StderrNeedsMean(&'static str),
+    #[error(transparent)]
+    Goal(#[from] GoalError),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,13 +46,37 @@ impl Format {
 /// Significant digits of the Markdown cells (Table 1 prints three: 0.684, -14.3, 741).
 pub const MD_DIGITS: usize = 3;
 
+/// The two-sided level of `--ci`: 95% intervals.
+pub const CI_ALPHA: f64 = 0.05;
+
+/// What a table shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TableOptions {
+    pub stat: Statistic,
+    /// +- standard error (mean only).
+    pub stderr: bool,
+    /// A 95% percentile-bootstrap interval per cell.
+    pub ci: bool,
+}
+
+impl Default for TableOptions {
+    fn default() -> Self {
+        TableOptions { stat: Statistic::Mean, stderr: false, ci: false }
+    }
+}
+
 /// One cell's statistics over the complete trials.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cell {
     pub n: usize,
-    pub mean: f64,
-    /// Sample std / sqrt(n); `None` for a single trial.
+    /// The table's statistic.
+    pub value: f64,
+    /// Sample std / sqrt(n) of the final best returns; `None` for a single trial.
     pub std_error: Option<f64>,
+    /// Trials that reached the goal (success tables only).
+    pub successes: Option<usize>,
+    /// The 95% percentile-bootstrap interval of the statistic (with `--ci`).
+    pub interval: Option<Interval>,
     /// The best config of its algorithm in this env (ties all count as best).
     pub best: bool,
 }
@@ -59,6 +92,7 @@ pub struct Row {
 /// Table 1 built from run records.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table {
+    pub options: TableOptions,
     pub envs: Vec<String>,
     pub rows: Vec<Row>,
     /// One line per run that is not complete, in report order.
@@ -66,41 +100,46 @@ pub struct Table {
 }
 
 impl Table {
+    /// The default table: the mean, no error bars.
     pub fn from_records(records: &[RunRecord]) -> Table {
+        let options = TableOptions::default();
+        match Table::build(records, options) {
+            Ok(t) => t,
+            // The mean reads no goal bonus and the defaults ask for nothing else.
+            Err(e) => unreachable!("the default table cannot fail: {e}"),
+        }
+    }
+
+    pub fn build(records: &[RunRecord], options: TableOptions) -> Result<Table, TableError> {
+        if options.stderr && options.stat != Statistic::Mean {
+            return Err(TableError::StderrNeedsMean(options.stat.name()));
+        }
         let summary = Summary::new(records);
         let envs = summary.envs();
-        let rows = summary
-            .rows()
-            .into_iter()
-            .map(|(algo, config)| Row {
-                algo: algo.to_string(),
-                config: config.to_string(),
-                cells: envs
-                    .iter()
-                    .map(|env| {
-                        let g = summary.get(env, algo, config)?;
-                        let mean = g.mean()?;
-                        Some(Cell {
-                            n: g.complete.len(),
-                            mean,
-                            std_error: g.std_error(),
-                            best: summary.best_mean(env, algo) == Some(mean),
-                        })
-                    })
-                    .collect(),
-            })
-            .collect();
+        let mut rows = Vec::new();
+        for (algo, config) in summary.rows() {
+            let mut cells = Vec::with_capacity(envs.len());
+            for env in &envs {
+                let cell = match summary.get(env, algo, config) {
+                    Some(g) => cell(env, &g.finals(), options)?,
+                    None => None,
+                };
+                cells.push(cell);
+            }
+            rows.push(Row { algo: algo.to_string(), config: config.to_string(), cells });
+        }
+        mark_best(&mut rows, envs.len());
         let incomplete = summary
             .incomplete()
             .map(|r| format!("{}: running, {} of {} env steps", r.name(), r.env_steps, r.budget))
             .collect();
-        Table { envs: envs.into_iter().map(String::from).collect(), rows, incomplete }
+        Ok(Table { options, envs: envs.into_iter().map(String::from).collect(), rows, incomplete })
     }
 
-    pub fn render(&self, format: Format, with_stderr: bool) -> String {
+    pub fn render(&self, format: Format) -> String {
         match format {
-            Format::Markdown => self.to_markdown(with_stderr),
-            Format::Csv => self.to_csv(with_stderr),
+            Format::Markdown => self.to_markdown(),
+            Format::Csv => self.to_csv(),
         }
     }
 
@@ -112,7 +151,8 @@ impl Table {
     }
 
     /// Markdown: the table, a legend line, then the incomplete runs if any.
-    pub fn to_markdown(&self, with_stderr: bool) -> String {
+    pub fn to_markdown(&self) -> String {
+        let TableOptions { stat, stderr, ci } = self.options;
         let common_n = self.common_n();
         let mut s = String::from("| Algorithm | Config |");
         for env in &self.envs {
@@ -129,16 +169,26 @@ impl Table {
                 let text = match cell {
                     None => "—".to_string(),
                     Some(c) => {
-                        let mut t = format_sig(c.mean, MD_DIGITS);
-                        if with_stderr {
+                        let mut t = format_sig(c.value, MD_DIGITS);
+                        if stderr {
                             if let Some(se) = c.std_error {
                                 let _ = write!(t, " ± {}", format_sig(se, MD_DIGITS));
                             }
                         }
+                        if let Some(i) = c.interval {
+                            let _ = write!(
+                                t,
+                                " [{}, {}]",
+                                format_sig(i.low, MD_DIGITS),
+                                format_sig(i.high, MD_DIGITS)
+                            );
+                        }
                         if c.best {
                             t = format!("**{t}**");
                         }
-                        if common_n.is_none() {
+                        if let Some(k) = c.successes {
+                            let _ = write!(t, " ({k}/{})", c.n);
+                        } else if common_n.is_none() {
                             let _ = write!(t, " (n={})", c.n);
                         }
                         t
@@ -148,9 +198,29 @@ impl Table {
             }
             s.push('\n');
         }
-        s.push_str("\nMean over complete trials of the final best return");
-        if with_stderr {
+        s.push('\n');
+        s.push_str(match stat {
+            Statistic::Mean => "Mean over complete trials of the final best return",
+            Statistic::Median => "Median over complete trials of the final best return",
+            Statistic::Iqm => {
+                "Interquartile mean (sorted, floor(n/4) dropped from each end, the rest \
+                 averaged) over complete trials of the final best return"
+            }
+            Statistic::Success => {
+                "Fraction of complete trials that reached the goal (final best return >= half \
+                 the task's goal bonus), with the count"
+            }
+        });
+        if stderr {
             s.push_str(" ± standard error (sample std / sqrt(n))");
+        }
+        if ci {
+            let _ = write!(
+                s,
+                "; [low, high]: {}% percentile bootstrap interval ({} resamples of the trials)",
+                100.0 * (1.0 - CI_ALPHA),
+                bootstrap::RESAMPLES
+            );
         }
         s.push_str("; bold: the best config of each algorithm in that env");
         match common_n {
@@ -169,30 +239,100 @@ impl Table {
         s
     }
 
-    /// CSV: `algo,config,<env>...` (with `--stderr`, `<env>_stderr` after each env),
-    /// full-precision numbers, empty cells where a row has no complete trial. Notes about
-    /// incomplete runs are not part of it (see [`Table::incomplete`]).
-    pub fn to_csv(&self, with_stderr: bool) -> String {
+    /// CSV: `algo,config,<env>...`, after each env `<env>_stderr` (with `--stderr`),
+    /// `<env>_successes,<env>_trials` (success tables), `<env>_ci_low,<env>_ci_high`
+    /// (with `--ci`); full-precision numbers, empty cells where a row has no complete
+    /// trial. Notes about incomplete runs are not part of it (see [`Table::incomplete`]).
+    pub fn to_csv(&self) -> String {
+        let TableOptions { stat, stderr, ci } = self.options;
+        let counts = stat == Statistic::Success;
         let mut s = String::from("algo,config");
         for env in &self.envs {
             let _ = write!(s, ",{env}");
-            if with_stderr {
+            if stderr {
                 let _ = write!(s, ",{env}_stderr");
+            }
+            if counts {
+                let _ = write!(s, ",{env}_successes,{env}_trials");
+            }
+            if ci {
+                let _ = write!(s, ",{env}_ci_low,{env}_ci_high");
             }
         }
         s.push('\n');
+        let opt = |v: Option<String>| v.unwrap_or_default();
         for row in &self.rows {
             let _ = write!(s, "{},{}", row.algo, row.config);
             for cell in &row.cells {
-                let mean = cell.map(|c| c.mean.to_string()).unwrap_or_default();
-                let _ = write!(s, ",{mean}");
-                if with_stderr {
+                let _ = write!(s, ",{}", opt(cell.map(|c| c.value.to_string())));
+                if stderr {
                     let se = cell.and_then(|c| c.std_error).map(|v| v.to_string());
-                    let _ = write!(s, ",{}", se.unwrap_or_default());
+                    let _ = write!(s, ",{}", opt(se));
+                }
+                if counts {
+                    let k = cell.and_then(|c| c.successes).map(|k| k.to_string());
+                    let n = cell.map(|c| c.n.to_string());
+                    let _ = write!(s, ",{},{}", opt(k), opt(n));
+                }
+                if ci {
+                    let i = cell.and_then(|c| c.interval);
+                    let _ = write!(
+                        s,
+                        ",{},{}",
+                        opt(i.map(|i| i.low.to_string())),
+                        opt(i.map(|i| i.high.to_string()))
+                    );
                 }
             }
             s.push('\n');
         }
         s
+    }
+}
+
+/// One cell from its complete trials' final best returns (in trial order); `None` for
+/// none.
+fn cell(env: &str, finals: &[f64], options: TableOptions) -> Result<Option<Cell>, TableError> {
+    let stat = options.stat;
+    let scores = stat.scores(env, finals)?;
+    let Some(value) = stat.aggregate(&scores) else { return Ok(None) };
+    let interval = options.ci.then(|| {
+        bootstrap::percentile_interval(
+            &scores,
+            |s| stat.aggregate(s).unwrap_or(f64::NAN),
+            bootstrap::RESAMPLES,
+            CI_ALPHA,
+            bootstrap::SEED,
+        )
+    });
+    Ok(Some(Cell {
+        n: finals.len(),
+        value,
+        std_error: if stat == Statistic::Mean { super::stats::std_error(finals) } else { None },
+        // The indicators are 0 or 1, so their sum is the count.
+        successes: (stat == Statistic::Success)
+            .then(|| scores.iter().filter(|&&x| x > 0.0).count()),
+        interval: interval.flatten(),
+        best: false,
+    }))
+}
+
+/// Bold on the highest value of each algorithm in each env (every config on a tie).
+fn mark_best(rows: &mut [Row], n_envs: usize) {
+    for e in 0..n_envs {
+        let mut algos: Vec<String> = rows.iter().map(|r| r.algo.clone()).collect();
+        algos.dedup();
+        for algo in &algos {
+            let best = rows
+                .iter()
+                .filter(|r| &r.algo == algo)
+                .filter_map(|r| r.cells[e].map(|c| c.value))
+                .max_by(f64::total_cmp);
+            for r in rows.iter_mut().filter(|r| &r.algo == algo) {
+                if let Some(c) = r.cells[e].as_mut() {
+                    c.best = Some(c.value) == best;
+                }
+            }
+        }
     }
 }

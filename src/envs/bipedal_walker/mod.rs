@@ -128,6 +128,8 @@ pub static SPEC: EnvSpec = EnvSpec {
     family: Family::Classic,
     params: PARAMS,
     accepts_model: false,
+    // `100 [x > goal] / 100` in the reward.
+    goal_bonus: Some(1.0),
     build: build_boxed,
 };
 

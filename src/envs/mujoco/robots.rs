@@ -3,7 +3,7 @@
 
 use std::sync::OnceLock;
 
-use super::locomotion::{AliveRule, Locomotion, Robot};
+use super::locomotion::{AliveRule, GOAL_BONUS, Locomotion, Robot};
 use crate::envs::{Env, EnvConfig, EnvError, EnvSpec, Family, ParamSpec};
 
 pub static HOPPER: Robot = Robot {
@@ -75,6 +75,7 @@ pub static HOPPER_SPEC: EnvSpec = EnvSpec {
     family: Family::Mujoco,
     params: PARAMS,
     accepts_model: true,
+    goal_bonus: Some(GOAL_BONUS),
     build: |c| build(&HOPPER, c),
 };
 
@@ -86,6 +87,7 @@ pub static HALF_CHEETAH_SPEC: EnvSpec = EnvSpec {
     family: Family::Mujoco,
     params: PARAMS,
     accepts_model: true,
+    goal_bonus: Some(GOAL_BONUS),
     build: |c| build(&HALF_CHEETAH, c),
 };
 
@@ -97,6 +99,7 @@ pub static ANT_SPEC: EnvSpec = EnvSpec {
     family: Family::Mujoco,
     params: PARAMS,
     accepts_model: true,
+    goal_bonus: Some(GOAL_BONUS),
     build: |c| build(&ANT, c),
 };
 
