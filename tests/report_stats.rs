@@ -458,9 +458,9 @@ fn goal_bonus_is_the_rewards_goal_step() {
     // `mctspo envs` shows every task's bonus in a last column.
     let out = stdout(&mctspo(&["envs"]));
     let mut lines = out.lines();
-    assert_eq!(lines.next().unwrap().split('\t').last(), Some("goal_bonus"));
+    assert_eq!(lines.next().unwrap().split('\t').next_back(), Some("goal_bonus"));
     for (line, spec) in lines.zip(registry::all()) {
-        let shown = line.split('\t').last().unwrap();
+        let shown = line.split('\t').next_back().unwrap();
         let want = spec.goal_bonus.map_or("-".to_string(), |b| b.to_string());
         assert_eq!(shown, want, "{}", spec.name);
     }

@@ -100,16 +100,7 @@ pub struct Table {
 }
 
 impl Table {
-    /// The default table: the mean, no error bars.
-    pub fn from_records(records: &[RunRecord]) -> Table {
-        let options = TableOptions::default();
-        match Table::build(records, options) {
-            Ok(t) => t,
-            // The mean reads no goal bonus and the defaults ask for nothing else.
-            Err(e) => unreachable!("the default table cannot fail: {e}"),
-        }
-    }
-
+    /// The table of `records` (in report order, as `records::scan` returns them).
     pub fn build(records: &[RunRecord], options: TableOptions) -> Result<Table, TableError> {
         if options.stderr && options.stat != Statistic::Mean {
             return Err(TableError::StderrNeedsMean(options.stat.name()));
