@@ -11,7 +11,7 @@
 
 use std::sync::OnceLock;
 
-use super::locomotion::{AliveRule, Locomotion, Robot};
+use super::locomotion::{AliveRule, GOAL_BONUS, Locomotion, Robot};
 use crate::envs::{Env, EnvConfig, EnvError, EnvSpec, Family, ParamSpec};
 
 const fn hopper(name: &'static str, file: &'static str, xml: &'static str) -> Robot {
@@ -115,6 +115,7 @@ const fn spec(
         family: Family::Mujoco,
         params: PARAMS,
         accepts_model: true,
+        goal_bonus: Some(GOAL_BONUS),
         build,
     }
 }
