@@ -229,6 +229,9 @@ struct SweepArgs {
     /// Same as --dry-run (one line per run with a stable index).
     #[arg(long)]
     list: bool,
+    /// Run again the runs a previous sweep recorded as failed.
+    #[arg(long = "retry-failed")]
+    retry_failed: bool,
     /// Run exactly the run with this index.
     #[arg(long)]
     only: Option<usize>,
@@ -518,6 +521,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         threads: a.threads.unwrap_or(1),
         parallel_leaves: a.parallel_leaves,
         count: a.count,
+        retry_failed: a.retry_failed,
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
@@ -564,10 +568,14 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         summary.wall_s,
         summary.env_steps as f64 / summary.wall_s.max(1e-9)
     ));
-    if summary.failed.is_empty() {
+    let failed = summary.failed.len() + summary.failed_before.len();
+    if failed == 0 {
         Ok(ExitCode::SUCCESS)
     } else {
-        eprintln!("error: {} run(s) failed: {}", summary.failed.len(), summary.failed.join("; "));
+        // A grid with a failed run is not whole: Slurm's afterok report must not run.
+        let all: Vec<&String> = summary.failed.iter().chain(&summary.failed_before).collect();
+        let joined: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
+        eprintln!("error: {failed} run(s) failed: {}", joined.join("; "));
         Ok(ExitCode::from(1))
     }
 }

@@ -26,6 +26,12 @@ pub enum RecordError {
     Io { path: PathBuf, source: std::io::Error },
     #[error("the step budget must be at least 1 env step, got {0}")]
     ZeroBudget(u64),
+    #[error(
+        "every one of the run's {episodes} episodes was cut short by the physics engine \
+         (diverged or warned); the run is recorded as failed in {}",
+        path.display()
+    )]
+    AllEpisodesCut { episodes: u64, path: PathBuf },
 }
 
 /// Notified as a run progresses (a progress bar, a sweep's overall counter).
@@ -268,7 +274,8 @@ impl<'p> Recorder<'p> {
 
     /// Writes the final row, the curve and the `complete` record. `best_policy` is what
     /// `replay` needs; `extra` adds algorithm-specific keys (tree size, failed line
-    /// searches, ...).
+    /// searches, ...). A run whose every episode the engine cut short has no result worth
+    /// a table cell: it is recorded as `failed` and returns an error.
     pub fn finish(
         mut self,
         best_policy: Option<BestPolicy>,
@@ -276,6 +283,13 @@ impl<'p> Recorder<'p> {
     ) -> Result<RunSummary, RecordError> {
         self.push_row();
         self.write_csv()?;
+        if self.episodes > 0 && self.nan_resets >= self.episodes {
+            self.write_json(Status::Failed, None, &extra)?;
+            return Err(RecordError::AllEpisodesCut {
+                episodes: self.episodes,
+                path: self.json_path.clone(),
+            });
+        }
         self.write_json(Status::Complete, best_policy, &extra)?;
         Ok(RunSummary {
             env_steps: self.env_steps,
@@ -337,7 +351,9 @@ impl<'p> Recorder<'p> {
             real_env_steps: Some(self.real_env_steps),
             episodes: self.episodes,
             wall_s: self.rows.last().map_or(0.0, |r| r.wall_s),
-            best_return: self.best_return.is_finite().then_some(self.best_return),
+            // A failed run states no result: nothing it found is a return of the task.
+            best_return: (status != Status::Failed && self.best_return.is_finite())
+                .then_some(self.best_return),
             nan_resets: self.nan_resets,
             noise: i.noise.clone(),
             forward_kernel: i.forward_kernel.clone(),

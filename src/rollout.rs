@@ -27,8 +27,20 @@ pub struct Episode {
     pub ret: f64,
     /// The task terminated (goal or failure) rather than hitting the horizon.
     pub terminated: bool,
-    /// The physics engine diverged and reset itself; the episode was cut there.
+    /// The physics engine cut the episode short: it diverged and reset itself, or it
+    /// warned (see `cut`). The last step is scored as a fall.
     pub diverged: bool,
+    /// Why the engine cut the episode, if it did.
+    pub cut: Option<Cut>,
+}
+
+/// Why the physics engine ended an episode early.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cut {
+    /// A NaN or infinite state, which the engine reset.
+    Diverged,
+    /// Another engine warning (a full contact buffer, say).
+    Warning,
 }
 
 impl Episode {
@@ -53,6 +65,7 @@ impl Episode {
         self.ret = 0.0;
         self.terminated = false;
         self.diverged = false;
+        self.cut = None;
     }
 }
 
@@ -97,8 +110,9 @@ impl EpisodeRunner {
     }
 
     /// Runs one episode into `ep` and returns the number of env steps taken. A diverged
-    /// physics state ends the episode with `ep.diverged` set (counted by the caller's
-    /// recorder); any other env error is returned.
+    /// physics state or an engine warning ends the episode with `ep.diverged` set
+    /// (counted by the caller's recorder) and its last step scored as the task's fall;
+    /// any other env error is returned.
     pub fn run(&mut self, actor: &mut dyn Actor, ep: &mut Episode) -> Result<usize, EnvError> {
         let (o, a) = (self.obs_dim(), self.act_dim());
         ep.clear(o, a);
@@ -116,12 +130,20 @@ impl EpisodeRunner {
             }
             let step = match self.env.step(&self.act64, &mut self.obs64) {
                 Ok(s) => s,
-                Err(EnvError::Diverged(_)) => {
-                    // The step ran (and is counted) but its state is garbage: end here.
+                Err(e @ (EnvError::Diverged(_) | EnvError::Warning(_))) => {
+                    // The step ran (and is counted) but its state is garbage: end here,
+                    // scored like a fall, so a broken simulation never looks good.
+                    let penalty = self.env.fall_penalty();
                     ep.obs.extend_from_slice(&self.obs32);
                     ep.actions.extend_from_slice(&self.act32);
-                    ep.rewards.push(0.0);
+                    ep.rewards.push(penalty);
+                    ep.ret += penalty;
                     ep.diverged = true;
+                    ep.cut = Some(if matches!(e, EnvError::Diverged(_)) {
+                        Cut::Diverged
+                    } else {
+                        Cut::Warning
+                    });
                     return Ok(ep.len());
                 }
                 Err(e) => return Err(e),
@@ -145,5 +167,61 @@ pub struct ConstantActor(pub Vec<f32>);
 impl Actor for ConstantActor {
     fn act(&mut self, _obs: &[f32], action: &mut [f32]) {
         action.copy_from_slice(&self.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envs::Step;
+
+    /// Rewards -0.25 a step; the engine fails on step `fail_at` with `error`.
+    struct Failing {
+        t: usize,
+        fail_at: usize,
+        warn: bool,
+    }
+
+    impl Env for Failing {
+        fn obs_dim(&self) -> usize {
+            1
+        }
+        fn act_dim(&self) -> usize {
+            1
+        }
+        fn reset(&mut self, obs: &mut [f64]) {
+            self.t = 0;
+            obs[0] = 0.0;
+        }
+        fn step(&mut self, _a: &[f64], obs: &mut [f64]) -> Result<Step, EnvError> {
+            self.t += 1;
+            obs[0] = self.t as f64;
+            if self.t == self.fail_at {
+                return Err(if self.warn {
+                    EnvError::Warning("contact buffer full".into())
+                } else {
+                    EnvError::Diverged("nan".into())
+                });
+            }
+            Ok(Step { reward: -0.25, done: false })
+        }
+        fn fall_penalty(&self) -> f64 {
+            -1.0
+        }
+    }
+
+    #[test]
+    fn an_episode_the_engine_cuts_short_scores_like_a_fall() {
+        for (warn, cut) in [(false, Cut::Diverged), (true, Cut::Warning)] {
+            let mut runner =
+                EpisodeRunner::from_env(Box::new(Failing { t: 0, fail_at: 4, warn }), 100);
+            let mut ep = Episode::default();
+            let steps = runner.run(&mut ConstantActor(vec![0.0]), &mut ep).unwrap();
+            assert_eq!(steps, 4);
+            // Three steps of -0.25, then the fall's -1 on the step that failed.
+            assert_eq!(ep.ret, -0.75 - 1.0);
+            assert!(ep.diverged);
+            assert_eq!(ep.cut, Some(cut));
+        }
     }
 }

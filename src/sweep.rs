@@ -158,6 +158,8 @@ pub struct SweepOptions {
     pub parallel_leaves: Option<usize>,
     /// How episodes are charged against the budget.
     pub count: Count,
+    /// Run the runs recorded as failed again.
+    pub retry_failed: bool,
 }
 
 /// One planned run.
@@ -165,6 +167,8 @@ pub struct SweepOptions {
 pub struct PlannedRun {
     pub index: usize,
     pub spec: RunSpec,
+    /// Resume runs a `failed` record again (`--retry-failed`).
+    pub retry_failed: bool,
 }
 
 impl PlannedRun {
@@ -196,7 +200,10 @@ impl PlannedRun {
         };
         match record.status {
             Status::Running => return ResumeState::Rerun("interrupted (status running)".into()),
-            Status::Failed => return ResumeState::Rerun("failed before".into()),
+            Status::Failed if self.retry_failed => {
+                return ResumeState::Rerun("failed before".into());
+            }
+            Status::Failed => return ResumeState::Failed,
             Status::Complete => {}
         }
         let planned = self.spec.run_info(serde_json::Value::Null, String::new());
@@ -259,6 +266,8 @@ fn curve_ends_at_record(record: &RunRecord, csv: &Path) -> Result<(), String> {
 pub enum ResumeState {
     NotStarted,
     Complete,
+    /// Recorded as failed: listed, and run again only with `--retry-failed`.
+    Failed,
     /// A record is there but the run must run again, for the reason given.
     Rerun(String),
 }
@@ -388,6 +397,7 @@ pub fn plan(
                     AlgoConfig::new(g.algo, spec.family, &settings).map_err(RunError::from)?;
                 for trial in 0..opts.trials.unwrap_or(ep.trials) {
                     runs.push(PlannedRun {
+                        retry_failed: opts.retry_failed,
                         index: runs.len(),
                         spec: RunSpec {
                             env: env.clone(),
@@ -441,6 +451,8 @@ pub trait SweepProgress: Sync {
 pub struct SweepSummary {
     pub ran: usize,
     pub skipped_complete: usize,
+    /// Runs recorded as failed by an earlier sweep, not run again.
+    pub failed_before: Vec<String>,
     /// Runs another live process holds (its sweep will finish them).
     pub held_elsewhere: Vec<String>,
     /// Runs whose record was there but did not count, with the reason.
@@ -506,9 +518,16 @@ pub fn execute(
 ) -> Result<SweepSummary, SweepError> {
     let mut todo: Vec<&PlannedRun> = Vec::new();
     let mut reruns = Vec::new();
+    let mut failed_before = Vec::new();
     for r in runs {
         match r.resume_state() {
             ResumeState::Complete => {}
+            ResumeState::Failed => {
+                let line =
+                    format!("failed before, not rerun (--retry-failed runs it) {}", r.list_line());
+                progress.note(&line);
+                failed_before.push(line);
+            }
             ResumeState::NotStarted => todo.push(r),
             ResumeState::Rerun(why) => {
                 let line = format!("rerun {}: {why}", r.list_line());
@@ -518,7 +537,7 @@ pub fn execute(
             }
         }
     }
-    let mut skipped = runs.len() - todo.len();
+    let mut skipped = runs.len() - todo.len() - failed_before.len();
     progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());
     let next = AtomicUsize::new(0);
     let failed = Mutex::new(Vec::new());
@@ -610,6 +629,7 @@ pub fn execute(
         ran: ran.into_inner(),
         skipped_complete: skipped,
         held_elsewhere: held_elsewhere.into_inner().expect("workers done"),
+        failed_before,
         reruns,
         failed: failed.into_inner().expect("workers done"),
         env_steps: steps.into_inner(),

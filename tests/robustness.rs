@@ -419,3 +419,75 @@ fn sigterm_stops_a_sweep_with_one_line_and_progress_in_its_records() {
     let csv = std::fs::read_to_string(json.with_extension("csv")).unwrap();
     assert!(csv.lines().count() > 1, "the curve so far is in the file");
 }
+
+#[test]
+fn a_run_whose_every_episode_diverges_is_failed_and_never_averaged() {
+    let dir = tempfile::tempdir().unwrap();
+    // Gravity NaN: the state is NaN after the first step of every episode.
+    let xml =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hopper.xml"))
+            .unwrap()
+            .replace("gravity=\"0 0 -9.8\"", "gravity=\"0 0 nan\"");
+    assert!(xml.contains("nan"));
+    let model = dir.path().join("nan_hopper.xml");
+    std::fs::write(&model, xml).unwrap();
+    let out = dir.path().join("o");
+    let r = run(&[
+        "run",
+        "--env",
+        "hopper",
+        "--algo",
+        "mctspo",
+        "--model",
+        s(&model),
+        "--steps",
+        "5000",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    assert_ne!(r.status.code(), Some(0));
+    assert!(stderr(&r).contains("recorded as failed"), "{}", stderr(&r));
+    let record = RunRecord::read(&out.join("hopper/mctspo-k0.5_a0.5_c10/trial-0.json")).unwrap();
+    assert_eq!(record.status, Status::Failed);
+    assert_eq!(record.nan_resets, record.episodes);
+    // Each diverged episode scored as a fall: 0 so far, then the fall's -1.
+    assert_eq!(record.best_return, None, "a failed run states no result");
+    let t = run(&["table", s(&out)]);
+    assert!(t.status.success(), "{}", stderr(&t));
+    let text = String::from_utf8_lossy(&t.stdout);
+    assert!(text.contains("failed"), "{text}");
+    assert!(!text.contains("| -1 |") && !text.contains("**-1**"), "{text}");
+}
+
+#[test]
+fn resume_lists_a_failed_run_and_reruns_it_only_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "sweep",
+        "--preset",
+        "quick",
+        "--envs",
+        "mountain-car",
+        "--algos",
+        "deep-ga",
+        "--trials",
+        "1",
+        "--scale",
+        "0.01",
+    ];
+    let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = dir.path().join("mountain-car/deep-ga-p100/trial-0.json");
+    let mut r = RunRecord::read(&json).unwrap();
+    r.status = Status::Failed;
+    std::fs::write(&json, r.to_json_pretty()).unwrap();
+    // Not rerun: listed, and the sweep is not whole, so it exits 1.
+    let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("failed before, not rerun"), "{}", stderr(&o));
+    assert_eq!(RunRecord::read(&json).unwrap().status, Status::Failed);
+    let o = mctspo().args(args).args(["--retry-failed", "--out", s(dir.path())]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(RunRecord::read(&json).unwrap().status, Status::Complete);
+}

@@ -77,7 +77,7 @@ pub fn bench_env(config: &EnvConfig, seconds: f64) -> Result<EnvBench, EnvError>
             let done = match env.step(a, &mut obs) {
                 Ok(s) => s.done,
                 // A diverged physics state ends the episode, as in a real run.
-                Err(EnvError::Diverged(_)) => true,
+                Err(EnvError::Diverged(_) | EnvError::Warning(_)) => true,
                 Err(e) => return Err(e),
             };
             steps += 1;

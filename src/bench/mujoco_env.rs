@@ -59,7 +59,7 @@ fn env_run(
         }
         let done = match env.step(a, obs) {
             Ok(s) => s.done,
-            Err(EnvError::Diverged(_)) => true,
+            Err(EnvError::Diverged(_) | EnvError::Warning(_)) => true,
             Err(e) => return Err(e),
         };
         if let Some(r) = record.as_deref_mut() {

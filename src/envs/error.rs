@@ -30,4 +30,7 @@ pub enum EnvError {
     NonFiniteAction { env: &'static str, index: usize, value: f64 },
     #[error("simulation diverged ({0}); the engine reset its state")]
     Diverged(String),
+    /// The engine warned during a step (not a NaN reset): the episode must end there.
+    #[error("physics engine warning: {0}")]
+    Warning(String),
 }

@@ -32,4 +32,10 @@ pub trait Env: Send {
     fn reset(&mut self, obs: &mut [f64]);
     /// Applies `action` (length `act_dim`, unclipped) and writes the next observation.
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, EnvError>;
+    /// The reward of the step on which the task fails (a fall), which an episode that
+    /// the physics engine cuts short is scored with too: such an episode never scores
+    /// better than a fall. Tasks without a failure reward 0.
+    fn fall_penalty(&self) -> f64 {
+        0.0
+    }
 }

@@ -122,7 +122,15 @@ impl Table {
         mark_best(&mut rows, envs.len());
         let incomplete = summary
             .incomplete()
-            .map(|r| format!("{}: running, {} of {} env steps", r.name(), r.env_steps, r.budget))
+            .map(|r| {
+                format!(
+                    "{}: {}, {} of {} env steps",
+                    r.name(),
+                    r.status.name(),
+                    r.env_steps,
+                    r.budget
+                )
+            })
             .collect();
         Ok(Table { options, envs: envs.into_iter().map(String::from).collect(), rows, incomplete })
     }

@@ -36,6 +36,8 @@ pub const ELECTRICITY_COST: f64 = -2.0;
 pub const STALL_TORQUE_COST: f64 = -0.1;
 pub const JOINTS_AT_LIMIT_COST: f64 = -0.2;
 pub const FOOT_COLLISION_COST: f64 = -1.0;
+/// Reward on the step the robot falls.
+pub const FALL_PENALTY: f64 = -1.0;
 /// |relative position| above which a joint counts as at its limit.
 pub const AT_LIMIT: f64 = 0.99;
 /// Observation clip.
@@ -396,8 +398,10 @@ struct Observed {
     finite: bool,
 }
 
+/// A warning other than the NaN reset (a full contact buffer, say): the state may be
+/// wrong from here on, so the episode ends, but the run goes on.
 fn engine_err(report_desc: String) -> EnvError {
-    EnvError::Engine(format!("MuJoCo warning during the step: {report_desc}"))
+    EnvError::Warning(format!("MuJoCo warning during the step: {report_desc}"))
 }
 
 impl Env for Locomotion {
@@ -407,6 +411,10 @@ impl Env for Locomotion {
 
     fn act_dim(&self) -> usize {
         self.robot.act_dim()
+    }
+
+    fn fall_penalty(&self) -> f64 {
+        FALL_PENALTY
     }
 
     fn reset(&mut self, obs: &mut [f64]) {
@@ -460,7 +468,7 @@ impl Env for Locomotion {
         let goal = dist < self.radius;
         let n = na as f64;
         let electricity = ELECTRICITY_COST * o.sum_aw / n + STALL_TORQUE_COST * o.sum_a2 / n;
-        let reward = if alive { 0.0 } else { -1.0 }
+        let reward = if alive { 0.0 } else { FALL_PENALTY }
             + if goal { GOAL_BONUS } else { 0.0 }
             + electricity
             + JOINTS_AT_LIMIT_COST * o.at_limit as f64
