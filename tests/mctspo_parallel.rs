@@ -113,3 +113,18 @@ fn the_leaves_in_flight_are_distinct_nodes() {
     let edge_sum: u32 = tree.children(NodeId::ROOT).map(|c| tree.edge_visits(c)).sum();
     assert_eq!(tree.visits(NodeId::ROOT), edge_sum);
 }
+
+#[test]
+fn the_window_keeps_the_cap_rule_exactly() {
+    // Nominal counting charges every episode one horizon (100), so the cap rule fixes the
+    // total: episode i runs iff 100 i < budget, whatever B is. Refills count too, and a
+    // refill may run only once the leaves in flight before it are certain to fit.
+    for budget in [1_050u64, 2_001, 3_399, 4_700, 6_250, 8_899] {
+        for leaves in [1usize, 3, 4] {
+            let dir = tempfile::tempdir().unwrap();
+            let s = spec("mountain-car", budget, 2, leaves, dir.path());
+            let summary = run(&s, &NoProgress).unwrap();
+            assert_eq!(summary.env_steps, budget.div_ceil(100) * 100, "budget {budget} B {leaves}");
+        }
+    }
+}

@@ -48,6 +48,20 @@ pub enum RunError {
     ZeroHorizon,
     #[error("cannot replay {path}: {message}")]
     Replay { path: PathBuf, message: String },
+    #[error("a worker task panicked: {0}")]
+    WorkerPanicked(String),
+}
+
+impl RunError {
+    /// The error for a caught panic, with its message when it has one.
+    pub fn from_panic(payload: &(dyn std::any::Any + Send)) -> RunError {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(no message)".to_string());
+        RunError::WorkerPanicked(message)
+    }
 }
 
 /// The paper's budgets (its figure axes): 5e6 env steps classic, 2e7 MuJoCo.

@@ -49,6 +49,8 @@ pub struct WindowScratch {
 
 /// Refills `node`'s empty candidate buffer on the first worker (one counted rollout for a
 /// non-root node), as the sequential evaluator does. `false`: the budget ran out first.
+/// (A descent starts only once its item is certain to fit after the leaves in flight, so
+/// the refill, which takes that item's place in index order, keeps the cap rule.)
 fn refill(
     tree: &mut Tree,
     node: NodeId,
@@ -256,13 +258,21 @@ pub fn run_window(
                         let task_params = Arc::clone(&leaf_params);
                         let tx = tx.clone();
                         scope.spawn(move |_| {
-                            let outcome = workers.with(|w| -> LeafOutcome {
-                                // The worker's own episode buffer: no allocation a leaf.
-                                let r = w.rollout(&task_params)?;
-                                let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
-                                let st = w.candidates(&task_params, &seeds, dmax, &mut cands)?;
-                                Ok((r, st, cands))
-                            });
+                            // A panicking task still answers, so the coordinator never
+                            // waits forever; the run ends with the panic as its error.
+                            let outcome =
+                                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                                    workers.with(|w| -> LeafOutcome {
+                                        // The worker's own episode buffer: no allocation a leaf.
+                                        let r = w.rollout(&task_params)?;
+                                        let mut cands =
+                                            vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
+                                        let st =
+                                            w.candidates(&task_params, &seeds, dmax, &mut cands)?;
+                                        Ok((r, st, cands))
+                                    })
+                                }))
+                                .unwrap_or_else(|panic| Err(RunError::from_panic(panic.as_ref())));
                             let _ = tx.send((index, outcome));
                         });
                         in_flight.push_back(InFlight {
