@@ -44,7 +44,7 @@ impl Episode {
     pub fn action_row(&self, t: usize) -> &[f32] {
         &self.actions[t * self.act_dim..(t + 1) * self.act_dim]
     }
-    fn clear(&mut self, obs_dim: usize, act_dim: usize) {
+    pub(crate) fn clear(&mut self, obs_dim: usize, act_dim: usize) {
         self.obs_dim = obs_dim;
         self.act_dim = act_dim;
         self.obs.clear();

@@ -5,7 +5,7 @@
 use mctspo::algos::trpo::conjugate_gradient::{RESIDUAL_TOL, conjugate_gradient, dot};
 use mctspo::algos::trpo::surrogate::{CHUNK_ROWS, SurrogateBatch};
 use mctspo::algos::trpo::trpo_step::{DAMPING, trpo_step};
-use mctspo::policy::gaussian_mlp::GaussianMlp;
+use mctspo::policy::gaussian_mlp::{GaussianMlp, MeanRows};
 use nalgebra::{DMatrix, DVector};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -22,16 +22,17 @@ fn batch_data(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (od, ad) = (net.obs_dim(), net.act_dim());
     let obs: Vec<f32> = (0..n * od).map(|_| rng.random_range(-2.0f32..2.0)).collect();
-    let mut s = net.step_scratch();
+    let theta32: Vec<f32> = theta.iter().map(|&v| v as f32).collect();
+    let mut means = MeanRows::new(net);
     let std: Vec<f64> = net.log_std(theta).iter().map(|r| r.exp()).collect();
     let mut actions = Vec::with_capacity(n * ad);
     let mut adv = Vec::with_capacity(n);
     for t in 0..n {
-        let mu = net.mean(theta, &obs[t * od..(t + 1) * od], &mut s).to_vec();
+        let mu = means.compute(&theta32, &obs[t * od..(t + 1) * od], 1).to_vec();
         let mut first = 0.0;
         for (i, m) in mu.iter().enumerate() {
             let e: f64 = StandardNormal.sample(&mut rng);
-            actions.push((m + std[i] * e) as f32);
+            actions.push((f64::from(*m) + std[i] * e) as f32);
             if i == 0 {
                 first = e;
             }
@@ -53,7 +54,17 @@ fn theta_with_log_std(net: &GaussianMlp, seed: u32, log_std: &[f64]) -> Vec<f64>
     }
     let off = net.log_std_offset();
     p[off..].copy_from_slice(log_std);
-    p
+    // The policy runs at f32: keep the point exactly representable.
+    p.iter().map(|&v| f64::from(v as f32)).collect()
+}
+
+/// `theta` with coordinate `i` moved by about `h`, exactly representable in f32 (the
+/// precision the policy runs at); returns the point and the move actually made.
+fn nudged(theta: &[f64], i: usize, h: f64) -> (Vec<f64>, f64) {
+    let mut t = theta.to_vec();
+    t[i] = f64::from((theta[i] + h) as f32);
+    let moved = t[i] - theta[i];
+    (t, moved)
 }
 
 /// Coordinates to probe: a few in every W and b of every layer, and every log-std.
@@ -86,16 +97,19 @@ fn surrogate_gradient_matches_central_differences() {
     let (loss0, kl0) = batch.loss_kl(&theta);
     assert!((loss - loss0).abs() < 1e-12, "loss at theta_old: {loss} vs {loss0}");
     assert!(kl0.abs() < 1e-12, "KL(old || old) = {kl0}");
-    let h = 1e-5;
+    // f32 products: a step large enough that rounding noise in the loss (about 1e-8)
+    // stays well below the difference, small enough that the curvature term is too.
+    let h = 1e-3;
+    let mut worst = 0.0f64;
     for i in probe_indices(&net) {
-        let mut tp = theta.clone();
-        tp[i] += h;
-        let mut tm = theta.clone();
-        tm[i] -= h;
-        let fd = (batch.loss_kl(&tp).0 - batch.loss_kl(&tm).0) / (2.0 * h);
-        let tol = 1e-9 + 1e-6 * fd.abs();
+        let (tp, up) = nudged(&theta, i, h);
+        let (tm, down) = nudged(&theta, i, -h);
+        let fd = (batch.loss_kl(&tp).0 - batch.loss_kl(&tm).0) / (up - down);
+        let tol = 2e-6 + 2e-3 * fd.abs();
+        worst = worst.max((fd - g[i]).abs() / (2e-6 + 2e-3 * fd.abs()));
         assert!((fd - g[i]).abs() < tol, "param {i}: analytic {} vs finite difference {fd}", g[i]);
     }
+    println!("worst error / tolerance {worst}");
     // The gradient is not trivially zero.
     assert!(dot(&g, &g) > 1e-6);
 }
@@ -112,7 +126,9 @@ fn fisher_vector_product_matches_the_kl_curvature() {
     let mut batch = SurrogateBatch::new(&net, &theta, &obs, &actions, &adv);
     let mut rng = ChaCha8Rng::seed_from_u64(77);
     let np = net.n_params();
-    let e = 1e-4;
+    // f32 means: the KL of a move e w is about e^2 and its rounding noise about 1e-7 e, so
+    // e is larger than an f64 test would take (the third-order term is then ~1e-4).
+    let e = 3e-4;
     let q = |batch: &mut SurrogateBatch, w: &[f64]| {
         let plus: Vec<f64> = theta.iter().zip(w).map(|(t, d)| t + e * d).collect();
         let minus: Vec<f64> = theta.iter().zip(w).map(|(t, d)| t - e * d).collect();
@@ -128,7 +144,7 @@ fn fisher_vector_product_matches_the_kl_curvature() {
         let diff: Vec<f64> = u.iter().zip(&v).map(|(a, b)| a - b).collect();
         let fd = (q(&mut batch, &sum) - q(&mut batch, &diff)) / 4.0;
         assert!(
-            (analytic - fd).abs() < 1e-4 * (1.0 + fd.abs()),
+            (analytic - fd).abs() < 5e-4 * (1.0 + fd.abs()),
             "trial {trial}: u^T F v = {analytic}, finite differences {fd}"
         );
         // Damping adds damping * v.
@@ -163,10 +179,12 @@ fn fisher_vector_product_is_symmetric_positive_semidefinite() {
         batch.fvp(&ej, 0.0, &mut col);
         f.column_mut(j).copy_from_slice(&col);
     }
+    // f32 products: symmetric and positive semidefinite to f32 rounding.
+    let scale = f.abs().max();
     let asym = (&f - f.transpose()).abs().max();
-    assert!(asym < 1e-12 * (1.0 + f.abs().max()), "asymmetry {asym}");
+    assert!(asym < 1e-6 * (1.0 + scale), "asymmetry {asym}");
     let eig = f.symmetric_eigen().eigenvalues;
-    assert!(eig.min() > -1e-10, "smallest eigenvalue {}", eig.min());
+    assert!(eig.min() > -1e-6 * scale, "smallest eigenvalue {}", eig.min());
 }
 
 #[test]

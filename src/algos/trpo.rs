@@ -1,18 +1,19 @@
-//! TRPO (`--algo trpo`), rllab/garage style with the paper's settings (design.md §2,
-//! author-implementation.md §4, algorithms.md §3).
+//! TRPO (`--algo trpo`), rllab/garage style with the paper's settings.
 //!
 //! One iteration: sample a batch with the Gaussian MLP; compute returns and GAE
 //! advantages with the linear baseline fitted on the previous batch, standardise them,
 //! refit the baseline on this batch; then one natural-gradient step with a KL line search
 //! ([`trpo_step`]).
 //!
-//! Sampling (design.md §2 "Counting", "Parallel work never changes a result"): episodes
-//! 0, 1, 2, ... of a batch are ordered by index; episode i runs iff the env steps of the
-//! episodes before it are below min(batch, remaining budget). Episodes run in parallel in
-//! waves: with `u` steps counted, the next ceil((limit - u) / horizon) episodes are certain
-//! to run whatever their lengths, so exactly those start. Episode i of iteration k draws
-//! its action noise from its own stream, ChaCha8 keyed by (run seed, k, i), so a batch is
-//! the same for any thread count, and results reach the recorder in index order.
+//! Sampling: episodes 0, 1, 2, ... of a batch are ordered by index; episode i runs iff the
+//! env steps of the episodes before it are below min(batch, remaining budget). Episodes
+//! run in waves: with `u` steps counted, the next ceil((limit - u) / horizon) episodes are
+//! certain to run whatever their lengths, so exactly those start (batch / horizon envs at
+//! first: 10 at horizon 100 and batch 1000). A wave's episodes are stepped in lockstep
+//! ([`lockstep`]), one batched forward pass per step, in contiguous groups, one group per
+//! worker thread. Episode i of iteration k draws its action noise from its own stream,
+//! ChaCha8 keyed by (run seed, k, i), and a row's mean does not depend on its group, so a
+//! batch is the same for any thread count, and results reach the recorder in index order.
 //!
 //! The best return is the best sampled (noisy) episode, as in the paper. Its policy
 //! parameters go to `trial-<k>.params.bin` and the record's `best_policy` names the file,
@@ -30,6 +31,7 @@ use serde_json::{Map, Value, json};
 pub mod conjugate_gradient;
 pub mod gae;
 pub mod linear_baseline;
+pub mod lockstep;
 pub mod surrogate;
 pub mod trpo_step;
 
@@ -37,10 +39,12 @@ use super::config::TrpoConfig;
 use gae::{discount_cumsum, gae_advantages, standardize};
 use linear_baseline::LinearBaseline;
 use surrogate::SurrogateBatch;
+use lockstep::GroupCost;
 use trpo_step::{StepOutcome, trpo_step};
 use super::{ReplayOutcome, RunError, RunSpec};
 use crate::envs::{Env, EnvConfig, EnvError};
-use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp};
+use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp, SAMPLER_MIN_ROWS};
+use crate::policy::{batched_kernel, single_step_kernel};
 use crate::record::{Progress, Recorder, RunInfo, RunSummary, write_atomic};
 use crate::rollout::{Episode, EpisodeRunner};
 
@@ -89,31 +93,18 @@ pub fn noise_json() -> Value {
     })
 }
 
-/// The record's `forward_kernel`: the sampler is scalar f64 (the same on every CPU, so
-/// replay is exact anywhere); the batched passes use matrixmultiply's dgemm, whose kernel
-/// follows the CPU.
+/// The record's `forward_kernel`: every policy pass is f32 through the crate's kernels
+/// (the single-row kernel for products with a side of 5 or less, sgemm otherwise, whose
+/// SIMD path follows the CPU); the sampler pads its row groups to at least
+/// [`SAMPLER_MIN_ROWS`] rows, so replay (one episode alone) gives the sampled bits on the
+/// same machine.
 pub fn forward_kernel() -> String {
-    format!("sampler=scalar-f64 batch=dgemm-{}", dgemm_isa())
-}
-
-#[cfg(target_arch = "x86_64")]
-fn dgemm_isa() -> &'static str {
-    if std::arch::is_x86_feature_detected!("avx512f") {
-        "avx512f"
-    } else if std::arch::is_x86_feature_detected!("fma")
-        && std::arch::is_x86_feature_detected!("avx2")
-    {
-        "fma-avx2"
-    } else if std::arch::is_x86_feature_detected!("avx") {
-        "avx"
-    } else {
-        "sse2"
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-fn dgemm_isa() -> &'static str {
-    "generic"
+    format!(
+        "single={} batched={} sampler=lockstep-f32-min-rows-{}",
+        single_step_kernel(),
+        batched_kernel(),
+        SAMPLER_MIN_ROWS
+    )
 }
 
 /// What one iteration did.
@@ -127,6 +118,12 @@ pub struct IterationStats {
     /// The update; None when the budget ran out with this batch (no update is needed).
     pub step: Option<StepOutcome>,
     pub sampling_s: f64,
+    /// Seconds in env.step while sampling: per wave, the mean over its parallel groups
+    /// (so about the wall time the steps took).
+    pub env_step_s: f64,
+    /// Multiply-adds of the policy's matrix products in this iteration: the sampler's rows
+    /// and the update's passes.
+    pub policy_macs: u64,
     /// Baseline predictions, advantages and the baseline fit.
     pub baseline_s: f64,
 }
@@ -150,8 +147,8 @@ pub struct Trpo<'f> {
     baseline: LinearBaseline,
     make_env: EnvFactory<'f>,
     horizon: usize,
-    /// Idle runners; a worker takes one (or builds one) per episode.
-    runners: Mutex<Vec<EpisodeRunner>>,
+    /// Idle envs; a lockstep group takes (or builds) one per episode.
+    envs: Mutex<Vec<Box<dyn Env>>>,
     episodes: Vec<Episode>,
     best: Option<BestEpisode>,
     rejected: u64,
@@ -182,7 +179,7 @@ impl<'f> Trpo<'f> {
             iteration: 0,
             make_env,
             horizon,
-            runners: Mutex::new(vec![EpisodeRunner::from_env(env, horizon)]),
+            envs: Mutex::new(vec![env]),
             episodes: Vec::new(),
             best: None,
             rejected: 0,
@@ -215,14 +212,16 @@ impl<'f> Trpo<'f> {
     /// Samples one batch, then updates the policy (unless the budget is spent).
     pub fn iterate(&mut self, sink: &mut dyn EpisodeSink) -> Result<IterationStats, RunError> {
         let t0 = Instant::now();
-        let n = self.sample(sink)?;
+        let (n, cost) = self.sample(sink)?;
         let sampling_s = t0.elapsed().as_secs_f64();
+        let mut policy_macs = cost.policy_rows * self.net.macs_per_row() as u64;
         let eps = &self.episodes[..n];
         let env_steps = eps.iter().map(|e| e.len() as u64).sum();
         let mean_return =
             if n == 0 { f64::NAN } else { eps.iter().map(|e| e.ret).sum::<f64>() / n as f64 };
         let (step, baseline_s) = if n > 0 && sink.remaining() > 0 {
             let (s, b) = self.update(n);
+            policy_macs += s.policy_macs;
             if !s.accepted {
                 self.rejected += 1;
             }
@@ -237,50 +236,65 @@ impl<'f> Trpo<'f> {
             mean_return,
             step,
             sampling_s,
+            env_step_s: cost.env_step_s,
+            policy_macs,
             baseline_s,
         };
         self.iteration += 1;
         Ok(stats)
     }
 
-    /// Runs the batch's episodes in waves and counts them in index order; returns how many.
-    fn sample(&mut self, sink: &mut dyn EpisodeSink) -> Result<usize, RunError> {
+    /// Runs the batch's episodes in waves and counts them in index order; returns how many
+    /// and what sampling cost.
+    fn sample(&mut self, sink: &mut dyn EpisodeSink) -> Result<(usize, GroupCost), RunError> {
         let limit = (self.cfg.batch as u64).min(sink.remaining());
-        let theta = widen(&self.params);
-        let (net, runners, make_env) = (&self.net, &self.runners, self.make_env);
+        let (net, envs, make_env, params) = (&self.net, &self.envs, self.make_env, &self.params);
         let (horizon, seed, it) = (self.horizon, self.seed, self.iteration);
+        let threads = rayon::current_num_threads().max(1);
         let (mut used, mut n) = (0u64, 0usize);
+        let mut total = GroupCost::default();
         while used < limit {
             let wave = (limit - used).div_ceil(horizon as u64) as usize;
             if self.episodes.len() < n + wave {
                 self.episodes.resize_with(n + wave, Episode::default);
             }
-            let results: Vec<Result<(), EnvError>> = self.episodes[n..n + wave]
-                .par_iter_mut()
+            let group = wave.div_ceil(threads.min(wave));
+            let results: Vec<Result<GroupCost, EnvError>> = self.episodes[n..n + wave]
+                .par_chunks_mut(group)
                 .enumerate()
-                .map(|(j, ep)| {
-                    let idle = runners.lock().unwrap_or_else(|e| e.into_inner()).pop();
-                    let mut runner = match idle {
-                        Some(r) => r,
-                        None => EpisodeRunner::from_env(make_env()?, horizon),
+                .map(|(g, eps)| {
+                    let first = n + g * group;
+                    let mut mine = {
+                        let mut idle = envs.lock().unwrap_or_else(|e| e.into_inner());
+                        let take = idle.len().min(eps.len());
+                        let at = idle.len() - take;
+                        idle.split_off(at)
                     };
-                    let noise = action_noise(seed, it, (n + j) as u64);
-                    let mut actor = GaussianActor::new(net, &theta, Some(noise));
-                    let r = runner.run(&mut actor, ep).map(|_| ());
-                    runners.lock().unwrap_or_else(|e| e.into_inner()).push(runner);
+                    while mine.len() < eps.len() {
+                        mine.push(make_env()?);
+                    }
+                    let noise =
+                        (0..eps.len()).map(|j| action_noise(seed, it, (first + j) as u64)).collect();
+                    let r = lockstep::run_group(&mut mine, horizon, net, params, noise, eps);
+                    envs.lock().unwrap_or_else(|e| e.into_inner()).extend(mine);
                     r
                 })
                 .collect();
-            for (j, r) in results.into_iter().enumerate() {
-                r?;
-                let ep = &self.episodes[n + j];
+            let groups = results.len() as f64;
+            for r in results {
+                let c = r?;
+                total.env_step_s += c.env_step_s / groups;
+                total.policy_rows += c.policy_rows;
+            }
+            for j in n..n + wave {
+                let ep = &self.episodes[j];
                 if ep.diverged {
                     sink.note_divergence();
                 }
                 if sink.episode(ep.len() as u64, ep.ret) {
                     self.best = Some(BestEpisode {
                         iteration: it,
-                        episode: (n + j) as u64,
+                        episode: j as u64,
                         ret: ep.ret,
                         params: self.params.clone(),
                     });
@@ -289,7 +303,7 @@ impl<'f> Trpo<'f> {
             }
             n += wave;
         }
-        Ok(n)
+        Ok((n, total))
     }
 
     /// Advantages, baseline fit and one TRPO step on the first `n` episodes.
@@ -465,10 +479,8 @@ pub fn replay_with_env(
             net.n_params()
         )));
     }
-    let params: Vec<f64> = bytes
-        .chunks_exact(4)
-        .map(|b| f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
-        .collect();
+    let params: Vec<f32> =
+        bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
     let mut runner = EpisodeRunner::from_env(env, horizon);
     let mut ep = Episode::default();
     let noise = action_noise(seed, iteration, episode);

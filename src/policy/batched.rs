@@ -97,3 +97,54 @@ pub fn forward_batched(
     forward_batched_unchecked(shape, params, obs, rows, out, ws);
     Ok(())
 }
+
+/// A read-only matrix in a slice with arbitrary row and column strides.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Strided<'a> {
+    pub data: &'a [f32],
+    pub rows: usize,
+    pub cols: usize,
+    pub rs: usize,
+    pub cs: usize,
+}
+
+impl<'a> Strided<'a> {
+    /// A row-major `rows x cols` matrix.
+    pub fn row_major(data: &'a [f32], rows: usize, cols: usize) -> Self {
+        Strided { data: &data[..rows * cols], rows, cols, rs: cols, cs: 1 }
+    }
+    /// The transpose of a row-major `rows x cols` matrix (a `cols x rows` matrix).
+    pub fn row_major_t(data: &'a [f32], rows: usize, cols: usize) -> Self {
+        Strided { data: &data[..rows * cols], rows: cols, cols: rows, rs: 1, cs: cols }
+    }
+    fn at(&self, i: usize, j: usize) -> f32 {
+        self.data[i * self.rs + j * self.cs]
+    }
+}
+
+/// `C = A B + beta C` with `C` row-major (`a.rows x b.cols`) and `beta` 0 or 1. Through
+/// matrixmultiply's sgemm when every side exceeds 5 (where nalgebra calls it), else a
+/// plain loop (nalgebra's own small-matrix loop mishandles strided views).
+pub(crate) fn gemm_into(a: Strided, b: Strided, beta: f32, c: &mut [f32]) {
+    let (m, k, n) = (a.rows, a.cols, b.cols);
+    assert_eq!(b.rows, k, "inner dimensions agree");
+    let c = &mut c[..m * n];
+    if m > SMALL && k > SMALL && n > SMALL {
+        // Column-major views: C^T = B^T A^T, so the strides swap roles.
+        let at = DMatrixView::from_slice_with_strides(a.data, k, m, a.cs, a.rs);
+        let bt = DMatrixView::from_slice_with_strides(b.data, n, k, b.cs, b.rs);
+        let mut ct = DMatrixViewMut::from_slice(c, n, m);
+        ct.gemm(1.0, &bt, &at, beta);
+        return;
+    }
+    for i in 0..m {
+        for j in 0..n {
+            let mut s = 0.0f32;
+            for l in 0..k {
+                s += a.at(i, l) * b.at(l, j);
+            }
+            let cij = &mut c[i * n + j];
+            *cij = if beta == 0.0 { s } else { beta * *cij + s };
+        }
+    }
+}

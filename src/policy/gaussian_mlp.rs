@@ -10,22 +10,23 @@
 //! parameter order: element (i, j) at `i * out + j`. Read column-major as an `out x in`
 //! matrix that is exactly the W of z = W h + b, which the batched passes use directly.
 //!
-//! The canonical parameters are f32 (what the side file holds and the sampler runs); all
-//! arithmetic is f64. This type holds the shape only; parameters are passed as slices, so
-//! the same shape serves the current, the old and every line-search candidate.
+//! Parameters are f32 (what the side file holds), and so are the network's products:
+//! every pass goes through the crate's batched forward (matrixmultiply's sgemm). This
+//! type holds the shape only; parameters are passed as slices, so the same shape serves
+//! the current, the old and every line-search candidate.
 //!
 //! Passes:
-//! - [`GaussianMlp::mean`]: one observation, scalar loops (the sampler; bit-reproducible
-//!   on any CPU, which `replay` relies on);
-//! - [`GaussianMlp::forward_batch`], [`GaussianMlp::jvp_batch`] (forward-mode tangents,
-//!   J v) and [`GaussianMlp::vjp_batch`] (reverse mode, J^T u) over a batch of columns,
-//!   through nalgebra's gemm (matrixmultiply's dgemm).
+//! - [`MeanRows`]: the sampler's means for a group of observations (the episodes of a
+//!   batch stepped in lockstep, or one episode alone in `replay`: the same bits);
+//! - [`GaussianMlp::forward_rows`]: every layer's activations over a batch (TRPO's
+//!   update, which differentiates through them).
 
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
+use super::batched::{dense_batch, forward_batched_unchecked};
+use super::{Activation, MlpShape, Workspace};
 use crate::rollout::Actor;
 
 /// TRPO's hidden sizes (author-implementation.md §4).
@@ -53,13 +54,6 @@ pub struct GaussianMlp {
     b_off: Vec<usize>,
     log_std_off: usize,
     n_params: usize,
-}
-
-/// Per-layer buffers of the single-observation forward pass.
-#[derive(Clone, Debug)]
-pub struct StepScratch {
-    /// `bufs[0]` is the widened input, `bufs[l + 1]` the output of layer l.
-    bufs: Vec<Vec<f64>>,
 }
 
 impl GaussianMlp {
@@ -116,10 +110,10 @@ impl GaussianMlp {
         (self.w_off[l], self.b_off[l])
     }
 
-    /// W_l as the `out x in` matrix of z = W h + b.
-    pub fn weights<'a>(&self, p: &'a [f64], l: usize) -> DMatrixView<'a, f64> {
+    /// W_l, row-major `(in, out)`.
+    pub fn weights<'a, T>(&self, p: &'a [T], l: usize) -> &'a [T] {
         let (nin, nout) = self.layer_dims(l);
-        DMatrixView::from_slice(&p[self.w_off[l]..self.w_off[l] + nin * nout], nout, nin)
+        &p[self.w_off[l]..self.w_off[l] + nin * nout]
     }
 
     pub fn bias<'a, T>(&self, p: &'a [T], l: usize) -> &'a [T] {
@@ -153,187 +147,112 @@ impl GaussianMlp {
         p
     }
 
-    pub fn step_scratch(&self) -> StepScratch {
-        StepScratch { bufs: self.sizes.iter().map(|&n| vec![0.0; n]).collect() }
+    /// The mean network as the crate's deterministic MLP shape: the same flat layout, tanh
+    /// hidden layers and tanh output, so the log-std block is all that is left over.
+    pub fn mean_shape(&self) -> MlpShape {
+        MlpShape::new(&self.sizes, Activation::Tanh).expect("a Gaussian MLP's sizes are valid")
     }
 
-    /// The mean action for one observation (scalar loops, fixed order).
-    pub fn mean<'s>(&self, p: &[f64], obs: &[f32], s: &'s mut StepScratch) -> &'s [f64] {
-        for (d, o) in s.bufs[0].iter_mut().zip(obs) {
-            *d = f64::from(*o);
-        }
+    /// Multiply-adds of one row's mean (the matrix products only).
+    pub fn macs_per_row(&self) -> usize {
+        self.sizes.windows(2).map(|w| w[0] * w[1]).sum()
+    }
+
+    /// Every layer's activations for `rows` row-major observations: `acts[l]` becomes the
+    /// `rows x out_l` output of layer l (the last is the mean). The same products and
+    /// tanh as [`crate::policy::forward_batched`], so the mean is bit-identical to it.
+    pub fn forward_rows(&self, p: &[f32], obs: &[f32], rows: usize, acts: &mut [Vec<f32>]) {
         for l in 0..self.n_layers() {
             let (nin, nout) = self.layer_dims(l);
-            let (lo, hi) = s.bufs.split_at_mut(l + 1);
-            let (x, y) = (&lo[l], &mut hi[0]);
-            let w = &p[self.w_off[l]..self.w_off[l] + nin * nout];
-            y.copy_from_slice(self.bias(p, l));
-            for (xi, row) in x.iter().zip(w.chunks_exact(nout)) {
-                for (yj, wij) in y.iter_mut().zip(row) {
-                    *yj += xi * wij;
-                }
-            }
-            for yj in y.iter_mut() {
-                *yj = yj.tanh();
-            }
-        }
-        &s.bufs[self.n_layers()]
-    }
-
-    /// One `out_l x n` matrix per layer, for activations, tangents or deltas.
-    pub fn batch_buffers(&self, n: usize) -> Vec<DMatrix<f64>> {
-        (0..self.n_layers()).map(|l| DMatrix::zeros(self.sizes[l + 1], n)).collect()
-    }
-
-    /// Activations of every layer for the columns of `x` (`obs_dim x n`); the last is the
-    /// mean action.
-    pub fn forward_batch(&self, p: &[f64], x: &DMatrix<f64>, acts: &mut [DMatrix<f64>]) {
-        for l in 0..self.n_layers() {
             let (done, rest) = acts.split_at_mut(l);
-            let input = if l == 0 { x } else { &done[l - 1] };
-            let z = &mut rest[0];
-            z.gemm(1.0, &self.weights(p, l), input, 0.0);
-            let b = self.bias(p, l);
-            for col in z.as_mut_slice().chunks_exact_mut(b.len()) {
-                for (zj, bj) in col.iter_mut().zip(b) {
-                    *zj = (*zj + bj).tanh();
-                }
-            }
-        }
-    }
-
-    /// Forward-mode tangents at the point whose activations are `acts`: `tan[l]` becomes
-    /// d(acts[l])/d(theta) . v; the last is J_mu v. The log-std block of `v` is unused.
-    pub fn jvp_batch(
-        &self,
-        p: &[f64],
-        v: &[f64],
-        x: &DMatrix<f64>,
-        acts: &[DMatrix<f64>],
-        tan: &mut [DMatrix<f64>],
-    ) {
-        for l in 0..self.n_layers() {
-            let (done, rest) = tan.split_at_mut(l);
-            let t = &mut rest[0];
-            let input = if l == 0 { x } else { &acts[l - 1] };
-            t.gemm(1.0, &self.weights(v, l), input, 0.0);
-            if l > 0 {
-                t.gemm(1.0, &self.weights(p, l), &done[l - 1], 1.0);
-            }
-            let vb = self.bias(v, l);
-            let n = vb.len();
-            for (tc, hc) in
-                t.as_mut_slice().chunks_exact_mut(n).zip(acts[l].as_slice().chunks_exact(n))
-            {
-                for ((tj, hj), bj) in tc.iter_mut().zip(hc).zip(vb) {
-                    *tj = (*tj + bj) * (1.0 - hj * hj);
-                }
-            }
-        }
-    }
-
-    /// W_l^T (`in x out`) of every layer, as contiguous matrices for the reverse pass.
-    pub fn transposed_weights(&self, p: &[f64]) -> Vec<DMatrix<f64>> {
-        (0..self.n_layers()).map(|l| self.weights(p, l).transpose()).collect()
-    }
-
-    /// Every layer's input transposed (`n x in`): `x^T`, then `acts[l]^T` for all but the
-    /// output layer, as contiguous matrices for the reverse pass.
-    pub fn transposed_inputs(&self, x: &DMatrix<f64>, acts: &[DMatrix<f64>]) -> Vec<DMatrix<f64>> {
-        let mut v = Vec::with_capacity(self.n_layers());
-        v.push(x.transpose());
-        for a in &acts[..self.n_layers() - 1] {
-            v.push(a.transpose());
-        }
-        v
-    }
-
-    /// Reverse mode at the point whose activations are `acts` (with the transposes of its
-    /// weights `wt` and inputs `inputs_t`). On entry the last matrix of `d` holds dL/d(mu)
-    /// per column; on return `grad[..log_std_offset()]` holds dL/d(theta) for the network
-    /// (overwritten) and `d` has been used as scratch.
-    ///
-    /// Every matrix handed to nalgebra's gemm is contiguous: nalgebra 0.35's small-matrix
-    /// fallback (`axcpy_uninit`) indexes a strided vector by its raw slice length and so
-    /// reads and writes out of bounds with row-strided (transposed) views.
-    pub fn vjp_batch(
-        &self,
-        wt: &[DMatrix<f64>],
-        inputs_t: &[DMatrix<f64>],
-        acts: &[DMatrix<f64>],
-        d: &mut [DMatrix<f64>],
-        grad: &mut [f64],
-    ) {
-        for l in (0..self.n_layers()).rev() {
-            for (dv, hv) in d[l].as_mut_slice().iter_mut().zip(acts[l].as_slice()) {
-                *dv *= 1.0 - hv * hv;
-            }
-            let (nin, nout) = self.layer_dims(l);
-            {
-                let gw = &mut grad[self.w_off[l]..self.w_off[l] + nin * nout];
-                let mut gw = DMatrixViewMut::from_slice(gw, nout, nin);
-                gw.gemm(1.0, &d[l], &inputs_t[l], 0.0);
-            }
-            let gb = &mut grad[self.b_off[l]..self.b_off[l] + nout];
-            gb.fill(0.0);
-            for col in d[l].as_slice().chunks_exact(nout) {
-                for (g, v) in gb.iter_mut().zip(col) {
-                    *g += v;
-                }
-            }
-            if l > 0 {
-                let (lo, hi) = d.split_at_mut(l);
-                lo[l - 1].gemm(1.0, &wt[l], &hi[0], 0.0);
-            }
+            let input: &[f32] = if l == 0 { &obs[..rows * nin] } else { &done[l - 1][..rows * nin] };
+            let y = &mut rest[0];
+            y.resize(rows * nout, 0.0);
+            dense_batch(input, rows, self.weights(p, l), self.bias(p, l), y);
+            Activation::Tanh.apply(y);
         }
     }
 }
 
-/// Samples actions mean + std * N(0, 1) (or the mean alone), one observation at a time.
-/// The action is unclipped, as in the authors' TRPO (the env clips).
+/// Rows below this are padded up to it before a sampling forward pass, so that every
+/// product with sides above 5 goes through sgemm whatever the number of rows, and each
+/// row's mean is the same bits alone or in any group (replay runs one episode alone).
+pub const SAMPLER_MIN_ROWS: usize = 6;
+
+/// The sampler's forward pass: the means of `rows` observations computed together.
+#[derive(Clone, Debug)]
+pub struct MeanRows {
+    shape: MlpShape,
+    obs: Vec<f32>,
+    out: Vec<f32>,
+    ws: Workspace,
+}
+
+impl MeanRows {
+    pub fn new(net: &GaussianMlp) -> Self {
+        MeanRows { shape: net.mean_shape(), obs: Vec::new(), out: Vec::new(), ws: Workspace::new() }
+    }
+
+    /// The means (row-major, `rows x act_dim`) of the row-major observations `obs`, with
+    /// `params` the policy's parameters (the log-std block is ignored).
+    pub fn compute(&mut self, params: &[f32], obs: &[f32], rows: usize) -> &[f32] {
+        let (od, ad) = (self.shape.obs_dim(), self.shape.act_dim());
+        let padded = rows.max(SAMPLER_MIN_ROWS);
+        self.obs.clear();
+        self.obs.extend_from_slice(&obs[..rows * od]);
+        self.obs.resize(padded * od, 0.0);
+        self.out.resize(padded * ad, 0.0);
+        let net = &params[..self.shape.num_params()];
+        forward_batched_unchecked(&self.shape, net, &self.obs, padded, &mut self.out, &mut self.ws);
+        &self.out[..rows * ad]
+    }
+}
+
+/// The sampling standard deviations exp(max(rho, ln 1e-6)) of parameters `params`.
+pub fn sampling_std(net: &GaussianMlp, params: &[f32]) -> Vec<f64> {
+    net.log_std(params).iter().map(|&r| effective_log_std(f64::from(r)).exp()).collect()
+}
+
+/// One sampled action: mean + std * N(0, 1) per dim in order (or the mean alone), as f32.
+pub fn sample_action(mu: &[f32], std: &[f64], noise: Option<&mut ChaCha8Rng>, action: &mut [f32]) {
+    match noise {
+        Some(rng) => {
+            for ((a, m), s) in action.iter_mut().zip(mu).zip(std) {
+                let e: f64 = StandardNormal.sample(rng);
+                *a = (f64::from(*m) + s * e) as f32;
+            }
+        }
+        None => action.copy_from_slice(mu),
+    }
+}
+
+/// Samples actions mean + std * N(0, 1) (or the mean alone), one observation at a time,
+/// through the sampler's forward pass (the same bits as in a lockstep batch). The action
+/// is unclipped, as in the authors' TRPO (the env clips).
 pub struct GaussianActor<'a> {
-    net: &'a GaussianMlp,
-    params: &'a [f64],
+    params: &'a [f32],
     std: Vec<f64>,
     noise: Option<ChaCha8Rng>,
-    scratch: StepScratch,
+    mean: MeanRows,
 }
 
 impl<'a> GaussianActor<'a> {
-    /// `params` are the policy's (f32) parameters widened to f64; `noise` None gives the
-    /// mean (noise-free) policy.
-    pub fn new(net: &'a GaussianMlp, params: &'a [f64], noise: Option<ChaCha8Rng>) -> Self {
-        let std = net.log_std(params).iter().map(|&r| effective_log_std(r).exp()).collect();
-        GaussianActor { net, params, std, noise, scratch: net.step_scratch() }
+    /// `noise` None gives the mean (noise-free) policy.
+    pub fn new(net: &GaussianMlp, params: &'a [f32], noise: Option<ChaCha8Rng>) -> Self {
+        GaussianActor { params, std: sampling_std(net, params), noise, mean: MeanRows::new(net) }
     }
 }
 
 impl Actor for GaussianActor<'_> {
     fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        let mu = self.net.mean(self.params, obs, &mut self.scratch);
-        match &mut self.noise {
-            Some(rng) => {
-                for ((a, m), s) in action.iter_mut().zip(mu).zip(&self.std) {
-                    let e: f64 = StandardNormal.sample(rng);
-                    *a = (m + s * e) as f32;
-                }
-            }
-            None => {
-                for (a, m) in action.iter_mut().zip(mu) {
-                    *a = *m as f32;
-                }
-            }
-        }
+        let mu = self.mean.compute(self.params, obs, 1);
+        sample_action(mu, &self.std, self.noise.as_mut(), action);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn widen(p: &[f32]) -> Vec<f64> {
-        p.iter().map(|&x| f64::from(x)).collect()
-    }
 
     #[test]
     fn layout_matches_the_authors_parameter_counts() {
@@ -362,19 +281,24 @@ mod tests {
     }
 
     #[test]
-    fn single_and_batched_forward_agree() {
-        let net = GaussianMlp::new(3, &[7, 6], 2);
-        let p = widen(&net.init(1));
-        let obs: Vec<f32> = (0..3 * 9).map(|i| ((i * 37 % 11) as f32 - 5.0) * 0.3).collect();
-        let x = DMatrix::from_iterator(3, 9, obs.iter().map(|&o| f64::from(o)));
-        let mut acts = net.batch_buffers(9);
-        net.forward_batch(&p, &x, &mut acts);
-        let mut s = net.step_scratch();
-        for c in 0..9 {
-            let mu = net.mean(&p, &obs[3 * c..3 * c + 3], &mut s).to_vec();
-            for (i, m) in mu.iter().enumerate() {
-                assert!((m - acts[2][(i, c)]).abs() < 1e-12);
+    fn a_rows_mean_does_not_depend_on_its_group() {
+        for (od, ad) in [(6, 1), (2, 1), (15, 3), (28, 8)] {
+            let net = GaussianMlp::trpo(od, ad);
+            let p = net.init(1);
+            let n = 13;
+            let obs: Vec<f32> = (0..od * n).map(|i| ((i * 37 % 11) as f32 - 5.0) * 0.3).collect();
+            let mut m = MeanRows::new(&net);
+            let all = m.compute(&p, &obs, n).to_vec();
+            for start in [0, 3, 7, 12] {
+                for len in 1..=n - start {
+                    let part = m.compute(&p, &obs[start * od..], len).to_vec();
+                    assert_eq!(part, all[start * ad..(start + len) * ad], "{od}->{ad} rows {start}+{len}");
+                }
             }
+            // The same as the crate's batched forward over all the rows.
+            let mut acts = vec![Vec::new(); net.n_layers()];
+            net.forward_rows(&p, &obs, n, &mut acts);
+            assert_eq!(acts[net.n_layers() - 1], all);
         }
     }
 }

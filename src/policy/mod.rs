@@ -14,7 +14,7 @@
 
 mod activation;
 mod actor;
-mod batched;
+pub(crate) mod batched;
 mod error;
 mod fold;
 mod forward;

@@ -1,19 +1,29 @@
-//! TRPO's objective on one batch (algorithms.md §3.4-3.5): the surrogate loss
+//! TRPO's objective on one batch: the surrogate loss
 //! L(theta) = -(1/N) sum_n exp(log pi_theta(a_n|s_n) - log pi_old(a_n|s_n)) A_n, its
 //! gradient at theta_old, the mean KL(old || new), and the analytic Fisher-vector product
 //! F v = [(1/N) sum_n J_n^T (sigma^-2 . J_n v_net); 2 v_rho] + damping v of the diagonal
-//! Gaussian (exact Hessian of the mean KL at theta_old).
+//! Gaussian (the exact Hessian of the mean KL at theta_old), J_n being the Jacobian of the
+//! mean at step n.
+//!
+//! Every product is a batched f32 matrix product (matrixmultiply's sgemm). The mean's
+//! backpropagated sensitivities at theta_old, delta_l^(i) = d mu_i / d z_l (z_l the
+//! pre-activation of layer l) for every step and action dim, are computed once per batch;
+//! then with H_l the activations at theta_old and V_l, vb_l the blocks of v:
+//! - J v, row n, dim i: sum_l delta_l^(i)[n] . (H_(l-1) V_l + vb_l)[n], one product per layer;
+//! - J^T u: the W_l block is H_(l-1)^T M_l, the b_l block the column sums of M_l, with
+//!   M_l[n] = sum_i u[n, i] delta_l^(i)[n], one product per layer.
+//! A Fisher-vector product thus costs two forward passes' multiply-adds whatever the
+//! action dimension.
 //!
 //! The batch is cut into fixed chunks of [`CHUNK_ROWS`] steps in index order. Chunks are
 //! processed in parallel (each into its own buffers) and their partial sums are added in
-//! chunk order, so every result is independent of the thread count (design.md §2).
-//! Activations at theta_old are computed once and reused by the gradient and every
-//! Fisher-vector product.
+//! f64 in chunk order, so every result is independent of the thread count.
 
-use nalgebra::DMatrix;
 use rayon::prelude::*;
 
 use crate::policy::gaussian_mlp::{GaussianMlp, effective_log_std, log_std_is_live};
+use crate::policy::batched::{Strided, dense_batch, gemm_into};
+use crate::policy::{MlpShape, Workspace, forward_batched};
 
 /// Steps per chunk (fixed, so sums never depend on the thread count).
 pub const CHUNK_ROWS: usize = 256;
@@ -24,10 +34,10 @@ pub const KL_EPS: f64 = 1e-8;
 const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
 
 /// The log-likelihood of `a` under N(mu, diag(std^2)) with `rho` = ln std.
-pub fn log_likelihood(a: &[f64], mu: &[f64], rho: &[f64], std: &[f64]) -> f64 {
+pub fn log_likelihood(a: &[f32], mu: &[f32], rho: &[f64], std: &[f64]) -> f64 {
     let mut s = 0.0;
     for i in 0..a.len() {
-        let z = (a[i] - mu[i]) / std[i];
+        let z = (f64::from(a[i]) - f64::from(mu[i])) / std[i];
         s += -rho[i] - 0.5 * z * z;
     }
     s - a.len() as f64 * HALF_LN_2PI
@@ -35,64 +45,81 @@ pub fn log_likelihood(a: &[f64], mu: &[f64], rho: &[f64], std: &[f64]) -> f64 {
 
 /// rllab's KL(old || new) of two diagonal Gaussians, summed over action dims.
 pub fn kl_diag(
-    mu_old: &[f64],
+    mu_old: &[f32],
     rho_old: &[f64],
     std_old: &[f64],
-    mu_new: &[f64],
+    mu_new: &[f32],
     rho_new: &[f64],
     std_new: &[f64],
 ) -> f64 {
     let mut k = 0.0;
     for i in 0..mu_old.len() {
-        let d = mu_old[i] - mu_new[i];
+        let d = f64::from(mu_old[i]) - f64::from(mu_new[i]);
         let (so, sn) = (std_old[i], std_new[i]);
         k += (d * d + so * so - sn * sn) / (2.0 * sn * sn + KL_EPS) + rho_new[i] - rho_old[i];
     }
     k
 }
 
-/// The effective log-std and the std of parameters `theta`.
-fn log_std_parts(net: &GaussianMlp, theta: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let rho: Vec<f64> = net.log_std(theta).iter().map(|&r| effective_log_std(r)).collect();
+/// The effective log-std and the std of (f32) parameters `theta`.
+fn log_std_parts(net: &GaussianMlp, theta: &[f32]) -> (Vec<f64>, Vec<f64>) {
+    let rho: Vec<f64> =
+        net.log_std(theta).iter().map(|&r| effective_log_std(f64::from(r))).collect();
     let std = rho.iter().map(|r| r.exp()).collect();
     (rho, std)
 }
 
+fn narrow(p: &[f64]) -> Vec<f32> {
+    p.iter().map(|&v| v as f32).collect()
+}
+
 struct Chunk {
-    /// `obs_dim x m`, one column per step.
-    obs: DMatrix<f64>,
-    /// `act_dim x m`.
-    actions: DMatrix<f64>,
+    m: usize,
+    /// `m x obs_dim`, row-major.
+    obs: Vec<f32>,
+    /// `m x act_dim`.
+    actions: Vec<f32>,
     adv: Vec<f64>,
     old_logp: Vec<f64>,
-    /// Activations at theta_old.
-    acts: Vec<DMatrix<f64>>,
-    /// Every layer's input at theta_old, transposed (for the reverse pass).
-    inputs_t: Vec<DMatrix<f64>>,
-    /// Tangents, deltas or a candidate's activations.
-    work: Vec<DMatrix<f64>>,
+    /// Activations at theta_old, `m x out_l` per layer.
+    acts: Vec<Vec<f32>>,
+    /// `delta[i][l]`: d mu_i / d z_l at theta_old, `m x out_l`.
+    delta: Vec<Vec<Vec<f32>>>,
+    /// Per-layer `m x out_l` scratch: H V + vb in J v, M in J^T u.
+    work: Vec<Vec<f32>>,
+    /// `m x act_dim`: J v, then u.
+    u: Vec<f32>,
+    /// A candidate's means, `m x act_dim`.
+    mean: Vec<f32>,
+    ws: Workspace,
     /// This chunk's part of a gradient or Fisher-vector product.
-    grad: Vec<f64>,
+    grad: Vec<f32>,
+    /// This chunk's part of the log-std gradient.
+    rho_grad: Vec<f64>,
     sums: (f64, f64),
 }
+
+/// Counts of the matrix products' multiply-adds, for the bench's GFLOP/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MacCount(pub u64);
 
 /// One batch of (observation, action, advantage) with the policy that sampled it.
 pub struct SurrogateBatch {
     net: GaussianMlp,
+    shape: MlpShape,
     theta_old: Vec<f64>,
-    /// theta_old's weights transposed (for the reverse pass).
-    wt: Vec<DMatrix<f64>>,
     old_rho: Vec<f64>,
     old_std: Vec<f64>,
     live: Vec<bool>,
     chunks: Vec<Chunk>,
     n: usize,
+    macs: u64,
 }
 
 impl SurrogateBatch {
     /// `obs` (N x obs_dim) and `actions` (N x act_dim) are row-major, one row per step, as
     /// [`crate::rollout::Episode`] stores them; `adv` has N entries; `theta_old` are the
-    /// parameters that sampled the actions.
+    /// parameters that sampled the actions (used at f32, the policy's precision).
     pub fn new(
         net: &GaussianMlp,
         theta_old: &[f64],
@@ -106,47 +133,60 @@ impl SurrogateBatch {
         assert_eq!(obs.len(), n * od, "one observation per advantage");
         assert_eq!(actions.len(), n * ad, "one action per advantage");
         assert!(n > 0, "a batch has at least one step");
-        let (old_rho, old_std) = log_std_parts(net, theta_old);
-        let live = net.log_std(theta_old).iter().map(|&r| log_std_is_live(r)).collect();
-        let widen = |s: &[f32]| s.iter().map(|&v| f64::from(v)).collect::<Vec<f64>>();
+        let theta32 = narrow(theta_old);
+        let (old_rho, old_std) = log_std_parts(net, &theta32);
+        let live = net.log_std(&theta32).iter().map(|&r| log_std_is_live(f64::from(r))).collect();
+        let layers = net.n_layers();
         let mut chunks: Vec<Chunk> = (0..n)
             .step_by(CHUNK_ROWS)
             .map(|start| {
                 let end = (start + CHUNK_ROWS).min(n);
                 let m = end - start;
                 Chunk {
-                    obs: DMatrix::from_vec(od, m, widen(&obs[start * od..end * od])),
-                    actions: DMatrix::from_vec(ad, m, widen(&actions[start * ad..end * ad])),
+                    m,
+                    obs: obs[start * od..end * od].to_vec(),
+                    actions: actions[start * ad..end * ad].to_vec(),
                     adv: adv[start..end].to_vec(),
                     old_logp: vec![0.0; m],
-                    acts: net.batch_buffers(m),
-                    inputs_t: Vec::new(),
-                    work: net.batch_buffers(m),
-                    grad: vec![0.0; net.n_params()],
+                    acts: vec![Vec::new(); layers],
+                    delta: Vec::new(),
+                    work: (0..layers).map(|l| vec![0.0; m * net.layer_dims(l).1]).collect(),
+                    u: vec![0.0; m * ad],
+                    mean: vec![0.0; m * ad],
+                    ws: Workspace::new(),
+                    grad: vec![0.0; net.log_std_offset()],
+                    rho_grad: vec![0.0; ad],
                     sums: (0.0, 0.0),
                 }
             })
             .collect();
-        let last = net.n_layers() - 1;
         chunks.par_iter_mut().for_each(|c| {
-            net.forward_batch(theta_old, &c.obs, &mut c.acts);
-            c.inputs_t = net.transposed_inputs(&c.obs, &c.acts);
-            let mu = c.acts[last].as_slice().chunks_exact(ad);
-            for ((lp, a), m) in
-                c.old_logp.iter_mut().zip(c.actions.as_slice().chunks_exact(ad)).zip(mu)
-            {
+            net.forward_rows(&theta32, &c.obs, c.m, &mut c.acts);
+            let mu = c.acts[layers - 1].chunks_exact(ad);
+            for ((lp, a), m) in c.old_logp.iter_mut().zip(c.actions.chunks_exact(ad)).zip(mu) {
                 *lp = log_likelihood(a, m, &old_rho, &old_std);
             }
+            c.delta = sensitivities(net, &theta32, c.m, &c.acts);
         });
+        // The forward pass at theta_old, then per action dim the backward products of
+        // every layer but the first and the last (whose sensitivities are elementwise).
+        let forward = net.macs_per_row() as u64 * n as u64;
+        let back: u64 = (1..layers - 1)
+            .map(|l| {
+                let (nin, nout) = net.layer_dims(l);
+                (nin * nout) as u64
+            })
+            .sum();
         SurrogateBatch {
+            shape: net.mean_shape(),
             net: net.clone(),
             theta_old: theta_old.to_vec(),
-            wt: net.transposed_weights(theta_old),
             old_rho,
             old_std,
             live,
             chunks,
             n,
+            macs: forward + back * ad as u64 * n as u64,
         }
     }
 
@@ -163,23 +203,45 @@ impl SurrogateBatch {
     pub fn theta_old(&self) -> &[f64] {
         &self.theta_old
     }
+    /// Multiply-adds of the matrix products taken so far (construction included).
+    pub fn macs(&self) -> u64 {
+        self.macs
+    }
 
-    /// The surrogate loss and the mean KL(old || new) at `theta`.
+    /// The surrogate loss and the mean KL(old || new) at `theta` (rounded to f32).
     pub fn loss_kl(&mut self, theta: &[f64]) -> (f64, f64) {
-        let (rho, std) = log_std_parts(&self.net, theta);
-        let (net, old_rho, old_std) = (&self.net, &self.old_rho, &self.old_std);
-        let ad = net.act_dim();
-        let last = net.n_layers() - 1;
+        let theta32 = narrow(theta);
+        let (rho, std) = log_std_parts(&self.net, &theta32);
+        let shape = &self.shape;
+        let net_params = &theta32[..self.net.log_std_offset()];
         self.chunks.par_iter_mut().for_each(|c| {
-            net.forward_batch(theta, &c.obs, &mut c.work);
+            forward_batched(shape, net_params, &c.obs, c.m, &mut c.mean, &mut c.ws)
+                .expect("chunk buffers have the policy's sizes");
+        });
+        self.macs += self.net.macs_per_row() as u64 * self.n as u64;
+        self.reduce_loss_kl(&rho, &std, false)
+    }
+
+    /// The surrogate loss at theta_old (from the activations kept there; the same value
+    /// `loss_kl(theta_old)` gives, without a forward pass).
+    pub fn loss_old(&mut self) -> f64 {
+        let (rho, std) = (self.old_rho.clone(), self.old_std.clone());
+        self.reduce_loss_kl(&rho, &std, true).0
+    }
+
+    fn reduce_loss_kl(&mut self, rho: &[f64], std: &[f64], at_old: bool) -> (f64, f64) {
+        let (old_rho, old_std) = (&self.old_rho, &self.old_std);
+        let ad = self.net.act_dim();
+        let last = self.net.n_layers() - 1;
+        self.chunks.par_iter_mut().for_each(|c| {
             let (mut ls, mut ks) = (0.0, 0.0);
-            let rows = c.actions.as_slice().chunks_exact(ad);
-            let new_mu = c.work[last].as_slice().chunks_exact(ad);
-            let old_mu = c.acts[last].as_slice().chunks_exact(ad);
-            for (s, ((a, mn), mo)) in rows.zip(new_mu).zip(old_mu).enumerate() {
-                let lp = log_likelihood(a, mn, &rho, &std);
+            let new_mu = if at_old { &c.acts[last] } else { &c.mean };
+            let rows = c.actions.chunks_exact(ad);
+            let old_mu = c.acts[last].chunks_exact(ad);
+            for (s, ((a, mn), mo)) in rows.zip(new_mu.chunks_exact(ad)).zip(old_mu).enumerate() {
+                let lp = log_likelihood(a, mn, rho, std);
                 ls += (lp - c.old_logp[s]).exp() * c.adv[s];
-                ks += kl_diag(mo, old_rho, old_std, mn, &rho, &std);
+                ks += kl_diag(mo, old_rho, old_std, mn, rho, std);
             }
             c.sums = (ls, ks);
         });
@@ -192,37 +254,50 @@ impl SurrogateBatch {
         (-l / n, k / n)
     }
 
+    /// `out[..log_std_offset()] = J^T u` summed over the chunks, with each chunk's `u`
+    /// already in place.
+    fn jt_u(&mut self, out: &mut [f64]) {
+        let net = &self.net;
+        self.chunks.par_iter_mut().for_each(|c| transpose_product(net, c));
+        let off = net.log_std_offset();
+        out[..off].fill(0.0);
+        for c in &self.chunks {
+            for (o, x) in out[..off].iter_mut().zip(&c.grad[..off]) {
+                *o += f64::from(*x);
+            }
+        }
+        self.macs += self.net.macs_per_row() as u64 * self.n as u64;
+    }
+
     /// The gradient of the surrogate loss at theta_old into `grad`; returns the loss there.
     pub fn loss_grad(&mut self, grad: &mut [f64]) -> f64 {
-        let (net, wt, old_std) = (&self.net, &self.wt, &self.old_std);
-        let (ad, off) = (net.act_dim(), net.log_std_offset());
+        let (net, old_std) = (&self.net, &self.old_std);
+        let ad = net.act_dim();
+        let off = net.log_std_offset();
         let last = net.n_layers() - 1;
         let inv_n = 1.0 / self.n as f64;
         self.chunks.par_iter_mut().for_each(|c| {
-            let g_rho = &mut c.grad[off..];
-            g_rho.fill(0.0);
+            c.rho_grad.fill(0.0);
             let mut adv_sum = 0.0;
-            {
-                let u = c.work[last].as_mut_slice().chunks_exact_mut(ad);
-                let rows = c.actions.as_slice().chunks_exact(ad);
-                let mus = c.acts[last].as_slice().chunks_exact(ad);
-                for (s, ((u, a), mu)) in u.zip(rows).zip(mus).enumerate() {
-                    let adv = c.adv[s];
-                    adv_sum += adv;
-                    for i in 0..ad {
-                        let z = (a[i] - mu[i]) / old_std[i];
-                        u[i] = -adv * z / old_std[i] * inv_n;
-                        g_rho[i] += -adv * (z * z - 1.0) * inv_n;
-                    }
+            let u = c.u.chunks_exact_mut(ad);
+            let rows = c.actions.chunks_exact(ad);
+            let mus = c.acts[last].chunks_exact(ad);
+            for (s, ((u, a), mu)) in u.zip(rows).zip(mus).enumerate() {
+                let adv = c.adv[s];
+                adv_sum += adv;
+                for i in 0..ad {
+                    let z = (f64::from(a[i]) - f64::from(mu[i])) / old_std[i];
+                    u[i] = (-adv * z / old_std[i] * inv_n) as f32;
+                    c.rho_grad[i] += -adv * (z * z - 1.0) * inv_n;
                 }
             }
-            net.vjp_batch(wt, &c.inputs_t, &c.acts, &mut c.work, &mut c.grad);
             c.sums = (adv_sum, 0.0);
         });
-        grad.fill(0.0);
+        self.jt_u(grad);
+        grad[off..].fill(0.0);
         let mut adv_sum = 0.0;
         for c in &self.chunks {
-            for (g, x) in grad.iter_mut().zip(&c.grad) {
+            for (g, x) in grad[off..].iter_mut().zip(&c.rho_grad) {
                 *g += x;
             }
             adv_sum += c.sums.0;
@@ -238,31 +313,129 @@ impl SurrogateBatch {
     /// `out = (F + damping I) v` with F the Fisher matrix (the mean KL's Hessian) at
     /// theta_old.
     pub fn fvp(&mut self, v: &[f64], damping: f64, out: &mut [f64]) {
-        let (net, theta, wt, old_std) = (&self.net, &self.theta_old, &self.wt, &self.old_std);
-        let (ad, off) = (net.act_dim(), net.log_std_offset());
-        let last = net.n_layers() - 1;
+        let net = &self.net;
+        let off = net.log_std_offset();
         let inv_n = 1.0 / self.n as f64;
-        let scale: Vec<f64> = old_std.iter().map(|s| inv_n / (s * s)).collect();
+        let scale: Vec<f32> = self.old_std.iter().map(|s| (inv_n / (s * s)) as f32).collect();
+        let v32 = narrow(&v[..off]);
         self.chunks.par_iter_mut().for_each(|c| {
-            net.jvp_batch(theta, v, &c.obs, &c.acts, &mut c.work);
-            for u in c.work[last].as_mut_slice().chunks_exact_mut(ad) {
+            jacobian_product(net, &v32, c);
+            for u in c.u.chunks_exact_mut(scale.len()) {
                 for (ui, si) in u.iter_mut().zip(&scale) {
                     *ui *= si;
                 }
             }
-            net.vjp_batch(wt, &c.inputs_t, &c.acts, &mut c.work, &mut c.grad);
         });
-        out[..off].fill(0.0);
-        for c in &self.chunks {
-            for (o, x) in out[..off].iter_mut().zip(&c.grad[..off]) {
-                *o += x;
-            }
-        }
+        self.macs += net.macs_per_row() as u64 * self.n as u64;
+        self.jt_u(out);
         for ((o, vi), &live) in out[off..].iter_mut().zip(&v[off..]).zip(&self.live) {
             *o = if live { 2.0 * vi } else { 0.0 };
         }
         for (o, vi) in out.iter_mut().zip(v) {
             *o += damping * vi;
+        }
+    }
+}
+
+/// `delta[i][l]` = d mu_i / d z_l at the point whose activations are `acts`, for the `m`
+/// rows: the output layer's is (1 - mu_i^2) e_i, and
+/// delta_(l-1) = (delta_l W_l^T) . (1 - H_(l-1)^2).
+fn sensitivities(net: &GaussianMlp, p: &[f32], m: usize, acts: &[Vec<f32>]) -> Vec<Vec<Vec<f32>>> {
+    let layers = net.n_layers();
+    let last = layers - 1;
+    let ad = net.act_dim();
+    let mu = &acts[last];
+    (0..ad)
+        .map(|i| {
+            let mut d: Vec<Vec<f32>> = (0..layers).map(|l| vec![0.0; m * net.layer_dims(l).1]).collect();
+            for (row, mrow) in d[last].chunks_exact_mut(ad).zip(mu.chunks_exact(ad)) {
+                row[i] = 1.0 - mrow[i] * mrow[i];
+            }
+            if layers >= 2 {
+                // Layer last-1's sensitivity: the output's, through column i of W_last.
+                let (nin, _) = net.layer_dims(last);
+                let w = net.weights(p, last);
+                let (lo, hi) = d.split_at_mut(last);
+                let below = &mut lo[last - 1];
+                for ((drow, top), hrow) in below
+                    .chunks_exact_mut(nin)
+                    .zip(hi[0].chunks_exact(ad))
+                    .zip(acts[last - 1].chunks_exact(nin))
+                {
+                    for j in 0..nin {
+                        drow[j] = top[i] * w[j * ad + i] * (1.0 - hrow[j] * hrow[j]);
+                    }
+                }
+            }
+            for l in (1..last).rev() {
+                let (nin, nout) = net.layer_dims(l);
+                let (lo, hi) = d.split_at_mut(l);
+                let a = Strided::row_major(&hi[0], m, nout);
+                let wt = Strided::row_major_t(net.weights(p, l), nin, nout);
+                gemm_into(a, wt, 0.0, &mut lo[l - 1]);
+                for (dv, hv) in lo[l - 1].iter_mut().zip(&acts[l - 1]) {
+                    *dv *= 1.0 - hv * hv;
+                }
+            }
+            d
+        })
+        .collect()
+}
+
+/// `c.u` = J v (`m x act_dim`) for the network block `v` of a direction.
+fn jacobian_product(net: &GaussianMlp, v: &[f32], c: &mut Chunk) {
+    let ad = net.act_dim();
+    for l in 0..net.n_layers() {
+        let (nin, _) = net.layer_dims(l);
+        let input: &[f32] = if l == 0 { &c.obs } else { &c.acts[l - 1] };
+        dense_batch(&input[..c.m * nin], c.m, net.weights(v, l), net.bias(v, l), &mut c.work[l]);
+    }
+    for (n, u) in c.u.chunks_exact_mut(ad).enumerate() {
+        for (i, ui) in u.iter_mut().enumerate() {
+            let mut s = 0.0f32;
+            for (l, p) in c.work.iter().enumerate() {
+                let nout = net.layer_dims(l).1;
+                let (p, d) = (&p[n * nout..(n + 1) * nout], &c.delta[i][l][n * nout..(n + 1) * nout]);
+                for (a, b) in p.iter().zip(d) {
+                    s += a * b;
+                }
+            }
+            *ui = s;
+        }
+    }
+}
+
+/// `c.grad` = J^T u for the chunk's `c.u`: M_l = sum_i u_i delta_l^(i), then the W_l block
+/// H_(l-1)^T M_l and the b_l block the column sums of M_l.
+fn transpose_product(net: &GaussianMlp, c: &mut Chunk) {
+    let ad = net.act_dim();
+    let m = c.m;
+    for l in 0..net.n_layers() {
+        let (nin, nout) = net.layer_dims(l);
+        let (w_off, b_off) = net.layer_offsets(l);
+        let mm = &mut c.work[l];
+        mm.fill(0.0);
+        for i in 0..ad {
+            let d = &c.delta[i][l];
+            for ((mrow, drow), u) in
+                mm.chunks_exact_mut(nout).zip(d.chunks_exact(nout)).zip(c.u.chunks_exact(ad))
+            {
+                let ui = u[i];
+                for (x, y) in mrow.iter_mut().zip(drow) {
+                    *x += ui * y;
+                }
+            }
+        }
+        let input: &[f32] = if l == 0 { &c.obs } else { &c.acts[l - 1] };
+        let ht = Strided::row_major_t(&input[..m * nin], m, nin);
+        let mmat = Strided::row_major(mm, m, nout);
+        gemm_into(ht, mmat, 0.0, &mut c.grad[w_off..w_off + nin * nout]);
+        let gb = &mut c.grad[b_off..b_off + nout];
+        gb.fill(0.0);
+        for row in mm.chunks_exact(nout) {
+            for (g, x) in gb.iter_mut().zip(row) {
+                *g += x;
+            }
         }
     }
 }
@@ -273,11 +446,11 @@ mod tests {
 
     #[test]
     fn log_likelihood_is_the_gaussian_log_density() {
-        let (a, mu, sd) = ([0.3, -1.2], [0.1, 0.4], [0.5f64, 2.0f64]);
+        let (a, mu, sd) = ([0.3f32, -1.2], [0.1f32, 0.4], [0.5f64, 2.0f64]);
         let rho = [sd[0].ln(), sd[1].ln()];
         let density: f64 = (0..2)
             .map(|i| {
-                let z = (a[i] - mu[i]) / sd[i];
+                let z = (f64::from(a[i]) - f64::from(mu[i])) / sd[i];
                 (-0.5 * z * z).exp() / (sd[i] * (2.0 * std::f64::consts::PI).sqrt())
             })
             .product();
@@ -287,8 +460,9 @@ mod tests {
     #[test]
     fn kl_matches_the_closed_form() {
         // KL(N(m0, s0^2) || N(m1, s1^2)) = ln(s1/s0) + (s0^2 + (m0 - m1)^2) / (2 s1^2) - 1/2.
-        let (m0, s0, m1, s1) = (0.2f64, 0.7f64, -0.5f64, 1.3f64);
-        let exact = (s1 / s0).ln() + (s0 * s0 + (m0 - m1) * (m0 - m1)) / (2.0 * s1 * s1) - 0.5;
+        let (m0, s0, m1, s1) = (0.25f32, 0.7f64, -0.5f32, 1.3f64);
+        let (m0d, m1d) = (f64::from(m0), f64::from(m1));
+        let exact = (s1 / s0).ln() + (s0 * s0 + (m0d - m1d) * (m0d - m1d)) / (2.0 * s1 * s1) - 0.5;
         let k = kl_diag(&[m0], &[s0.ln()], &[s0], &[m1], &[s1.ln()], &[s1]);
         assert!((k - exact).abs() < 1e-8, "{k} vs {exact}");
         assert_eq!(kl_diag(&[m0], &[s0.ln()], &[s0], &[m0], &[s0.ln()], &[s0]), 0.0);

@@ -1,4 +1,4 @@
-//! One TRPO update (rllab's `ConjugateGradientOptimizer`, algorithms.md §3.1, §3.4):
+//! One TRPO update (rllab's `ConjugateGradientOptimizer`):
 //! g = grad L at theta_old; x = CG(F + 1e-5 I, g) in `cg_iters` iterations;
 //! beta = sqrt(2 delta / (x^T (F + 1e-5 I) x + 1e-8)) (1 if NaN); then theta_old - 0.8^j
 //! beta x for j = 0..14, accepting the first candidate whose loss is below the loss at
@@ -35,6 +35,8 @@ pub struct StepOutcome {
     pub cg_s: f64,
     /// Seconds in the line search (the loss at theta_old included).
     pub linesearch_s: f64,
+    /// Multiply-adds of the batch's matrix products (its construction included).
+    pub policy_macs: u64,
 }
 
 /// Updates `theta` (the parameters that sampled `batch`) in place.
@@ -62,7 +64,7 @@ pub fn trpo_step(
     let cg_s = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
-    let (loss_before, _) = batch.loss_kl(&theta_old);
+    let loss_before = batch.loss_old();
     let mut cand32 = vec![0.0f32; n];
     let mut cand = vec![0.0f64; n];
     let mut outcome = StepOutcome {
@@ -75,6 +77,7 @@ pub fn trpo_step(
         cg_products,
         cg_s,
         linesearch_s: 0.0,
+        policy_macs: 0,
     };
     for j in 0..MAX_BACKTRACKS {
         let ratio = BACKTRACK_RATIO.powi(j as i32) * step_size;
@@ -95,5 +98,6 @@ pub fn trpo_step(
         }
     }
     outcome.linesearch_s = t1.elapsed().as_secs_f64();
+    outcome.policy_macs = batch.macs();
     outcome
 }
