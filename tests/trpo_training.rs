@@ -207,9 +207,26 @@ fn the_bench_splits_an_iteration_into_fractions() {
     let shares = [t.sampling_share(), t.baseline_share(), t.cg_share(), t.linesearch_share()];
     assert!(shares.iter().all(|s| (0.0..=1.0).contains(s)), "{shares:?}");
     assert!(shares.iter().sum::<f64>() <= 1.0 + 1e-9);
-    let line = mctspo::bench::trpo::line("point", &t);
+    // Multiply-adds from the layer sizes: one forward per sampled row; in the update the
+    // forward at theta_old, the gradient (one pass), two passes per Fisher-vector product,
+    // one forward per line-search candidate, and the sensitivities' backward products
+    // (the hidden-to-hidden layers, once per action dim).
+    let net = mctspo::policy::gaussian_mlp::GaussianMlp::trpo(1, 1);
+    let per_row = net.macs_per_row() as u64;
+    let passes = 1 + 1 + 1 + 2 * t.fisher_products + t.tries;
+    let back = 128 * 64 + 64 * 32;
+    assert_eq!(t.policy_macs, 500 * (per_row * passes + back));
+    let line = mctspo::bench::trpo::line("point", &t, 10.0);
     assert!(line.starts_with("bench=trpo env=point sampling_share="), "{line}");
-    for key in ["baseline_share=", "cg_share=", "linesearch_share="] {
+    for key in [
+        "baseline_share=",
+        "cg_share=",
+        "linesearch_share=",
+        "steps_per_s=",
+        "policy_gflops=",
+        "batched_gflops=10.00",
+        "gemm_efficiency=",
+    ] {
         assert!(line.contains(key), "{line}");
     }
 }

@@ -2,13 +2,24 @@
 //! iteration's wall time: sampling the batch, the baseline (advantages and fit), the
 //! natural gradient (forward at theta_old, gradient, CG and step size) and the line search.
 //! The rest (batch assembly, bookkeeping) is what the four shares leave.
+//!
+//! Throughput: `steps_per_s` (env steps over the iterations' wall time); `policy_gflops`,
+//! 2 x the policy's multiply-adds (counted from the layer sizes: the sampler's rows and
+//! every pass of the update) over the iterations' time minus their env.step time;
+//! `batched_gflops`, the same mean network's batched forward over 100 rows on one thread,
+//! measured in this process; and `gemm_efficiency` = policy_gflops / batched_gflops (the
+//! iterations use every thread of the pool, `threads`, so it may exceed 1).
 
+use std::hint::black_box;
 use std::time::Instant;
 
 use crate::algos::RunError;
 use crate::algos::config::{AlgoConfig, AlgoSettings, TrpoConfig};
 use crate::algos::trpo::{EnvFactory, EpisodeSink, Trpo};
+use crate::bench::policy::{BATCH_ROWS, time_per_call};
 use crate::envs::EnvConfig;
+use crate::policy::gaussian_mlp::GaussianMlp;
+use crate::policy::{Workspace, forward_batched};
 
 /// The env `bench --what trpo` uses without `--env`.
 pub const DEFAULT_ENV: &str = "acrobot";
@@ -23,6 +34,13 @@ pub struct TrpoTimes {
     pub cg_s: f64,
     pub linesearch_s: f64,
     pub total_s: f64,
+    /// env.step seconds (about wall time: the mean over each wave's parallel groups).
+    pub env_step_s: f64,
+    pub policy_macs: u64,
+    /// Line-search candidates tried.
+    pub tries: u64,
+    /// Fisher-vector products taken (CG's and the step size's).
+    pub fisher_products: u64,
 }
 
 impl TrpoTimes {
@@ -40,6 +58,14 @@ impl TrpoTimes {
     }
     pub fn linesearch_share(&self) -> f64 {
         self.share(self.linesearch_s)
+    }
+    pub fn steps_per_s(&self) -> f64 {
+        if self.total_s > 0.0 { self.env_steps as f64 / self.total_s } else { 0.0 }
+    }
+    /// 2 x multiply-adds over the time not spent in env.step, in GFLOP/s.
+    pub fn policy_gflops(&self) -> f64 {
+        let t = self.total_s - self.env_step_s;
+        if t > 0.0 { 2.0 * self.policy_macs as f64 / t / 1e9 } else { 0.0 }
     }
 }
 
@@ -76,9 +102,13 @@ pub fn measure(
         t.iterations += 1;
         t.sampling_s += s.sampling_s;
         t.baseline_s += s.baseline_s;
+        t.env_step_s += s.env_step_s;
+        t.policy_macs += s.policy_macs;
         if let Some(step) = &s.step {
             t.cg_s += step.cg_s;
             t.linesearch_s += step.linesearch_s;
+            t.tries += step.tries as u64;
+            t.fisher_products += step.cg_products as u64 + 1;
         }
         if start.elapsed().as_secs_f64() >= seconds {
             break;
@@ -98,20 +128,57 @@ pub fn run(env: Option<&str>, seconds: f64) -> Result<String, RunError> {
     };
     let make_env = || env.build();
     let t = measure(&make_env, env.horizon(), &cfg, seconds)?;
-    Ok(line(name, &t))
+    let net = GaussianMlp::trpo(env.spec.obs_dim, env.spec.act_dim);
+    let batched = batched_gflops(&net, (seconds / 4.0).max(0.2))?;
+    Ok(line(name, &t, batched))
 }
 
-/// `bench=trpo env=NAME sampling_share=... baseline_share=... cg_share=... linesearch_share=...`
-pub fn line(env: &str, t: &TrpoTimes) -> String {
+/// GFLOP/s of the mean network's batched forward over [`BATCH_ROWS`] rows on this thread.
+pub fn batched_gflops(net: &GaussianMlp, seconds: f64) -> Result<f64, RunError> {
+    let shape = net.mean_shape();
+    let params = net.init(1);
+    let params = &params[..net.log_std_offset()];
+    let obs: Vec<f32> =
+        (0..BATCH_ROWS * net.obs_dim()).map(|i| ((i * 37 % 19) as f32 - 9.0) * 0.1).collect();
+    let mut y = vec![0.0f32; BATCH_ROWS * net.act_dim()];
+    let mut ws = Workspace::new();
+    let mut failed = None;
+    let per_call = time_per_call(seconds, || {
+        if let Err(e) = forward_batched(&shape, params, black_box(&obs), BATCH_ROWS, &mut y, &mut ws)
+        {
+            failed = Some(e);
+        }
+        black_box(&y);
+    });
+    if let Some(e) = failed {
+        return Err(RunError::Other(e.to_string()));
+    }
+    Ok(2.0 * (net.macs_per_row() * BATCH_ROWS) as f64 / per_call / 1e9)
+}
+
+/// `bench=trpo env=NAME sampling_share=... baseline_share=... cg_share=... linesearch_share=...
+/// ... steps_per_s=... policy_gflops=... batched_gflops=... gemm_efficiency=...`
+pub fn line(env: &str, t: &TrpoTimes, batched_gflops: f64) -> String {
+    let per_iter = |x: f64| if t.iterations > 0 { x / t.iterations as f64 } else { 0.0 };
+    let policy = t.policy_gflops();
     format!(
         "bench=trpo env={env} sampling_share={:.4} baseline_share={:.4} cg_share={:.4} \
-         linesearch_share={:.4} iterations={} env_steps={} iter_s={:.4}",
+         linesearch_share={:.4} iterations={} env_steps={} iter_s={:.4} env_step_share={:.4} \
+         linesearch_tries_mean={:.2} threads={} steps_per_s={:.0} policy_gflops={:.2} \
+         batched_gflops={:.2} gemm_efficiency={:.3}",
         t.sampling_share(),
         t.baseline_share(),
         t.cg_share(),
         t.linesearch_share(),
         t.iterations,
         t.env_steps,
-        if t.iterations > 0 { t.total_s / t.iterations as f64 } else { 0.0 },
+        per_iter(t.total_s),
+        t.share(t.env_step_s),
+        per_iter(t.tries as f64),
+        rayon::current_num_threads(),
+        t.steps_per_s(),
+        policy,
+        batched_gflops,
+        if batched_gflops > 0.0 { policy / batched_gflops } else { 0.0 },
     )
 }
