@@ -11,7 +11,8 @@
 //! - [`rollout`]: one episode of a policy on an env ([`rollout_csv`]: `mctspo rollout`,
 //!   a file of actions through a task); [`record`]: the step budget and the
 //!   learning-curve files;
-//! - [`sweep`] and [`report`]: grids of runs, Table 1, Figure 2 and the threshold check.
+//! - [`sweep`] and [`report`]: grids of runs, Table 1, Figure 2 and the threshold check;
+//!   [`sweep_estimate`]: a grid's cost from a short slice of each cell.
 #![deny(unsafe_code)]
 
 pub mod algos;
@@ -25,3 +26,4 @@ pub mod report;
 pub mod rollout;
 pub mod rollout_csv;
 pub mod sweep;
+pub mod sweep_estimate;

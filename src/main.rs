@@ -207,6 +207,11 @@ struct SweepArgs {
     /// Same as --dry-run (one line per run with a stable index).
     #[arg(long)]
     list: bool,
+    /// Time about 1% of every distinct (env, algo, config) cell of the grid (at least one
+    /// episode, in a temporary directory: nothing is written under --out) and print each
+    /// cell's extrapolated core seconds and the grid's core hours and wall hours on --jobs.
+    #[arg(long)]
+    estimate: bool,
     /// Run exactly the run with this index.
     #[arg(long)]
     only: Option<usize>,
@@ -424,6 +429,14 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
             println!("{}", r.list_line());
         }
         println!("{}", sweep::total_line(&runs));
+        return Ok(ExitCode::SUCCESS);
+    }
+    if a.estimate {
+        let e = mctspo::sweep_estimate::estimate(&runs, a.jobs.unwrap_or_else(default_threads))?;
+        for c in &e.cells {
+            println!("{}", c.line());
+        }
+        println!("{}", e.total_line());
         return Ok(ExitCode::SUCCESS);
     }
     if let Some(i) = a.only

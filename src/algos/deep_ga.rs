@@ -20,7 +20,7 @@ use super::config::DeepGaConfig;
 use super::mctspo::runner::run_info;
 use super::parallel::{Workers, items_certain_to_run};
 use super::safe_mutation::{
-    ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitudes_into,
+    CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
 };
 use super::{RunError, RunSpec};
 use crate::envs::EnvConfig;
@@ -36,7 +36,8 @@ fn policy_err(e: crate::policy::PolicyError) -> RunError {
 struct GaWorker {
     runner: EpisodeRunner,
     actor: MlpActor,
-    safe: SafeMutationWorkspace,
+    prepared: PreparedParent,
+    scratch: CandidateScratch,
     outcomes: Vec<SafeMutationOutcome>,
     rollout_time: Duration,
     mutation_time: Duration,
@@ -55,7 +56,8 @@ impl GaWorker {
         Ok(GaWorker {
             runner: EpisodeRunner::new(env)?,
             actor: MlpActor::zeros(shape.clone()),
-            safe: SafeMutationWorkspace::new(),
+            prepared: PreparedParent::new(),
+            scratch: CandidateScratch::new(),
             outcomes: Vec::new(),
             rollout_time: Duration::ZERO,
             mutation_time: Duration::ZERO,
@@ -81,28 +83,37 @@ impl GaWorker {
     }
 
     /// The safe-mutation magnitude of `seed` at `parent` on its episode.
-    fn magnitude(
+    /// The safe-mutation outcome of each of `seeds` from one parent (its primal pass on
+    /// its own episode computed once), each exactly what a call with that seed alone gives.
+    fn magnitudes(
         &mut self,
         shape: &MlpShape,
         parent: &[f32],
         ep: &Episode,
-        seed: u32,
+        seeds: impl Iterator<Item = u32>,
         dmax: f64,
-    ) -> Result<SafeMutationOutcome, RunError> {
+    ) -> Result<Vec<SafeMutationOutcome>, RunError> {
         let t0 = Instant::now();
-        self.outcomes.clear();
-        safe_mutation_magnitudes_into(
-            shape,
-            parent,
-            &ParentBatch::from_episode(ep),
-            &[seed],
-            dmax,
-            &mut self.safe,
-            &mut self.outcomes,
-        )
-        .map_err(policy_err)?;
+        let batch = ParentBatch::from_episode(ep);
+        self.prepared.prepare(shape, parent, &batch).map_err(policy_err)?;
+        let mut made = Vec::new();
+        for seed in seeds {
+            self.outcomes.clear();
+            candidate_magnitudes_into(
+                shape,
+                parent,
+                &batch,
+                &self.prepared,
+                &[seed],
+                dmax,
+                &mut self.scratch,
+                &mut self.outcomes,
+            )
+            .map_err(policy_err)?;
+            made.push(self.outcomes[0]);
+        }
         self.mutation_time += t0.elapsed();
-        Ok(self.outcomes[0])
+        Ok(made)
     }
 }
 
@@ -128,6 +139,19 @@ pub fn assign_parents(
 }
 
 /// Indices sorted by fitness, best first; equal fitness keeps the lower index first.
+/// The slots from `elites` on (the mutated ones) grouped by parent: one entry per distinct
+/// parent in order of its first slot, with its slots in order.
+pub fn children_by_parent(parents: &[usize], elites: usize) -> Vec<(usize, Vec<usize>)> {
+    let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (slot, &p) in parents.iter().enumerate().skip(elites) {
+        match groups.iter_mut().find(|(q, _)| *q == p) {
+            Some((_, slots)) => slots.push(slot),
+            None => groups.push((p, vec![slot])),
+        }
+    }
+    groups
+}
+
 pub fn rank(fitness: &[f64]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..fitness.len()).collect();
     order.sort_by(|&a, &b| fitness[b].total_cmp(&fitness[a]).then(a.cmp(&b)));
@@ -260,26 +284,42 @@ pub fn evolve_observed(
         let parents = assign_parents(&ranked, pop, cfg.truncation, &mut rng);
         let seeds: Vec<u32> =
             (0..pop).map(|s| if s < cfg.elites { 0 } else { rng.random::<u32>() }).collect();
-        let made: Vec<Result<Option<SafeMutationOutcome>, RunError>> = next_params
-            .par_chunks_mut(np)
-            .enumerate()
-            .map(|(slot, out)| {
-                let p = parents[slot];
+        // The mutated slots grouped by parent, so each distinct parent's primal pass is
+        // computed once for all its children.
+        let groups = children_by_parent(&parents, cfg.elites);
+        let grouped: Vec<Result<Vec<SafeMutationOutcome>, RunError>> = groups
+            .par_iter()
+            .map(|(p, slots)| {
                 let parent = &params[p * np..(p + 1) * np];
-                if slot < cfg.elites {
-                    out.copy_from_slice(parent);
-                    return Ok(None);
-                }
-                let o = workers
-                    .with(|w| w.magnitude(&shape, parent, &episodes[p], seeds[slot], cfg.dmax))?;
-                mutate_into(&shape, parent, o.mutation(), out).map_err(policy_err)?;
-                Ok(Some(o))
+                let seeds = slots.iter().map(|&s| seeds[s]);
+                workers.with(|w| w.magnitudes(&shape, parent, &episodes[*p], seeds, cfg.dmax))
             })
             .collect();
+        let mut made: Vec<Option<SafeMutationOutcome>> = vec![None; pop];
+        for ((_, slots), outcomes) in groups.iter().zip(grouped) {
+            for (&slot, o) in slots.iter().zip(outcomes?) {
+                made[slot] = Some(o);
+            }
+        }
+        next_params
+            .par_chunks_mut(np)
+            .enumerate()
+            .try_for_each(|(slot, out)| {
+                let p = parents[slot];
+                let parent = &params[p * np..(p + 1) * np];
+                match &made[slot] {
+                    None => {
+                        out.copy_from_slice(parent);
+                        Ok(())
+                    }
+                    Some(o) => mutate_into(&shape, parent, o.mutation(), out),
+                }
+            })
+            .map_err(policy_err)?;
         let mut next_chains = Vec::with_capacity(pop);
         for (slot, r) in made.into_iter().enumerate() {
             let mut chain = chains[parents[slot]].clone();
-            if let Some(o) = r? {
+            if let Some(o) = r {
                 stats.mutations += 1;
                 stats.failed_mutations += u64::from(o.failed);
                 chain.push(o.mutation());
@@ -308,6 +348,12 @@ mod tests {
     #[test]
     fn ranking_is_descending_and_stable() {
         assert_eq!(rank(&[0.1, 0.5, 0.1, -1.0, 0.5]), vec![1, 4, 0, 2, 3]);
+    }
+
+    #[test]
+    fn children_are_grouped_by_parent_in_slot_order() {
+        let groups = children_by_parent(&[4, 2, 4, 7, 2, 4], 1);
+        assert_eq!(groups, vec![(2, vec![1, 4]), (4, vec![2, 5]), (7, vec![3])]);
     }
 
     #[test]

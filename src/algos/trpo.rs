@@ -36,17 +36,17 @@ pub mod surrogate;
 pub mod trpo_step;
 
 use super::config::TrpoConfig;
-use gae::{discount_cumsum, gae_advantages, standardize};
-use linear_baseline::LinearBaseline;
-use surrogate::SurrogateBatch;
-use lockstep::GroupCost;
-use trpo_step::{StepOutcome, trpo_step};
 use super::{ReplayOutcome, RunError, RunSpec};
 use crate::envs::{Env, EnvConfig, EnvError};
 use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp, SAMPLER_MIN_ROWS};
 use crate::policy::{batched_kernel, single_step_kernel};
 use crate::record::{Progress, Recorder, RunInfo, RunSummary, write_atomic};
 use crate::rollout::{Episode, EpisodeRunner};
+use gae::{discount_cumsum, gae_advantages, standardize};
+use linear_baseline::LinearBaseline;
+use lockstep::GroupCost;
+use surrogate::SurrogateBatch;
+use trpo_step::{StepOutcome, trpo_step};
 
 /// Builds one env for one worker (the registry's `EnvConfig::build`, or a test task).
 pub type EnvFactory<'a> = &'a (dyn Fn() -> Result<Box<dyn Env>, EnvError> + Sync);
@@ -273,8 +273,9 @@ impl<'f> Trpo<'f> {
                     while mine.len() < eps.len() {
                         mine.push(make_env()?);
                     }
-                    let noise =
-                        (0..eps.len()).map(|j| action_noise(seed, it, (first + j) as u64)).collect();
+                    let noise = (0..eps.len())
+                        .map(|j| action_noise(seed, it, (first + j) as u64))
+                        .collect();
                     let r = lockstep::run_group(&mut mine, horizon, net, params, noise, eps);
                     envs.lock().unwrap_or_else(|e| e.into_inner()).extend(mine);
                     r

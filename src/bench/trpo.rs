@@ -144,7 +144,8 @@ pub fn batched_gflops(net: &GaussianMlp, seconds: f64) -> Result<f64, RunError> 
     let mut ws = Workspace::new();
     let mut failed = None;
     let per_call = time_per_call(seconds, || {
-        if let Err(e) = forward_batched(&shape, params, black_box(&obs), BATCH_ROWS, &mut y, &mut ws)
+        if let Err(e) =
+            forward_batched(&shape, params, black_box(&obs), BATCH_ROWS, &mut y, &mut ws)
         {
             failed = Some(e);
         }

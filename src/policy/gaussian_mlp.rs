@@ -165,7 +165,8 @@ impl GaussianMlp {
         for l in 0..self.n_layers() {
             let (nin, nout) = self.layer_dims(l);
             let (done, rest) = acts.split_at_mut(l);
-            let input: &[f32] = if l == 0 { &obs[..rows * nin] } else { &done[l - 1][..rows * nin] };
+            let input: &[f32] =
+                if l == 0 { &obs[..rows * nin] } else { &done[l - 1][..rows * nin] };
             let y = &mut rest[0];
             y.resize(rows * nout, 0.0);
             dense_batch(input, rows, self.weights(p, l), self.bias(p, l), y);
@@ -292,7 +293,11 @@ mod tests {
             for start in [0, 3, 7, 12] {
                 for len in 1..=n - start {
                     let part = m.compute(&p, &obs[start * od..], len).to_vec();
-                    assert_eq!(part, all[start * ad..(start + len) * ad], "{od}->{ad} rows {start}+{len}");
+                    assert_eq!(
+                        part,
+                        all[start * ad..(start + len) * ad],
+                        "{od}->{ad} rows {start}+{len}"
+                    );
                 }
             }
             // The same as the crate's batched forward over all the rows.

@@ -35,26 +35,34 @@ struct Node {
     parent: u32,
     first_child: u32,
     last_child: u32,
-    next_sibling: u32,
     /// |A(s)|.
     num_children: u32,
     /// N(s): revisits, not counting the creation visit.
     visits: u32,
-    /// N(parent, a): visits of the edge into this node.
-    edge_visits: u32,
     depth: u32,
-    /// Q(parent, a).
-    edge_q: f64,
-    /// The node's own rollout value v(s) (NaN until evaluated).
-    value: f64,
     /// How many of this node's candidate slots hold unused candidates.
     candidates_left: u32,
+}
+
+/// What UCB reads of each child while it scans a node's children, kept apart from the
+/// rest of the node so that a scan over thousands of children touches only these bytes.
+#[derive(Clone, Copy, Debug)]
+struct EdgeStats {
+    /// Q(s,a) of the edge into this node.
+    edge_q: f64,
+    /// The node's own return; NaN until it is evaluated.
+    value: f64,
+    /// N(s,a) of the edge into this node.
+    edge_visits: u32,
+    next_sibling: u32,
 }
 
 /// The arena of nodes plus the candidate-action buffers.
 #[derive(Clone, Debug)]
 pub struct Tree {
     nodes: Vec<Node>,
+    /// One per node, same index.
+    edges: Vec<EdgeStats>,
     /// `n_ca` slots per node: node i owns `candidates[i*n_ca .. (i+1)*n_ca]`.
     candidates: Vec<TreeAction>,
     n_ca: usize,
@@ -65,7 +73,7 @@ impl Tree {
     /// A tree holding only the (not yet evaluated) root.
     pub fn new(n_ca: usize, q0: f64) -> Self {
         assert!(n_ca >= 1, "n_ca is validated to be >= 1");
-        let mut t = Tree { nodes: Vec::new(), candidates: Vec::new(), n_ca, q0 };
+        let mut t = Tree { nodes: Vec::new(), edges: Vec::new(), candidates: Vec::new(), n_ca, q0 };
         t.push_node(TreeAction { seed: 0, magnitude: 0.0 }, NodeId::NONE, 0);
         t
     }
@@ -77,14 +85,16 @@ impl Tree {
             parent,
             first_child: NodeId::NONE,
             last_child: NodeId::NONE,
-            next_sibling: NodeId::NONE,
             num_children: 0,
             visits: 0,
-            edge_visits: 0,
             depth,
+            candidates_left: 0,
+        });
+        self.edges.push(EdgeStats {
             edge_q: self.q0,
             value: f64::NAN,
-            candidates_left: 0,
+            edge_visits: 0,
+            next_sibling: NodeId::NONE,
         });
         self.candidates
             .extend(std::iter::repeat_n(TreeAction { seed: 0, magnitude: 0.0 }, self.n_ca));
@@ -101,7 +111,7 @@ impl Tree {
             p.first_child = child.0;
         } else {
             let last = p.last_child as usize;
-            self.nodes[last].next_sibling = child.0;
+            self.edges[last].next_sibling = child.0;
         }
         let p = &mut self.nodes[parent.index()];
         p.last_child = child.0;
@@ -139,16 +149,16 @@ impl Tree {
         self.nodes[n.index()].visits
     }
     pub fn edge_visits(&self, child: NodeId) -> u32 {
-        self.nodes[child.index()].edge_visits
+        self.edges[child.index()].edge_visits
     }
     pub fn edge_q(&self, child: NodeId) -> f64 {
-        self.nodes[child.index()].edge_q
+        self.edges[child.index()].edge_q
     }
     pub fn value(&self, n: NodeId) -> f64 {
-        self.nodes[n.index()].value
+        self.edges[n.index()].value
     }
     pub fn is_evaluated(&self, n: NodeId) -> bool {
-        !self.nodes[n.index()].value.is_nan()
+        !self.edges[n.index()].value.is_nan()
     }
 
     pub(crate) fn increment_visits(&mut self, n: NodeId) -> u32 {
@@ -164,12 +174,12 @@ impl Tree {
     pub(crate) fn set_value(&mut self, n: NodeId, v: f64) {
         // A NaN return would look "unevaluated"; the evaluator never produces one (a
         // diverged episode ends early with the return so far).
-        self.nodes[n.index()].value = if v.is_nan() { f64::NEG_INFINITY } else { v };
+        self.edges[n.index()].value = if v.is_nan() { f64::NEG_INFINITY } else { v };
     }
     pub(crate) fn set_edge(&mut self, child: NodeId, visits: u32, q: f64) {
-        let node = &mut self.nodes[child.index()];
-        node.edge_visits = visits;
-        node.edge_q = q;
+        let e = &mut self.edges[child.index()];
+        e.edge_visits = visits;
+        e.edge_q = q;
     }
 
     /// The children of `n`, oldest first.
@@ -218,6 +228,7 @@ impl Tree {
     /// Heap bytes held by the tree's arenas (capacity, not length).
     pub fn heap_bytes(&self) -> usize {
         self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.edges.capacity() * std::mem::size_of::<EdgeStats>()
             + self.candidates.capacity() * std::mem::size_of::<TreeAction>()
     }
 }
@@ -235,7 +246,7 @@ impl Iterator for Children<'_> {
             return None;
         }
         let id = NodeId(self.next);
-        self.next = self.tree.nodes[id.index()].next_sibling;
+        self.next = self.tree.edges[id.index()].next_sibling;
         Some(id)
     }
 }

@@ -7,17 +7,23 @@ use super::tree::{NodeId, Tree};
 /// The UCB score of one edge. Every edge has been visited (N(s,a) >= 1) by the time UCB
 /// runs, since each new edge is followed on the visit that adds it.
 pub fn ucb_score(q: f64, c: f64, parent_visits: u32, edge_visits: u32) -> f64 {
-    q + c * (f64::from(parent_visits).ln() / f64::from(edge_visits)).sqrt()
+    ucb_score_ln(q, c, f64::from(parent_visits).ln(), edge_visits)
+}
+
+/// [`ucb_score`] with ln N(s) given (the same for every child of a node).
+#[inline]
+pub fn ucb_score_ln(q: f64, c: f64, ln_parent_visits: f64, edge_visits: u32) -> f64 {
+    q + c * (ln_parent_visits / f64::from(edge_visits)).sqrt()
 }
 
 /// The child of `node` UCB picks among its evaluated children, or `None` when it has
 /// none. (A child is unevaluated only while parallel leaves evaluate it, or after the
 /// budget ran out.)
 pub fn select_child(tree: &Tree, node: NodeId, c: f64) -> Option<NodeId> {
-    let n = tree.visits(node);
+    let ln_n = f64::from(tree.visits(node)).ln();
     let mut best: Option<(NodeId, f64)> = None;
     for child in tree.children(node).filter(|&ch| tree.is_evaluated(ch)) {
-        let score = ucb_score(tree.edge_q(child), c, n, tree.edge_visits(child).max(1));
+        let score = ucb_score_ln(tree.edge_q(child), c, ln_n, tree.edge_visits(child).max(1));
         // Strict `>` keeps the oldest of equal scores.
         if best.is_none_or(|(_, b)| score > b) {
             best = Some((child, score));

@@ -21,8 +21,8 @@
 
 use rayon::prelude::*;
 
-use crate::policy::gaussian_mlp::{GaussianMlp, effective_log_std, log_std_is_live};
 use crate::policy::batched::{Strided, dense_batch, gemm_into};
+use crate::policy::gaussian_mlp::{GaussianMlp, effective_log_std, log_std_is_live};
 use crate::policy::{MlpShape, Workspace, forward_batched};
 
 /// Steps per chunk (fixed, so sums never depend on the thread count).
@@ -212,39 +212,32 @@ impl SurrogateBatch {
     pub fn loss_kl(&mut self, theta: &[f64]) -> (f64, f64) {
         let theta32 = narrow(theta);
         let (rho, std) = log_std_parts(&self.net, &theta32);
-        let shape = &self.shape;
+        let (shape, old_rho, old_std) = (&self.shape, &self.old_rho, &self.old_std);
         let net_params = &theta32[..self.net.log_std_offset()];
+        let last = self.net.n_layers() - 1;
         self.chunks.par_iter_mut().for_each(|c| {
             forward_batched(shape, net_params, &c.obs, c.m, &mut c.mean, &mut c.ws)
                 .expect("chunk buffers have the policy's sizes");
+            c.sums = loss_kl_sums(c, &c.mean, &c.acts[last], &rho, &std, old_rho, old_std);
         });
         self.macs += self.net.macs_per_row() as u64 * self.n as u64;
-        self.reduce_loss_kl(&rho, &std, false)
+        self.mean_sums()
     }
 
     /// The surrogate loss at theta_old (from the activations kept there; the same value
     /// `loss_kl(theta_old)` gives, without a forward pass).
     pub fn loss_old(&mut self) -> f64 {
-        let (rho, std) = (self.old_rho.clone(), self.old_std.clone());
-        self.reduce_loss_kl(&rho, &std, true).0
-    }
-
-    fn reduce_loss_kl(&mut self, rho: &[f64], std: &[f64], at_old: bool) -> (f64, f64) {
         let (old_rho, old_std) = (&self.old_rho, &self.old_std);
-        let ad = self.net.act_dim();
         let last = self.net.n_layers() - 1;
         self.chunks.par_iter_mut().for_each(|c| {
-            let (mut ls, mut ks) = (0.0, 0.0);
-            let new_mu = if at_old { &c.acts[last] } else { &c.mean };
-            let rows = c.actions.chunks_exact(ad);
-            let old_mu = c.acts[last].chunks_exact(ad);
-            for (s, ((a, mn), mo)) in rows.zip(new_mu.chunks_exact(ad)).zip(old_mu).enumerate() {
-                let lp = log_likelihood(a, mn, rho, std);
-                ls += (lp - c.old_logp[s]).exp() * c.adv[s];
-                ks += kl_diag(mo, old_rho, old_std, mn, rho, std);
-            }
-            c.sums = (ls, ks);
+            let mu = &c.acts[last];
+            c.sums = loss_kl_sums(c, mu, mu, old_rho, old_std, old_rho, old_std);
         });
+        self.mean_sums().0
+    }
+
+    /// (-sum of the chunks' first sums, sum of their second sums), both over N.
+    fn mean_sums(&self) -> (f64, f64) {
         let (mut l, mut k) = (0.0, 0.0);
         for c in &self.chunks {
             l += c.sums.0;
@@ -254,12 +247,9 @@ impl SurrogateBatch {
         (-l / n, k / n)
     }
 
-    /// `out[..log_std_offset()] = J^T u` summed over the chunks, with each chunk's `u`
-    /// already in place.
-    fn jt_u(&mut self, out: &mut [f64]) {
-        let net = &self.net;
-        self.chunks.par_iter_mut().for_each(|c| transpose_product(net, c));
-        let off = net.log_std_offset();
+    /// `out[..log_std_offset()]` = the chunks' parts of J^T u, summed in chunk order.
+    fn sum_network_grads(&mut self, out: &mut [f64]) {
+        let off = self.net.log_std_offset();
         out[..off].fill(0.0);
         for c in &self.chunks {
             for (o, x) in out[..off].iter_mut().zip(&c.grad[..off]) {
@@ -292,8 +282,9 @@ impl SurrogateBatch {
                 }
             }
             c.sums = (adv_sum, 0.0);
+            transpose_product(net, c);
         });
-        self.jt_u(grad);
+        self.sum_network_grads(grad);
         grad[off..].fill(0.0);
         let mut adv_sum = 0.0;
         for c in &self.chunks {
@@ -318,6 +309,7 @@ impl SurrogateBatch {
         let inv_n = 1.0 / self.n as f64;
         let scale: Vec<f32> = self.old_std.iter().map(|s| (inv_n / (s * s)) as f32).collect();
         let v32 = narrow(&v[..off]);
+        // Each chunk's J v, scaled, then J^T of it, while its activations are in cache.
         self.chunks.par_iter_mut().for_each(|c| {
             jacobian_product(net, &v32, c);
             for u in c.u.chunks_exact_mut(scale.len()) {
@@ -325,9 +317,10 @@ impl SurrogateBatch {
                     *ui *= si;
                 }
             }
+            transpose_product(net, c);
         });
         self.macs += net.macs_per_row() as u64 * self.n as u64;
-        self.jt_u(out);
+        self.sum_network_grads(out);
         for ((o, vi), &live) in out[off..].iter_mut().zip(&v[off..]).zip(&self.live) {
             *o = if live { 2.0 * vi } else { 0.0 };
         }
@@ -335,6 +328,29 @@ impl SurrogateBatch {
             *o += damping * vi;
         }
     }
+}
+
+/// A chunk's sum of ratio x advantage and of KL(old || new) for the means `new_mu`.
+fn loss_kl_sums(
+    c: &Chunk,
+    new_mu: &[f32],
+    old_mu: &[f32],
+    rho: &[f64],
+    std: &[f64],
+    old_rho: &[f64],
+    old_std: &[f64],
+) -> (f64, f64) {
+    let ad = rho.len();
+    let (mut ls, mut ks) = (0.0, 0.0);
+    let rows = c.actions.chunks_exact(ad);
+    for (s, ((a, mn), mo)) in
+        rows.zip(new_mu.chunks_exact(ad)).zip(old_mu.chunks_exact(ad)).enumerate()
+    {
+        let lp = log_likelihood(a, mn, rho, std);
+        ls += (lp - c.old_logp[s]).exp() * c.adv[s];
+        ks += kl_diag(mo, old_rho, old_std, mn, rho, std);
+    }
+    (ls, ks)
 }
 
 /// `delta[i][l]` = d mu_i / d z_l at the point whose activations are `acts`, for the `m`
@@ -347,7 +363,8 @@ fn sensitivities(net: &GaussianMlp, p: &[f32], m: usize, acts: &[Vec<f32>]) -> V
     let mu = &acts[last];
     (0..ad)
         .map(|i| {
-            let mut d: Vec<Vec<f32>> = (0..layers).map(|l| vec![0.0; m * net.layer_dims(l).1]).collect();
+            let mut d: Vec<Vec<f32>> =
+                (0..layers).map(|l| vec![0.0; m * net.layer_dims(l).1]).collect();
             for (row, mrow) in d[last].chunks_exact_mut(ad).zip(mu.chunks_exact(ad)) {
                 row[i] = 1.0 - mrow[i] * mrow[i];
             }
@@ -395,7 +412,8 @@ fn jacobian_product(net: &GaussianMlp, v: &[f32], c: &mut Chunk) {
             let mut s = 0.0f32;
             for (l, p) in c.work.iter().enumerate() {
                 let nout = net.layer_dims(l).1;
-                let (p, d) = (&p[n * nout..(n + 1) * nout], &c.delta[i][l][n * nout..(n + 1) * nout]);
+                let (p, d) =
+                    (&p[n * nout..(n + 1) * nout], &c.delta[i][l][n * nout..(n + 1) * nout]);
                 for (a, b) in p.iter().zip(d) {
                     s += a * b;
                 }
