@@ -2,12 +2,17 @@
 //!
 //! Every distinct (env, algo, config) cell of the planned runs gets one short slice: its
 //! first run (trial 0's seed) at [`SLICE_FRACTION`] of its budget, and never less than one
-//! horizon (one episode). The slices run `jobs` at a time, as the sweep itself would run
-//! them (so they meet the same contention), each in a temporary directory removed
-//! afterwards: nothing is written under the sweep's `--out`. A cell's measured env steps
-//! per second then give its runs' seconds at their full budgets, and
-//! `core_s = runs x budget / rate x threads per run`. The wall time is the sweep's own
-//! schedule replayed with those durations: `jobs` workers taking the runs in plan order.
+//! horizon (one episode), each in a temporary directory removed afterwards: nothing is
+//! written under the sweep's `--out`.
+//!
+//! The slices run one at a time and are timed in the process's CPU seconds (on Linux;
+//! wall seconds elsewhere), so other users of the machine do not inflate the figures:
+//! they are core seconds, what a cluster bills. The clock ticks in hundredths of a
+//! second, so a slice that takes less than [`MIN_SLICE_S`] is run again at four times
+//! the steps (up to the full budget) until it takes longer. A cell then costs
+//! `core_s = runs x budget x seconds per step of its slice`. The wall time is the sweep's
+//! own schedule replayed with those durations: `jobs` workers taking the runs in plan
+//! order, each run on cores of its own.
 //!
 //! A slice sees only the start of a run: an algorithm whose cost per step changes as it
 //! learns (a tree that grows, episodes that end early at the goal) is extrapolated from
@@ -15,8 +20,6 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use crate::algos::{RunError, RunSpec};
@@ -25,6 +28,8 @@ use crate::sweep::{PlannedRun, SweepError};
 
 /// The share of a cell's budget its slice runs.
 pub const SLICE_FRACTION: f64 = 0.01;
+/// A slice shorter than this (in measured seconds) is run again with more steps.
+pub const MIN_SLICE_S: f64 = 0.5;
 
 /// One cell's measurement and extrapolation.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,10 +38,10 @@ pub struct CellEstimate {
     pub algo: String,
     pub config: String,
     pub runs: usize,
-    /// Env steps the slice ran, and its wall seconds.
+    /// Env steps the (last) slice ran, and its (CPU) seconds.
     pub slice_steps: u64,
     pub slice_s: f64,
-    /// Seconds of one run at its full budget.
+    /// Seconds (as measured: CPU or wall) of one run at its full budget.
     pub run_s: f64,
     /// Core seconds of all the cell's runs (rounded to 0.1 s, as printed).
     pub core_s: f64,
@@ -98,23 +103,83 @@ fn scratch_dir(cell: usize) -> PathBuf {
     std::env::temp_dir().join(format!("mctspo-estimate-{}-{nanos}-{cell}", std::process::id()))
 }
 
-/// Runs one slice of `spec`; returns (env steps, wall seconds).
-fn run_slice(spec: &RunSpec, cell: usize) -> Result<(u64, f64), SweepError> {
+/// Linux's USER_HZ: the unit of the CPU times in `/proc/self/stat`.
+const CLOCK_TICKS_PER_S: f64 = 100.0;
+
+/// This process's CPU seconds (user + system, every thread), if the system says.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which may hold spaces, so split after its `)`):
+    // state is field 3, utime field 14, stime field 15.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / CLOCK_TICKS_PER_S)
+}
+
+/// A clock: process CPU seconds where available, else wall seconds.
+struct Clock {
+    wall: Instant,
+    cpu: bool,
+}
+
+impl Clock {
+    fn start() -> Self {
+        Clock { wall: Instant::now(), cpu: process_cpu_s().is_some() }
+    }
+    fn now(&self) -> f64 {
+        if self.cpu {
+            process_cpu_s().unwrap_or(0.0)
+        } else {
+            self.wall.elapsed().as_secs_f64()
+        }
+    }
+}
+
+/// What one slice measured.
+struct Slice {
+    /// Whether the seconds are CPU seconds of every thread (else wall seconds).
+    cpu: bool,
+    steps: u64,
+    seconds: f64,
+}
+
+/// Runs `spec` for `steps` env steps in a scratch directory.
+fn run_slice(spec: &RunSpec, steps: u64, cell: usize) -> Result<Slice, SweepError> {
     let dir = scratch_dir(cell);
     let mut slice = spec.clone();
-    let horizon = spec.env.horizon() as u64;
-    slice.steps = ((spec.steps as f64 * SLICE_FRACTION).ceil() as u64).max(horizon).min(spec.steps);
+    slice.steps = steps;
     slice.out = dir.clone();
-    let t0 = Instant::now();
+    let clock = Clock::start();
+    let t0 = clock.now();
     let result = crate::algos::run(&slice, &NoProgress);
-    let wall = t0.elapsed().as_secs_f64();
+    let seconds = (clock.now() - t0).max(0.0);
     // The slice's files are of no use to anyone; a failure to remove them is harmless.
     let _ = std::fs::remove_dir_all(&dir);
     let summary = result?;
-    Ok((summary.env_steps, wall))
+    if summary.env_steps == 0 {
+        return Err(RunError::Other(format!("the slice of cell {cell} ran no env steps")).into());
+    }
+    Ok(Slice { cpu: clock.cpu, steps: summary.env_steps, seconds })
 }
 
-/// Measures a slice of every distinct cell of `runs` (`jobs` at a time) and extrapolates.
+/// The slice of one cell: 1% of the budget (at least one horizon), longer if too short
+/// to time.
+fn measure_cell(spec: &RunSpec, cell: usize) -> Result<Slice, SweepError> {
+    let horizon = spec.env.horizon() as u64;
+    let mut steps = ((spec.steps as f64 * SLICE_FRACTION).ceil() as u64).max(horizon).min(spec.steps);
+    loop {
+        let m = run_slice(spec, steps, cell)?;
+        if m.seconds >= MIN_SLICE_S || steps >= spec.steps {
+            return Ok(m);
+        }
+        steps = (steps * 4).min(spec.steps);
+    }
+}
+
+/// Measures a slice of every distinct cell of `runs` (one at a time) and extrapolates
+/// to the runs on `jobs` workers.
 pub fn estimate(runs: &[PlannedRun], jobs: usize) -> Result<Estimate, SweepError> {
     let jobs = jobs.max(1);
     // Cells in plan order, each with its runs' count and its first run.
@@ -130,42 +195,26 @@ pub fn estimate(runs: &[PlannedRun], jobs: usize) -> Result<Estimate, SweepError
             }
         }
     }
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<(u64, f64), SweepError>>>> =
-        Mutex::new((0..order.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.min(order.len()) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(key) = order.get(i) else { break };
-                    let r = run_slice(cells[key].1, i);
-                    results.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(r);
-                }
-            });
-        }
-    });
-    let mut rate: BTreeMap<CellKey, f64> = BTreeMap::new();
+    // Per cell: wall seconds per env step of one run on cores of its own.
+    let mut cost: BTreeMap<CellKey, f64> = BTreeMap::new();
     let mut out = Vec::with_capacity(order.len());
-    let measured = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    for (key, r) in order.iter().zip(measured) {
-        let (slice_steps, slice_s) =
-            r.unwrap_or_else(|| Err(SweepError::Bad("a slice did not run".into())))?;
-        if slice_steps == 0 {
-            return Err(RunError::Other(format!("the slice of {key:?} ran no env steps")).into());
-        }
+    for (i, key) in order.iter().enumerate() {
         let (n, spec) = cells[key];
-        let per_step = slice_s / slice_steps as f64;
-        rate.insert(key.clone(), per_step);
-        let run_s = spec.steps as f64 * per_step;
-        let core_s = (n as f64 * run_s * spec.threads.max(1) as f64 * 10.0).round() / 10.0;
+        let m = measure_cell(spec, i)?;
+        let threads = spec.threads.max(1) as f64;
+        // CPU seconds are already core seconds; wall seconds hold `threads` cores.
+        let (cores_per_s, wall_per_s) = if m.cpu { (1.0, 1.0 / threads) } else { (threads, 1.0) };
+        let per_step_s = m.seconds / m.steps as f64;
+        cost.insert(key.clone(), per_step_s * wall_per_s);
+        let run_s = spec.steps as f64 * per_step_s;
+        let core_s = (n as f64 * run_s * cores_per_s * 10.0).round() / 10.0;
         out.push(CellEstimate {
             env: key.0.clone(),
             algo: key.1.clone(),
             config: key.2.clone(),
             runs: n,
-            slice_steps,
-            slice_s,
+            slice_steps: m.steps,
+            slice_s: m.seconds,
             run_s,
             core_s,
         });
@@ -173,7 +222,7 @@ pub fn estimate(runs: &[PlannedRun], jobs: usize) -> Result<Estimate, SweepError
     // The sweep's schedule: each run goes to the worker that frees up first, in order.
     let mut free_at = vec![0.0f64; jobs];
     for r in runs {
-        let d = r.spec.steps as f64 * rate[&cell_key(&r.spec)];
+        let d = r.spec.steps as f64 * cost[&cell_key(&r.spec)];
         let w = (0..jobs)
             .min_by(|&a, &b| free_at[a].total_cmp(&free_at[b]))
             .expect("at least one worker");

@@ -99,10 +99,6 @@ struct Chunk {
     sums: (f64, f64),
 }
 
-/// Counts of the matrix products' multiply-adds, for the bench's GFLOP/s.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct MacCount(pub u64);
-
 /// One batch of (observation, action, advantage) with the policy that sampled it.
 pub struct SurrogateBatch {
     net: GaussianMlp,
