@@ -129,11 +129,7 @@ impl Clock {
         Clock { wall: Instant::now(), cpu: process_cpu_s().is_some() }
     }
     fn now(&self) -> f64 {
-        if self.cpu {
-            process_cpu_s().unwrap_or(0.0)
-        } else {
-            self.wall.elapsed().as_secs_f64()
-        }
+        if self.cpu { process_cpu_s().unwrap_or(0.0) } else { self.wall.elapsed().as_secs_f64() }
     }
 }
 
@@ -168,7 +164,8 @@ fn run_slice(spec: &RunSpec, steps: u64, cell: usize) -> Result<Slice, SweepErro
 /// to time.
 fn measure_cell(spec: &RunSpec, cell: usize) -> Result<Slice, SweepError> {
     let horizon = spec.env.horizon() as u64;
-    let mut steps = ((spec.steps as f64 * SLICE_FRACTION).ceil() as u64).max(horizon).min(spec.steps);
+    let mut steps =
+        ((spec.steps as f64 * SLICE_FRACTION).ceil() as u64).max(horizon).min(spec.steps);
     loop {
         let m = run_slice(spec, steps, cell)?;
         if m.seconds >= MIN_SLICE_S || steps >= spec.steps {

@@ -12,6 +12,7 @@
 //! - J v, row n, dim i: sum_l delta_l^(i)[n] . (H_(l-1) V_l + vb_l)[n], one product per layer;
 //! - J^T u: the W_l block is H_(l-1)^T M_l, the b_l block the column sums of M_l, with
 //!   M_l[n] = sum_i u[n, i] delta_l^(i)[n], one product per layer.
+//!
 //! A Fisher-vector product thus costs two forward passes' multiply-adds whatever the
 //! action dimension.
 //!
