@@ -43,14 +43,14 @@ pub struct CellEstimate {
     pub slice_s: f64,
     /// Seconds (as measured: CPU or wall) of one run at its full budget.
     pub run_s: f64,
-    /// Core seconds of all the cell's runs (rounded to 0.1 s, as printed).
+    /// Core seconds of all the cell's runs (rounded to 1 ms, as printed).
     pub core_s: f64,
 }
 
 impl CellEstimate {
     pub fn line(&self) -> String {
         format!(
-            "estimate env={} algo={} config={} runs={} core_s={:.1} slice_steps={} slice_s={:.2} \
+            "estimate env={} algo={} config={} runs={} core_s={:.3} slice_steps={} slice_s={:.2} \
              steps_per_s={:.0}",
             self.env,
             self.algo,
@@ -204,7 +204,7 @@ pub fn estimate(runs: &[PlannedRun], jobs: usize) -> Result<Estimate, SweepError
         let per_step_s = m.seconds / m.steps as f64;
         cost.insert(key.clone(), per_step_s * wall_per_s);
         let run_s = spec.steps as f64 * per_step_s;
-        let core_s = (n as f64 * run_s * cores_per_s * 10.0).round() / 10.0;
+        let core_s = (n as f64 * run_s * cores_per_s * 1000.0).round() / 1000.0;
         out.push(CellEstimate {
             env: key.0.clone(),
             algo: key.1.clone(),

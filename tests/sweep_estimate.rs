@@ -37,14 +37,16 @@ fn the_estimate_sums_its_cells_and_writes_no_record() {
         );
         assert!(!seen.contains(&cell), "cell twice: {c}");
         seen.push(cell);
+        // A tiny budget may take less than the CPU clock's tick.
         let s: f64 = value(c, "core_s").parse().unwrap();
-        assert!(s > 0.0, "{c}");
+        assert!(s >= 0.0, "{c}");
         core_s += s;
     }
+    assert!(core_s > 0.0, "{text}");
     assert!(total.starts_with("estimate total_core_hours="), "{total}");
     let hours: f64 = value(total, "total_core_hours").parse().unwrap();
     // Printed to 4 decimals.
-    assert!((hours - core_s / 3600.0).abs() <= 0.5e-4 + 1e-12, "{hours} vs {core_s} s");
+    assert!((hours - core_s / 3600.0).abs() <= 0.5e-4 + 1e-9, "{hours} vs {core_s} s");
     assert_eq!(value(total, "jobs"), "2");
     let wall: f64 = value(total, "wall_hours").parse().unwrap();
     // Two workers: at least half the core time (one thread per run), at most all of it.
