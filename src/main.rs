@@ -232,6 +232,11 @@ struct SweepArgs {
     /// Run again the runs a previous sweep recorded as failed.
     #[arg(long = "retry-failed")]
     retry_failed: bool,
+    /// Time about 1% of every distinct (env, algo, config) cell of the grid (at least one
+    /// episode, in a temporary directory: nothing is written under --out) and print each
+    /// cell's extrapolated core seconds and the grid's core hours and wall hours on --jobs.
+    #[arg(long)]
+    estimate: bool,
     /// Run exactly the run with this index.
     #[arg(long)]
     only: Option<usize>,
@@ -505,6 +510,13 @@ fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
         Ok(ExitCode::SUCCESS)
     } else {
         eprintln!("replay: return {} differs from the recorded best_return {}", r.ret, r.recorded);
+        if r.forward_kernel != r.recorded_kernel {
+            eprintln!(
+                "replay: the record ran forward kernel `{}`, this build `{}`: other arithmetic \
+                 gives other floats",
+                r.recorded_kernel, r.forward_kernel
+            );
+        }
         Ok(ExitCode::from(1))
     }
 }
@@ -540,6 +552,14 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
             emit(&r.list_line());
         }
         emit(&sweep::total_line(&runs));
+        return Ok(ExitCode::SUCCESS);
+    }
+    if a.estimate {
+        let e = mctspo::sweep_estimate::estimate(&runs, a.jobs.unwrap_or_else(default_threads))?;
+        for c in &e.cells {
+            emit(&c.line());
+        }
+        emit(&e.total_line());
         return Ok(ExitCode::SUCCESS);
     }
     // The whole plan, before selecting, so every task of a sharded sweep writes the same.

@@ -77,10 +77,25 @@ fn table_check_and_replay_read_the_previous_release_records() {
     let o = mctspo_in(tmp.path(), &["check", dir_s, "--thresholds", thresholds.to_str().unwrap()]);
     assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
     for p in legacy_records() {
-        let recorded = RunRecord::read(&p).unwrap().best_return.unwrap();
+        let record = RunRecord::read(&p).unwrap();
+        let recorded = record.best_return.unwrap();
         let o = mctspo_in(tmp.path(), &["replay", p.to_str().unwrap()]);
-        assert!(o.status.success(), "{}: {}", p.display(), text(&o.stderr));
-        assert_eq!(text(&o.stdout).lines().next().unwrap(), format!("return={recorded}"));
+        let first = text(&o.stdout).lines().next().unwrap_or("").to_string();
+        if record.algo == Algo::Trpo {
+            // TRPO's arithmetic changed (f32 batched products): the record is read and
+            // replayed, the return agrees to f32 rounding, and replay says why it is not
+            // bit for bit.
+            assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+            let ret: f64 = first.strip_prefix("return=").unwrap().parse().unwrap();
+            assert!(
+                (ret - recorded).abs() <= 1e-6 * recorded.abs().max(1.0),
+                "{ret} vs {recorded}"
+            );
+            assert!(text(&o.stderr).contains("forward kernel"), "{}", text(&o.stderr));
+        } else {
+            assert!(o.status.success(), "{}: {}", p.display(), text(&o.stderr));
+            assert_eq!(first, format!("return={recorded}"));
+        }
     }
 }
 

@@ -175,6 +175,11 @@ pub struct ReplayOutcome {
     pub recorded: f64,
     /// TRPO: the return of the mean (noise-free) policy.
     pub mean_policy_return: Option<f64>,
+    /// The forward kernel the replay ran and the one the record states: replay is exact
+    /// only where they agree (another CPU's SIMD path, or another release's arithmetic,
+    /// gives other floats).
+    pub forward_kernel: String,
+    pub recorded_kernel: String,
 }
 
 /// Rebuilds the best policy of the run record at `path` and reruns it. Only a complete

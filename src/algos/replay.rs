@@ -70,7 +70,13 @@ pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, R
     match (&record.best_policy, record.algo) {
         (Some(BestPolicy::SeedChain { chain, .. }), Algo::Mctspo | Algo::DeepGa) => {
             let ret = replay_seed_chain(record, chain, &env, path)?;
-            Ok(ReplayOutcome { ret, recorded, mean_policy_return: None })
+            Ok(ReplayOutcome {
+                ret,
+                recorded,
+                mean_policy_return: None,
+                forward_kernel: crate::policy::forward_kernel(),
+                recorded_kernel: record.forward_kernel.clone(),
+            })
         }
         (Some(BestPolicy::ParamsFile { params_file, iteration, episode }), Algo::Trpo) => {
             let side = side_file(path, params_file)?;
