@@ -1,5 +1,5 @@
 //! Writing an output file so that a failure never leaves a complete-looking file
-//! (design.md §5): the content goes to `NAME.tmp` beside the target, and only a fully
+//! (docs/design.md §5): the content goes to `NAME.tmp` beside the target, and only a fully
 //! written and flushed file is renamed over `NAME`.
 
 use std::fs::{self, File};

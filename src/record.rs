@@ -1,4 +1,4 @@
-//! The step budget and the learning-curve recorder (design.md §2 "Counting", §3).
+//! The step budget and the learning-curve recorder (docs/design.md §2 "Counting", §3).
 //!
 //! Every env step an algorithm takes reaches the recorder as part of an episode
 //! ([`Recorder::episode`]); the recorder counts them, tracks the best episode return, and

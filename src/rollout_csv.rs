@@ -1,5 +1,5 @@
 //! `mctspo rollout`: a file of actions through a task, every step written as CSV
-//! (design.md §6).
+//! (docs/design.md §6).
 //!
 //! Input: the header `a0,...,a{n-1}` (n = the task's action dimension), then one row of n
 //! finite numbers per step; blank lines are skipped. The whole file is checked before the

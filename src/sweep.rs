@@ -1,4 +1,4 @@
-//! Grid presets, the parallel runner and resume (design.md §2-3, §6).
+//! Grid presets, the parallel runner and resume (docs/design.md §2-3, §6).
 //!
 //! A sweep is a list of runs with stable indices: envs in registry order (each env's
 //! parameter variants in the order given), then algorithm (mctspo, deep-ga, trpo), then

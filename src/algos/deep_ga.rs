@@ -1,5 +1,5 @@
-//! Deep GA with safe mutation (the authors' `GATRD`; author-implementation.md §3,
-//! design.md §2): truncation selection with elites, every individual re-evaluated each
+//! Deep GA with safe mutation (the authors' `GATRD`; docs/algorithms.md §4,
+//! docs/design.md §2): truncation selection with elites, every individual re-evaluated each
 //! generation with one episode (`--episodes-per-eval` for more), children made by the
 //! safe mutation on the parent's own episode of this generation.
 //!

@@ -1,5 +1,5 @@
 //! MCTSPO: Monte-Carlo tree search in policy space (the paper's Algorithms 1-3, with the
-//! authors' semantics of author-implementation.md §2).
+//! authors' semantics of docs/algorithms.md §2).
 //!
 //! A tree node is a policy: the root is the zero network, its children are fresh
 //! Glorot initialisations, and deeper nodes are safe mutations of their parent. Each

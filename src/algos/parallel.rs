@@ -1,4 +1,4 @@
-//! Parallel work that never changes a result (design.md §2): per-thread workers for a
+//! Parallel work that never changes a result (docs/design.md §2): per-thread workers for a
 //! run's rayon pool, and the rule for how many of the next items are certain to run
 //! under a step cap, so no item is started speculatively.
 

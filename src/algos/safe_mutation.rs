@@ -1,4 +1,4 @@
-//! Safe mutation (author-implementation.md §2.8, algorithms.md §0.4 and §2): the step
+//! Safe mutation (docs/algorithms.md §3): the step
 //! along a random direction that keeps the policy's outputs on the parent's own episode
 //! within a divergence bound.
 //!
@@ -16,7 +16,7 @@
 //! policy fold's arithmetic, so the child `apply_mutation(parent, (seed, m))` is exactly
 //! the parameters whose divergence was measured. All candidates of one call are computed
 //! at the parent's parameters and share its primal pass (the authors' code moved the
-//! point between candidates; design.md §2 calls that a bug).
+//! point between candidates; docs/design.md §2 calls that a bug).
 
 use serde::Serialize;
 

@@ -1,4 +1,4 @@
-//! `mctspo bench`: throughput measurements printed as `key=value` lines (design.md §6).
+//! `mctspo bench`: throughput measurements printed as `key=value` lines (docs/design.md §6).
 //!
 //! [`run`] validates the request and emits each line as soon as its measurement ends.
 //! [`env_lines`] picks the env measurement for a task: tasks with their own bench (extra

@@ -5,7 +5,7 @@
 //! each time (us, and as a fraction of one batched pass), and one safe mutation (the
 //! per-candidate cost of a 4-candidate call on a 100-step parent batch, as a multiple of
 //! one batched pass). FLOPs are 2 x the multiply-adds of the matrix products, on this
-//! thread only (design.md §4).
+//! thread only (docs/design.md §4).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};

@@ -1,5 +1,5 @@
-//! The continuous-torque Acrobot as the MCTSPO paper ran it (author-implementation.md §1.1,
-//! environments.md §1.2-1.3 and §1.6).
+//! The continuous-torque Acrobot as the MCTSPO paper ran it (docs/tasks.md §2,
+//! docs/tasks.md §2.2-2.4).
 //!
 //! Two unit links hang from a fixed pivot; the torque acts at the middle joint. The
 //! "book" equations of motion are integrated with one classic RK4 step of 0.2 s over the
@@ -207,7 +207,7 @@ impl Env for Acrobot {
 mod tests {
     use super::*;
 
-    /// environments.md §1.5: book dynamics from y0 = (0.1, -0.2, 0.3, -0.4), τ = +1.
+    /// docs/tasks.md §2.5: book dynamics from y0 = (0.1, -0.2, 0.3, -0.4), τ = +1.
     #[test]
     fn derivative_and_rk4_match_reference_values() {
         let y0 = [0.1, -0.2, 0.3, -0.4, 1.0];

@@ -1,7 +1,7 @@
 //! The tasks: the [`Env`] contract every task implements, and the [`registry`] that maps a
 //! name to a constructor, its dimensions, default horizon and parameters.
 //!
-//! Contract (design.md §1): an env is built once per worker thread (`Send`, never shared),
+//! Contract (docs/design.md §1): an env is built once per worker thread (`Send`, never shared),
 //! observations and actions are `f64` in caller-owned buffers, and `step` allocates
 //! nothing. The horizon belongs to the rollout, not to the env; `done` is the task's own
 //! termination (goal or failure).

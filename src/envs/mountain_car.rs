@@ -1,5 +1,5 @@
-//! The continuous MountainCar as the MCTSPO paper ran it (author-implementation.md §1.2,
-//! environments.md §2.2 and §2.5).
+//! The continuous MountainCar as the MCTSPO paper ran it (docs/tasks.md §3,
+//! docs/tasks.md §3.2-3.3).
 //!
 //! A car in a valley `height(x) = 0.45 sin(3x) + 0.55` must reach x >= 0.45 with an engine
 //! too weak to climb directly. One step, in the reference's order: the velocity gains

@@ -200,7 +200,7 @@ impl EnvConfig {
         self.param("horizon") as usize
     }
 
-    /// `<env>` or `<env>@KEY=V[@KEY=V]` for a parameterised task (design.md §3); never a
+    /// `<env>` or `<env>@KEY=V[@KEY=V]` for a parameterised task (docs/design.md §3); never a
     /// comma, so labels stay single CSV cells.
     pub fn label(&self) -> String {
         let mut s = self.spec.name.to_string();

@@ -1,4 +1,4 @@
-//! The policy fold of design.md §2: every policy is built from its seed chain by ONE
+//! The policy fold of docs/design.md §2: every policy is built from its seed chain by ONE
 //! f32 function.
 //!
 //! `theta_1 = init(seed_1)`, `theta_i = theta_(i-1) + m_i * d(seed_i)`, elementwise in f32

@@ -1,5 +1,5 @@
 //! TRPO's stochastic policy: a Gaussian MLP with tanh hidden layers, a tanh mean and a
-//! state-independent log-std (design.md §2 "Policies", algorithms.md §3.3).
+//! state-independent log-std (docs/design.md §2 "Policies", docs/algorithms.md §5.3).
 //!
 //! The mean network maps obs -> 128 -> 64 -> 32 -> act with tanh after every layer (the
 //! output tanh is the paper's "tanh mean"); the log-std rho is a free vector that starts
@@ -29,7 +29,7 @@ use super::batched::{dense_batch, forward_batched_unchecked};
 use super::{Activation, MlpShape, Workspace};
 use crate::rollout::Actor;
 
-/// TRPO's hidden sizes (author-implementation.md §4).
+/// TRPO's hidden sizes (docs/algorithms.md §5.3).
 pub const TRPO_HIDDEN: [usize; 3] = [128, 64, 32];
 
 /// rllab's `min_std`: the log-std is floored at ln(1e-6) (zero gradient below it).
@@ -257,7 +257,7 @@ mod tests {
 
     #[test]
     fn layout_matches_the_authors_parameter_counts() {
-        // author-implementation.md §5 (deterministic MLP) plus act_dim log-std entries.
+        // docs/algorithms.md §1.1 (deterministic MLP) plus act_dim log-std entries.
         assert_eq!(GaussianMlp::trpo(6, 1).n_params(), 11_265 + 1);
         assert_eq!(GaussianMlp::trpo(2, 1).n_params(), 10_753 + 1);
         assert_eq!(GaussianMlp::trpo(28, 8).n_params(), 14_312 + 8);
@@ -269,7 +269,7 @@ mod tests {
         let p = net.init(7);
         assert_eq!(p, net.init(7));
         assert_ne!(p, net.init(8));
-        // Acrobot ranges from author-implementation.md §5.
+        // Acrobot ranges from docs/algorithms.md §1.1.
         for (l, limit) in [0.2116f32, 0.1768, 0.25, 0.4264].into_iter().enumerate() {
             let (nin, nout) = net.layer_dims(l);
             let (w, b) = net.layer_offsets(l);

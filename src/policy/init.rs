@@ -1,4 +1,4 @@
-//! Glorot-uniform initialisation from a seed, biases zero (author-implementation.md §5).
+//! Glorot-uniform initialisation from a seed, biases zero (docs/algorithms.md §1.1).
 //!
 //! As the authors' `init_policy_np`: one uniform draw per parameter over the whole flat
 //! vector, in layout order, the bias positions' draws discarded. The generator is

@@ -4,7 +4,7 @@
 //! from a fixed seed, shared read-only by every thread. The direction of seed `s` for a
 //! network of `P` parameters is the contiguous window `table[start .. start + P]` with
 //! `start = (splitmix64(s) * (NOISE_LEN - P + 1)) >> 64`, as Deep GA and ES share theirs
-//! (algorithms.md §1.3). A direction then costs no generation at all: a mutation is one
+//! (docs/algorithms.md §1.2). A direction then costs no generation at all: a mutation is one
 //! pass of multiply-adds over the parent's parameters.
 //!
 //! The table is filled in chunks of [`NOISE_CHUNK`] entries; chunk `k` comes from

@@ -9,7 +9,7 @@ use super::Activation;
 use super::error::PolicyError;
 use super::noise::NOISE_LEN;
 
-/// The paper's hidden sizes (design.md §2).
+/// The paper's hidden sizes (docs/design.md §2).
 pub const PAPER_HIDDEN: [usize; 3] = [128, 64, 32];
 
 /// Where one layer's weights and biases live in the flat vector.
@@ -110,7 +110,7 @@ impl MlpShape {
     pub fn macs_per_row(&self) -> usize {
         self.layers.iter().map(|l| l.fan_in * l.fan_out).sum()
     }
-    /// FLOPs of one forward row as design.md §4 counts them: 2 x the multiply-adds.
+    /// FLOPs of one forward row as docs/design.md §4 counts them: 2 x the multiply-adds.
     pub fn flops_per_row(&self) -> usize {
         2 * self.macs_per_row()
     }

@@ -52,7 +52,7 @@ fn fields(line: &str) -> Vec<&str> {
     line.split(',').map(str::trim).collect()
 }
 
-/// Line-oriented on purpose (labels never hold a comma or quote, design.md §3), so every
+/// Line-oriented on purpose (labels never hold a comma or quote, docs/design.md §3), so every
 /// error names the file's own line number, blank and comment lines included.
 fn parse_thresholds(path: &Path, text: &str) -> Result<Vec<Threshold>, CheckError> {
     let bad = |line: u64, message: String| CheckError::Malformed {

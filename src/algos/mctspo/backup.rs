@@ -1,4 +1,4 @@
-//! The MaxUCT backup (author-implementation.md §2.5, f_Q = "max"): after the value q comes
+//! The MaxUCT backup (docs/algorithms.md §2.5, f_Q = "max"): after the value q comes
 //! back from the child, N(s,a) += 1 and Q(s,a) = max(Q(s,a), q), and the value passed
 //! further up is the updated Q(s,a), not q. With Q0 = 0 a subtree whose returns are all
 //! negative keeps Q = 0; with Q0 = -inf, Q is the best value seen.

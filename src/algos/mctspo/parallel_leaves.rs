@@ -1,5 +1,5 @@
 //! Parallel MCTSPO: up to B leaves in flight at once (leaf parallelisation with virtual
-//! visits; Chaslot et al. 2008, algorithms.md §4.3; the in-flight visit counts are the
+//! visits; Chaslot et al. 2008, docs/algorithms.md §7; the in-flight visit counts are the
 //! "unobserved samples" of WU-UCT, Liu et al., ICLR 2020), in a sliding window that keeps
 //! the result a function of (seed, B) alone.
 //!

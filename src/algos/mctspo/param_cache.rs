@@ -2,7 +2,7 @@
 //! chain from the root: the evaluator rebuilds a node from its deepest cached ancestor.
 //! Least-recently-used entries are evicted; the bound is in bytes.
 //!
-//! The policy fold makes every route bit-identical (design.md §2), so the cache changes
+//! The policy fold makes every route bit-identical (docs/design.md §2), so the cache changes
 //! speed only, never a result.
 
 use std::collections::HashMap;

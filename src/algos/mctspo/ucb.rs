@@ -1,6 +1,6 @@
 //! UCB selection over a node's existing edges: argmax Q(s,a) + c sqrt(ln N(s) / N(s,a))
 //! with the natural log; ties go to the oldest edge (the first maximum in insertion
-//! order, author-implementation.md §2.4).
+//! order, docs/algorithms.md §2.4).
 
 use super::tree::{NodeId, Tree};
 

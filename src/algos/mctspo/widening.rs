@@ -1,5 +1,5 @@
 //! Progressive widening: a visit to node s (N(s) already incremented) adds a child when
-//! |A(s)| < k * N(s)^alpha (author-implementation.md §2.3: strict `<`, after the
+//! |A(s)| < k * N(s)^alpha (docs/algorithms.md §2.3: strict `<`, after the
 //! increment, the creation visit not counted).
 
 /// Whether a node with `num_children` edges, visited for the `visits`-th time, gets a new

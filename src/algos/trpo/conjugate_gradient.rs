@@ -1,5 +1,5 @@
 //! Conjugate gradient for A x = b with A symmetric positive definite, given only as a
-//! product `v -> A v` (rllab's `krylov.cg`, algorithms.md §3.4): p = r = b, x = 0; each
+//! product `v -> A v` (rllab's `krylov.cg`, docs/algorithms.md §5.4): p = r = b, x = 0; each
 //! iteration z = A p, alpha = r.r / p.z, x += alpha p, r -= alpha z, p = r + (r'.r'/r.r) p;
 //! stop after `iters` iterations or once r.r < `residual_tol`. Dot products are summed in
 //! index order.

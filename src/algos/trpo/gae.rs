@@ -1,5 +1,5 @@
 //! Returns and advantages of a path as rllab's `process_samples` computes them
-//! (algorithms.md §3.2): delta_t = r_t + gamma b_(t+1) - b_t with b = 0 after the last step
+//! (docs/algorithms.md §5.2): delta_t = r_t + gamma b_(t+1) - b_t with b = 0 after the last step
 //! (truncated paths too), A_t = sum_l (gamma lambda)^l delta_(t+l), R_t = sum_l gamma^l
 //! r_(t+l); advantages standardised over the whole batch.
 

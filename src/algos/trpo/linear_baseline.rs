@@ -1,4 +1,4 @@
-//! rllab's `LinearFeatureBaseline` (algorithms.md §3.2): a ridge regression of the
+//! rllab's `LinearFeatureBaseline` (docs/algorithms.md §5.2): a ridge regression of the
 //! discounted return on per-step features
 //! `[clip(o, -10, 10), clip(o, -10, 10)^2, t/100, (t/100)^2, (t/100)^3, 1]`.
 //!

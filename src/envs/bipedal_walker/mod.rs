@@ -1,6 +1,6 @@
 //! BipedalWalker as the MCTSPO paper ran it: gym's walker (v2, normal terrain) with
 //! TERRAIN_LENGTH 30, a sparse reward and a reset re-seeded with 0 every episode
-//! (environments.md §3, author-implementation.md §1.3), on Box2D 2.4.1.
+//! (docs/tasks.md §4), on Box2D 2.4.1.
 //!
 //! - Reset builds a new `b2World` (the authors reused one, which made their resets differ
 //!   from each other), draws terrain -> clouds -> push from gym 0.10.11's seeding
@@ -34,7 +34,7 @@
 //! - Box2D 2.4 wakes bodies on `SetMotorSpeed`/`SetMaxMotorTorque` only when the value
 //!   changes, 2.3 on every call (which wakes a sleeping body and leaves an awake one
 //!   alone). Each step therefore wakes any sleeping hull or leg before setting the
-//!   motors, which is exactly what 2.3's calls did (environments.md §3.9).
+//!   motors, which is exactly what 2.3's calls did (docs/engines.md §2.4).
 //! - The hip joints' reference angle is the leg's initial angle (+-0.05): pybox2d's
 //!   `revoluteJointDef(bodyA=.., bodyB=..)` sets it to `bodyB.angle - bodyA.angle`, so
 //!   the hip angle in the observation and the hip limits are relative to it. (The
@@ -233,7 +233,7 @@ impl ResetPlan {
 }
 
 /// How to build a walker: the registry uses seed 0 and the drawn push; tests may inject
-/// another push (environments.md §3.9 suggests it) to make situations.
+/// another push (docs/engines.md §2.6 suggests it) to make situations.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WalkerOptions {
     pub terrain_length: usize,

@@ -1,6 +1,6 @@
 //! The one locomotion task behind Hopper, HalfCheetah and Ant: Roboschool's observation,
 //! the MCTSPO sparse reward (+1000 within the target radius) and fall tests, on MuJoCo
-//! physics (design.md §2). A [`Robot`] supplies the per-robot facts; everything else is
+//! physics (docs/design.md §2). A [`Robot`] supplies the per-robot facts; everything else is
 //! shared.
 //!
 //! One env step, in order (Roboschool's `step` with the MCTSPO reward):

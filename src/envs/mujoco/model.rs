@@ -70,7 +70,7 @@ pub struct Model {
 // SAFETY: the mjModel is owned by this value alone and, after loading, only read: every
 // MuJoCo function this crate passes it to takes `const mjModel*`, and no method of Model
 // mutates it. MuJoCo documents a model as shareable between threads that each own an
-// mjData (rust-notes §1.4).
+// mjData (docs/engines.md §1.8).
 unsafe impl Send for Model {}
 // SAFETY: as above, shared access is read-only.
 unsafe impl Sync for Model {}
@@ -123,7 +123,7 @@ pub fn last_warning() -> Option<String> {
     (n > 0).then_some(s)
 }
 
-/// A heap-allocated, initialised mjVFS (2 MB: never on the stack, rust-notes §1.7.4).
+/// A heap-allocated, initialised mjVFS (2 MB: never on the stack, docs/engines.md §1.6).
 struct Vfs(Box<sys::mjVFS>);
 
 impl Vfs {

@@ -10,9 +10,8 @@ use mctspo::envs::{Env, EnvConfig};
 use serde_json::Value;
 
 fn golden() -> Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/golden/bipedal-walker-reset.json");
-    let text = std::fs::read_to_string(path).expect("golden reset file");
-    serde_json::from_str(&text).expect("golden reset JSON")
+    serde_json::from_str(&crate::support::golden("bipedal-walker-reset.json"))
+        .expect("golden reset JSON")
 }
 
 fn f64s(v: &Value) -> Vec<f64> {
@@ -66,7 +65,7 @@ fn every_draw_terrain_vertex_and_push_exact() {
     }
     let push = g["push_force_x"].as_f64().unwrap();
     assert_eq!(plan.push.to_bits(), push.to_bits());
-    // design.md §2 states the same number.
+    // docs/design.md §2 states the same number.
     assert_eq!(plan.push, -0.7301889094417398);
 }
 
@@ -165,7 +164,7 @@ fn first_observation_within_envelope() {
     assert!((f64::from(hull.y) - hp[1]).abs() < 1e-3, "{hull:?}");
 }
 
-/// environments.md §3.3's mass facts (verified there with pybox2d).
+/// docs/tasks.md §4.2's mass facts (verified there with pybox2d).
 #[test]
 fn masses_match_gym() {
     let env = BipedalWalker::new(WalkerOptions::default()).unwrap();

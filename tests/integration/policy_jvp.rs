@@ -1,7 +1,7 @@
 //! The batched forward-mode JVP against central differences of an f64 reference, and
 //! safe mutation's curvature dT U d against a finite-difference second derivative of D.
 
-mod common;
+use crate::support::common;
 
 use common::{normal_rows, reference_rows};
 use mctspo::algos::safe_mutation::{DAMPING, curvature_from_tangents, sum_of_squares};

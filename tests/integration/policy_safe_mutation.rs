@@ -1,7 +1,7 @@
 //! Safe mutation: the line search's guarantees, its failure path, and that the child the
 //! magnitude builds is exactly the parameters that were measured.
 
-mod common;
+use crate::support::common;
 
 use common::normal_rows;
 use mctspo::algos::safe_mutation::{

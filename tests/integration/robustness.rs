@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use mctspo::record::{RunRecord, Status};
 
 fn mctspo() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mctspo"))
+    crate::support::mctspo()
 }
 
 fn run(args: &[&str]) -> Output {
@@ -424,10 +424,9 @@ fn sigterm_stops_a_sweep_with_one_line_and_progress_in_its_records() {
 fn a_run_whose_every_episode_diverges_is_failed_and_never_averaged() {
     let dir = tempfile::tempdir().unwrap();
     // Gravity NaN: the state is NaN after the first step of every episode.
-    let xml =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hopper.xml"))
-            .unwrap()
-            .replace("gravity=\"0 0 -9.8\"", "gravity=\"0 0 nan\"");
+    let xml = std::fs::read_to_string(crate::support::repo_file("models/hopper.xml"))
+        .unwrap()
+        .replace("gravity=\"0 0 -9.8\"", "gravity=\"0 0 nan\"");
     assert!(xml.contains("nan"));
     let model = dir.path().join("nan_hopper.xml");
     std::fs::write(&model, xml).unwrap();

@@ -1,6 +1,6 @@
 //! The flat layout, parameter counts and Glorot bounds of the deterministic MLP.
 
-mod common;
+use crate::support::common;
 
 use common::TASKS;
 use mctspo::policy::{
@@ -104,7 +104,7 @@ fn a_known_parameter_moves_the_known_output() {
 
 #[test]
 fn glorot_bounds_per_layer_and_zero_biases() {
-    // The authors' Acrobot ranges (author-implementation.md §5).
+    // The authors' Acrobot ranges (docs/algorithms.md §1.1).
     let acrobot = MlpShape::paper(6, 1, Activation::Relu).unwrap();
     let limits: Vec<f32> =
         acrobot.layers().iter().map(|l| glorot_limit(l.fan_in, l.fan_out)).collect();

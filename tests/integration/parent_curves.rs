@@ -4,7 +4,6 @@
 //! same flags. Wall times aside, every curve value and result must be the same bytes.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::Value;
 
@@ -139,11 +138,11 @@ fn curve(csv: &Path) -> Vec<Vec<String>> {
 
 #[test]
 fn mctspo_and_deep_ga_match_the_parent_commit() {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/parent-curves");
+    let data = crate::support::repo_file("tests/data/parent-curves");
     for (name, flags) in CASES {
         let dir = tempfile::tempdir().unwrap();
         // The parent charged the env steps that ran: today's `--count real`.
-        let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
+        let out = crate::support::mctspo()
             .arg("run")
             .args(*flags)
             .args(["--count", "real"])

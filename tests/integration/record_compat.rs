@@ -5,14 +5,14 @@
 //! each kind of error reaches the caller as its own variant.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use mctspo::algos::{Algo, AlgoConfig, ConfigError, RawSettings, RunError};
 use mctspo::envs::{EnvConfig, Family};
 use mctspo::record::{BestPolicy, Count, NoProgress, RecordError, RunRecord, Status};
 
 fn mctspo_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mctspo")).current_dir(dir).args(args).output().unwrap()
+    crate::support::mctspo().current_dir(dir).args(args).output().unwrap()
 }
 
 fn text(b: &[u8]) -> String {
@@ -20,7 +20,7 @@ fn text(b: &[u8]) -> String {
 }
 
 fn legacy_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/legacy-records")
+    crate::support::repo_file("tests/data/legacy-records")
 }
 
 fn legacy_records() -> Vec<PathBuf> {
@@ -103,7 +103,7 @@ fn table_check_and_replay_read_the_previous_release_records() {
 fn a_trpo_run_on_a_relative_model_path_replays_from_another_directory() {
     let work = tempfile::tempdir().unwrap();
     std::fs::create_dir(work.path().join("robots")).unwrap();
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hopper.xml");
+    let model = crate::support::repo_file("models/hopper.xml");
     std::fs::copy(&model, work.path().join("robots/my_hopper.xml")).unwrap();
     let o = mctspo_in(
         work.path(),

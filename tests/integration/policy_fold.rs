@@ -1,8 +1,6 @@
 //! The policy fold: incremental and from-root rebuilds are bit-identical; directions are
 //! deterministic windows of the shared table.
 
-mod common;
-
 use mctspo::policy::{
     Activation, MlpShape, Mutation, NOISE_LEN, apply_mutation, build_policy, direction,
     glorot_init, mutate_into, noise_identity,

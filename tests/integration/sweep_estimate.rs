@@ -1,8 +1,6 @@
 //! `mctspo sweep ... --estimate`: one line per distinct cell, a total that is the sum of
 //! the lines, and nothing written under `--out`.
 
-use std::process::Command;
-
 fn value<'a>(line: &'a str, key: &str) -> &'a str {
     line.split_whitespace()
         .find_map(|kv| kv.strip_prefix(key).and_then(|r| r.strip_prefix('=')))
@@ -13,7 +11,7 @@ fn value<'a>(line: &'a str, key: &str) -> &'a str {
 fn the_estimate_sums_its_cells_and_writes_no_record() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sweep");
-    let o = Command::new(env!("CARGO_BIN_EXE_mctspo"))
+    let o = crate::support::mctspo()
         .args(["sweep", "--preset", "quick", "--envs", "acrobot,mountain-car", "--scale", "0.001"])
         .args(["--estimate", "--jobs", "2", "--out"])
         .arg(&out)

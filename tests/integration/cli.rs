@@ -1,13 +1,13 @@
 //! The binary end to end: `envs`, exit codes and the one-line `error:` contract
-//! (design.md §5-6), `rollout`'s file handling and `bench`'s line format.
+//! (docs/design.md §5-6), `rollout`'s file handling and `bench`'s line format.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use mctspo::envs::registry;
 
 fn mctspo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mctspo")).args(args).output().expect("run the binary")
+    crate::support::mctspo().args(args).output().expect("run the binary")
 }
 
 fn stdout(o: &Output) -> String {
@@ -58,7 +58,7 @@ fn envs_lists_every_registered_task() {
         }
         assert!(row[5].contains(&format!("horizon={}", spec.horizon)));
     }
-    // The classic tasks as design.md §2 and §6 state them.
+    // The classic tasks as docs/design.md §2 and §6 state them.
     let find = |n: &str| rows.iter().find(|r| r[0] == n).unwrap_or_else(|| panic!("{n} listed"));
     assert_eq!(find("acrobot")[1..5], ["6", "1", "100", "classic"]);
     assert!(find("acrobot")[5].contains("y_goal=1.999"));

@@ -55,7 +55,7 @@ fn child_scenario() {
 fn fatal_error_while_stepping_returns_an_error_and_the_process_goes_on() {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "child_scenario", "--nocapture", "--test-threads=1"])
+        .args(["--exact", "mujoco_fatal::child_scenario", "--nocapture", "--test-threads=1"])
         .env(CHILD_ENV, "1")
         .current_dir(dir.path())
         .stdin(Stdio::null())

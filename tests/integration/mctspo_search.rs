@@ -2,10 +2,9 @@
 //! curve bytes, wall time aside), `replay` rebuilds the recorded best policy and gets
 //! exactly the recorded return, and the faithful search reaches MountainCar's goal.
 
-mod run_support;
+use crate::support::run_support;
 
 use std::path::Path;
-use std::process::Command;
 
 use mctspo::algos::{RawSettings, RunSpec, run};
 use mctspo::record::NoProgress;
@@ -49,11 +48,7 @@ fn replay_equals_the_record_through_the_binary() {
     let dir = tempfile::tempdir().unwrap();
     let s =
         run(&spec("mountain-car", 30_000, 3, dir.path(), RawSettings::new()), &NoProgress).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
-        .arg("replay")
-        .arg(&s.json_path)
-        .output()
-        .unwrap();
+    let out = crate::support::mctspo().arg("replay").arg(&s.json_path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert_eq!(stdout.lines().next().unwrap(), format!("return={}", s.best_return));
@@ -63,8 +58,7 @@ fn replay_equals_the_record_through_the_binary() {
     v["best_return"] = serde_json::json!(s.best_return + 0.5);
     let tampered = dir.path().join("tampered.json");
     std::fs::write(&tampered, serde_json::to_string(&v).unwrap()).unwrap();
-    let out =
-        Command::new(env!("CARGO_BIN_EXE_mctspo")).arg("replay").arg(&tampered).output().unwrap();
+    let out = crate::support::mctspo().arg("replay").arg(&tampered).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
 }
 

@@ -4,17 +4,14 @@
 //! command wrote for `hopper`, `half-cheetah` and `ant` before the change
 //! (`tests/data/gym/`, recorded then and committed first).
 
-use std::path::Path;
-use std::process::Command;
-
 fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gym").join(name)
+    crate::support::repo_file("tests/data/gym").join(name)
 }
 
 #[test]
 fn gym_rollouts_are_byte_identical_to_the_ones_recorded_before_the_change() {
     for robot in ["hopper", "half-cheetah", "ant"] {
-        let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
+        let out = crate::support::mctspo()
             .args(["rollout", "--env", &format!("{robot}-gym"), "--actions"])
             .arg(data(&format!("{robot}-actions.csv")))
             .output()
@@ -31,7 +28,7 @@ fn the_default_bodies_are_not_the_gym_bodies() {
     // The same actions through the default robots give another rollout (the test above
     // would pass trivially if both names loaded the same model).
     for robot in ["hopper", "half-cheetah", "ant"] {
-        let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
+        let out = crate::support::mctspo()
             .args(["rollout", "--env", robot, "--actions"])
             .arg(data(&format!("{robot}-actions.csv")))
             .output()

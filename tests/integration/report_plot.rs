@@ -2,7 +2,7 @@
 //! binary writes (a well-formed XML document with a panel per env, axes, legend and the
 //! family colours).
 
-mod report_common;
+use crate::support::report_common;
 
 use mctspo::report::plot::Figure;
 use mctspo::report::records;

@@ -2,7 +2,7 @@
 //! steps by the batch and budget rules, its results do not depend on the thread count,
 //! and `replay` re-samples the recorded best episode exactly.
 
-mod trpo_support;
+use crate::support::trpo_support;
 
 use std::fs;
 use std::path::Path;

@@ -8,7 +8,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// The six tasks' (name, obs, act) and parameter counts of author-implementation.md §5.
+/// The six tasks' (name, obs, act) and parameter counts of docs/algorithms.md §1.1.
 pub const TASKS: [(&str, usize, usize, usize); 6] = [
     ("acrobot", 6, 1, 11_265),
     ("mountain-car", 2, 1, 10_753),

@@ -7,7 +7,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn mctspo() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mctspo"))
+    crate::support::mctspo()
 }
 
 #[test]

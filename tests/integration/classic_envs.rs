@@ -1,17 +1,11 @@
-//! Acrobot and MountainCar against the authors' own code (`tests/data/golden/`), the spec's
-//! check values (environments.md §1.6, §2.4) and the reward rules of design.md §2.
-
-use std::path::Path;
-use std::process::Command;
+//! Acrobot and MountainCar against the authors' own code (`tests/data/golden/`), the documented
+//! check values (docs/tasks.md §2.5, §3.4) and the reward rules of docs/design.md §2.
 
 use mctspo::envs::acrobot::Acrobot;
 use mctspo::envs::mountain_car::MountainCar;
 use mctspo::envs::{Env, EnvConfig};
 
-fn golden(name: &str) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden").join(name);
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
+use crate::support::golden;
 
 /// The golden layout: `t, a0.., obs0.., reward, done[, info_*]`; t = -1 is the reset.
 struct GoldenRow {
@@ -93,9 +87,9 @@ fn mountain_car_matches_the_authors_rollout() {
     replay_golden("mountain-car", "mountain-car-const-pos.csv");
 }
 
-/// environments.md §1.6: +1 for 5 steps, then -1 for 5 steps, then 0.5, from rest.
+/// docs/tasks.md §2.5: +1 for 5 steps, then -1 for 5 steps, then 0.5, from rest.
 #[test]
-#[allow(clippy::excessive_precision)] // the values as the spec prints them
+#[allow(clippy::excessive_precision)] // the values as docs/tasks.md §2.5 prints them
 fn acrobot_matches_the_spec_check_values() {
     let mut env = Acrobot::new(1.999);
     let mut obs = [0.0; 6];
@@ -136,7 +130,7 @@ fn acrobot_matches_the_spec_check_values() {
     assert_close("step 11 reward", rewards[10], -0.0005, 1e-15);
 }
 
-/// environments.md §2.4's goal and wall cases (gym's float32 observations, so 1e-7), with
+/// docs/tasks.md §3.4's goal and wall cases (gym's float32 observations, so 1e-7), with
 /// the paper's reward: 1 - |a|/1000 on the goal step, -|a|/1000 otherwise.
 #[test]
 fn mountain_car_goal_and_left_wall_from_set_states() {
@@ -312,7 +306,7 @@ fn rollout_ends(env: &str, actions: &[f64], horizon: usize) -> Vec<(usize, u8, u
         text.push_str(&format!("{a}\n"));
     }
     std::fs::write(&file, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
+    let out = crate::support::mctspo()
         .args(["rollout", "--env", env, "--actions"])
         .arg(&file)
         .args(["--param", &format!("horizon={horizon}")])

@@ -2,10 +2,8 @@
 //! names one gets the MuJoCo family's grid, budget and trials (those of the presets'
 //! MuJoCo tasks).
 
-use std::process::Command;
-
 fn dry_run(args: &[&str]) -> Vec<String> {
-    let out = Command::new(env!("CARGO_BIN_EXE_mctspo"))
+    let out = crate::support::mctspo()
         .args(["sweep", "--dry-run", "--out", "/nonexistent"])
         .args(args)
         .output()

@@ -1,7 +1,7 @@
 //! `mctspo check` through the binary: pass (exit 0), shortfalls (exit 1), malformed files
 //! and rows that match no complete run (exit 2, `error: ...` first on stderr).
 
-mod report_common;
+use crate::support::report_common;
 
 use std::path::{Path, PathBuf};
 

@@ -1,6 +1,6 @@
 //! Single-step, batched and reference forward passes agree; the actor is the forward.
 
-mod common;
+use crate::support::common;
 
 use common::{TASKS, normal_rows, reference_rows};
 use mctspo::policy::{

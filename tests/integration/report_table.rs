@@ -2,7 +2,7 @@
 //! against hand computation, bold on the best config, incomplete runs named and excluded,
 //! ordering, purity (no path, same output for the same records).
 
-mod report_common;
+use crate::support::report_common;
 
 use report_common::{Run, assert_bad_input, mctspo, s, stderr, stdout, write_all};
 

@@ -154,7 +154,7 @@ fn fisher_vector_product_matches_the_kl_curvature() {
             assert!((fvd[k] - fv[k] - DAMPING * v[k]).abs() < 1e-12);
         }
     }
-    // The log-std block is 2 I (algorithms.md §3.5).
+    // The log-std block is 2 I (docs/algorithms.md §5.5).
     let mut e_rho = vec![0.0; np];
     e_rho[net.log_std_offset() + 1] = 1.0;
     let mut out = vec![0.0; np];

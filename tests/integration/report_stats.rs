@@ -2,7 +2,7 @@
 //! hand-computed cells, the bootstrap's determinism and coverage, `compare` verdicts and
 //! exit codes, and each task's goal bonus.
 
-mod report_common;
+use crate::support::report_common;
 
 use mctspo::envs::Env;
 use mctspo::envs::mountain_car::MountainCar;

@@ -2,7 +2,7 @@
 //! search exactly, the result depends on (seed, B) and never on the thread count, and the
 //! leaves in flight at once are distinct nodes.
 
-mod run_support;
+use crate::support::run_support;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! slot rule holds, every evaluation is counted, and the result does not depend on the
 //! thread count.
 
-mod run_support;
+use crate::support::run_support;
 
 use std::path::Path;
 

@@ -7,8 +7,7 @@ use mctspo::rollout::{ConstantActor, Episode, EpisodeRunner};
 
 /// `bipedal-walker-zero.csv`: t, a0..a3, obs0..obs23, reward, done, hull x, hull y.
 fn golden_zero() -> Vec<Vec<f64>> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/golden/bipedal-walker-zero.csv");
-    let text = std::fs::read_to_string(path).expect("golden zero-action rollout");
+    let text = crate::support::golden("bipedal-walker-zero.csv");
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header[5], "obs0");

@@ -1,0 +1,40 @@
+//! The integration tests, as one test crate (one link, one binary): end-to-end runs
+//! through the binary, cross-module behaviour, and regression pins, one module per
+//! subject. The allocation-counting tests (`tests/mujoco_alloc.rs`, `walker_alloc.rs`,
+//! `mctspo_tree_memory.rs`) stay binaries of their own: each installs a counting global
+//! allocator, which would count every other test running beside it here.
+
+mod support;
+
+mod classic_envs;
+mod cli;
+mod deep_ga;
+mod mctspo_parallel;
+mod mctspo_search;
+mod mujoco_fatal;
+mod mujoco_gym_bodies;
+mod mujoco_layer;
+mod mujoco_models;
+mod mujoco_roboschool_bodies;
+mod mujoco_task;
+mod parent_curves;
+mod policy_fold;
+mod policy_forward;
+mod policy_jvp;
+mod policy_layout;
+mod policy_safe_mutation;
+mod record_compat;
+mod report_check;
+mod report_plot;
+mod report_stats;
+mod report_table;
+mod robustness;
+mod sweep;
+mod sweep_estimate;
+mod sweep_gym_bodies;
+mod trpo_gradients;
+mod trpo_lockstep;
+mod trpo_training;
+mod walker_end;
+mod walker_reset;
+mod walker_rollout;
