@@ -15,5 +15,5 @@ rm -rf ci/baseline
     mkdir -p "ci/baseline/$(dirname "$f")"
     cp "$tmp/ci/$f" "ci/baseline/$f"
   done
-target/release/mctspo table ci/baseline --stat success
+target/release/mctspo table "$tmp/ci" --stat success
 echo "ci/baseline refreshed from $(git rev-parse --short HEAD): commit it with the change"

@@ -362,6 +362,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             };
             let options = mctspo::report::table::TableOptions { stat, stderr: a.stderr, ci: a.ci };
             let records = mctspo::report::records::scan(&a.dir)?;
+            mctspo::report::records::check_curves(&records)?;
             let table = mctspo::report::table::Table::build(&records, options)?;
             emit_text(&table.render(format));
             if format == mctspo::report::table::Format::Csv {
@@ -384,6 +385,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         }
         Command::Check(a) => {
             let records = mctspo::report::records::scan(&a.dir)?;
+            mctspo::report::records::check_curves(&records)?;
             let report = mctspo::report::check::check(&records, &a.thresholds)?;
             for name in &report.incomplete {
                 eprintln!("note: incomplete run, not averaged: {name}");

@@ -138,7 +138,6 @@ pub fn assign_parents(
         .collect()
 }
 
-/// Indices sorted by fitness, best first; equal fitness keeps the lower index first.
 /// The slots from `elites` on (the mutated ones) grouped by parent: one entry per distinct
 /// parent in order of its first slot, with its slots in order.
 pub fn children_by_parent(parents: &[usize], elites: usize) -> Vec<(usize, Vec<usize>)> {
@@ -152,9 +151,15 @@ pub fn children_by_parent(parents: &[usize], elites: usize) -> Vec<(usize, Vec<u
     groups
 }
 
+/// Indices sorted by fitness, best first; equal fitness keeps the lower index first. A
+/// NaN fitness (a broken episode) ranks after every number, so it is never selected as
+/// a parent ahead of a real one.
 pub fn rank(fitness: &[f64]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..fitness.len()).collect();
-    order.sort_by(|&a, &b| fitness[b].total_cmp(&fitness[a]).then(a.cmp(&b)));
+    order.sort_by(|&a, &b| {
+        let (fa, fb) = (fitness[a], fitness[b]);
+        fa.is_nan().cmp(&fb.is_nan()).then(fb.total_cmp(&fa)).then(a.cmp(&b))
+    });
     order
 }
 
@@ -164,6 +169,8 @@ pub struct GaStats {
     pub generations: u64,
     pub mutations: u64,
     pub failed_mutations: u64,
+    /// Individuals whose fitness was NaN (ranked last).
+    pub nan_fitnesses: u64,
     /// Summed over workers: time in rollouts and in safe-mutation passes.
     pub rollout_time: Duration,
     pub mutation_time: Duration,
@@ -183,6 +190,7 @@ pub fn run_deep_ga(
     extra.insert("generations".into(), json!(stats.generations));
     extra.insert("safe_mutations".into(), json!(stats.mutations));
     extra.insert("safe_mutation_failures".into(), json!(stats.failed_mutations));
+    extra.insert("nan_fitnesses".into(), json!(stats.nan_fitnesses));
     Ok(recorder.finish(best_policy, extra)?)
 }
 
@@ -266,6 +274,9 @@ pub fn evolve_observed(
                     sum += c.ret;
                 }
                 fitness[i] = sum / counts.len() as f64;
+                if fitness[i].is_nan() {
+                    stats.nan_fitnesses += 1;
+                }
             }
             start += n;
         }
@@ -343,6 +354,12 @@ mod tests {
     #[test]
     fn ranking_is_descending_and_stable() {
         assert_eq!(rank(&[0.1, 0.5, 0.1, -1.0, 0.5]), vec![1, 4, 0, 2, 3]);
+    }
+
+    #[test]
+    fn a_nan_fitness_ranks_last() {
+        let nan = f64::NAN;
+        assert_eq!(rank(&[nan, 0.5, f64::NEG_INFINITY, -nan, -2.0]), vec![1, 4, 2, 0, 3]);
     }
 
     #[test]

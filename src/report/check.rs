@@ -94,6 +94,16 @@ fn parse_thresholds(path: &Path, text: &str) -> Result<Vec<Threshold>, CheckErro
         if !min.is_finite() {
             return Err(bad(line, format!("min_mean_best_return {min}: expected a finite number")));
         }
+        // A repeated (env, algo, config) would check one config twice, perhaps against
+        // two different minimums.
+        if let Some(first) = rows.iter().find(|r: &&Threshold| {
+            (r.env.as_str(), r.algo.as_str(), r.config.as_str()) == (f[0], f[1], f[2])
+        }) {
+            return Err(bad(
+                line,
+                format!("{},{},{} repeats the row of line {}", f[0], f[1], f[2], first.line),
+            ));
+        }
         rows.push(Threshold {
             line,
             env: f[0].to_string(),
@@ -254,6 +264,12 @@ mod tests {
             other => panic!("expected Malformed, got {other:?}"),
         };
         assert_eq!(line_of("env,algo,config,min\nacrobot,mctspo,*,1\n"), 1);
+        assert_eq!(
+            line_of(
+                "env,algo,config,min_mean_best_return\nacrobot,mctspo,*,1\nacrobot,mctspo,*,2\n"
+            ),
+            3
+        );
         assert_eq!(line_of("env,algo,config,min_mean_best_return\nacrobot,mctspo,*,high\n"), 2);
         assert_eq!(line_of("env,algo,config,min_mean_best_return\nacrobot,mctspo,*\n"), 2);
         assert_eq!(line_of("env,algo,config,min_mean_best_return\nacrobot,,*,1\n"), 2);

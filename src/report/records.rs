@@ -192,6 +192,16 @@ fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
     })
 }
 
+/// Reads the curve of every complete run, so that `table` and `check` refuse what `plot`
+/// refuses: a complete run is valid only with a curve that belongs to it and ends at
+/// its record's best return.
+pub fn check_curves(records: &[ScannedRun]) -> Result<(), RecordError> {
+    for r in records.iter().filter(|r| r.is_complete()) {
+        read_curve(r)?;
+    }
+    Ok(())
+}
+
 /// The columns every curve file has, in this order.
 pub const CURVE_COLUMNS: [&str; 8] =
     ["env", "algo", "config", "trial", "env_steps", "episodes", "best_return", "wall_s"];

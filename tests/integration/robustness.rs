@@ -490,3 +490,31 @@ fn resume_lists_a_failed_run_and_reruns_it_only_when_asked() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(RunRecord::read(&json).unwrap().status, Status::Complete);
 }
+
+#[test]
+fn table_check_and_plot_refuse_the_same_damaged_curve() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = mctspo()
+        .args(["sweep", "--preset", "quick", "--envs", "mountain-car", "--algos", "deep-ga"])
+        .args(["--trials", "1", "--scale", "0.01", "--out", s(dir.path())])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = dir.path().join("mountain-car/deep-ga-p100/trial-0.csv");
+    std::fs::write(&csv, "env,algo,config,trial,env_steps,episodes,best_return,wall_s\n").unwrap();
+    let thresholds = dir.path().join("t.csv");
+    std::fs::write(
+        &thresholds,
+        "env,algo,config,min_mean_best_return\nmountain-car,deep-ga,*,-1\n",
+    )
+    .unwrap();
+    for args in [
+        vec!["table", s(dir.path())],
+        vec!["check", s(dir.path()), "--thresholds", s(&thresholds)],
+        vec!["plot", s(dir.path()), "--out", s(&dir.path().join("p.svg"))],
+    ] {
+        let r = run(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains("trial-0.csv"), "{args:?}: {}", stderr(&r));
+    }
+}
