@@ -581,14 +581,16 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
     let summary = sweep::execute(&runs, jobs, held, &state, &bar)?;
     bar.finish();
     emit(&format!(
-        "sweep ran={} skipped_complete={} held_elsewhere={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0}",
+        // Keys scripts read keep their places; new ones go at the end.
+        "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0} held_elsewhere={} failed_before={}",
         summary.ran,
         summary.skipped_complete,
-        summary.held_elsewhere.len(),
         summary.failed.len(),
         summary.env_steps,
         summary.wall_s,
-        summary.env_steps as f64 / summary.wall_s.max(1e-9)
+        summary.env_steps as f64 / summary.wall_s.max(1e-9),
+        summary.held_elsewhere.len(),
+        summary.failed_before.len()
     ));
     let failed = summary.failed.len() + summary.failed_before.len();
     if failed == 0 {

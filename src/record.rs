@@ -18,6 +18,7 @@ use serde_json::{Map, Value};
 use thiserror::Error;
 
 use crate::algos::config::Algo;
+pub use crate::rollout::Cut;
 pub use crate::run_record::{BestPolicy, Count, RunLocation, RunRecord, Status};
 
 #[derive(Debug, Error)]
@@ -117,6 +118,7 @@ pub struct Recorder<'p> {
     episodes: u64,
     best_return: f64,
     nan_resets: u64,
+    engine_warnings: u64,
     rows: Vec<CurveRow>,
     /// The next env-step count at which a periodic row is due (every 1% of the budget).
     next_periodic: u64,
@@ -149,6 +151,7 @@ impl<'p> Recorder<'p> {
             episodes: 0,
             best_return: f64::NEG_INFINITY,
             nan_resets: 0,
+            engine_warnings: 0,
             rows: Vec::new(),
             next_periodic: periodic_every,
             periodic_every,
@@ -216,9 +219,12 @@ impl<'p> Recorder<'p> {
         let _ = self.write_json(Status::Running, None, &Map::new());
     }
 
-    /// Counts an episode cut short by a diverged physics state.
-    pub fn note_divergence(&mut self) {
-        self.nan_resets += 1;
+    /// Counts an episode the physics engine cut short, by why.
+    pub fn note_cut(&mut self, cut: Cut) {
+        match cut {
+            Cut::Diverged => self.nan_resets += 1,
+            Cut::Warning => self.engine_warnings += 1,
+        }
     }
 
     fn current_row(&self) -> CurveRow {
@@ -283,7 +289,7 @@ impl<'p> Recorder<'p> {
     ) -> Result<RunSummary, RecordError> {
         self.push_row();
         self.write_csv()?;
-        if self.episodes > 0 && self.nan_resets >= self.episodes {
+        if self.episodes > 0 && self.nan_resets + self.engine_warnings >= self.episodes {
             self.write_json(Status::Failed, None, &extra)?;
             return Err(RecordError::AllEpisodesCut {
                 episodes: self.episodes,
@@ -355,6 +361,7 @@ impl<'p> Recorder<'p> {
             best_return: (status != Status::Failed && self.best_return.is_finite())
                 .then_some(self.best_return),
             nan_resets: self.nan_resets,
+            engine_warnings: self.engine_warnings,
             noise: i.noise.clone(),
             forward_kernel: i.forward_kernel.clone(),
             best_policy,

@@ -43,6 +43,17 @@ pub enum Cut {
     Warning,
 }
 
+impl Cut {
+    /// The cut an env error means, if it is one (other errors end the run).
+    pub fn of(e: &EnvError) -> Option<Cut> {
+        match e {
+            EnvError::Diverged(_) => Some(Cut::Diverged),
+            EnvError::Warning(_) => Some(Cut::Warning),
+            _ => None,
+        }
+    }
+}
+
 impl Episode {
     pub fn len(&self) -> usize {
         self.rewards.len()
@@ -56,6 +67,16 @@ impl Episode {
     pub fn action_row(&self, t: usize) -> &[f32] {
         &self.actions[t * self.act_dim..(t + 1) * self.act_dim]
     }
+    /// Ends the episode on a step the engine cut short: the step ran (and is counted) but
+    /// its state is garbage, so it is scored like a fall and a broken simulation never
+    /// looks good.
+    pub(crate) fn end_cut(&mut self, cut: Cut, fall_penalty: f64) {
+        self.rewards.push(fall_penalty);
+        self.ret += fall_penalty;
+        self.diverged = true;
+        self.cut = Some(cut);
+    }
+
     pub(crate) fn clear(&mut self, obs_dim: usize, act_dim: usize) {
         self.obs_dim = obs_dim;
         self.act_dim = act_dim;
@@ -130,23 +151,15 @@ impl EpisodeRunner {
             }
             let step = match self.env.step(&self.act64, &mut self.obs64) {
                 Ok(s) => s,
-                Err(e @ (EnvError::Diverged(_) | EnvError::Warning(_))) => {
-                    // The step ran (and is counted) but its state is garbage: end here,
-                    // scored like a fall, so a broken simulation never looks good.
-                    let penalty = self.env.fall_penalty();
-                    ep.obs.extend_from_slice(&self.obs32);
-                    ep.actions.extend_from_slice(&self.act32);
-                    ep.rewards.push(penalty);
-                    ep.ret += penalty;
-                    ep.diverged = true;
-                    ep.cut = Some(if matches!(e, EnvError::Diverged(_)) {
-                        Cut::Diverged
-                    } else {
-                        Cut::Warning
-                    });
-                    return Ok(ep.len());
-                }
-                Err(e) => return Err(e),
+                Err(e) => match Cut::of(&e) {
+                    Some(cut) => {
+                        ep.obs.extend_from_slice(&self.obs32);
+                        ep.actions.extend_from_slice(&self.act32);
+                        ep.end_cut(cut, self.env.fall_penalty());
+                        return Ok(ep.len());
+                    }
+                    None => return Err(e),
+                },
             };
             ep.obs.extend_from_slice(&self.obs32);
             ep.actions.extend_from_slice(&self.act32);

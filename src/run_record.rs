@@ -126,6 +126,9 @@ pub struct RunRecord {
     /// `None` before any episode ended.
     pub best_return: Option<f64>,
     pub nan_resets: u64,
+    /// Episodes cut short by another engine warning (a full contact buffer, say).
+    #[serde(default)]
+    pub engine_warnings: u64,
     pub noise: Value,
     pub forward_kernel: String,
     pub best_policy: Option<BestPolicy>,

@@ -48,7 +48,7 @@ struct GaWorker {
 struct EpisodeCount {
     steps: u64,
     ret: f64,
-    diverged: bool,
+    cut: Option<crate::rollout::Cut>,
 }
 
 impl GaWorker {
@@ -76,7 +76,7 @@ impl GaWorker {
         let mut counts = Vec::with_capacity(episodes);
         for _ in 0..episodes {
             let steps = self.runner.run(&mut self.actor, ep)?;
-            counts.push(EpisodeCount { steps: steps as u64, ret: ep.ret, diverged: ep.diverged });
+            counts.push(EpisodeCount { steps: steps as u64, ret: ep.ret, cut: ep.cut });
         }
         self.rollout_time += t0.elapsed();
         Ok(counts)
@@ -265,8 +265,8 @@ pub fn evolve_observed(
                 let i = start + j;
                 let mut sum = 0.0;
                 for c in &counts {
-                    if c.diverged {
-                        recorder.note_divergence();
+                    if let Some(cut) = c.cut {
+                        recorder.note_cut(cut);
                     }
                     if recorder.episode(c.steps, c.ret) {
                         best_chain = Some(chains[i].clone());

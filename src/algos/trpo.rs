@@ -57,7 +57,7 @@ pub trait EpisodeSink {
     fn remaining(&self) -> u64;
     /// Counts one episode; true when it is a new best.
     fn episode(&mut self, steps: u64, ret: f64) -> bool;
-    fn note_divergence(&mut self);
+    fn note_cut(&mut self, cut: crate::rollout::Cut);
 }
 
 impl EpisodeSink for Recorder<'_> {
@@ -67,8 +67,8 @@ impl EpisodeSink for Recorder<'_> {
     fn episode(&mut self, steps: u64, ret: f64) -> bool {
         Recorder::episode(self, steps, ret)
     }
-    fn note_divergence(&mut self) {
-        Recorder::note_divergence(self)
+    fn note_cut(&mut self, cut: crate::rollout::Cut) {
+        Recorder::note_cut(self, cut)
     }
 }
 
@@ -289,8 +289,8 @@ impl<'f> Trpo<'f> {
             }
             for j in n..n + wave {
                 let ep = &self.episodes[j];
-                if ep.diverged {
-                    sink.note_divergence();
+                if let Some(cut) = ep.cut {
+                    sink.note_cut(cut);
                 }
                 if sink.episode(ep.len() as u64, ep.ret) {
                     self.best = Some(BestEpisode {

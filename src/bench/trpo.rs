@@ -81,7 +81,7 @@ impl EpisodeSink for Unbounded {
         self.0 += steps;
         false
     }
-    fn note_divergence(&mut self) {}
+    fn note_cut(&mut self, _cut: crate::rollout::Cut) {}
 }
 
 /// Runs TRPO iterations (at least one) until `seconds` have passed, on the current

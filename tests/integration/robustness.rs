@@ -150,7 +150,9 @@ fn a_complete_record_beside_a_damaged_curve_is_rerun() {
     let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("damaged"), "says why it reruns: {}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("ran=1"));
+    // The summary line's first keys are a contract (Slurm's checks read them).
+    let summary = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(summary.starts_with("sweep ran=1 skipped_complete=0 failed=0 env_steps="), "{summary}");
     let strip = |t: &str| -> String {
         t.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
     };

@@ -116,8 +116,8 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
 
     /// Counts one rollout of `node`; keeps `node` if it set a new best.
     pub fn count_rollout(&mut self, node: NodeId, r: RolloutCount) {
-        if r.diverged {
-            self.recorder.note_divergence();
+        if let Some(cut) = r.cut {
+            self.recorder.note_cut(cut);
         }
         if self.recorder.episode(r.steps, r.ret) {
             self.best_node = Some(node);

@@ -90,12 +90,11 @@ pub fn run_group(
                         kept += 1;
                     }
                 }
-                // The step ran (and is counted) but its state is garbage: end here.
-                Err(EnvError::Diverged(_)) => {
-                    ep.rewards.push(0.0);
-                    ep.diverged = true;
-                }
-                Err(e) => return Err(e),
+                // Cut short by the engine: ended and scored as the one-episode runner does.
+                Err(e) => match crate::rollout::Cut::of(&e) {
+                    Some(cut) => ep.end_cut(cut, envs[j].fall_penalty()),
+                    None => return Err(e),
+                },
             }
         }
         active.truncate(kept);
