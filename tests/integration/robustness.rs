@@ -70,6 +70,21 @@ fn leftovers(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// One short Deep GA run on MountainCar, as a sweep.
+const ONE_DEEP_GA_RUN: [&str; 11] = [
+    "sweep",
+    "--preset",
+    "quick",
+    "--envs",
+    "mountain-car",
+    "--algos",
+    "deep-ga",
+    "--trials",
+    "1",
+    "--scale",
+    "0.01",
+];
+
 const SMALL: [&str; 13] = [
     "sweep",
     "--preset",
@@ -129,19 +144,7 @@ fn concurrent_sweeps_into_one_directory_run_each_run_once() {
 #[test]
 fn a_complete_record_beside_a_damaged_curve_is_rerun() {
     let dir = tempfile::tempdir().unwrap();
-    let args = [
-        "sweep",
-        "--preset",
-        "quick",
-        "--envs",
-        "mountain-car",
-        "--algos",
-        "deep-ga",
-        "--trials",
-        "1",
-        "--scale",
-        "0.01",
-    ];
+    let args = ONE_DEEP_GA_RUN;
     let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = dir.path().join("mountain-car/deep-ga-p100/trial-0.csv");
@@ -464,19 +467,7 @@ fn a_run_whose_every_episode_diverges_is_failed_and_never_averaged() {
 #[test]
 fn resume_lists_a_failed_run_and_reruns_it_only_when_asked() {
     let dir = tempfile::tempdir().unwrap();
-    let args = [
-        "sweep",
-        "--preset",
-        "quick",
-        "--envs",
-        "mountain-car",
-        "--algos",
-        "deep-ga",
-        "--trials",
-        "1",
-        "--scale",
-        "0.01",
-    ];
+    let args = ONE_DEEP_GA_RUN;
     let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let json = dir.path().join("mountain-car/deep-ga-p100/trial-0.json");
@@ -496,11 +487,7 @@ fn resume_lists_a_failed_run_and_reruns_it_only_when_asked() {
 #[test]
 fn table_check_and_plot_refuse_the_same_damaged_curve() {
     let dir = tempfile::tempdir().unwrap();
-    let o = mctspo()
-        .args(["sweep", "--preset", "quick", "--envs", "mountain-car", "--algos", "deep-ga"])
-        .args(["--trials", "1", "--scale", "0.01", "--out", s(dir.path())])
-        .output()
-        .unwrap();
+    let o = mctspo().args(ONE_DEEP_GA_RUN).args(["--out", s(dir.path())]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = dir.path().join("mountain-car/deep-ga-p100/trial-0.csv");
     std::fs::write(&csv, "env,algo,config,trial,env_steps,episodes,best_return,wall_s\n").unwrap();
