@@ -70,12 +70,7 @@ pub struct RunInfo {
 
 impl RunInfo {
     pub fn location(&self) -> RunLocation {
-        RunLocation {
-            env: self.env.clone(),
-            algo: self.algo,
-            config: self.config_label.clone(),
-            trial: self.trial,
-        }
+        RunLocation::new(&self.env, self.algo, &self.config_label, self.trial)
     }
 }
 

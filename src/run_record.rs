@@ -160,12 +160,7 @@ impl RunRecord {
 
     /// Where this record's run lives.
     pub fn location(&self) -> RunLocation {
-        RunLocation {
-            env: self.env.clone(),
-            algo: self.algo,
-            config: self.config_label.clone(),
-            trial: self.trial,
-        }
+        RunLocation::new(&self.env, self.algo, &self.config_label, self.trial)
     }
 
     /// The env steps that ran.
@@ -185,6 +180,9 @@ pub struct RunLocation {
 }
 
 impl RunLocation {
+    pub fn new(env: &str, algo: Algo, config: &str, trial: u32) -> Self {
+        RunLocation { env: env.to_string(), algo, config: config.to_string(), trial }
+    }
     /// `<env>/<algo>-<config>` relative to the output directory.
     pub fn relative_dir(&self) -> PathBuf {
         Path::new(&self.env).join(format!("{}-{}", self.algo.name(), self.config))

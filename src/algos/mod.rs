@@ -110,12 +110,12 @@ impl RunSpec {
 
     /// Where this run's files go.
     pub fn location(&self) -> crate::record::RunLocation {
-        crate::record::RunLocation {
-            env: self.env.label(),
-            algo: self.algo.algo(),
-            config: self.config_label(),
-            trial: self.trial,
-        }
+        crate::record::RunLocation::new(
+            &self.env.label(),
+            self.algo.algo(),
+            &self.config_label(),
+            self.trial,
+        )
     }
 
     /// The run record's identity fields, with the algorithm's direction or noise source
