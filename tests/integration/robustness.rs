@@ -11,6 +11,8 @@ use std::time::{Duration, Instant};
 
 use mctspo::record::{RunRecord, Status};
 
+use crate::support::run_support::curve_without_wall;
+
 fn mctspo() -> Command {
     crate::support::mctspo()
 }
@@ -37,11 +39,7 @@ fn curves(dir: &Path) -> Vec<(PathBuf, String)> {
             if p.is_dir() {
                 stack.push(p);
             } else if p.extension().is_some_and(|x| x == "csv") {
-                let text: String = std::fs::read_to_string(&p)
-                    .unwrap()
-                    .lines()
-                    .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
-                    .collect();
+                let text = curve_without_wall(&p);
                 out.push((p.strip_prefix(dir).unwrap().to_path_buf(), text));
             }
         }
@@ -148,7 +146,7 @@ fn a_complete_record_beside_a_damaged_curve_is_rerun() {
     let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = dir.path().join("mountain-car/deep-ga-p100/trial-0.csv");
-    let whole = std::fs::read_to_string(&csv).unwrap();
+    let whole = curve_without_wall(&csv);
     std::fs::write(&csv, "env,algo,config,trial,env_steps,episodes,best_return,wall_s\n").unwrap();
     let o = mctspo().args(args).args(["--out", s(dir.path())]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
@@ -156,10 +154,7 @@ fn a_complete_record_beside_a_damaged_curve_is_rerun() {
     // The summary line's first keys are a contract (Slurm's checks read them).
     let summary = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(summary.starts_with("sweep ran=1 skipped_complete=0 failed=0 env_steps="), "{summary}");
-    let strip = |t: &str| -> String {
-        t.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
-    };
-    assert_eq!(strip(&std::fs::read_to_string(&csv).unwrap()), strip(&whole));
+    assert_eq!(curve_without_wall(&csv), whole);
 }
 
 #[test]
