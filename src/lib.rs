@@ -18,6 +18,7 @@
 pub mod algos;
 pub mod atomic_write;
 pub mod bench;
+pub mod checkpoint;
 pub mod claim;
 pub mod envs;
 pub mod policy;

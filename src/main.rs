@@ -186,6 +186,11 @@ struct RunArgs {
     /// Worker threads, 1 to 1024 (default: RAYON_NUM_THREADS if set, else all cores).
     #[arg(long, value_parser = parse_workers)]
     threads: Option<usize>,
+    /// Seconds of search between checkpoints (trial-<k>.ckpt; fractions allowed; 0 turns
+    /// them off). A run also checkpoints on SIGTERM/SIGINT, and resumes from a valid
+    /// checkpoint.
+    #[arg(long = "checkpoint-every", value_name = "S", default_value = "60", value_parser = mctspo::checkpoint::parse_every)]
+    checkpoint_every: f64,
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -243,6 +248,11 @@ struct SweepArgs {
     /// Run shard I of N (I in 0..N).
     #[arg(long)]
     shard: Option<String>,
+    /// Seconds of search between checkpoints (trial-<k>.ckpt; fractions allowed; 0 turns
+    /// them off). A run also checkpoints on SIGTERM/SIGINT, and resumes from a valid
+    /// checkpoint.
+    #[arg(long = "checkpoint-every", value_name = "S", default_value = "60", value_parser = mctspo::checkpoint::parse_every)]
+    checkpoint_every: f64,
     #[arg(long)]
     out: PathBuf,
 }
@@ -486,6 +496,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         trial: a.trial.unwrap_or(a.seed),
         threads: a.threads.unwrap_or_else(default_threads),
         out: a.out.clone(),
+        checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
     };
     let bar = mctspo::progress::RunBar::new(steps, a.quiet);
     let summary = mctspo::algos::run(&spec, &bar)?;
@@ -536,6 +547,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         parallel_leaves: a.parallel_leaves,
         count: a.count,
         retry_failed: a.retry_failed,
+        checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;

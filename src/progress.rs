@@ -38,6 +38,13 @@ impl Progress for RunBar {
     fn on_message(&self, message: &str) {
         self.bar.set_message(message.to_string());
     }
+    fn on_note(&self, line: &str) {
+        if self.bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            self.bar.println(line);
+        }
+    }
 }
 
 /// A sweep's overall bar: env steps of all runs, runs done, ETA; a line per finished run.

@@ -14,6 +14,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use thiserror::Error;
 
@@ -39,9 +40,13 @@ pub enum RecordError {
 pub trait Progress: Sync {
     fn on_episode(&self, _env_steps: u64, _budget: u64, _best_return: f64) {}
     fn on_message(&self, _message: &str) {}
+    /// A line the user must see (a resumed run, a checkpoint not used): stderr.
+    fn on_note(&self, line: &str) {
+        eprintln!("{line}");
+    }
 }
 
-/// A progress sink that ignores everything.
+/// A progress sink that ignores everything but notes.
 pub struct NoProgress;
 impl Progress for NoProgress {}
 
@@ -75,7 +80,7 @@ impl RunInfo {
 }
 
 /// One row of the learning curve.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CurveRow {
     pub env_steps: u64,
     pub episodes: u64,
@@ -119,8 +124,25 @@ pub struct Recorder<'p> {
     next_periodic: u64,
     periodic_every: u64,
     started: Option<Instant>,
+    /// Search seconds of the runs this one resumes (0 for a fresh run).
+    wall_before: f64,
     last_refresh: Instant,
     progress: &'p dyn Progress,
+}
+
+/// Everything the recorder has counted, as a checkpoint saves it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RecorderState {
+    pub env_steps: u64,
+    pub real_env_steps: u64,
+    pub episodes: u64,
+    pub best_return: f64,
+    pub nan_resets: u64,
+    pub engine_warnings: u64,
+    pub rows: Vec<CurveRow>,
+    pub next_periodic: u64,
+    /// Search seconds so far: the resumed clock starts there.
+    pub wall_s: f64,
 }
 
 impl<'p> Recorder<'p> {
@@ -151,12 +173,56 @@ impl<'p> Recorder<'p> {
             next_periodic: periodic_every,
             periodic_every,
             started: None,
+            wall_before: 0.0,
             last_refresh: Instant::now(),
             progress,
         };
         rec.write_csv()?;
         rec.write_json(Status::Running, None, &Map::new())?;
         Ok(rec)
+    }
+
+    /// As [`Recorder::start`], going on from a checkpoint's counts and curve: the
+    /// `running` files are rewritten with the saved rows, and the search clock goes on
+    /// from the saved seconds.
+    pub fn resume(
+        out: &Path,
+        info: RunInfo,
+        progress: &'p dyn Progress,
+        saved: &RecorderState,
+    ) -> Result<Self, RecordError> {
+        let mut rec = Recorder::start(out, info, progress)?;
+        rec.env_steps = saved.env_steps;
+        rec.real_env_steps = saved.real_env_steps;
+        rec.episodes = saved.episodes;
+        rec.best_return = saved.best_return;
+        rec.nan_resets = saved.nan_resets;
+        rec.engine_warnings = saved.engine_warnings;
+        rec.rows = saved.rows.clone();
+        rec.next_periodic = saved.next_periodic;
+        rec.wall_before = saved.wall_s;
+        rec.refresh();
+        Ok(rec)
+    }
+
+    /// The counts and curve so far, for a checkpoint.
+    pub fn state(&self) -> RecorderState {
+        RecorderState {
+            env_steps: self.env_steps,
+            real_env_steps: self.real_env_steps,
+            episodes: self.episodes,
+            best_return: self.best_return,
+            nan_resets: self.nan_resets,
+            engine_warnings: self.engine_warnings,
+            rows: self.rows.clone(),
+            next_periodic: self.next_periodic,
+            wall_s: self.wall_s(),
+        }
+    }
+
+    /// Rewrites the `running` files with the curve so far (a run about to stop).
+    pub fn write_running(&mut self) {
+        self.refresh();
     }
 
     /// Starts the search clock (`wall_s` covers the search loop only). Called by the
@@ -168,7 +234,7 @@ impl<'p> Recorder<'p> {
     }
 
     fn wall_s(&self) -> f64 {
-        self.started.map_or(0.0, |t| t.elapsed().as_secs_f64())
+        self.wall_before + self.started.map_or(0.0, |t| t.elapsed().as_secs_f64())
     }
 
     /// What an episode of `steps` env steps is charged.

@@ -206,6 +206,10 @@ impl RunLocation {
     pub fn params_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".params.bin")
     }
+    /// The checkpoint a run in progress writes (`crate::checkpoint`).
+    pub fn checkpoint_path(&self, out: &Path) -> PathBuf {
+        self.file(out, ".ckpt")
+    }
     /// The claim a process holds while it runs this run.
     pub fn claim_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".claim")

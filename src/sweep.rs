@@ -160,6 +160,8 @@ pub struct SweepOptions {
     pub count: Count,
     /// Run the runs recorded as failed again.
     pub retry_failed: bool,
+    /// Search time between a run's checkpoints (`None`: off).
+    pub checkpoint_every: Option<std::time::Duration>,
 }
 
 /// One planned run.
@@ -408,6 +410,7 @@ pub fn plan(
                             trial,
                             threads: opts.threads.max(1),
                             out: out.to_path_buf(),
+                            checkpoint_every: opts.checkpoint_every,
                         },
                     });
                 }
@@ -472,6 +475,9 @@ impl Progress for RunProgress<'_> {
     fn on_episode(&self, env_steps: u64, _budget: u64, _best: f64) {
         let prev = self.last.swap(env_steps, Ordering::Relaxed);
         self.sweep.run_steps(env_steps.saturating_sub(prev));
+    }
+    fn on_note(&self, line: &str) {
+        self.sweep.note(line);
     }
 }
 

@@ -14,8 +14,10 @@ use std::time::{Duration, Instant};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
+use super::checkpointing::{Resumable, safe_point, start_recorder};
 use super::config::DeepGaConfig;
 use super::mctspo::runner::run_info;
 use super::parallel::{Workers, items_certain_to_run};
@@ -23,9 +25,10 @@ use super::safe_mutation::{
     CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
 };
 use super::{RunError, RunSpec};
+use crate::checkpoint::{Checkpointer, RngState};
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
-use crate::record::{BestPolicy, Progress, Recorder, RunSummary};
+use crate::record::{BestPolicy, Progress, Recorder, RecorderState, RunSummary};
 use crate::rollout::{Episode, EpisodeRunner};
 
 fn policy_err(e: crate::policy::PolicyError) -> RunError {
@@ -176,13 +179,53 @@ pub struct GaStats {
     pub mutation_time: Duration,
 }
 
+/// A Deep GA run between two waves of evaluations: the population's seed chains (their
+/// parameters are rebuilt from them), the fitnesses of this generation's members
+/// evaluated so far, the selection stream and the counters. The episodes of members
+/// evaluated before the checkpoint are not saved: the few that become parents are run
+/// again, uncounted (the env and policy are deterministic), for their safe mutations.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DeepGaCheckpoint {
+    recorder: RecorderState,
+    chains: Vec<Vec<Mutation>>,
+    fitness: Vec<f64>,
+    /// Members `0..evaluated` of this generation have their fitness.
+    evaluated: usize,
+    rng: RngState,
+    best_chain: Option<Vec<Mutation>>,
+    generations: u64,
+    mutations: u64,
+    failed_mutations: u64,
+    nan_fitnesses: u64,
+}
+
+impl Resumable for DeepGaCheckpoint {
+    fn recorder(&self) -> &RecorderState {
+        &self.recorder
+    }
+}
+
+/// Members evaluated per wave and thread: the waves are the places a checkpoint can be
+/// taken. (Waves never change a result: members reach the recorder in index order.)
+const WAVE_PER_THREAD: usize = 16;
+
 pub fn run_deep_ga(
     spec: &RunSpec,
     cfg: &DeepGaConfig,
     progress: &dyn Progress,
 ) -> Result<RunSummary, RunError> {
-    let mut recorder = Recorder::start(&spec.out, run_info(spec), progress)?;
-    let (best_chain, stats) = evolve(&spec.env, cfg, spec.seed, &mut recorder)?;
+    let info = run_info(spec);
+    let mut ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
+    let (mut recorder, saved) = start_recorder::<DeepGaCheckpoint>(&spec.out, info, progress, &ck)?;
+    let (best_chain, stats) = evolve_observed(
+        &spec.env,
+        cfg,
+        spec.seed,
+        &mut recorder,
+        &mut |_, _| {},
+        saved,
+        Some(&mut ck),
+    )?;
     let best_policy = best_chain
         .as_ref()
         .map(|chain| BestPolicy::seed_chain(chain.iter().map(|m| (m.seed, m.magnitude)), None));
@@ -191,7 +234,9 @@ pub fn run_deep_ga(
     extra.insert("safe_mutations".into(), json!(stats.mutations));
     extra.insert("safe_mutation_failures".into(), json!(stats.failed_mutations));
     extra.insert("nan_fitnesses".into(), json!(stats.nan_fitnesses));
-    Ok(recorder.finish(best_policy, extra)?)
+    let finished = recorder.finish(best_policy, extra);
+    ck.remove();
+    Ok(finished?)
 }
 
 /// The GA loop proper, on the current rayon pool. Returns the best episode's chain.
@@ -201,7 +246,7 @@ pub fn evolve(
     seed: u32,
     recorder: &mut Recorder<'_>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
-    evolve_observed(env, cfg, seed, recorder, &mut |_, _| {})
+    evolve_observed(env, cfg, seed, recorder, &mut |_, _| {}, None, None)
 }
 
 /// Shown each fully evaluated generation: chains by slot and their fitness.
@@ -215,6 +260,8 @@ pub fn evolve_observed(
     seed: u32,
     recorder: &mut Recorder<'_>,
     observe: &mut GenerationObserver<'_>,
+    resume: Option<DeepGaCheckpoint>,
+    mut ck: Option<&mut Checkpointer>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
     let probe = EpisodeRunner::new(env)?;
     let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)
@@ -226,9 +273,28 @@ pub fn evolve_observed(
     let max_item_steps = (env.horizon() * cfg.episodes_per_eval) as u64;
     // Seeds and parent draws: one stream, independent of the parameter generators.
     let mut rng = ChaCha8Rng::seed_from_u64(0x6465_6570_6761_0000 ^ u64::from(seed));
-
-    let mut chains: Vec<Vec<Mutation>> =
-        (0..pop).map(|_| vec![Mutation::new(rng.random::<u32>(), 1.0)]).collect();
+    let mut fitness = vec![0.0f64; pop];
+    let mut best_chain: Option<Vec<Mutation>> = None;
+    let mut stats = GaStats::default();
+    // Members whose episode in `episodes` is this generation's (a resume lacks those
+    // evaluated before its checkpoint).
+    let mut episode_current = vec![true; pop];
+    let mut first_start = 0;
+    let mut chains: Vec<Vec<Mutation>> = match resume {
+        None => (0..pop).map(|_| vec![Mutation::new(rng.random::<u32>(), 1.0)]).collect(),
+        Some(saved) => {
+            rng = saved.rng.restore();
+            fitness = saved.fitness;
+            best_chain = saved.best_chain;
+            stats.generations = saved.generations;
+            stats.mutations = saved.mutations;
+            stats.failed_mutations = saved.failed_mutations;
+            stats.nan_fitnesses = saved.nan_fitnesses;
+            first_start = saved.evaluated;
+            episode_current[..saved.evaluated].fill(false);
+            saved.chains
+        }
+    };
     let mut params = vec![0.0f32; pop * np];
     params
         .par_chunks_mut(np)
@@ -237,16 +303,30 @@ pub fn evolve_observed(
         .map_err(policy_err)?;
     let mut next_params = vec![0.0f32; pop * np];
     let mut episodes = vec![Episode::default(); pop];
-    let mut fitness = vec![0.0f64; pop];
-    let mut best_chain: Option<Vec<Mutation>> = None;
-    let mut stats = GaStats::default();
+    let wave_cap = WAVE_PER_THREAD * rayon::current_num_threads().max(1);
+    let json_path = recorder.json_path().to_path_buf();
     recorder.mark_search_start();
 
     'generations: loop {
         // Evaluate every individual, in waves of the items certain to run under the cap.
-        let mut start = 0;
+        let mut start = std::mem::take(&mut first_start);
         while start < pop {
-            let n = items_certain_to_run(recorder.remaining(), max_item_steps, pop - start);
+            if let Some(ck) = ck.as_deref_mut() {
+                safe_point(ck, &json_path, || DeepGaCheckpoint {
+                    recorder: recorder.state(),
+                    chains: chains.clone(),
+                    fitness: fitness.clone(),
+                    evaluated: start,
+                    rng: RngState::of(&rng),
+                    best_chain: best_chain.clone(),
+                    generations: stats.generations,
+                    mutations: stats.mutations,
+                    failed_mutations: stats.failed_mutations,
+                    nan_fitnesses: stats.nan_fitnesses,
+                })?;
+            }
+            let n = items_certain_to_run(recorder.remaining(), max_item_steps, pop - start)
+                .min(wave_cap);
             if n == 0 {
                 break 'generations;
             }
@@ -274,6 +354,7 @@ pub fn evolve_observed(
                     sum += c.ret;
                 }
                 fitness[i] = sum / counts.len() as f64;
+                episode_current[i] = true;
                 if fitness[i].is_nan() {
                     stats.nan_fitnesses += 1;
                 }
@@ -293,6 +374,15 @@ pub fn evolve_observed(
         // The mutated slots grouped by parent, so each distinct parent's primal pass is
         // computed once for all its children.
         let groups = children_by_parent(&parents, cfg.elites);
+        // After a resume: the parents evaluated before the checkpoint run their (same)
+        // episode again, uncounted, for their children's safe mutations.
+        for (p, _) in &groups {
+            if !episode_current[*p] {
+                let parent = &params[p * np..(p + 1) * np];
+                workers.with(|w| w.evaluate(parent, 1, &mut episodes[*p]))?;
+                episode_current[*p] = true;
+            }
+        }
         let grouped: Vec<Result<Vec<SafeMutationOutcome>, RunError>> = groups
             .par_iter()
             .map(|(p, slots)| {

@@ -4,6 +4,7 @@
 //! pool, starts the recorder and hands over to the algorithm. [`replay`] rebuilds a
 //! recorded best policy and reruns it.
 
+pub mod checkpointing;
 pub mod config;
 pub mod deep_ga;
 pub mod mctspo;
@@ -50,6 +51,15 @@ pub enum RunError {
     Replay { path: PathBuf, message: String },
     #[error("a worker task panicked: {0}")]
     WorkerPanicked(String),
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+    /// A stop was requested (SIGTERM, SIGINT): the run saved its checkpoint, when
+    /// checkpoints are on, and its record says `running`.
+    #[error("{} stopped by signal {signal}; {}", record.display(), match checkpoint {
+        Some(c) => format!("checkpoint {} resumes it", c.display()),
+        None => "checkpoints are off, a resume starts it from zero".to_string(),
+    })]
+    Stopped { signal: i32, record: PathBuf, checkpoint: Option<PathBuf> },
 }
 
 impl RunError {
@@ -86,6 +96,9 @@ pub struct RunSpec {
     pub trial: u32,
     pub threads: usize,
     pub out: PathBuf,
+    /// Search time between checkpoints; `None` turns them off. Run-level: in no label,
+    /// config or settings hash.
+    pub checkpoint_every: Option<std::time::Duration>,
 }
 
 impl RunSpec {
@@ -116,6 +129,38 @@ impl RunSpec {
             &self.config_label(),
             self.trial,
         )
+    }
+
+    /// The SHA-256 of everything that decides this run's numbers (docs/design.md §5
+    /// "Checkpoints"): a checkpoint written under another hash is refused.
+    pub fn settings_hash(&self, noise: &Value, forward_kernel: &str) -> Result<[u8; 32], RunError> {
+        let mut h = crate::checkpoint::SettingsHash::default();
+        let config = Value::Object(self.config_json()).to_string();
+        let model = self.env.model_bytes()?;
+        h.part("env", self.env.label().as_bytes())
+            .part("algo", self.algo.algo().name().as_bytes())
+            .part("config", config.as_bytes())
+            .part("model", model.as_deref().unwrap_or(b""))
+            .part("seed", &self.seed.to_le_bytes())
+            .part("trial", &self.trial.to_le_bytes())
+            .part("budget", &self.steps.to_le_bytes())
+            .part("count", self.count.name().as_bytes())
+            .part("noise", noise.to_string().as_bytes())
+            .part("forward_kernel", forward_kernel.as_bytes());
+        Ok(h.finish())
+    }
+
+    /// This run's checkpoint file, at `--checkpoint-every`.
+    pub fn checkpointer(
+        &self,
+        noise: &Value,
+        forward_kernel: &str,
+    ) -> Result<crate::checkpoint::Checkpointer, RunError> {
+        Ok(crate::checkpoint::Checkpointer::new(
+            self.location().checkpoint_path(&self.out),
+            self.settings_hash(noise, forward_kernel)?,
+            self.checkpoint_every,
+        ))
     }
 
     /// The run record's identity fields, with the algorithm's direction or noise source

@@ -35,12 +35,16 @@ pub mod lockstep;
 pub mod surrogate;
 pub mod trpo_step;
 
+use super::checkpointing::{Resumable, safe_point, start_recorder};
 use super::config::TrpoConfig;
 use super::{ReplayOutcome, RunError, RunSpec};
+use crate::checkpoint::Checkpointer;
 use crate::envs::{Env, EnvError};
 use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp, SAMPLER_MIN_ROWS};
 use crate::policy::{batched_kernel, single_step_kernel};
-use crate::record::{BestPolicy, Progress, Recorder, RunInfo, RunRecord, RunSummary, write_atomic};
+use crate::record::{
+    BestPolicy, Progress, Recorder, RecorderState, RunInfo, RunRecord, RunSummary, write_atomic,
+};
 use crate::rollout::{Episode, EpisodeRunner};
 use gae::{discount_cumsum, gae_advantages, standardize};
 use linear_baseline::LinearBaseline;
@@ -129,7 +133,7 @@ pub struct IterationStats {
 }
 
 /// The best sampled episode so far and the parameters that sampled it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BestEpisode {
     pub iteration: u64,
     pub episode: u64,
@@ -207,6 +211,28 @@ impl<'f> Trpo<'f> {
     /// The episodes of the last batch (buffers beyond it are stale).
     pub fn episodes(&self) -> &[Episode] {
         &self.episodes
+    }
+
+    /// What a checkpoint saves: parameters, baseline, iteration, best episode and the
+    /// count of rejected updates. (The action noise needs no state: each episode's
+    /// stream is keyed by seed, iteration and episode.)
+    pub fn saved_state(&self) -> TrpoState {
+        TrpoState {
+            params: self.params.clone(),
+            baseline: self.baseline.clone(),
+            iteration: self.iteration,
+            best: self.best.clone(),
+            rejected: self.rejected,
+        }
+    }
+
+    /// Goes on from a saved state of a run of the same settings.
+    pub fn restore(&mut self, saved: TrpoState) {
+        self.params = saved.params;
+        self.baseline = saved.baseline;
+        self.iteration = saved.iteration;
+        self.best = saved.best;
+        self.rejected = saved.rejected;
     }
 
     /// Samples one batch, then updates the policy (unless the budget is spent).
@@ -345,6 +371,29 @@ impl<'f> Trpo<'f> {
     }
 }
 
+/// The learner's part of a TRPO checkpoint.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct TrpoState {
+    params: Vec<f32>,
+    baseline: LinearBaseline,
+    iteration: u64,
+    best: Option<BestEpisode>,
+    rejected: u64,
+}
+
+/// A TRPO run between two iterations.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct TrpoCheckpoint {
+    recorder: RecorderState,
+    learner: TrpoState,
+}
+
+impl Resumable for TrpoCheckpoint {
+    fn recorder(&self) -> &RecorderState {
+        &self.recorder
+    }
+}
+
 /// A finished run: the recorder's summary and every iteration's statistics.
 #[derive(Clone, Debug)]
 pub struct TrpoRun {
@@ -368,15 +417,24 @@ pub fn run_with_env(
     out: &Path,
     progress: &dyn Progress,
     mut extra: Map<String, Value>,
+    ck: &mut Checkpointer,
 ) -> Result<TrpoRun, RunError> {
     let location = info.location();
     let file = location.file_name(".params.bin");
     let params_path = location.params_path(out);
     let mut trpo = Trpo::new(make_env, horizon, cfg, info.seed)?;
-    let mut rec = Recorder::start(out, info, progress)?;
+    let (mut rec, saved) = start_recorder::<TrpoCheckpoint>(out, info, progress, ck)?;
+    if let Some(saved) = saved {
+        trpo.restore(saved.learner);
+    }
+    let json_path = rec.json_path().to_path_buf();
     rec.mark_search_start();
     let mut iterations = Vec::new();
     while !rec.exhausted() {
+        safe_point(ck, &json_path, || TrpoCheckpoint {
+            recorder: rec.state(),
+            learner: trpo.saved_state(),
+        })?;
         iterations.push(trpo.iterate(&mut rec)?);
     }
     let best_policy = match trpo.best() {
@@ -392,11 +450,12 @@ pub fn run_with_env(
     };
     let log_std: Vec<f64> =
         trpo.net().log_std(trpo.params()).iter().map(|&v| f64::from(v)).collect();
-    extra.insert("iterations".into(), json!(iterations.len()));
+    extra.insert("iterations".into(), json!(trpo.iteration()));
     extra.insert("rejected_updates".into(), json!(trpo.rejected_updates()));
     extra.insert("final_log_std".into(), json!(log_std));
-    let summary = rec.finish(best_policy, extra)?;
-    Ok(TrpoRun { summary, iterations })
+    let summary = rec.finish(best_policy, extra);
+    ck.remove();
+    Ok(TrpoRun { summary: summary?, iterations })
 }
 
 /// `mctspo run --algo trpo`: the registry's env, inside the pool `algos::run` installed.
@@ -413,7 +472,9 @@ pub fn run(
     if let Some(m) = &env.model {
         extra.insert("env_model".into(), json!(m.display().to_string()));
     }
-    Ok(run_with_env(&make_env, env.horizon(), cfg, info, &spec.out, progress, extra)?.summary)
+    let mut ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
+    Ok(run_with_env(&make_env, env.horizon(), cfg, info, &spec.out, progress, extra, &mut ck)?
+        .summary)
 }
 
 /// `mctspo replay` of a TRPO record on the envs `make_env` builds: the side file the

@@ -36,6 +36,7 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
             trial: 0,
             threads: 1,
             out: out.clone(),
+            checkpoint_every: None,
         };
         let info = crate::algos::mctspo::runner::run_info(&spec);
         let mut recorder = Recorder::start(&out, info, &NoProgress).map_err(|e| run(e.into()))?;

@@ -89,6 +89,7 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         trial: 0,
         threads: 1,
         out: out.clone(),
+        checkpoint_every: None,
     };
     let runner = EpisodeRunner::new(config)?;
     let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)

@@ -214,6 +214,17 @@ impl EnvConfig {
     pub fn build(&self) -> Result<Box<dyn Env>, EnvError> {
         (self.spec.build)(self)
     }
+
+    /// The MJCF the task runs: the `--model` file's bytes, or the embedded robot's;
+    /// `None` for a task whose dynamics are code.
+    pub fn model_bytes(&self) -> Result<Option<Vec<u8>>, EnvError> {
+        if let Some(path) = &self.model {
+            return std::fs::read(path)
+                .map(Some)
+                .map_err(|e| EnvError::Model(format!("cannot read {}: {e}", path.display())));
+        }
+        Ok(crate::envs::mujoco::robots::robot(self.spec.name).map(|r| r.xml.as_bytes().to_vec()))
+    }
 }
 
 /// Parses one `KEY=VALUE` env parameter.

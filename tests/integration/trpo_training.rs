@@ -31,9 +31,15 @@ fn run(
             dir,
             &NoProgress,
             Map::new(),
+            &mut no_checkpoints(dir),
         )
         .unwrap()
     })
+}
+
+/// Checkpoints off: these runs are never stopped.
+fn no_checkpoints(dir: &Path) -> mctspo::checkpoint::Checkpointer {
+    mctspo::checkpoint::Checkpointer::new(dir.join("unused.ckpt"), [0; 32], None)
 }
 
 fn record(run: &TrpoRun) -> Value {
@@ -193,6 +199,7 @@ fn a_failing_env_is_an_error_not_a_panic() {
                 dir.path(),
                 &NoProgress,
                 Map::new(),
+                &mut no_checkpoints(dir.path()),
             )
         })
         .unwrap_err();

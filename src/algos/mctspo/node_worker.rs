@@ -37,7 +37,7 @@ pub struct RolloutCount {
 }
 
 /// Safe-mutation statistics of one batch of candidates.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CandidateStats {
     pub mutations: u64,
     pub failures: u64,

@@ -26,8 +26,10 @@ use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
 use std::sync::mpsc;
 
+use serde::{Deserialize, Serialize};
+
 use super::node_worker::{CandidateStats, NodeWorker, RolloutCount};
-use super::policy_evaluator::EvaluationState;
+use super::policy_evaluator::{EvaluationState, rebuild_from_root};
 use super::search::SearchParams;
 use super::tree::{NodeId, Tree, TreeAction};
 use super::ucb::select_child;
@@ -201,8 +203,34 @@ struct InFlight {
     index: usize,
     leaf: NodeId,
     path: Vec<NodeId>,
+    seeds: Vec<u32>,
     params: Arc<Vec<f32>>,
 }
+
+/// A leaf in flight as a checkpoint saves it: selected, its seeds drawn, not yet
+/// recorded. A resume evaluates it again (its episode and candidates depend only on its
+/// parameters and seeds) and records it in its turn.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SavedLeaf {
+    index: usize,
+    leaf: NodeId,
+    path: Vec<NodeId>,
+    seeds: Vec<u32>,
+}
+
+/// Where the window search stands between two recorded leaves (the tree and the
+/// evaluation state are saved beside it).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct WindowPosition {
+    next_index: usize,
+    evaluated: u64,
+    in_flight: Vec<SavedLeaf>,
+}
+
+/// Called between two recorded leaves with the tree, the state and the window's
+/// position: where a checkpoint is taken (and a stop request ends the search).
+pub type SafePoint<'a> =
+    dyn FnMut(&Tree, &EvaluationState<'_, '_>, WindowPosition) -> Result<(), RunError> + Send + 'a;
 
 /// What a leaf's task sends back: its rollout and its candidates in seed order.
 type LeafOutcome = Result<(RolloutCount, CandidateStats, Vec<TreeAction>), RunError>;
@@ -225,21 +253,74 @@ pub fn run_window(
     max_leaf_steps: u64,
     scratch: &mut WindowScratch,
     on_leaf: &mut LeafObserver<'_>,
+    resume: Option<WindowPosition>,
+    safe_point: &mut SafePoint<'_>,
 ) -> Result<u64, RunError> {
     let n_ca = tree.n_ca();
     let p = state.shape().num_params();
-    if !evaluate_root(tree, state, own)? {
-        return Ok(0);
+    if resume.is_none() {
+        if !evaluate_root(tree, state, own)? {
+            return Ok(0);
+        }
+        on_leaf(NodeId::ROOT, &[], state, tree);
     }
-    on_leaf(NodeId::ROOT, &[], state, tree);
     let dmax = state.dmax();
     pool.in_place_scope(|scope| -> Result<u64, RunError> {
         let (tx, rx) = mpsc::channel::<(usize, LeafOutcome)>();
+        let spawn = |index: usize, task_params: Arc<Vec<f32>>, seeds: Vec<u32>| {
+            let tx = tx.clone();
+            scope.spawn(move |_| {
+                // A panicking task still answers, so the coordinator never waits
+                // forever; the run ends with the panic as its error.
+                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    workers.with(|w| -> LeafOutcome {
+                        // The worker's own episode buffer: no allocation a leaf.
+                        let r = w.rollout(&task_params)?;
+                        let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
+                        let st = w.candidates(&task_params, &seeds, dmax, &mut cands)?;
+                        Ok((r, st, cands))
+                    })
+                }))
+                .unwrap_or_else(|panic| Err(RunError::from_panic(panic.as_ref())));
+                let _ = tx.send((index, outcome));
+            });
+        };
         let mut in_flight: VecDeque<InFlight> = VecDeque::new();
         let mut arrived: HashMap<usize, LeafOutcome> = HashMap::new();
         let mut next_index = 0usize;
         let mut evaluated = 1u64;
+        if let Some(pos) = resume {
+            next_index = pos.next_index;
+            evaluated = pos.evaluated;
+            for saved in pos.in_flight {
+                let mut leaf_params = vec![0.0f32; p];
+                rebuild_from_root(state.shape(), tree, saved.leaf, &mut leaf_params)?;
+                let leaf_params = Arc::new(leaf_params);
+                spawn(saved.index, Arc::clone(&leaf_params), saved.seeds.clone());
+                in_flight.push_back(InFlight {
+                    index: saved.index,
+                    leaf: saved.leaf,
+                    path: saved.path,
+                    seeds: saved.seeds,
+                    params: leaf_params,
+                });
+            }
+        }
         loop {
+            let position = || WindowPosition {
+                next_index,
+                evaluated,
+                in_flight: in_flight
+                    .iter()
+                    .map(|f| SavedLeaf {
+                        index: f.index,
+                        leaf: f.leaf,
+                        path: f.path.clone(),
+                        seeds: f.seeds.clone(),
+                    })
+                    .collect(),
+            };
+            safe_point(tree, state, position())?;
             // Admit leaves while the window has room and the budget covers them.
             let mut blocked = 0;
             while in_flight.len() < width && blocked < 4 * width {
@@ -255,30 +336,12 @@ pub fn run_window(
                         let index = next_index;
                         next_index += 1;
                         let leaf_params = Arc::new(leaf_params);
-                        let task_params = Arc::clone(&leaf_params);
-                        let tx = tx.clone();
-                        scope.spawn(move |_| {
-                            // A panicking task still answers, so the coordinator never
-                            // waits forever; the run ends with the panic as its error.
-                            let outcome =
-                                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                                    workers.with(|w| -> LeafOutcome {
-                                        // The worker's own episode buffer: no allocation a leaf.
-                                        let r = w.rollout(&task_params)?;
-                                        let mut cands =
-                                            vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
-                                        let st =
-                                            w.candidates(&task_params, &seeds, dmax, &mut cands)?;
-                                        Ok((r, st, cands))
-                                    })
-                                }))
-                                .unwrap_or_else(|panic| Err(RunError::from_panic(panic.as_ref())));
-                            let _ = tx.send((index, outcome));
-                        });
+                        spawn(index, Arc::clone(&leaf_params), seeds.clone());
                         in_flight.push_back(InFlight {
                             index,
                             leaf,
                             path: scratch.descent.clone(),
+                            seeds,
                             params: leaf_params,
                         });
                     }

@@ -7,7 +7,19 @@
 
 use std::collections::HashMap;
 
+use serde::{Deserialize, Serialize};
+
 use super::tree::NodeId;
+
+/// Which nodes the cache holds, slot by slot, and their use times: all a checkpoint
+/// saves of it. The parameters are rebuilt from the nodes' seed chains on resume, so the
+/// resumed cache evicts and hits exactly as the saved one would have.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CacheOrder {
+    owners: Vec<NodeId>,
+    last_used: Vec<u64>,
+    clock: u64,
+}
 
 pub struct ParamCache {
     num_params: usize,
@@ -33,6 +45,34 @@ impl ParamCache {
             slot_of: HashMap::new(),
             clock: 0,
         }
+    }
+
+    /// The slots' owners and use times.
+    pub fn order(&self) -> CacheOrder {
+        CacheOrder {
+            owners: self.owner.clone(),
+            last_used: self.last_used.clone(),
+            clock: self.clock,
+        }
+    }
+
+    /// A cache in the state `order` describes, each slot's parameters written by `fill`.
+    pub fn restore<E>(
+        num_params: usize,
+        max_bytes: usize,
+        order: &CacheOrder,
+        mut fill: impl FnMut(NodeId, &mut [f32]) -> Result<(), E>,
+    ) -> Result<Self, E> {
+        let mut cache = ParamCache::new(num_params, max_bytes);
+        cache.storage = vec![0.0; order.owners.len() * num_params];
+        for (slot, &node) in order.owners.iter().enumerate() {
+            fill(node, &mut cache.storage[slot * num_params..(slot + 1) * num_params])?;
+            cache.slot_of.insert(node, slot);
+        }
+        cache.owner = order.owners.clone();
+        cache.last_used = order.last_used.clone();
+        cache.clock = order.clock;
+        Ok(cache)
     }
 
     pub fn capacity(&self) -> usize {

@@ -11,17 +11,49 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
 use super::node_worker::{CandidateStats, NodeWorker, RolloutCount, policy_err};
-use super::param_cache::ParamCache;
+use super::param_cache::{CacheOrder, ParamCache};
 use super::search::Evaluator;
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::RunError;
+use crate::checkpoint::RngState;
 use crate::policy::{MlpShape, Mutation, apply_mutation, build_policy};
 use crate::record::Recorder;
 
 /// 64 MiB of cached parameters: about 1,400 nodes of the paper's networks.
 pub const DEFAULT_CACHE_BYTES: usize = 64 << 20;
+
+/// What a checkpoint saves of an [`EvaluationState`] (the recorder is saved apart).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EvaluationSnapshot {
+    seeds: RngState,
+    best_node: Option<NodeId>,
+    candidate_stats: CandidateStats,
+    rebuild_steps: u64,
+    cache: CacheOrder,
+}
+
+/// Rebuilds the parameters of `node` from the root, touching no cache or counter (a
+/// resume rebuilding what the saved run held).
+pub fn rebuild_from_root(
+    shape: &MlpShape,
+    tree: &Tree,
+    node: NodeId,
+    out: &mut [f32],
+) -> Result<(), RunError> {
+    out.fill(0.0);
+    for (i, a) in tree.path_actions(node).iter().enumerate() {
+        let m = Mutation::new(a.seed, a.magnitude);
+        if i == 0 {
+            build_policy(shape, &[m], out).map_err(policy_err)?;
+        } else {
+            apply_mutation(shape, out, m).map_err(policy_err)?;
+        }
+    }
+    Ok(())
+}
 
 pub struct EvaluationState<'r, 'p> {
     shape: MlpShape,
@@ -59,6 +91,37 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             shape,
             recorder,
         }
+    }
+
+    /// The state a checkpoint saves.
+    pub fn snapshot(&self) -> EvaluationSnapshot {
+        EvaluationSnapshot {
+            seeds: RngState::of(&self.seeds),
+            best_node: self.best_node,
+            candidate_stats: self.candidate_stats,
+            rebuild_steps: self.rebuild_steps,
+            cache: self.cache.order(),
+        }
+    }
+
+    /// Goes on from `snap` (taken of a run of the same settings on `tree`): the seed
+    /// stream, counters and best node as saved, the cache's parameters rebuilt.
+    pub fn restore(
+        &mut self,
+        tree: &Tree,
+        snap: &EvaluationSnapshot,
+        cache_bytes: usize,
+    ) -> Result<(), RunError> {
+        let shape = self.shape.clone();
+        self.cache =
+            ParamCache::restore(shape.num_params(), cache_bytes, &snap.cache, |node, out| {
+                rebuild_from_root(&shape, tree, node, out)
+            })?;
+        self.seeds = snap.seeds.restore();
+        self.best_node = snap.best_node;
+        self.candidate_stats = snap.candidate_stats;
+        self.rebuild_steps = snap.rebuild_steps;
+        Ok(())
     }
 
     pub fn shape(&self) -> &MlpShape {

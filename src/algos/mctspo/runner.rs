@@ -1,19 +1,23 @@
 //! A whole MCTSPO run: iterate until the budget is spent, then write the best policy's
 //! seed chain into the run record so `mctspo replay` can rebuild and rerun it.
 
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
 use super::node_worker::NodeWorker;
-use super::parallel_leaves::{WindowScratch, run_window};
-use super::policy_evaluator::{DEFAULT_CACHE_BYTES, EvaluationState, PolicyEvaluator};
+use super::parallel_leaves::{WindowPosition, WindowScratch, run_window};
+use super::policy_evaluator::{
+    DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
+};
 use super::search::{Iteration, SearchParams, SearchScratch, iterate};
 use super::tree::NodeId;
 use super::tree::{Tree, TreeAction};
+use crate::algos::checkpointing::{Resumable, safe_point, start_recorder};
 use crate::algos::config::MctspoConfig;
 use crate::algos::parallel::Workers;
 use crate::algos::{RunError, RunSpec};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
-use crate::record::{BestPolicy, Progress, Recorder, RunInfo, RunSummary};
+use crate::record::{BestPolicy, Progress, RecorderState, RunInfo, RunSummary};
 use crate::rollout::EpisodeRunner;
 
 /// The seed chain of a policy as the record stores it: `[[seed, magnitude], ...]`.
@@ -24,6 +28,24 @@ pub fn chain_json(chain: &[TreeAction]) -> Value {
 /// The run record's identity fields shared by the seed-chain algorithms.
 pub fn run_info(spec: &RunSpec) -> RunInfo {
     spec.run_info(noise_identity(), forward_kernel())
+}
+
+/// An MCTSPO run between two iterations (or two recorded leaves): both arenas of the
+/// tree, the seed stream, counters, which nodes the parameter cache holds (not their
+/// parameters), and the window's leaves in flight.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct MctspoCheckpoint {
+    recorder: RecorderState,
+    tree: Tree,
+    evaluation: EvaluationSnapshot,
+    iterations: u64,
+    window: Option<WindowPosition>,
+}
+
+impl Resumable for MctspoCheckpoint {
+    fn recorder(&self) -> &RecorderState {
+        &self.recorder
+    }
 }
 
 /// Which search loop a run uses.
@@ -61,9 +83,15 @@ pub fn run_mctspo_mode(
     let horizon = runner.horizon() as u64;
     // Build the shared noise table before the search clock starts.
     crate::policy::warm_up();
-    let mut recorder = Recorder::start(&spec.out, run_info(spec), progress)?;
+    let info = run_info(spec);
+    let mut ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
+    let (mut recorder, saved) = start_recorder::<MctspoCheckpoint>(&spec.out, info, progress, &ck)?;
+    let json_path = recorder.json_path().to_path_buf();
     recorder.mark_search_start();
-    let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
+    let (mut tree, mut iterations, saved) = match saved {
+        Some(s) => (s.tree, s.iterations, Some((s.evaluation, s.window))),
+        None => (Tree::new(cfg.n_ca, cfg.q0.value()), 0, None),
+    };
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
     let mut state = EvaluationState::new(
         shape.clone(),
@@ -72,6 +100,11 @@ pub fn run_mctspo_mode(
         cfg.dmax,
         DEFAULT_CACHE_BYTES,
     );
+    let mut window_resume = None;
+    if let Some((evaluation, window)) = saved {
+        state.restore(&tree, &evaluation, DEFAULT_CACHE_BYTES)?;
+        window_resume = window;
+    }
     let report = |iterations: u64, state: &EvaluationState<'_, '_>, tree: &Tree| {
         if iterations % 64 == 0 {
             progress.on_message(&format!(
@@ -81,16 +114,25 @@ pub fn run_mctspo_mode(
             ));
         }
     };
-    let mut iterations: u64 = 0;
     match mode {
         SearchMode::Sequential => {
             let mut scratch = SearchScratch::default();
             let mut ev = PolicyEvaluator::new(state, NodeWorker::from_runner(runner, &shape));
-            while let Iteration::Expanded { .. } =
-                iterate(&mut tree, &params, &mut ev, &mut scratch)?
-            {
-                iterations += 1;
-                report(iterations, &ev.state, &tree);
+            loop {
+                safe_point(&mut ck, &json_path, || MctspoCheckpoint {
+                    recorder: ev.state.recorder().state(),
+                    tree: tree.clone(),
+                    evaluation: ev.state.snapshot(),
+                    iterations,
+                    window: None,
+                })?;
+                match iterate(&mut tree, &params, &mut ev, &mut scratch)? {
+                    Iteration::Expanded { .. } => {
+                        iterations += 1;
+                        report(iterations, &ev.state, &tree);
+                    }
+                    Iteration::BudgetExhausted => break,
+                }
             }
             state = ev.state;
         }
@@ -110,6 +152,18 @@ pub fn run_mctspo_mode(
                 done += 1;
                 report(done, st, t);
             };
+            let ck = &mut ck;
+            let json_path = &json_path;
+            let mut at_safe_point =
+                |t: &Tree, st: &EvaluationState<'_, '_>, position: WindowPosition| {
+                    safe_point(ck, json_path, || MctspoCheckpoint {
+                        recorder: st.recorder().state(),
+                        tree: t.clone(),
+                        evaluation: st.snapshot(),
+                        iterations: 0,
+                        window: Some(position),
+                    })
+                };
             iterations = run_window(
                 &mut tree,
                 &params,
@@ -121,6 +175,8 @@ pub fn run_mctspo_mode(
                 horizon,
                 &mut scratch,
                 &mut on_leaf,
+                window_resume,
+                &mut at_safe_point,
             )?;
         }
     }
@@ -140,5 +196,7 @@ pub fn run_mctspo_mode(
     extra.insert("safe_mutation_tries".into(), json!(stats.tries));
     extra.insert("param_cache_entries".into(), json!(cache_entries));
     extra.insert("rebuild_fold_steps".into(), json!(rebuild_steps));
-    Ok(recorder.finish(best_policy, extra)?)
+    let finished = recorder.finish(best_policy, extra);
+    ck.remove();
+    Ok(finished?)
 }

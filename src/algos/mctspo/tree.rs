@@ -7,16 +7,18 @@
 //! No node stores parameters: a node's policy is the fold of the actions on its path from
 //! the root (`crate::policy`), rebuilt by the evaluator.
 
+use serde::{Deserialize, Serialize};
+
 /// An action of the policy MDP: a mutation direction's seed and its magnitude. At the
 /// root's children the seed is an initialisation seed and the magnitude is ignored.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TreeAction {
     pub seed: u32,
     pub magnitude: f32,
 }
 
 /// Index of a node in the arena.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct NodeId(u32);
 
 impl NodeId {
@@ -28,7 +30,7 @@ impl NodeId {
     }
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 struct Node {
     /// The action on the edge from the parent (unused at the root).
     action: TreeAction,
@@ -46,7 +48,7 @@ struct Node {
 
 /// What UCB reads of each child while it scans a node's children, kept apart from the
 /// rest of the node so that a scan over thousands of children touches only these bytes.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct EdgeStats {
     /// Q(s,a) of the edge into this node.
     edge_q: f64,
@@ -57,8 +59,9 @@ struct EdgeStats {
     next_sibling: u32,
 }
 
-/// The arena of nodes plus the candidate-action buffers.
-#[derive(Clone, Debug)]
+/// The arena of nodes plus the candidate-action buffers. It is saved whole in a
+/// checkpoint (both arenas): every field is state the search reads.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tree {
     nodes: Vec<Node>,
     /// One per node, same index.

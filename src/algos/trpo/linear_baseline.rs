@@ -15,7 +15,7 @@ use crate::rollout::Episode;
 pub const RIDGE: f64 = 1e-5;
 const TRIES: usize = 5;
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct LinearBaseline {
     obs_dim: usize,
     coeffs: Option<Vec<f64>>,

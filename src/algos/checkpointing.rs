@@ -1,0 +1,63 @@
+//! How the three algorithms use their checkpoint file (`crate::checkpoint`): the recorder
+//! starts fresh or from the saved counts, and the search loop calls [`safe_point`]
+//! between two of its steps.
+
+use std::path::Path;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::RunError;
+use crate::checkpoint::{Checkpointer, stop_signal};
+use crate::record::{Progress, Recorder, RecorderState, RunInfo};
+
+/// An algorithm's saved state: its own part and the recorder's.
+pub trait Resumable: Serialize + DeserializeOwned {
+    fn recorder(&self) -> &RecorderState;
+}
+
+/// Starts the run's recorder: from the checkpoint's counts and curve when `ck` holds a
+/// usable checkpoint (saying so in one line, `resumed <record> from checkpoint at
+/// env_steps=<n>`), else from zero. Returns the saved state to go on from.
+pub fn start_recorder<'p, S: Resumable>(
+    out: &Path,
+    info: RunInfo,
+    progress: &'p dyn Progress,
+    ck: &Checkpointer,
+) -> Result<(Recorder<'p>, Option<S>), RunError> {
+    match ck.load::<S>(progress) {
+        Some(saved) => {
+            let rec = Recorder::resume(out, info, progress, saved.recorder())?;
+            progress.on_note(&format!(
+                "resumed {} from checkpoint at env_steps={}",
+                rec.json_path().display(),
+                rec.env_steps()
+            ));
+            Ok((rec, Some(saved)))
+        }
+        None => Ok((Recorder::start(out, info, progress)?, None)),
+    }
+}
+
+/// Called between two steps of a search, where `state()` is everything the rest of the
+/// run depends on: writes the checkpoint when it is due, and after a stop request
+/// (SIGTERM, SIGINT) ends the run with [`RunError::Stopped`], its checkpoint written
+/// first when checkpoints are on.
+pub fn safe_point<S: Serialize>(
+    ck: &mut Checkpointer,
+    record: &Path,
+    state: impl FnOnce() -> S,
+) -> Result<(), RunError> {
+    let stop = stop_signal();
+    if ck.due() {
+        ck.save(&state())?;
+    }
+    match stop {
+        Some(signal) => Err(RunError::Stopped {
+            signal,
+            record: record.to_path_buf(),
+            checkpoint: ck.enabled().then(|| ck.path().to_path_buf()),
+        }),
+        None => Ok(()),
+    }
+}
