@@ -68,6 +68,15 @@ pub fn stop_signal() -> Option<i32> {
     (s != 0).then_some(s)
 }
 
+/// `SIGINT` or `SIGTERM` (the signals a run stops on), else `signal N`.
+pub fn signal_name(signal: i32) -> String {
+    match signal {
+        2 => "SIGINT".into(),
+        15 => "SIGTERM".into(),
+        n => format!("signal {n}"),
+    }
+}
+
 /// This build's identity as checkpoints state it.
 pub fn build_id() -> String {
     format!(

@@ -499,7 +499,16 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
     };
     let bar = mctspo::progress::RunBar::new(steps, a.quiet);
-    let summary = mctspo::algos::run(&spec, &bar)?;
+    stop_on_signals(None)?;
+    let summary = match mctspo::algos::run(&spec, &bar) {
+        Ok(summary) => summary,
+        Err(e @ mctspo::algos::RunError::Stopped { signal, .. }) => {
+            bar.finish();
+            eprintln!("run: {e}");
+            return Ok(ExitCode::from(128 + signal.clamp(1, 127) as u8));
+        }
+        Err(e) => return Err(e.into()),
+    };
     bar.finish();
     emit(&format!(
         "env_steps={} real_env_steps={} episodes={} best_return={} wall_s={:.3} record={}",
@@ -587,11 +596,31 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
     let jobs = a.jobs.unwrap_or_else(default_threads);
     let held = if a.only.is_some() { sweep::HeldRuns::Wait } else { sweep::HeldRuns::Skip };
     let state = std::sync::Arc::new(sweep::SweepState::default());
-    stop_on_signals(state.clone())?;
+    stop_on_signals(Some(state.clone()))?;
     let bar =
         mctspo::progress::SweepBar::new(!std::io::IsTerminal::is_terminal(&std::io::stderr()));
     let summary = sweep::execute(&runs, jobs, held, &state, &bar)?;
     bar.finish();
+    if let Some(signal) = mctspo::checkpoint::stop_signal() {
+        let finished = summary.ran - summary.stopped.len();
+        let rerun = if summary.stopped.is_empty() {
+            "none".to_string()
+        } else {
+            let indices: Vec<&str> =
+                summary.stopped.iter().map(|l| l.split(' ').next().unwrap_or("?")).collect();
+            indices.join(",")
+        };
+        let how = if a.checkpoint_every > 0.0 && !summary.stopped.is_empty() {
+            " (from their checkpoints)"
+        } else {
+            ""
+        };
+        eprintln!(
+            "sweep: stopped by {}: {finished} run(s) finished; in flight, rerun on resume: {rerun}{how}",
+            mctspo::checkpoint::signal_name(signal)
+        );
+        return Ok(ExitCode::from(128 + signal.clamp(1, 127) as u8));
+    }
     emit(&format!(
         // Keys scripts read keep their places; new ones go at the end.
         "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0} held_elsewhere={} failed_before={}",
@@ -616,32 +645,45 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
     }
 }
 
-/// On SIGINT or SIGTERM a sweep starts no more runs: it says how far it got and which
-/// runs a resume will run again (their records say `running`, with the curve so far),
-/// and exits with 128 + the signal's number.
-fn stop_on_signals(state: std::sync::Arc<mctspo::sweep::SweepState>) -> Result<()> {
+/// On the first SIGINT or SIGTERM every run of the process writes its checkpoint at its
+/// next safe point and stops ([`mctspo::checkpoint::request_stop`]); a sweep starts no
+/// more runs, says how far it got, and exits with 128 + the signal's number. A second
+/// signal exits at once: a sweep's runs in flight then rerun on resume from their last
+/// checkpoint (their records say `running`, with the curve so far).
+fn stop_on_signals(state: Option<std::sync::Arc<mctspo::sweep::SweepState>>) -> Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
         .context("cannot install the signal handlers")?;
     std::thread::spawn(move || {
-        if let Some(sig) = signals.forever().next() {
-            let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-            let finished = state.finished.load(std::sync::atomic::Ordering::Relaxed);
-            let in_flight = state.in_flight.lock().map(|v| v.clone()).unwrap_or_default();
-            let rerun = if in_flight.is_empty() {
-                "none".to_string()
-            } else {
-                let indices: Vec<&str> =
-                    in_flight.iter().map(|(l, _)| l.split(' ').next().unwrap_or("?")).collect();
-                indices.join(",")
-            };
-            // The runs in flight are given up: free them for the resume at once.
-            for (_, claim) in &in_flight {
-                let _ = std::fs::remove_file(claim);
+        let mut signals = signals.forever();
+        if let Some(sig) = signals.next() {
+            mctspo::checkpoint::request_stop(sig);
+        }
+        if let Some(sig) = signals.next() {
+            let name = mctspo::checkpoint::signal_name(sig);
+            match &state {
+                Some(state) => {
+                    let finished = state.finished.load(std::sync::atomic::Ordering::Relaxed);
+                    let in_flight = state.in_flight.lock().map(|v| v.clone()).unwrap_or_default();
+                    let rerun = if in_flight.is_empty() {
+                        "none".to_string()
+                    } else {
+                        let indices: Vec<&str> = in_flight
+                            .iter()
+                            .map(|(l, _)| l.split(' ').next().unwrap_or("?"))
+                            .collect();
+                        indices.join(",")
+                    };
+                    // The runs in flight are given up: free them for the resume at once.
+                    for (_, claim) in &in_flight {
+                        let _ = std::fs::remove_file(claim);
+                    }
+                    eprintln!(
+                        "sweep: stopped by {name} (twice): {finished} run(s) finished; in flight, rerun on resume: {rerun}"
+                    );
+                }
+                None => eprintln!("run: stopped by {name} (twice), without a checkpoint"),
             }
-            eprintln!(
-                "sweep: stopped by {name}: {finished} run(s) finished; in flight, rerun on resume: {rerun}"
-            );
             std::process::exit(128 + sig);
         }
     });

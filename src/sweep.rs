@@ -461,6 +461,9 @@ pub struct SweepSummary {
     /// Runs whose record was there but did not count, with the reason.
     pub reruns: Vec<String>,
     pub failed: Vec<String>,
+    /// Runs a stop request (SIGTERM, SIGINT) ended before their budget; they resume
+    /// from their checkpoints.
+    pub stopped: Vec<String>,
     pub env_steps: u64,
     pub wall_s: f64,
 }
@@ -547,6 +550,7 @@ pub fn execute(
     progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());
     let next = AtomicUsize::new(0);
     let failed = Mutex::new(Vec::new());
+    let stopped = Mutex::new(Vec::new());
     let held_elsewhere = Mutex::new(Vec::new());
     let done_meanwhile = AtomicUsize::new(0);
     let ran = AtomicUsize::new(0);
@@ -570,6 +574,9 @@ pub fn execute(
         for _ in 0..workers_left.load(Ordering::Acquire) {
             scope.spawn(|| {
                 loop {
+                    if crate::checkpoint::stop_requested() {
+                        break;
+                    }
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(run) = todo.get(i) else { break };
                     let claim = match claim_run(run, held) {
@@ -610,6 +617,17 @@ pub fn execute(
                                 s.wall_s
                             )
                         }
+                        Err(RunError::Stopped { .. }) => {
+                            stopped.lock().expect("no panics under the lock").push(run.list_line());
+                            heartbeat.release(&claim);
+                            drop(claim);
+                            state
+                                .in_flight
+                                .lock()
+                                .expect("no panics under the lock")
+                                .retain(|(l, _)| *l != run.list_line());
+                            break;
+                        }
                         Err(e) => {
                             let msg = format!("FAILED {}: {e}", run.list_line());
                             failed.lock().expect("no panics under the lock").push(msg.clone());
@@ -638,6 +656,7 @@ pub fn execute(
         failed_before,
         reruns,
         failed: failed.into_inner().expect("workers done"),
+        stopped: stopped.into_inner().expect("workers done"),
         env_steps: steps.into_inner(),
         wall_s: started.elapsed().as_secs_f64(),
     })
@@ -668,6 +687,9 @@ fn claim_run(run: &PlannedRun, held: HeldRuns) -> std::io::Result<Claimed> {
             }
             ClaimOutcome::HeldElsewhere { holder } => match held {
                 HeldRuns::Skip => return Ok(Claimed::Elsewhere(holder)),
+                HeldRuns::Wait if crate::checkpoint::stop_requested() => {
+                    return Ok(Claimed::Elsewhere(holder));
+                }
                 HeldRuns::Wait => std::thread::sleep(std::time::Duration::from_secs(1)),
             },
         }

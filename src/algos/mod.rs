@@ -55,7 +55,7 @@ pub enum RunError {
     Checkpoint(#[from] crate::checkpoint::CheckpointError),
     /// A stop was requested (SIGTERM, SIGINT): the run saved its checkpoint, when
     /// checkpoints are on, and its record says `running`.
-    #[error("{} stopped by signal {signal}; {}", record.display(), match checkpoint {
+    #[error("{} stopped by {}; {}", record.display(), crate::checkpoint::signal_name(*signal), match checkpoint {
         Some(c) => format!("checkpoint {} resumes it", c.display()),
         None => "checkpoints are off, a resume starts it from zero".to_string(),
     })]
