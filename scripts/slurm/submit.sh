@@ -5,7 +5,8 @@
 #
 # Usage: scripts/slurm/submit.sh SWEEP-ARGS... --out DIR
 #   SWEEP-ARGS are those of `mctspo sweep` (--preset, --envs, --algos, --trials, --scale,
-#   --param, --threads ...), without --only/--shard/--list/--dry-run.
+#   --param, --threads, --count, --checkpoint-every ...), passed on to every task, without
+#   --only/--shard/--list/--dry-run/--estimate (run --estimate on the submit host).
 #   Example: scripts/slurm/submit.sh --preset table1 --out /shared/mctspo/table1
 #
 # Environment:
@@ -42,6 +43,8 @@ while [ $# -gt 0 ]; do
     --threads=*) threads=${1#--threads=}; args+=("$1"); shift ;;
     --only | --only=* | --shard | --shard=* | --list | --dry-run)
       die "$1: submit.sh chooses the runs itself (one array task per run)" ;;
+    --estimate)
+      die "--estimate: run 'mctspo sweep ... --estimate' on this host; submit.sh submits real runs" ;;
     *) args+=("$1"); shift ;;
   esac
 done
