@@ -44,9 +44,15 @@ fn elites_come_through_unchanged_and_slots_follow_the_rule() {
     let mut generations: Vec<(Vec<Vec<Mutation>>, Vec<f64>)> = Vec::new();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     pool.install(|| {
-        evolve_observed(&rs.env, &cfg, 5, &mut recorder, &mut |c, f| {
-            generations.push((c.to_vec(), f.to_vec()))
-        })
+        evolve_observed(
+            &rs.env,
+            &cfg,
+            5,
+            &mut recorder,
+            &mut |c, f| generations.push((c.to_vec(), f.to_vec())),
+            None,
+            None,
+        )
     })
     .unwrap();
     assert_eq!(generations.len(), 6);

@@ -6,6 +6,7 @@
 
 mod support;
 
+mod checkpoints;
 mod classic_envs;
 mod cli;
 mod deep_ga;

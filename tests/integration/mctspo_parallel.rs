@@ -103,6 +103,8 @@ fn the_leaves_in_flight_are_distinct_nodes() {
         100,
         &mut scratch,
         &mut on_leaf,
+        None,
+        &mut |_, _, _| Ok(()),
     )
     .unwrap();
     assert_eq!(evaluated as usize, tree.len());

@@ -124,6 +124,7 @@ fn an_empty_buffer_is_refilled_with_one_counted_episode() {
         trial: 0,
         threads: 1,
         out: dir.path().to_path_buf(),
+        checkpoint_every: None,
     };
     let info = mctspo::algos::mctspo::runner::run_info(&spec);
     let mut recorder =

@@ -188,6 +188,7 @@ fn spec(env: &str, out: &Path, model: Option<PathBuf>) -> mctspo::algos::RunSpec
         trial: 0,
         threads: 1,
         out: out.to_path_buf(),
+        checkpoint_every: None,
     }
 }
 

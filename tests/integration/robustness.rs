@@ -2,7 +2,8 @@
 //! concurrent sweeps into one directory never run a run twice and end with the files of
 //! an uninterrupted sweep; a damaged run is rerun on resume; a closed pipe ends quietly;
 //! sizes that cannot fit and malformed values are refused before anything is written;
-//! SIGTERM stops a sweep with one line and leaves records that show their progress.
+//! SIGTERM stops a sweep with one line and leaves records that show their progress, and
+//! checkpoints the runs in flight.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -418,6 +419,8 @@ fn sigterm_stops_a_sweep_with_one_line_and_progress_in_its_records() {
     assert!(r.env_steps > 0 && r.env_steps < r.budget);
     let csv = std::fs::read_to_string(json.with_extension("csv")).unwrap();
     assert!(csv.lines().count() > 1, "the curve so far is in the file");
+    assert!(line.ends_with("(from their checkpoints)"), "{line}");
+    assert!(json.with_extension("ckpt").exists(), "the run in flight wrote its checkpoint");
 }
 
 #[test]

@@ -29,6 +29,7 @@ pub fn run_spec(
         trial: seed,
         threads,
         out: out.to_path_buf(),
+        checkpoint_every: None,
     }
 }
 
