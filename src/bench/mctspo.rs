@@ -8,8 +8,11 @@
 //!   50,000 iterations of the real search code driven by a synthetic evaluator, divided
 //!   by the node count (the parameter cache excluded).
 //! - `steps_per_s`: env steps per second of the measured phase.
+//! - `checkpoint_*`: the checkpoint of a tree of 100,000 synthetic iterations (about
+//!   1e5 nodes) with the measured run's recorder and evaluation state: its size, the
+//!   time to encode and write it atomically (fsync included), and to read it back.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -18,15 +21,17 @@ use super::BenchError;
 use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::mctspo::node_worker::NodeWorker;
 use crate::algos::mctspo::policy_evaluator::{
-    DEFAULT_CACHE_BYTES, EvaluationState, PolicyEvaluator,
+    DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
 };
+use crate::algos::mctspo::runner::MctspoCheckpoint;
 use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
 use crate::algos::settings::RawSettings;
 use crate::algos::{RunError, RunSpec};
 use crate::envs::EnvConfig;
 use crate::policy::MlpShape;
-use crate::record::{NoProgress, Recorder};
+use crate::checkpoint::{Checkpointer, build_id, decode};
+use crate::record::{NoProgress, Recorder, RecorderState};
 use crate::rollout::EpisodeRunner;
 
 /// Random values and seeds: drives the real tree code without policies or envs.
@@ -61,8 +66,8 @@ impl Evaluator for SyntheticEvaluator {
     }
 }
 
-/// Heap bytes per node after `iterations` synthetic iterations at k = alpha = 0.5.
-pub fn bytes_per_node(iterations: usize) -> (f64, usize) {
+/// The tree after `iterations` synthetic iterations at k = alpha = 0.5.
+fn synthetic_tree(iterations: usize) -> Tree {
     let mut tree = Tree::new(4, 0.0);
     let mut ev = SyntheticEvaluator::new(1);
     let mut scratch = SearchScratch::default();
@@ -71,7 +76,36 @@ pub fn bytes_per_node(iterations: usize) -> (f64, usize) {
         iterate(&mut tree, &params, &mut ev, &mut scratch)
             .expect("synthetic evaluation cannot fail");
     }
+    tree
+}
+
+/// Heap bytes per node after `iterations` synthetic iterations at k = alpha = 0.5.
+pub fn bytes_per_node(iterations: usize) -> (f64, usize) {
+    let tree = synthetic_tree(iterations);
     (tree.heap_bytes() as f64 / tree.len() as f64, tree.len())
+}
+
+/// Size, write and read seconds of a checkpoint with a tree of `iterations` synthetic
+/// iterations.
+fn checkpoint_cost(
+    recorder: RecorderState,
+    evaluation: EvaluationSnapshot,
+    iterations: usize,
+    dir: &std::path::Path,
+) -> Result<(usize, usize, f64, f64), BenchError> {
+    let tree = synthetic_tree(iterations);
+    let nodes = tree.len();
+    let state = MctspoCheckpoint::sequential(recorder, tree, evaluation, iterations as u64);
+    let hash = [0u8; 32];
+    let mut ck = Checkpointer::new(dir.join("bench.ckpt"), hash, Some(Duration::from_secs(1)));
+    ck.save(&state).map_err(|e| BenchError::Run(e.to_string()))?;
+    let t0 = Instant::now();
+    let bytes = std::fs::read(ck.path()).map_err(|e| BenchError::Run(e.to_string()))?;
+    let back: MctspoCheckpoint =
+        decode(&bytes, &build_id(), &hash).map_err(|e| BenchError::Run(e.to_string()))?;
+    let read_s = t0.elapsed().as_secs_f64();
+    drop(back);
+    Ok((nodes, ck.last_bytes, ck.last_write_s, read_s))
 }
 
 pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
@@ -125,17 +159,24 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         + (ev.worker.times.safe_mutation - t_safe).as_secs_f64();
     let steps = ev.state.recorder().env_steps() - steps0;
     let nodes = tree.len();
+    let (rec_state, evaluation) = (ev.state.recorder().state(), ev.state.snapshot());
     drop(ev);
     drop(recorder);
+    let cost = checkpoint_cost(rec_state, evaluation, 100_000, &out);
     let _ = std::fs::remove_dir_all(&out);
+    let (ck_nodes, ck_bytes, ck_write_s, ck_read_s) = cost?;
     let (bpn, synthetic_nodes) = bytes_per_node(50_000);
     Ok(format!(
-        "bench=mctspo env={} overhead_share={:.4} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={}",
+        "bench=mctspo env={} overhead_share={:.4} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={} checkpoint_nodes={} checkpoint_bytes={} checkpoint_write_s={:.4} checkpoint_read_s={:.4}",
         config.label(),
         (1.0 - inside / wall).max(0.0),
         bpn,
         steps as f64 / wall,
         nodes,
-        synthetic_nodes
+        synthetic_nodes,
+        ck_nodes,
+        ck_bytes,
+        ck_write_s,
+        ck_read_s
     ))
 }

@@ -42,6 +42,18 @@ pub struct MctspoCheckpoint {
     window: Option<WindowPosition>,
 }
 
+impl MctspoCheckpoint {
+    /// A checkpoint of a sequential search (`bench` measures what one costs).
+    pub fn sequential(
+        recorder: RecorderState,
+        tree: Tree,
+        evaluation: EvaluationSnapshot,
+        iterations: u64,
+    ) -> Self {
+        MctspoCheckpoint { recorder, tree, evaluation, iterations, window: None }
+    }
+}
+
 impl Resumable for MctspoCheckpoint {
     fn recorder(&self) -> &RecorderState {
         &self.recorder
@@ -119,12 +131,13 @@ pub fn run_mctspo_mode(
             let mut scratch = SearchScratch::default();
             let mut ev = PolicyEvaluator::new(state, NodeWorker::from_runner(runner, &shape));
             loop {
-                safe_point(&mut ck, &json_path, || MctspoCheckpoint {
-                    recorder: ev.state.recorder().state(),
-                    tree: tree.clone(),
-                    evaluation: ev.state.snapshot(),
-                    iterations,
-                    window: None,
+                safe_point(&mut ck, &json_path, || {
+                    MctspoCheckpoint::sequential(
+                        ev.state.recorder().state(),
+                        tree.clone(),
+                        ev.state.snapshot(),
+                        iterations,
+                    )
                 })?;
                 match iterate(&mut tree, &params, &mut ev, &mut scratch)? {
                     Iteration::Expanded { .. } => {
