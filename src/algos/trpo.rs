@@ -406,19 +406,25 @@ pub fn params_bytes(params: &[f32]) -> Vec<u8> {
     params.iter().flat_map(|v| v.to_le_bytes()).collect()
 }
 
+/// Where a run writes: the output directory, and its checkpoint file.
+pub struct RunOutput<'a> {
+    pub dir: &'a Path,
+    pub checkpoints: &'a mut Checkpointer,
+}
+
 /// Runs TRPO on the envs `make_env` builds until `info.budget` env steps are counted,
-/// writing the curve, the record and the best policy's side file under `out`. `extra`
-/// adds keys to the record.
+/// writing the curve, the record and the best policy's side file under `output.dir`.
+/// `extra` adds keys to the record.
 pub fn run_with_env(
     make_env: EnvFactory,
     horizon: usize,
     cfg: &TrpoConfig,
     info: RunInfo,
-    out: &Path,
+    output: RunOutput<'_>,
     progress: &dyn Progress,
     mut extra: Map<String, Value>,
-    ck: &mut Checkpointer,
 ) -> Result<TrpoRun, RunError> {
+    let RunOutput { dir: out, checkpoints: ck } = output;
     let location = info.location();
     let file = location.file_name(".params.bin");
     let params_path = location.params_path(out);
@@ -473,8 +479,8 @@ pub fn run(
         extra.insert("env_model".into(), json!(m.display().to_string()));
     }
     let mut ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
-    Ok(run_with_env(&make_env, env.horizon(), cfg, info, &spec.out, progress, extra, &mut ck)?
-        .summary)
+    let output = RunOutput { dir: &spec.out, checkpoints: &mut ck };
+    Ok(run_with_env(&make_env, env.horizon(), cfg, info, output, progress, extra)?.summary)
 }
 
 /// `mctspo replay` of a TRPO record on the envs `make_env` builds: the side file the

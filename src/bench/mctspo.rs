@@ -28,9 +28,9 @@ use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScr
 use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
 use crate::algos::settings::RawSettings;
 use crate::algos::{RunError, RunSpec};
+use crate::checkpoint::{Checkpointer, build_id, decode};
 use crate::envs::EnvConfig;
 use crate::policy::MlpShape;
-use crate::checkpoint::{Checkpointer, build_id, decode};
 use crate::record::{NoProgress, Recorder, RecorderState};
 use crate::rollout::EpisodeRunner;
 

@@ -7,7 +7,7 @@ use crate::support::trpo_support;
 use std::fs;
 use std::path::Path;
 
-use mctspo::algos::trpo::{self, EnvFactory, TrpoRun, run_with_env};
+use mctspo::algos::trpo::{self, EnvFactory, RunOutput, TrpoRun, run_with_env};
 use mctspo::envs::{Env, EnvError};
 use mctspo::record::NoProgress;
 use serde_json::{Map, Value};
@@ -28,10 +28,9 @@ fn run(
             HORIZON,
             &cfg,
             run_info(budget, seed, threads),
-            dir,
+            RunOutput { dir, checkpoints: &mut no_checkpoints(dir) },
             &NoProgress,
             Map::new(),
-            &mut no_checkpoints(dir),
         )
         .unwrap()
     })
@@ -196,10 +195,9 @@ fn a_failing_env_is_an_error_not_a_panic() {
                 10,
                 &cfg,
                 run_info(1000, 0, 2),
-                dir.path(),
+                RunOutput { dir: dir.path(), checkpoints: &mut no_checkpoints(dir.path()) },
                 &NoProgress,
                 Map::new(),
-                &mut no_checkpoints(dir.path()),
             )
         })
         .unwrap_err();
