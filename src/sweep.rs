@@ -606,32 +606,23 @@ pub fn execute(
                         .push((run.list_line(), claim.path().to_path_buf()));
                     ran.fetch_add(1, Ordering::Relaxed);
                     let rp = RunProgress { sweep: progress, last: AtomicU64::new(0) };
+                    // `None`: a stop request ended the run (it resumes from its checkpoint).
                     let line = match crate::algos::run(&run.spec, &rp) {
                         Ok(s) => {
                             steps.fetch_add(s.env_steps, Ordering::Relaxed);
-                            format!(
+                            Some(format!(
                                 "done {} best_return={} env_steps={} wall_s={:.1}",
                                 run.list_line(),
                                 s.best_return,
                                 s.env_steps,
                                 s.wall_s
-                            )
+                            ))
                         }
-                        Err(RunError::Stopped { .. }) => {
-                            stopped.lock().expect("no panics under the lock").push(run.list_line());
-                            heartbeat.release(&claim);
-                            drop(claim);
-                            state
-                                .in_flight
-                                .lock()
-                                .expect("no panics under the lock")
-                                .retain(|(l, _)| *l != run.list_line());
-                            break;
-                        }
+                        Err(RunError::Stopped { .. }) => None,
                         Err(e) => {
                             let msg = format!("FAILED {}: {e}", run.list_line());
                             failed.lock().expect("no panics under the lock").push(msg.clone());
-                            msg
+                            Some(msg)
                         }
                     };
                     heartbeat.release(&claim);
@@ -641,6 +632,10 @@ pub fn execute(
                         .lock()
                         .expect("no panics under the lock")
                         .retain(|(l, _)| *l != run.list_line());
+                    let Some(line) = line else {
+                        stopped.lock().expect("no panics under the lock").push(run.list_line());
+                        break;
+                    };
                     state.finished.fetch_add(1, Ordering::Relaxed);
                     progress.run_finished(&line);
                 }
