@@ -201,9 +201,11 @@ impl Checkpointer {
         }
     }
 
-    /// Deletes the checkpoint (the run is complete).
+    /// Deletes the checkpoint (the run is complete), and the temporary file a write
+    /// killed midway may have left.
     pub fn remove(&self) {
         let _ = std::fs::remove_file(&self.path);
+        let _ = std::fs::remove_file(crate::atomic_write::tmp_path(&self.path));
     }
 }
 

@@ -201,7 +201,11 @@ impl PlannedRun {
             Err(e) => return ResumeState::Rerun(format!("unreadable record ({e})")),
         };
         match record.status {
-            Status::Running => return ResumeState::Rerun("interrupted (status running)".into()),
+            Status::Running => {
+                let ckpt = self.spec.location().checkpoint_path(&self.spec.out);
+                let how = if ckpt.exists() { ", with a checkpoint" } else { "" };
+                return ResumeState::Rerun(format!("interrupted (status running{how})"));
+            }
             Status::Failed if self.retry_failed => {
                 return ResumeState::Rerun("failed before".into());
             }

@@ -184,7 +184,7 @@ fn deep_ga_on_mujoco_killed_three_times_resumes_to_the_same_bytes() {
         "--population",
         "50",
         "--steps",
-        "1e6",
+        "2e7",
         "--threads",
         "2",
     ]);
