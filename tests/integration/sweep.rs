@@ -88,6 +88,11 @@ fn results_without_wall(dir: &Path) -> Vec<(String, String)> {
                 }
                 continue;
             }
+            // A claim is no result: a sweep killed between a run's complete record and
+            // the claim's release leaves one, which no later sweep needs.
+            if name.ends_with(".claim") {
+                continue;
+            }
             let text = std::fs::read_to_string(&p).unwrap();
             let cleaned = if name.ends_with(".csv") {
                 text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
