@@ -32,9 +32,6 @@ use crate::record::{Progress, RecordError, write_atomic};
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
 pub const FORMAT: u32 = 1;
-/// `--checkpoint-every`'s default, in seconds.
-pub const DEFAULT_EVERY_S: f64 = 60.0;
-
 /// `--checkpoint-every S`: seconds (fractions allowed) from 0 (off) to 1e9.
 pub fn parse_every(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
@@ -127,7 +124,6 @@ pub struct Checkpointer {
     /// Bytes and seconds of the last write (for `bench` and the record).
     pub last_bytes: usize,
     pub last_write_s: f64,
-    pub writes: u64,
 }
 
 impl Checkpointer {
@@ -141,7 +137,6 @@ impl Checkpointer {
             last: Instant::now(),
             last_bytes: 0,
             last_write_s: 0.0,
-            writes: 0,
         }
     }
 
@@ -170,7 +165,6 @@ impl Checkpointer {
         self.last = Instant::now();
         self.last_bytes = bytes.len();
         self.last_write_s = t0.elapsed().as_secs_f64();
-        self.writes += 1;
         Ok(())
     }
 

@@ -220,11 +220,6 @@ impl<'p> Recorder<'p> {
         }
     }
 
-    /// Rewrites the `running` files with the curve so far (a run about to stop).
-    pub fn write_running(&mut self) {
-        self.refresh();
-    }
-
     /// Starts the search clock (`wall_s` covers the search loop only). Called by the
     /// algorithm right before its first env step; otherwise the first episode starts it.
     pub fn mark_search_start(&mut self) {
