@@ -20,6 +20,7 @@
 
 use serde::Serialize;
 
+use crate::policy::simd::wide_fn;
 use crate::policy::{
     Jvp, JvpTangents, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched,
     mutate_into,
@@ -182,22 +183,24 @@ pub fn curvature_from_tangents(jd: &[f32], dir: &[f32], steps: usize) -> f64 {
     2.0 * sum_of_squares(jd) / steps as f64 + DAMPING * sum_of_squares(dir)
 }
 
-/// `sum x^2` in f64, in eight interleaved partial sums added in a fixed order (one
-/// serial chain over 14k parameters would cost more than the JVP's products).
-pub fn sum_of_squares(xs: &[f32]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let chunks = xs.chunks_exact(8);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for k in 0..8 {
-            let x = f64::from(c[k]);
-            acc[k] += x * x;
+wide_fn! {
+    /// `sum x^2` in f64, in eight interleaved partial sums added in a fixed order (one
+    /// serial chain over 14k parameters would cost more than the JVP's products).
+    pub fn sum_of_squares(xs: &[f32]) -> f64 {
+        let mut acc = [0.0f64; 8];
+        let chunks = xs.chunks_exact(8);
+        let tail = chunks.remainder();
+        for c in chunks {
+            for k in 0..8 {
+                let x = f64::from(c[k]);
+                acc[k] += x * x;
+            }
         }
+        for (k, &x) in tail.iter().enumerate() {
+            acc[k] += f64::from(x) * f64::from(x);
+        }
+        ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
     }
-    for (k, &x) in tail.iter().enumerate() {
-        acc[k] += f64::from(x) * f64::from(x);
-    }
-    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 
 /// `v = sqrt(2 Dmax / (dT U d + 1e-8))`, 1 if NaN.

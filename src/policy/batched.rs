@@ -13,6 +13,7 @@ use super::MlpShape;
 use super::activation::OUTPUT_ACTIVATION;
 use super::error::{PolicyError, check_len};
 use super::forward::dense_row;
+use super::simd::wide_fn;
 use super::workspace::{Workspace, ensure};
 
 /// Below this, nalgebra's gemm would not call sgemm.
@@ -33,7 +34,9 @@ pub(crate) fn matmul_acc(
     yt.gemm(1.0, &wt, &xt, 1.0);
 }
 
-/// `Y = X·W + 1 b^T` (no activation) for `rows` rows.
+/// `Y = X·W + 1 b^T` (no activation) for `rows` rows. Inlined, so that its row loop and
+/// bias copies run at the width of a [`wide_fn!`] caller.
+#[inline]
 pub(crate) fn dense_batch(x: &[f32], rows: usize, w: &[f32], b: &[f32], y: &mut [f32]) {
     let fan_out = b.len();
     let fan_in = w.len() / fan_out;
@@ -49,35 +52,38 @@ pub(crate) fn dense_batch(x: &[f32], rows: usize, w: &[f32], b: &[f32], y: &mut 
     matmul_acc(x, rows, fan_in, w, fan_out, y);
 }
 
-/// Forward pass over `rows` observations (row-major in `obs`) into `out` (`rows x act`),
-/// no length checks. Returns nothing; `ws.batch` holds the hidden activations afterwards.
-pub(crate) fn forward_batched_unchecked(
-    shape: &MlpShape,
-    params: &[f32],
-    obs: &[f32],
-    rows: usize,
-    out: &mut [f32],
-    ws: &mut Workspace,
-) {
-    let width = shape.max_width() * rows;
-    let [a, b] = &mut ws.batch;
-    ensure(a, width);
-    ensure(b, width);
-    let last = shape.num_layers() - 1;
-    let (mut cur, mut next) = (a, b);
-    for (l, layer) in shape.layers().iter().enumerate() {
-        let input: &[f32] = if l == 0 { obs } else { &cur[..rows * layer.fan_in] };
-        let w = &params[layer.weights()];
-        let bias = &params[layer.biases()];
-        if l == last {
-            let y = &mut out[..rows * layer.fan_out];
-            dense_batch(input, rows, w, bias, y);
-            OUTPUT_ACTIVATION.apply(y);
-        } else {
-            let y = &mut next[..rows * layer.fan_out];
-            dense_batch(input, rows, w, bias, y);
-            shape.hidden().apply(y);
-            std::mem::swap(&mut cur, &mut next);
+wide_fn! {
+    /// Forward pass over `rows` observations (row-major in `obs`) into `out`
+    /// (`rows x act`), no length checks; `ws.batch` holds the hidden activations
+    /// afterwards. Activations and bias rows run at the CPU's widest SIMD width.
+    pub(crate) fn forward_batched_unchecked(
+        shape: &MlpShape,
+        params: &[f32],
+        obs: &[f32],
+        rows: usize,
+        out: &mut [f32],
+        ws: &mut Workspace,
+    ) {
+        let width = shape.max_width() * rows;
+        let [a, b] = &mut ws.batch;
+        ensure(a, width);
+        ensure(b, width);
+        let last = shape.num_layers() - 1;
+        let (mut cur, mut next) = (a, b);
+        for (l, layer) in shape.layers().iter().enumerate() {
+            let input: &[f32] = if l == 0 { obs } else { &cur[..rows * layer.fan_in] };
+            let w = &params[layer.weights()];
+            let bias = &params[layer.biases()];
+            if l == last {
+                let y = &mut out[..rows * layer.fan_out];
+                dense_batch(input, rows, w, bias, y);
+                OUTPUT_ACTIVATION.apply(y);
+            } else {
+                let y = &mut next[..rows * layer.fan_out];
+                dense_batch(input, rows, w, bias, y);
+                shape.hidden().apply(y);
+                std::mem::swap(&mut cur, &mut next);
+            }
         }
     }
 }

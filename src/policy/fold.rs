@@ -13,6 +13,7 @@ use super::MlpShape;
 use super::error::{PolicyError, check_len};
 use super::init::glorot_init;
 use super::noise::direction;
+use super::simd::wide_fn;
 
 /// One step of a seed chain. For the first element, `seed` picks the initialisation and
 /// `magnitude` is ignored; afterwards `seed` picks the direction and `magnitude` scales it
@@ -66,17 +67,24 @@ pub fn mutate_into(
 ) -> Result<(), PolicyError> {
     check_len("parent parameter vector", parent.len(), shape.num_params())?;
     check_len("child parameter vector", child.len(), shape.num_params())?;
-    let d = direction(parent.len(), m.seed);
-    for ((c, &p), &di) in child.iter_mut().zip(parent).zip(d) {
-        *c = p + m.magnitude * di;
-    }
+    add_scaled_into(child, parent, m.magnitude, direction(parent.len(), m.seed));
     Ok(())
 }
 
-/// The fold's arithmetic: `theta[i] = theta[i] + s * d[i]`.
-#[inline]
-fn add_scaled(theta: &mut [f32], s: f32, d: &[f32]) {
-    for (t, &di) in theta.iter_mut().zip(d) {
-        *t += s * di;
+wide_fn! {
+    /// The fold's arithmetic: `theta[i] = theta[i] + s * d[i]`.
+    fn add_scaled(theta: &mut [f32], s: f32, d: &[f32]) {
+        for (t, &di) in theta.iter_mut().zip(d) {
+            *t += s * di;
+        }
+    }
+}
+
+wide_fn! {
+    /// The same arithmetic into another vector: `child[i] = parent[i] + s * d[i]`.
+    fn add_scaled_into(child: &mut [f32], parent: &[f32], s: f32, d: &[f32]) {
+        for ((c, &p), &di) in child.iter_mut().zip(parent).zip(d) {
+            *c = p + s * di;
+        }
     }
 }

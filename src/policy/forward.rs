@@ -3,27 +3,24 @@
 //! Each layer is `y = f(x·W + b)` with `W` row-major `(fan_in, fan_out)`. The kernel keeps
 //! a block of 32 outputs in registers and streams the matching slice of each weight row
 //! through it (`acc += x_i * W[i][j0..j0+32]`), so the accumulators never go to memory and
-//! the compiler's baseline SIMD (SSE2 on x86-64, NEON on aarch64) covers the block. No
-//! `target-cpu` flag and no unsafe code are needed. The summation order is fixed (bias,
-//! then inputs in order), so the result does not depend on the machine.
+//! SIMD covers the block: the pass is a [`super::simd::wide_fn!`], run at the widest width
+//! the CPU has (AVX-512, AVX2, else the baseline SSE2 or NEON). No `target-cpu` flag and
+//! no unsafe code are needed. The summation order is fixed (bias, then inputs in order),
+//! so the result depends neither on the machine nor on the width.
 
 use super::MlpShape;
 use super::activation::OUTPUT_ACTIVATION;
 use super::error::{PolicyError, check_len};
+use super::simd::wide_fn;
 use super::workspace::{Workspace, ensure};
 
 /// Outputs kept in registers per block.
 const BLOCK: usize = 32;
 
-/// The name of the single-step kernel, for run records (`forward_kernel`).
-pub fn single_step_kernel() -> &'static str {
-    if cfg!(target_arch = "x86_64") {
-        if cfg!(target_feature = "avx2") { "blocked32-avx2" } else { "blocked32-sse2" }
-    } else if cfg!(target_arch = "aarch64") {
-        "blocked32-neon"
-    } else {
-        "blocked32-scalar"
-    }
+/// The name of the single-step kernel, for run records (`forward_kernel`): the blocked
+/// kernel and the vector width it runs at (the bits are the same at every width).
+pub fn single_step_kernel() -> String {
+    format!("blocked32-{}", super::simd::width_name())
 }
 
 /// What the batched passes run: matrixmultiply's sgemm (through nalgebra), whose kernel
@@ -76,7 +73,7 @@ fn block<const B: usize>(
 }
 
 /// `y = x·W + b` for one row (no activation).
-#[inline]
+#[inline(always)]
 pub(crate) fn dense_row(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
     let fan_out = b.len();
     debug_assert_eq!(w.len(), x.len() * fan_out);
@@ -95,32 +92,35 @@ pub(crate) fn dense_row(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
     }
 }
 
-/// Forward pass for one observation into `out` (length `act_dim`), no length checks.
-pub(crate) fn forward_unchecked(
-    shape: &MlpShape,
-    params: &[f32],
-    obs: &[f32],
-    out: &mut [f32],
-    ws: &mut Workspace,
-) {
-    let width = shape.max_width();
-    let [a, b] = &mut ws.single;
-    ensure(a, width);
-    ensure(b, width);
-    let last = shape.num_layers() - 1;
-    let (mut cur, mut next) = (a, b);
-    for (l, layer) in shape.layers().iter().enumerate() {
-        let input: &[f32] = if l == 0 { obs } else { &cur[..layer.fan_in] };
-        let w = &params[layer.weights()];
-        let bias = &params[layer.biases()];
-        if l == last {
-            dense_row(input, w, bias, out);
-            OUTPUT_ACTIVATION.apply(out);
-        } else {
-            let y = &mut next[..layer.fan_out];
-            dense_row(input, w, bias, y);
-            shape.hidden().apply(y);
-            std::mem::swap(&mut cur, &mut next);
+wide_fn! {
+    /// Forward pass for one observation into `out` (length `act_dim`), no length checks,
+    /// at the CPU's widest SIMD width.
+    pub(crate) fn forward_unchecked(
+        shape: &MlpShape,
+        params: &[f32],
+        obs: &[f32],
+        out: &mut [f32],
+        ws: &mut Workspace,
+    ) {
+        let width = shape.max_width();
+        let [a, b] = &mut ws.single;
+        ensure(a, width);
+        ensure(b, width);
+        let last = shape.num_layers() - 1;
+        let (mut cur, mut next) = (a, b);
+        for (l, layer) in shape.layers().iter().enumerate() {
+            let input: &[f32] = if l == 0 { obs } else { &cur[..layer.fan_in] };
+            let w = &params[layer.weights()];
+            let bias = &params[layer.biases()];
+            if l == last {
+                dense_row(input, w, bias, out);
+                OUTPUT_ACTIVATION.apply(out);
+            } else {
+                let y = &mut next[..layer.fan_out];
+                dense_row(input, w, bias, y);
+                shape.hidden().apply(y);
+                std::mem::swap(&mut cur, &mut next);
+            }
         }
     }
 }

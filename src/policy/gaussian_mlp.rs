@@ -26,6 +26,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use super::batched::{dense_batch, forward_batched_unchecked};
+use super::simd::wide_fn;
 use super::{Activation, MlpShape, Workspace};
 use crate::rollout::Actor;
 
@@ -162,14 +163,27 @@ impl GaussianMlp {
     /// `rows x out_l` output of layer l (the last is the mean). The same products and
     /// tanh as [`crate::policy::forward_batched`], so the mean is bit-identical to it.
     pub fn forward_rows(&self, p: &[f32], obs: &[f32], rows: usize, acts: &mut [Vec<f32>]) {
-        for l in 0..self.n_layers() {
-            let (nin, nout) = self.layer_dims(l);
+        forward_rows_wide(self, p, obs, rows, acts);
+    }
+}
+
+wide_fn! {
+    /// [`GaussianMlp::forward_rows`], at the CPU's widest SIMD width.
+    fn forward_rows_wide(
+        net: &GaussianMlp,
+        p: &[f32],
+        obs: &[f32],
+        rows: usize,
+        acts: &mut [Vec<f32>],
+    ) {
+        for l in 0..net.n_layers() {
+            let (nin, nout) = net.layer_dims(l);
             let (done, rest) = acts.split_at_mut(l);
             let input: &[f32] =
                 if l == 0 { &obs[..rows * nin] } else { &done[l - 1][..rows * nin] };
             let y = &mut rest[0];
             y.resize(rows * nout, 0.0);
-            dense_batch(input, rows, self.weights(p, l), self.bias(p, l), y);
+            dense_batch(input, rows, net.weights(p, l), net.bias(p, l), y);
             Activation::Tanh.apply(y);
         }
     }

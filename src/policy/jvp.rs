@@ -17,6 +17,7 @@ use super::MlpShape;
 use super::activation::OUTPUT_ACTIVATION;
 use super::batched::{dense_batch, matmul_acc};
 use super::error::{PolicyError, check_len};
+use super::simd::wide_fn;
 use super::workspace::ensure;
 
 /// The primal cache and tangent scratch of a batched JVP. Reusable across calls and
@@ -60,22 +61,7 @@ impl Jvp {
             total += rows * layer.fan_out;
         }
         ensure(&mut self.acts, total);
-        let last = shape.num_layers() - 1;
-        for (l, layer) in shape.layers().iter().enumerate() {
-            let (before, after) = self.acts.split_at_mut(self.offsets[l]);
-            let input: &[f32] = if l == 0 {
-                obs
-            } else {
-                &before[self.offsets[l - 1]..self.offsets[l - 1] + rows * layer.fan_in]
-            };
-            let y = &mut after[..rows * layer.fan_out];
-            dense_batch(input, rows, &params[layer.weights()], &params[layer.biases()], y);
-            if l == last {
-                OUTPUT_ACTIVATION.apply(y);
-            } else {
-                shape.hidden().apply(y);
-            }
-        }
+        primal_pass(shape, params, obs, rows, &mut self.acts, &self.offsets);
         self.rows = rows;
         self.act_dim = shape.act_dim();
         self.prepared_params = params.len();
@@ -150,6 +136,55 @@ impl Jvp {
         let [t0, t1] = &mut tangents.0;
         ensure(t0, width);
         ensure(t1, width);
+        tangent_pass(shape, params, obs, rows, &self.acts, &self.offsets, dirs, jd, t0, t1);
+        Ok(())
+    }
+}
+
+wide_fn! {
+    /// [`Jvp::prepare`]'s layer loop: every layer's output into `acts` at `offsets`.
+    fn primal_pass(
+        shape: &MlpShape,
+        params: &[f32],
+        obs: &[f32],
+        rows: usize,
+        acts: &mut [f32],
+        offsets: &[usize],
+    ) {
+        let last = shape.num_layers() - 1;
+        for (l, layer) in shape.layers().iter().enumerate() {
+            let (before, after) = acts.split_at_mut(offsets[l]);
+            let input: &[f32] = if l == 0 {
+                obs
+            } else {
+                &before[offsets[l - 1]..offsets[l - 1] + rows * layer.fan_in]
+            };
+            let y = &mut after[..rows * layer.fan_out];
+            dense_batch(input, rows, &params[layer.weights()], &params[layer.biases()], y);
+            if l == last {
+                OUTPUT_ACTIVATION.apply(y);
+            } else {
+                shape.hidden().apply(y);
+            }
+        }
+    }
+}
+
+wide_fn! {
+    /// [`Jvp::apply_many_shared`]'s layer loop over the prepared pass `acts`.
+    fn tangent_pass(
+        shape: &MlpShape,
+        params: &[f32],
+        obs: &[f32],
+        rows: usize,
+        acts: &[f32],
+        offsets: &[usize],
+        dirs: &[&[f32]],
+        jd: &mut [f32],
+        t0: &mut Vec<f32>,
+        t1: &mut Vec<f32>,
+    ) {
+        let k = dirs.len();
         let (mut cur, mut next) = (t0, t1);
         let last = shape.num_layers() - 1;
         for (l, layer) in shape.layers().iter().enumerate() {
@@ -157,9 +192,9 @@ impl Jvp {
             let a_in: &[f32] = if l == 0 {
                 obs
             } else {
-                &self.acts[self.offsets[l - 1]..self.offsets[l - 1] + rows * fi]
+                &acts[offsets[l - 1]..offsets[l - 1] + rows * fi]
             };
-            let a_out = &self.acts[self.offsets[l]..self.offsets[l] + rows * fo];
+            let a_out = &acts[offsets[l]..offsets[l] + rows * fo];
             let dz: &mut [f32] = if l == last { &mut *jd } else { &mut next[..k * rows * fo] };
             // dZ = A dW + 1 db^T, direction by direction ...
             for (dir, dzk) in dirs.iter().zip(dz.chunks_exact_mut(rows * fo)) {
@@ -177,11 +212,11 @@ impl Jvp {
                 std::mem::swap(&mut cur, &mut next);
             }
         }
-        Ok(())
     }
 }
 
 /// `y += x·w` over `rows` rows, by sgemm when every side is large enough, else row by row.
+#[inline]
 fn add_matmul(x: &[f32], rows: usize, fan_in: usize, w: &[f32], fan_out: usize, y: &mut [f32]) {
     if rows > 5 && fan_in > 5 && fan_out > 5 {
         matmul_acc(x, rows, fan_in, w, fan_out, y);

@@ -23,6 +23,7 @@ mod init;
 mod jvp;
 mod noise;
 mod shape;
+pub mod simd;
 mod workspace;
 
 pub use activation::{Activation, OUTPUT_ACTIVATION, tanh};

@@ -30,6 +30,7 @@ mod report_plot;
 mod report_stats;
 mod report_table;
 mod robustness;
+mod simd_width;
 mod sweep;
 mod sweep_estimate;
 mod sweep_gym_bodies;

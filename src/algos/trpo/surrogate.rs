@@ -24,6 +24,7 @@ use rayon::prelude::*;
 
 use crate::policy::batched::{Strided, dense_batch, gemm_into};
 use crate::policy::gaussian_mlp::{GaussianMlp, effective_log_std, log_std_is_live};
+use crate::policy::simd::wide_fn;
 use crate::policy::{MlpShape, Workspace, forward_batched};
 
 /// Steps per chunk (fixed, so sums never depend on the thread count).
@@ -157,14 +158,7 @@ impl SurrogateBatch {
                 }
             })
             .collect();
-        chunks.par_iter_mut().for_each(|c| {
-            net.forward_rows(&theta32, &c.obs, c.m, &mut c.acts);
-            let mu = c.acts[layers - 1].chunks_exact(ad);
-            for ((lp, a), m) in c.old_logp.iter_mut().zip(c.actions.chunks_exact(ad)).zip(mu) {
-                *lp = log_likelihood(a, m, &old_rho, &old_std);
-            }
-            c.delta = sensitivities(net, &theta32, c.m, &c.acts);
-        });
+        chunks.par_iter_mut().for_each(|c| prepare_chunk(net, &theta32, &old_rho, &old_std, c));
         // The forward pass at theta_old, then per action dim the backward products of
         // every layer but the first and the last (whose sensitivities are elementwise).
         let forward = net.macs_per_row() as u64 * n as u64;
@@ -259,28 +253,9 @@ impl SurrogateBatch {
     /// The gradient of the surrogate loss at theta_old into `grad`; returns the loss there.
     pub fn loss_grad(&mut self, grad: &mut [f64]) -> f64 {
         let (net, old_std) = (&self.net, &self.old_std);
-        let ad = net.act_dim();
         let off = net.log_std_offset();
-        let last = net.n_layers() - 1;
         let inv_n = 1.0 / self.n as f64;
-        self.chunks.par_iter_mut().for_each(|c| {
-            c.rho_grad.fill(0.0);
-            let mut adv_sum = 0.0;
-            let u = c.u.chunks_exact_mut(ad);
-            let rows = c.actions.chunks_exact(ad);
-            let mus = c.acts[last].chunks_exact(ad);
-            for (s, ((u, a), mu)) in u.zip(rows).zip(mus).enumerate() {
-                let adv = c.adv[s];
-                adv_sum += adv;
-                for i in 0..ad {
-                    let z = (f64::from(a[i]) - f64::from(mu[i])) / old_std[i];
-                    u[i] = (-adv * z / old_std[i] * inv_n) as f32;
-                    c.rho_grad[i] += -adv * (z * z - 1.0) * inv_n;
-                }
-            }
-            c.sums = (adv_sum, 0.0);
-            transpose_product(net, c);
-        });
+        self.chunks.par_iter_mut().for_each(|c| gradient_chunk(net, old_std, inv_n, c));
         self.sum_network_grads(grad);
         grad[off..].fill(0.0);
         let mut adv_sum = 0.0;
@@ -306,16 +281,7 @@ impl SurrogateBatch {
         let inv_n = 1.0 / self.n as f64;
         let scale: Vec<f32> = self.old_std.iter().map(|s| (inv_n / (s * s)) as f32).collect();
         let v32 = narrow(&v[..off]);
-        // Each chunk's J v, scaled, then J^T of it, while its activations are in cache.
-        self.chunks.par_iter_mut().for_each(|c| {
-            jacobian_product(net, &v32, c);
-            for u in c.u.chunks_exact_mut(scale.len()) {
-                for (ui, si) in u.iter_mut().zip(&scale) {
-                    *ui *= si;
-                }
-            }
-            transpose_product(net, c);
-        });
+        self.chunks.par_iter_mut().for_each(|c| fvp_chunk(net, &v32, &scale, c));
         self.macs += net.macs_per_row() as u64 * self.n as u64;
         self.sum_network_grads(out);
         for ((o, vi), &live) in out[off..].iter_mut().zip(&v[off..]).zip(&self.live) {
@@ -324,6 +290,58 @@ impl SurrogateBatch {
         for (o, vi) in out.iter_mut().zip(v) {
             *o += damping * vi;
         }
+    }
+}
+
+wide_fn! {
+    /// A chunk's state at theta_old: activations, log-likelihoods and sensitivities.
+    fn prepare_chunk(net: &GaussianMlp, theta: &[f32], rho: &[f64], std: &[f64], c: &mut Chunk) {
+        net.forward_rows(theta, &c.obs, c.m, &mut c.acts);
+        let (ad, last) = (net.act_dim(), net.n_layers() - 1);
+        let mu = c.acts[last].chunks_exact(ad);
+        for ((lp, a), m) in c.old_logp.iter_mut().zip(c.actions.chunks_exact(ad)).zip(mu) {
+            *lp = log_likelihood(a, m, rho, std);
+        }
+        c.delta = sensitivities(net, theta, c.m, &c.acts);
+    }
+}
+
+wide_fn! {
+    /// A chunk's part of the loss gradient: `c.u` = d loss / d mu, `c.rho_grad` the
+    /// log-std part, `c.grad` = J^T u, and the chunk's advantage sum in `c.sums.0`.
+    fn gradient_chunk(net: &GaussianMlp, old_std: &[f64], inv_n: f64, c: &mut Chunk) {
+        let ad = net.act_dim();
+        let last = net.n_layers() - 1;
+        c.rho_grad.fill(0.0);
+        let mut adv_sum = 0.0;
+        let u = c.u.chunks_exact_mut(ad);
+        let rows = c.actions.chunks_exact(ad);
+        let mus = c.acts[last].chunks_exact(ad);
+        for (s, ((u, a), mu)) in u.zip(rows).zip(mus).enumerate() {
+            let adv = c.adv[s];
+            adv_sum += adv;
+            for i in 0..ad {
+                let z = (f64::from(a[i]) - f64::from(mu[i])) / old_std[i];
+                u[i] = (-adv * z / old_std[i] * inv_n) as f32;
+                c.rho_grad[i] += -adv * (z * z - 1.0) * inv_n;
+            }
+        }
+        c.sums = (adv_sum, 0.0);
+        transpose_product(net, c);
+    }
+}
+
+wide_fn! {
+    /// A chunk's part of a Fisher-vector product: J v scaled by `scale` (1 / (N sigma^2)
+    /// per action dim), then J^T of it into `c.grad`, while the chunk is in cache.
+    fn fvp_chunk(net: &GaussianMlp, v: &[f32], scale: &[f32], c: &mut Chunk) {
+        jacobian_product(net, v, c);
+        for u in c.u.chunks_exact_mut(scale.len()) {
+            for (ui, si) in u.iter_mut().zip(scale) {
+                *ui *= si;
+            }
+        }
+        transpose_product(net, c);
     }
 }
 
@@ -353,6 +371,7 @@ fn loss_kl_sums(
 /// `delta[i][l]` = d mu_i / d z_l at the point whose activations are `acts`, for the `m`
 /// rows: the output layer's is (1 - mu_i^2) e_i, and
 /// delta_(l-1) = (delta_l W_l^T) . (1 - H_(l-1)^2).
+#[inline(always)]
 fn sensitivities(net: &GaussianMlp, p: &[f32], m: usize, acts: &[Vec<f32>]) -> Vec<Vec<Vec<f32>>> {
     let layers = net.n_layers();
     let last = layers - 1;
@@ -397,6 +416,7 @@ fn sensitivities(net: &GaussianMlp, p: &[f32], m: usize, acts: &[Vec<f32>]) -> V
 }
 
 /// `c.u` = J v (`m x act_dim`) for the network block `v` of a direction.
+#[inline(always)]
 fn jacobian_product(net: &GaussianMlp, v: &[f32], c: &mut Chunk) {
     let ad = net.act_dim();
     for l in 0..net.n_layers() {
@@ -422,6 +442,7 @@ fn jacobian_product(net: &GaussianMlp, v: &[f32], c: &mut Chunk) {
 
 /// `c.grad` = J^T u for the chunk's `c.u`: M_l = sum_i u_i delta_l^(i), then the W_l block
 /// H_(l-1)^T M_l and the b_l block the column sums of M_l.
+#[inline(always)]
 fn transpose_product(net: &GaussianMlp, c: &mut Chunk) {
     let ad = net.act_dim();
     let m = c.m;
