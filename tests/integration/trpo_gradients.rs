@@ -267,3 +267,44 @@ fn a_step_that_cannot_improve_keeps_the_old_parameters() {
     assert_eq!(new32, theta32);
     assert_eq!(out.kl, 0.0);
 }
+
+#[test]
+fn the_line_search_rejects_early_only_what_the_whole_batch_rejects() {
+    // Candidates along a random direction (log-std included, so the std changes too), from
+    // tiny to huge steps, against several KL bounds, in pools of 1 and 2 threads (waves of
+    // 1 and 2 chunks): a `None` must be a candidate whose whole-batch mean KL exceeds the
+    // bound, and a `Some` must be loss_kl's value to the bit.
+    let net = GaussianMlp::trpo(3, 2);
+    let theta = theta_with_log_std(&net, 4, &[-0.5, 0.1]);
+    let n = 4 * CHUNK_ROWS + 19;
+    let (obs, actions, adv) = batch_data(&net, &theta, n, 8);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let dir: Vec<f64> = (0..net.n_params()).map(|_| StandardNormal.sample(&mut rng)).collect();
+    let (mut early, mut whole) = (0, 0);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut batch = SurrogateBatch::new(&net, &theta, &obs, &actions, &adv);
+            for j in 0..24 {
+                let step = 0.8f64.powi(j) * 0.5;
+                let cand: Vec<f64> =
+                    theta.iter().zip(&dir).map(|(t, d)| f64::from((t - step * d) as f32)).collect();
+                let exact = batch.loss_kl(&cand);
+                for max_kl in [1e-4, 0.01, 0.1, 1.0] {
+                    match batch.loss_kl_within(&cand, max_kl) {
+                        None => {
+                            assert!(exact.1 > max_kl, "step {step}: rejected at KL {}", exact.1);
+                            early += 1;
+                        }
+                        Some(v) => {
+                            assert_eq!(v.0.to_bits(), exact.0.to_bits(), "step {step}");
+                            assert_eq!(v.1.to_bits(), exact.1.to_bits(), "step {step}");
+                            whole += 1;
+                        }
+                    }
+                }
+            }
+        });
+    }
+    assert!(early > 10 && whole > 10, "both paths taken: {early} early, {whole} whole");
+}

@@ -20,6 +20,8 @@
 //! processed in parallel (each into its own buffers) and their partial sums are added in
 //! f64 in chunk order, so every result is independent of the thread count.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use crate::policy::batched::{Strided, dense_batch, gemm_into};
@@ -203,16 +205,61 @@ impl SurrogateBatch {
     pub fn loss_kl(&mut self, theta: &[f64]) -> (f64, f64) {
         let theta32 = narrow(theta);
         let (rho, std) = log_std_parts(&self.net, &theta32);
+        self.evaluate_chunks(&theta32, &rho, &std, 0..self.chunks.len());
+        self.mean_sums()
+    }
+
+    /// The forward pass and the loss and KL sums at `theta32` of the chunks in `range`.
+    fn evaluate_chunks(&mut self, theta32: &[f32], rho: &[f64], std: &[f64], range: Range<usize>) {
         let (shape, old_rho, old_std) = (&self.shape, &self.old_rho, &self.old_std);
         let net_params = &theta32[..self.net.log_std_offset()];
         let last = self.net.n_layers() - 1;
-        self.chunks.par_iter_mut().for_each(|c| {
+        let chunks = &mut self.chunks[range];
+        chunks.par_iter_mut().for_each(|c| {
             forward_batched(shape, net_params, &c.obs, c.m, &mut c.mean, &mut c.ws)
                 .expect("chunk buffers have the policy's sizes");
-            c.sums = loss_kl_sums(c, &c.mean, &c.acts[last], &rho, &std, old_rho, old_std);
+            c.sums = loss_kl_sums(c, &c.mean, &c.acts[last], rho, std, old_rho, old_std);
         });
-        self.macs += self.net.macs_per_row() as u64 * self.n as u64;
-        self.mean_sums()
+        let rows: u64 = chunks.iter().map(|c| c.m as u64).sum();
+        self.macs += self.net.macs_per_row() as u64 * rows;
+    }
+
+    /// [`SurrogateBatch::loss_kl`] for a line-search candidate that passes only with a mean
+    /// KL of at most `max_kl`: `None` once the chunks done so far prove the mean KL above
+    /// `max_kl`, else exactly `loss_kl(theta)`.
+    ///
+    /// The proof is exact, not a tolerance. The policy's std does not depend on the state,
+    /// so each row's KL is the same expression in the row's squared mean gap d^2 >= 0, and
+    /// every rounded operation in it (and in the sums after it) is nondecreasing in d^2.
+    /// A row not computed yet is therefore at least the row with d = 0, and the mean KL is
+    /// at least the same sums taken with those rows in place of the missing ones. Chunks
+    /// run in waves of the pool's thread count, in chunk order; a candidate that passes is
+    /// computed whole, by the same code and sums as `loss_kl`, so the bits never depend on
+    /// where the rejection came.
+    pub fn loss_kl_within(&mut self, theta: &[f64], max_kl: f64) -> Option<(f64, f64)> {
+        let theta32 = narrow(theta);
+        let (rho, std) = log_std_parts(&self.net, &theta32);
+        let zero_gap = vec![0.0f32; rho.len()];
+        let row_floor = kl_diag(&zero_gap, &self.old_rho, &self.old_std, &zero_gap, &rho, &std);
+        let floors: Vec<f64> =
+            self.chunks.iter().map(|c| (0..c.m).fold(0.0, |s, _| s + row_floor)).collect();
+        let wave = rayon::current_num_threads().max(1);
+        let n = self.n as f64;
+        let mut done = 0;
+        while done < self.chunks.len() {
+            let end = (done + wave).min(self.chunks.len());
+            self.evaluate_chunks(&theta32, &rho, &std, done..end);
+            done = end;
+            if done < self.chunks.len() {
+                let computed = self.chunks[..done].iter().map(|c| c.sums.1);
+                let kl_floor =
+                    computed.chain(floors[done..].iter().copied()).fold(0.0, |k, x| k + x);
+                if kl_floor / n > max_kl {
+                    return None;
+                }
+            }
+        }
+        Some(self.mean_sums())
     }
 
     /// The surrogate loss at theta_old (from the activations kept there; the same value

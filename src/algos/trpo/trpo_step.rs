@@ -87,8 +87,9 @@ pub fn trpo_step(
             *c32 = (old - ratio * xi) as f32;
             *c = f64::from(*c32);
         }
-        let (loss, kl) = batch.loss_kl(&cand);
         outcome.tries = j + 1;
+        // `None`: the candidate's mean KL is proved above max_kl from part of the batch.
+        let Some((loss, kl)) = batch.loss_kl_within(&cand, max_kl) else { continue };
         if loss < loss_before && kl <= max_kl {
             theta.copy_from_slice(&cand32);
             outcome.accepted = true;
