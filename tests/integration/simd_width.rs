@@ -3,7 +3,7 @@
 //! `MCTSPO_SIMD=baseline` (the build's baseline width). Curves (wall column aside) and
 //! records (`wall_s` and `forward_kernel`, which names the width, aside) must be the same
 //! bytes, for the three algorithms on a classic task and on a MuJoCo one. On a CPU
-//! without AVX2 both runs take the baseline path and the test passes trivially.
+//! without pulp's AVX2 level both runs take the baseline path and the test passes trivially.
 
 use std::path::Path;
 
@@ -59,7 +59,8 @@ fn every_simd_width_gives_the_same_runs() {
         {
             let (w, b) = (wide["kernel"].as_str().unwrap(), base["kernel"].as_str().unwrap());
             assert!(b.contains("blocked32-sse2"), "{b}");
-            if std::arch::is_x86_feature_detected!("avx2") {
+            // The wide path exists when pulp's AVX2 level (AVX2, FMA and friends) does.
+            if pulp::x86::V3::try_new().is_some() {
                 assert!(!w.contains("blocked32-sse2"), "{w}");
             }
         }
