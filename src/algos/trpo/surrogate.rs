@@ -245,18 +245,17 @@ impl SurrogateBatch {
             self.chunks.iter().map(|c| (0..c.m).fold(0.0, |s, _| s + row_floor)).collect();
         let wave = rayon::current_num_threads().max(1);
         let n = self.n as f64;
-        let mut done = 0;
+        // `kl_done`: the chunk-order sum of the computed chunks' KL, the prefix of the sum
+        // `mean_sums` takes; the floor goes on from it over the chunks still to do.
+        let (mut done, mut kl_done) = (0, 0.0);
         while done < self.chunks.len() {
             let end = (done + wave).min(self.chunks.len());
             self.evaluate_chunks(&theta32, &rho, &std, done..end);
+            kl_done = self.chunks[done..end].iter().fold(kl_done, |k, c| k + c.sums.1);
             done = end;
-            if done < self.chunks.len() {
-                let computed = self.chunks[..done].iter().map(|c| c.sums.1);
-                let kl_floor =
-                    computed.chain(floors[done..].iter().copied()).fold(0.0, |k, x| k + x);
-                if kl_floor / n > max_kl {
-                    return None;
-                }
+            let kl_floor = floors[done..].iter().fold(kl_done, |k, x| k + x);
+            if done < self.chunks.len() && kl_floor / n > max_kl {
+                return None;
             }
         }
         Some(self.mean_sums())
