@@ -31,7 +31,7 @@ use crate::record::{Progress, RecordError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 /// `--checkpoint-every S`: seconds (fractions allowed) from 0 (off) to 1e9.
 pub fn parse_every(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {

@@ -201,13 +201,19 @@ struct RunArgs {
 
 #[derive(Args)]
 struct SweepArgs {
-    /// table1 (the paper's grid) or quick (every family on every task, a few minutes).
+    /// table1 (the paper's grid), table1-best (its bold cells) or quick (every family on
+    /// every task, a few minutes).
     #[arg(long, value_enum)]
     preset: PresetName,
     #[arg(long, value_delimiter = ',')]
     envs: Option<Vec<String>>,
     #[arg(long, value_delimiter = ',', value_enum)]
     algos: Option<Vec<Algo>>,
+    /// Keep only these configs: labels as in the records (`p500`, `k0.3_a0.3_c1.414`) or
+    /// with the algorithm in front as in a run's directory (`deep-ga-p500`); each must be
+    /// a config of the preset on the selected envs.
+    #[arg(long, value_delimiter = ',', value_name = "LABEL[,LABEL]")]
+    configs: Option<Vec<String>>,
     /// How episodes are charged against the budget (see `run --help`).
     #[arg(long, value_enum, default_value_t = Count::Nominal)]
     count: Count,
@@ -284,6 +290,8 @@ enum TableStat {
     Iqm,
     /// Fraction of trials that reached the goal.
     Success,
+    /// Median charged steps to the first goal episode (censored: `> budget`).
+    StepsToGoal,
 }
 
 #[derive(Args)]
@@ -369,6 +377,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                 TableStat::Median => Statistic::Median,
                 TableStat::Iqm => Statistic::Iqm,
                 TableStat::Success => Statistic::Success,
+                TableStat::StepsToGoal => Statistic::StepsToGoal,
             };
             let options = mctspo::report::table::TableOptions { stat, stderr: a.stderr, ci: a.ci };
             let records = mctspo::report::records::scan(&a.dir)?;
@@ -557,6 +566,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         count: a.count,
         retry_failed: a.retry_failed,
         checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
+        configs: a.configs.clone(),
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;

@@ -117,6 +117,10 @@ pub struct Recorder<'p> {
     real_env_steps: u64,
     episodes: u64,
     best_return: f64,
+    /// The best episode ended on the task's goal.
+    best_reached_goal: bool,
+    /// Charged env steps when the first goal episode was counted.
+    first_goal_env_steps: Option<u64>,
     nan_resets: u64,
     engine_warnings: u64,
     rows: Vec<CurveRow>,
@@ -137,6 +141,8 @@ pub struct RecorderState {
     pub real_env_steps: u64,
     pub episodes: u64,
     pub best_return: f64,
+    pub best_reached_goal: bool,
+    pub first_goal_env_steps: Option<u64>,
     pub nan_resets: u64,
     pub engine_warnings: u64,
     pub rows: Vec<CurveRow>,
@@ -167,6 +173,8 @@ impl<'p> Recorder<'p> {
             real_env_steps: 0,
             episodes: 0,
             best_return: f64::NEG_INFINITY,
+            best_reached_goal: false,
+            first_goal_env_steps: None,
             nan_resets: 0,
             engine_warnings: 0,
             rows: Vec::new(),
@@ -196,6 +204,8 @@ impl<'p> Recorder<'p> {
         rec.real_env_steps = saved.real_env_steps;
         rec.episodes = saved.episodes;
         rec.best_return = saved.best_return;
+        rec.best_reached_goal = saved.best_reached_goal;
+        rec.first_goal_env_steps = saved.first_goal_env_steps;
         rec.nan_resets = saved.nan_resets;
         rec.engine_warnings = saved.engine_warnings;
         rec.rows = saved.rows.clone();
@@ -212,6 +222,8 @@ impl<'p> Recorder<'p> {
             real_env_steps: self.real_env_steps,
             episodes: self.episodes,
             best_return: self.best_return,
+            best_reached_goal: self.best_reached_goal,
+            first_goal_env_steps: self.first_goal_env_steps,
             nan_resets: self.nan_resets,
             engine_warnings: self.engine_warnings,
             rows: self.rows.clone(),
@@ -237,18 +249,24 @@ impl<'p> Recorder<'p> {
         self.info.charge_per_episode.unwrap_or(steps)
     }
 
-    /// Counts one finished episode of `steps` env steps with return `ret`. Returns true
-    /// when it is a new best (strictly greater), so the caller can keep that policy.
-    /// Every 1% of the budget (or [`REFRESH_EVERY`]) the files are rewritten with the
-    /// curve so far; a failed rewrite is left for the final write to report.
-    pub fn episode(&mut self, steps: u64, ret: f64) -> bool {
+    /// Counts one finished episode of `steps` env steps with return `ret`, which ended on
+    /// the task's goal if `reached_goal`. Returns true when it is a new best (strictly
+    /// greater), so the caller can keep that policy. Every 1% of the budget (or
+    /// [`REFRESH_EVERY`]) the files are rewritten with the curve so far; a failed rewrite
+    /// is left for the final write to report.
+    pub fn episode(&mut self, steps: u64, ret: f64, reached_goal: bool) -> bool {
         self.mark_search_start();
         self.env_steps += self.charge(steps);
         self.real_env_steps += steps;
         self.episodes += 1;
+        if reached_goal && self.first_goal_env_steps.is_none() {
+            // Charged steps including this episode's: the cost of finding the goal.
+            self.first_goal_env_steps = Some(self.env_steps);
+        }
         let new_best = ret > self.best_return;
         if new_best {
             self.best_return = ret;
+            self.best_reached_goal = reached_goal;
         }
         let periodic = self.env_steps >= self.next_periodic;
         if periodic {
@@ -416,6 +434,8 @@ impl<'p> Recorder<'p> {
             // A failed run states no result: nothing it found is a return of the task.
             best_return: (status != Status::Failed && self.best_return.is_finite())
                 .then_some(self.best_return),
+            best_reached_goal: Some(self.best_reached_goal),
+            first_goal_env_steps: self.first_goal_env_steps,
             nan_resets: self.nan_resets,
             engine_warnings: self.engine_warnings,
             noise: i.noise.clone(),
@@ -513,7 +533,7 @@ mod tests {
     fn a_run_killed_midway_stays_running() {
         let dir = tempfile::tempdir().unwrap();
         let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
-        r.episode(100, -0.1);
+        r.episode(100, -0.1, false);
         let json = r.json_path().to_path_buf();
         assert_eq!(status(&json), "running");
         // Dropping the recorder without `finish` models a killed process.
@@ -534,12 +554,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
         // 10-step episodes: a periodic row is due every 10 steps (1% of 1000).
-        assert!(r.episode(10, -1.0));
-        assert!(!r.episode(10, -2.0));
-        assert!(r.episode(10, 0.5));
+        assert!(r.episode(10, -1.0, false));
+        assert!(!r.episode(10, -2.0, false));
+        assert!(r.episode(10, 0.5, false));
         assert_eq!(r.rows().len(), 3);
         while !r.exhausted() {
-            r.episode(10, -3.0);
+            r.episode(10, -3.0, false);
         }
         assert_eq!(r.env_steps(), 1000);
         assert_eq!(r.rows().len(), 100);
@@ -559,7 +579,7 @@ mod tests {
         let mut r = Recorder::start(dir.path(), info(250), &NoProgress).unwrap();
         let mut n = 0;
         while !r.exhausted() {
-            r.episode(100, 0.0);
+            r.episode(100, 0.0, false);
             n += 1;
         }
         assert_eq!(n, 3);
@@ -576,7 +596,7 @@ mod tests {
         let mut n = 0;
         while !r.exhausted() {
             // Episodes that end early, after 37 steps.
-            r.episode(37, -1.0);
+            r.episode(37, -1.0, false);
             n += 1;
         }
         assert_eq!(n, 10);
@@ -594,7 +614,7 @@ mod tests {
         let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
         let mut n = 0;
         while !r.exhausted() {
-            r.episode(37, -1.0);
+            r.episode(37, -1.0, false);
             n += 1;
         }
         assert_eq!(n, 28);

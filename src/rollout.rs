@@ -27,6 +27,8 @@ pub struct Episode {
     pub ret: f64,
     /// The task terminated (goal or failure) rather than hitting the horizon.
     pub terminated: bool,
+    /// The episode ended on the task's goal.
+    pub reached_goal: bool,
     /// The physics engine cut the episode short: it diverged and reset itself, or it
     /// warned (see `cut`). The last step is scored as a fall.
     pub diverged: bool,
@@ -85,6 +87,7 @@ impl Episode {
         self.rewards.clear();
         self.ret = 0.0;
         self.terminated = false;
+        self.reached_goal = false;
         self.diverged = false;
         self.cut = None;
     }
@@ -167,6 +170,7 @@ impl EpisodeRunner {
             ep.ret += step.reward;
             if step.done {
                 ep.terminated = true;
+                ep.reached_goal = step.goal;
                 break;
             }
         }
@@ -216,7 +220,7 @@ mod tests {
                     EnvError::Diverged("nan".into())
                 });
             }
-            Ok(Step { reward: -0.25, done: false })
+            Ok(Step { reward: -0.25, done: false, goal: false })
         }
         fn fall_penalty(&self) -> f64 {
             -1.0

@@ -125,6 +125,14 @@ pub struct RunRecord {
     pub wall_s: f64,
     /// `None` before any episode ended.
     pub best_return: Option<f64>,
+    /// The best episode ended on the task's goal; absent in records written before the
+    /// recorder knew (their success is read from `best_return`, see `report::success`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub best_reached_goal: Option<bool>,
+    /// Charged env steps when the first goal episode was counted; `null` when none was
+    /// (and in older records, which cannot tell).
+    #[serde(default)]
+    pub first_goal_env_steps: Option<u64>,
     pub nan_resets: u64,
     /// Episodes cut short by another engine warning (a full contact buffer, say).
     #[serde(default)]

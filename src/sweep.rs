@@ -19,7 +19,7 @@ use crate::record::{Count, Progress, RunRecord, Status, write_atomic_shared};
 
 #[derive(Debug, Error)]
 pub enum SweepError {
-    #[error("unknown preset `{0}` (known: table1, quick)")]
+    #[error("unknown preset `{0}` (known: table1, table1-best, quick)")]
     UnknownPreset(String),
     #[error(transparent)]
     Env(#[from] EnvError),
@@ -52,8 +52,8 @@ pub struct EnvPlan {
 pub struct Preset {
     pub name: &'static str,
     pub envs: Vec<EnvPlan>,
-    /// The settings for an env of the given family.
-    pub grid: fn(Family) -> Vec<GridSetting>,
+    /// The settings for an env (its registry name) of the given family.
+    pub grid: fn(&str, Family) -> Vec<GridSetting>,
 }
 
 fn mctspo_setting(k: &str) -> GridSetting {
@@ -68,7 +68,7 @@ fn trpo_setting(kl: &str) -> GridSetting {
 
 /// The paper's grid: MCTSPO k = alpha in {0.3, 0.5, 0.8} (c by family), Deep GA
 /// population {100, 500, 1000}, TRPO max KL {0.1, 1.0}.
-fn table1_grid(_family: Family) -> Vec<GridSetting> {
+fn table1_grid(_env: &str, _family: Family) -> Vec<GridSetting> {
     vec![
         mctspo_setting("0.3"),
         mctspo_setting("0.5"),
@@ -81,8 +81,27 @@ fn table1_grid(_family: Family) -> Vec<GridSetting> {
     ]
 }
 
+/// The paper's bold cells: per task, the best setting of each family in the paper's
+/// Table 1 (MCTSPO k = alpha = 0.5 on the classic tasks, 0.3 elsewhere; Deep GA p1000 on
+/// Acrobot, MountainCar, HalfCheetah and Hopper, p500 on BipedalWalker, p100 on Ant;
+/// TRPO max KL 1 on BipedalWalker and Hopper, 0.1 elsewhere). A task outside the six
+/// (`hopper-gym`, say) takes its base task's cells.
+fn table1_best_grid(env: &str, _family: Family) -> Vec<GridSetting> {
+    let base = env.strip_suffix("-gym").unwrap_or(env);
+    let (k, population, max_kl) = match base {
+        "acrobot" | "mountain-car" => ("0.5", "1000", "0.1"),
+        "bipedal-walker" => ("0.3", "500", "1.0"),
+        "hopper" => ("0.3", "1000", "1.0"),
+        "half-cheetah" => ("0.3", "1000", "0.1"),
+        "ant" => ("0.3", "100", "0.1"),
+        // Not a task of the paper: its family's table1 grid.
+        _ => return table1_grid(env, _family),
+    };
+    vec![mctspo_setting(k), ga_setting(population), trpo_setting(max_kl)]
+}
+
 /// One setting per family at its default (quick preset).
-fn quick_grid(_family: Family) -> Vec<GridSetting> {
+fn quick_grid(_env: &str, _family: Family) -> Vec<GridSetting> {
     vec![mctspo_setting("0.5"), ga_setting("100"), trpo_setting("0.1")]
 }
 
@@ -91,6 +110,10 @@ fn quick_grid(_family: Family) -> Vec<GridSetting> {
 pub enum PresetName {
     /// The paper's grid at the paper's budgets.
     Table1,
+    /// The paper's bold cells (each family's best setting per task), its budgets and
+    /// trials.
+    #[value(name = "table1-best")]
+    Table1Best,
     /// Every family on every task at a small budget: a few minutes on two cores.
     Quick,
 }
@@ -99,6 +122,7 @@ impl PresetName {
     pub fn name(self) -> &'static str {
         match self {
             PresetName::Table1 => "table1",
+            PresetName::Table1Best => "table1-best",
             PresetName::Quick => "quick",
         }
     }
@@ -109,22 +133,25 @@ impl PresetName {
 
 pub fn preset(name: &str) -> Result<Preset, SweepError> {
     let all_envs = ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
+    // The paper's budgets and trials: 20 trials of each classic task, 10 of each robot.
+    let paper_envs = || -> Vec<EnvPlan> {
+        all_envs
+            .iter()
+            .map(|&env| {
+                let family = registry::find(env).map(|s| s.family).unwrap_or(Family::Classic);
+                EnvPlan {
+                    env,
+                    steps: default_budget(family),
+                    trials: if family == Family::Classic { 20 } else { 10 },
+                }
+            })
+            .collect()
+    };
     match name {
-        "table1" => Ok(Preset {
-            name: "table1",
-            envs: all_envs
-                .iter()
-                .map(|&env| {
-                    let family = registry::find(env).map(|s| s.family).unwrap_or(Family::Classic);
-                    EnvPlan {
-                        env,
-                        steps: default_budget(family),
-                        trials: if family == Family::Classic { 20 } else { 10 },
-                    }
-                })
-                .collect(),
-            grid: table1_grid,
-        }),
+        "table1" => Ok(Preset { name: "table1", envs: paper_envs(), grid: table1_grid }),
+        "table1-best" => {
+            Ok(Preset { name: "table1-best", envs: paper_envs(), grid: table1_best_grid })
+        }
         "quick" => Ok(Preset { name: "quick", envs: quick_envs(), grid: quick_grid }),
         other => Err(SweepError::UnknownPreset(other.to_string())),
     }
@@ -162,6 +189,48 @@ pub struct SweepOptions {
     pub retry_failed: bool,
     /// Search time between a run's checkpoints (`None`: off).
     pub checkpoint_every: Option<std::time::Duration>,
+    /// `--configs`: keep only the runs of these config labels (`k0.3_a0.3_c1.414`, or
+    /// with the algorithm in front as in a run's directory, `mctspo-k0.3_a0.3_c1.414`).
+    pub configs: Option<Vec<String>>,
+}
+
+/// Whether `--configs` entry `wanted` names config `label` of `algo`.
+fn config_matches(wanted: &str, algo: Algo, label: &str) -> bool {
+    wanted == label || wanted.strip_prefix(algo.name()).and_then(|r| r.strip_prefix('-')) == Some(label)
+}
+
+/// Every `--configs` entry must name a config of the preset on the selected envs; the
+/// error lists the valid labels.
+fn check_configs(
+    preset: &Preset,
+    env_plans: &[EnvPlan],
+    wanted: &[String],
+) -> Result<(), SweepError> {
+    let mut valid: Vec<(Algo, String)> = Vec::new();
+    for ep in env_plans {
+        let Ok(spec) = registry::find(ep.env) else { continue };
+        for g in (preset.grid)(spec.name, spec.family) {
+            let label =
+                AlgoConfig::new(g.algo, spec.family, &g.settings)
+                .map_err(RunError::from)?
+                .label(spec.family);
+            if !valid.iter().any(|(a, l)| *a == g.algo && *l == label) {
+                valid.push((g.algo, label));
+            }
+        }
+    }
+    for w in wanted {
+        if !valid.iter().any(|(a, l)| config_matches(w, *a, l)) {
+            let names: Vec<String> =
+                valid.iter().map(|(a, l)| format!("{}-{l}", a.name())).collect();
+            return Err(SweepError::Bad(format!(
+                "--configs {w}: not a config of preset {} on these envs (valid: {})",
+                preset.name,
+                names.join(", ")
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// One planned run.
@@ -327,6 +396,9 @@ pub fn plan(
         }
         env_plans.retain(|p| wanted.iter().any(|w| w == p.env));
     }
+    if let Some(wanted) = &opts.configs {
+        check_configs(preset, &env_plans, wanted)?;
+    }
     let grids: Vec<(String, Vec<f64>)> =
         opts.params.iter().map(|p| parse_param_grid(p)).collect::<Result<_, _>>()?;
     for (i, (key, _)) in grids.iter().enumerate() {
@@ -387,11 +459,19 @@ pub fn plan(
                 }
                 None => ep.steps,
             };
-            for g in (preset.grid)(spec.family) {
+            for g in (preset.grid)(spec.name, spec.family) {
                 if let Some(algos) = &opts.algos
                     && !algos.contains(&g.algo)
                 {
                     continue;
+                }
+                if let Some(wanted) = &opts.configs {
+                    let label = AlgoConfig::new(g.algo, spec.family, &g.settings)
+                        .map_err(RunError::from)?
+                        .label(spec.family);
+                    if !wanted.iter().any(|w| config_matches(w, g.algo, &label)) {
+                        continue;
+                    }
                 }
                 let mut settings = g.settings.clone();
                 if g.algo == Algo::Mctspo

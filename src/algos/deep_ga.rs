@@ -51,6 +51,7 @@ struct GaWorker {
 struct EpisodeCount {
     steps: u64,
     ret: f64,
+    reached_goal: bool,
     cut: Option<crate::rollout::Cut>,
 }
 
@@ -79,7 +80,12 @@ impl GaWorker {
         let mut counts = Vec::with_capacity(episodes);
         for _ in 0..episodes {
             let steps = self.runner.run(&mut self.actor, ep)?;
-            counts.push(EpisodeCount { steps: steps as u64, ret: ep.ret, cut: ep.cut });
+            counts.push(EpisodeCount {
+                steps: steps as u64,
+                ret: ep.ret,
+                reached_goal: ep.reached_goal,
+                cut: ep.cut,
+            });
         }
         self.rollout_time += t0.elapsed();
         Ok(counts)
@@ -348,7 +354,7 @@ pub fn evolve_observed(
                     if let Some(cut) = c.cut {
                         recorder.note_cut(cut);
                     }
-                    if recorder.episode(c.steps, c.ret) {
+                    if recorder.episode(c.steps, c.ret, c.reached_goal) {
                         best_chain = Some(chains[i].clone());
                     }
                     sum += c.ret;

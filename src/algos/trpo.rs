@@ -59,8 +59,9 @@ pub type EnvFactory<'a> = &'a (dyn Fn() -> Result<Box<dyn Env>, EnvError> + Sync
 pub trait EpisodeSink {
     /// Env steps left in the budget.
     fn remaining(&self) -> u64;
-    /// Counts one episode; true when it is a new best.
-    fn episode(&mut self, steps: u64, ret: f64) -> bool;
+    /// Counts one episode (`reached_goal`: it ended on the task's goal); true when it is
+    /// a new best.
+    fn episode(&mut self, steps: u64, ret: f64, reached_goal: bool) -> bool;
     fn note_cut(&mut self, cut: crate::rollout::Cut);
 }
 
@@ -68,8 +69,8 @@ impl EpisodeSink for Recorder<'_> {
     fn remaining(&self) -> u64 {
         Recorder::remaining(self)
     }
-    fn episode(&mut self, steps: u64, ret: f64) -> bool {
-        Recorder::episode(self, steps, ret)
+    fn episode(&mut self, steps: u64, ret: f64, reached_goal: bool) -> bool {
+        Recorder::episode(self, steps, ret, reached_goal)
     }
     fn note_cut(&mut self, cut: crate::rollout::Cut) {
         Recorder::note_cut(self, cut)
@@ -318,7 +319,7 @@ impl<'f> Trpo<'f> {
                 if let Some(cut) = ep.cut {
                     sink.note_cut(cut);
                 }
-                if sink.episode(ep.len() as u64, ep.ret) {
+                if sink.episode(ep.len() as u64, ep.ret, ep.reached_goal) {
                     self.best = Some(BestEpisode {
                         iteration: it,
                         episode: j as u64,

@@ -77,7 +77,7 @@ impl EpisodeSink for Unbounded {
     fn remaining(&self) -> u64 {
         u64::MAX
     }
-    fn episode(&mut self, steps: u64, _ret: f64) -> bool {
+    fn episode(&mut self, steps: u64, _ret: f64, _reached_goal: bool) -> bool {
         self.0 += steps;
         false
     }

@@ -199,7 +199,7 @@ impl Env for Acrobot {
         let done = tip_height(&self.state) >= self.y_goal;
         let reward = (-a.abs() / 10.0 + if done { REWARD_T } else { 0.0 }) / REWARD_T;
         observe(&self.state, obs);
-        Ok(Step { reward, done })
+        Ok(Step { reward, done, goal: done })
     }
 }
 

@@ -22,6 +22,9 @@ pub struct Step {
     pub reward: f64,
     /// The task terminated on this step (goal reached or failure), not the horizon.
     pub done: bool,
+    /// This step reached the task's goal (then `done` is set too). Success is read from
+    /// here, never guessed from the return.
+    pub goal: bool,
 }
 
 /// One task. Built once per worker thread; `step` must not allocate.

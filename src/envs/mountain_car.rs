@@ -110,6 +110,6 @@ impl Env for MountainCar {
         let reward = (-a.abs() / 10.0 + if done { REWARD_T } else { 0.0 }) / REWARD_T;
         obs[0] = position;
         obs[1] = velocity;
-        Ok(Step { reward, done })
+        Ok(Step { reward, done, goal: done })
     }
 }

@@ -241,8 +241,8 @@ fn judge(
     stat: Statistic,
     alpha: f64,
 ) -> Result<CellComparison, CompareError> {
-    let sb = stat.scores(base.env, &base.finals())?;
-    let sn = stat.scores(new.env, &new.finals())?;
+    let sb = stat.scores(base.env, &base.outcomes())?;
+    let sn = stat.scores(new.env, &new.outcomes())?;
     let aggregate = |s: &[f64]| stat.aggregate(s).unwrap_or(f64::NAN);
     let (b, n) = (aggregate(&sb), aggregate(&sn));
     // Both sides are non-empty here, so the interval and the probability exist.

@@ -52,6 +52,9 @@ pub struct ScannedRun {
     /// The best single-episode return found; `None` before any episode finished
     /// (a complete run always has one).
     pub best_return: Option<f64>,
+    /// What the run's recorder knew of the goal; `None` for records written before it
+    /// recorded that (their success is read from the best return).
+    pub goal: Option<GoalOutcome>,
     pub json_path: PathBuf,
     pub csv_path: PathBuf,
 }
@@ -64,6 +67,22 @@ impl ScannedRun {
     /// `env algo-config trial-k`: how notes name a run (no path).
     pub fn name(&self) -> String {
         format!("{} {}-{} trial-{}", self.env, self.algo, self.config_label, self.trial)
+    }
+}
+
+/// A run's goal episodes, as its recorder counted them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GoalOutcome {
+    /// The best episode ended on the goal.
+    pub best_reached_goal: bool,
+    /// Charged env steps when the first goal episode was counted.
+    pub first_goal_env_steps: Option<u64>,
+}
+
+impl GoalOutcome {
+    /// The run found an episode that ended on the goal, whatever its return.
+    pub fn reached(&self) -> bool {
+        self.best_reached_goal || self.first_goal_env_steps.is_some()
     }
 }
 
@@ -189,6 +208,10 @@ fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
         env_steps: raw.env_steps,
         budget: raw.budget,
         best_return: raw.best_return,
+        goal: raw.best_reached_goal.map(|best_reached_goal| GoalOutcome {
+            best_reached_goal,
+            first_goal_env_steps: raw.first_goal_env_steps,
+        }),
     })
 }
 

@@ -2,8 +2,16 @@
 //! the trials still running. Table, plot and check all read their numbers from here, so
 //! "best config" and "mean best return" mean the same thing in all three.
 
-use super::records::ScannedRun;
+use super::records::{GoalOutcome, ScannedRun};
 use super::stats;
+
+/// What a report reads of one complete trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrialOutcome {
+    pub best_return: f64,
+    /// `None` for a record written before the recorder counted goal episodes.
+    pub goal: Option<GoalOutcome>,
+}
 
 /// One (env, algo, config) cell.
 #[derive(Clone, Debug)]
@@ -22,6 +30,14 @@ impl Group<'_> {
     pub fn finals(&self) -> Vec<f64> {
         // A complete record always carries a best return (records::scan checks it).
         self.complete.iter().filter_map(|r| r.best_return).collect()
+    }
+
+    /// The outcome of each complete trial, by trial index.
+    pub fn outcomes(&self) -> Vec<TrialOutcome> {
+        self.complete
+            .iter()
+            .filter_map(|r| r.best_return.map(|best_return| TrialOutcome { best_return, goal: r.goal }))
+            .collect()
     }
 
     /// Mean final best return over the complete trials.

@@ -15,7 +15,7 @@ use super::records::ScannedRun;
 use super::statistic::Statistic;
 use super::stats::bootstrap::{self, Interval};
 use super::stats::format_sig;
-use super::summary::Summary;
+use super::summary::{Summary, TrialOutcome};
 
 #[derive(Debug, Error)]
 pub enum TableError {
@@ -97,6 +97,9 @@ pub struct Table {
     pub rows: Vec<Row>,
     /// One line per run that is not complete, in report order.
     pub incomplete: Vec<String>,
+    /// Complete records written before the recorder counted goal episodes (their success
+    /// is read from the best return; their steps to the goal are unknown).
+    pub legacy_goal_records: usize,
 }
 
 impl Table {
@@ -112,14 +115,18 @@ impl Table {
             let mut cells = Vec::with_capacity(envs.len());
             for env in &envs {
                 let cell = match summary.get(env, algo, config) {
-                    Some(g) => cell(env, &g.finals(), options)?,
+                    Some(g) => cell(env, &g.outcomes(), options)?,
                     None => None,
                 };
                 cells.push(cell);
             }
             rows.push(Row { algo: algo.to_string(), config: config.to_string(), cells });
         }
-        mark_best(&mut rows, envs.len());
+        mark_best(&mut rows, envs.len(), options.stat);
+        let legacy_goal_records = records
+            .iter()
+            .filter(|r| r.is_complete() && r.goal.is_none())
+            .count();
         let incomplete = summary
             .incomplete()
             .map(|r| {
@@ -132,7 +139,13 @@ impl Table {
                 )
             })
             .collect();
-        Ok(Table { options, envs: envs.into_iter().map(String::from).collect(), rows, incomplete })
+        Ok(Table {
+            options,
+            envs: envs.into_iter().map(String::from).collect(),
+            rows,
+            incomplete,
+            legacy_goal_records,
+        })
     }
 
     pub fn render(&self, format: Format) -> String {
@@ -168,7 +181,7 @@ impl Table {
                 let text = match cell {
                     None => "—".to_string(),
                     Some(c) => {
-                        let mut t = format_sig(c.value, MD_DIGITS);
+                        let mut t = cell_number(stat, c.value);
                         if stderr {
                             if let Some(se) = c.std_error {
                                 let _ = write!(t, " ± {}", format_sig(se, MD_DIGITS));
@@ -178,8 +191,8 @@ impl Table {
                             let _ = write!(
                                 t,
                                 " [{}, {}]",
-                                format_sig(i.low, MD_DIGITS),
-                                format_sig(i.high, MD_DIGITS)
+                                cell_number(stat, i.low),
+                                cell_number(stat, i.high)
                             );
                         }
                         if c.best {
@@ -206,8 +219,13 @@ impl Table {
                  averaged) over complete trials of the final best return"
             }
             Statistic::Success => {
-                "Fraction of complete trials that reached the goal (final best return >= half \
-                 the task's goal bonus), with the count"
+                "Fraction of complete trials that reached the goal (an episode of the run ended \
+                 on the task's goal, whatever its return), with the count"
+            }
+            Statistic::StepsToGoal => {
+                "Median over complete trials of the charged env steps at the first goal \
+                 episode, a trial that never reached the goal counting as more than the \
+                 budget (`> budget`: half or more never reached it)"
             }
         });
         if stderr {
@@ -221,7 +239,11 @@ impl Table {
                 bootstrap::RESAMPLES
             );
         }
-        s.push_str("; bold: the best config of each algorithm in that env");
+        s.push_str(if stat.higher_is_better() {
+            "; bold: the best config of each algorithm in that env"
+        } else {
+            "; bold: the best config of each algorithm in that env (the fewest steps)"
+        });
         match common_n {
             Some(n) => {
                 let _ = write!(s, "; n = {n} trial{} per cell.", if n == 1 { "" } else { "s" });
@@ -229,6 +251,27 @@ impl Table {
             None => s.push_str("; n = the cell's complete trials."),
         }
         s.push('\n');
+        if self.legacy_goal_records > 0 {
+            match stat {
+                Statistic::Success => {
+                    let _ = writeln!(
+                        s,
+                        "\n{} record(s) predate `best_reached_goal`: for those, success is a \
+                         final best return >= half the task's goal bonus.",
+                        self.legacy_goal_records
+                    );
+                }
+                Statistic::StepsToGoal => {
+                    let _ = writeln!(
+                        s,
+                        "\n{} record(s) predate `first_goal_env_steps`: n/a marks a cell \
+                         with such a record.",
+                        self.legacy_goal_records
+                    );
+                }
+                _ => {}
+            }
+        }
         if !self.incomplete.is_empty() {
             s.push_str("\nIncomplete runs (not averaged):\n");
             for line in &self.incomplete {
@@ -289,11 +332,29 @@ impl Table {
     }
 }
 
-/// One cell from its complete trials' final best returns (in trial order); `None` for
-/// none.
-fn cell(env: &str, finals: &[f64], options: TableOptions) -> Result<Option<Cell>, TableError> {
+/// A Markdown cell's number: three significant digits; for steps to the goal, `> budget`
+/// for a censored median and `n/a` where older records cannot tell.
+fn cell_number(stat: Statistic, v: f64) -> String {
+    if stat == Statistic::StepsToGoal {
+        if v.is_nan() {
+            return "n/a".into();
+        }
+        if v == f64::INFINITY {
+            return "> budget".into();
+        }
+    }
+    format_sig(v, MD_DIGITS)
+}
+
+/// One cell from its complete trials (in trial order); `None` for none.
+fn cell(
+    env: &str,
+    trials: &[TrialOutcome],
+    options: TableOptions,
+) -> Result<Option<Cell>, TableError> {
     let stat = options.stat;
-    let scores = stat.scores(env, finals)?;
+    let finals: Vec<f64> = trials.iter().map(|t| t.best_return).collect();
+    let scores = stat.scores(env, trials)?;
     let Some(value) = stat.aggregate(&scores) else { return Ok(None) };
     let interval = options.ci.then(|| {
         bootstrap::percentile_interval(
@@ -307,7 +368,7 @@ fn cell(env: &str, finals: &[f64], options: TableOptions) -> Result<Option<Cell>
     Ok(Some(Cell {
         n: finals.len(),
         value,
-        std_error: if stat == Statistic::Mean { super::stats::std_error(finals) } else { None },
+        std_error: if stat == Statistic::Mean { super::stats::std_error(&finals) } else { None },
         // The indicators are 0 or 1, so their sum is the count.
         successes: (stat == Statistic::Success)
             .then(|| scores.iter().filter(|&&x| x > 0.0).count()),
@@ -316,17 +377,22 @@ fn cell(env: &str, finals: &[f64], options: TableOptions) -> Result<Option<Cell>
     }))
 }
 
-/// Bold on the highest value of each algorithm in each env (every config on a tie).
-fn mark_best(rows: &mut [Row], n_envs: usize) {
+/// Bold on the best value of each algorithm in each env (every config on a tie): the
+/// highest, or for steps to the goal the lowest that is known and within the budget.
+fn mark_best(rows: &mut [Row], n_envs: usize, stat: Statistic) {
     for e in 0..n_envs {
         let mut algos: Vec<String> = rows.iter().map(|r| r.algo.clone()).collect();
         algos.dedup();
         for algo in &algos {
-            let best = rows
+            let values = rows
                 .iter()
                 .filter(|r| &r.algo == algo)
-                .filter_map(|r| r.cells[e].map(|c| c.value))
-                .max_by(f64::total_cmp);
+                .filter_map(|r| r.cells[e].map(|c| c.value));
+            let best = if stat.higher_is_better() {
+                values.max_by(f64::total_cmp)
+            } else {
+                values.filter(|v| v.is_finite()).min_by(f64::total_cmp)
+            };
             for r in rows.iter_mut().filter(|r| &r.algo == algo) {
                 if let Some(c) = r.cells[e].as_mut() {
                     c.best = Some(c.value) == best;

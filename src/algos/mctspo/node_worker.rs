@@ -33,6 +33,7 @@ impl std::ops::AddAssign for EvaluatorTimes {
 pub struct RolloutCount {
     pub steps: u64,
     pub ret: f64,
+    pub reached_goal: bool,
     pub cut: Option<crate::rollout::Cut>,
 }
 
@@ -90,7 +91,12 @@ impl NodeWorker {
         let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
         self.times.rollouts += t0.elapsed();
         let ep = &self.episode;
-        Ok(RolloutCount { steps: steps as u64, ret: ep.ret, cut: ep.cut })
+        Ok(RolloutCount {
+            steps: steps as u64,
+            ret: ep.ret,
+            reached_goal: ep.reached_goal,
+            cut: ep.cut,
+        })
     }
 
     /// Candidate children of the node whose parameters are `params` and whose episode is

@@ -182,7 +182,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         if let Some(cut) = r.cut {
             self.recorder.note_cut(cut);
         }
-        if self.recorder.episode(r.steps, r.ret) {
+        if self.recorder.episode(r.steps, r.ret, r.reached_goal) {
             self.best_node = Some(node);
         }
     }

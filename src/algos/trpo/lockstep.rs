@@ -85,6 +85,7 @@ pub fn run_group(
                     ep.ret += step.reward;
                     if step.done {
                         ep.terminated = true;
+                        ep.reached_goal = step.goal;
                     } else {
                         active[kept] = j;
                         kept += 1;

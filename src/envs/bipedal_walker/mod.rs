@@ -583,6 +583,6 @@ impl Env for BipedalWalker {
         let bonus = if goal { HORIZON as f64 } else { 0.0 };
         let reward = (-(penalty / 10.0) + bonus) / HORIZON as f64;
         let done = self.hull_contact() || x < 0.0 || goal;
-        Ok(Step { reward, done })
+        Ok(Step { reward, done, goal })
     }
 }

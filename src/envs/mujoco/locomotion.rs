@@ -473,6 +473,6 @@ impl Env for Locomotion {
             + electricity
             + JOINTS_AT_LIMIT_COST * o.at_limit as f64
             + FOOT_COLLISION_COST * collisions as f64;
-        Ok(Step { reward, done: !alive || goal })
+        Ok(Step { reward, done: !alive || goal, goal })
     }
 }

@@ -35,7 +35,8 @@ impl Env for PointEnv {
         self.x += 0.1 * action[0].clamp(-1.0, 1.0);
         obs[0] = self.x;
         let d = (self.x - 1.0).abs();
-        Ok(Step { reward: -d, done: self.terminate && d < 0.05 })
+        let done = self.terminate && d < 0.05;
+        Ok(Step { reward: -d, done, goal: done })
     }
 }
 
