@@ -388,6 +388,9 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                 for line in &table.incomplete {
                     eprintln!("note: incomplete run, not averaged: {line}");
                 }
+                for line in &table.failed {
+                    eprintln!("note: failed run, not averaged: {line}");
+                }
             }
             Ok(ExitCode::SUCCESS)
         }

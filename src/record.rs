@@ -441,6 +441,7 @@ impl<'p> Recorder<'p> {
             noise: i.noise.clone(),
             forward_kernel: i.forward_kernel.clone(),
             best_policy,
+            error: None,
             extra: extra.clone(),
         }
     }

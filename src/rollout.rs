@@ -49,7 +49,8 @@ impl Cut {
     /// The cut an env error means, if it is one (other errors end the run).
     pub fn of(e: &EnvError) -> Option<Cut> {
         match e {
-            EnvError::Diverged(_) => Some(Cut::Diverged),
+            // A NaN action breaks the simulation as a NaN state does.
+            EnvError::Diverged(_) | EnvError::NonFiniteAction { .. } => Some(Cut::Diverged),
             EnvError::Warning(_) => Some(Cut::Warning),
             _ => None,
         }

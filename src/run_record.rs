@@ -140,6 +140,9 @@ pub struct RunRecord {
     pub noise: Value,
     pub forward_kernel: String,
     pub best_policy: Option<BestPolicy>,
+    /// Why a `failed` run stopped (the error's message); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
     /// Algorithm-specific counters (tree size, failed line searches, ...).
     #[serde(flatten)]
     pub extra: Map<String, Value>,

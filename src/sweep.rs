@@ -196,7 +196,8 @@ pub struct SweepOptions {
 
 /// Whether `--configs` entry `wanted` names config `label` of `algo`.
 fn config_matches(wanted: &str, algo: Algo, label: &str) -> bool {
-    wanted == label || wanted.strip_prefix(algo.name()).and_then(|r| r.strip_prefix('-')) == Some(label)
+    wanted == label
+        || wanted.strip_prefix(algo.name()).and_then(|r| r.strip_prefix('-')) == Some(label)
 }
 
 /// Every `--configs` entry must name a config of the preset on the selected envs; the
@@ -210,8 +211,7 @@ fn check_configs(
     for ep in env_plans {
         let Ok(spec) = registry::find(ep.env) else { continue };
         for g in (preset.grid)(spec.name, spec.family) {
-            let label =
-                AlgoConfig::new(g.algo, spec.family, &g.settings)
+            let label = AlgoConfig::new(g.algo, spec.family, &g.settings)
                 .map_err(RunError::from)?
                 .label(spec.family);
             if !valid.iter().any(|(a, l)| *a == g.algo && *l == label) {

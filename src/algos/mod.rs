@@ -25,7 +25,7 @@ pub use settings::{ConfigError, RawSettings};
 use crate::envs::{EnvConfig, EnvError, Family};
 use crate::policy::PolicyError;
 use crate::record::{Count, Progress, RecordError, RunInfo, RunSummary};
-use crate::run_record::RecordReadError;
+use crate::run_record::{RecordReadError, Status};
 
 /// Why a run (or a replay) stopped. Each source keeps its own variant, so a caller can
 /// tell a policy error from an engine error from an I/O error.
@@ -205,11 +205,34 @@ pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunErr
         .num_threads(spec.threads.max(1))
         .build()
         .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
-    pool.install(|| match &spec.algo {
+    let result = pool.install(|| match &spec.algo {
         AlgoConfig::Mctspo(cfg) => mctspo::runner::run_mctspo(spec, cfg, progress),
         AlgoConfig::DeepGa(cfg) => deep_ga::run_deep_ga(spec, cfg, progress),
         AlgoConfig::Trpo(cfg) => trpo::run(spec, cfg, progress),
-    })
+    });
+    if let Err(e) = &result
+        && !matches!(e, RunError::Stopped { .. })
+    {
+        mark_failed(&spec.location().json_path(&spec.out), &e.to_string());
+    }
+    result
+}
+
+/// Rewrites the record a run left behind when it ended on an error: `failed`, with the
+/// error's message, so no sweep takes it for a run in flight. The checkpoint and curve
+/// stay (`--retry-failed` resumes from them). Best effort: the error itself is what the
+/// caller reports, and a record that cannot be rewritten still says `running`.
+fn mark_failed(json_path: &Path, message: &str) {
+    let Ok(mut record) = crate::run_record::RunRecord::read(json_path) else { return };
+    let unexplained_failure = record.status == Status::Failed && record.error.is_none();
+    if record.status != Status::Running && !unexplained_failure {
+        return;
+    }
+    record.status = Status::Failed;
+    // A failed run states no result (as the recorder writes it).
+    record.best_return = None;
+    record.error = Some(message.to_string());
+    let _ = crate::record::write_atomic(json_path, record.to_json_pretty().as_bytes());
 }
 
 /// What `mctspo replay` found.

@@ -157,6 +157,7 @@ pub struct Trpo<'f> {
     episodes: Vec<Episode>,
     best: Option<BestEpisode>,
     rejected: u64,
+    non_finite: u64,
 }
 
 fn widen(p: &[f32]) -> Vec<f64> {
@@ -188,6 +189,7 @@ impl<'f> Trpo<'f> {
             episodes: Vec::new(),
             best: None,
             rejected: 0,
+            non_finite: 0,
         })
     }
 
@@ -209,6 +211,10 @@ impl<'f> Trpo<'f> {
     pub fn rejected_updates(&self) -> u64 {
         self.rejected
     }
+    /// Of the rejected updates, those whose batch had a non-finite loss or gradient.
+    pub fn non_finite_updates(&self) -> u64 {
+        self.non_finite
+    }
     /// The episodes of the last batch (buffers beyond it are stale).
     pub fn episodes(&self) -> &[Episode] {
         &self.episodes
@@ -224,6 +230,7 @@ impl<'f> Trpo<'f> {
             iteration: self.iteration,
             best: self.best.clone(),
             rejected: self.rejected,
+            non_finite: self.non_finite,
         }
     }
 
@@ -234,6 +241,7 @@ impl<'f> Trpo<'f> {
         self.iteration = saved.iteration;
         self.best = saved.best;
         self.rejected = saved.rejected;
+        self.non_finite = saved.non_finite;
     }
 
     /// Samples one batch, then updates the policy (unless the budget is spent).
@@ -251,6 +259,9 @@ impl<'f> Trpo<'f> {
             policy_macs += s.policy_macs;
             if !s.accepted {
                 self.rejected += 1;
+            }
+            if s.non_finite {
+                self.non_finite += 1;
             }
             (Some(s), b)
         } else {
@@ -380,6 +391,7 @@ pub struct TrpoState {
     iteration: u64,
     best: Option<BestEpisode>,
     rejected: u64,
+    non_finite: u64,
 }
 
 /// A TRPO run between two iterations.
@@ -459,6 +471,7 @@ pub fn run_with_env(
         trpo.net().log_std(trpo.params()).iter().map(|&v| f64::from(v)).collect();
     extra.insert("iterations".into(), json!(trpo.iteration()));
     extra.insert("rejected_updates".into(), json!(trpo.rejected_updates()));
+    extra.insert("non_finite_updates".into(), json!(trpo.non_finite_updates()));
     extra.insert("final_log_std".into(), json!(log_std));
     let summary = rec.finish(best_policy, extra);
     ck.remove();

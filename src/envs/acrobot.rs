@@ -186,6 +186,7 @@ impl Env for Acrobot {
     }
 
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, EnvError> {
+        crate::envs::reject_nan_action(SPEC.name, action)?;
         let a = action[0];
         let torque = a.clamp(-1.0, 1.0);
         let s = self.state;

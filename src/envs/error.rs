@@ -26,7 +26,9 @@ pub enum EnvError {
     /// the episode must end and the run must count it.
     #[error("env `{env}`: the action has {got} values, expected {expected}")]
     ActionLength { env: &'static str, expected: usize, got: usize },
-    #[error("env `{env}`: action value {index} is {value}, expected a finite number")]
+    /// A NaN action (an infinite one is clipped to the action box, as the authors' tasks
+    /// did): the episode is cut there, like a diverged state.
+    #[error("env `{env}`: action value {index} is {value}, expected a number")]
     NonFiniteAction { env: &'static str, index: usize, value: f64 },
     #[error("simulation diverged ({0}); the engine reset its state")]
     Diverged(String),

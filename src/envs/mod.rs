@@ -14,6 +14,16 @@ pub mod mujoco;
 pub mod registry;
 
 pub use error::EnvError;
+
+/// The authors' tasks clip every action to the action box (`np.clip`), so an infinite
+/// value acts as the box's bound and only a NaN has no meaning: it ends the episode as a
+/// cut (a [`EnvError::NonFiniteAction`]), scored like a diverged state.
+pub(crate) fn reject_nan_action(env: &'static str, action: &[f64]) -> Result<(), EnvError> {
+    match action.iter().position(|a| a.is_nan()) {
+        Some(index) => Err(EnvError::NonFiniteAction { env, index, value: f64::NAN }),
+        None => Ok(()),
+    }
+}
 pub use registry::{EnvConfig, EnvSpec, Family, ParamSpec};
 
 /// What one environment step reports.

@@ -92,6 +92,7 @@ impl Env for MountainCar {
     }
 
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Step, EnvError> {
+        crate::envs::reject_nan_action(SPEC.name, action)?;
         let a = action[0];
         let force = a.clamp(-1.0, 1.0);
         let mut position = self.position;

@@ -55,6 +55,8 @@ pub struct ScannedRun {
     /// What the run's recorder knew of the goal; `None` for records written before it
     /// recorded that (their success is read from the best return).
     pub goal: Option<GoalOutcome>,
+    /// Why a failed run stopped, when its record says.
+    pub error: Option<String>,
     pub json_path: PathBuf,
     pub csv_path: PathBuf,
 }
@@ -212,6 +214,7 @@ fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
             best_reached_goal,
             first_goal_env_steps: raw.first_goal_env_steps,
         }),
+        error: raw.error,
     })
 }
 

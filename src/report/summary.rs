@@ -36,7 +36,9 @@ impl Group<'_> {
     pub fn outcomes(&self) -> Vec<TrialOutcome> {
         self.complete
             .iter()
-            .filter_map(|r| r.best_return.map(|best_return| TrialOutcome { best_return, goal: r.goal }))
+            .filter_map(|r| {
+                r.best_return.map(|best_return| TrialOutcome { best_return, goal: r.goal })
+            })
             .collect()
     }
 

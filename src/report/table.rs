@@ -95,8 +95,10 @@ pub struct Table {
     pub options: TableOptions,
     pub envs: Vec<String>,
     pub rows: Vec<Row>,
-    /// One line per run that is not complete, in report order.
+    /// One line per run still running or interrupted, in report order.
     pub incomplete: Vec<String>,
+    /// One line per failed run, with its error when the record gives it.
+    pub failed: Vec<String>,
     /// Complete records written before the recorder counted goal episodes (their success
     /// is read from the best return; their steps to the goal are unknown).
     pub legacy_goal_records: usize,
@@ -123,27 +125,31 @@ impl Table {
             rows.push(Row { algo: algo.to_string(), config: config.to_string(), cells });
         }
         mark_best(&mut rows, envs.len(), options.stat);
-        let legacy_goal_records = records
-            .iter()
-            .filter(|r| r.is_complete() && r.goal.is_none())
-            .count();
-        let incomplete = summary
-            .incomplete()
-            .map(|r| {
-                format!(
-                    "{}: {}, {} of {} env steps",
-                    r.name(),
-                    r.status.name(),
-                    r.env_steps,
-                    r.budget
-                )
-            })
-            .collect();
+        let legacy_goal_records =
+            records.iter().filter(|r| r.is_complete() && r.goal.is_none()).count();
+        let line = |r: &ScannedRun| {
+            let mut l = format!(
+                "{}: {}, {} of {} env steps",
+                r.name(),
+                r.status.name(),
+                r.env_steps,
+                r.budget
+            );
+            if let Some(e) = &r.error {
+                let _ = write!(l, ": {e}");
+            }
+            l
+        };
+        let (failed, incomplete): (Vec<&ScannedRun>, Vec<&ScannedRun>) =
+            summary.incomplete().partition(|r| r.status == super::records::Status::Failed);
+        let failed = failed.into_iter().map(line).collect();
+        let incomplete = incomplete.into_iter().map(line).collect();
         Ok(Table {
             options,
             envs: envs.into_iter().map(String::from).collect(),
             rows,
             incomplete,
+            failed,
             legacy_goal_records,
         })
     }
@@ -278,6 +284,12 @@ impl Table {
                 let _ = writeln!(s, "- {line}");
             }
         }
+        if !self.failed.is_empty() {
+            s.push_str("\nFailed runs (not averaged; `sweep --retry-failed` runs them again):\n");
+            for line in &self.failed {
+                let _ = writeln!(s, "- {line}");
+            }
+        }
         s
     }
 
@@ -384,10 +396,8 @@ fn mark_best(rows: &mut [Row], n_envs: usize, stat: Statistic) {
         let mut algos: Vec<String> = rows.iter().map(|r| r.algo.clone()).collect();
         algos.dedup();
         for algo in &algos {
-            let values = rows
-                .iter()
-                .filter(|r| &r.algo == algo)
-                .filter_map(|r| r.cells[e].map(|c| c.value));
+            let values =
+                rows.iter().filter(|r| &r.algo == algo).filter_map(|r| r.cells[e].map(|c| c.value));
             let best = if stat.higher_is_better() {
                 values.max_by(f64::total_cmp)
             } else {

@@ -147,7 +147,18 @@ fn bad_actions_are_errors() {
         Err(EnvError::NonFiniteAction { index: 1, .. }) => {}
         other => panic!("{other:?}"),
     }
-    assert!(env.step(&[0.0, 0.0, f64::INFINITY, 0.0], &mut obs).is_err());
+    // An infinite action is clipped to the box, as gym's np.clip did: the same step as
+    // the bound itself.
+    let mut clipped = BipedalWalker::new(WalkerOptions::default()).unwrap();
+    let mut obs_clipped = [0.0; 24];
+    clipped.reset(&mut obs_clipped);
+    let mut fresh = BipedalWalker::new(WalkerOptions::default()).unwrap();
+    let mut obs_bound = [0.0; 24];
+    fresh.reset(&mut obs_bound);
+    let a = clipped.step(&[0.0, f64::NEG_INFINITY, f64::INFINITY, 0.5], &mut obs_clipped).unwrap();
+    let b = fresh.step(&[0.0, -1.0, 1.0, 0.5], &mut obs_bound).unwrap();
+    assert_eq!((a.reward, a.done), (b.reward, b.done));
+    assert_eq!(obs_clipped, obs_bound);
     // Still usable afterwards.
     env.step(&[0.1; 4], &mut obs).unwrap();
     let bad = WalkerOptions { push_override: Some(f64::NAN), ..WalkerOptions::default() };

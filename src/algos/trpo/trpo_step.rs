@@ -6,6 +6,12 @@
 //!
 //! Candidates are rounded to f32 (the policy's canonical parameters) before they are
 //! evaluated, so the accepted policy is exactly the one whose loss and KL were checked.
+//!
+//! A non-finite loss, KL or candidate is rejected as rllab's line search rejects a NaN
+//! loss or constraint ("Line search condition violated"), so the policy stays finite. A
+//! batch whose loss or gradient at theta_old is already non-finite (a sampled action
+//! beyond f32, say, once the log-std has drifted near 88) can accept no candidate: it is
+//! rejected before CG, with the same outcome as searching, and flagged `non_finite`.
 
 use std::time::Instant;
 
@@ -37,6 +43,8 @@ pub struct StepOutcome {
     pub linesearch_s: f64,
     /// Multiply-adds of the batch's matrix products (its construction included).
     pub policy_macs: u64,
+    /// Rejected because the batch's loss or gradient at theta_old is not finite.
+    pub non_finite: bool,
 }
 
 /// Updates `theta` (the parameters that sampled `batch`) in place.
@@ -52,6 +60,9 @@ pub fn trpo_step(
     debug_assert_eq!(theta_old.as_slice(), batch.theta_old());
     let mut g = vec![0.0; n];
     batch.loss_grad(&mut g);
+    if !g.iter().all(|v| v.is_finite()) {
+        return rejected_non_finite(batch, t0);
+    }
     let mut x = vec![0.0; n];
     let cg_products =
         conjugate_gradient(|v, out| batch.fvp(v, DAMPING, out), &g, cg_iters, RESIDUAL_TOL, &mut x);
@@ -65,6 +76,9 @@ pub fn trpo_step(
 
     let t1 = Instant::now();
     let loss_before = batch.loss_old();
+    if !loss_before.is_finite() {
+        return rejected_non_finite(batch, t0);
+    }
     let mut cand32 = vec![0.0f32; n];
     let mut cand = vec![0.0f64; n];
     let mut outcome = StepOutcome {
@@ -78,6 +92,7 @@ pub fn trpo_step(
         cg_s,
         linesearch_s: 0.0,
         policy_macs: 0,
+        non_finite: false,
     };
     for j in 0..MAX_BACKTRACKS {
         let ratio = BACKTRACK_RATIO.powi(j as i32) * step_size;
@@ -88,9 +103,12 @@ pub fn trpo_step(
             *c = f64::from(*c32);
         }
         outcome.tries = j + 1;
+        if !cand32.iter().all(|v| v.is_finite()) {
+            continue;
+        }
         // `None`: the candidate's mean KL is proved above max_kl from part of the batch.
         let Some((loss, kl)) = batch.loss_kl_within(&cand, max_kl) else { continue };
-        if loss < loss_before && kl <= max_kl {
+        if loss < loss_before && kl <= max_kl && loss.is_finite() {
             theta.copy_from_slice(&cand32);
             outcome.accepted = true;
             outcome.loss_after = loss;
@@ -101,4 +119,21 @@ pub fn trpo_step(
     outcome.linesearch_s = t1.elapsed().as_secs_f64();
     outcome.policy_macs = batch.macs();
     outcome
+}
+
+/// The outcome of a batch that can accept no step: theta is kept.
+fn rejected_non_finite(batch: &SurrogateBatch, t0: Instant) -> StepOutcome {
+    StepOutcome {
+        loss_before: f64::NAN,
+        loss_after: f64::NAN,
+        kl: 0.0,
+        accepted: false,
+        tries: 0,
+        step_size: f64::NAN,
+        cg_products: 0,
+        cg_s: t0.elapsed().as_secs_f64(),
+        linesearch_s: 0.0,
+        policy_macs: batch.macs(),
+        non_finite: true,
+    }
 }

@@ -563,12 +563,10 @@ impl Env for BipedalWalker {
         if action.len() != ACT_DIM {
             return Err(EnvError::ActionLength { env: NAME, expected: ACT_DIM, got: action.len() });
         }
+        crate::envs::reject_nan_action(NAME, action)?;
         let mut a = [0.0; ACT_DIM];
-        for (k, (d, &s)) in a.iter_mut().zip(action).enumerate() {
-            if !s.is_finite() {
-                return Err(EnvError::NonFiniteAction { env: NAME, index: k, value: s });
-            }
-            // garage's `normalize`: clip to the action box [-1, 1].
+        for (d, &s) in a.iter_mut().zip(action) {
+            // garage's `normalize`: clip to the action box [-1, 1] (+-inf to its bounds).
             *d = s.clamp(-1.0, 1.0);
         }
         self.physics(a, obs);

@@ -436,7 +436,9 @@ impl Env for Locomotion {
                 self.obs_dim()
             )));
         }
+        crate::envs::reject_nan_action(self.robot.name, action)?;
         for (n, a) in action.iter().enumerate() {
+            // Roboschool's `np.clip(a, -1, +1)`: +-inf acts as the bound.
             self.act[n] = a.clamp(-1.0, 1.0);
         }
         self.data.ctrl_mut().copy_from_slice(&self.act);
