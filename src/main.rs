@@ -380,8 +380,9 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                 TableStat::StepsToGoal => Statistic::StepsToGoal,
             };
             let options = mctspo::report::table::TableOptions { stat, stderr: a.stderr, ci: a.ci };
-            let records = mctspo::report::records::scan(&a.dir)?;
+            let mut records = mctspo::report::records::scan(&a.dir)?;
             mctspo::report::records::check_curves(&records)?;
+            mctspo::report::records::infer_legacy_goals(&mut records)?;
             let table = mctspo::report::table::Table::build(&records, options)?;
             emit_text(&table.render(format));
             if format == mctspo::report::table::Format::Csv {
@@ -395,7 +396,8 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Plot(a) => {
-            let records = mctspo::report::records::scan(&a.dir)?;
+            let mut records = mctspo::report::records::scan(&a.dir)?;
+            mctspo::report::records::infer_legacy_goals(&mut records)?;
             let figure = mctspo::report::plot::Figure::from_records(&records)?;
             figure.write_svg(&a.out)?;
             emit_text(&figure.describe());

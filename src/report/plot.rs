@@ -16,6 +16,7 @@ use plotters::prelude::*;
 use thiserror::Error;
 
 use super::records::{self, CurvePoint, RecordError, ScannedRun};
+use super::statistic::Statistic;
 use super::stats;
 use super::summary::Summary;
 
@@ -41,6 +42,8 @@ pub struct Series {
     pub config: String,
     /// Complete trials averaged.
     pub n: usize,
+    /// Of those, the trials that reached the goal (`None` for a task without one).
+    pub goals: Option<usize>,
     /// The largest budget of those trials: the grid's end.
     pub budget: u64,
     /// (env steps, mean, std error) at each grid point where every trial has a value;
@@ -114,10 +117,15 @@ impl Figure {
                 for r in &g.complete {
                     curves.push(step_values(&records::read_curve(r)?, budget, &grid));
                 }
+                let goals = Statistic::Success
+                    .scores(env, &g.outcomes())
+                    .ok()
+                    .map(|s| s.iter().filter(|&&x| x > 0.0).count());
                 series.push(Series {
                     algo: algo.to_string(),
                     config: g.config.to_string(),
                     n: g.complete.len(),
+                    goals,
                     budget,
                     points: series_points(&curves, &grid),
                 });
@@ -258,7 +266,12 @@ fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>
                     s.points.iter().map(|&(x, m, _)| (x, m)),
                     colour.stroke_width(2),
                 ))?
-                .label(format!("{} {} (n={})", family_name(&s.algo), s.config, s.n))
+                .label(match s.goals {
+                    Some(k) => {
+                        format!("{} {} (goal in {k} of {})", family_name(&s.algo), s.config, s.n)
+                    }
+                    None => format!("{} {} (n={})", family_name(&s.algo), s.config, s.n),
+                })
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });

@@ -55,6 +55,9 @@ pub struct ScannedRun {
     /// What the run's recorder knew of the goal; `None` for records written before it
     /// recorded that (their success is read from the best return).
     pub goal: Option<GoalOutcome>,
+    /// `goal` was read from the curve by the older rule ([`infer_legacy_goals`]), not
+    /// from the record.
+    pub goal_inferred: bool,
     /// Why a failed run stopped, when its record says.
     pub error: Option<String>,
     pub json_path: PathBuf,
@@ -86,6 +89,30 @@ impl GoalOutcome {
     pub fn reached(&self) -> bool {
         self.best_reached_goal || self.first_goal_env_steps.is_some()
     }
+}
+
+/// Gives each complete record written before the recorder counted goal episodes the goal
+/// outcome the older rule reads from its curve: a goal once the best return reaches half
+/// the task's goal bonus, first at the first curve row that does (a row is written at
+/// every new best, so that row's steps are those of the episode that crossed). Marks
+/// them `goal_inferred` and returns how many; tasks without a goal are left alone.
+pub fn infer_legacy_goals(records: &mut [ScannedRun]) -> Result<usize, RecordError> {
+    let mut inferred = 0;
+    for r in records.iter_mut().filter(|r| r.is_complete() && r.goal.is_none()) {
+        let Ok(bonus) = super::goal::goal_bonus(&r.env) else { continue };
+        let half = 0.5 * bonus;
+        let first = read_curve(r)?
+            .iter()
+            .find(|p| p.best_return.is_some_and(|b| b >= half))
+            .map(|p| p.env_steps);
+        r.goal = Some(GoalOutcome {
+            best_reached_goal: r.best_return.is_some_and(|b| b >= half),
+            first_goal_env_steps: first,
+        });
+        r.goal_inferred = true;
+        inferred += 1;
+    }
+    Ok(inferred)
 }
 
 /// One learning-curve row: the best return known after `env_steps` steps (`None` before
@@ -214,6 +241,7 @@ fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
             best_reached_goal,
             first_goal_env_steps: raw.first_goal_env_steps,
         }),
+        goal_inferred: false,
         error: raw.error,
     })
 }

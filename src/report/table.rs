@@ -125,8 +125,10 @@ impl Table {
             rows.push(Row { algo: algo.to_string(), config: config.to_string(), cells });
         }
         mark_best(&mut rows, envs.len(), options.stat);
-        let legacy_goal_records =
-            records.iter().filter(|r| r.is_complete() && r.goal.is_none()).count();
+        let legacy_goal_records = records
+            .iter()
+            .filter(|r| r.is_complete() && (r.goal.is_none() || r.goal_inferred))
+            .count();
         let line = |r: &ScannedRun| {
             let mut l = format!(
                 "{}: {}, {} of {} env steps",
@@ -270,8 +272,9 @@ impl Table {
                 Statistic::StepsToGoal => {
                     let _ = writeln!(
                         s,
-                        "\n{} record(s) predate `first_goal_env_steps`: n/a marks a cell \
-                         with such a record.",
+                        "\n{} record(s) predate `first_goal_env_steps`: for those, the steps \
+                         are those of the first curve row whose best return is >= half the \
+                         task's goal bonus (n/a where the curve was not read).",
                         self.legacy_goal_records
                     );
                 }
