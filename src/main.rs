@@ -36,6 +36,9 @@ enum Command {
     Table(TableArgs),
     /// Figure 2 (SVG) from a sweep directory.
     Plot(PlotArgs),
+    /// Tidy CSV files of a sweep directory: PREFIX-runs.csv (a row per run) and
+    /// PREFIX-curves.csv (long format, every 1% of each run's budget).
+    Export(ExportArgs),
     /// Compare final mean best returns with a thresholds file.
     Check(CheckArgs),
     /// Judge the cells of a sweep directory NEW against those of BASE.
@@ -324,6 +327,15 @@ struct PlotArgs {
 }
 
 #[derive(Args)]
+struct ExportArgs {
+    dir: PathBuf,
+    /// Path prefix of the two files (`out/quick` writes out/quick-runs.csv and
+    /// out/quick-curves.csv).
+    #[arg(long, value_name = "PREFIX")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
 struct CheckArgs {
     dir: PathBuf,
     #[arg(long)]
@@ -392,6 +404,13 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                 for line in &table.failed {
                     eprintln!("note: failed run, not averaged: {line}");
                 }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Export(a) => {
+            let export = mctspo::report::export::export(&a.dir)?;
+            for path in mctspo::report::export::write(&export, &a.out)? {
+                emit(&format!("wrote {}", path.display()));
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -9,6 +9,7 @@
 
 pub mod check;
 pub mod compare;
+pub mod export;
 pub mod goal;
 pub mod order;
 pub mod plot;

@@ -197,3 +197,52 @@ fn bad_directories_are_errors_naming_the_file() {
 
     assert_bad_input(&mctspo(&["table", s(dir.path()), "--format", "tsv"]));
 }
+
+#[test]
+fn export_writes_one_row_per_run_and_a_curve_grid_unique_per_run_and_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let sweep = crate::support::mctspo()
+        .args(["sweep", "--preset", "quick", "--envs", "mountain-car", "--algos", "mctspo,trpo"])
+        .args(["--trials", "2", "--scale", "0.02", "--jobs", "2", "--param", "power=0.0015,0.003"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(sweep.status.success(), "{}", String::from_utf8_lossy(&sweep.stderr));
+    let prefix = dir.path().join("tidy/quick");
+    let e = crate::support::mctspo()
+        .args(["export", out.to_str().unwrap(), "--out", prefix.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
+    let runs = std::fs::read_to_string(dir.path().join("tidy/quick-runs.csv")).unwrap();
+    let mut lines = runs.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // 2 powers x 2 algorithms x 2 trials.
+    assert_eq!(rows.len(), 8, "{runs}");
+    let col =
+        |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name}"));
+    for name in ["param.power", "setting.k", "setting.max_kl", "status", "budget", "success"] {
+        col(name);
+    }
+    assert!(!header.iter().any(|h| *h == "setting.power"), "task parameters are params");
+    for r in &rows {
+        assert_eq!(r.len(), header.len());
+        assert_eq!(r[col("status")], "complete");
+        let power = r[col("param.power")];
+        assert!(power == "0.0015" || power == "0.003", "{power}");
+        // An algorithm's settings are empty in the other algorithm's rows.
+        assert_eq!(r[col("setting.k")].is_empty(), r[col("algo")] == "trpo");
+    }
+    let curves = std::fs::read_to_string(dir.path().join("tidy/quick-curves.csv")).unwrap();
+    let mut keys = std::collections::BTreeSet::new();
+    let mut per_run = std::collections::BTreeMap::new();
+    for l in curves.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        assert!(keys.insert(f[..5].join(",")), "duplicate (run, env_steps): {l}");
+        *per_run.entry(f[..4].join(",")).or_insert(0) += 1;
+    }
+    assert_eq!(per_run.len(), 8);
+    assert!(per_run.values().all(|&n| n == 100), "{per_run:?}");
+}

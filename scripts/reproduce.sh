@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# The published Table 1 grids, run or resumed into results/ (docs: README "Reproduction").
+# Every part resumes: run it again after a kill and it redoes only the runs in flight
+# (from their checkpoints) and the runs not started.
+#
+#   classic  Acrobot and MountainCar, 8 settings x 20 trials (results/table1-classic-20)
+#   walker   BipedalWalker: the paper's bold MCTSPO and Deep GA cells with 20 trials, the
+#            bold TRPO cell (max KL 1) with 5, every other cell with 3 (results/table1)
+#   mujoco   Hopper and HalfCheetah: every MCTSPO and Deep GA cell with 10 trials, the
+#            bold TRPO cell with 3 and the other with 2; Ant: the bold MCTSPO and Deep GA
+#            cells with ANT_TRIALS (default 5), the bold TRPO cell with 2, every other
+#            cell with 1 (results/table1)
+#   all      the three in that order
+#
+# Then it writes results/table1/{table,success,steps-to-goal}.md and figure2.svg over
+# all six tasks (results/table1/acrobot and mountain-car link to the classic runs).
+#
+# Usage: scripts/reproduce.sh [classic|walker|mujoco|all]   (default all)
+# Environment: JOBS (default: all cores), ANT_TRIALS (default 5).
+# `--estimate` of each piece: ESTIMATE=1 scripts/reproduce.sh walker (runs nothing).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+part=${1:-all}
+case "$part" in
+  classic | walker | mujoco | all) ;;
+  *)
+    echo "error: unknown part \`$part\`: expected classic, walker, mujoco or all" >&2
+    exit 2
+    ;;
+esac
+jobs=${JOBS:-$(nproc)}
+ant_trials=${ANT_TRIALS:-5}
+scripts/setup.sh
+cargo build --release -q
+bin=target/release/mctspo
+out=results/table1
+
+sweep() {
+  local dir=$1
+  shift
+  if [ "${ESTIMATE:-0}" = 1 ]; then
+    "$bin" sweep "$@" --jobs "$jobs" --estimate --out "$dir" | tail -1
+  else
+    "$bin" sweep "$@" --jobs "$jobs" --out "$dir"
+  fi
+}
+
+classic() {
+  sweep results/table1-classic-20 --preset table1 --envs acrobot,mountain-car --trials 20
+}
+
+walker() {
+  local w=(--envs bipedal-walker)
+  sweep "$out" --preset table1 "${w[@]}" --configs mctspo-k0.3_a0.3_c1.414,deep-ga-p500 --trials 20
+  sweep "$out" --preset table1 "${w[@]}" --configs trpo-kl1 --trials 5
+  sweep "$out" --preset table1 "${w[@]}" --trials 3
+}
+
+mujoco() {
+  local hh=(--envs hopper,half-cheetah)
+  sweep "$out" --preset table1 "${hh[@]}" --algos mctspo,deep-ga --trials 10
+  sweep "$out" --preset table1-best "${hh[@]}" --algos trpo --trials 3
+  sweep "$out" --preset table1 "${hh[@]}" --algos trpo --trials 2
+  sweep "$out" --preset table1-best --envs ant --algos mctspo,deep-ga --trials "$ant_trials"
+  sweep "$out" --preset table1-best --envs ant --algos trpo --trials 2
+  sweep "$out" --preset table1 --envs ant --trials 1
+}
+
+case "$part" in
+  classic) classic ;;
+  walker) walker ;;
+  mujoco) mujoco ;;
+  all)
+    classic
+    walker
+    mujoco
+    ;;
+esac
+[ "${ESTIMATE:-0}" = 1 ] && exit 0
+
+# The six-column reports read the classic runs through links, so no record is copied.
+mkdir -p "$out"
+for env in acrobot mountain-car; do
+  [ -e "$out/$env" ] || ln -s "../table1-classic-20/$env" "$out/$env"
+done
+"$bin" table "$out" --stderr >"$out/table.md"
+"$bin" table "$out" --stat success >"$out/success.md"
+"$bin" table "$out" --stat steps-to-goal >"$out/steps-to-goal.md"
+"$bin" plot "$out" --out "$out/figure2.svg"
+echo "wrote $out/table.md $out/success.md $out/steps-to-goal.md $out/figure2.svg"
