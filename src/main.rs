@@ -217,6 +217,11 @@ struct SweepArgs {
     /// a config of the preset on the selected envs.
     #[arg(long, value_delimiter = ',', value_name = "LABEL[,LABEL]")]
     configs: Option<Vec<String>>,
+    /// A grid over an algorithm flag, ALGO.KEY=V1,V2 (`mctspo.k=0.2,0.4`; each value is
+    /// checked by the flag's own range), or one task's budget, ENV.steps=N
+    /// (`hopper.steps=2e6`). Repeatable; several grids of one algorithm multiply.
+    #[arg(long = "set", value_name = "ALGO.KEY=V1,V2|ENV.steps=N")]
+    sets: Vec<String>,
     /// How episodes are charged against the budget (see `run --help`).
     #[arg(long, value_enum, default_value_t = Count::Nominal)]
     count: Count,
@@ -591,6 +596,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         retry_failed: a.retry_failed,
         checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
         configs: a.configs.clone(),
+        sets: a.sets.clone(),
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;

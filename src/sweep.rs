@@ -32,6 +32,13 @@ pub enum SweepError {
 /// The largest step budget a run accepts (as `run --steps`).
 pub const MAX_BUDGET: u64 = 1_000_000_000_000_000;
 
+/// A budget as `--steps` takes it (`5e6`, `200000`): a whole number from 1 to
+/// [`MAX_BUDGET`].
+pub fn parse_budget(s: &str) -> Option<u64> {
+    let v: f64 = s.trim().parse().ok()?;
+    (v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= MAX_BUDGET as f64).then_some(v as u64)
+}
+
 /// One algorithm setting of a preset's grid.
 #[derive(Clone, Debug)]
 pub struct GridSetting {
@@ -192,45 +199,14 @@ pub struct SweepOptions {
     /// `--configs`: keep only the runs of these config labels (`k0.3_a0.3_c1.414`, or
     /// with the algorithm in front as in a run's directory, `mctspo-k0.3_a0.3_c1.414`).
     pub configs: Option<Vec<String>>,
+    /// `--set ALGO.KEY=V1,V2` grids over algorithm flags and `--set ENV.steps=N` budgets.
+    pub sets: Vec<String>,
 }
 
 /// Whether `--configs` entry `wanted` names config `label` of `algo`.
 fn config_matches(wanted: &str, algo: Algo, label: &str) -> bool {
     wanted == label
         || wanted.strip_prefix(algo.name()).and_then(|r| r.strip_prefix('-')) == Some(label)
-}
-
-/// Every `--configs` entry must name a config of the preset on the selected envs; the
-/// error lists the valid labels.
-fn check_configs(
-    preset: &Preset,
-    env_plans: &[EnvPlan],
-    wanted: &[String],
-) -> Result<(), SweepError> {
-    let mut valid: Vec<(Algo, String)> = Vec::new();
-    for ep in env_plans {
-        let Ok(spec) = registry::find(ep.env) else { continue };
-        for g in (preset.grid)(spec.name, spec.family) {
-            let label = AlgoConfig::new(g.algo, spec.family, &g.settings)
-                .map_err(RunError::from)?
-                .label(spec.family);
-            if !valid.iter().any(|(a, l)| *a == g.algo && *l == label) {
-                valid.push((g.algo, label));
-            }
-        }
-    }
-    for w in wanted {
-        if !valid.iter().any(|(a, l)| config_matches(w, *a, l)) {
-            let names: Vec<String> =
-                valid.iter().map(|(a, l)| format!("{}-{l}", a.name())).collect();
-            return Err(SweepError::Bad(format!(
-                "--configs {w}: not a config of preset {} on these envs (valid: {})",
-                preset.name,
-                names.join(", ")
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// One planned run.
@@ -396,9 +372,33 @@ pub fn plan(
         }
         env_plans.retain(|p| wanted.iter().any(|w| w == p.env));
     }
-    if let Some(wanted) = &opts.configs {
-        check_configs(preset, &env_plans, wanted)?;
+    let sets = parse_sets(&opts.sets)?;
+    for (env, steps) in &sets.steps {
+        let Some(plan) = env_plans.iter_mut().find(|p| p.env == *env) else {
+            return Err(SweepError::Bad(format!(
+                "--set {env}.steps: {env} is not among this sweep's envs"
+            )));
+        };
+        plan.steps = *steps;
     }
+    for set in &sets.algo {
+        let in_sweep = opts.algos.as_ref().is_none_or(|a| a.contains(&set.algo))
+            && env_plans.iter().any(|p| {
+                registry::find(p.env).is_ok_and(|s| {
+                    (preset.grid)(s.name, s.family).iter().any(|g| g.algo == set.algo)
+                })
+            });
+        if !in_sweep {
+            return Err(SweepError::Bad(format!(
+                "--set {}.{}: {} is not among this sweep's algorithms",
+                set.algo.name(),
+                set.flag,
+                set.algo.name()
+            )));
+        }
+    }
+    let algo_sets = sets.algo;
+    let mut seen_labels: Vec<(Algo, String)> = Vec::new();
     let grids: Vec<(String, Vec<f64>)> =
         opts.params.iter().map(|p| parse_param_grid(p)).collect::<Result<_, _>>()?;
     for (i, (key, _)) in grids.iter().enumerate() {
@@ -459,45 +459,67 @@ pub fn plan(
                 }
                 None => ep.steps,
             };
+            // Labels already planned for this env variant: a --set that makes two preset
+            // settings equal plans the config once.
+            let mut planned_labels: Vec<(Algo, String)> = Vec::new();
             for g in (preset.grid)(spec.name, spec.family) {
                 if let Some(algos) = &opts.algos
                     && !algos.contains(&g.algo)
                 {
                     continue;
                 }
-                if let Some(wanted) = &opts.configs {
-                    let label = AlgoConfig::new(g.algo, spec.family, &g.settings)
-                        .map_err(RunError::from)?
-                        .label(spec.family);
-                    if !wanted.iter().any(|w| config_matches(w, g.algo, &label)) {
+                for mut settings in expand_sets(&g, &algo_sets) {
+                    if g.algo == Algo::Mctspo
+                        && let Some(b) = opts.parallel_leaves
+                    {
+                        settings.set("parallel-leaves", &b.to_string());
+                    }
+                    let algo =
+                        AlgoConfig::new(g.algo, spec.family, &settings).map_err(RunError::from)?;
+                    let label = algo.label(spec.family);
+                    if !seen_labels.iter().any(|(a, l)| *a == g.algo && *l == label) {
+                        seen_labels.push((g.algo, label.clone()));
+                    }
+                    if let Some(wanted) = &opts.configs
+                        && !wanted.iter().any(|w| config_matches(w, g.algo, &label))
+                    {
                         continue;
                     }
+                    if planned_labels.iter().any(|(a, l)| *a == g.algo && *l == label) {
+                        continue;
+                    }
+                    planned_labels.push((g.algo, label));
+                    for trial in 0..opts.trials.unwrap_or(ep.trials) {
+                        runs.push(PlannedRun {
+                            retry_failed: opts.retry_failed,
+                            index: runs.len(),
+                            spec: RunSpec {
+                                env: env.clone(),
+                                algo: algo.clone(),
+                                steps,
+                                count: opts.count,
+                                seed: trial,
+                                trial,
+                                threads: opts.threads.max(1),
+                                out: out.to_path_buf(),
+                                checkpoint_every: opts.checkpoint_every,
+                            },
+                        });
+                    }
                 }
-                let mut settings = g.settings.clone();
-                if g.algo == Algo::Mctspo
-                    && let Some(b) = opts.parallel_leaves
-                {
-                    settings.set("parallel-leaves", &b.to_string());
-                }
-                let algo =
-                    AlgoConfig::new(g.algo, spec.family, &settings).map_err(RunError::from)?;
-                for trial in 0..opts.trials.unwrap_or(ep.trials) {
-                    runs.push(PlannedRun {
-                        retry_failed: opts.retry_failed,
-                        index: runs.len(),
-                        spec: RunSpec {
-                            env: env.clone(),
-                            algo: algo.clone(),
-                            steps,
-                            count: opts.count,
-                            seed: trial,
-                            trial,
-                            threads: opts.threads.max(1),
-                            out: out.to_path_buf(),
-                            checkpoint_every: opts.checkpoint_every,
-                        },
-                    });
-                }
+            }
+        }
+    }
+    if let Some(wanted) = &opts.configs {
+        for w in wanted {
+            if !seen_labels.iter().any(|(a, l)| config_matches(w, *a, l)) {
+                let names: Vec<String> =
+                    seen_labels.iter().map(|(a, l)| format!("{}-{l}", a.name())).collect();
+                return Err(SweepError::Bad(format!(
+                    "--configs {w}: not a config of preset {} on these envs (valid: {})",
+                    preset.name,
+                    names.join(", ")
+                )));
             }
         }
     }
@@ -505,6 +527,94 @@ pub fn plan(
         return Err(SweepError::Bad("the sweep selects no runs".into()));
     }
     Ok(runs)
+}
+
+/// One `--set ALGO.KEY=V1,V2`: a grid over an algorithm flag.
+#[derive(Clone, Debug, PartialEq)]
+struct AlgoSet {
+    algo: Algo,
+    flag: &'static str,
+    values: Vec<String>,
+}
+
+/// What `--set` entries say: algorithm-flag grids, and task budgets (`ENV.steps=N`).
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Sets {
+    algo: Vec<AlgoSet>,
+    steps: Vec<(&'static str, u64)>,
+}
+
+/// Parses the `--set` entries: `ALGO.KEY=V1,V2` (KEY a flag of ALGO, `_` or `-`) or
+/// `ENV.steps=N` (N as `--steps` takes it).
+fn parse_sets(entries: &[String]) -> Result<Sets, SweepError> {
+    let mut sets = Sets::default();
+    for entry in entries {
+        let bad = |why: String| SweepError::Bad(format!("--set {entry}: {why}"));
+        let (target, values) = entry
+            .split_once('=')
+            .ok_or_else(|| bad("expected ALGO.KEY=V1,V2 or ENV.steps=N".into()))?;
+        let (owner, key) = target
+            .split_once('.')
+            .ok_or_else(|| bad("expected ALGO.KEY=V1,V2 or ENV.steps=N".into()))?;
+        let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+        if values.iter().any(|v| v.is_empty()) {
+            return Err(bad("an empty value".into()));
+        }
+        for (i, v) in values.iter().enumerate() {
+            if values[..i].contains(v) {
+                return Err(bad(format!("value {v} is listed twice")));
+            }
+        }
+        if let Some(algo) = Algo::parse(owner) {
+            let flag_name = key.replace('_', "-");
+            let Some((def, _)) = crate::algos::settings::all_flags()
+                .into_iter()
+                .find(|(d, algos)| d.flag == flag_name && algos.contains(&algo.name()))
+            else {
+                return Err(bad(format!("`{key}` is not a flag of {}", algo.name())));
+            };
+            if sets.algo.iter().any(|s| s.algo == algo && s.flag == def.flag) {
+                return Err(bad(format!("{}.{} is set twice", algo.name(), def.flag)));
+            }
+            sets.algo.push(AlgoSet { algo, flag: def.flag, values });
+        } else if let Ok(spec) = registry::find(owner) {
+            if key != "steps" {
+                return Err(bad("a task takes only `steps` here (its parameters: --param)".into()));
+            }
+            let [value] = &values[..] else {
+                return Err(bad("a task has one budget".into()));
+            };
+            let steps = parse_budget(value).ok_or_else(|| {
+                bad(format!("expected a whole number of env steps from 1 to {MAX_BUDGET:e}"))
+            })?;
+            if sets.steps.iter().any(|(e, _)| *e == spec.name) {
+                return Err(bad(format!("{}.steps is set twice", spec.name)));
+            }
+            sets.steps.push((spec.name, steps));
+        } else {
+            return Err(bad(format!("`{owner}` is neither an algorithm nor a task")));
+        }
+    }
+    Ok(sets)
+}
+
+/// The preset setting `g` under the `--set` grids of its algorithm: the cartesian product,
+/// in the order the grids were given (a grid's value replaces the preset's).
+fn expand_sets(g: &GridSetting, sets: &[AlgoSet]) -> Vec<RawSettings> {
+    let mut out = vec![g.settings.clone()];
+    for set in sets.iter().filter(|s| s.algo == g.algo) {
+        out = out
+            .into_iter()
+            .flat_map(|base| {
+                set.values.iter().map(move |v| {
+                    let mut s = base.clone();
+                    s.set(set.flag, v);
+                    s
+                })
+            })
+            .collect();
+    }
+    out
 }
 
 /// `total runs=<n> env_steps=<sum>`.

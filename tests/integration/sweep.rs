@@ -245,3 +245,88 @@ fn one_process_per_index_into_a_shared_dir_equals_a_plain_sweep() {
     assert!(rerun(&["--shard", "1/3"]).contains("ran=0 skipped_complete=1"));
     assert!(rerun(&["--shard", "0/3"]).contains("ran=0 skipped_complete=2"));
 }
+
+#[test]
+fn set_grids_an_algorithm_flag_and_a_task_budget_and_configs_selects_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let list = |args: &[&str]| {
+        let o = crate::support::mctspo()
+            .args(["sweep", "--dry-run", "--out", dir.path().to_str().unwrap()])
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (code, out, err) = list(&[
+        "--preset",
+        "quick",
+        "--envs",
+        "mountain-car",
+        "--algos",
+        "mctspo",
+        "--trials",
+        "1",
+        "--set",
+        "mctspo.k=0.2,0.4",
+        "--set",
+        "mountain-car.steps=2e5",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            "0 env=mountain-car algo=mctspo config=k0.2_a0.5_c1.414 trial=0 steps=200000",
+            "1 env=mountain-car algo=mctspo config=k0.4_a0.5_c1.414 trial=0 steps=200000",
+            "total runs=2 env_steps=400000",
+        ]
+    );
+    // A --set that makes the preset's three population settings one config plans it once.
+    let (code, out, err) = list(&[
+        "--preset",
+        "table1",
+        "--envs",
+        "hopper",
+        "--algos",
+        "deep-ga",
+        "--trials",
+        "1",
+        "--set",
+        "deep-ga.population=200",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(out.lines().count(), 2, "{out}");
+    // The bold cells, named as labels or as run directories.
+    let (code, out, err) = list(&[
+        "--preset",
+        "table1-best",
+        "--envs",
+        "ant",
+        "--trials",
+        "1",
+        "--configs",
+        "p100,trpo-kl0.1",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        out.contains("algo=deep-ga config=p100") && out.contains("algo=trpo config=kl0.1"),
+        "{out}"
+    );
+    assert_eq!(out.lines().count(), 3, "{out}");
+    for (args, why) in [
+        (&["--preset", "quick", "--set", "mctspo.k=0,0.4"][..], "--k 0 is out of range"),
+        (&["--preset", "quick", "--set", "mctspo.sigma=1"][..], "not a flag of mctspo"),
+        (&["--preset", "quick", "--set", "mctspo.k=0.2,0.2"][..], "listed twice"),
+        (&["--preset", "quick", "--algos", "trpo", "--set", "mctspo.k=0.2"][..], "not among"),
+        (&["--preset", "quick", "--envs", "acrobot", "--set", "hopper.steps=1e5"][..], "not among"),
+        (&["--preset", "table1", "--configs", "p7"][..], "valid: mctspo-k0.3_a0.3_c1.414"),
+    ] {
+        let (code, _, err) = list(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.starts_with("error: ") && err.contains(why), "{args:?}: {err}");
+    }
+}
