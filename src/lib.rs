@@ -28,5 +28,6 @@ pub mod report;
 pub mod rollout;
 pub mod rollout_csv;
 pub mod run_record;
+pub mod stderr;
 pub mod sweep;
 pub mod sweep_estimate;

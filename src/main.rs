@@ -11,6 +11,14 @@ use mctspo::algos::{Algo, RawSettings};
 use mctspo::record::Count;
 use mctspo::sweep::PresetName;
 
+/// A line on stderr that never panics (a closed stderr stops the process as SIGPIPE
+/// would; see `mctspo::stderr`).
+macro_rules! note {
+    ($($arg:tt)*) => {
+        mctspo::stderr::line(&format!($($arg)*))
+    };
+}
+
 #[derive(Parser)]
 #[command(
     name = "mctspo",
@@ -369,7 +377,7 @@ fn main() -> ExitCode {
     match dispatch(cli.command) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            note!("error: {e:#}");
             ExitCode::from(2)
         }
     }
@@ -404,10 +412,10 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             emit_text(&table.render(format));
             if format == mctspo::report::table::Format::Csv {
                 for line in &table.incomplete {
-                    eprintln!("note: incomplete run, not averaged: {line}");
+                    note!("note: incomplete run, not averaged: {line}");
                 }
                 for line in &table.failed {
-                    eprintln!("note: failed run, not averaged: {line}");
+                    note!("note: failed run, not averaged: {line}");
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -427,7 +435,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             emit_text(&figure.describe());
             emit(&format!("wrote {} ({} panels)", a.out.display(), figure.panels.len()));
             for name in &figure.incomplete {
-                eprintln!("note: incomplete run, not drawn: {name}");
+                note!("note: incomplete run, not drawn: {name}");
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -436,7 +444,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             mctspo::report::records::check_curves(&records)?;
             let report = mctspo::report::check::check(&records, &a.thresholds)?;
             for name in &report.incomplete {
-                eprintln!("note: incomplete run, not averaged: {name}");
+                note!("note: incomplete run, not averaged: {name}");
             }
             emit_text(&report.render());
             Ok(if report.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) })
@@ -452,7 +460,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             let new = mctspo::report::records::scan(&a.new)?;
             let comparison = mctspo::report::compare::compare(&base, &new, stat, a.alpha)?;
             for note in &comparison.notes {
-                eprintln!("note: {note}");
+                note!("note: {note}");
             }
             emit_text(&comparison.render());
             Ok(if comparison.any_worse() { ExitCode::from(1) } else { ExitCode::SUCCESS })
@@ -471,7 +479,17 @@ fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
         }
         None => {
             let mut w = std::io::BufWriter::new(std::io::stdout().lock());
-            run_rollout(&config, &actions, &mut w)?;
+            match run_rollout(&config, &actions, &mut w) {
+                // The reader left (`| head`): quietly, as every command ends on a closed pipe.
+                Err(mctspo::rollout_csv::RolloutError::Write(e))
+                    if e.kind() == std::io::ErrorKind::BrokenPipe =>
+                {
+                    std::process::exit(141)
+                }
+                other => {
+                    other?;
+                }
+            }
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -542,7 +560,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         Ok(summary) => summary,
         Err(e @ mctspo::algos::RunError::Stopped { signal, .. }) => {
             bar.finish();
-            eprintln!("run: {e}");
+            note!("run: {e}");
             return Ok(ExitCode::from(128 + signal.clamp(1, 127) as u8));
         }
         Err(e) => return Err(e.into()),
@@ -569,12 +587,13 @@ fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
     if r.ret == r.recorded {
         Ok(ExitCode::SUCCESS)
     } else {
-        eprintln!("replay: return {} differs from the recorded best_return {}", r.ret, r.recorded);
+        note!("replay: return {} differs from the recorded best_return {}", r.ret, r.recorded);
         if r.forward_kernel != r.recorded_kernel {
-            eprintln!(
+            note!(
                 "replay: the record ran forward kernel `{}`, this build `{}`: other arithmetic \
                  gives other floats",
-                r.recorded_kernel, r.forward_kernel
+                r.recorded_kernel,
+                r.forward_kernel
             );
         }
         Ok(ExitCode::from(1))
@@ -655,7 +674,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         } else {
             ""
         };
-        eprintln!(
+        note!(
             "sweep: stopped by {}: {finished} run(s) finished; in flight, rerun on resume: {rerun}{how}",
             mctspo::checkpoint::signal_name(signal)
         );
@@ -680,7 +699,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         // A grid with a failed run is not whole: Slurm's afterok report must not run.
         let all: Vec<&String> = summary.failed.iter().chain(&summary.failed_before).collect();
         let joined: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
-        eprintln!("error: {failed} run(s) failed: {}", joined.join("; "));
+        note!("error: {failed} run(s) failed: {}", joined.join("; "));
         Ok(ExitCode::from(1))
     }
 }
@@ -718,11 +737,11 @@ fn stop_on_signals(state: Option<std::sync::Arc<mctspo::sweep::SweepState>>) -> 
                     for (_, claim) in &in_flight {
                         let _ = std::fs::remove_file(claim);
                     }
-                    eprintln!(
+                    note!(
                         "sweep: stopped by {name} (twice): {finished} run(s) finished; in flight, rerun on resume: {rerun}"
                     );
                 }
-                None => eprintln!("run: stopped by {name} (twice), without a checkpoint"),
+                None => note!("run: stopped by {name} (twice), without a checkpoint"),
             }
             std::process::exit(128 + sig);
         }
@@ -744,7 +763,7 @@ fn emit_text(text: &str) {
         if e.kind() == std::io::ErrorKind::BrokenPipe {
             std::process::exit(141);
         }
-        eprintln!("error: cannot write to stdout: {e}");
+        note!("error: cannot write to stdout: {e}");
         std::process::exit(2);
     }
 }

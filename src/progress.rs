@@ -40,7 +40,7 @@ impl Progress for RunBar {
     }
     fn on_note(&self, line: &str) {
         if self.bar.is_hidden() {
-            eprintln!("{line}");
+            crate::stderr::line(line);
         } else {
             self.bar.println(line);
         }
@@ -95,7 +95,7 @@ impl crate::sweep::SweepProgress for SweepBar {
     }
     fn note(&self, line: &str) {
         if self.bar.is_hidden() {
-            eprintln!("{line}");
+            crate::stderr::line(line);
         } else {
             self.bar.println(line);
         }

@@ -42,7 +42,7 @@ pub trait Progress: Sync {
     fn on_message(&self, _message: &str) {}
     /// A line the user must see (a resumed run, a checkpoint not used): stderr.
     fn on_note(&self, line: &str) {
-        eprintln!("{line}");
+        crate::stderr::line(line);
     }
 }
 

@@ -505,3 +505,41 @@ fn table_check_and_plot_refuse_the_same_damaged_curve() {
         assert!(stderr(&r).contains("trial-0.csv"), "{args:?}: {}", stderr(&r));
     }
 }
+
+#[test]
+fn a_sweep_whose_stderr_reader_leaves_stops_quietly_instead_of_hanging() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = mctspo()
+        .args(["sweep", "--preset", "quick", "--envs", "mountain-car", "--algos", "mctspo"])
+        .args(["--trials", "3", "--scale", "0.3", "--jobs", "1", "--out", s(dir.path())])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read the first `done` line, then close the pipe as `2>&1 | head -1` does.
+    let mut first = String::new();
+    BufReader::new(child.stderr.take().unwrap()).read_line(&mut first).unwrap();
+    assert!(first.starts_with("done 0 "), "{first}");
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > Duration::from_secs(120) {
+            child.kill().unwrap();
+            panic!("the sweep kept running after its stderr closed");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    // SIGPIPE's status, or 0 if every run was done before a write failed.
+    assert!(matches!(status.code(), Some(141) | Some(0)), "{status:?}");
+    // What it left is whole: every record is complete or resumable, none torn.
+    for entry in std::fs::read_dir(dir.path().join("mountain-car/mctspo-k0.5_a0.5_c1.414")).unwrap()
+    {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json") {
+            let status = RunRecord::read(&path).unwrap().status;
+            assert!(matches!(status, Status::Complete | Status::Running), "{path:?}");
+        }
+    }
+}
