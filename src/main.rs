@@ -337,6 +337,29 @@ struct PlotArgs {
     dir: PathBuf,
     #[arg(long)]
     out: PathBuf,
+    /// Draw these configs (labels or algo-label) instead of each family's best.
+    #[arg(long, value_delimiter = ',', value_name = "LABEL[,LABEL]")]
+    configs: Option<Vec<String>>,
+    /// Only these envs (labels as in the records), in this order.
+    #[arg(long, value_delimiter = ',')]
+    envs: Option<Vec<String>>,
+    /// A logarithmic env-steps axis.
+    #[arg(long)]
+    logx: bool,
+    /// The band around each mean: se (std/sqrt(n), the paper's), ci (95% bootstrap
+    /// interval of the mean) or none.
+    #[arg(long, value_enum, default_value_t = BandArg::Se)]
+    band: BandArg,
+    /// Thin per-trial lines under each mean.
+    #[arg(long)]
+    trials: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BandArg {
+    Se,
+    Ci,
+    None,
 }
 
 #[derive(Args)]
@@ -430,7 +453,19 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Plot(a) => {
             let mut records = mctspo::report::records::scan(&a.dir)?;
             mctspo::report::records::infer_legacy_goals(&mut records)?;
-            let figure = mctspo::report::plot::Figure::from_records(&records)?;
+            use mctspo::report::plot::{Band, Figure, PlotOptions};
+            let options = PlotOptions {
+                configs: a.configs.clone(),
+                envs: a.envs.clone(),
+                logx: a.logx,
+                band: match a.band {
+                    BandArg::Se => Band::StdError,
+                    BandArg::Ci => Band::Bootstrap,
+                    BandArg::None => Band::None,
+                },
+                trials: a.trials,
+            };
+            let figure = Figure::with_options(&records, &options)?;
             figure.write_svg(&a.out)?;
             emit_text(&figure.describe());
             emit(&format!("wrote {} ({} panels)", a.out.display(), figure.panels.len()));

@@ -28,6 +28,8 @@ pub enum PlotError {
     NothingComplete { running: usize },
     #[error("drawing the figure failed: {0}")]
     Draw(String),
+    #[error("{0}")]
+    Select(String),
     #[error("cannot write {}: {reason}", path.display())]
     Write { path: PathBuf, reason: String },
 }
@@ -49,12 +51,43 @@ pub struct Series {
     /// (env steps, mean, std error) at each grid point where every trial has a value;
     /// the std error is 0 for a single trial.
     pub points: Vec<(f64, f64, f64)>,
+    /// The band's (low, high) at each of `points` (empty for `--band none`).
+    pub band: Vec<(f64, f64)>,
+    /// Each trial's own (env steps, best so far) on the grid, with `--trials`.
+    pub trial_lines: Vec<Vec<(f64, f64)>>,
+}
+
+/// What band surrounds each mean curve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Band {
+    /// +- std / sqrt(n), the paper's.
+    #[default]
+    StdError,
+    /// The 95% percentile-bootstrap interval of the mean over the trials.
+    Bootstrap,
+    None,
+}
+
+/// `plot`'s choices; the default is the paper's Figure 2.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlotOptions {
+    /// Draw these configs (labels, or `algo-label`) instead of each family's best.
+    pub configs: Option<Vec<String>>,
+    /// Only these env labels, in this order.
+    pub envs: Option<Vec<String>>,
+    /// A logarithmic x axis.
+    pub logx: bool,
+    pub band: Band,
+    /// Thin per-trial lines under each mean.
+    pub trials: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panel {
     pub env: String,
     pub series: Vec<Series>,
+    /// How the panel's steps were charged (`nominal`, `real`, or `nominal and real`).
+    pub count: String,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -62,6 +95,7 @@ pub struct Figure {
     pub panels: Vec<Panel>,
     /// Runs not complete: named, not drawn.
     pub incomplete: Vec<String>,
+    pub logx: bool,
 }
 
 /// The grid env steps for `budget`: budget * i / 200, i = 1..=200.
@@ -85,6 +119,39 @@ pub fn step_values(curve: &[CurvePoint], budget: u64, grid: &[u64]) -> Vec<Optio
     out
 }
 
+/// Whether `--configs` entry `wanted` names `config` of `algo` (the label, or `algo-label`).
+fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
+    wanted == config || wanted.strip_prefix(algo).and_then(|r| r.strip_prefix('-')) == Some(config)
+}
+
+/// The band around `points` (which come from `curves` on `grid`).
+fn band_of(
+    curves: &[Vec<Option<f64>>],
+    grid: &[u64],
+    points: &[(f64, f64, f64)],
+    band: Band,
+) -> Vec<(f64, f64)> {
+    match band {
+        Band::None => Vec::new(),
+        Band::StdError => points.iter().map(|&(_, m, se)| (m - se, m + se)).collect(),
+        Band::Bootstrap => points
+            .iter()
+            .map(|&(x, m, _)| {
+                let i = grid.iter().position(|&g| g as f64 == x).expect("a point is on the grid");
+                let values: Vec<f64> = curves.iter().filter_map(|c| c[i]).collect();
+                stats::bootstrap::percentile_interval(
+                    &values,
+                    |v| stats::mean(v).unwrap_or(f64::NAN),
+                    stats::bootstrap::RESAMPLES,
+                    0.05,
+                    stats::bootstrap::SEED,
+                )
+                .map_or((m, m), |iv| (iv.low, iv.high))
+            })
+            .collect(),
+    }
+}
+
 /// Mean and std error over trials at each grid point where all trials have a value.
 fn series_points(curves: &[Vec<Option<f64>>], grid: &[u64]) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::with_capacity(grid.len());
@@ -103,14 +170,70 @@ fn series_points(curves: &[Vec<Option<f64>>], grid: &[u64]) -> Vec<(f64, f64, f6
 }
 
 impl Figure {
-    /// Reads the curves of the chosen configs' complete trials.
+    /// Reads the curves of each family's best config (the paper's Figure 2).
     pub fn from_records(records: &[ScannedRun]) -> Result<Figure, PlotError> {
+        Self::with_options(records, &PlotOptions::default())
+    }
+
+    /// Reads the curves of the configs `options` chooses.
+    pub fn with_options(
+        records: &[ScannedRun],
+        options: &PlotOptions,
+    ) -> Result<Figure, PlotError> {
         let summary = Summary::new(records);
+        let mut envs = summary.envs();
+        if let Some(wanted) = &options.envs {
+            for w in wanted {
+                if !envs.contains(&w.as_str()) {
+                    return Err(PlotError::Select(format!(
+                        "--envs {w}: no such env in the records (they have: {})",
+                        envs.join(", ")
+                    )));
+                }
+            }
+            envs = wanted
+                .iter()
+                .filter_map(|w| envs.iter().find(|e| **e == w.as_str()).copied())
+                .collect();
+        }
+        if let Some(wanted) = &options.configs {
+            for w in wanted {
+                let named = summary.groups.iter().any(|g| {
+                    envs.contains(&g.env)
+                        && config_named(w, g.algo, g.config)
+                        && !g.complete.is_empty()
+                });
+                if !named {
+                    return Err(PlotError::Select(format!(
+                        "--configs {w}: no complete run of that config in the chosen envs"
+                    )));
+                }
+            }
+        }
         let mut panels = Vec::new();
-        for env in summary.envs() {
+        for env in envs {
+            let chosen: Vec<&super::summary::Group> = match &options.configs {
+                None => summary
+                    .algos_in(env)
+                    .into_iter()
+                    .filter_map(|a| summary.best_group(env, a))
+                    .collect(),
+                Some(wanted) => summary
+                    .groups
+                    .iter()
+                    .filter(|g| g.env == env && !g.complete.is_empty())
+                    .filter(|g| wanted.iter().any(|w| config_named(w, g.algo, g.config)))
+                    .collect(),
+            };
             let mut series = Vec::new();
-            for algo in summary.algos_in(env) {
-                let Some(g) = summary.best_group(env, algo) else { continue };
+            let mut counts: Vec<&str> = Vec::new();
+            for g in chosen {
+                let algo = g.algo;
+                for r in &g.complete {
+                    if !counts.contains(&r.count.name()) {
+                        counts.push(r.count.name());
+                    }
+                }
                 let budget = g.complete.iter().map(|r| r.budget).max().unwrap_or(0);
                 let grid = grid(budget);
                 let mut curves = Vec::with_capacity(g.complete.len());
@@ -121,24 +244,41 @@ impl Figure {
                     .scores(env, &g.outcomes())
                     .ok()
                     .map(|s| s.iter().filter(|&&x| x > 0.0).count());
+                let points = series_points(&curves, &grid);
+                let band = band_of(&curves, &grid, &points, options.band);
+                let trial_lines = if options.trials {
+                    curves
+                        .iter()
+                        .map(|c| {
+                            grid.iter()
+                                .zip(c)
+                                .filter_map(|(&x, v)| v.map(|v| (x as f64, v)))
+                                .collect()
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                };
                 series.push(Series {
                     algo: algo.to_string(),
                     config: g.config.to_string(),
                     n: g.complete.len(),
                     goals,
                     budget,
-                    points: series_points(&curves, &grid),
+                    points,
+                    band,
+                    trial_lines,
                 });
             }
             if !series.is_empty() {
-                panels.push(Panel { env: env.to_string(), series });
+                panels.push(Panel { env: env.to_string(), series, count: counts.join(" and ") });
             }
         }
         let incomplete: Vec<String> = summary.incomplete().map(|r| r.name()).collect();
         if panels.is_empty() {
             return Err(PlotError::NothingComplete { running: incomplete.len() });
         }
-        Ok(Figure { panels, incomplete })
+        Ok(Figure { panels, incomplete, logx: options.logx })
     }
 
     /// One line per panel: the env and the config drawn for each family.
@@ -211,39 +351,73 @@ fn format_tick(v: f64) -> String {
 
 const PANEL_W: u32 = 520;
 const PANEL_H: u32 = 380;
+/// Height of one legend line under a panel.
+const LEGEND_LINE_H: u32 = 18;
+
+/// The x coordinate of `steps`: the steps themselves, or log10 of them.
+fn x_of(steps: f64, logx: bool) -> f64 {
+    if logx { steps.max(1.0).log10() } else { steps }
+}
 
 fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>> {
     let n = fig.panels.len();
     let cols = n.min(3);
     let rows = n.div_ceil(cols);
-    let size = (PANEL_W * cols as u32, PANEL_H * rows as u32);
+    // The legend sits under the axes (never over the curves' early rise), one line a
+    // series, so every panel of the figure reserves room for its longest legend.
+    let legend_lines = fig.panels.iter().map(|p| p.series.len()).max().unwrap_or(0) as u32;
+    let legend_h = LEGEND_LINE_H * legend_lines + 8;
+    let cell_h = PANEL_H + legend_h;
+    let size = (PANEL_W * cols as u32, cell_h * rows as u32);
     let root = SVGBackend::with_string(svg, size).into_drawing_area();
     root.fill(&WHITE)?;
     let areas = root.split_evenly((rows, cols));
+    let logx = fig.logx;
     for (panel, area) in fig.panels.iter().zip(areas.iter()) {
+        let (plot_area, legend_area) = area.split_vertically(PANEL_H);
         let x_max = panel.series.iter().map(|s| s.budget).max().unwrap_or(1).max(1) as f64;
+        let x_min = if logx {
+            let first = panel.series.iter().filter_map(|s| s.points.first()).map(|p| p.0);
+            x_of(first.fold(x_max, f64::min), true)
+        } else {
+            0.0
+        };
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (_, m, se) in panel.series.iter().flat_map(|s| s.points.iter()) {
-            lo = lo.min(m - se);
-            hi = hi.max(m + se);
+        for s in &panel.series {
+            for &(_, m, _) in &s.points {
+                lo = lo.min(m);
+                hi = hi.max(m);
+            }
+            for &(l, h) in &s.band {
+                lo = lo.min(l);
+                hi = hi.max(h);
+            }
+            for &(_, v) in s.trial_lines.iter().flatten() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
         }
         if !lo.is_finite() {
             (lo, hi) = (0.0, 1.0);
         }
         let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.1 * hi.abs().max(1.0) };
-        let mut chart = ChartBuilder::on(area)
+        let x_hi = x_of(x_max, logx);
+        let x_lo = if x_min < x_hi { x_min } else { x_hi - 1.0 };
+        let mut chart = ChartBuilder::on(&plot_area)
             .caption(&panel.env, ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(42)
             .y_label_area_size(62)
-            .build_cartesian_2d(0.0..x_max, (lo - pad)..(hi + pad))?;
+            .build_cartesian_2d(x_lo..x_hi, (lo - pad)..(hi + pad))?;
+        let x_desc =
+            format!("env steps, charged {}{}", panel.count, if logx { " (log scale)" } else { "" });
         chart
             .configure_mesh()
-            .x_desc("env steps")
+            .x_desc(x_desc)
             .y_desc("best return")
             .x_labels(6)
             .y_labels(6)
-            .x_label_formatter(&|v| format_steps(*v))
+            .x_label_formatter(&|v| format_steps(if logx { 10f64.powf(*v) } else { *v }))
             .y_label_formatter(&|v| format_tick(*v))
             .axis_desc_style(("sans-serif", 15))
             .label_style(("sans-serif", 12))
@@ -254,36 +428,49 @@ fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>
                 continue;
             }
             let colour = family_colour(&s.algo);
-            let band: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .map(|&(x, m, se)| (x, m + se))
-                .chain(s.points.iter().rev().map(|&(x, m, se)| (x, m - se)))
-                .collect();
-            chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2).filled())))?;
-            chart
-                .draw_series(LineSeries::new(
-                    s.points.iter().map(|&(x, m, _)| (x, m)),
-                    colour.stroke_width(2),
-                ))?
-                .label(match s.goals {
-                    Some(k) => {
-                        format!("{} {} (goal in {k} of {})", family_name(&s.algo), s.config, s.n)
-                    }
-                    None => format!("{} {} (n={})", family_name(&s.algo), s.config, s.n),
-                })
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+            for line in &s.trial_lines {
+                chart.draw_series(LineSeries::new(
+                    line.iter().map(|&(x, v)| (x_of(x, logx), v)),
+                    colour.mix(0.35).stroke_width(1),
+                ))?;
+            }
+            if !s.band.is_empty() {
+                let band: Vec<(f64, f64)> = s
+                    .points
+                    .iter()
+                    .zip(&s.band)
+                    .map(|(&(x, _, _), &(_, h))| (x_of(x, logx), h))
+                    .chain(
+                        s.points
+                            .iter()
+                            .zip(&s.band)
+                            .rev()
+                            .map(|(&(x, _, _), &(l, _))| (x_of(x, logx), l)),
+                    )
+                    .collect();
+                chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2).filled())))?;
+            }
+            chart.draw_series(LineSeries::new(
+                s.points.iter().map(|&(x, m, _)| (x_of(x, logx), m)),
+                colour.stroke_width(2),
+            ))?;
         }
-        chart
-            .configure_series_labels()
-            // Best-so-far curves rise, so the upper left is usually empty.
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .label_font(("sans-serif", 13))
-            .draw()?;
+        for (i, s) in panel.series.iter().enumerate() {
+            let colour = family_colour(&s.algo);
+            let y = 4 + LEGEND_LINE_H as i32 * i as i32 + LEGEND_LINE_H as i32 / 2;
+            let label = match s.goals {
+                Some(k) => {
+                    format!("{} {} (goal in {k} of {})", family_name(&s.algo), s.config, s.n)
+                }
+                None => format!("{} {} (n={})", family_name(&s.algo), s.config, s.n),
+            };
+            legend_area.draw(&PathElement::new(vec![(74, y), (98, y)], colour.stroke_width(2)))?;
+            legend_area.draw(&Text::new(
+                label,
+                (104, y - 7),
+                ("sans-serif", 13).into_font().color(&BLACK),
+            ))?;
+        }
     }
     root.present()?;
     Ok(())

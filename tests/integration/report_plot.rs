@@ -108,12 +108,14 @@ fn binary_writes_a_parseable_svg_with_panels_axes_legend_and_colours() {
     let count = |t: &str| texts.iter().filter(|x| *x == t).count();
     assert_eq!(count("acrobot"), 1);
     assert_eq!(count("hopper"), 1);
-    assert_eq!(count("env steps"), 2);
+    assert_eq!(count("env steps, charged nominal"), 2);
     assert_eq!(count("best return"), 2);
-    assert_eq!(count("MCTSPO k0.3_a0.3_c1.414 (n=3)"), 1);
-    assert_eq!(count("Deep GA p100 (n=2)"), 1);
-    assert_eq!(count("TRPO kl0.1 (n=1)"), 1);
-    assert_eq!(count("TRPO kl1 (n=1)"), 1);
+    // The legend counts the trials that reached the goal (these records predate the goal
+    // keys: a final best >= half the bonus, 0.9 of 0.2, 0.4, 0.9 here).
+    assert_eq!(count("MCTSPO k0.3_a0.3_c1.414 (goal in 1 of 3)"), 1);
+    assert_eq!(count("Deep GA p100 (goal in 0 of 2)"), 1);
+    assert_eq!(count("TRPO kl0.1 (goal in 0 of 1)"), 1);
+    assert_eq!(count("TRPO kl1 (goal in 0 of 1)"), 1);
     assert!(!texts.iter().any(|t| t.contains(K5)), "only the best config is drawn");
 
     // Mean curves are polylines in the family colour; bands are translucent polygons.
@@ -153,4 +155,45 @@ fn nothing_complete_or_an_unwritable_output_is_an_error() {
     .unwrap();
     let line = assert_bad_input(&mctspo(&["plot", s(dir.path()), "--out", "x.svg"]));
     assert!(line.contains("trpo-kl0.1/trial-0.csv") && line.contains("disagrees"), "{line}");
+}
+
+#[test]
+fn plot_options_choose_envs_configs_band_and_trial_lines() {
+    use mctspo::report::plot::{Band, PlotOptions};
+    let dir = tempfile::tempdir().unwrap();
+    write_all(dir.path(), &runs());
+    let recs = records::scan(dir.path()).unwrap();
+    let options = PlotOptions {
+        envs: Some(vec!["hopper".into(), "acrobot".into()]),
+        configs: Some(vec![K5.into(), "mctspo-k0.3_a0.3_c10".into(), "p100".into()]),
+        band: Band::Bootstrap,
+        trials: true,
+        logx: true,
+    };
+    let fig = Figure::with_options(&recs, &options).unwrap();
+    let envs: Vec<&str> = fig.panels.iter().map(|p| p.env.as_str()).collect();
+    assert_eq!(envs, ["hopper", "acrobot"], "the order asked for");
+    let drawn: Vec<&str> = fig.panels[1].series.iter().map(|s| s.config.as_str()).collect();
+    assert_eq!(drawn, [K5, "p100"], "the configs asked for, not the best ones");
+    let k5 = &fig.panels[1].series[0];
+    assert_eq!(k5.trial_lines.len(), 2, "a line per trial");
+    assert_eq!(k5.band.len(), k5.points.len());
+    // A bootstrap interval of the mean holds the mean and lies within the trials' range
+    // (their curves run from 0.1 - 1 and 0.3 - 1 up to 0.1 and 0.3).
+    for (&(_, m, _), &(lo, hi)) in k5.points.iter().zip(&k5.band) {
+        assert!(-0.9 - 1e-12 <= lo && lo <= m && m <= hi && hi <= 0.3 + 1e-12, "{lo} {m} {hi}");
+    }
+    assert_eq!(fig.panels[0].count, "nominal", "the axis says how steps were charged");
+    let none = PlotOptions { band: Band::None, ..PlotOptions::default() };
+    assert!(Figure::with_options(&recs, &none).unwrap().panels[0].series[0].band.is_empty());
+    // The binary: the SVG names the log axis; an unknown env or config is one error line.
+    let out = dir.path().join("f.svg");
+    let o =
+        mctspo(&["plot", s(dir.path()), "--out", s(&out), "--logx", "--band", "ci", "--trials"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&out).unwrap().contains("(log scale)"));
+    for (flag, value) in [("--envs", "ant"), ("--configs", "p7")] {
+        let o = mctspo(&["plot", s(dir.path()), "--out", s(&out), flag, value]);
+        assert!(assert_bad_input(&o).contains(&format!("{flag} {value}")));
+    }
 }
