@@ -317,6 +317,11 @@ impl Data {
         // SAFETY: nbody x 3.
         unsafe { slice(self.d().xipos, 3 * self.model.nbody()) }
     }
+    /// Orientations of the bodies' principal inertia frames (row-major 3x3), nbody x 9.
+    pub fn ximat(&self) -> &[f64] {
+        // SAFETY: nbody x 9.
+        unsafe { slice(self.d().ximat, 9 * self.model.nbody()) }
+    }
     /// Geom centres, ngeom x 3.
     pub fn geom_xpos(&self) -> &[f64] {
         // SAFETY: ngeom x 3.

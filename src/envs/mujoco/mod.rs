@@ -10,11 +10,13 @@
 //!   (`models/*.xml`, Roboschool's robots as Bullet built them; `models/gym/*.xml`, gym's,
 //!   registered as `<robot>-gym`). The MJCF files are embedded in the binary and loaded
 //!   through an in-memory mjVFS.
+//! - [`probe`]: the measurements compared with pybullet's robots (`tests/data/bullet/`).
 
 pub mod data;
 pub mod error;
 pub mod locomotion;
 pub mod model;
+pub mod probe;
 pub mod robots;
 
 pub use data::{Contact, Data, StepReport, Warning};

@@ -301,6 +301,11 @@ impl Model {
         // SAFETY: nbody x 1.
         unsafe { slice(self.m().body_mass, self.nbody()) }
     }
+    /// Principal moments of inertia of each body about its centre of mass, nbody x 3.
+    pub fn body_inertia(&self) -> &[f64] {
+        // SAFETY: nbody x 3.
+        unsafe { slice(self.m().body_inertia, 3 * self.nbody()) }
+    }
     pub fn body_parentid(&self) -> &[i32] {
         // SAFETY: nbody x 1.
         unsafe { slice(self.m().body_parentid, self.nbody()) }
