@@ -27,11 +27,12 @@
        episode ends at the fall, and while the hopper is upright the error measured
        small (docs/robots.md). -->
 <mujoco model="hopper">
-  <compiler angle="degree" inertiafromgeom="true"/>
+  <compiler angle="degree" inertiafromgeom="false"/>
   <option timestep="0.004125" gravity="0 0 -9.8" integrator="Euler"/>
   <size njmax="80" nconmax="20"/>
   <default>
-    <joint armature="0" damping="0" stiffness="0" limited="true"/>
+    <joint armature="0" damping="0" stiffness="0" limited="true"
+           solreflimit="0 -242.424" solimplimit="0.99 0.99 0.001"/>
     <geom contype="1" conaffinity="1" condim="1" margin="0.001" friction="0.64 0.1 0.1"
           solimp="0.8 0.8 0.01" solref="0.02 1" rgba="0.8 0.6 0.4 1"/>
     <motor ctrllimited="true" ctrlrange="-1 1"/>
@@ -42,17 +43,21 @@
           friction="0.64 0.1 0.1" rgba="0.8 0.9 0.8 1"/>
     <site name="target" type="sphere" pos="3 0 0" size="1" rgba="0.2 0.8 0.2 0.2"/>
     <body name="torso" pos="0 0 0">
+      <inertial pos="0 0 1.25" mass="3.66519" diaginertia="0.112644 0.112644 0.019792"/>
       <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" limited="false"/>
       <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" ref="1.25" limited="false"/>
       <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 0" limited="false"/>
       <geom name="torso_geom" type="capsule" fromto="0 0 1.45 0 0 1.05" size="0.05"/>
       <body name="thigh" pos="0 0 0">
+        <inertial pos="0 0 0.825" mass="4.05789" diaginertia="0.145171 0.145171 0.0219126"/>
         <joint name="thigh_joint" type="hinge" axis="0 -1 0" pos="0 0 1.05" range="-150 0"/>
         <geom name="thigh_geom" type="capsule" fromto="0 0 1.05 0 0 0.6" size="0.05"/>
         <body name="leg" pos="0 0 0">
+          <inertial pos="0 0 0.35" mass="2.78136" diaginertia="0.106897 0.106897 0.0118671"/>
           <joint name="leg_joint" type="hinge" axis="0 -1 0" pos="0 0 0.6" range="-150 0"/>
           <geom name="leg_geom" type="capsule" fromto="0 0 0.6 0 0 0.1" size="0.04"/>
           <body name="foot" pos="0 0 0">
+            <inertial pos="0.065 0 0.1" mass="5.31557" diaginertia="0.0354372 0.171915 0.171915"/>
             <joint name="foot_joint" type="hinge" axis="0 -1 0" pos="0 0 0.1" range="-45 45"/>
             <geom name="foot_geom" type="capsule" fromto="-0.13 0 0.1 0.26 0 0.1" size="0.06"/>
           </body>
