@@ -12,6 +12,7 @@ mod cli;
 mod deep_ga;
 mod mctspo_parallel;
 mod mctspo_search;
+mod mujoco_bullet_reference;
 mod mujoco_fatal;
 mod mujoco_gym_bodies;
 mod mujoco_layer;
