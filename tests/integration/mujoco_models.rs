@@ -28,6 +28,13 @@ fn close(a: f64, b: f64, tol: f64, what: &str) {
     assert!((a - b).abs() <= tol, "{what}: {a} vs {b}");
 }
 
+/// The default Ant's ankles: Roboschool's axes there have length sqrt 2 and Bullet uses
+/// them as written, which halves the joint's response to its torque; the MuJoCo body
+/// expresses that as half the gear on a unit axis (docs/robots.md, "Against Bullet").
+fn gear_factor(r: &Robot, joint: &str) -> f64 {
+    if r.name == "ant" && joint.starts_with("ankle_") { 0.5 } else { 1.0 }
+}
+
 fn common(r: &Robot, nq: usize, nv: usize, nu: usize) {
     let m = r.embedded_model().unwrap();
     assert_eq!((m.nq(), m.nv(), m.nu()), (nq, nv, nu), "{} nq/nv/nu", r.name);
@@ -41,7 +48,7 @@ fn common(r: &Robot, nq: usize, nv: usize, nu: usize) {
     for (n, joint) in r.joints.iter().enumerate() {
         let j = m.name2id(ObjType::Joint, joint).unwrap();
         assert_eq!(m.actuator_joint(n), Some(j), "actuator {n} of {}", r.name);
-        close(m.actuator_gear(n), r.power * r.power_coef[n], 1e-12, "gear");
+        close(m.actuator_gear(n), r.power * r.power_coef[n] * gear_factor(r, joint), 1e-12, "gear");
         assert_eq!(m.actuator_ctrlrange(n), (-1.0, 1.0, true));
         assert_eq!(m.jnt_type(j), JointType::Hinge);
     }

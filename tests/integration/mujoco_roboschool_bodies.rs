@@ -4,7 +4,10 @@
 //! half_cheetah,ant}.xml` in the openai/roboschool repository):
 //! - every body weighs 1000 kg/m^3 times the volume of its geoms, computed here from the
 //!   geom sizes written in the XML (a capsule is a cylinder plus a sphere), except
-//!   HalfCheetah's bfoot and ffoot, which Roboschool gives an explicit 10 kg;
+//!   HalfCheetah's bfoot and ffoot, which Roboschool gives an explicit 10 kg. The models
+//!   write Bullet's own masses (pybullet's getDynamicsInfo, to six digits, in explicit
+//!   `<inertial>` elements), so the rule holds to 1e-5; the inertias and centres of mass
+//!   are pinned against Bullet's in `mujoco_bullet_reference.rs`;
 //! - no joint has damping, stiffness or armature (the importer ignored all three, and
 //!   MuJoCo needs none to stay finite at 0.004125 s);
 //! - the joint ranges are Roboschool's, and the Hopper's root hinge sits at the world
@@ -69,11 +72,11 @@ fn check_masses(r: &Robot, explicit: &[(&str, f64)]) -> f64 {
     for (name, mass) in &expected {
         let b = m.name2id(ObjType::Body, name).unwrap();
         let got = m.body_mass()[b];
-        assert!((got - mass).abs() <= 1e-9 * mass, "{} {name}: {got} vs {mass}", r.name);
+        assert!((got - mass).abs() <= 1e-5 * mass, "{} {name}: {got} vs {mass}", r.name);
     }
     let total: f64 = expected.iter().map(|(_, m)| m).sum();
     let got: f64 = m.body_mass().iter().sum();
-    assert!((got - total).abs() <= 1e-9 * total, "{} total: {got} vs {total}", r.name);
+    assert!((got - total).abs() <= 1e-5 * total, "{} total: {got} vs {total}", r.name);
     println!("{}: total mass {total:.4} kg", r.name);
     total
 }

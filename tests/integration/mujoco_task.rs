@@ -294,6 +294,19 @@ fn a_foot_on_the_floor_shows_in_the_next_observation() {
         let mut obs = vec![0.0; e.obs_dim()];
         e.reset(&mut obs);
         assert!(obs[base..].iter().all(|&c| c == 0.0), "{name}: reset shows no contacts");
+        if name == "ant" {
+            // The default Ant's reset leaves its ankles outside their range, where, as in
+            // Bullet, nothing brings them back: with zero action it lands on its torso, legs
+            // out flat, and no foot ever touches. Stand it on its legs (ankles mid-range).
+            let m = e.model().clone();
+            let mut qpos = e.initial_qpos().to_vec();
+            for k in 1..=4 {
+                let j = m.name2id(ObjType::Joint, &format!("ankle_{k}")).unwrap();
+                let (lo, hi) = m.jnt_range(j);
+                qpos[m.jnt_qposadr()[j] as usize] = 0.5 * (lo + hi);
+            }
+            e.set_state(&qpos, &vec![0.0; m.nv()]).unwrap();
+        }
         let mut previous = vec![0.0; nf];
         let mut seen = false;
         for t in 0..200 {

@@ -5,7 +5,8 @@
 //!
 //! One env step, in order (Roboschool's `step` with the MCTSPO reward):
 //! 1. ctrl = clip(a, -1, 1); the actuator gear is power x power_coef, so the torque is
-//!    power x power_coef x clip(a);
+//!    power x power_coef x clip(a) (the default Ant's ankles: half of it on a unit axis,
+//!    which is how Bullet's sqrt-2-long ankle axes respond; docs/robots.md);
 //! 2. four physics substeps of 0.004125 s, arranged (mj_step2, 3 x mj_step, mj_step1) so
 //!    positions, velocities and contacts afterwards describe the state after the step;
 //! 3. the observation, with the foot contacts of the previous step;
