@@ -5,10 +5,25 @@
        ankles 30..100 (legs 1 and 4) or -100..-30 (legs 2 and 3). Roboschool's XML has
        its free joint commented out: in Bullet a top-level body without joints becomes a
        floating base, in MuJoCo it would be welded to the world, so a free joint is added.
-     - Mass: the importer reads no density and gives each body 1000 kg/m^3 x its geoms'
-       volume, MuJoCo's default density, so none is set here (Roboschool's XML says
-       density 5). Torso 65.4 kg, each upper leg piece 7.8 kg, each lower leg 13.5 kg:
-       about 182 kg in all, against 0.91 kg for gym's ant.
+     - Mass, centre of mass and inertia: Bullet's own, from pybullet 3.2.7
+       (getDynamicsInfo of pybullet_envs' robot, tools/bullet-reference/,
+       tests/data/bullet/links.csv), as an explicit <inertial> in every body, six
+       digits; inertiafromgeom="false", so MuJoCo computes nothing from the geoms.
+       Bullet's rule behind them: 1000 kg/m^3 x geom volume; inertia of the geoms'
+       bounding box padded by the 0.04 m collision margin; centre of mass at the middle
+       of the body's last geom if it is a fromto, else at the body origin.
+     - Limits (solreflimit "0 -242.424", solimplimit "0.99 0.99 0.001"): stiffness 0,
+       outward velocity removed within a substep. A joint the reset puts beyond its
+       limit stays there and only cannot go further out, as in Bullet (which pushes back
+       only overshoots under 0.04 rad; MuJoCo's default limit is a spring).
+       Roboschool's XML says density 5, which the importer does not read. Torso 65.4 kg,
+       each upper leg piece 7.8 kg, each lower leg 13.5 kg: about 182 kg in all, against
+       0.91 kg for gym's ant. The leg inertias are diagonal in the world's axes (Bullet's
+       bounding box), not along the legs.
+     - Ankles: Roboschool's axes (-1 1 0, 1 1 0) have length sqrt 2; Bullet uses them as
+       written, which doubles the joint's mass-matrix entry and halves its response to
+       its torque. MuJoCo normalises axes, so the ankle motors have half the gear (125
+       instead of 250): the same response to the motor in any pose (docs/robots.md).
      - The importer ignores joint armature, damping and stiffness: none here.
      - Friction (a choice): Bullet multiplies the two bodies' frictions; Roboschool's ant
        geoms say 1.5 and its ground plane 0.8, so robot geoms and floor carry

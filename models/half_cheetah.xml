@@ -3,23 +3,27 @@
      BulletMJCFImporter); the Bullet fork Roboschool was built against could not be read.
      - Geometry and joint ranges are Roboschool's: gym's cheetah with fthigh -1.5..0.8,
        fshin -1.2..1.1 and ffoot -3.1..-0.3 rad.
-     - Mass: the importer reads neither settotalmass nor density and gives each body
-       1000 kg/m^3 x its geoms' volume, MuJoCo's default density, so neither is set here.
-       Roboschool gives bfoot and ffoot an explicit <inertial/>, which replaces
-       their geoms' mass. That element has no pos (MuJoCo requires one) and no inertia.
-       Choice: each foot's 10 kg is written as its geom's mass, so MuJoCo puts the centre
-       of mass at the foot capsule's centre with the capsule's inertia scaled to 10 kg,
-       the same rule as every other body here. (The upstream importer would put these
-       two bodies' centre of mass at the body origin, the ankle joint: it uses the
-       middle of a body's last geom if that geom has fromto, else the body origin, and
-       its inertias are Bullet's own. MuJoCo's rule is kept for all bodies alike.)
+     - Mass, centre of mass and inertia: Bullet's own, from pybullet 3.2.7
+       (getDynamicsInfo of pybullet_envs' robot, tools/bullet-reference/,
+       tests/data/bullet/links.csv), as an explicit <inertial> in every body, six
+       digits; inertiafromgeom="false", so MuJoCo computes nothing from the geoms.
+       Bullet's rule behind them: 1000 kg/m^3 x geom volume; inertia of the geoms'
+       bounding box padded by the 0.04 m collision margin; centre of mass at the middle
+       of the body's last geom if it is a fromto, else at the body origin.
+     - Limits (solreflimit "0 -242.424", solimplimit "0.99 0.99 0.001"): stiffness 0,
+       outward velocity removed within a substep. A joint the reset puts beyond its
+       limit stays there and only cannot go further out, as in Bullet (which pushes back
+       only overshoots under 0.04 rad; MuJoCo's default limit is a spring).
+       Roboschool gives bfoot and ffoot an explicit <inertial mass="10"/> (no pos, no
+       inertia): Bullet keeps 10 kg and puts them, like every body here, at the joint.
+       The importer reads neither settotalmass nor density.
      - The importer ignores joint armature, damping and stiffness: none here (gym's
        cheetah stands on stiffness 240/180/120/180/120/60).
      - Friction (a choice): Bullet multiplies the two bodies' frictions; Roboschool's
        geoms and its ground plane both say 0.8, so robot geoms and floor carry
        0.8 x 0.8 = 0.64 (MuJoCo takes the larger of the two, which is then 0.64).
-     - Kept from Roboschool's XML for MuJoCo's own contact and limit model (Bullet does
-       not read them): condim 3, solimp, solref, solimplimit, solreflimit, and
+     - Kept from Roboschool's XML for MuJoCo's own contact model (Bullet does not read
+       them): condim 3, solimp, solref, and
        conaffinity 0 on the robot (no self-collision; only the floor collides with it).
      - Driven as Roboschool's (power 0.9 x power_coef 120, 90, 60, 140, 60, 30 = 108, 81,
        54, 126, 54, 27 N m), timestep 0.0165/4 s, gravity 9.8, Euler. Actuators in

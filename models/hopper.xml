@@ -7,8 +7,18 @@
        root hinge ignore3 (here rooty) is at the world origin, not at the torso as in
        gym's hopper; thigh, leg, foot hinges at z 1.05, 0.6, 0.1, ranges -150..0,
        -150..0, -45..45 degrees.
-     - Mass: the importer gives each body 1000 kg/m^3 x its geoms' volume, which is also
-       MuJoCo's default density, so no density is set (total 15.82 kg, as gym's hopper).
+     - Mass, centre of mass and inertia: Bullet's own, from pybullet 3.2.7
+       (getDynamicsInfo of pybullet_envs' robot, tools/bullet-reference/,
+       tests/data/bullet/links.csv), as an explicit <inertial> in every body, six
+       digits; inertiafromgeom="false", so MuJoCo computes nothing from the geoms.
+       Bullet's rule behind them: 1000 kg/m^3 x geom volume; inertia of the geoms'
+       bounding box padded by the 0.04 m collision margin; centre of mass at the middle
+       of the body's last geom if it is a fromto, else at the body origin.
+     - Limits (solreflimit "0 -242.424", solimplimit "0.99 0.99 0.001"): stiffness 0,
+       outward velocity removed within a substep. A joint the reset puts beyond its
+       limit stays there and only cannot go further out, as in Bullet (which pushes back
+       only overshoots under 0.04 rad; MuJoCo's default limit is a spring).
+       Total 15.82 kg, as gym's hopper.
      - The importer ignores joint armature, damping and stiffness: none here.
      - Friction (a choice): Bullet multiplies the two bodies' frictions; Roboschool's
        geoms and its ground plane both say 0.8, so robot geoms and floor carry
