@@ -13,6 +13,7 @@ mod deep_ga;
 mod goal_and_failure;
 mod mctspo_parallel;
 mod mctspo_search;
+mod mujoco_bullet_reference;
 mod mujoco_fatal;
 mod mujoco_gym_bodies;
 mod mujoco_layer;
