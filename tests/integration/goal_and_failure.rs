@@ -158,31 +158,16 @@ fn a_run_ended_by_an_error_is_failed_with_its_message_and_not_rerun_unasked() {
 fn a_robot_run_records_its_goal_episodes_from_the_task() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
+    // A small Deep GA run of the hopper, 10 episodes under nominal counting.
+    let hopper_run = |params: &[&str]| {
+        let mut args = vec!["run", "--env", "hopper", "--algo", "deep-ga", "--population", "5"];
+        args.extend(["--truncation", "2", "--elites", "1", "--steps", "5000", "--seed", "2"]);
+        args.extend(params);
+        args.extend(["--threads", "1", "--quiet", "--out", s(&out)]);
+        run(&args)
+    };
     // The target within a metre of the start: every episode ends on the goal at step 1.
-    let near = [
-        "run",
-        "--env",
-        "hopper",
-        "--algo",
-        "deep-ga",
-        "--population",
-        "5",
-        "--truncation",
-        "2",
-        "--elites",
-        "1",
-        "--param",
-        "target_x=0.5",
-        "--steps",
-        "5000",
-        "--seed",
-        "2",
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-    ];
-    let r = run(&[&near[..], &[s(&out)]].concat());
+    let r = hopper_run(&["--param", "target_x=0.5"]);
     assert!(r.status.success(), "{}", stderr(&r));
     let json = out.join("hopper@target_x=0.5/deep-ga-p5_trunc2_elites1/trial-2.json");
     let record = RunRecord::read(&json).unwrap();
@@ -190,28 +175,7 @@ fn a_robot_run_records_its_goal_episodes_from_the_task() {
     // Nominal counting charges the first episode a horizon.
     assert_eq!(record.first_goal_env_steps, Some(500));
     // The default target at x = 3 is out of reach of 10 episodes.
-    let far = [
-        "run",
-        "--env",
-        "hopper",
-        "--algo",
-        "deep-ga",
-        "--population",
-        "5",
-        "--truncation",
-        "2",
-        "--elites",
-        "1",
-        "--steps",
-        "5000",
-        "--seed",
-        "2",
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-    ];
-    let r = run(&[&far[..], &[s(&out)]].concat());
+    let r = hopper_run(&[]);
     assert!(r.status.success(), "{}", stderr(&r));
     let record =
         RunRecord::read(&out.join("hopper/deep-ga-p5_trunc2_elites1/trial-2.json")).unwrap();
