@@ -190,10 +190,8 @@ impl Table {
                     None => "—".to_string(),
                     Some(c) => {
                         let mut t = cell_number(stat, c.value);
-                        if stderr {
-                            if let Some(se) = c.std_error {
-                                let _ = write!(t, " ± {}", format_sig(se, MD_DIGITS));
-                            }
+                        if stderr && let Some(se) = c.std_error {
+                            let _ = write!(t, " ± {}", format_sig(se, MD_DIGITS));
                         }
                         if let Some(i) = c.interval {
                             let _ = write!(

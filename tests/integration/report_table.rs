@@ -226,7 +226,7 @@ fn export_writes_one_row_per_run_and_a_curve_grid_unique_per_run_and_step() {
     for name in ["param.power", "setting.k", "setting.max_kl", "status", "budget", "success"] {
         col(name);
     }
-    assert!(!header.iter().any(|h| *h == "setting.power"), "task parameters are params");
+    assert!(!header.contains(&"setting.power"), "task parameters are params");
     for r in &rows {
         assert_eq!(r.len(), header.len());
         assert_eq!(r[col("status")], "complete");

@@ -118,7 +118,7 @@ pub fn run_mctspo_mode(
         window_resume = window;
     }
     let report = |iterations: u64, state: &EvaluationState<'_, '_>, tree: &Tree| {
-        if iterations % 64 == 0 {
+        if iterations.is_multiple_of(64) {
             progress.on_message(&format!(
                 "best {:.4}  nodes {}",
                 state.recorder().best_return(),
