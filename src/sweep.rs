@@ -205,8 +205,7 @@ pub struct SweepOptions {
 
 /// Whether `--configs` entry `wanted` names config `label` of `algo`.
 fn config_matches(wanted: &str, algo: Algo, label: &str) -> bool {
-    wanted == label
-        || wanted.strip_prefix(algo.name()).and_then(|r| r.strip_prefix('-')) == Some(label)
+    crate::report::plot::config_named(wanted, algo.name(), label)
 }
 
 /// One planned run.

@@ -119,8 +119,9 @@ pub fn step_values(curve: &[CurvePoint], budget: u64, grid: &[u64]) -> Vec<Optio
     out
 }
 
-/// Whether `--configs` entry `wanted` names `config` of `algo` (the label, or `algo-label`).
-fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
+/// Whether a `--configs` entry `wanted` names `config` of `algo` (the label, or
+/// `algo-label` as in a run's directory); `sweep --configs` reads its entries the same way.
+pub fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
     wanted == config || wanted.strip_prefix(algo).and_then(|r| r.strip_prefix('-')) == Some(config)
 }
 
