@@ -250,6 +250,10 @@ struct SweepArgs {
     /// A grid over an env parameter: KEY=V1,V2 (repeatable).
     #[arg(long = "param", value_name = "KEY=V1,V2")]
     params: Vec<String>,
+    /// Another MJCF body for every selected MuJoCo task (as `run --model`); its runs carry
+    /// `@model=<first 8 hex of the file's SHA-256>` in their env label.
+    #[arg(long, value_name = "PATH")]
+    model: Option<PathBuf>,
     /// Print the runs and the total, run nothing.
     #[arg(long = "dry-run")]
     dry_run: bool,
@@ -294,6 +298,11 @@ struct TableArgs {
     /// Add a 95% percentile-bootstrap interval per cell.
     #[arg(long)]
     ci: bool,
+    /// The difficulty study: one table per task with a column per value of this task
+    /// parameter (`power`, `target_x`), read from the env labels (the task's default
+    /// where a label does not name it).
+    #[arg(long = "by-param", value_name = "KEY")]
+    by_param: Option<String>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -308,6 +317,19 @@ enum TableStat {
     Success,
     /// Median charged steps to the first goal episode (censored: `> budget`).
     StepsToGoal,
+}
+
+impl TableStat {
+    fn statistic(self) -> mctspo::report::statistic::Statistic {
+        use mctspo::report::statistic::Statistic;
+        match self {
+            TableStat::Mean => Statistic::Mean,
+            TableStat::Median => Statistic::Median,
+            TableStat::Iqm => Statistic::Iqm,
+            TableStat::Success => Statistic::Success,
+            TableStat::StepsToGoal => Statistic::StepsToGoal,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -353,6 +375,13 @@ struct PlotArgs {
     /// Thin per-trial lines under each mean.
     #[arg(long)]
     trials: bool,
+    /// The difficulty study's figure: x = this task parameter, y = --stat, one line per
+    /// algorithm config, one panel per task (the curve options do not apply).
+    #[arg(long = "by-param", value_name = "KEY")]
+    by_param: Option<String>,
+    /// With --by-param: the statistic on the y axis.
+    #[arg(long, value_enum)]
+    stat: Option<TableStat>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -418,19 +447,26 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Rollout(a) => rollout(&a),
         Command::Bench(a) => bench(&a),
         Command::Table(a) => {
-            use mctspo::report::statistic::Statistic;
             let format = a.format.format();
-            let stat = match a.stat {
-                TableStat::Mean => Statistic::Mean,
-                TableStat::Median => Statistic::Median,
-                TableStat::Iqm => Statistic::Iqm,
-                TableStat::Success => Statistic::Success,
-                TableStat::StepsToGoal => Statistic::StepsToGoal,
-            };
+            let stat = a.stat.statistic();
             let options = mctspo::report::table::TableOptions { stat, stderr: a.stderr, ci: a.ci };
             let mut records = mctspo::report::records::scan(&a.dir)?;
             mctspo::report::records::check_curves(&records)?;
             mctspo::report::records::infer_legacy_goals(&mut records)?;
+            if let Some(key) = &a.by_param {
+                use mctspo::report::by_param::ParamStudy;
+                let study = ParamStudy::build(&records, key, options)?;
+                emit_text(&match format {
+                    mctspo::report::table::Format::Markdown => study.to_markdown(),
+                    mctspo::report::table::Format::Csv => study.to_csv(),
+                });
+                if format == mctspo::report::table::Format::Csv {
+                    for line in &study.incomplete {
+                        note!("note: run not counted: {line}");
+                    }
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
             let table = mctspo::report::table::Table::build(&records, options)?;
             emit_text(&table.render(format));
             if format == mctspo::report::table::Format::Csv {
@@ -453,6 +489,30 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Plot(a) => {
             let mut records = mctspo::report::records::scan(&a.dir)?;
             mctspo::report::records::infer_legacy_goals(&mut records)?;
+            if let Some(key) = &a.by_param {
+                use mctspo::report::by_param::ParamStudy;
+                if a.configs.is_some() || a.envs.is_some() || a.logx || a.trials {
+                    bail!(
+                        "--by-param draws one line per config against {key}: --configs, \
+                         --envs, --logx and --trials are options of the curves figure"
+                    );
+                }
+                mctspo::report::records::check_curves(&records)?;
+                let stat = a.stat.unwrap_or(TableStat::Success).statistic();
+                let options =
+                    mctspo::report::table::TableOptions { stat, stderr: false, ci: false };
+                let study = ParamStudy::build(&records, key, options)?;
+                study.write_svg(&a.out)?;
+                emit_text(&study.describe());
+                emit(&format!("wrote {} ({} panels)", a.out.display(), study.panels.len()));
+                for line in &study.incomplete {
+                    note!("note: run not counted: {line}");
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
+            if a.stat.is_some() {
+                bail!("--stat goes with --by-param (the curves figure draws best returns)");
+            }
             use mctspo::report::plot::{Band, Figure, PlotOptions};
             let options = PlotOptions {
                 configs: a.configs.clone(),
@@ -651,6 +711,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
         configs: a.configs.clone(),
         sets: a.sets.clone(),
+        model: a.model.clone(),
     };
     let mut runs = sweep::plan(&preset, &opts, &a.out)?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;

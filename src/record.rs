@@ -361,6 +361,12 @@ impl<'p> Recorder<'p> {
         best_policy: Option<BestPolicy>,
         extra: Map<String, Value>,
     ) -> Result<RunSummary, RecordError> {
+        // The final row, unless the last episode already wrote one at these counts: then
+        // that row takes the final wall time, so (run, env_steps) stays unique.
+        let last_counts = self.rows.last().map(|r| (r.env_steps, r.episodes));
+        if last_counts == Some((self.env_steps, self.episodes)) {
+            self.rows.pop();
+        }
         self.push_row();
         self.write_csv()?;
         if self.episodes > 0 && self.nan_resets + self.engine_warnings >= self.episodes {
@@ -569,9 +575,15 @@ mod tests {
         assert_eq!(status(&s.json_path), "complete");
         let csv = fs::read_to_string(info(1000).location().csv_path(dir.path())).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines.len(), 102);
+        // The header, then 100 rows: the last episode's 1% row is the final row (it is
+        // not written twice), so no two rows share their env steps.
+        assert_eq!(lines.len(), 101);
         assert!(lines[3].starts_with("acrobot,mctspo,k0.5_a0.5_c1.414,3,30,3,0.5,"));
-        assert!(lines[101].starts_with("acrobot,mctspo,k0.5_a0.5_c1.414,3,1000,100,0.5,"));
+        assert!(lines[100].starts_with("acrobot,mctspo,k0.5_a0.5_c1.414,3,1000,100,0.5,"));
+        let steps: Vec<&str> = lines[1..].iter().map(|l| l.split(',').nth(4).unwrap()).collect();
+        let mut unique = steps.clone();
+        unique.dedup();
+        assert_eq!(unique, steps);
     }
 
     #[test]

@@ -19,7 +19,7 @@ use crate::record::{Count, Progress, RunRecord, Status, write_atomic_shared};
 
 #[derive(Debug, Error)]
 pub enum SweepError {
-    #[error("unknown preset `{0}` (known: table1, table1-best, quick)")]
+    #[error("unknown preset `{0}` (known: table1, table1-best, quick, difficulty)")]
     UnknownPreset(String),
     #[error(transparent)]
     Env(#[from] EnvError),
@@ -61,6 +61,9 @@ pub struct Preset {
     pub envs: Vec<EnvPlan>,
     /// The settings for an env (its registry name) of the given family.
     pub grid: fn(&str, Family) -> Vec<GridSetting>,
+    /// Task-parameter grids of the preset: (env, parameter, values). A `--param` grid of
+    /// the same parameter replaces the preset's.
+    pub params: &'static [(&'static str, &'static str, &'static [f64])],
 }
 
 fn mctspo_setting(k: &str) -> GridSetting {
@@ -123,6 +126,9 @@ pub enum PresetName {
     Table1Best,
     /// Every family on every task at a small budget: a few minutes on two cores.
     Quick,
+    /// The paper's difficulty study: each family's best setting on MountainCar over
+    /// power (5e6 steps) and Hopper over target_x (2e7), 5 trials.
+    Difficulty,
 }
 
 impl PresetName {
@@ -131,6 +137,7 @@ impl PresetName {
             PresetName::Table1 => "table1",
             PresetName::Table1Best => "table1-best",
             PresetName::Quick => "quick",
+            PresetName::Difficulty => "difficulty",
         }
     }
     pub fn preset(self) -> Preset {
@@ -155,14 +162,36 @@ pub fn preset(name: &str) -> Result<Preset, SweepError> {
             .collect()
     };
     match name {
-        "table1" => Ok(Preset { name: "table1", envs: paper_envs(), grid: table1_grid }),
-        "table1-best" => {
-            Ok(Preset { name: "table1-best", envs: paper_envs(), grid: table1_best_grid })
+        "table1" => {
+            Ok(Preset { name: "table1", envs: paper_envs(), grid: table1_grid, params: &[] })
         }
-        "quick" => Ok(Preset { name: "quick", envs: quick_envs(), grid: quick_grid }),
+        "table1-best" => Ok(Preset {
+            name: "table1-best",
+            envs: paper_envs(),
+            grid: table1_best_grid,
+            params: &[],
+        }),
+        "quick" => Ok(Preset { name: "quick", envs: quick_envs(), grid: quick_grid, params: &[] }),
+        "difficulty" => Ok(Preset {
+            name: "difficulty",
+            envs: vec![
+                EnvPlan { env: "mountain-car", steps: 5_000_000, trials: 5 },
+                EnvPlan { env: "hopper", steps: 20_000_000, trials: 5 },
+            ],
+            grid: table1_best_grid,
+            params: DIFFICULTY_PARAMS,
+        }),
         other => Err(SweepError::UnknownPreset(other.to_string())),
     }
 }
+
+/// The paper's difficulty remark (section 5): a stronger car, a nearer target. MountainCar's
+/// power from gym's 0.0015 up to 0.004; Hopper's target from 1.5 m to 3 m (2 m is the
+/// paper's).
+const DIFFICULTY_PARAMS: &[(&str, &str, &[f64])] = &[
+    ("mountain-car", "power", &[0.0015, 0.002, 0.0025, 0.003, 0.004]),
+    ("hopper", "target_x", &[1.5, 2.0, 2.5, 3.0]),
+];
 
 /// The quick preset's budgets, chosen so the whole sweep takes a few minutes on two
 /// cores while mountain-car's budget lets MCTSPO reach the goal in most trials.
@@ -201,6 +230,8 @@ pub struct SweepOptions {
     pub configs: Option<Vec<String>>,
     /// `--set ALGO.KEY=V1,V2` grids over algorithm flags and `--set ENV.steps=N` budgets.
     pub sets: Vec<String>,
+    /// `--model PATH`: one MJCF body for every selected task (each must accept one).
+    pub model: Option<PathBuf>,
 }
 
 /// Whether `--configs` entry `wanted` names config `label` of `algo`.
@@ -371,6 +402,20 @@ pub fn plan(
         }
         env_plans.retain(|p| wanted.iter().any(|w| w == p.env));
     }
+    if let Some(model) = &opts.model {
+        let refusing: Vec<&str> = env_plans
+            .iter()
+            .filter(|p| registry::find(p.env).is_ok_and(|s| !s.accepts_model))
+            .map(|p| p.env)
+            .collect();
+        if !refusing.is_empty() {
+            return Err(SweepError::Bad(format!(
+                "--model {}: {} take no model; select MuJoCo tasks with --envs",
+                model.display(),
+                refusing.join(", ")
+            )));
+        }
+    }
     let sets = parse_sets(&opts.sets)?;
     for (env, steps) in &sets.steps {
         let Some(plan) = env_plans.iter_mut().find(|p| p.env == *env) else {
@@ -418,15 +463,30 @@ pub fn plan(
         }
     }
     let mut runs = Vec::new();
+    let mut selection = Selection::default();
     for ep in &env_plans {
         let Ok(spec) = registry::find(ep.env) else {
             // An env of the preset that this build does not register yet is skipped only
             // when the user did not ask for it by name.
             continue;
         };
-        // The cartesian product of the grids that apply to this env.
-        let mut variants: Vec<Vec<(String, f64)>> = vec![vec![]];
+        // The cartesian product of the grids that apply to this env: the preset's own,
+        // each replaced by a --param grid of the same parameter, then the other --param
+        // grids.
+        let mut env_grids: Vec<(String, Vec<f64>)> = preset
+            .params
+            .iter()
+            .filter(|(env, _, _)| *env == ep.env)
+            .map(|(_, key, values)| (key.to_string(), values.to_vec()))
+            .collect();
         for (key, values) in &grids {
+            match env_grids.iter_mut().find(|(k, _)| k == key) {
+                Some(g) => g.1 = values.clone(),
+                None => env_grids.push((key.clone(), values.clone())),
+            }
+        }
+        let mut variants: Vec<Vec<(String, f64)>> = vec![vec![]];
+        for (key, values) in &env_grids {
             if !spec.all_params().iter().any(|q| q.name == key) {
                 continue;
             }
@@ -442,7 +502,7 @@ pub fn plan(
                 .collect();
         }
         for variant in variants {
-            let env = EnvConfig::new(ep.env, &variant, None)?;
+            let env = EnvConfig::new(ep.env, &variant, opts.model.clone())?;
             let horizon = env.horizon() as u64;
             let steps = match opts.scale {
                 Some(f) => {
@@ -462,11 +522,16 @@ pub fn plan(
             // settings equal plans the config once.
             let mut planned_labels: Vec<(Algo, String)> = Vec::new();
             for g in (preset.grid)(spec.name, spec.family) {
+                selection.preset_settings += 1;
+                if !selection.preset_algos.contains(&g.algo) {
+                    selection.preset_algos.push(g.algo);
+                }
                 if let Some(algos) = &opts.algos
                     && !algos.contains(&g.algo)
                 {
                     continue;
                 }
+                selection.after_algos += 1;
                 for mut settings in expand_sets(&g, &algo_sets) {
                     if g.algo == Algo::Mctspo
                         && let Some(b) = opts.parallel_leaves
@@ -488,6 +553,7 @@ pub fn plan(
                         continue;
                     }
                     planned_labels.push((g.algo, label));
+                    selection.after_configs += 1;
                     for trial in 0..opts.trials.unwrap_or(ep.trials) {
                         runs.push(PlannedRun {
                             retry_failed: opts.retry_failed,
@@ -523,9 +589,43 @@ pub fn plan(
         }
     }
     if runs.is_empty() {
-        return Err(SweepError::Bad("the sweep selects no runs".into()));
+        return Err(SweepError::Bad(selection.why_empty(preset, opts, env_plans.len())));
     }
     Ok(runs)
+}
+
+/// How many (env variant, setting) cells each filter of a plan kept, to say which one
+/// emptied it.
+#[derive(Default)]
+struct Selection {
+    preset_settings: usize,
+    preset_algos: Vec<Algo>,
+    after_algos: usize,
+    after_configs: usize,
+}
+
+impl Selection {
+    fn why_empty(&self, preset: &Preset, opts: &SweepOptions, envs: usize) -> String {
+        let mut why = format!(
+            "the sweep selects no runs: preset {} has {} env(s) after --envs and {} \
+             settings on them",
+            preset.name, envs, self.preset_settings
+        );
+        if let Some(algos) = &opts.algos {
+            let asked: Vec<&str> = algos.iter().map(|a| a.name()).collect();
+            let offered: Vec<&str> = self.preset_algos.iter().map(|a| a.name()).collect();
+            why.push_str(&format!(
+                "; --algos {} keeps {} (the preset's algorithms here: {})",
+                asked.join(","),
+                self.after_algos,
+                if offered.is_empty() { "none".to_string() } else { offered.join(", ") }
+            ));
+        }
+        if opts.configs.is_some() {
+            why.push_str(&format!("; --configs keeps {}", self.after_configs));
+        }
+        why
+    }
 }
 
 /// One `--set ALGO.KEY=V1,V2`: a grid over an algorithm flag.
@@ -898,6 +998,26 @@ fn claim_run(run: &PlannedRun, held: HeldRuns) -> std::io::Result<Claimed> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_empty_selection_names_the_filter_that_emptied_it() {
+        fn only_mctspo(_env: &str, _family: Family) -> Vec<GridSetting> {
+            vec![mctspo_setting("0.5")]
+        }
+        let preset = Preset {
+            name: "test",
+            envs: vec![EnvPlan { env: "acrobot", steps: 1000, trials: 1 }],
+            grid: only_mctspo,
+            params: &[],
+        };
+        let opts = SweepOptions { algos: Some(vec![Algo::Trpo]), ..Default::default() };
+        let err = plan(&preset, &opts, Path::new("/x")).unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "the sweep selects no runs: preset test has 1 env(s) after --envs and 1 settings \
+             on them; --algos trpo keeps 0 (the preset's algorithms here: mctspo)"
+        );
+    }
 
     #[test]
     fn shards_parse() {

@@ -36,7 +36,22 @@ pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
         })
         .collect();
     let model = record.config.get("model").and_then(|v| v.as_str()).map(PathBuf::from);
-    Ok(EnvConfig::new(name, &params, model)?)
+    let env = EnvConfig::new(name, &params, model)?;
+    // A record of a `--model` run names its file's digest: replaying on a file that has
+    // changed since would rerun another body.
+    if let Some(recorded) = registry::label_model_digest(label)
+        && env.model_digest() != Some(recorded)
+    {
+        return Err(RunError::Replay {
+            path: PathBuf::from(record.config.get("model").and_then(|v| v.as_str()).unwrap_or("")),
+            message: format!(
+                "the run's model had SHA-256 {recorded}..., the file now has {}...: it changed \
+                 since the run",
+                env.model_digest().unwrap_or("none")
+            ),
+        });
+    }
+    Ok(env)
 }
 
 /// The side file a record names, which must be a plain file name in the record's own

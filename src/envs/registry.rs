@@ -110,6 +110,10 @@ pub struct EnvConfig {
     /// Parameters the user set to something other than the default, for labels.
     overridden: BTreeMap<String, f64>,
     pub model: Option<PathBuf>,
+    /// The first 8 hex digits of the `--model` file's SHA-256, read once here: the env
+    /// label carries it, so a run on another body never shares a directory or a table
+    /// cell with the embedded one (or with a different file of the same name).
+    model_digest: Option<String>,
 }
 
 impl EnvConfig {
@@ -159,7 +163,14 @@ impl EnvConfig {
         // Resolved once, against the working directory of the run, so the record's path
         // means the same file from anywhere.
         let model = model.map(|m| std::path::absolute(&m).unwrap_or(m));
-        Ok(EnvConfig { spec, params, overridden, model })
+        let model_digest =
+            match &model {
+                Some(path) => Some(model_digest(&std::fs::read(path).map_err(|e| {
+                    EnvError::Model(format!("cannot read {}: {e}", path.display()))
+                })?)),
+                None => None,
+            };
+        Ok(EnvConfig { spec, params, overridden, model, model_digest })
     }
 
     /// Parses `KEY=VALUE` strings, then validates as [`EnvConfig::new`].
@@ -200,15 +211,24 @@ impl EnvConfig {
         self.param("horizon") as usize
     }
 
-    /// `<env>` or `<env>@KEY=V[@KEY=V]` for a parameterised task (docs/design.md §3); never a
-    /// comma, so labels stay single CSV cells.
+    /// `<env>` or `<env>@KEY=V[@KEY=V]` for a parameterised task, then `@model=<8 hex>`
+    /// for a run on a `--model` file (docs/design.md §3); never a comma, so labels stay
+    /// single CSV cells.
     pub fn label(&self) -> String {
         let mut s = self.spec.name.to_string();
         for (k, v) in &self.overridden {
             s.push('@');
             let _ = write!(s, "{k}={v}");
         }
+        if let Some(digest) = &self.model_digest {
+            let _ = write!(s, "@model={digest}");
+        }
         s
+    }
+
+    /// The `--model` file's digest as the label shows it (`None`: the embedded body).
+    pub fn model_digest(&self) -> Option<&str> {
+        self.model_digest.as_deref()
     }
 
     pub fn build(&self) -> Result<Box<dyn Env>, EnvError> {
@@ -219,12 +239,32 @@ impl EnvConfig {
     /// `None` for a task whose dynamics are code.
     pub fn model_bytes(&self) -> Result<Option<Vec<u8>>, EnvError> {
         if let Some(path) = &self.model {
-            return std::fs::read(path)
-                .map(Some)
-                .map_err(|e| EnvError::Model(format!("cannot read {}: {e}", path.display())));
+            let bytes = std::fs::read(path)
+                .map_err(|e| EnvError::Model(format!("cannot read {}: {e}", path.display())))?;
+            let now = model_digest(&bytes);
+            if self.model_digest.as_deref() != Some(now.as_str()) {
+                return Err(EnvError::Model(format!(
+                    "{} changed while the run was set up (SHA-256 {} at first, {now} now)",
+                    path.display(),
+                    self.model_digest.as_deref().unwrap_or("-")
+                )));
+            }
+            return Ok(Some(bytes));
         }
         Ok(crate::envs::mujoco::robots::robot(self.spec.name).map(|r| r.xml.as_bytes().to_vec()))
     }
+}
+
+/// The first 8 hex digits of the SHA-256 of a model file's bytes: the `@model=` part of
+/// an env label.
+pub fn model_digest(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)[..4].iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The `@model=` digest an env label names, if any.
+pub fn label_model_digest(label: &str) -> Option<&str> {
+    label.split('@').skip(1).find_map(|part| part.strip_prefix("model="))
 }
 
 /// Parses one `KEY=VALUE` env parameter.

@@ -7,6 +7,7 @@
 //! the pure functions of [`stats`] and each task's goal bonus ([`goal`]); [`order`] is the
 //! one ordering they all share.
 
+pub mod by_param;
 pub mod check;
 pub mod compare;
 pub mod export;

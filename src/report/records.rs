@@ -306,6 +306,11 @@ pub fn read_curve(record: &ScannedRun) -> Result<Vec<CurvePoint>, RecordError> {
             }
         };
         if let Some(prev) = points.last() {
+            // Files written before the recorder stopped repeating its final row end
+            // with the last row twice: read once, so (run, env_steps) stays unique.
+            if env_steps == prev.env_steps && best_return == prev.best_return {
+                continue;
+            }
             if env_steps < prev.env_steps {
                 return Err(at(
                     line,

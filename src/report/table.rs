@@ -217,23 +217,7 @@ impl Table {
             s.push('\n');
         }
         s.push('\n');
-        s.push_str(match stat {
-            Statistic::Mean => "Mean over complete trials of the final best return",
-            Statistic::Median => "Median over complete trials of the final best return",
-            Statistic::Iqm => {
-                "Interquartile mean (sorted, floor(n/4) dropped from each end, the rest \
-                 averaged) over complete trials of the final best return"
-            }
-            Statistic::Success => {
-                "Fraction of complete trials that reached the goal (an episode of the run ended \
-                 on the task's goal, whatever its return), with the count"
-            }
-            Statistic::StepsToGoal => {
-                "Median over complete trials of the charged env steps at the first goal \
-                 episode, a trial that never reached the goal counting as more than the \
-                 budget (`> budget`: half or more never reached it)"
-            }
-        });
+        s.push_str(stat_legend(stat));
         if stderr {
             s.push_str(" ± standard error (sample std / sqrt(n))");
         }
@@ -345,9 +329,30 @@ impl Table {
     }
 }
 
+/// What a cell of `stat` is, for the line under a table.
+pub(super) fn stat_legend(stat: Statistic) -> &'static str {
+    match stat {
+        Statistic::Mean => "Mean over complete trials of the final best return",
+        Statistic::Median => "Median over complete trials of the final best return",
+        Statistic::Iqm => {
+            "Interquartile mean (sorted, floor(n/4) dropped from each end, the rest \
+             averaged) over complete trials of the final best return"
+        }
+        Statistic::Success => {
+            "Fraction of complete trials that reached the goal (an episode of the run ended \
+             on the task's goal, whatever its return), with the count"
+        }
+        Statistic::StepsToGoal => {
+            "Median over complete trials of the charged env steps at the first goal \
+             episode, a trial that never reached the goal counting as more than the \
+             budget (`> budget`: half or more never reached it)"
+        }
+    }
+}
+
 /// A Markdown cell's number: three significant digits; for steps to the goal, `> budget`
 /// for a censored median and `n/a` where older records cannot tell.
-fn cell_number(stat: Statistic, v: f64) -> String {
+pub(super) fn cell_number(stat: Statistic, v: f64) -> String {
     if stat == Statistic::StepsToGoal {
         if v.is_nan() {
             return "n/a".into();
@@ -360,7 +365,7 @@ fn cell_number(stat: Statistic, v: f64) -> String {
 }
 
 /// One cell from its complete trials (in trial order); `None` for none.
-fn cell(
+pub(super) fn cell(
     env: &str,
     trials: &[TrialOutcome],
     options: TableOptions,

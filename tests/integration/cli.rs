@@ -220,7 +220,8 @@ fn a_malformed_model_exits_2_with_mujocos_message() {
         actions.to_str().unwrap(),
     ]);
     let line = assert_bad_input(&o, "missing model");
-    assert!(line.contains("FILE_NOT_FOUND"), "{line}");
+    // Read (for the env label's digest) before MuJoCo sees it.
+    assert!(line.contains("cannot read /nonexistent/m.xml"), "{line}");
     // `--model` is only for MuJoCo tasks.
     let o = mctspo(&[
         "rollout",

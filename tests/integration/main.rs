@@ -10,6 +10,7 @@ mod checkpoints;
 mod classic_envs;
 mod cli;
 mod deep_ga;
+mod difficulty;
 mod goal_and_failure;
 mod mctspo_parallel;
 mod mctspo_search;

@@ -158,7 +158,11 @@ fn mctspo_and_deep_ga_match_the_parent_commit() {
         let got_csv_text = std::fs::read_to_string(&got_csv).unwrap().replace("_countreal", "");
         let label = |t: &str| t.lines().nth(1).map(|l| l.split(',').nth(2).unwrap().to_string());
         assert_eq!(label(&want_csv_text), label(&got_csv_text), "{name}: config label");
-        let (want, got) = (curve(&want_csv), curve(&got_csv));
+        let (mut want, got) = (curve(&want_csv), curve(&got_csv));
+        // The parent repeated its final row; today's recorder writes it once.
+        if want.len() >= 2 && want[want.len() - 1] == want[want.len() - 2] {
+            want.pop();
+        }
         assert_eq!(want.len(), got.len(), "{name}: curve rows");
         for (i, (w, g)) in want.iter().zip(&got).enumerate() {
             assert_eq!(w, g, "{name}: curve row {i}");

@@ -125,7 +125,10 @@ fn a_trpo_run_on_a_relative_model_path_replays_from_another_directory() {
         ],
     );
     assert!(o.status.success(), "{}", text(&o.stderr));
-    let record = work.path().join("out/hopper/trpo-kl0.1_batch500/trial-0.json");
+    // A run on another body is labelled with its file's digest.
+    let digest = mctspo::envs::registry::model_digest(&std::fs::read(&model).unwrap());
+    let record =
+        work.path().join(format!("out/hopper@model={digest}/trpo-kl0.1_batch500/trial-0.json"));
     let r = RunRecord::read(&record).unwrap();
     let recorded_model = r.config["model"].as_str().unwrap();
     assert!(Path::new(recorded_model).is_absolute(), "{recorded_model}");

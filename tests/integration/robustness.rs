@@ -450,7 +450,11 @@ fn a_run_whose_every_episode_diverges_is_failed_and_never_averaged() {
     ]);
     assert_ne!(r.status.code(), Some(0));
     assert!(stderr(&r).contains("recorded as failed"), "{}", stderr(&r));
-    let record = RunRecord::read(&out.join("hopper/mctspo-k0.5_a0.5_c10/trial-0.json")).unwrap();
+    let digest = mctspo::envs::registry::model_digest(&std::fs::read(&model).unwrap());
+    let record = RunRecord::read(
+        &out.join(format!("hopper@model={digest}/mctspo-k0.5_a0.5_c10/trial-0.json")),
+    )
+    .unwrap();
     assert_eq!(record.status, Status::Failed);
     assert_eq!(record.nan_resets, record.episodes);
     // Each diverged episode scored as a fall: 0 so far, then the fall's -1.
