@@ -199,7 +199,7 @@ impl Checkpointer {
     /// killed midway may have left.
     pub fn remove(&self) {
         let _ = std::fs::remove_file(&self.path);
-        let _ = std::fs::remove_file(crate::atomic_write::tmp_path(&self.path));
+        crate::atomic_write::remove_stale_tmps(&self.path);
     }
 }
 

@@ -104,8 +104,8 @@ pub fn try_claim_with(path: &Path, stale_after: Duration) -> std::io::Result<Cla
     let mut lock = path.as_os_str().to_owned();
     lock.push(".takeover");
     let lock = PathBuf::from(lock);
-    match OpenOptions::new().write(true).create_new(true).open(&lock) {
-        Ok(_) => {
+    match create_takeover_lock(&lock, stale_after)? {
+        true => {
             let outcome = (|| {
                 if is_stale(path, stale_after) {
                     let _ = fs::remove_file(path);
@@ -118,15 +118,60 @@ pub fn try_claim_with(path: &Path, stale_after: Duration) -> std::io::Result<Cla
             let _ = fs::remove_file(&lock);
             outcome
         }
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-            // A taker that died between lock and release leaves the lock behind.
-            if is_stale(&lock, stale_after) {
-                let _ = fs::remove_file(&lock);
-            }
-            held(path)
-        }
-        Err(e) => Err(e),
+        // A live taker is at it: the run is its.
+        false => held(path),
     }
+}
+
+/// Takes the takeover lock `lock`, which states its holder as a claim does; a lock left by
+/// a taker that died (its process gone, or unrefreshed past `stale_after`) is removed and
+/// taken. `false`: a live taker holds it.
+fn create_takeover_lock(lock: &Path, stale_after: Duration) -> std::io::Result<bool> {
+    for _ in 0..2 {
+        match OpenOptions::new().write(true).create_new(true).open(lock) {
+            Ok(mut f) => {
+                f.write_all(holder_line().as_bytes())?;
+                return Ok(true);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                if !is_stale(lock, stale_after) {
+                    return Ok(false);
+                }
+                let _ = fs::remove_file(lock);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(false)
+}
+
+/// Runs `work` holding the claim at `path` (its directory is created), refreshing it
+/// every [`HEARTBEAT`] until `work` returns: what `mctspo run` does, so a `run` and a
+/// sweep (or two `run`s) of one run never write its files at once. `Err(holder)` when a
+/// live holder has the run.
+pub fn run_claimed<T>(path: &Path, work: impl FnOnce() -> T) -> std::io::Result<Result<T, String>> {
+    if let Some(dir) = path.parent() {
+        fs::create_dir_all(dir)?;
+    }
+    let claim = match try_claim(path)? {
+        ClaimOutcome::Claimed(c) => c,
+        ClaimOutcome::HeldElsewhere { holder } => return Ok(Err(holder)),
+    };
+    let (done, wait) = std::sync::mpsc::channel::<()>();
+    let result = std::thread::scope(|s| {
+        let claim = &claim;
+        s.spawn(move || {
+            while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) = wait.recv_timeout(HEARTBEAT)
+            {
+                claim.refresh();
+            }
+        });
+        let result = work();
+        drop(done);
+        result
+    });
+    drop(claim);
+    Ok(Ok(result))
 }
 
 /// Creates the claim file exclusively; `None` when it exists.
@@ -208,6 +253,38 @@ mod tests {
         // A live local holder keeps it.
         fs::write(&p, format!("pid={} {host}\n", std::process::id())).unwrap();
         assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::HeldElsewhere { .. }));
+    }
+
+    #[test]
+    fn a_dead_takers_lock_is_taken_over() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("trial-1.claim");
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let host = holder_line().split_whitespace().nth(1).unwrap().to_string();
+        // Both the claim and the takeover lock belong to a process that is gone, and both
+        // are fresh: the run is still taken at once.
+        fs::write(&p, format!("pid={dead} {host}\n")).unwrap();
+        fs::write(dir.path().join("trial-1.claim.takeover"), format!("pid={dead} {host}\n"))
+            .unwrap();
+        assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::Claimed(_)));
+        assert!(!dir.path().join("trial-1.claim.takeover").exists());
+    }
+
+    #[test]
+    fn run_claimed_holds_the_run_while_it_works() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("acrobot/x/trial-0.claim");
+        let inner = run_claimed(&p, || {
+            assert!(p.exists());
+            run_claimed(&p, || ()).unwrap()
+        })
+        .unwrap()
+        .unwrap();
+        let holder = inner.unwrap_err();
+        assert!(holder.contains(&format!("pid={}", std::process::id())), "{holder}");
+        assert!(!p.exists(), "released after the work");
     }
 
     #[test]

@@ -21,6 +21,7 @@ pub mod bench;
 pub mod checkpoint;
 pub mod claim;
 pub mod envs;
+pub mod number_text;
 pub mod policy;
 pub mod progress;
 pub mod record;

@@ -233,6 +233,7 @@ struct SweepArgs {
     /// How episodes are charged against the budget (see `run --help`).
     #[arg(long, value_enum, default_value_t = Count::Nominal)]
     count: Count,
+    /// Trials per setting, 1 to 10000 (default: the preset's).
     #[arg(long)]
     trials: Option<u32>,
     /// Multiply every budget by F (rounded up to at least one horizon).
@@ -419,7 +420,7 @@ struct BenchArgs {
     /// What to measure (default: all).
     #[arg(long, value_enum)]
     what: Option<WhatArg>,
-    /// Bound on each measurement, in seconds.
+    /// Bound on each measurement, in seconds (at most 3600).
     #[arg(long, default_value_t = 2.0)]
     seconds: f64,
 }
@@ -605,7 +606,10 @@ fn env_config(a: &EnvArgs) -> Result<mctspo::envs::EnvConfig> {
 fn parse_steps(s: &str) -> Result<u64> {
     let v: f64 = s.trim().parse().with_context(|| format!("--steps {s}: not a number"))?;
     if !(v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= mctspo::sweep::MAX_BUDGET as f64) {
-        bail!("--steps {s}: expected a whole number of env steps >= 1");
+        bail!(
+            "--steps {s}: expected a whole number of env steps from 1 to {:e}",
+            mctspo::sweep::MAX_BUDGET
+        );
     }
     Ok(v as u64)
 }
@@ -649,9 +653,22 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         out: a.out.clone(),
         checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
     };
+    prepare_out_dir(&spec.out)?;
     let bar = mctspo::progress::RunBar::new(steps, a.quiet);
     stop_on_signals(None)?;
-    let summary = match mctspo::algos::run(&spec, &bar) {
+    // A run claims its files exactly as a sweep's worker does.
+    let claim_path = spec.location().claim_path(&spec.out);
+    let outcome = mctspo::claim::run_claimed(&claim_path, || mctspo::algos::run(&spec, &bar))
+        .with_context(|| format!("cannot claim the run at {}", claim_path.display()))?;
+    let outcome = match outcome {
+        Ok(outcome) => outcome,
+        Err(holder) => bail!(
+            "{} is being run by another process ({holder}); its claim is {}",
+            spec.location().json_path(&spec.out).display(),
+            claim_path.display()
+        ),
+    };
+    let summary = match outcome {
         Ok(summary) => summary,
         Err(e @ mctspo::algos::RunError::Stopped { signal, .. }) => {
             bar.finish();
@@ -671,6 +688,16 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         summary.json_path.display()
     ));
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--out DIR` before anything is read or written under it: a file there, or a directory
+/// that cannot be made, is the one error the user sees.
+fn prepare_out_dir(out: &std::path::Path) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        bail!("--out {}: not a directory", out.display());
+    }
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("--out {}: cannot create the directory", out.display()))
 }
 
 fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
@@ -740,6 +767,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         emit(&e.total_line());
         return Ok(ExitCode::SUCCESS);
     }
+    prepare_out_dir(&a.out)?;
     // The whole plan, before selecting, so every task of a sharded sweep writes the same.
     sweep::write_plan(&runs, &a.out)?;
     if let Some(i) = a.only {
@@ -820,15 +848,8 @@ fn stop_on_signals(state: Option<std::sync::Arc<mctspo::sweep::SweepState>>) -> 
                 Some(state) => {
                     let finished = state.finished.load(std::sync::atomic::Ordering::Relaxed);
                     let in_flight = state.in_flight.lock().map(|v| v.clone()).unwrap_or_default();
-                    let rerun = if in_flight.is_empty() {
-                        "none".to_string()
-                    } else {
-                        let indices: Vec<&str> = in_flight
-                            .iter()
-                            .map(|(l, _)| l.split(' ').next().unwrap_or("?"))
-                            .collect();
-                        indices.join(",")
-                    };
+                    let left = state.left_running();
+                    let rerun = if left.is_empty() { "none".to_string() } else { left.join(",") };
                     // The runs in flight are given up: free them for the resume at once.
                     for (_, claim) in &in_flight {
                         let _ = std::fs::remove_file(claim);

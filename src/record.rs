@@ -123,6 +123,8 @@ pub struct Recorder<'p> {
     first_goal_env_steps: Option<u64>,
     nan_resets: u64,
     engine_warnings: u64,
+    /// The engine cut the episode about to be counted ([`Recorder::note_cut`]).
+    cut_pending: bool,
     rows: Vec<CurveRow>,
     /// The next env-step count at which a periodic row is due (every 1% of the budget).
     next_periodic: u64,
@@ -177,6 +179,7 @@ impl<'p> Recorder<'p> {
             first_goal_env_steps: None,
             nan_resets: 0,
             engine_warnings: 0,
+            cut_pending: false,
             rows: Vec::new(),
             next_periodic: periodic_every,
             periodic_every,
@@ -259,11 +262,16 @@ impl<'p> Recorder<'p> {
         self.env_steps += self.charge(steps);
         self.real_env_steps += steps;
         self.episodes += 1;
+        // An episode the engine cut short is charged but never a result: its return is
+        // the score of a fall, not of anything the policy did, so it ranks below every
+        // episode that ran to its end (a run of cut episodes alone ends `failed`).
+        let cut = std::mem::take(&mut self.cut_pending);
+        let reached_goal = reached_goal && !cut;
         if reached_goal && self.first_goal_env_steps.is_none() {
             // Charged steps including this episode's: the cost of finding the goal.
             self.first_goal_env_steps = Some(self.env_steps);
         }
-        let new_best = ret > self.best_return;
+        let new_best = !cut && ret > self.best_return;
         if new_best {
             self.best_return = ret;
             self.best_reached_goal = reached_goal;
@@ -293,8 +301,10 @@ impl<'p> Recorder<'p> {
         let _ = self.write_json(Status::Running, None, &Map::new());
     }
 
-    /// Counts an episode the physics engine cut short, by why.
+    /// Counts an episode the physics engine cut short, by why; call it right before that
+    /// episode's [`Recorder::episode`].
     pub fn note_cut(&mut self, cut: Cut) {
+        self.cut_pending = true;
         match cut {
             Cut::Diverged => self.nan_resets += 1,
             Cut::Warning => self.engine_warnings += 1,
@@ -477,12 +487,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
 /// into, or renames away, another's temporary file; the file ends as one writer's whole
 /// content.
 pub fn write_atomic_shared(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
-    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".{}-{n}.tmp", std::process::id()));
-    crate::atomic_write::write_atomically_via(&PathBuf::from(tmp), path, |w| w.write_all(bytes))
-        .map_err(|source| RecordError::Io { path: path.to_path_buf(), source })
+    // Every atomic write now goes through a temporary unique to its writer.
+    write_atomic(path, bytes)
 }
 
 #[cfg(test)]
@@ -584,6 +590,24 @@ mod tests {
         let mut unique = steps.clone();
         unique.dedup();
         assert_eq!(unique, steps);
+    }
+
+    #[test]
+    fn a_cut_episode_is_never_the_best() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut r = Recorder::start(dir.path(), info(1000), &NoProgress).unwrap();
+        // A diverged episode scored as a fall (-1), then a real one that did worse.
+        r.note_cut(Cut::Diverged);
+        assert!(!r.episode(10, -1.0, true), "a cut episode sets no best");
+        assert_eq!(r.best_return(), f64::NEG_INFINITY);
+        assert!(r.episode(10, -10.2, false));
+        assert_eq!(r.best_return(), -10.2);
+        // Only the episode after note_cut is cut.
+        assert!(r.episode(10, -5.0, false));
+        let s = r.finish(None, Map::new()).unwrap();
+        assert_eq!(s.best_return, -5.0);
+        let rec = RunRecord::read(&s.json_path).unwrap();
+        assert_eq!((rec.nan_resets, rec.first_goal_env_steps), (1, None));
     }
 
     #[test]

@@ -32,6 +32,13 @@ pub enum SweepError {
 /// The largest step budget a run accepts (as `run --steps`).
 pub const MAX_BUDGET: u64 = 1_000_000_000_000_000;
 
+/// The most trials per setting a sweep takes (`--trials`).
+pub const MAX_TRIALS: u32 = 10_000;
+
+/// The most runs one plan holds: a plan is listed and written whole, so its size is
+/// bounded before any of it is built.
+pub const MAX_PLANNED_RUNS: usize = 1_000_000;
+
 /// A budget as `--steps` takes it (`5e6`, `200000`): a whole number from 1 to
 /// [`MAX_BUDGET`].
 pub fn parse_budget(s: &str) -> Option<u64> {
@@ -358,9 +365,15 @@ fn parse_param_grid(kv: &str) -> Result<(String, Vec<f64>), SweepError> {
     let (k, vs) = kv
         .split_once('=')
         .ok_or_else(|| SweepError::Bad(format!("--param {kv}: expected KEY=V1,V2")))?;
-    let mut values = Vec::new();
+    let mut values: Vec<f64> = Vec::new();
     for v in vs.split(',') {
         let (_, x) = parse_param("sweep", &format!("{k}={v}"))?;
+        if values.contains(&x) {
+            return Err(SweepError::Bad(format!(
+                "--param {kv}: value {} is listed twice",
+                crate::number_text::shortest(x)
+            )));
+        }
         values.push(x);
     }
     Ok((k.trim().to_string(), values))
@@ -377,8 +390,10 @@ pub fn plan(
     {
         return Err(SweepError::Bad(format!("--scale {s}: expected a finite number > 0")));
     }
-    if opts.trials == Some(0) {
-        return Err(SweepError::Bad("--trials 0: expected at least 1".into()));
+    if let Some(t) = opts.trials
+        && !(1..=MAX_TRIALS).contains(&t)
+    {
+        return Err(SweepError::Bad(format!("--trials {t}: expected 1 to {MAX_TRIALS}")));
     }
     let mut env_plans: Vec<EnvPlan> = preset.envs.clone();
     if let Some(wanted) = &opts.envs {
@@ -554,7 +569,14 @@ pub fn plan(
                     }
                     planned_labels.push((g.algo, label));
                     selection.after_configs += 1;
-                    for trial in 0..opts.trials.unwrap_or(ep.trials) {
+                    let trials = opts.trials.unwrap_or(ep.trials);
+                    if runs.len() + trials as usize > MAX_PLANNED_RUNS {
+                        return Err(SweepError::Bad(format!(
+                            "the sweep would plan more than {MAX_PLANNED_RUNS} runs: split it \
+                             with --envs, --algos or --configs"
+                        )));
+                    }
+                    for trial in 0..trials {
                         runs.push(PlannedRun {
                             retry_failed: opts.retry_failed,
                             index: runs.len(),
@@ -816,6 +838,24 @@ pub struct SweepState {
     pub finished: AtomicUsize,
     /// The `--list` lines of the runs in flight, with the claim each holds.
     pub in_flight: Mutex<Vec<(String, PathBuf)>>,
+    /// The `--list` lines of the runs a stop request ended: their records stay `running`
+    /// and they resume from their checkpoints.
+    pub stopped: Mutex<Vec<String>>,
+}
+
+impl SweepState {
+    /// The indices of the runs a resume reruns: those in flight and those stopped.
+    pub fn left_running(&self) -> Vec<String> {
+        let index = |l: &str| l.split(' ').next().unwrap_or("?").to_string();
+        let mut out: Vec<String> =
+            self.stopped.lock().map(|v| v.iter().map(|l| index(l)).collect()).unwrap_or_default();
+        if let Ok(v) = self.in_flight.lock() {
+            out.extend(v.iter().map(|(l, _)| index(l)));
+        }
+        out.sort_by_key(|i| i.parse::<usize>().unwrap_or(usize::MAX));
+        out.dedup();
+        out
+    }
 }
 
 /// Runs every run not yet complete on `jobs` workers (one run per worker at a time).
@@ -929,6 +969,15 @@ pub fn execute(
                             Some(msg)
                         }
                     };
+                    // A stopped run is listed before it leaves the in-flight list, so a
+                    // second signal in between still names it.
+                    if line.is_none() {
+                        state
+                            .stopped
+                            .lock()
+                            .expect("no panics under the lock")
+                            .push(run.list_line());
+                    }
                     heartbeat.release(&claim);
                     drop(claim);
                     state

@@ -51,8 +51,7 @@ pub trait SettingValue: Sized + Clone + PartialEq + std::fmt::Debug {
 /// when that is longer than 12 characters, so any accepted value gives a short, valid
 /// file name (`1e300`, never three hundred digits).
 pub fn label_number(v: f64) -> String {
-    let plain = v.to_string();
-    if plain.len() > 12 { format!("{v:e}") } else { plain }
+    crate::number_text::shortest(v)
 }
 
 impl SettingValue for f64 {
@@ -176,7 +175,7 @@ impl Checkable for f64 {
         if ok {
             Ok(())
         } else {
-            Err(ConfigError::OutOfRange { flag, value: v.to_string(), expected })
+            Err(ConfigError::OutOfRange { flag, value: label_number(v), expected })
         }
     }
 }

@@ -26,7 +26,10 @@ pub enum BenchError {
     UnknownWhat { what: String, known: String },
     #[error("bench --what {what} is not built yet")]
     NotBuilt { what: String },
-    #[error("--seconds {value}: expected a positive, finite number of seconds")]
+    #[error(
+        "--seconds {}: expected a number of seconds in (0, {MAX_SECONDS}]",
+        crate::number_text::shortest(*.value)
+    )]
     BadSeconds { value: f64 },
     #[error(transparent)]
     Env(#[from] EnvError),
@@ -36,13 +39,16 @@ pub enum BenchError {
 
 /// Runs the measurements `what` (all built ones if `None`) on task `env` (every
 /// registered task if `None`), each bounded by `seconds`, passing each line to `emit`.
+/// The longest measurement `--seconds` asks for: an hour (a bench is a probe, not a run).
+pub const MAX_SECONDS: f64 = 3600.0;
+
 pub fn run(
     what: Option<&str>,
     env: Option<&str>,
     seconds: f64,
     emit: &mut dyn FnMut(&str),
 ) -> Result<(), BenchError> {
-    if !(seconds.is_finite() && seconds > 0.0) {
+    if !(seconds > 0.0 && seconds <= MAX_SECONDS) {
         return Err(BenchError::BadSeconds { value: seconds });
     }
     let whats: Vec<&str> = match what {

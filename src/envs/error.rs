@@ -8,13 +8,20 @@ pub enum EnvError {
     UnknownEnv { name: String, known: String },
     #[error("env `{env}` has no parameter `{key}` (it has: {known})")]
     UnknownParam { env: String, key: String, known: String },
-    #[error("parameter {key}={value} of env `{env}` is out of range: expected {expected}")]
+    #[error(
+        "parameter {key}={} of env `{env}` is out of range: expected {expected}",
+        crate::number_text::shortest(*.value)
+    )]
     ParamOutOfRange { env: String, key: String, value: f64, expected: String },
     #[error("--param {arg}: expected KEY=VALUE, such as power=0.002")]
     ParamSyntax { arg: String },
     #[error("--param {key}={text}: `{text}` is not a number")]
     ParamNotANumber { key: String, text: String },
-    #[error("--param {key} is given twice ({first} and {second})")]
+    #[error(
+        "--param {key} is given twice ({} and {})",
+        crate::number_text::shortest(*.first),
+        crate::number_text::shortest(*.second)
+    )]
     ParamRepeated { key: String, first: f64, second: f64 },
     #[error("`--model` is only for MuJoCo tasks, not `{env}`")]
     ModelNotSupported { env: String },

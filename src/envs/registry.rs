@@ -218,7 +218,7 @@ impl EnvConfig {
         let mut s = self.spec.name.to_string();
         for (k, v) in &self.overridden {
             s.push('@');
-            let _ = write!(s, "{k}={v}");
+            let _ = write!(s, "{k}={}", crate::number_text::shortest(*v));
         }
         if let Some(digest) = &self.model_digest {
             let _ = write!(s, "@model={digest}");

@@ -153,8 +153,17 @@ impl CheckReport {
 
     /// The shortfalls (one line each) and a closing line, or one OK line.
     pub fn render(&self) -> String {
-        let total = self.comparisons.len();
+        // A config a specific row and a `*` row both check is one config.
+        let distinct = |cs: &mut dyn Iterator<Item = &Comparison>| {
+            let mut keys: Vec<(&str, &str, &str)> =
+                cs.map(|c| (c.env.as_str(), c.algo.as_str(), c.config.as_str())).collect();
+            keys.sort_unstable();
+            keys.dedup();
+            keys.len()
+        };
+        let total = distinct(&mut self.comparisons.iter());
         let failed: Vec<&Comparison> = self.comparisons.iter().filter(|c| !c.passed()).collect();
+        let failed_configs = distinct(&mut failed.iter().copied());
         let mut s = String::new();
         for c in &failed {
             let _ = writeln!(
@@ -179,8 +188,7 @@ impl CheckReport {
         } else {
             let _ = writeln!(
                 s,
-                "check failed: {} of {total} configs below their minimum",
-                failed.len()
+                "check failed: {failed_configs} of {total} configs below their minimum"
             );
         }
         s

@@ -79,6 +79,22 @@ fn shortfalls_exit_1_and_are_each_listed() {
 }
 
 #[test]
+fn a_config_checked_by_two_rows_counts_once() {
+    let dir = sweep();
+    // k0.3 is checked by its own row and by the `*` row: 2 configs, 3 comparisons.
+    let t =
+        thresholds(dir.path(), &format!("{HEADER}acrobot,mctspo,{K3},0.1\nacrobot,mctspo,*,0.3\n"));
+    let o = check(dir.path(), &t);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(out.lines().last(), Some("check failed: 1 of 2 configs below their minimum"));
+    let t =
+        thresholds(dir.path(), &format!("{HEADER}acrobot,mctspo,{K3},0.1\nacrobot,mctspo,*,0.2\n"));
+    let o = check(dir.path(), &t);
+    assert_eq!(stdout(&o), "OK: 2 configs met the minimums of 2 threshold rows\n");
+}
+
+#[test]
 fn malformed_files_exit_2() {
     let dir = sweep();
     let cases = [

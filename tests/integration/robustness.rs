@@ -547,3 +547,107 @@ fn a_sweep_whose_stderr_reader_leaves_stops_quietly_instead_of_hanging() {
         }
     }
 }
+
+/// The second round's bad-input cases: each a clear one-line error (exit 2) that names its
+/// limit in the number's shortest form, checked before anything is written.
+#[test]
+fn limits_are_named_and_numbers_are_short() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["run", "--env", "acrobot", "--algo", "mctspo", "--alpha", "1e300"], "--alpha 1e300 is"),
+        (&["run", "--env", "acrobot", "--algo", "mctspo", "--steps", "1e16"], "from 1 to 1e15"),
+        (
+            &["bench", "--seconds", "1e300"],
+            "--seconds 1e300: expected a number of seconds in (0, 3600]",
+        ),
+        (
+            &["sweep", "--preset", "quick", "--trials", "4294967295", "--list"],
+            "expected 1 to 10000",
+        ),
+        (
+            &["sweep", "--preset", "quick", "--param", "power=0.001,0.001"],
+            "value 0.001 is listed twice",
+        ),
+        (
+            &["run", "--env", "mountain-car", "--param", "power=2e300", "--algo", "mctspo"],
+            "power=2e300 of env",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut all: Vec<&str> = args.to_vec();
+        if args[0] != "bench" {
+            all.extend_from_slice(&["--out", s(&out)]);
+        }
+        let o = run(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{args:?}: {e}");
+        assert!(e.starts_with("error: ") && e.contains(needle), "{args:?}: {e}");
+        assert!(e.len() < 200, "{args:?}: a short line: {e}");
+    }
+    assert!(!out.exists(), "nothing written for bad input");
+    // `--out` naming a file: that is the one error, before any checkpoint is looked for.
+    let o =
+        run(&["run", "--env", "acrobot", "--algo", "mctspo", "--steps", "100", "--out", s(&file)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o), format!("error: --out {}: not a directory\n", s(&file)));
+    // A legal extreme parameter makes a short label, not a 300-digit file name.
+    let o = run(&[
+        "run",
+        "--env",
+        "mountain-car",
+        "--param",
+        "power=1e-300",
+        "--algo",
+        "deep-ga",
+        "--steps",
+        "200",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("mountain-car@power=1e-300/deep-ga-p100/trial-0.json").exists());
+}
+
+/// A second `run` of a run that one is running exits 2 naming the holder; it writes
+/// nothing.
+#[test]
+fn a_second_writer_of_a_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let args = [
+        "run",
+        "--env",
+        "acrobot",
+        "--algo",
+        "deep-ga",
+        "--steps",
+        "3e6",
+        "--threads",
+        "1",
+        "--quiet",
+        "--checkpoint-every",
+        "0",
+        "--out",
+        s(&out),
+    ];
+    let mut first =
+        mctspo().args(args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let claim = out.join("acrobot/deep-ga-p100/trial-0.claim");
+    let t0 = Instant::now();
+    while !claim.exists() && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(claim.exists(), "the first run holds a claim");
+    let second = run(&args);
+    let _ = first.kill();
+    let _ = first.wait();
+    assert_eq!(second.status.code(), Some(2));
+    let e = stderr(&second);
+    assert!(e.contains("is being run by another process (pid=") && e.contains("host="), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+}
