@@ -208,6 +208,10 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Replace a complete record of this run made under another plan (budget, count,
+    /// seed, settings, body); without it such a record is never overwritten.
+    #[arg(long = "rerun-mismatched")]
+    rerun_mismatched: bool,
 }
 
 #[derive(Args)]
@@ -264,6 +268,10 @@ struct SweepArgs {
     /// Run again the runs a previous sweep recorded as failed.
     #[arg(long = "retry-failed")]
     retry_failed: bool,
+    /// Replace complete records made under another plan (budget, count, seed, settings,
+    /// body); without it they are kept, listed, and the sweep exits 2.
+    #[arg(long = "rerun-mismatched")]
+    rerun_mismatched: bool,
     /// Time about 1% of every distinct (env, algo, config) cell of the grid (at least one
     /// episode, in a temporary directory: nothing is written under --out) and print each
     /// cell's extrapolated core seconds and the grid's core hours and wall hours on --jobs.
@@ -654,6 +662,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
     };
     prepare_out_dir(&spec.out)?;
+    refuse_mismatched_record(&spec, a.rerun_mismatched)?;
     let bar = mctspo::progress::RunBar::new(steps, a.quiet);
     stop_on_signals(None)?;
     // A run claims its files exactly as a sweep's worker does.
@@ -688,6 +697,23 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         summary.json_path.display()
     ));
     Ok(ExitCode::SUCCESS)
+}
+
+/// A complete record of this run made under another plan is kept unless the user asks
+/// for it to be replaced (`--rerun-mismatched`).
+fn refuse_mismatched_record(spec: &mctspo::algos::RunSpec, replace: bool) -> Result<()> {
+    let path = spec.location().json_path(&spec.out);
+    let Ok(record) = mctspo::run_record::RunRecord::read(&path) else { return Ok(()) };
+    if replace || record.status != mctspo::run_record::Status::Complete {
+        return Ok(());
+    }
+    if let Some(why) = mctspo::sweep::plan_mismatch(&record, spec) {
+        bail!(
+            "{} is a complete run of another plan ({why}); --rerun-mismatched replaces it",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 /// `--out DIR` before anything is read or written under it: a file there, or a directory
@@ -735,6 +761,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         parallel_leaves: a.parallel_leaves,
         count: a.count,
         retry_failed: a.retry_failed,
+        rerun_mismatched: a.rerun_mismatched,
         checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
         configs: a.configs.clone(),
         sets: a.sets.clone(),
@@ -806,7 +833,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
     }
     emit(&format!(
         // Keys scripts read keep their places; new ones go at the end.
-        "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0} held_elsewhere={} failed_before={}",
+        "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0} held_elsewhere={} failed_before={} mismatched={}",
         summary.ran,
         summary.skipped_complete,
         summary.failed.len(),
@@ -814,9 +841,19 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         summary.wall_s,
         summary.env_steps as f64 / summary.wall_s.max(1e-9),
         summary.held_elsewhere.len(),
-        summary.failed_before.len()
+        summary.failed_before.len(),
+        summary.mismatched.len()
     ));
     let failed = summary.failed.len() + summary.failed_before.len();
+    if failed == 0 && !summary.mismatched.is_empty() {
+        // Listed one per line above (as notes); the grid is not what was asked for.
+        note!(
+            "error: {} complete run(s) of another plan were not overwritten (--rerun-mismatched \
+             replaces them)",
+            summary.mismatched.len()
+        );
+        return Ok(ExitCode::from(2));
+    }
     if failed == 0 {
         Ok(ExitCode::SUCCESS)
     } else {

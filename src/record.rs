@@ -166,6 +166,15 @@ impl<'p> Recorder<'p> {
         let location = info.location();
         let dir = location.dir(out);
         fs::create_dir_all(&dir).map_err(|source| RecordError::Io { path: dir.clone(), source })?;
+        // The run's writer holds its claim: temporaries a killed writer left are garbage.
+        for path in [
+            location.json_path(out),
+            location.csv_path(out),
+            location.params_path(out),
+            location.checkpoint_path(out),
+        ] {
+            crate::atomic_write::remove_stale_tmps(&path);
+        }
         let periodic_every = info.budget.div_ceil(100).max(1);
         let rec = Recorder {
             json_path: location.json_path(out),

@@ -230,6 +230,8 @@ pub struct SweepOptions {
     pub count: Count,
     /// Run the runs recorded as failed again.
     pub retry_failed: bool,
+    /// Replace complete records that differ from the plan.
+    pub rerun_mismatched: bool,
     /// Search time between a run's checkpoints (`None`: off).
     pub checkpoint_every: Option<std::time::Duration>,
     /// `--configs`: keep only the runs of these config labels (`k0.3_a0.3_c1.414`, or
@@ -253,6 +255,8 @@ pub struct PlannedRun {
     pub spec: RunSpec,
     /// Resume runs a `failed` record again (`--retry-failed`).
     pub retry_failed: bool,
+    /// A complete record that differs from the plan is replaced (`--rerun-mismatched`).
+    pub rerun_mismatched: bool,
 }
 
 impl PlannedRun {
@@ -294,22 +298,12 @@ impl PlannedRun {
             Status::Failed => return ResumeState::Failed,
             Status::Complete => {}
         }
-        let planned = self.spec.run_info(serde_json::Value::Null, String::new());
-        if record.count != self.spec.count {
-            return ResumeState::Rerun(format!(
-                "recorded with --count {}, planned --count {}",
-                record.count.name(),
-                self.spec.count.name()
-            ));
-        }
-        if record.budget != planned.budget || record.seed != planned.seed {
-            return ResumeState::Rerun(format!(
-                "recorded budget {} seed {}, planned budget {} seed {}",
-                record.budget, record.seed, planned.budget, planned.seed
-            ));
-        }
-        if record.config != planned.config {
-            return ResumeState::Rerun("recorded with other settings".into());
+        if let Some(why) = plan_mismatch(&record, &self.spec) {
+            return if self.rerun_mismatched {
+                ResumeState::Rerun(format!("{why} (--rerun-mismatched)"))
+            } else {
+                ResumeState::Mismatched(why)
+            };
         }
         let csv = self.spec.location().csv_path(&self.spec.out);
         if let Err(why) = curve_ends_at_record(&record, &csv) {
@@ -322,6 +316,39 @@ impl PlannedRun {
     pub fn is_complete(&self) -> bool {
         self.resume_state() == ResumeState::Complete
     }
+}
+
+/// How a complete record at a run's place differs from the plan `spec` (count, budget,
+/// seed, settings, task parameters, body), or `None` when it is the planned run.
+pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec) -> Option<String> {
+    let planned = spec.run_info(serde_json::Value::Null, String::new());
+    if record.count != spec.count {
+        return Some(format!(
+            "recorded with --count {}, planned --count {}",
+            record.count.name(),
+            spec.count.name()
+        ));
+    }
+    if record.budget != planned.budget || record.seed != planned.seed {
+        return Some(format!(
+            "recorded budget {} seed {}, planned budget {} seed {}",
+            record.budget, record.seed, planned.budget, planned.seed
+        ));
+    }
+    if record.config != planned.config {
+        let mut keys: Vec<&String> = record
+            .config
+            .iter()
+            .chain(planned.config.iter())
+            .filter(|(k, _)| record.config.get(*k) != planned.config.get(*k))
+            .map(|(k, _)| k)
+            .collect();
+        keys.sort();
+        keys.dedup();
+        let keys: Vec<&str> = keys.iter().map(|k| k.as_str()).collect();
+        return Some(format!("recorded with other settings ({})", keys.join(", ")));
+    }
+    None
 }
 
 /// Whether a complete record's curve file ends at its final row: the header, then a last
@@ -358,6 +385,9 @@ pub enum ResumeState {
     Failed,
     /// A record is there but the run must run again, for the reason given.
     Rerun(String),
+    /// A complete record of another plan (budget, count, seed, settings) is there: not
+    /// overwritten without `--rerun-mismatched`.
+    Mismatched(String),
 }
 
 /// Parses `KEY=V1,V2` into the key and its values.
@@ -579,6 +609,7 @@ pub fn plan(
                     for trial in 0..trials {
                         runs.push(PlannedRun {
                             retry_failed: opts.retry_failed,
+                            rerun_mismatched: opts.rerun_mismatched,
                             index: runs.len(),
                             spec: RunSpec {
                                 env: env.clone(),
@@ -775,6 +806,8 @@ pub struct SweepSummary {
     pub held_elsewhere: Vec<String>,
     /// Runs whose record was there but did not count, with the reason.
     pub reruns: Vec<String>,
+    /// Runs whose complete record is of another plan: not overwritten (one line each).
+    pub mismatched: Vec<String>,
     pub failed: Vec<String>,
     /// Runs a stop request (SIGTERM, SIGINT) ended before their budget; they resume
     /// from their checkpoints.
@@ -872,6 +905,7 @@ pub fn execute(
     let mut todo: Vec<&PlannedRun> = Vec::new();
     let mut reruns = Vec::new();
     let mut failed_before = Vec::new();
+    let mut mismatched_before = Vec::new();
     for r in runs {
         match r.resume_state() {
             ResumeState::Complete => {}
@@ -888,14 +922,20 @@ pub fn execute(
                 reruns.push(line);
                 todo.push(r);
             }
+            ResumeState::Mismatched(why) => {
+                let line = mismatched_line(r, &why);
+                progress.note(&line);
+                mismatched_before.push(line);
+            }
         }
     }
-    let mut skipped = runs.len() - todo.len() - failed_before.len();
+    let mut skipped = runs.len() - todo.len() - failed_before.len() - mismatched_before.len();
     progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());
     let next = AtomicUsize::new(0);
     let failed = Mutex::new(Vec::new());
     let stopped = Mutex::new(Vec::new());
     let held_elsewhere = Mutex::new(Vec::new());
+    let mismatched = Mutex::new(mismatched_before);
     let done_meanwhile = AtomicUsize::new(0);
     let ran = AtomicUsize::new(0);
     let steps = AtomicU64::new(0);
@@ -933,6 +973,13 @@ pub fn execute(
                         }
                         Ok(Claimed::DoneMeanwhile) => {
                             done_meanwhile.fetch_add(1, Ordering::Relaxed);
+                            continue;
+                        }
+                        Ok(Claimed::Mismatched(why)) => {
+                            // Another process finished it under another plan meanwhile.
+                            let line = mismatched_line(run, &why);
+                            progress.note(&line);
+                            mismatched.lock().expect("no panics under the lock").push(line);
                             continue;
                         }
                         Err(e) => {
@@ -1003,6 +1050,7 @@ pub fn execute(
         held_elsewhere: held_elsewhere.into_inner().expect("workers done"),
         failed_before,
         reruns,
+        mismatched: mismatched.into_inner().expect("workers done"),
         failed: failed.into_inner().expect("workers done"),
         stopped: stopped.into_inner().expect("workers done"),
         env_steps: steps.into_inner(),
@@ -1015,6 +1063,16 @@ enum Claimed {
     Elsewhere(String),
     /// Another process finished it between planning and claiming.
     DoneMeanwhile,
+    /// Another process finished it under another plan meanwhile.
+    Mismatched(String),
+}
+
+/// The note for a run whose complete record is of another plan.
+fn mismatched_line(run: &PlannedRun, why: &str) -> String {
+    format!(
+        "not overwritten (a complete record of another plan; --rerun-mismatched replaces it) {}: {why}",
+        run.list_line()
+    )
 }
 
 /// Claims `run`; under the claim, looks again whether it is still to do.
@@ -1027,10 +1085,10 @@ fn claim_run(run: &PlannedRun, held: HeldRuns) -> std::io::Result<Claimed> {
     loop {
         match try_claim(&path)? {
             ClaimOutcome::Claimed(c) => {
-                return Ok(if run.is_complete() {
-                    Claimed::DoneMeanwhile
-                } else {
-                    Claimed::Yes(c)
+                return Ok(match run.resume_state() {
+                    ResumeState::Complete => Claimed::DoneMeanwhile,
+                    ResumeState::Mismatched(why) => Claimed::Mismatched(why),
+                    _ => Claimed::Yes(c),
                 });
             }
             ClaimOutcome::HeldElsewhere { holder } => match held {

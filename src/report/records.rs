@@ -142,6 +142,7 @@ pub fn scan(dir: &Path) -> Result<Vec<ScannedRun>, RecordError> {
     if records.is_empty() {
         return Err(RecordError::Empty { dir: dir.to_path_buf() });
     }
+    split_mixed_budgets(&mut records);
     records.sort_by(|a, b| {
         order::cmp_env(&a.env, &b.env)
             .then_with(|| order::cmp_algo(&a.algo, &b.algo))
@@ -159,6 +160,27 @@ pub fn scan(dir: &Path) -> Result<Vec<ScannedRun>, RecordError> {
         }
     }
     Ok(records)
+}
+
+/// Runs of one (env, algo, config) with different budgets (two sweeps with other
+/// `--scale`s into one directory, say) are different experiments: each budget becomes a
+/// cell of its own, `<config> (budget <N>)`, so no report averages across budgets. (Counts
+/// never mix: a real-count record's config always ends in `_countreal`.)
+fn split_mixed_budgets(records: &mut [ScannedRun]) {
+    let key = |r: &ScannedRun| (r.env.clone(), r.algo.clone(), r.config.clone());
+    let mut budgets: std::collections::BTreeMap<(String, String, String), Vec<u64>> =
+        std::collections::BTreeMap::new();
+    for r in records.iter() {
+        let b = budgets.entry(key(r)).or_default();
+        if !b.contains(&r.budget) {
+            b.push(r.budget);
+        }
+    }
+    for r in records.iter_mut() {
+        if budgets[&key(r)].len() > 1 {
+            r.config = format!("{} (budget {})", r.config, r.budget);
+        }
+    }
 }
 
 fn collect_json(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), RecordError> {

@@ -156,6 +156,40 @@ fn output_depends_only_on_the_records() {
 }
 
 #[test]
+fn runs_of_different_budgets_never_share_a_cell() {
+    // Two sweeps with other --scale into one directory: trials 0 and 2 at 3000 steps,
+    // trial 1 at 6000.
+    let dir = tempfile::tempdir().unwrap();
+    write_all(
+        dir.path(),
+        &[
+            Run::complete("acrobot", "deep-ga", "p100", 0, 3000, 0.1),
+            Run::complete("acrobot", "deep-ga", "p100", 1, 6000, 0.7),
+            Run::complete("acrobot", "deep-ga", "p100", 2, 3000, 0.3),
+        ],
+    );
+    let rows = md_rows(&stdout(&mctspo(&["table", s(dir.path())])));
+    assert_eq!(rows[1], ["deep-ga", "p100 (budget 3000)", "0.200 (n=2)"]);
+    assert_eq!(rows[2], ["deep-ga", "p100 (budget 6000)", "**0.700** (n=1)"]);
+    // The figure draws the two as two series.
+    let svg = dir.path().join("f.svg");
+    let o = mctspo(&[
+        "plot",
+        s(dir.path()),
+        "--configs",
+        "p100 (budget 3000),p100 (budget 6000)",
+        "--out",
+        s(&svg),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("deep-ga p100 (budget 3000) (n=2), deep-ga p100 (budget 6000) (n=1)"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
 fn uneven_trial_counts_are_shown_per_cell() {
     let dir = tempfile::tempdir().unwrap();
     write_all(

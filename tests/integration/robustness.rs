@@ -159,11 +159,11 @@ fn a_complete_record_beside_a_damaged_curve_is_rerun() {
 }
 
 #[test]
-fn a_complete_run_of_another_count_is_rerun_and_says_so() {
+fn a_complete_run_of_another_plan_is_kept_unless_replaced() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
-    let one = |count: &str| {
-        run(&[
+    let one = |count: &str, scale: &str, extra: &[&str]| {
+        let mut args = vec![
             "sweep",
             "--preset",
             "quick",
@@ -174,27 +174,52 @@ fn a_complete_run_of_another_count_is_rerun_and_says_so() {
             "--trials",
             "1",
             "--scale",
-            "0.002",
+            scale,
             "--count",
             count,
             "--out",
             s(&out),
-        ])
+        ];
+        args.extend_from_slice(extra);
+        run(&args)
     };
-    assert!(one("nominal").status.success());
+    assert!(one("nominal", "0.002", &[]).status.success());
     // A record at the planned path, complete, but written with another count.
     let json = out.join("acrobot/trpo-kl0.1/trial-0.json");
     let mut r = RunRecord::read(&json).unwrap();
     r.count = mctspo::record::Count::Real;
     std::fs::write(&json, r.to_json_pretty()).unwrap();
-    let o = one("nominal");
-    assert!(o.status.success());
-    assert!(
-        stderr(&o).contains("recorded with --count real, planned --count nominal"),
-        "{}",
-        stderr(&o)
-    );
+    let o = one("nominal", "0.002", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("recorded with --count real, planned --count nominal"), "{e}");
+    assert!(e.contains("not overwritten") && e.contains("--rerun-mismatched"), "{e}");
+    assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::record::Count::Real, "kept");
+    let o = one("nominal", "0.002", &["--rerun-mismatched"]);
+    assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::record::Count::Nominal);
+    // Another budget (a sweep with another --scale into the same directory): kept too,
+    // and a `run` of another budget at the same place is refused as well.
+    let budget = RunRecord::read(&json).unwrap().budget;
+    let o = one("nominal", "0.004", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("recorded budget {budget} seed 0, planned budget")));
+    assert_eq!(RunRecord::read(&json).unwrap().budget, budget);
+    let o = run(&[
+        "run",
+        "--env",
+        "acrobot",
+        "--algo",
+        "trpo",
+        "--steps",
+        "50000",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("is a complete run of another plan"), "{}", stderr(&o));
+    assert_eq!(RunRecord::read(&json).unwrap().budget, budget);
 }
 
 #[test]
