@@ -187,3 +187,40 @@ fn a_robot_run_records_its_goal_episodes_from_the_task() {
     let text = String::from_utf8_lossy(&steps.stdout).into_owned();
     assert!(text.contains("**500**") && text.contains("> budget"), "{text}");
 }
+
+/// A real robot run whose goal episode pays less than half the +1000 bonus (its Ant spent
+/// the rest on electricity): the record says the goal was reached, and `table --stat
+/// success` counts it, where the older rule "best >= half the bonus" would not. (Found by
+/// scanning seeds of this cheap run; the run is deterministic for its seed.)
+#[test]
+fn a_goal_episode_under_half_the_bonus_is_a_success() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(&[
+        "run",
+        "--env",
+        "ant-gym",
+        "--algo",
+        "deep-ga",
+        "--population",
+        "20",
+        "--steps",
+        "25000",
+        "--seed",
+        "18",
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        s(dir.path()),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = RunRecord::read(&dir.path().join("ant-gym/deep-ga-p20/trial-18.json")).unwrap();
+    let best = r.best_return.unwrap();
+    assert_eq!(r.best_reached_goal, Some(true), "the best episode ended on the goal");
+    assert!(best > 0.0 && best < 500.0, "a goal episode under half the bonus: {best}");
+    assert!(r.first_goal_env_steps.is_some_and(|s| s <= 25000));
+    let t = run(&["table", s(dir.path()), "--stat", "success"]);
+    assert!(t.status.success(), "{}", stderr(&t));
+    let text = String::from_utf8_lossy(&t.stdout);
+    assert!(text.contains("| deep-ga | p20 | **1.00** (1/1) |"), "{text}");
+}
