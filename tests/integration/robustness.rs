@@ -676,3 +676,51 @@ fn a_second_writer_of_a_run_is_refused() {
     assert!(e.contains("is being run by another process (pid=") && e.contains("host="), "{e}");
     assert_eq!(e.lines().count(), 1, "{e}");
 }
+
+/// Every command with both standard streams closed ends quietly: 0 or 141, never a panic
+/// (101) or an abort.
+#[test]
+fn every_command_ends_quietly_with_both_streams_closed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let bin = env!("CARGO_BIN_EXE_mctspo");
+    let made = run(&[
+        "sweep",
+        "--preset",
+        "quick",
+        "--envs",
+        "acrobot",
+        "--algos",
+        "deep-ga",
+        "--scale",
+        "0.01",
+        "--trials",
+        "1",
+        "--out",
+        s(&out),
+    ]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let record = out.join("acrobot/deep-ga-p100/trial-0.json");
+    let o = s(&out);
+    let commands: Vec<String> = vec![
+        "envs".into(),
+        format!("table {o}"),
+        format!("table {o} --stat success --format csv"),
+        format!("export {o} --out {o}/x"),
+        format!("plot {o} --out {o}/f.svg"),
+        format!("sweep --preset quick --list --out {o}"),
+        format!(
+            "sweep --preset quick --envs acrobot --algos deep-ga --scale 0.01 --trials 2 --out {o}"
+        ),
+        format!("replay {}", s(&record)),
+        "bench --what env --env acrobot --seconds 0.1".into(),
+        format!("run --env acrobot --algo deep-ga --steps 2000 --out {o}/r"),
+        format!("compare {o} {o}"),
+    ];
+    for c in &commands {
+        let status =
+            Command::new("sh").arg("-c").arg(format!("exec {bin} {c} >&- 2>&-")).status().unwrap();
+        let code = status.code();
+        assert!(code == Some(0) || code == Some(141), "{c}: {status:?}");
+    }
+}
