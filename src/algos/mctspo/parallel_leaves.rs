@@ -227,6 +227,36 @@ pub struct WindowPosition {
     in_flight: Vec<SavedLeaf>,
 }
 
+impl WindowPosition {
+    /// Whether a saved window fits `tree` and a window of `width`: at most `width` leaves
+    /// in flight, in selection order with distinct indices below `next_index` (the
+    /// coordinator waits for each index once), every node in range, each path ending at
+    /// its leaf, `n_ca` seeds a leaf.
+    pub fn check_restored(&self, tree: &Tree, width: usize) -> Result<(), String> {
+        if self.in_flight.len() > width {
+            return Err(format!("{} leaves in flight in a window of {width}", self.in_flight.len()));
+        }
+        let mut prev: Option<usize> = None;
+        for leaf in &self.in_flight {
+            if leaf.index >= self.next_index || prev.is_some_and(|p| leaf.index <= p) {
+                return Err(format!("leaf index {} out of order", leaf.index));
+            }
+            prev = Some(leaf.index);
+            if leaf.leaf.index() >= tree.len() || leaf.path.iter().any(|n| n.index() >= tree.len())
+            {
+                return Err(format!("a leaf in flight names a node beyond {}", tree.len()));
+            }
+            if leaf.path.last().is_some_and(|&l| l != leaf.leaf) {
+                return Err("a leaf's path does not end at the leaf".into());
+            }
+            if leaf.seeds.len() != tree.n_ca() {
+                return Err(format!("{} seeds for {} candidates", leaf.seeds.len(), tree.n_ca()));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Called between two recorded leaves with the tree, the state and the window's
 /// position: where a checkpoint is taken (and a stop request ends the search).
 pub type SafePoint<'a> =

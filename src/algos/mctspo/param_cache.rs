@@ -57,6 +57,34 @@ impl ParamCache {
     }
 
     /// A cache in the state `order` describes, each slot's parameters written by `fill`.
+    /// Whether a saved cache order fits a cache of `max_bytes` over a tree of `nodes`
+    /// nodes: at most the capacity, one time stamp per entry, distinct nodes in range.
+    pub fn check_order(
+        num_params: usize,
+        max_bytes: usize,
+        order: &CacheOrder,
+        nodes: usize,
+    ) -> Result<(), String> {
+        let capacity = ParamCache::new(num_params, max_bytes).capacity;
+        if order.owners.len() > capacity || order.last_used.len() != order.owners.len() {
+            return Err(format!(
+                "a parameter cache of {} entries ({} time stamps) where {capacity} fit",
+                order.owners.len(),
+                order.last_used.len()
+            ));
+        }
+        let mut seen = std::collections::HashSet::with_capacity(order.owners.len());
+        for o in &order.owners {
+            if o.index() >= nodes || !seen.insert(o.index()) {
+                return Err(format!("cache entry for node {} of {nodes}", o.index()));
+            }
+        }
+        if order.last_used.iter().any(|&t| t > order.clock) {
+            return Err("a cache time stamp after the cache's clock".into());
+        }
+        Ok(())
+    }
+
     pub fn restore<E>(
         num_params: usize,
         max_bytes: usize,

@@ -106,6 +106,22 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
 
     /// Goes on from `snap` (taken of a run of the same settings on `tree`): the seed
     /// stream, counters and best node as saved, the cache's parameters rebuilt.
+    /// Whether a snapshot read back from a checkpoint fits `tree` and a cache of
+    /// `cache_bytes`.
+    pub fn check_snapshot(
+        &self,
+        tree: &Tree,
+        snap: &EvaluationSnapshot,
+        cache_bytes: usize,
+    ) -> Result<(), String> {
+        if let Some(b) = snap.best_node
+            && b.index() >= tree.len()
+        {
+            return Err(format!("best node {} of {}", b.index(), tree.len()));
+        }
+        ParamCache::check_order(self.shape.num_params(), cache_bytes, &snap.cache, tree.len())
+    }
+
     pub fn restore(
         &mut self,
         tree: &Tree,

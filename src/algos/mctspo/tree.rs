@@ -228,6 +228,70 @@ impl Tree {
         Some(self.candidates[n.index() * self.n_ca + left - 1])
     }
 
+    /// Whether a tree read back from a checkpoint is one the search can continue: every
+    /// index in range, parents before their children, depths one more than the parent's,
+    /// each child list a strictly increasing chain of the node's own children that ends at
+    /// `last_child` and counts `num_children`, every node but the root in its parent's
+    /// list, the candidate buffers sized `n_ca` per node, and the `n_ca` and Q0 of this
+    /// run. The search indexes through these fields without checks, so a checkpoint whose
+    /// payload was damaged (its checksum recomputed) must fail here, not there.
+    pub fn check_restored(&self, n_ca: usize, q0: f64) -> Result<(), String> {
+        let n = self.nodes.len();
+        if n == 0 || self.edges.len() != n {
+            return Err(format!("{} nodes but {} edge records", n, self.edges.len()));
+        }
+        if self.n_ca != n_ca || self.n_ca == 0 {
+            return Err(format!("n_ca {} where the run has {n_ca}", self.n_ca));
+        }
+        if self.q0.to_bits() != q0.to_bits() {
+            return Err(format!("Q0 {} where the run has {q0}", self.q0));
+        }
+        if n.checked_mul(n_ca) != Some(self.candidates.len()) {
+            return Err(format!("{} candidate slots for {n} nodes of {n_ca}", self.candidates.len()));
+        }
+        let root = &self.nodes[0];
+        if root.parent != NodeId::NONE || root.depth != 0 {
+            return Err("the root has a parent or a depth".into());
+        }
+        let mut listed = 0usize;
+        for (i, node) in self.nodes.iter().enumerate() {
+            if i > 0 {
+                let p = node.parent as usize;
+                if p >= i {
+                    return Err(format!("node {i} has parent {p}, not an earlier node"));
+                }
+                if node.depth != self.nodes[p].depth + 1 {
+                    return Err(format!("node {i} has depth {} under depth {}", node.depth, self.nodes[p].depth));
+                }
+            }
+            if node.candidates_left as usize > n_ca {
+                return Err(format!("node {i} has {} candidates left of {n_ca}", node.candidates_left));
+            }
+            let (mut count, mut prev, mut next) = (0u32, i, node.first_child);
+            while next != NodeId::NONE {
+                let c = next as usize;
+                if c <= prev || c >= n || self.nodes[c].parent as usize != i {
+                    return Err(format!("node {i}'s child list reaches {c}, not a later child of it"));
+                }
+                count += 1;
+                prev = c;
+                next = self.edges[c].next_sibling;
+            }
+            let last = if count == 0 { NodeId::NONE } else { prev as u32 };
+            if count != node.num_children || node.last_child != last {
+                return Err(format!(
+                    "node {i} lists {count} children ending at {last}, records {} ending at {}",
+                    node.num_children, node.last_child
+                ));
+            }
+            listed += count as usize;
+        }
+        if listed != n - 1 {
+            return Err(format!("{listed} of the {} non-root nodes are in their parents' lists", n - 1));
+        }
+        Ok(())
+    }
+
     /// Heap bytes held by the tree's arenas (capacity, not length).
     pub fn heap_bytes(&self) -> usize {
         self.nodes.capacity() * std::mem::size_of::<Node>()
