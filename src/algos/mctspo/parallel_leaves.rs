@@ -234,7 +234,10 @@ impl WindowPosition {
     /// its leaf, `n_ca` seeds a leaf.
     pub fn check_restored(&self, tree: &Tree, width: usize) -> Result<(), String> {
         if self.in_flight.len() > width {
-            return Err(format!("{} leaves in flight in a window of {width}", self.in_flight.len()));
+            return Err(format!(
+                "{} leaves in flight in a window of {width}",
+                self.in_flight.len()
+            ));
         }
         let mut prev: Option<usize> = None;
         for leaf in &self.in_flight {

@@ -247,7 +247,10 @@ impl Tree {
             return Err(format!("Q0 {} where the run has {q0}", self.q0));
         }
         if n.checked_mul(n_ca) != Some(self.candidates.len()) {
-            return Err(format!("{} candidate slots for {n} nodes of {n_ca}", self.candidates.len()));
+            return Err(format!(
+                "{} candidate slots for {n} nodes of {n_ca}",
+                self.candidates.len()
+            ));
         }
         let root = &self.nodes[0];
         if root.parent != NodeId::NONE || root.depth != 0 {
@@ -261,17 +264,25 @@ impl Tree {
                     return Err(format!("node {i} has parent {p}, not an earlier node"));
                 }
                 if node.depth != self.nodes[p].depth + 1 {
-                    return Err(format!("node {i} has depth {} under depth {}", node.depth, self.nodes[p].depth));
+                    return Err(format!(
+                        "node {i} has depth {} under depth {}",
+                        node.depth, self.nodes[p].depth
+                    ));
                 }
             }
             if node.candidates_left as usize > n_ca {
-                return Err(format!("node {i} has {} candidates left of {n_ca}", node.candidates_left));
+                return Err(format!(
+                    "node {i} has {} candidates left of {n_ca}",
+                    node.candidates_left
+                ));
             }
             let (mut count, mut prev, mut next) = (0u32, i, node.first_child);
             while next != NodeId::NONE {
                 let c = next as usize;
                 if c <= prev || c >= n || self.nodes[c].parent as usize != i {
-                    return Err(format!("node {i}'s child list reaches {c}, not a later child of it"));
+                    return Err(format!(
+                        "node {i}'s child list reaches {c}, not a later child of it"
+                    ));
                 }
                 count += 1;
                 prev = c;
@@ -287,7 +298,10 @@ impl Tree {
             listed += count as usize;
         }
         if listed != n - 1 {
-            return Err(format!("{listed} of the {} non-root nodes are in their parents' lists", n - 1));
+            return Err(format!(
+                "{listed} of the {} non-root nodes are in their parents' lists",
+                n - 1
+            ));
         }
         Ok(())
     }
@@ -321,6 +335,46 @@ impl Iterator for Children<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn small_tree() -> Tree {
+        let mut t = Tree::new(2, 0.0);
+        let a = |seed| TreeAction { seed, magnitude: 1.0 };
+        let c1 = t.add_child(NodeId::ROOT, a(1));
+        t.add_child(NodeId::ROOT, a(2));
+        t.add_child(c1, a(3));
+        t.add_child(c1, a(4));
+        t
+    }
+
+    #[test]
+    fn a_restored_tree_is_checked_field_by_field() {
+        let t = small_tree();
+        assert_eq!(t.check_restored(2, 0.0), Ok(()));
+        assert!(t.check_restored(3, 0.0).is_err(), "another n_ca");
+        assert!(t.check_restored(2, f64::NEG_INFINITY).is_err(), "another Q0");
+        let damaged: [(&str, fn(&mut Tree)); 9] = [
+            ("a sibling beyond the arena", |t| t.edges[3].next_sibling = 99),
+            ("a sibling loop", |t| t.edges[4].next_sibling = 3),
+            ("a child count", |t| t.nodes[1].num_children = 3),
+            ("a last child", |t| t.nodes[1].last_child = 3),
+            ("a later parent", |t| t.nodes[2].parent = 4),
+            ("a depth", |t| t.nodes[3].depth = 7),
+            ("candidates left", |t| t.nodes[0].candidates_left = 3),
+            ("a short candidate arena", |t| {
+                t.candidates.pop();
+            }),
+            ("an unlisted node", |t| {
+                t.nodes[0].num_children = 1;
+                t.nodes[0].last_child = 1;
+                t.edges[1].next_sibling = NodeId::NONE;
+            }),
+        ];
+        for (what, damage) in damaged {
+            let mut d = t.clone();
+            damage(&mut d);
+            assert!(d.check_restored(2, 0.0).is_err(), "{what} passed the check");
+        }
+    }
 
     #[test]
     fn children_keep_insertion_order_and_paths_read_root_down() {
