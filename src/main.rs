@@ -149,28 +149,6 @@ impl FormatArg {
     }
 }
 
-/// `--what` of `bench`.
-#[derive(Clone, Copy, ValueEnum)]
-enum WhatArg {
-    Env,
-    Policy,
-    Mctspo,
-    DeepGa,
-    Trpo,
-}
-
-impl WhatArg {
-    fn name(self) -> &'static str {
-        match self {
-            WhatArg::Env => "env",
-            WhatArg::Policy => "policy",
-            WhatArg::Mctspo => "mctspo",
-            WhatArg::DeepGa => "deep-ga",
-            WhatArg::Trpo => "trpo",
-        }
-    }
-}
-
 #[derive(Args)]
 struct RunArgs {
     #[command(flatten)]
@@ -388,8 +366,8 @@ struct BenchArgs {
     #[arg(long)]
     env: Option<String>,
     /// What to measure (default: all).
-    #[arg(long, value_enum)]
-    what: Option<WhatArg>,
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(mctspo::bench::whats()))]
+    what: Option<String>,
     /// Bound on each measurement, in seconds.
     #[arg(long, default_value_t = 2.0)]
     seconds: f64,
@@ -531,9 +509,7 @@ fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
 }
 
 fn bench(a: &BenchArgs) -> Result<ExitCode> {
-    mctspo::bench::run(a.what.map(WhatArg::name), a.env.as_deref(), a.seconds, &mut |line| {
-        emit(line)
-    })?;
+    mctspo::bench::run(a.what.as_deref(), a.env.as_deref(), a.seconds, &mut |line| emit(line))?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -75,7 +75,7 @@ pub struct RunInfo {
 
 impl RunInfo {
     pub fn location(&self) -> RunLocation {
-        RunLocation::new(&self.env, self.algo, &self.config_label, self.trial)
+        RunLocation::new(&self.env, self.algo.name(), &self.config_label, self.trial)
     }
 }
 
@@ -345,7 +345,7 @@ impl<'p> Recorder<'p> {
     pub fn rows(&self) -> &[CurveRow] {
         &self.rows
     }
-    pub fn progress(&self) -> &dyn Progress {
+    pub fn progress(&self) -> &'p dyn Progress {
         self.progress
     }
     pub fn json_path(&self) -> &Path {
@@ -416,7 +416,7 @@ impl<'p> Recorder<'p> {
         let i = &self.info;
         RunRecord {
             env: i.env.clone(),
-            algo: i.algo,
+            algo: i.algo.name().to_string(),
             config_label: i.config_label.clone(),
             config: i.config.clone(),
             trial: i.trial,

@@ -13,8 +13,6 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use crate::algos::config::Algo;
-
 /// Whether a run finished.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -101,7 +99,9 @@ impl BestPolicy {
 pub struct RunRecord {
     /// The env label (`mountain-car`, or `mountain-car@power=0.002`).
     pub env: String,
-    pub algo: Algo,
+    /// The algorithm's name, kept as text so a record of an algorithm this build does
+    /// not have still reads.
+    pub algo: String,
     pub config_label: String,
     /// Every algorithm setting, defaults included, plus the env params and (for a run on
     /// another MJCF file) `model`, the file's absolute path.
@@ -171,7 +171,7 @@ impl RunRecord {
 
     /// Where this record's run lives.
     pub fn location(&self) -> RunLocation {
-        RunLocation::new(&self.env, self.algo, &self.config_label, self.trial)
+        RunLocation::new(&self.env, &self.algo, &self.config_label, self.trial)
     }
 
     /// The env steps that ran.
@@ -185,18 +185,23 @@ impl RunRecord {
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct RunLocation {
     pub env: String,
-    pub algo: Algo,
+    pub algo: String,
     pub config: String,
     pub trial: u32,
 }
 
 impl RunLocation {
-    pub fn new(env: &str, algo: Algo, config: &str, trial: u32) -> Self {
-        RunLocation { env: env.to_string(), algo, config: config.to_string(), trial }
+    pub fn new(env: &str, algo: &str, config: &str, trial: u32) -> Self {
+        RunLocation {
+            env: env.to_string(),
+            algo: algo.to_string(),
+            config: config.to_string(),
+            trial,
+        }
     }
     /// `<env>/<algo>-<config>` relative to the output directory.
     pub fn relative_dir(&self) -> PathBuf {
-        Path::new(&self.env).join(format!("{}-{}", self.algo.name(), self.config))
+        Path::new(&self.env).join(format!("{}-{}", self.algo, self.config))
     }
     pub fn dir(&self, out: &Path) -> PathBuf {
         out.join(self.relative_dir())
@@ -232,7 +237,7 @@ impl RunLocation {
     }
     /// `env algo-config trial-k`: how notes name a run (no path).
     pub fn name(&self) -> String {
-        format!("{} {}-{} trial-{}", self.env, self.algo.name(), self.config, self.trial)
+        format!("{} {}-{} trial-{}", self.env, self.algo, self.config, self.trial)
     }
 }
 
@@ -244,7 +249,7 @@ mod tests {
     fn the_layout_is_env_then_algo_config_then_trial() {
         let loc = RunLocation {
             env: "mountain-car@power=0.002".into(),
-            algo: Algo::DeepGa,
+            algo: "deep-ga".into(),
             config: "p100".into(),
             trial: 3,
         };

@@ -73,19 +73,21 @@ fn trpo_setting(kl: &str) -> GridSetting {
     GridSetting { algo: Algo::Trpo, settings: RawSettings::from_pairs(&[("max-kl", kl)]) }
 }
 
-/// The paper's grid: MCTSPO k = alpha in {0.3, 0.5, 0.8} (c by family), Deep GA
-/// population {100, 500, 1000}, TRPO max KL {0.1, 1.0}.
-fn table1_grid(_env: &str, _family: Family) -> Vec<GridSetting> {
-    vec![
-        mctspo_setting("0.3"),
-        mctspo_setting("0.5"),
-        mctspo_setting("0.8"),
-        ga_setting("100"),
-        ga_setting("500"),
-        ga_setting("1000"),
-        trpo_setting("0.1"),
-        trpo_setting("1.0"),
-    ]
+/// The family grid: each registered algorithm's own (`Algorithm::table1_grid`; the
+/// paper's MCTSPO k = alpha in {0.3, 0.5, 0.8}, Deep GA population {100, 500, 1000}, TRPO
+/// max KL {0.1, 1.0}), in registry order.
+fn table1_grid(_env: &str, family: Family) -> Vec<GridSetting> {
+    registered_grid(family, Algo::table1_grid)
+}
+
+/// Every registered algorithm's settings of one preset, in registry order.
+fn registered_grid(family: Family, grid: fn(Algo, Family) -> Vec<RawSettings>) -> Vec<GridSetting> {
+    Algo::ALL
+        .iter()
+        .flat_map(|&algo| {
+            grid(algo, family).into_iter().map(move |settings| GridSetting { algo, settings })
+        })
+        .collect()
 }
 
 /// The paper's bold cells: per task, the best setting of each family in the paper's
@@ -107,9 +109,9 @@ fn table1_best_grid(env: &str, _family: Family) -> Vec<GridSetting> {
     vec![mctspo_setting(k), ga_setting(population), trpo_setting(max_kl)]
 }
 
-/// One setting per family at its default (quick preset).
-fn quick_grid(_env: &str, _family: Family) -> Vec<GridSetting> {
-    vec![mctspo_setting("0.5"), ga_setting("100"), trpo_setting("0.1")]
+/// Each registered algorithm at its default (`Algorithm::quick_grid`).
+fn quick_grid(_env: &str, family: Family) -> Vec<GridSetting> {
+    registered_grid(family, Algo::quick_grid)
 }
 
 /// The presets by name (`--preset`).
@@ -298,7 +300,7 @@ fn curve_ends_at_record(record: &RunRecord, csv: &Path) -> Result<(), String> {
     let cells: Vec<&str> = last.split(',').collect();
     let expected = [
         record.env.clone(),
-        record.algo.name().to_string(),
+        record.algo.clone(),
         record.config_label.clone(),
         record.trial.to_string(),
         record.env_steps.to_string(),

@@ -3,57 +3,10 @@
 //! default per task family, the check, the label rule and the `--help` text, and the
 //! parser, the config label and the record's `config` keys follow from it.
 
-use serde::{Deserialize, Serialize};
-
-use super::settings::{Check, ConfigError, Q0, RawSettings, algo_settings, by_family};
-use crate::envs::Family;
+use super::settings::{Check, ConfigError, Q0, algo_settings, by_family};
 use crate::policy::Activation;
 
-/// The three algorithms (`--algo`).
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    PartialEq,
-    Eq,
-    Hash,
-    PartialOrd,
-    Ord,
-    Serialize,
-    Deserialize,
-    clap::ValueEnum,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algo {
-    Mctspo,
-    DeepGa,
-    Trpo,
-}
-
-/// The algorithms' names in report order.
-pub const ALGO_NAMES: [&str; 3] = ["mctspo", "deep-ga", "trpo"];
-
-impl Algo {
-    pub const ALL: [Algo; 3] = [Algo::Mctspo, Algo::DeepGa, Algo::Trpo];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Algo::Mctspo => "mctspo",
-            Algo::DeepGa => "deep-ga",
-            Algo::Trpo => "trpo",
-        }
-    }
-
-    pub fn parse(name: &str) -> Option<Algo> {
-        Algo::ALL.into_iter().find(|a| a.name() == name)
-    }
-}
-
-impl std::fmt::Display for Algo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
 
 /// The largest sizes a run accepts: beyond them buffers would not fit in memory, or a
 /// single step would outlast any budget.
@@ -161,80 +114,11 @@ impl TrpoConfig {
     }
 }
 
-/// One algorithm with its checked settings.
-#[derive(Clone, Debug, PartialEq)]
-pub enum AlgoConfig {
-    Mctspo(MctspoConfig),
-    DeepGa(DeepGaConfig),
-    Trpo(TrpoConfig),
-}
-
-impl AlgoConfig {
-    /// Fills defaults for `family` and checks every value. Flags of another algorithm
-    /// are an error, so a typo'd sweep never silently runs the defaults.
-    pub fn new(algo: Algo, family: Family, s: &RawSettings) -> Result<Self, ConfigError> {
-        Ok(match algo {
-            Algo::Mctspo => AlgoConfig::Mctspo(MctspoConfig::from_settings(family, s)?),
-            Algo::DeepGa => AlgoConfig::DeepGa(DeepGaConfig::from_settings(family, s)?),
-            Algo::Trpo => AlgoConfig::Trpo(TrpoConfig::from_settings(family, s)?),
-        })
-    }
-
-    /// The settings a run record states.
-    pub fn from_record(
-        algo: Algo,
-        family: Family,
-        config: &serde_json::Map<String, serde_json::Value>,
-    ) -> Result<Self, ConfigError> {
-        Ok(match algo {
-            Algo::Mctspo => AlgoConfig::Mctspo(MctspoConfig::from_record(family, config)?),
-            Algo::DeepGa => AlgoConfig::DeepGa(DeepGaConfig::from_record(family, config)?),
-            Algo::Trpo => AlgoConfig::Trpo(TrpoConfig::from_record(family, config)?),
-        })
-    }
-
-    pub fn algo(&self) -> Algo {
-        match self {
-            AlgoConfig::Mctspo(_) => Algo::Mctspo,
-            AlgoConfig::DeepGa(_) => Algo::DeepGa,
-            AlgoConfig::Trpo(_) => Algo::Trpo,
-        }
-    }
-
-    pub fn algo_name(&self) -> &'static str {
-        self.algo().name()
-    }
-
-    /// The run's config label: the family's grid settings, then `_<key><value>` for every
-    /// other setting that differs from its default.
-    pub fn label(&self, family: Family) -> String {
-        let parts = match self {
-            AlgoConfig::Mctspo(m) => m.label_parts(family),
-            AlgoConfig::DeepGa(g) => g.label_parts(family),
-            AlgoConfig::Trpo(t) => t.label_parts(family),
-        };
-        parts.join("_")
-    }
-
-    /// Every setting, defaults included, keyed by flag name with `-` as `_`.
-    pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
-        match self {
-            AlgoConfig::Mctspo(m) => {
-                let mut j = m.to_json();
-                // All candidates at the parent's parameters (the authors' code moves the
-                // point between candidates); stated so a reader knows which reading ran.
-                j.insert("candidate_point".into(), "parent".into());
-                j
-            }
-            AlgoConfig::DeepGa(g) => g.to_json(),
-            AlgoConfig::Trpo(t) => t.to_json(),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::algos::settings::RawSettings;
+    use crate::envs::Family;
 
     fn settings(pairs: &[(&str, &str)]) -> RawSettings {
         RawSettings::from_pairs(pairs)

@@ -17,19 +17,25 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
-use super::checkpointing::{Resumable, safe_point, start_recorder};
+use std::path::Path;
+
+use super::algorithm::{Algorithm, Identity, Outcome, Run, SafePoints};
 use super::config::DeepGaConfig;
-use super::mctspo::runner::run_info;
 use super::parallel::{Workers, items_certain_to_run};
 use super::safe_mutation::{
     CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
 };
-use super::{RunError, RunSpec};
-use crate::checkpoint::{Checkpointer, RngState};
-use crate::envs::EnvConfig;
-use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
-use crate::record::{BestPolicy, Progress, Recorder, RecorderState, RunSummary};
+use super::settings::RawSettings;
+use super::{ReplayOutcome, RunError, RunSpec};
+use crate::bench::BenchError;
+use crate::checkpoint::RngState;
+use crate::envs::{EnvConfig, Family};
+use crate::policy::{
+    MlpActor, MlpShape, Mutation, build_policy, forward_kernel, mutate_into, noise_identity,
+};
+use crate::record::{BestPolicy, Count, Recorder};
 use crate::rollout::{Episode, EpisodeRunner};
+use crate::run_record::RunRecord;
 
 fn policy_err(e: crate::policy::PolicyError) -> RunError {
     RunError::Policy(e)
@@ -185,14 +191,14 @@ pub struct GaStats {
     pub mutation_time: Duration,
 }
 
-/// A Deep GA run between two waves of evaluations: the population's seed chains (their
-/// parameters are rebuilt from them), the fitnesses of this generation's members
-/// evaluated so far, the selection stream and the counters. The episodes of members
-/// evaluated before the checkpoint are not saved: the few that become parents are run
-/// again, uncounted (the env and policy are deterministic), for their safe mutations.
+/// A Deep GA run's own part of a checkpoint, between two waves of evaluations: the
+/// population's seed chains (their parameters are rebuilt from them), the fitnesses of
+/// this generation's members evaluated so far, the selection stream and the counters.
+/// The episodes of members evaluated before the checkpoint are not saved: the few that
+/// become parents are run again, uncounted (the env and policy are deterministic), for
+/// their safe mutations.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct DeepGaCheckpoint {
-    recorder: RecorderState,
+pub struct DeepGaState {
     chains: Vec<Vec<Mutation>>,
     fitness: Vec<f64>,
     /// Members `0..evaluated` of this generation have their fitness.
@@ -205,44 +211,82 @@ pub struct DeepGaCheckpoint {
     nan_fitnesses: u64,
 }
 
-impl Resumable for DeepGaCheckpoint {
-    fn recorder(&self) -> &RecorderState {
-        &self.recorder
-    }
-}
-
 /// Members evaluated per wave and thread: the waves are the places a checkpoint can be
 /// taken. (Waves never change a result: members reach the recorder in index order.)
 const WAVE_PER_THREAD: usize = 16;
 
-pub fn run_deep_ga(
-    spec: &RunSpec,
-    cfg: &DeepGaConfig,
-    progress: &dyn Progress,
-) -> Result<RunSummary, RunError> {
-    let info = run_info(spec);
-    let mut ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
-    let (mut recorder, saved) = start_recorder::<DeepGaCheckpoint>(&spec.out, info, progress, &ck)?;
-    let (best_chain, stats) = evolve_observed(
-        &spec.env,
-        cfg,
-        spec.seed,
-        &mut recorder,
-        &mut |_, _| {},
-        saved,
-        Some(&mut ck),
-    )?;
-    let best_policy = best_chain
-        .as_ref()
-        .map(|chain| BestPolicy::seed_chain(chain.iter().map(|m| (m.seed, m.magnitude)), None));
-    let mut extra = Map::new();
-    extra.insert("generations".into(), json!(stats.generations));
-    extra.insert("safe_mutations".into(), json!(stats.mutations));
-    extra.insert("safe_mutation_failures".into(), json!(stats.failed_mutations));
-    extra.insert("nan_fitnesses".into(), json!(stats.nan_fitnesses));
-    let finished = recorder.finish(best_policy, extra);
-    ck.remove();
-    Ok(finished?)
+/// Deep GA in the registry (docs/algorithms.md §4).
+pub struct DeepGaAlgorithm;
+
+impl Algorithm for DeepGaAlgorithm {
+    const NAME: &'static str = "deep-ga";
+    const DISPLAY_NAME: &'static str = "Deep GA";
+    const COLOUR: (u8, u8, u8) = (0, 128, 0);
+    type Settings = DeepGaConfig;
+    type State = DeepGaState;
+
+    /// The authors' accounting: every evaluation episode is charged a horizon under
+    /// `nominal`.
+    fn charge(count: Count, horizon: u64) -> Option<u64> {
+        match count {
+            Count::Nominal => Some(horizon),
+            Count::Real => None,
+        }
+    }
+
+    fn identity() -> Identity {
+        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+    }
+
+    /// The paper's populations {100, 500, 1000}.
+    fn table1_grid(_: Family) -> Vec<RawSettings> {
+        ["100", "500", "1000"].map(|p| RawSettings::from_pairs(&[("population", p)])).to_vec()
+    }
+
+    fn quick_grid(_: Family) -> Vec<RawSettings> {
+        vec![RawSettings::from_pairs(&[("population", "100")])]
+    }
+
+    fn search(
+        spec: &RunSpec,
+        cfg: &DeepGaConfig,
+        run: &mut Run<'_>,
+        resume: Option<DeepGaState>,
+    ) -> Result<Outcome, RunError> {
+        let Run { recorder, points } = run;
+        let (best_chain, stats) = evolve_observed(
+            &spec.env,
+            cfg,
+            spec.seed,
+            recorder,
+            &mut |_, _| {},
+            resume,
+            Some(points),
+        )?;
+        let best_policy = best_chain
+            .as_ref()
+            .map(|chain| BestPolicy::seed_chain(chain.iter().map(|m| (m.seed, m.magnitude)), None));
+        let mut extra = Map::new();
+        extra.insert("generations".into(), json!(stats.generations));
+        extra.insert("safe_mutations".into(), json!(stats.mutations));
+        extra.insert("safe_mutation_failures".into(), json!(stats.failed_mutations));
+        extra.insert("nan_fitnesses".into(), json!(stats.nan_fitnesses));
+        Ok(Outcome { best_policy, extra })
+    }
+
+    fn replay(
+        record: &RunRecord,
+        cfg: &DeepGaConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<ReplayOutcome, RunError> {
+        super::replay::replay_seed_chain_record(record, env, path, cfg.hidden_activation)
+    }
+
+    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
+        emit(&crate::bench::deep_ga::bench_deep_ga(env, seconds)?);
+        Ok(())
+    }
 }
 
 /// The GA loop proper, on the current rayon pool. Returns the best episode's chain.
@@ -266,8 +310,8 @@ pub fn evolve_observed(
     seed: u32,
     recorder: &mut Recorder<'_>,
     observe: &mut GenerationObserver<'_>,
-    resume: Option<DeepGaCheckpoint>,
-    mut ck: Option<&mut Checkpointer>,
+    resume: Option<DeepGaState>,
+    mut points: Option<&mut SafePoints>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
     let probe = EpisodeRunner::new(env)?;
     let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)
@@ -310,16 +354,14 @@ pub fn evolve_observed(
     let mut next_params = vec![0.0f32; pop * np];
     let mut episodes = vec![Episode::default(); pop];
     let wave_cap = WAVE_PER_THREAD * rayon::current_num_threads().max(1);
-    let json_path = recorder.json_path().to_path_buf();
     recorder.mark_search_start();
 
     'generations: loop {
         // Evaluate every individual, in waves of the items certain to run under the cap.
         let mut start = std::mem::take(&mut first_start);
         while start < pop {
-            if let Some(ck) = ck.as_deref_mut() {
-                safe_point(ck, &json_path, || DeepGaCheckpoint {
-                    recorder: recorder.state(),
+            if let Some(points) = points.as_deref_mut() {
+                points.reach(recorder, || DeepGaState {
                     chains: chains.clone(),
                     fitness: fitness.clone(),
                     evaluated: start,

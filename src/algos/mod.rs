@@ -1,14 +1,17 @@
-//! Policy search algorithms: MCTSPO, Deep GA with safe mutation, TRPO.
+//! Policy search algorithms, one folder (or file) each, listed in [`registry`]; the
+//! contract they implement is [`algorithm::Algorithm`] (docs/extending.md).
 //!
 //! [`run`] is the one entry point the CLI and the sweep call: it builds the run's thread
-//! pool, starts the recorder and hands over to the algorithm. [`replay`] rebuilds a
-//! recorded best policy and reruns it.
+//! pool and hands over to the algorithm through the driver, which owns the recorder and
+//! the checkpoint. [`replay`] rebuilds a recorded best policy and reruns it.
 
+pub mod algorithm;
 pub mod checkpointing;
 pub mod config;
 pub mod deep_ga;
 pub mod mctspo;
 pub mod parallel;
+pub mod registry;
 pub mod replay;
 pub mod safe_mutation;
 pub mod settings;
@@ -112,20 +115,17 @@ impl RunSpec {
         label
     }
 
-    /// What one episode is charged: the horizon for MCTSPO and Deep GA under the
-    /// authors' nominal count; TRPO's batches are always charged the steps that ran.
+    /// What one episode is charged: each algorithm states it (`Algorithm::charge`);
+    /// `None` charges the steps that ran.
     pub fn charge_per_episode(&self) -> Option<u64> {
-        match (self.count, self.algo.algo()) {
-            (Count::Nominal, Algo::Mctspo | Algo::DeepGa) => Some(self.env.horizon() as u64),
-            _ => None,
-        }
+        self.algo.algo().charge(self.count, self.env.horizon() as u64)
     }
 
     /// Where this run's files go.
     pub fn location(&self) -> crate::record::RunLocation {
         crate::record::RunLocation::new(
             &self.env.label(),
-            self.algo.algo(),
+            self.algo.algo_name(),
             &self.config_label(),
             self.trial,
         )
@@ -205,11 +205,7 @@ pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunErr
         .num_threads(spec.threads.max(1))
         .build()
         .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
-    let result = pool.install(|| match &spec.algo {
-        AlgoConfig::Mctspo(cfg) => mctspo::runner::run_mctspo(spec, cfg, progress),
-        AlgoConfig::DeepGa(cfg) => deep_ga::run_deep_ga(spec, cfg, progress),
-        AlgoConfig::Trpo(cfg) => trpo::run(spec, cfg, progress),
-    });
+    let result = pool.install(|| spec.algo.run(spec, progress));
     if let Err(e) = &result
         && !matches!(e, RunError::Stopped { .. })
     {

@@ -1,4 +1,5 @@
-//! `mctspo replay`: rebuild a recorded best policy and rerun it, for all three algorithms.
+//! `mctspo replay`: rebuild a recorded best policy and rerun it, through the record's
+//! algorithm (`Algorithm::replay`); a record of an algorithm this build lacks is refused.
 //!
 //! Seed-chain algorithms (MCTSPO, Deep GA) store the chain; the policy is rebuilt by the
 //! same fold the search used, so the rerun's return equals the record bit for bit as long
@@ -12,10 +13,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::config::Algo;
+use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
 use super::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, registry};
-use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, noise_identity};
+use crate::policy::{Activation, MlpActor, MlpShape, Mutation, build_policy, noise_identity};
 use crate::rollout::{Episode, EpisodeRunner};
 use crate::run_record::{BestPolicy, RunRecord, Status};
 
@@ -53,8 +54,19 @@ pub fn side_file(path: &Path, name: &str) -> Result<PathBuf, RunError> {
     Ok(path.parent().unwrap_or(Path::new("")).join(name))
 }
 
-/// Reruns the best policy of a complete record read from `path`.
+/// Reruns the best policy of a complete record read from `path`, through its
+/// algorithm's own replay.
 pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, RunError> {
+    let Some(algo) = Algo::parse(&record.algo) else {
+        return Err(bad(
+            path,
+            format!(
+                "its algorithm `{}` is not in this build (known: {}), so it cannot be replayed",
+                record.algo,
+                ALGO_NAMES.join(", ")
+            ),
+        ));
+    };
     if record.status != Status::Complete {
         return Err(bad(
             path,
@@ -64,45 +76,50 @@ pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, R
             ),
         ));
     }
-    let recorded =
-        record.best_return.ok_or_else(|| bad(path, "a complete record without best_return"))?;
-    let env = env_from_record(record)?;
-    match (&record.best_policy, record.algo) {
-        (Some(BestPolicy::SeedChain { chain, .. }), Algo::Mctspo | Algo::DeepGa) => {
-            let ret = replay_seed_chain(record, chain, &env, path)?;
-            Ok(ReplayOutcome {
-                ret,
-                recorded,
-                mean_policy_return: None,
-                forward_kernel: crate::policy::forward_kernel(),
-                recorded_kernel: record.forward_kernel.clone(),
-            })
-        }
-        (Some(BestPolicy::ParamsFile { params_file, iteration, episode }), Algo::Trpo) => {
-            let side = side_file(path, params_file)?;
-            super::trpo::replay_params(
-                path,
-                record,
-                &side,
-                *iteration,
-                *episode,
-                &|| env.build(),
-                env.horizon(),
-            )
-        }
-        (None, _) => Err(bad(path, "the record has no best_policy")),
-        (Some(_), algo) => {
-            Err(bad(path, format!("best_policy is not of the kind --algo {algo} writes")))
-        }
+    if record.best_return.is_none() {
+        return Err(bad(path, "a complete record without best_return"));
     }
+    if record.best_policy.is_none() {
+        return Err(bad(path, "the record has no best_policy"));
+    }
+    let env = env_from_record(record)?;
+    let settings = AlgoConfig::from_record(algo, env.spec.family, &record.config)?;
+    settings.replay(record, &env, path)
 }
 
-/// The return of the seed-chain policy of an MCTSPO or Deep GA record.
+/// The replay of a seed-chain record (MCTSPO, Deep GA): the chain folded into the
+/// deterministic MLP of `hidden` activation, rerun once.
+pub fn replay_seed_chain_record(
+    record: &RunRecord,
+    env: &EnvConfig,
+    path: &Path,
+    hidden: Activation,
+) -> Result<ReplayOutcome, RunError> {
+    let recorded =
+        record.best_return.ok_or_else(|| bad(path, "a complete record without best_return"))?;
+    let Some(BestPolicy::SeedChain { chain, .. }) = &record.best_policy else {
+        return Err(bad(
+            path,
+            format!("best_policy is not of the kind --algo {} writes", record.algo),
+        ));
+    };
+    let ret = replay_seed_chain(record, chain, env, path, hidden)?;
+    Ok(ReplayOutcome {
+        ret,
+        recorded,
+        mean_policy_return: None,
+        forward_kernel: crate::policy::forward_kernel(),
+        recorded_kernel: record.forward_kernel.clone(),
+    })
+}
+
+/// The return of the seed-chain policy `chain`.
 fn replay_seed_chain(
     record: &RunRecord,
     chain: &[(u32, f64)],
     env: &EnvConfig,
     path: &Path,
+    hidden: Activation,
 ) -> Result<f64, RunError> {
     if record.noise != noise_identity() {
         return Err(bad(
@@ -111,12 +128,6 @@ fn replay_seed_chain(
         ));
     }
     let chain: Vec<Mutation> = chain.iter().map(|&(s, m)| Mutation::new(s, m as f32)).collect();
-    let family = env.spec.family;
-    let hidden = match super::AlgoConfig::from_record(record.algo, family, &record.config)? {
-        super::AlgoConfig::Mctspo(m) => m.hidden_activation,
-        super::AlgoConfig::DeepGa(g) => g.hidden_activation,
-        super::AlgoConfig::Trpo(_) => unreachable!("matched on the algorithm above"),
-    };
     let mut runner = EpisodeRunner::new(env)?;
     let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), hidden)?;
     let mut params = vec![0.0; shape.num_params()];

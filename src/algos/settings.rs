@@ -316,6 +316,21 @@ pub fn json_key(flag: &str) -> String {
     flag.replace('-', "_")
 }
 
+/// What the registry and the driver use of an algorithm's settings type; implemented by
+/// [`algo_settings!`].
+pub trait AlgoSettings: Clone + PartialEq + std::fmt::Debug + Sized {
+    /// The command-line flags, one per setting.
+    fn flags() -> &'static [FlagDef];
+    /// Fills the family's defaults and checks every value.
+    fn from_settings(family: Family, s: &RawSettings) -> Result<Self, ConfigError>;
+    /// The settings a record's `config` states.
+    fn from_record(family: Family, config: &Map<String, Value>) -> Result<Self, ConfigError>;
+    /// Every setting, keyed by flag name with `-` as `_`.
+    fn to_json(&self) -> Map<String, Value>;
+    /// The config label's parts.
+    fn label_parts(&self, family: Family) -> Vec<String>;
+}
+
 /// Declares an algorithm's checked settings type. Each line:
 /// `field: Type = |family| default, flag "name", label Label::..., check Check::..., help "...";`
 macro_rules! algo_settings {
@@ -418,6 +433,30 @@ macro_rules! algo_settings {
                 parts
             }
         }
+
+        impl $crate::algos::settings::AlgoSettings for $name {
+            fn flags() -> &'static [$crate::algos::settings::FlagDef] {
+                Self::FLAGS
+            }
+            fn from_settings(
+                family: $crate::envs::Family,
+                s: &$crate::algos::settings::RawSettings,
+            ) -> Result<Self, $crate::algos::settings::ConfigError> {
+                $name::from_settings(family, s)
+            }
+            fn from_record(
+                family: $crate::envs::Family,
+                config: &serde_json::Map<String, serde_json::Value>,
+            ) -> Result<Self, $crate::algos::settings::ConfigError> {
+                $name::from_record(family, config)
+            }
+            fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
+                $name::to_json(self)
+            }
+            fn label_parts(&self, family: $crate::envs::Family) -> Vec<String> {
+                $name::label_parts(self, family)
+            }
+        }
     };
 }
 pub(crate) use algo_settings;
@@ -425,17 +464,12 @@ pub(crate) use algo_settings;
 /// Every algorithm flag once (a flag two algorithms share is listed once), in the order
 /// the algorithms declare them.
 pub fn all_flags() -> Vec<(FlagDef, Vec<&'static str>)> {
-    use super::config::{DeepGaConfig, MctspoConfig, TrpoConfig};
     let mut out: Vec<(FlagDef, Vec<&'static str>)> = Vec::new();
-    for (algo, flags) in [
-        ("mctspo", MctspoConfig::FLAGS),
-        ("deep-ga", DeepGaConfig::FLAGS),
-        ("trpo", TrpoConfig::FLAGS),
-    ] {
-        for f in flags {
+    for algo in super::registry::Algo::ALL {
+        for f in algo.flags() {
             match out.iter_mut().find(|(g, _)| g.flag == f.flag) {
-                Some((_, algos)) => algos.push(algo),
-                None => out.push((*f, vec![algo])),
+                Some((_, algos)) => algos.push(algo.name()),
+                None => out.push((*f, vec![algo.name()])),
             }
         }
     }

@@ -35,15 +35,17 @@ pub mod lockstep;
 pub mod surrogate;
 pub mod trpo_step;
 
-use super::checkpointing::{Resumable, safe_point, start_recorder};
+use super::algorithm::{Algorithm, Identity, Outcome, Run, drive};
 use super::config::TrpoConfig;
+use super::settings::RawSettings;
 use super::{ReplayOutcome, RunError, RunSpec};
+use crate::bench::BenchError;
 use crate::checkpoint::Checkpointer;
-use crate::envs::{Env, EnvError};
+use crate::envs::{Env, EnvConfig, EnvError, Family};
 use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp, SAMPLER_MIN_ROWS};
 use crate::policy::{batched_kernel, single_step_kernel};
 use crate::record::{
-    BestPolicy, Progress, Recorder, RecorderState, RunInfo, RunRecord, RunSummary, write_atomic,
+    BestPolicy, Count, Progress, Recorder, RunInfo, RunRecord, RunSummary, write_atomic,
 };
 use crate::rollout::{Episode, EpisodeRunner};
 use gae::{discount_cumsum, gae_advantages, standardize};
@@ -394,19 +396,6 @@ pub struct TrpoState {
     non_finite: u64,
 }
 
-/// A TRPO run between two iterations.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct TrpoCheckpoint {
-    recorder: RecorderState,
-    learner: TrpoState,
-}
-
-impl Resumable for TrpoCheckpoint {
-    fn recorder(&self) -> &RecorderState {
-        &self.recorder
-    }
-}
-
 /// A finished run: the recorder's summary and every iteration's statistics.
 #[derive(Clone, Debug)]
 pub struct TrpoRun {
@@ -422,7 +411,7 @@ pub fn params_bytes(params: &[f32]) -> Vec<u8> {
 /// Where a run writes: the output directory, and its checkpoint file.
 pub struct RunOutput<'a> {
     pub dir: &'a Path,
-    pub checkpoints: &'a mut Checkpointer,
+    pub checkpoints: Checkpointer,
 }
 
 /// Runs TRPO on the envs `make_env` builds until `info.budget` env steps are counted,
@@ -435,26 +424,41 @@ pub fn run_with_env(
     info: RunInfo,
     output: RunOutput<'_>,
     progress: &dyn Progress,
-    mut extra: Map<String, Value>,
+    extra: Map<String, Value>,
 ) -> Result<TrpoRun, RunError> {
     let RunOutput { dir: out, checkpoints: ck } = output;
-    let location = info.location();
+    let mut iterations = Vec::new();
+    let summary = drive::<TrpoState, _>(info, out, ck, progress, extra, |run, resume| {
+        let (outcome, its) = search(make_env, horizon, cfg, out, run, resume)?;
+        iterations = its;
+        Ok(outcome)
+    })?;
+    Ok(TrpoRun { summary, iterations })
+}
+
+/// The TRPO loop: one iteration between two safe points; then the best episode's
+/// parameters go to the side file the record names.
+fn search(
+    make_env: EnvFactory,
+    horizon: usize,
+    cfg: &TrpoConfig,
+    out: &Path,
+    run: &mut Run<'_>,
+    resume: Option<TrpoState>,
+) -> Result<(Outcome, Vec<IterationStats>), RunError> {
+    let Run { recorder: rec, points } = run;
+    let location = rec.info().location();
     let file = location.file_name(".params.bin");
     let params_path = location.params_path(out);
-    let mut trpo = Trpo::new(make_env, horizon, cfg, info.seed)?;
-    let (mut rec, saved) = start_recorder::<TrpoCheckpoint>(out, info, progress, ck)?;
-    if let Some(saved) = saved {
-        trpo.restore(saved.learner);
+    let mut trpo = Trpo::new(make_env, horizon, cfg, rec.info().seed)?;
+    if let Some(saved) = resume {
+        trpo.restore(saved);
     }
-    let json_path = rec.json_path().to_path_buf();
     rec.mark_search_start();
     let mut iterations = Vec::new();
     while !rec.exhausted() {
-        safe_point(ck, &json_path, || TrpoCheckpoint {
-            recorder: rec.state(),
-            learner: trpo.saved_state(),
-        })?;
-        iterations.push(trpo.iterate(&mut rec)?);
+        points.reach(rec, || trpo.saved_state())?;
+        iterations.push(trpo.iterate(rec)?);
     }
     let best_policy = match trpo.best() {
         Some(best) => {
@@ -469,32 +473,75 @@ pub fn run_with_env(
     };
     let log_std: Vec<f64> =
         trpo.net().log_std(trpo.params()).iter().map(|&v| f64::from(v)).collect();
+    let mut extra = Map::new();
     extra.insert("iterations".into(), json!(trpo.iteration()));
     extra.insert("rejected_updates".into(), json!(trpo.rejected_updates()));
     extra.insert("non_finite_updates".into(), json!(trpo.non_finite_updates()));
     extra.insert("final_log_std".into(), json!(log_std));
-    let summary = rec.finish(best_policy, extra);
-    ck.remove();
-    Ok(TrpoRun { summary: summary?, iterations })
+    Ok((Outcome { best_policy, extra }, iterations))
 }
 
-/// `mctspo run --algo trpo`: the registry's env, inside the pool `algos::run` installed.
-pub fn run(
-    spec: &RunSpec,
-    cfg: &TrpoConfig,
-    progress: &dyn Progress,
-) -> Result<RunSummary, RunError> {
-    let env = &spec.env;
-    let make_env = || env.build();
-    let info = spec.run_info(noise_json(), forward_kernel());
-    let mut extra = Map::new();
-    // Kept for readers of older records; the same absolute path as `config.model`.
-    if let Some(m) = &env.model {
-        extra.insert("env_model".into(), json!(m.display().to_string()));
+/// TRPO in the registry (docs/algorithms.md §5).
+pub struct TrpoAlgorithm;
+
+impl Algorithm for TrpoAlgorithm {
+    const NAME: &'static str = "trpo";
+    const DISPLAY_NAME: &'static str = "TRPO";
+    const COLOUR: (u8, u8, u8) = (0, 0, 255);
+    type Settings = TrpoConfig;
+    type State = TrpoState;
+
+    /// A batch is a number of env steps: TRPO is charged the steps that ran under
+    /// either count.
+    fn charge(_: Count, _: u64) -> Option<u64> {
+        None
     }
-    let mut ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
-    let output = RunOutput { dir: &spec.out, checkpoints: &mut ck };
-    Ok(run_with_env(&make_env, env.horizon(), cfg, info, output, progress, extra)?.summary)
+
+    fn identity() -> Identity {
+        Identity { noise: noise_json(), forward_kernel: forward_kernel() }
+    }
+
+    /// The paper's max KL {0.1, 1.0}.
+    fn table1_grid(_: Family) -> Vec<RawSettings> {
+        ["0.1", "1.0"].map(|kl| RawSettings::from_pairs(&[("max-kl", kl)])).to_vec()
+    }
+
+    fn quick_grid(_: Family) -> Vec<RawSettings> {
+        vec![RawSettings::from_pairs(&[("max-kl", "0.1")])]
+    }
+
+    /// The registry's env, inside the pool `algos::run` installed.
+    fn search(
+        spec: &RunSpec,
+        cfg: &TrpoConfig,
+        run: &mut Run<'_>,
+        resume: Option<TrpoState>,
+    ) -> Result<Outcome, RunError> {
+        let env = &spec.env;
+        let make_env = || env.build();
+        let (mut outcome, _) = search(&make_env, env.horizon(), cfg, &spec.out, run, resume)?;
+        // Kept for readers of older records; the same absolute path as `config.model`.
+        if let Some(m) = &env.model {
+            outcome.extra.insert("env_model".into(), json!(m.display().to_string()));
+        }
+        Ok(outcome)
+    }
+
+    fn replay(
+        record: &RunRecord,
+        _: &TrpoConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<ReplayOutcome, RunError> {
+        replay_with_env(path, record, &|| env.build(), env.horizon())
+    }
+
+    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
+        let line = crate::bench::trpo::run(Some(env.name()), seconds)
+            .map_err(|e| BenchError::Run(e.to_string()))?;
+        emit(&line);
+        Ok(())
+    }
 }
 
 /// `mctspo replay` of a TRPO record on the envs `make_env` builds: the side file the

@@ -18,12 +18,13 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::BenchError;
+use crate::algos::algorithm::SavedRun;
 use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::mctspo::node_worker::NodeWorker;
 use crate::algos::mctspo::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
 };
-use crate::algos::mctspo::runner::MctspoCheckpoint;
+use crate::algos::mctspo::runner::MctspoState;
 use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
 use crate::algos::settings::RawSettings;
@@ -95,13 +96,16 @@ fn checkpoint_cost(
 ) -> Result<(usize, usize, f64, f64), BenchError> {
     let tree = synthetic_tree(iterations);
     let nodes = tree.len();
-    let state = MctspoCheckpoint::sequential(recorder, tree, evaluation, iterations as u64);
+    let state = SavedRun {
+        recorder,
+        algorithm: MctspoState::sequential(tree, evaluation, iterations as u64),
+    };
     let hash = [0u8; 32];
     let mut ck = Checkpointer::new(dir.join("bench.ckpt"), hash, Some(Duration::from_secs(1)));
     ck.save(&state).map_err(|e| BenchError::Run(e.to_string()))?;
     let t0 = Instant::now();
     let bytes = std::fs::read(ck.path()).map_err(|e| BenchError::Run(e.to_string()))?;
-    let back: MctspoCheckpoint =
+    let back: SavedRun<MctspoState> =
         decode(&bytes, &build_id(), &hash).map_err(|e| BenchError::Run(e.to_string()))?;
     let read_s = t0.elapsed().as_secs_f64();
     drop(back);

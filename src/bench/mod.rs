@@ -17,8 +17,13 @@ use thiserror::Error;
 
 use crate::envs::{EnvConfig, EnvError, registry};
 
-/// What `bench` can measure (`--what`).
-pub const WHATS: &[&str] = &["env", "policy", "mctspo", "deep-ga", "trpo"];
+/// What `bench` can measure (`--what`): the env and the policy, then every registered
+/// algorithm.
+pub fn whats() -> Vec<&'static str> {
+    let mut w = vec!["env", "policy"];
+    w.extend_from_slice(&crate::algos::config::ALGO_NAMES);
+    w
+}
 
 #[derive(Debug, Error)]
 pub enum BenchError {
@@ -45,12 +50,13 @@ pub fn run(
     if !(seconds.is_finite() && seconds > 0.0) {
         return Err(BenchError::BadSeconds { value: seconds });
     }
+    let known = whats();
     let whats: Vec<&str> = match what {
-        Some(w) if WHATS.contains(&w) => vec![w],
+        Some(w) if known.contains(&w) => vec![w],
         Some(w) => {
-            return Err(BenchError::UnknownWhat { what: w.to_string(), known: WHATS.join(", ") });
+            return Err(BenchError::UnknownWhat { what: w.to_string(), known: known.join(", ") });
         }
-        None => WHATS.to_vec(),
+        None => known,
     };
     let configs = match env {
         Some(name) => vec![EnvConfig::new(name, &[], None)?],
@@ -68,30 +74,21 @@ pub fn run(
                     }
                 }
             }
-            "mctspo" | "deep-ga" => {
-                for config in &configs {
-                    let line = if w == "mctspo" {
-                        mctspo::bench_mctspo(config, seconds)?
-                    } else {
-                        deep_ga::bench_deep_ga(config, seconds)?
-                    };
-                    emit(&line);
-                }
-            }
             "policy" => {
                 policy::run(env, seconds, emit).map_err(|e| BenchError::Run(e.to_string()))?
             }
-            "trpo" => {
-                for config in &configs {
-                    emit(
-                        &trpo::run(Some(config.name()), seconds)
-                            .map_err(|e| BenchError::Run(e.to_string()))?,
-                    );
+            other => match crate::algos::Algo::parse(other) {
+                // Each algorithm's own measurement (`Algorithm::bench`).
+                Some(algo) => {
+                    for config in &configs {
+                        algo.bench(config, seconds, emit)?;
+                    }
                 }
-            }
-            // bench:what-dispatch: one arm per measurement as it is built.
-            other if what.is_some() => return Err(BenchError::NotBuilt { what: other.into() }),
-            _ => {}
+                None if what.is_some() => {
+                    return Err(BenchError::NotBuilt { what: other.into() });
+                }
+                None => {}
+            },
         }
     }
     Ok(())

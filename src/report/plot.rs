@@ -309,24 +309,22 @@ impl Figure {
     }
 }
 
-/// The family's colour: TRPO blue, Deep GA green, MCTSPO red, anything else black.
+/// The family's colour, as the registry states it (TRPO blue, Deep GA green, MCTSPO
+/// red, ...); an algorithm this build does not know is drawn grey.
 pub fn family_colour(algo: &str) -> RGBColor {
-    match algo {
-        "trpo" => RGBColor(0, 0, 255),
-        "deep-ga" => RGBColor(0, 128, 0),
-        "mctspo" => RGBColor(255, 0, 0),
-        _ => RGBColor(0, 0, 0),
+    match crate::algos::Algo::parse(algo) {
+        Some(a) => {
+            let (r, g, b) = a.colour();
+            RGBColor(r, g, b)
+        }
+        None => RGBColor(128, 128, 128),
     }
 }
 
-/// The family's name as the paper writes it.
+/// The family's name as the registry writes it (the paper's `Deep GA`); an unknown
+/// algorithm under its own name.
 pub fn family_name(algo: &str) -> &str {
-    match algo {
-        "trpo" => "TRPO",
-        "deep-ga" => "Deep GA",
-        "mctspo" => "MCTSPO",
-        other => other,
-    }
+    crate::algos::Algo::parse(algo).map_or(algo, |a| a.display_name())
 }
 
 /// Compact step counts for the x axis: 0, 500, 25k, 2.5M.

@@ -212,7 +212,7 @@ fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
         return Err(invalid(format!(
             "its keys (env {}, algo {}, config_label {}, trial {}) say it belongs at {}",
             raw.env,
-            raw.algo.name(),
+            raw.algo,
             raw.config_label,
             raw.trial,
             expected.display()
@@ -228,7 +228,7 @@ fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
         csv_path: path.with_file_name(location.file_name(".csv")),
         json_path: path.to_path_buf(),
         env: raw.env,
-        algo: raw.algo.name().to_string(),
+        algo: raw.algo.clone(),
         config,
         config_label: raw.config_label,
         trial: raw.trial,

@@ -81,7 +81,7 @@ fn table_check_and_replay_read_the_previous_release_records() {
         let recorded = record.best_return.unwrap();
         let o = mctspo_in(tmp.path(), &["replay", p.to_str().unwrap()]);
         let first = text(&o.stdout).lines().next().unwrap_or("").to_string();
-        if record.algo == Algo::Trpo {
+        if record.algo == Algo::Trpo.name() {
             // TRPO's arithmetic changed (f32 batched products): the record is read and
             // replayed, the return agrees to f32 rounding, and replay says why it is not
             // bit for bit.

@@ -246,3 +246,52 @@ fn export_writes_one_row_per_run_and_a_curve_grid_unique_per_run_and_step() {
     assert_eq!(per_run.len(), 8);
     assert!(per_run.values().all(|&n| n == 100), "{per_run:?}");
 }
+
+/// A sweep directory can hold runs of an algorithm this build does not have (a newer
+/// build's, a fork's): every report shows them under their own name, and only `replay`
+/// refuses them, in one error line.
+#[test]
+fn an_algorithm_this_build_lacks_is_reported_and_only_replay_refuses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    let mut runs = vec![
+        Run::complete("acrobot", "mctspo", "k0.5_a0.5_c1.414", 0, B, 0.25),
+        Run::complete("acrobot", "mctspo", "k0.5_a0.5_c1.414", 1, B, 0.5),
+    ];
+    runs.push(Run::complete("acrobot", "cma-es-fork", "s0.1", 0, B, 0.75));
+    runs.push(Run::complete("acrobot", "cma-es-fork", "s0.1", 1, B, 0.25));
+    write_all(out, &runs);
+
+    let t = mctspo(&["table", s(out), "--format", "csv"]);
+    assert!(t.status.success(), "{}", stderr(&t));
+    let csv = stdout(&t);
+    let fork_row = csv.lines().find(|l| l.starts_with("cma-es-fork,s0.1,")).unwrap_or_else(|| {
+        panic!("no row for the unknown algorithm in\n{csv}");
+    });
+    assert!(fork_row.contains("0.5"), "mean of 0.75 and 0.25 in {fork_row}");
+    // Known algorithms first, in registry order; an unknown one after them.
+    let first = csv.lines().position(|l| l.starts_with("mctspo,")).unwrap();
+    let fork = csv.lines().position(|l| l.starts_with("cma-es-fork,")).unwrap();
+    assert!(first < fork, "{csv}");
+
+    let svg = out.join("figure.svg");
+    let p = mctspo(&["plot", s(out), "--out", s(&svg)]);
+    assert!(p.status.success(), "{}", stderr(&p));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("cma-es-fork"));
+
+    let prefix = out.join("export");
+    let e = mctspo(&["export", s(out), "--out", s(&prefix)]);
+    assert!(e.status.success(), "{}", stderr(&e));
+    let runs_csv = std::fs::read_to_string(out.join("export-runs.csv")).unwrap();
+    assert_eq!(runs_csv.lines().filter(|l| l.contains(",cma-es-fork,")).count(), 2, "{runs_csv}");
+
+    let record = out.join("acrobot/cma-es-fork-s0.1/trial-0.json");
+    let r = mctspo(&["replay", s(&record)]);
+    assert_ne!(r.status.code(), Some(0));
+    let err = stderr(&r);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("`cma-es-fork` is not in this build"),
+        "{err}"
+    );
+}

@@ -28,7 +28,7 @@ fn run(
             HORIZON,
             &cfg,
             run_info(budget, seed, threads),
-            RunOutput { dir, checkpoints: &mut no_checkpoints(dir) },
+            RunOutput { dir, checkpoints: no_checkpoints(dir) },
             &NoProgress,
             Map::new(),
         )
@@ -195,7 +195,7 @@ fn a_failing_env_is_an_error_not_a_panic() {
                 10,
                 &cfg,
                 run_info(1000, 0, 2),
-                RunOutput { dir: dir.path(), checkpoints: &mut no_checkpoints(dir.path()) },
+                RunOutput { dir: dir.path(), checkpoints: no_checkpoints(dir.path()) },
                 &NoProgress,
                 Map::new(),
             )

@@ -12,13 +12,19 @@ use super::policy_evaluator::{
 use super::search::{Iteration, SearchParams, SearchScratch, iterate};
 use super::tree::NodeId;
 use super::tree::{Tree, TreeAction};
-use crate::algos::checkpointing::{Resumable, safe_point, start_recorder};
+use std::path::Path;
+
+use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, drive};
 use crate::algos::config::MctspoConfig;
 use crate::algos::parallel::Workers;
-use crate::algos::{RunError, RunSpec};
+use crate::algos::settings::RawSettings;
+use crate::algos::{ReplayOutcome, RunError, RunSpec};
+use crate::bench::BenchError;
+use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
-use crate::record::{BestPolicy, Progress, RecorderState, RunInfo, RunSummary};
+use crate::record::{BestPolicy, Count, Progress, RunInfo, RunSummary};
 use crate::rollout::EpisodeRunner;
+use crate::run_record::RunRecord;
 
 /// The seed chain of a policy as the record stores it: `[[seed, magnitude], ...]`.
 pub fn chain_json(chain: &[TreeAction]) -> Value {
@@ -30,33 +36,88 @@ pub fn run_info(spec: &RunSpec) -> RunInfo {
     spec.run_info(noise_identity(), forward_kernel())
 }
 
-/// An MCTSPO run between two iterations (or two recorded leaves): both arenas of the
-/// tree, the seed stream, counters, which nodes the parameter cache holds (not their
-/// parameters), and the window's leaves in flight.
+/// An MCTSPO run's own part of a checkpoint, between two iterations (or two recorded
+/// leaves): both arenas of the tree, the seed stream, counters, which nodes the
+/// parameter cache holds (not their parameters), and the window's leaves in flight.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct MctspoCheckpoint {
-    recorder: RecorderState,
+pub struct MctspoState {
     tree: Tree,
     evaluation: EvaluationSnapshot,
     iterations: u64,
     window: Option<WindowPosition>,
 }
 
-impl MctspoCheckpoint {
-    /// A checkpoint of a sequential search (`bench` measures what one costs).
-    pub fn sequential(
-        recorder: RecorderState,
-        tree: Tree,
-        evaluation: EvaluationSnapshot,
-        iterations: u64,
-    ) -> Self {
-        MctspoCheckpoint { recorder, tree, evaluation, iterations, window: None }
+impl MctspoState {
+    /// The state of a sequential search (`bench` measures what a checkpoint costs).
+    pub fn sequential(tree: Tree, evaluation: EvaluationSnapshot, iterations: u64) -> Self {
+        MctspoState { tree, evaluation, iterations, window: None }
     }
 }
 
-impl Resumable for MctspoCheckpoint {
-    fn recorder(&self) -> &RecorderState {
-        &self.recorder
+/// MCTSPO in the registry (docs/algorithms.md §3).
+pub struct MctspoAlgorithm;
+
+impl Algorithm for MctspoAlgorithm {
+    const NAME: &'static str = "mctspo";
+    const DISPLAY_NAME: &'static str = "MCTSPO";
+    const COLOUR: (u8, u8, u8) = (255, 0, 0);
+    type Settings = MctspoConfig;
+    type State = MctspoState;
+
+    /// The authors' accounting: every rollout is charged a horizon under `nominal`.
+    fn charge(count: Count, horizon: u64) -> Option<u64> {
+        match count {
+            Count::Nominal => Some(horizon),
+            Count::Real => None,
+        }
+    }
+
+    fn config_json(settings: &MctspoConfig) -> Map<String, Value> {
+        let mut j = settings.to_json();
+        // All candidates at the parent's parameters (the authors' code moves the point
+        // between candidates); stated so a reader knows which reading ran.
+        j.insert("candidate_point".into(), "parent".into());
+        j
+    }
+
+    fn identity() -> Identity {
+        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+    }
+
+    /// The paper's k = alpha in {0.3, 0.5, 0.8}, c by family.
+    fn table1_grid(_: Family) -> Vec<RawSettings> {
+        ["0.3", "0.5", "0.8"].map(|k| RawSettings::from_pairs(&[("k", k), ("alpha", k)])).to_vec()
+    }
+
+    fn quick_grid(_: Family) -> Vec<RawSettings> {
+        vec![RawSettings::from_pairs(&[("k", "0.5"), ("alpha", "0.5")])]
+    }
+
+    fn search(
+        spec: &RunSpec,
+        cfg: &MctspoConfig,
+        run: &mut Run<'_>,
+        resume: Option<MctspoState>,
+    ) -> Result<Outcome, RunError> {
+        let mode = match cfg.parallel_leaves {
+            1 => SearchMode::Sequential,
+            b => SearchMode::Window(b),
+        };
+        search(spec, cfg, run, resume, mode)
+    }
+
+    fn replay(
+        record: &RunRecord,
+        cfg: &MctspoConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<ReplayOutcome, RunError> {
+        crate::algos::replay::replay_seed_chain_record(record, env, path, cfg.hidden_activation)
+    }
+
+    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
+        emit(&crate::bench::mctspo::bench_mctspo(env, seconds)?);
+        Ok(())
     }
 }
 
@@ -70,48 +131,43 @@ pub enum SearchMode {
     Window(usize),
 }
 
-/// Runs MCTSPO: sequentially for `--parallel-leaves 1`, with B leaves in flight otherwise.
-pub fn run_mctspo(
-    spec: &RunSpec,
-    cfg: &MctspoConfig,
-    progress: &dyn Progress,
-) -> Result<RunSummary, RunError> {
-    let mode = match cfg.parallel_leaves {
-        1 => SearchMode::Sequential,
-        b => SearchMode::Window(b),
-    };
-    run_mctspo_mode(spec, cfg, progress, mode)
-}
-
-/// Runs MCTSPO with an explicit search loop.
+/// Runs MCTSPO with an explicit search loop, through the driver.
 pub fn run_mctspo_mode(
     spec: &RunSpec,
     cfg: &MctspoConfig,
     progress: &dyn Progress,
     mode: SearchMode,
 ) -> Result<RunSummary, RunError> {
+    let info = run_info(spec);
+    let ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
+    drive::<MctspoState, _>(info, &spec.out, ck, progress, Map::new(), |run, resume| {
+        search(spec, cfg, run, resume, mode)
+    })
+}
+
+/// The search proper, in either loop.
+fn search(
+    spec: &RunSpec,
+    cfg: &MctspoConfig,
+    run: &mut Run<'_>,
+    saved: Option<MctspoState>,
+    mode: SearchMode,
+) -> Result<Outcome, RunError> {
     let runner = EpisodeRunner::new(&spec.env)?;
     let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)?;
     let horizon = runner.horizon() as u64;
     // Build the shared noise table before the search clock starts.
     crate::policy::warm_up();
-    let info = run_info(spec);
-    let mut ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
-    let (mut recorder, saved) = start_recorder::<MctspoCheckpoint>(&spec.out, info, progress, &ck)?;
-    let json_path = recorder.json_path().to_path_buf();
+    let Run { recorder, points } = run;
+    let progress = recorder.progress();
     recorder.mark_search_start();
     let (mut tree, mut iterations, saved) = match saved {
         Some(s) => (s.tree, s.iterations, Some((s.evaluation, s.window))),
         None => (Tree::new(cfg.n_ca, cfg.q0.value()), 0, None),
     };
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
-    let mut state = EvaluationState::new(
-        shape.clone(),
-        &mut recorder,
-        spec.seed,
-        cfg.dmax,
-        DEFAULT_CACHE_BYTES,
-    );
+    let mut state =
+        EvaluationState::new(shape.clone(), recorder, spec.seed, cfg.dmax, DEFAULT_CACHE_BYTES);
     let mut window_resume = None;
     if let Some((evaluation, window)) = saved {
         state.restore(&tree, &evaluation, DEFAULT_CACHE_BYTES)?;
@@ -131,13 +187,8 @@ pub fn run_mctspo_mode(
             let mut scratch = SearchScratch::default();
             let mut ev = PolicyEvaluator::new(state, NodeWorker::from_runner(runner, &shape));
             loop {
-                safe_point(&mut ck, &json_path, || {
-                    MctspoCheckpoint::sequential(
-                        ev.state.recorder().state(),
-                        tree.clone(),
-                        ev.state.snapshot(),
-                        iterations,
-                    )
+                points.reach(ev.state.recorder(), || {
+                    MctspoState::sequential(tree.clone(), ev.state.snapshot(), iterations)
                 })?;
                 match iterate(&mut tree, &params, &mut ev, &mut scratch)? {
                     Iteration::Expanded { .. } => {
@@ -165,12 +216,9 @@ pub fn run_mctspo_mode(
                 done += 1;
                 report(done, st, t);
             };
-            let ck = &mut ck;
-            let json_path = &json_path;
             let mut at_safe_point =
                 |t: &Tree, st: &EvaluationState<'_, '_>, position: WindowPosition| {
-                    safe_point(ck, json_path, || MctspoCheckpoint {
-                        recorder: st.recorder().state(),
+                    points.reach(st.recorder(), || MctspoState {
                         tree: t.clone(),
                         evaluation: st.snapshot(),
                         iterations: 0,
@@ -209,7 +257,5 @@ pub fn run_mctspo_mode(
     extra.insert("safe_mutation_tries".into(), json!(stats.tries));
     extra.insert("param_cache_entries".into(), json!(cache_entries));
     extra.insert("rebuild_fold_steps".into(), json!(rebuild_steps));
-    let finished = recorder.finish(best_policy, extra);
-    ck.remove();
-    Ok(finished?)
+    Ok(Outcome { best_policy, extra })
 }

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Checks that this tree's runs of the algorithms BASE_COMMIT has write the same curves and
+# records as BASE_COMMIT's build: the same `mctspo run` lines with both binaries, then
+# `cmp` of every curve (CSV without its wall_s column), record (JSON without wall_s and
+# git_commit, the two wall-clock/build fields) and TRPO side file, file by file.
+#
+# Usage: scripts/check-identical.sh BASE_COMMIT [WORK-DIR]
+# Lines: mctspo, deep-ga and trpo on acrobot, mountain-car, bipedal-walker and hopper at
+# 2e4 steps with --threads 1 and 2; MCTSPO's window search (--parallel-leaves 2); a
+# checkpoint at every safe point; and runs stopped by SIGTERM mid-way and resumed.
+# Prints one `same|DIFFERENT <file>` line per file and `identical=<n>/<total>`; exit 1 if
+# any file differs or is missing.
+set -euo pipefail
+[ $# -ge 1 ] || { echo "usage: $0 BASE_COMMIT [WORK-DIR]" >&2; exit 2; }
+here=$(cd "$(dirname "$0")/.." && pwd)
+base=$(git -C "$here" rev-parse --verify "$1^{commit}")
+work=${2:-$(mktemp -d)}
+mkdir -p "$work"
+
+# The base build: a worktree of BASE_COMMIT with its own target directory.
+if [ ! -d "$work/base" ]; then
+  git -C "$here" worktree add -q --detach "$work/base" "$base"
+fi
+(cd "$work/base" && cargo build --release -q)
+(cd "$here" && cargo build --release -q)
+base_bin=$work/base/target/release/mctspo
+new_bin=$here/target/release/mctspo
+
+# Every line: ARGS for `mctspo run` (the --out is added).
+lines=()
+for algo in mctspo deep-ga trpo; do
+  for env in acrobot mountain-car bipedal-walker hopper; do
+    for threads in 1 2; do
+      lines+=("--env $env --algo $algo --steps 2e4 --seed 1 --trial 1$threads --threads $threads")
+    done
+    lines+=("--env $env --algo $algo --steps 2e4 --seed 2 --trial 20 --threads 2 --checkpoint-every 0.000001")
+  done
+done
+for env in acrobot hopper; do
+  lines+=("--env $env --algo mctspo --parallel-leaves 2 --steps 2e4 --seed 3 --trial 30 --threads 2")
+done
+
+run_all() {
+  local bin=$1 out=$2
+  rm -rf "$out" "$out.resume.log"
+  for args in "${lines[@]}"; do
+    # shellcheck disable=SC2086
+    "$bin" run $args --quiet --out "$out" >/dev/null
+  done
+  # Stopped by SIGTERM after 1.5 s (a checkpoint every 0.3 s), then resumed to the end.
+  for algo in mctspo deep-ga trpo; do
+    for env in mountain-car hopper; do
+      local args="--env $env --algo $algo --steps 1.5e5 --seed 4 --trial 40 --threads 2 --checkpoint-every 0.3"
+      # shellcheck disable=SC2086
+      timeout -s TERM 1.5 "$bin" run $args --quiet --out "$out" >/dev/null 2>&1 || true
+      # shellcheck disable=SC2086
+      "$bin" run $args --quiet --out "$out" >/dev/null 2>>"$out.resume.log" || {
+        cat "$out.resume.log" >&2
+        exit 1
+      }
+    done
+  done
+  echo "$(basename "$out"): $(grep -c 'resumed .* from checkpoint' "$out.resume.log" || true) of 6 stopped runs resumed from a checkpoint"
+}
+
+run_all "$base_bin" "$work/out-base"
+run_all "$new_bin" "$work/out-new"
+
+# Drops the wall-clock column of a curve, and the wall-clock/build lines of a record
+# (top-level keys of the pretty-printed JSON, one a line); side files stay as they are.
+normalise() {
+  case "$1" in
+    *.csv) sed 's/,[^,]*$//' "$1" >"$2" ;;
+    *.json) grep -v '^  "wall_s": \|^  "git_commit": ' "$1" >"$2" ;;
+    *) cp "$1" "$2" ;;
+  esac
+}
+
+total=0 same=0
+while IFS= read -r rel; do
+  total=$((total + 1))
+  if [ -f "$work/out-new/$rel" ]; then
+    normalise "$work/out-base/$rel" "$work/a.tmp"
+    normalise "$work/out-new/$rel" "$work/b.tmp"
+    if cmp -s "$work/a.tmp" "$work/b.tmp"; then
+      same=$((same + 1))
+      echo "same $rel"
+      continue
+    fi
+  fi
+  echo "DIFFERENT $rel"
+done < <(cd "$work/out-base" && find . -name '*.csv' -o -name '*.json' -o -name '*.params.bin' | sort)
+new_files=$(cd "$work/out-new" && find . -name '*.csv' -o -name '*.json' -o -name '*.params.bin' | wc -l)
+echo "identical=$same/$total new_files=$new_files"
+[ "$same" -eq "$total" ] && [ "$new_files" -eq "$total" ]

@@ -1,0 +1,192 @@
+//! The run contract (docs/extending.md): what every algorithm implements, and the one
+//! driver that owns the skeleton around it.
+//!
+//! An algorithm states its name, its settings type, its checkpoint state, how an
+//! episode is charged, its search (a loop of steps with a [`SafePoints::reach`] between
+//! two of them), the best policy and statistics it ends with, and its replay. The driver
+//! ([`run_algorithm`], [`drive`]) does the rest the same way for all of them: the run
+//! record's identity, the checkpoint file and resume, the recorder, the stop signal,
+//! the record's `extra`, the final write and the checkpoint's removal.
+//!
+//! The search owns its loop, rather than the driver calling a `step`, because MCTSPO's
+//! window search keeps leaves in flight on a scoped pool across its steps; what the
+//! contract asks of every loop is that each step ends at a safe point, where everything
+//! the rest of the run reads is in the state the closure returns.
+
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use super::checkpointing::{Resumable, safe_point, start_recorder};
+use super::settings::{AlgoSettings, RawSettings};
+use super::{ReplayOutcome, RunError, RunSpec};
+use crate::bench::BenchError;
+use crate::checkpoint::Checkpointer;
+use crate::envs::{EnvConfig, Family};
+use crate::record::{BestPolicy, Count, Progress, Recorder, RecorderState, RunInfo, RunSummary};
+use crate::run_record::RunRecord;
+
+/// What a record states about where its randomness and its floats come from: replay is
+/// exact only where both match this build's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Identity {
+    /// The record's `noise`: the direction source (noise table, action-noise streams).
+    pub noise: Value,
+    /// The record's `forward_kernel`: which arithmetic the policy passes ran.
+    pub forward_kernel: String,
+}
+
+/// What a search ends with: what `replay` needs, and the algorithm's counters for the
+/// record (keys beside the standard ones, so they must not reuse one).
+#[derive(Clone, Debug, Default)]
+pub struct Outcome {
+    pub best_policy: Option<BestPolicy>,
+    pub extra: Map<String, Value>,
+}
+
+/// One policy-search algorithm, registered by one line in `algos/registry.rs`.
+pub trait Algorithm {
+    /// `--algo`, the record's `algo`, the run directory's prefix (`deep-ga`).
+    const NAME: &'static str;
+    /// How reports write it (`Deep GA`).
+    const DISPLAY_NAME: &'static str;
+    /// Its colour in figures, distinct from every other algorithm's.
+    const COLOUR: (u8, u8, u8);
+    /// Its hyperparameters, declared with `algo_settings!`.
+    type Settings: AlgoSettings;
+    /// Its part of a checkpoint (the recorder's part is the driver's).
+    type State: Serialize + DeserializeOwned;
+
+    /// What one episode is charged against the budget under `count` (`Some(horizon)`:
+    /// a full horizon however early the episode ended; `None`: the steps that ran).
+    /// Deliberately without a default: the record's `count` states this choice.
+    fn charge(count: Count, horizon: u64) -> Option<u64>;
+
+    /// The record's `config` object for these settings (every setting; an algorithm
+    /// may add fixed facts a reader needs).
+    fn config_json(settings: &Self::Settings) -> Map<String, Value> {
+        settings.to_json()
+    }
+
+    /// The record's `noise` and `forward_kernel`; they enter the settings hash.
+    fn identity() -> Identity;
+
+    /// The family grid of `--preset table1` (each entry one config).
+    fn table1_grid(family: Family) -> Vec<RawSettings>;
+
+    /// The settings of `--preset quick` (usually one: the defaults).
+    fn quick_grid(family: Family) -> Vec<RawSettings>;
+
+    /// Searches until `run.recorder` is exhausted, on the thread pool the driver
+    /// installed (`spec.threads` workers), going on from `resume` when a checkpoint was
+    /// usable. It calls `run.recorder.mark_search_start()` once its setup is done (the
+    /// record's `wall_s` is search time), `run.points.reach` between two steps, and
+    /// `run.recorder.episode` for every episode. The result must depend on the seed alone, never on the
+    /// thread count or on where it was resumed.
+    fn search(
+        spec: &RunSpec,
+        settings: &Self::Settings,
+        run: &mut Run<'_>,
+        resume: Option<Self::State>,
+    ) -> Result<Outcome, RunError>;
+
+    /// Reruns the best policy of a complete record of this algorithm (`record_path` is
+    /// where it was read, for side files and messages).
+    fn replay(
+        record: &RunRecord,
+        settings: &Self::Settings,
+        env: &EnvConfig,
+        record_path: &Path,
+    ) -> Result<ReplayOutcome, RunError>;
+
+    /// `mctspo bench --what NAME` on one task: `key=value` lines through `emit`.
+    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError>;
+}
+
+/// A checkpoint as the driver writes it: the recorder's counts and curve, then the
+/// algorithm's state.
+#[derive(Serialize, Deserialize)]
+#[serde(bound(serialize = "S: Serialize", deserialize = "S: DeserializeOwned"))]
+pub struct SavedRun<S> {
+    pub recorder: RecorderState,
+    pub algorithm: S,
+}
+
+impl<S: Serialize + DeserializeOwned> Resumable for SavedRun<S> {
+    fn recorder(&self) -> &RecorderState {
+        &self.recorder
+    }
+}
+
+/// The places a search may be checkpointed or stopped.
+pub struct SafePoints {
+    checkpoints: Checkpointer,
+    record: PathBuf,
+}
+
+impl SafePoints {
+    /// Called between two steps of a search, where `state()` is everything the rest of
+    /// the run reads besides the recorder: writes the checkpoint when it is due, and
+    /// after SIGTERM or SIGINT ends the search with [`RunError::Stopped`].
+    pub fn reach<S: Serialize>(
+        &mut self,
+        recorder: &Recorder<'_>,
+        state: impl FnOnce() -> S,
+    ) -> Result<(), RunError> {
+        safe_point(&mut self.checkpoints, &self.record, || SavedRun {
+            recorder: recorder.state(),
+            algorithm: state(),
+        })
+    }
+}
+
+/// What a search works with: the recorder every episode goes through, and its safe
+/// points. Separate fields, so a search can lend the recorder out and still reach a
+/// safe point.
+pub struct Run<'p> {
+    pub recorder: Recorder<'p>,
+    pub points: SafePoints,
+}
+
+/// Runs `search` from a fresh recorder, or from the checkpoint `checkpoints` holds,
+/// to the end: the final curve and record with the outcome's best policy and `extra`
+/// (after `extra_first`, keys an algorithm's caller adds), then the checkpoint removed.
+pub fn drive<S, F>(
+    info: RunInfo,
+    out: &Path,
+    checkpoints: Checkpointer,
+    progress: &dyn Progress,
+    extra_first: Map<String, Value>,
+    search: F,
+) -> Result<RunSummary, RunError>
+where
+    S: Serialize + DeserializeOwned,
+    F: FnOnce(&mut Run<'_>, Option<S>) -> Result<Outcome, RunError>,
+{
+    let (recorder, saved) = start_recorder::<SavedRun<S>>(out, info, progress, &checkpoints)?;
+    let record = recorder.json_path().to_path_buf();
+    let mut run = Run { recorder, points: SafePoints { checkpoints, record } };
+    let outcome = search(&mut run, saved.map(|s| s.algorithm))?;
+    let Run { recorder, points } = run;
+    let mut extra = extra_first;
+    extra.extend(outcome.extra);
+    let finished = recorder.finish(outcome.best_policy, extra);
+    points.checkpoints.remove();
+    Ok(finished?)
+}
+
+/// `mctspo run` of algorithm `A`, inside the pool [`super::run`] installed.
+pub fn run_algorithm<A: Algorithm>(
+    spec: &RunSpec,
+    settings: &A::Settings,
+    progress: &dyn Progress,
+) -> Result<RunSummary, RunError> {
+    let id = A::identity();
+    let checkpoints = spec.checkpointer(&id.noise, &id.forward_kernel)?;
+    let info = spec.run_info(id.noise, id.forward_kernel);
+    drive::<A::State, _>(info, &spec.out, checkpoints, progress, Map::new(), |run, resume| {
+        A::search(spec, settings, run, resume)
+    })
+}
