@@ -190,3 +190,44 @@ pub fn run_algorithm<A: Algorithm>(
         A::search(spec, settings, run, resume)
     })
 }
+
+/// A `bench` line for an algorithm without a measurement of its own: whole runs at its
+/// default settings on one thread, the budget doubled until a run lasts `seconds`;
+/// `steps_per_s` is charged env steps per second of the last run.
+pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
+    let run_err = |e: RunError| BenchError::Run(e.to_string());
+    let algo = super::Algo::parse(A::NAME).expect("a registered algorithm");
+    let settings = super::AlgoConfig::new(algo, env.spec.family, &RawSettings::new())
+        .map_err(|e| run_err(e.into()))?;
+    let out = std::env::temp_dir().join(format!("mctspo-bench-{}-{}", A::NAME, std::process::id()));
+    let mut budget = 20 * env.horizon() as u64;
+    loop {
+        let spec = RunSpec {
+            env: env.clone(),
+            algo: settings.clone(),
+            steps: budget,
+            count: Count::Real,
+            seed: 0,
+            trial: 0,
+            threads: 1,
+            out: out.clone(),
+            checkpoint_every: None,
+        };
+        let t0 = std::time::Instant::now();
+        // `algos::run` runs it on a pool of `spec.threads` = 1.
+        let summary = super::run(&spec, &crate::record::NoProgress).map_err(run_err)?;
+        let wall = t0.elapsed().as_secs_f64();
+        if wall >= seconds || budget >= 1 << 40 {
+            let _ = std::fs::remove_dir_all(&out);
+            return Ok(format!(
+                "bench={} env={} steps_per_s={:.0} episodes={} budget={}",
+                A::NAME,
+                env.label(),
+                summary.env_steps as f64 / wall,
+                summary.episodes,
+                budget
+            ));
+        }
+        budget *= 2;
+    }
+}

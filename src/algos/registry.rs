@@ -16,6 +16,11 @@ use crate::envs::{EnvConfig, Family};
 use crate::record::{Count, Progress, RunSummary};
 use crate::run_record::RunRecord;
 
+// The folders of algorithms that live nowhere else: declared here, so adding one touches
+// this file only.
+#[path = "openai_es/mod.rs"]
+pub mod openai_es;
+
 /// Declares [`Algo`] and [`AlgoConfig`] and their dispatch from `Variant => Type` lines,
 /// `Type` an [`Algorithm`]. The order is the report order and the sweep order.
 macro_rules! algorithms {
@@ -182,6 +187,7 @@ algorithms! {
     Mctspo => super::mctspo::runner::MctspoAlgorithm,
     DeepGa => super::deep_ga::DeepGaAlgorithm,
     Trpo => super::trpo::TrpoAlgorithm,
+    OpenAiEs => openai_es::OpenAiEsAlgorithm,
 }
 
 impl Algo {

@@ -137,3 +137,49 @@ fn replay_seed_chain(
     runner.run(&mut actor, &mut ep)?;
     Ok(ep.ret)
 }
+
+/// The replay of a record whose best policy is a deterministic MLP's parameters in a
+/// side file (little-endian f32, as `trpo::params_bytes` writes them): one episode.
+pub fn replay_params_file(
+    record: &RunRecord,
+    env: &EnvConfig,
+    path: &Path,
+    hidden: Activation,
+) -> Result<ReplayOutcome, RunError> {
+    let recorded =
+        record.best_return.ok_or_else(|| bad(path, "a complete record without best_return"))?;
+    let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
+        return Err(bad(
+            path,
+            format!("best_policy is not of the kind --algo {} writes", record.algo),
+        ));
+    };
+    let side = side_file(path, params_file)?;
+    let bytes = std::fs::read(&side).map_err(|e| bad(path, format!("{}: {e}", side.display())))?;
+    let mut runner = EpisodeRunner::new(env)?;
+    let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), hidden)?;
+    if bytes.len() != 4 * shape.num_params() {
+        return Err(bad(
+            path,
+            format!(
+                "{} holds {} bytes; the policy needs {} ({} f32)",
+                side.display(),
+                bytes.len(),
+                4 * shape.num_params(),
+                shape.num_params()
+            ),
+        ));
+    }
+    let params: Vec<f32> =
+        bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    let mut actor = MlpActor::new(shape, params)?;
+    let mut ep = Episode::default();
+    runner.run(&mut actor, &mut ep)?;
+    Ok(ReplayOutcome {
+        ret: ep.ret,
+        recorded,
+        mean_policy_return: None,
+        forward_kernel: crate::policy::forward_kernel(),
+        recorded_kernel: record.forward_kernel.clone(),
+    })
+}

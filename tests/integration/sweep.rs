@@ -11,7 +11,7 @@ fn mctspo() -> Command {
 }
 
 #[test]
-fn dry_run_lists_the_papers_720_runs() {
+fn dry_run_lists_the_papers_720_runs_and_the_other_baselines() {
     let out = mctspo()
         .args(["sweep", "--preset", "table1", "--dry-run", "--out", "/nonexistent"])
         .output()
@@ -21,15 +21,24 @@ fn dry_run_lists_the_papers_720_runs() {
     let lines: Vec<&str> = text.lines().collect();
     let six = ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
     if six.iter().all(|e| mctspo::envs::registry::find(e).is_ok()) {
-        assert_eq!(lines.len(), 721);
-        assert_eq!(*lines.last().unwrap(), "total runs=720 env_steps=7200000000");
+        // The paper's 720 runs (7.2e9 steps) and OpenAI-ES's two settings (180, 1.8e9).
+        assert_eq!(lines.len(), 901);
+        assert_eq!(*lines.last().unwrap(), "total runs=900 env_steps=9000000000");
     }
-    // 20 trials per classic setting, 10 per MuJoCo setting; 8 settings per env.
+    // 20 trials per classic setting, 10 per MuJoCo setting; the paper's 8 settings per
+    // env, then OpenAI-ES's 2.
+    let paper = ["mctspo", "deep-ga", "trpo"];
     for env in ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"] {
-        let n = lines.iter().filter(|l| l.contains(&format!(" env={env} "))).count();
+        let of_env: Vec<&&str> =
+            lines.iter().filter(|l| l.contains(&format!(" env={env} "))).collect();
+        let in_paper = of_env
+            .iter()
+            .filter(|l| paper.iter().any(|a| l.contains(&format!(" algo={a} "))))
+            .count();
+        let es = of_env.iter().filter(|l| l.contains(" algo=openai-es ")).count();
         if mctspo::envs::registry::find(env).is_ok() {
             let per = if ["hopper", "half-cheetah", "ant"].contains(&env) { 10 } else { 20 };
-            assert_eq!(n, 8 * per, "{env}");
+            assert_eq!((in_paper, es, of_env.len()), (8 * per, 2 * per, 10 * per), "{env}");
         }
     }
     assert_eq!(lines[0], "0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000");

@@ -1,0 +1,338 @@
+//! OpenAI-ES (`--algo openai-es`; Salimans et al. 2017, "Evolution Strategies as a
+//! Scalable Alternative to Reinforcement Learning"; docs/algorithms.md §8), as the
+//! authors' `evolution-strategies-starter` computes it.
+//!
+//! A generation: `pairs` directions eps_i, each a window of the shared noise table
+//! (`policy::noise`, the one Deep GA and MCTSPO draw from), and two episodes per
+//! direction, of theta + sigma eps_i and theta - sigma eps_i (antithetic sampling),
+//! one episode per perturbation. The 2n returns become centred ranks in [-0.5, 0.5]
+//! ([`centred_ranks`]); the estimate is g = sum_i (R+_i - R-_i) eps_i / (2n), and Adam
+//! ([`Adam`]) steps theta along -g + weight_decay theta (the starter's `l2coeff`). Its
+//! defaults are the starter's: sigma 0.02, Adam step size 0.01, l2coeff 0.005.
+//!
+//! Episodes run in waves on the run's pool, recorded in index order; a generation whose
+//! episodes the budget does not cover ends the run without an update. The best return is
+//! the best perturbed episode (the harness's best-so-far, as for the other algorithms);
+//! its parameters go to `trial-<k>.params.bin`, which `replay` reruns.
+
+mod adam;
+mod ranks;
+
+pub use adam::Adam;
+pub use ranks::centred_ranks;
+
+use std::path::Path;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, json};
+
+use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, bench_by_running};
+use crate::algos::parallel::{Workers, items_certain_to_run};
+use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings};
+use crate::algos::{ReplayOutcome, RunError, RunSpec};
+use crate::bench::BenchError;
+use crate::checkpoint::RngState;
+use crate::envs::{EnvConfig, Family};
+use crate::policy::{
+    Activation, MlpActor, MlpShape, Mutation, direction, forward_kernel, glorot_init, mutate_into,
+    noise_identity,
+};
+use crate::record::{BestPolicy, Count, Recorder, write_atomic};
+use crate::rollout::{Episode, EpisodeRunner};
+use crate::run_record::RunRecord;
+
+/// The most antithetic pairs a generation may have.
+pub const MAX_PAIRS: usize = 500_000;
+
+algo_settings! {
+    /// OpenAI-ES (`--algo openai-es`).
+    pub struct OpenAiEsConfig for "openai-es" {
+        sigma: f64 = |_| 0.02, flag "sigma", label Label::Grid("sigma"), check Check::Positive,
+            default_help "0.02 (the starter's noise_stdev)", help "ES perturbation standard deviation sigma.";
+        pairs: usize = |_| 50, flag "pairs", label Label::IfChanged("pairs"),
+            check Check::Count { min: 1, max: MAX_PAIRS },
+            default_help "50 (100 episodes a generation)", help "ES antithetic pairs per generation.";
+        learning_rate: f64 = |_| 0.01, flag "learning-rate", label Label::IfChanged("lr"),
+            check Check::Positive, default_help "0.01", help "ES Adam step size.";
+        weight_decay: f64 = |_| 0.005, flag "weight-decay", label Label::IfChanged("wd"),
+            check Check::NonNegative, default_help "0.005 (the starter's l2coeff)",
+            help "ES weight decay: the coefficient of theta added to the negated estimate.";
+        hidden_activation: Activation = |_| Activation::Relu, flag "hidden-activation",
+            label Label::IfChanged("act"), check Check::Any,
+            default_help "relu", help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
+    }
+}
+
+impl OpenAiEsConfig {
+    fn check_together(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+}
+
+/// One thread's env and actor.
+struct EsWorker {
+    runner: EpisodeRunner,
+    actor: MlpActor,
+    episode: Episode,
+}
+
+impl EsWorker {
+    fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
+        Ok(EsWorker {
+            runner: EpisodeRunner::new(env)?,
+            actor: MlpActor::zeros(shape.clone()),
+            episode: Episode::default(),
+        })
+    }
+
+    /// One episode of `theta + sign sigma eps(seed)`.
+    fn evaluate(
+        &mut self,
+        shape: &MlpShape,
+        theta: &[f32],
+        m: Mutation,
+    ) -> Result<Rollout, RunError> {
+        mutate_into(shape, theta, m, self.actor.params_mut())?;
+        let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
+        let ep = &self.episode;
+        Ok(Rollout { steps: steps as u64, ret: ep.ret, reached_goal: ep.reached_goal, cut: ep.cut })
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Rollout {
+    steps: u64,
+    ret: f64,
+    reached_goal: bool,
+    cut: Option<crate::rollout::Cut>,
+}
+
+/// Episode `j` of a generation: direction `j / 2`, `+sigma` for even `j`, `-sigma` odd.
+fn perturbation(seeds: &[u32], sigma: f32, j: usize) -> Mutation {
+    Mutation::new(seeds[j / 2], if j.is_multiple_of(2) { sigma } else { -sigma })
+}
+
+/// The best perturbed episode so far and its parameters.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BestPerturbation {
+    generation: u64,
+    episode: u64,
+    params: Vec<f32>,
+}
+
+/// An ES run's own part of a checkpoint, between two waves: the mean, Adam's moments,
+/// the generation's directions and the returns evaluated so far, and the seed stream.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct OpenAiEsState {
+    theta: Vec<f32>,
+    adam: Adam,
+    seeds: Vec<u32>,
+    returns: Vec<f64>,
+    rng: RngState,
+    best: Option<BestPerturbation>,
+    generations: u64,
+    nan_returns: u64,
+}
+
+/// Episodes per wave and thread: the waves are where a checkpoint can be taken (they
+/// never change a result: episodes reach the recorder in index order).
+const WAVE_PER_THREAD: usize = 16;
+
+/// OpenAI-ES in the registry.
+pub struct OpenAiEsAlgorithm;
+
+impl Algorithm for OpenAiEsAlgorithm {
+    const NAME: &'static str = "openai-es";
+    const DISPLAY_NAME: &'static str = "OpenAI-ES";
+    const COLOUR: (u8, u8, u8) = (230, 140, 0);
+    type Settings = OpenAiEsConfig;
+    type State = OpenAiEsState;
+
+    /// Charged like Deep GA: one episode per perturbation, a full horizon each under
+    /// `nominal`.
+    fn charge(count: Count, horizon: u64) -> Option<u64> {
+        match count {
+            Count::Nominal => Some(horizon),
+            Count::Real => None,
+        }
+    }
+
+    fn identity() -> Identity {
+        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+    }
+
+    /// sigma in {0.02 (the starter's), 0.1}.
+    fn table1_grid(_: Family) -> Vec<RawSettings> {
+        ["0.02", "0.1"].map(|s| RawSettings::from_pairs(&[("sigma", s)])).to_vec()
+    }
+
+    fn quick_grid(_: Family) -> Vec<RawSettings> {
+        vec![RawSettings::new()]
+    }
+
+    fn search(
+        spec: &RunSpec,
+        cfg: &OpenAiEsConfig,
+        run: &mut Run<'_>,
+        resume: Option<OpenAiEsState>,
+    ) -> Result<Outcome, RunError> {
+        search(spec, cfg, run, resume)
+    }
+
+    fn replay(
+        record: &RunRecord,
+        cfg: &OpenAiEsConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<ReplayOutcome, RunError> {
+        crate::algos::replay::replay_params_file(record, env, path, cfg.hidden_activation)
+    }
+
+    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
+        emit(&bench_by_running::<Self>(env, seconds)?);
+        Ok(())
+    }
+}
+
+fn search(
+    spec: &RunSpec,
+    cfg: &OpenAiEsConfig,
+    run: &mut Run<'_>,
+    resume: Option<OpenAiEsState>,
+) -> Result<Outcome, RunError> {
+    let Run { recorder, points } = run;
+    let probe = EpisodeRunner::new(&spec.env)?;
+    let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)?;
+    drop(probe);
+    crate::policy::warm_up();
+    let workers = Workers::for_current_pool(|| EsWorker::new(&spec.env, &shape))?;
+    let np = shape.num_params();
+    let episodes = 2 * cfg.pairs;
+    let sigma = cfg.sigma as f32;
+    let mut state = match resume {
+        Some(saved) => saved,
+        None => {
+            // Init and directions: one stream of the run seed.
+            let mut rng = ChaCha8Rng::seed_from_u64(0x6f70_656e_6169_6573 ^ u64::from(spec.seed));
+            let mut theta = vec![0.0f32; np];
+            glorot_init(&shape, rng.random::<u32>(), &mut theta)?;
+            let seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
+            OpenAiEsState {
+                theta,
+                adam: Adam::new(np, cfg.learning_rate),
+                seeds,
+                returns: Vec::with_capacity(episodes),
+                rng: RngState::of(&rng),
+                best: None,
+                generations: 0,
+                nan_returns: 0,
+            }
+        }
+    };
+    let wave_cap = WAVE_PER_THREAD * rayon::current_num_threads().max(1);
+    let max_steps = spec.env.horizon() as u64;
+    recorder.mark_search_start();
+    'generations: loop {
+        while state.returns.len() < episodes {
+            points.reach(recorder, || state.clone())?;
+            let start = state.returns.len();
+            let n = items_certain_to_run(recorder.remaining(), max_steps, episodes - start)
+                .min(wave_cap);
+            if n == 0 {
+                break 'generations;
+            }
+            let (theta, seeds) = (&state.theta, &state.seeds);
+            let wave: Vec<Result<Rollout, RunError>> = (start..start + n)
+                .into_par_iter()
+                .map(|j| workers.with(|w| w.evaluate(&shape, theta, perturbation(seeds, sigma, j))))
+                .collect();
+            for (j, r) in (start..).zip(wave) {
+                let r = r?;
+                if let Some(cut) = r.cut {
+                    recorder.note_cut(cut);
+                }
+                if recorder.episode(r.steps, r.ret, r.reached_goal) {
+                    let mut params = vec![0.0f32; np];
+                    mutate_into(
+                        &shape,
+                        &state.theta,
+                        perturbation(&state.seeds, sigma, j),
+                        &mut params,
+                    )?;
+                    state.best = Some(BestPerturbation {
+                        generation: state.generations,
+                        episode: j as u64,
+                        params,
+                    });
+                }
+                if r.ret.is_nan() {
+                    state.nan_returns += 1;
+                }
+                state.returns.push(r.ret);
+            }
+        }
+        update(&mut state, cfg, &shape);
+        state.generations += 1;
+        recorder.progress().on_message(&format!(
+            "best {:.4}  generation {}",
+            recorder.best_return(),
+            state.generations
+        ));
+        if recorder.exhausted() {
+            break;
+        }
+        let mut rng = state.rng.restore();
+        state.seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
+        state.rng = RngState::of(&rng);
+        state.returns.clear();
+    }
+    finish(recorder, state)
+}
+
+/// The generation's update: centred ranks of the 2n returns, the antithetic estimate,
+/// weight decay, one Adam step on the mean.
+fn update(state: &mut OpenAiEsState, cfg: &OpenAiEsConfig, shape: &MlpShape) {
+    let np = shape.num_params();
+    let ranks = centred_ranks(&state.returns);
+    let mut g = vec![0.0f64; np];
+    for (i, &seed) in state.seeds.iter().enumerate() {
+        let w = ranks[2 * i] - ranks[2 * i + 1];
+        for (gj, &d) in g.iter_mut().zip(direction(np, seed)) {
+            *gj += w * f64::from(d);
+        }
+    }
+    let n = state.returns.len() as f64;
+    for (gj, &t) in g.iter_mut().zip(&state.theta) {
+        // The starter's `-g + l2coeff * theta`: Adam descends it.
+        *gj = -*gj / n + cfg.weight_decay * f64::from(t);
+    }
+    state.adam.step(&mut state.theta, &g);
+}
+
+/// The best perturbation's side file and the record's counters.
+fn finish(recorder: &Recorder<'_>, state: OpenAiEsState) -> Result<Outcome, RunError> {
+    let location = recorder.info().location();
+    let best_policy = match &state.best {
+        Some(best) => {
+            let out = recorder.json_path().parent().unwrap_or(Path::new(""));
+            let file = location.file_name(".params.bin");
+            write_atomic(&out.join(&file), &crate::algos::trpo::params_bytes(&best.params))?;
+            Some(BestPolicy::ParamsFile {
+                params_file: file,
+                iteration: best.generation,
+                episode: best.episode,
+            })
+        }
+        None => None,
+    };
+    let mut extra = Map::new();
+    extra.insert("generations".into(), json!(state.generations));
+    extra.insert("adam_steps".into(), json!(state.adam.steps()));
+    extra.insert("nan_returns".into(), json!(state.nan_returns));
+    let norm: f64 = state.theta.iter().map(|&t| f64::from(t) * f64::from(t)).sum::<f64>().sqrt();
+    extra.insert("final_mean_norm".into(), json!(norm));
+    Ok(Outcome { best_policy, extra })
+}
