@@ -34,6 +34,9 @@ pub struct Episode {
     pub diverged: bool,
     /// Why the engine cut the episode, if it did.
     pub cut: Option<Cut>,
+    /// The task's behaviour characteristic of the state the episode ended in
+    /// (`Env::behaviour`; garbage after a cut).
+    pub behaviour: Vec<f64>,
 }
 
 /// Why the physics engine ended an episode early.
@@ -91,6 +94,7 @@ impl Episode {
         self.reached_goal = false;
         self.diverged = false;
         self.cut = None;
+        self.behaviour.clear();
     }
 }
 
@@ -160,6 +164,7 @@ impl EpisodeRunner {
                         ep.obs.extend_from_slice(&self.obs32);
                         ep.actions.extend_from_slice(&self.act32);
                         ep.end_cut(cut, self.env.fall_penalty());
+                        self.env.behaviour(&mut ep.behaviour);
                         return Ok(ep.len());
                     }
                     None => return Err(e),
@@ -175,6 +180,7 @@ impl EpisodeRunner {
                 break;
             }
         }
+        self.env.behaviour(&mut ep.behaviour);
         Ok(ep.len())
     }
 }
@@ -225,6 +231,9 @@ mod tests {
         }
         fn fall_penalty(&self) -> f64 {
             -1.0
+        }
+        fn behaviour(&self, out: &mut Vec<f64>) {
+            out.push(self.t as f64);
         }
     }
 

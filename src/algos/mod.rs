@@ -48,6 +48,8 @@ pub enum RunError {
     ThreadPool { threads: usize, message: String },
     #[error("the step budget must be at least 1 env step (got {0})")]
     ZeroBudget(u64),
+    #[error("--algo {algo} needs a behaviour characteristic, and task {env} declares none")]
+    NoBehaviour { env: String, algo: &'static str },
     #[error("the horizon must be at least 1 step (got 0)")]
     ZeroHorizon,
     #[error("cannot replay {path}: {message}")]

@@ -18,6 +18,8 @@ use crate::run_record::RunRecord;
 
 // The folders of algorithms that live nowhere else: declared here, so adding one touches
 // this file only.
+#[path = "novelty_search/mod.rs"]
+pub mod novelty_search;
 #[path = "openai_es/mod.rs"]
 pub mod openai_es;
 
@@ -188,6 +190,7 @@ algorithms! {
     DeepGa => super::deep_ga::DeepGaAlgorithm,
     Trpo => super::trpo::TrpoAlgorithm,
     OpenAiEs => openai_es::OpenAiEsAlgorithm,
+    NoveltySearch => novelty_search::NoveltySearchAlgorithm,
 }
 
 impl Algo {

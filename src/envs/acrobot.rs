@@ -55,6 +55,7 @@ pub static SPEC: EnvSpec = EnvSpec {
     accepts_model: false,
     // `T·[goal] / T` in the reward.
     goal_bonus: Some(1.0),
+    behaviour: &["tip_x", "tip_y"],
     build,
 };
 
@@ -172,6 +173,13 @@ fn bound(x: f64, lo: f64, hi: f64) -> f64 {
 }
 
 impl Env for Acrobot {
+    /// The tip of the second link (x right, y up from the pivot, in link lengths).
+    fn behaviour(&self, out: &mut Vec<f64>) {
+        let s = self.state;
+        out.push(LINK_LENGTH_1 * s[0].sin() + (s[0] + s[1]).sin());
+        out.push(self.tip_height());
+    }
+
     fn obs_dim(&self) -> usize {
         SPEC.obs_dim
     }

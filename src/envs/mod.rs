@@ -51,4 +51,8 @@ pub trait Env: Send {
     fn fall_penalty(&self) -> f64 {
         0.0
     }
+    /// The behaviour characteristic of the current state: the coordinates the spec's
+    /// `behaviour` names, in that order, pushed onto `out` (the runner calls it once an
+    /// episode has ended).
+    fn behaviour(&self, out: &mut Vec<f64>);
 }

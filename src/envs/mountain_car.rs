@@ -44,6 +44,7 @@ pub static SPEC: EnvSpec = EnvSpec {
     accepts_model: false,
     // `T·[goal] / T` in the reward.
     goal_bonus: Some(1.0),
+    behaviour: &["position"],
     build,
 };
 
@@ -79,6 +80,11 @@ impl MountainCar {
 }
 
 impl Env for MountainCar {
+    /// The car's position.
+    fn behaviour(&self, out: &mut Vec<f64>) {
+        out.push(self.position);
+    }
+
     fn obs_dim(&self) -> usize {
         SPEC.obs_dim
     }

@@ -1,7 +1,8 @@
 //! Pins what checkpoints promise (docs/design.md §5 "Checkpoints"). A run SIGKILLed at
 //! several points of its search and run again ends with the curve, record and side file
 //! of an uninterrupted run, byte for byte but the wall times: MCTSPO (sequential and
-//! with parallel leaves), Deep GA (classic and MuJoCo), TRPO and OpenAI-ES. SIGTERM writes a
+//! with parallel leaves), Deep GA (classic and MuJoCo), TRPO, OpenAI-ES and novelty
+//! search. SIGTERM writes a
 //! checkpoint before the process exits with 143. A truncated or corrupted checkpoint,
 //! or one written for other settings, is reported in one line and the run starts from
 //! zero, to the same result as a fresh run. A complete run leaves no checkpoint.
@@ -211,6 +212,20 @@ fn openai_es_killed_three_times_resumes_to_the_same_bytes() {
         "acrobot",
         "--algo",
         "openai-es",
+        "--steps",
+        "3e6",
+        "--threads",
+        "2",
+    ]);
+}
+
+#[test]
+fn novelty_search_killed_three_times_resumes_to_the_same_bytes() {
+    killed_runs_resume_to_the_same_bytes(&[
+        "--env",
+        "acrobot",
+        "--algo",
+        "novelty-search",
         "--steps",
         "3e6",
         "--threads",

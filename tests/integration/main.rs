@@ -20,6 +20,7 @@ mod mujoco_layer;
 mod mujoco_models;
 mod mujoco_roboschool_bodies;
 mod mujoco_task;
+mod novelty_search;
 mod openai_es;
 mod parent_curves;
 mod policy_fold;

@@ -21,12 +21,13 @@ fn dry_run_lists_the_papers_720_runs_and_the_other_baselines() {
     let lines: Vec<&str> = text.lines().collect();
     let six = ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
     if six.iter().all(|e| mctspo::envs::registry::find(e).is_ok()) {
-        // The paper's 720 runs (7.2e9 steps) and OpenAI-ES's two settings (180, 1.8e9).
-        assert_eq!(lines.len(), 901);
-        assert_eq!(*lines.last().unwrap(), "total runs=900 env_steps=9000000000");
+        // The paper's 720 runs (7.2e9 steps), then OpenAI-ES's two settings and novelty
+        // search's two (180 runs, 1.8e9 steps each pair).
+        assert_eq!(lines.len(), 1081);
+        assert_eq!(*lines.last().unwrap(), "total runs=1080 env_steps=10800000000");
     }
     // 20 trials per classic setting, 10 per MuJoCo setting; the paper's 8 settings per
-    // env, then OpenAI-ES's 2.
+    // env, then OpenAI-ES's 2 and novelty search's 2.
     let paper = ["mctspo", "deep-ga", "trpo"];
     for env in ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"] {
         let of_env: Vec<&&str> =
@@ -36,9 +37,14 @@ fn dry_run_lists_the_papers_720_runs_and_the_other_baselines() {
             .filter(|l| paper.iter().any(|a| l.contains(&format!(" algo={a} "))))
             .count();
         let es = of_env.iter().filter(|l| l.contains(" algo=openai-es ")).count();
+        let ns = of_env.iter().filter(|l| l.contains(" algo=novelty-search ")).count();
         if mctspo::envs::registry::find(env).is_ok() {
             let per = if ["hopper", "half-cheetah", "ant"].contains(&env) { 10 } else { 20 };
-            assert_eq!((in_paper, es, of_env.len()), (8 * per, 2 * per, 10 * per), "{env}");
+            assert_eq!(
+                (in_paper, es, ns, of_env.len()),
+                (8 * per, 2 * per, 2 * per, 12 * per),
+                "{env}"
+            );
         }
     }
     assert_eq!(lines[0], "0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000");

@@ -21,8 +21,9 @@ fn the_estimate_sums_its_cells_and_writes_no_record() {
     let text = String::from_utf8(o.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     let (total, cells) = lines.split_last().unwrap();
-    // Two envs x the quick grid's four settings (one per algorithm), three trials each.
-    assert_eq!(cells.len(), 8, "{text}");
+    // Two envs x the quick grid's six settings (each algorithm's default; novelty
+    // search's two variants), three trials each.
+    assert_eq!(cells.len(), 12, "{text}");
     let mut seen = Vec::new();
     let mut core_s = 0.0;
     for c in cells {

@@ -172,6 +172,7 @@ fn replay_reproduces_the_best_return_exactly() {
 fn a_failing_env_is_an_error_not_a_panic() {
     struct Broken;
     impl Env for Broken {
+        fn behaviour(&self, _: &mut Vec<f64>) {}
         fn obs_dim(&self) -> usize {
             1
         }

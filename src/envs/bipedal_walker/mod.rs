@@ -130,6 +130,7 @@ pub static SPEC: EnvSpec = EnvSpec {
     accepts_model: false,
     // `100 [x > goal] / 100` in the reward.
     goal_bonus: Some(1.0),
+    behaviour: &["hull_x", "hull_y"],
     build: build_boxed,
 };
 
@@ -546,6 +547,13 @@ impl BipedalWalker {
 }
 
 impl Env for BipedalWalker {
+    /// The hull's position (metres).
+    fn behaviour(&self, out: &mut Vec<f64>) {
+        let hull = self.bodies.world.state(self.bodies.hull);
+        out.push(f64::from(hull.x));
+        out.push(f64::from(hull.y));
+    }
+
     fn obs_dim(&self) -> usize {
         OBS_DIM
     }

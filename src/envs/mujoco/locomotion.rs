@@ -302,12 +302,10 @@ impl Locomotion {
         (roll, pitch, yaw)
     }
 
-    /// Writes the observation (with the stored, previous foot contacts) and returns
-    /// (torso z, pitch, body x, body y, joints at limit, sum |a*omega|, sum a^2) for the
-    /// reward; `ctrl` is the clipped action (empty at reset).
-    fn observe(&self, obs: &mut [f64], ctrl: &[f64]) -> Observed {
-        let d = &self.data;
-        let xipos = d.xipos();
+    /// The body's position on the ground: the mean of its bodies' centres of mass (the
+    /// point the goal distance is measured from).
+    fn body_xy(&self) -> (f64, f64) {
+        let xipos = self.data.xipos();
         let nb = self.model().nbody();
         let (mut sx, mut sy) = (0.0, 0.0);
         for b in 1..nb {
@@ -315,7 +313,16 @@ impl Locomotion {
             sy += xipos[3 * b + 1];
         }
         let inv = 1.0 / (nb - 1) as f64;
-        let (bx, by) = (sx * inv, sy * inv);
+        (sx * inv, sy * inv)
+    }
+
+    /// Writes the observation (with the stored, previous foot contacts) and returns
+    /// (torso z, pitch, body x, body y, joints at limit, sum |a*omega|, sum a^2) for the
+    /// reward; `ctrl` is the clipped action (empty at reset).
+    fn observe(&self, obs: &mut [f64], ctrl: &[f64]) -> Observed {
+        let d = &self.data;
+        let xipos = d.xipos();
+        let (bx, by) = self.body_xy();
         let z = xipos[3 * self.torso + 2];
         let (roll, pitch, yaw) = self.rpy();
         let angle = (self.target[1] - by).atan2(self.target[0] - bx) - yaw;
@@ -406,6 +413,13 @@ fn engine_err(report_desc: String) -> EnvError {
 }
 
 impl Env for Locomotion {
+    /// The body's (x, y) on the ground, as the goal measures it.
+    fn behaviour(&self, out: &mut Vec<f64>) {
+        let (x, y) = self.body_xy();
+        out.push(x);
+        out.push(y);
+    }
+
     fn obs_dim(&self) -> usize {
         self.robot.obs_dim()
     }

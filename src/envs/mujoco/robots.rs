@@ -116,6 +116,7 @@ const fn spec(
         params: PARAMS,
         accepts_model: true,
         goal_bonus: Some(GOAL_BONUS),
+        behaviour: &["body_x", "body_y"],
         build,
     }
 }

@@ -21,6 +21,9 @@ pub struct PointEnv {
 }
 
 impl Env for PointEnv {
+    fn behaviour(&self, out: &mut Vec<f64>) {
+        out.push(self.x);
+    }
     fn obs_dim(&self) -> usize {
         1
     }

@@ -1,0 +1,520 @@
+//! Novelty search with evolution strategies (`--algo novelty-search`; Conti et al. 2018,
+//! "Improving Exploration in Evolution Strategies for Deep Reinforcement Learning via a
+//! Population of Novelty-Seeking Agents"; docs/algorithms.md §9), as
+//! `uber-research/deep-neuroevolution`'s `es_distributed/nses.py` computes it, in its
+//! two variants: NS-ES (`--variant ns-es`) and NSR-ES (`--variant nsr-es`).
+//!
+//! A meta-population of M agents, each an OpenAI-ES mean with its own Adam, and an
+//! archive of behaviour characteristics (BC: a point the task's spec declares, such as
+//! where the body ends up; `Env::behaviour`). An agent's novelty is the mean distance
+//! from its BC to the k nearest archive entries ([`novelty`]). At start every agent is
+//! rolled out once and its BC archived. A generation: one agent is drawn with
+//! probability proportional to its novelty ([`select_agent`]); antithetic
+//! perturbations of it are rolled out (one episode each, from the shared noise table);
+//! their novelties against the archive (NS-ES), or the mean of their reward and novelty
+//! centred ranks (NSR-ES), weight the estimate; the agent takes one Adam step with
+//! weight decay, is rolled out once, and that BC joins the archive. The policies and
+//! tasks here are deterministic, so one rollout gives the BC the reference averages
+//! over five.
+//!
+//! Every episode (the perturbations and the agents' own rollouts) is counted by the
+//! recorder and charged like Deep GA; the best return is the best episode, its
+//! parameters in `trial-<k>.params.bin`.
+
+mod archive;
+
+pub use archive::{novelty, select_agent};
+
+use std::path::Path;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value, json};
+
+use super::openai_es::{Adam, centred_ranks};
+use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, bench_by_running};
+use crate::algos::parallel::{Workers, items_certain_to_run};
+use crate::algos::settings::{
+    Check, Checkable, ConfigError, RawSettings, SettingValue, algo_settings,
+};
+use crate::algos::{ReplayOutcome, RunError, RunSpec};
+use crate::bench::BenchError;
+use crate::checkpoint::RngState;
+use crate::envs::{EnvConfig, Family};
+use crate::policy::{
+    Activation, MlpActor, MlpShape, Mutation, direction, forward_kernel, glorot_init, mutate_into,
+    noise_identity,
+};
+use crate::record::{BestPolicy, Count, Recorder, write_atomic};
+use crate::rollout::{Episode, EpisodeRunner};
+use crate::run_record::RunRecord;
+
+/// The most agents and antithetic pairs a run may have.
+pub const MAX_AGENTS: usize = 1000;
+pub const MAX_PAIRS: usize = 500_000;
+
+/// What weights a perturbation: its novelty alone, or novelty and reward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    /// NS-ES: the centred ranks of the novelties.
+    NsEs,
+    /// NSR-ES: the mean of the centred ranks of the novelties and of the returns.
+    NsrEs,
+}
+
+impl Variant {
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::NsEs => "ns-es",
+            Variant::NsrEs => "nsr-es",
+        }
+    }
+}
+
+impl SettingValue for Variant {
+    const EXPECTED: &'static str = "ns-es or nsr-es";
+    const CHOICES: Option<&'static [&'static str]> = Some(&["ns-es", "nsr-es"]);
+    fn parse_text(text: &str) -> Option<Self> {
+        match text.trim() {
+            "ns-es" => Some(Variant::NsEs),
+            "nsr-es" => Some(Variant::NsrEs),
+            _ => None,
+        }
+    }
+    fn to_json(&self) -> Value {
+        Value::String(self.name().into())
+    }
+    fn from_json(v: &Value) -> Option<Self> {
+        v.as_str().and_then(Self::parse_text)
+    }
+    fn label(&self) -> String {
+        self.name().into()
+    }
+}
+
+impl Checkable for Variant {
+    fn check(&self, _: &'static str, _: Check) -> Result<(), ConfigError> {
+        Ok(())
+    }
+}
+
+algo_settings! {
+    /// Novelty search (`--algo novelty-search`).
+    pub struct NoveltySearchConfig for "novelty-search" {
+        variant: Variant = |_| Variant::NsrEs, flag "variant", label Label::Grid(""),
+            check Check::Any, default_help "nsr-es",
+            help "Novelty search variant: ns-es (novelty alone) or nsr-es (novelty and reward).";
+        agents: usize = |_| 5, flag "agents", label Label::IfChanged("m"),
+            check Check::Count { min: 1, max: MAX_AGENTS },
+            default_help "5 (the reference's population_size)", help "Novelty search meta-population size M.";
+        neighbours: usize = |_| 10, flag "neighbours", label Label::IfChanged("k"),
+            check Check::Count { min: 1, max: 1_000_000 },
+            default_help "10", help "Novelty search: archive neighbours k a novelty averages over.";
+        sigma: f64 = |_| 0.02, flag "sigma", label Label::IfChanged("sigma"), check Check::Positive,
+            default_help "0.02 (the starter's noise_stdev)", help "ES perturbation standard deviation sigma.";
+        pairs: usize = |_| 50, flag "pairs", label Label::IfChanged("pairs"),
+            check Check::Count { min: 1, max: MAX_PAIRS },
+            default_help "50 (100 episodes a generation)", help "ES antithetic pairs per generation.";
+        learning_rate: f64 = |_| 0.01, flag "learning-rate", label Label::IfChanged("lr"),
+            check Check::Positive, default_help "0.01", help "ES Adam step size.";
+        weight_decay: f64 = |_| 0.005, flag "weight-decay", label Label::IfChanged("wd"),
+            check Check::NonNegative, default_help "0.005 (the starter's l2coeff)",
+            help "ES weight decay: the coefficient of theta added to the negated estimate.";
+        hidden_activation: Activation = |_| Activation::Relu, flag "hidden-activation",
+            label Label::IfChanged("act"), check Check::Any,
+            default_help "relu", help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
+    }
+}
+
+impl NoveltySearchConfig {
+    fn check_together(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+}
+
+/// One thread's env and actor.
+struct NsWorker {
+    runner: EpisodeRunner,
+    actor: MlpActor,
+    episode: Episode,
+}
+
+/// One episode's count and where it ended.
+#[derive(Clone, Debug)]
+struct Rollout {
+    steps: u64,
+    ret: f64,
+    reached_goal: bool,
+    cut: Option<crate::rollout::Cut>,
+    behaviour: Vec<f64>,
+}
+
+impl NsWorker {
+    fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
+        Ok(NsWorker {
+            runner: EpisodeRunner::new(env)?,
+            actor: MlpActor::zeros(shape.clone()),
+            episode: Episode::default(),
+        })
+    }
+
+    /// One episode of `theta` moved by `m` (or `theta` itself).
+    fn evaluate(
+        &mut self,
+        shape: &MlpShape,
+        theta: &[f32],
+        m: Option<Mutation>,
+    ) -> Result<Rollout, RunError> {
+        match m {
+            Some(m) => mutate_into(shape, theta, m, self.actor.params_mut())?,
+            None => self.actor.set_params(theta)?,
+        }
+        let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
+        let ep = &self.episode;
+        Ok(Rollout {
+            steps: steps as u64,
+            ret: ep.ret,
+            reached_goal: ep.reached_goal,
+            cut: ep.cut,
+            behaviour: ep.behaviour.clone(),
+        })
+    }
+}
+
+/// One meta-population member.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Agent {
+    theta: Vec<f32>,
+    adam: Adam,
+    /// The BC of `theta` (rolled out once whenever `theta` changes).
+    behaviour: Vec<f64>,
+}
+
+/// The generation in progress: the agent drawn, the directions and what their episodes
+/// gave so far.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Generation {
+    agent: usize,
+    seeds: Vec<u32>,
+    returns: Vec<f64>,
+    behaviours: Vec<Vec<f64>>,
+}
+
+/// The best episode so far and its parameters.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BestEpisode {
+    generation: u64,
+    episode: u64,
+    params: Vec<f32>,
+}
+
+/// A novelty-search run's own part of a checkpoint, between two waves.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct NoveltySearchState {
+    agents: Vec<Agent>,
+    archive: Vec<Vec<f64>>,
+    generation: Option<Generation>,
+    rng: RngState,
+    best: Option<BestEpisode>,
+    generations: u64,
+    selections: Vec<u64>,
+}
+
+/// Episodes per wave and thread (where a checkpoint can be taken).
+const WAVE_PER_THREAD: usize = 16;
+
+/// Novelty search in the registry.
+pub struct NoveltySearchAlgorithm;
+
+impl Algorithm for NoveltySearchAlgorithm {
+    const NAME: &'static str = "novelty-search";
+    const DISPLAY_NAME: &'static str = "Novelty search";
+    const COLOUR: (u8, u8, u8) = (140, 0, 200);
+    type Settings = NoveltySearchConfig;
+    type State = NoveltySearchState;
+
+    /// Charged like Deep GA: a full horizon per episode under `nominal`.
+    fn charge(count: Count, horizon: u64) -> Option<u64> {
+        match count {
+            Count::Nominal => Some(horizon),
+            Count::Real => None,
+        }
+    }
+
+    fn identity() -> Identity {
+        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+    }
+
+    /// NS-ES and NSR-ES at the reference's settings.
+    fn table1_grid(_: Family) -> Vec<RawSettings> {
+        ["ns-es", "nsr-es"].map(|v| RawSettings::from_pairs(&[("variant", v)])).to_vec()
+    }
+
+    fn quick_grid(family: Family) -> Vec<RawSettings> {
+        Self::table1_grid(family)
+    }
+
+    fn search(
+        spec: &RunSpec,
+        cfg: &NoveltySearchConfig,
+        run: &mut Run<'_>,
+        resume: Option<NoveltySearchState>,
+    ) -> Result<Outcome, RunError> {
+        search(spec, cfg, run, resume)
+    }
+
+    fn replay(
+        record: &RunRecord,
+        cfg: &NoveltySearchConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<ReplayOutcome, RunError> {
+        crate::algos::replay::replay_params_file(record, env, path, cfg.hidden_activation)
+    }
+
+    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
+        emit(&bench_by_running::<Self>(env, seconds)?);
+        Ok(())
+    }
+}
+
+/// Episode `j` of a generation: direction `j / 2`, `+sigma` for even `j`, `-sigma` odd.
+fn perturbation(seeds: &[u32], sigma: f32, j: usize) -> Mutation {
+    Mutation::new(seeds[j / 2], if j.is_multiple_of(2) { sigma } else { -sigma })
+}
+
+/// Counts one episode; a new best keeps `params()` as the best policy.
+fn count(
+    recorder: &mut Recorder<'_>,
+    best: &mut Option<BestEpisode>,
+    r: &Rollout,
+    generation: u64,
+    episode: u64,
+    params: impl FnOnce() -> Result<Vec<f32>, RunError>,
+) -> Result<(), RunError> {
+    if let Some(cut) = r.cut {
+        recorder.note_cut(cut);
+    }
+    if recorder.episode(r.steps, r.ret, r.reached_goal) {
+        *best = Some(BestEpisode { generation, episode, params: params()? });
+    }
+    Ok(())
+}
+
+fn search(
+    spec: &RunSpec,
+    cfg: &NoveltySearchConfig,
+    run: &mut Run<'_>,
+    resume: Option<NoveltySearchState>,
+) -> Result<Outcome, RunError> {
+    let Run { recorder, points } = run;
+    if spec.env.spec.behaviour.is_empty() {
+        return Err(RunError::NoBehaviour {
+            env: spec.env.name().to_string(),
+            algo: NoveltySearchAlgorithm::NAME,
+        });
+    }
+    let probe = EpisodeRunner::new(&spec.env)?;
+    let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)?;
+    drop(probe);
+    crate::policy::warm_up();
+    let workers = Workers::for_current_pool(|| NsWorker::new(&spec.env, &shape))?;
+    let np = shape.num_params();
+    let episodes = 2 * cfg.pairs;
+    let sigma = cfg.sigma as f32;
+    let horizon = spec.env.horizon() as u64;
+    let wave_cap = WAVE_PER_THREAD * rayon::current_num_threads().max(1);
+    recorder.mark_search_start();
+    let mut state = match resume {
+        Some(saved) => saved,
+        None => {
+            // The agents' inits and every draw after: one stream of the run seed.
+            let mut rng = ChaCha8Rng::seed_from_u64(0x6e6f_7665_6c74_7900 ^ u64::from(spec.seed));
+            let mut thetas = Vec::with_capacity(cfg.agents);
+            for _ in 0..cfg.agents {
+                let mut theta = vec![0.0f32; np];
+                glorot_init(&shape, rng.random::<u32>(), &mut theta)?;
+                thetas.push(theta);
+            }
+            let n = items_certain_to_run(recorder.remaining(), horizon, cfg.agents);
+            let rolled: Vec<Result<Rollout, RunError>> = thetas[..n]
+                .par_iter()
+                .map(|t| workers.with(|w| w.evaluate(&shape, t, None)))
+                .collect();
+            let mut best = None;
+            let mut agents = Vec::with_capacity(cfg.agents);
+            for (i, (theta, r)) in thetas.into_iter().zip(rolled).enumerate() {
+                let r = r?;
+                count(recorder, &mut best, &r, 0, i as u64, || Ok(theta.clone()))?;
+                agents.push(Agent {
+                    theta,
+                    adam: Adam::new(np, cfg.learning_rate),
+                    behaviour: r.behaviour,
+                });
+            }
+            if agents.len() < cfg.agents {
+                // The budget ended before every agent was rolled out.
+                return finish(recorder, &best, 0, &[]);
+            }
+            let archive = agents.iter().map(|a| a.behaviour.clone()).collect();
+            NoveltySearchState {
+                agents,
+                archive,
+                generation: None,
+                rng: RngState::of(&rng),
+                best,
+                generations: 0,
+                selections: vec![0; cfg.agents],
+            }
+        }
+    };
+    'generations: loop {
+        if state.generation.is_none() {
+            let novelties: Vec<f64> = state
+                .agents
+                .iter()
+                .map(|a| novelty(&state.archive, &a.behaviour, cfg.neighbours))
+                .collect();
+            let mut rng = state.rng.restore();
+            let agent = select_agent(&novelties, rng.random::<f64>());
+            let seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
+            state.rng = RngState::of(&rng);
+            state.selections[agent] += 1;
+            state.generation = Some(Generation {
+                agent,
+                seeds,
+                returns: Vec::with_capacity(episodes),
+                behaviours: Vec::with_capacity(episodes),
+            });
+        }
+        // The perturbations' episodes, in waves.
+        loop {
+            let g = state.generation.as_ref().expect("a generation in progress");
+            if g.returns.len() == episodes {
+                break;
+            }
+            points.reach(recorder, || state.clone())?;
+            let g = state.generation.as_ref().expect("a generation in progress");
+            let start = g.returns.len();
+            let n =
+                items_certain_to_run(recorder.remaining(), horizon, episodes - start).min(wave_cap);
+            if n == 0 {
+                break 'generations;
+            }
+            let theta = &state.agents[g.agent].theta;
+            let wave: Vec<Result<Rollout, RunError>> = (start..start + n)
+                .into_par_iter()
+                .map(|j| {
+                    workers
+                        .with(|w| w.evaluate(&shape, theta, Some(perturbation(&g.seeds, sigma, j))))
+                })
+                .collect();
+            let generation = state.generations;
+            let g = state.generation.as_mut().expect("a generation in progress");
+            for (j, r) in (start..).zip(wave) {
+                let r = r?;
+                let theta = &state.agents[g.agent].theta;
+                count(recorder, &mut state.best, &r, generation, j as u64, || {
+                    let mut p = vec![0.0f32; np];
+                    mutate_into(&shape, theta, perturbation(&g.seeds, sigma, j), &mut p)?;
+                    Ok(p)
+                })?;
+                g.returns.push(r.ret);
+                g.behaviours.push(r.behaviour);
+            }
+        }
+        // The update, then the agent's own rollout, whose BC joins the archive.
+        if items_certain_to_run(recorder.remaining(), horizon, 1) == 0 {
+            break;
+        }
+        let g = state.generation.take().expect("a generation in progress");
+        let weights = perturbation_weights(cfg, &state.archive, &g);
+        let agent = &mut state.agents[g.agent];
+        update(agent, &g.seeds, &weights, cfg.weight_decay, np);
+        let r = workers.with(|w| w.evaluate(&shape, &agent.theta, None))?;
+        let episode = episodes as u64;
+        let theta = agent.theta.clone();
+        count(recorder, &mut state.best, &r, state.generations, episode, || Ok(theta))?;
+        agent.behaviour = r.behaviour.clone();
+        state.archive.push(r.behaviour);
+        state.generations += 1;
+        recorder.progress().on_message(&format!(
+            "best {:.4}  generation {}  archive {}",
+            recorder.best_return(),
+            state.generations,
+            state.archive.len()
+        ));
+        if recorder.exhausted() {
+            break;
+        }
+    }
+    finish(recorder, &state.best, state.generations, &state.selections).map(|mut o| {
+        o.extra.insert("archive_size".into(), json!(state.archive.len()));
+        o
+    })
+}
+
+/// Each episode's weight in the estimate: the centred ranks of the novelties (NS-ES),
+/// or their mean with the centred ranks of the returns (NSR-ES).
+fn perturbation_weights(
+    cfg: &NoveltySearchConfig,
+    archive: &[Vec<f64>],
+    g: &Generation,
+) -> Vec<f64> {
+    let novelties: Vec<f64> =
+        g.behaviours.iter().map(|b| novelty(archive, b, cfg.neighbours)).collect();
+    let by_novelty = centred_ranks(&novelties);
+    match cfg.variant {
+        Variant::NsEs => by_novelty,
+        Variant::NsrEs => {
+            let by_return = centred_ranks(&g.returns);
+            by_novelty.iter().zip(&by_return).map(|(n, r)| (n + r) / 2.0).collect()
+        }
+    }
+}
+
+/// One Adam step of the agent along -g + weight_decay theta, g = sum_i (w+_i - w-_i)
+/// eps_i / (2n).
+fn update(agent: &mut Agent, seeds: &[u32], weights: &[f64], weight_decay: f64, np: usize) {
+    let mut g = vec![0.0f64; np];
+    for (i, &seed) in seeds.iter().enumerate() {
+        let w = weights[2 * i] - weights[2 * i + 1];
+        for (gj, &d) in g.iter_mut().zip(direction(np, seed)) {
+            *gj += w * f64::from(d);
+        }
+    }
+    let n = weights.len() as f64;
+    for (gj, &t) in g.iter_mut().zip(&agent.theta) {
+        *gj = -*gj / n + weight_decay * f64::from(t);
+    }
+    agent.adam.step(&mut agent.theta, &g);
+}
+
+/// The best episode's side file and the record's counters.
+fn finish(
+    recorder: &Recorder<'_>,
+    best: &Option<BestEpisode>,
+    generations: u64,
+    selections: &[u64],
+) -> Result<Outcome, RunError> {
+    let location = recorder.info().location();
+    let best_policy = match best {
+        Some(best) => {
+            let out = recorder.json_path().parent().unwrap_or(Path::new(""));
+            let file = location.file_name(".params.bin");
+            write_atomic(&out.join(&file), &crate::algos::trpo::params_bytes(&best.params))?;
+            Some(BestPolicy::ParamsFile {
+                params_file: file,
+                iteration: best.generation,
+                episode: best.episode,
+            })
+        }
+        None => None,
+    };
+    let mut extra = Map::new();
+    extra.insert("generations".into(), json!(generations));
+    extra.insert("agent_selections".into(), json!(selections));
+    Ok(Outcome { best_policy, extra })
+}
