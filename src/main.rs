@@ -23,7 +23,7 @@ macro_rules! note {
 #[command(
     name = "mctspo",
     version,
-    about = "MCTSPO, Deep GA and TRPO on sparse-reward control tasks"
+    about = "MCTSPO and other policy search algorithms (`mctspo run --help` lists them) on sparse-reward control tasks"
 )]
 struct Cli {
     #[command(subcommand)]

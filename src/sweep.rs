@@ -1,7 +1,7 @@
 //! Grid presets, the parallel runner and resume (docs/design.md §2-3, §6).
 //!
 //! A sweep is a list of runs with stable indices: envs in registry order (each env's
-//! parameter variants in the order given), then algorithm (mctspo, deep-ga, trpo), then
+//! parameter variants in the order given), then algorithm (registry order), then
 //! config in preset order, then trial. Trial k uses seed k. Runs whose record says
 //! `complete` are skipped, so a killed sweep started again reruns exactly the runs that
 //! were in flight or not started, and ends with the same files.

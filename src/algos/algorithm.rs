@@ -200,6 +200,8 @@ pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<S
     let settings = super::AlgoConfig::new(algo, env.spec.family, &RawSettings::new())
         .map_err(|e| run_err(e.into()))?;
     let out = std::env::temp_dir().join(format!("mctspo-bench-{}-{}", A::NAME, std::process::id()));
+    // The noise table is built once per process: not part of the measurement.
+    crate::policy::warm_up();
     let mut budget = 20 * env.horizon() as u64;
     loop {
         let spec = RunSpec {

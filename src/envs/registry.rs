@@ -51,8 +51,8 @@ pub struct EnvSpec {
     /// reached the goal iff its final best return is at least half of it (the other
     /// rewards are action costs, small beside the bonus).
     pub goal_bonus: Option<f64>,
-    /// The behaviour characteristic (novelty search; docs/tasks.md): the names of the
-    /// coordinates [`super::Env::behaviour`] writes for the state an episode ends in.
+    /// The behaviour characteristic (docs/tasks.md §7): the names of the coordinates
+    /// [`super::Env::behaviour`] writes for the state an episode ends in.
     pub behaviour: &'static [&'static str],
     pub build: fn(&EnvConfig) -> Result<Box<dyn Env>, EnvError>,
 }
