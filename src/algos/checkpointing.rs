@@ -1,6 +1,6 @@
-//! How the three algorithms use their checkpoint file (`crate::checkpoint`): the recorder
-//! starts fresh or from the saved counts, and the search loop calls [`safe_point`]
-//! between two of its steps.
+//! How a run uses its checkpoint file (`crate::checkpoint`), for the driver
+//! (`algorithm::drive`): the recorder starts fresh or from the saved counts, and the
+//! search reaches [`safe_point`] between two of its steps.
 
 use std::path::Path;
 

@@ -518,3 +518,66 @@ fn finish(
     extra.insert("agent_selections".into(), json!(selections));
     Ok(Outcome { best_policy, extra })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(variant: Variant) -> NoveltySearchConfig {
+        let mut c = NoveltySearchConfig::defaults(Family::Classic);
+        c.variant = variant;
+        c.neighbours = 1;
+        c
+    }
+
+    /// Two pairs on a 1-D archive {0, 10}: BCs 1, 4, 9, 5 have novelties (nearest
+    /// entry) 1, 4, 1, 5, returns 0.3, 0.1, 0.2, 0.4.
+    fn generation() -> Generation {
+        Generation {
+            agent: 0,
+            seeds: vec![1, 2],
+            returns: vec![0.3, 0.1, 0.2, 0.4],
+            behaviours: vec![vec![1.0], vec![4.0], vec![9.0], vec![5.0]],
+        }
+    }
+
+    #[test]
+    fn ns_es_weights_are_the_centred_ranks_of_novelty() {
+        let archive = vec![vec![0.0], vec![10.0]];
+        let w = perturbation_weights(&config(Variant::NsEs), &archive, &generation());
+        // Novelties 1, 4, 1, 5: ranks 0, 2, 1, 3 (the tie in index order), over 3.
+        let expect = [-0.5, 1.0 / 6.0, -1.0 / 6.0, 0.5];
+        for (a, b) in w.iter().zip(expect) {
+            assert!((a - b).abs() < 1e-15, "{w:?}");
+        }
+    }
+
+    #[test]
+    fn nsr_es_weights_average_the_novelty_and_reward_ranks() {
+        let archive = vec![vec![0.0], vec![10.0]];
+        let w = perturbation_weights(&config(Variant::NsrEs), &archive, &generation());
+        // Reward ranks 2, 0, 1, 3 -> 1/6, -1/2, -1/6, 1/2; novelty ranks as above.
+        let expect = [(-0.5 + 1.0 / 6.0) / 2.0, (1.0 / 6.0 - 0.5) / 2.0, -1.0 / 6.0, 0.5];
+        for (a, b) in w.iter().zip(expect) {
+            assert!((a - b).abs() < 1e-15, "{w:?}");
+        }
+    }
+
+    #[test]
+    fn the_update_climbs_the_weighted_directions() {
+        // Weights favouring +eps of seed 1 (pair 0) step theta along d(1), by Adam's
+        // first step of about the step size per coordinate in sign(d) (not quite for a
+        // tiny d, where Adam's epsilon weighs).
+        let shape = MlpShape::paper(2, 1, Activation::Relu).unwrap();
+        let np = shape.num_params();
+        let mut agent =
+            Agent { theta: vec![0.0; np], adam: Adam::new(np, 0.01), behaviour: vec![0.0] };
+        update(&mut agent, &[1], &[0.5, -0.5], 0.0, np);
+        let d = direction(np, 1);
+        for (t, &dj) in agent.theta.iter().zip(d) {
+            if dj.abs() > 1e-3 {
+                assert!((f64::from(*t) - 0.01 * f64::from(dj.signum())).abs() < 1e-4, "{t} {dj}");
+            }
+        }
+    }
+}
