@@ -202,7 +202,9 @@ pub struct Generation {
     behaviours: Vec<Vec<f64>>,
 }
 
-/// The best episode so far and its parameters.
+/// The best episode so far and its parameters. `episode` numbers the episodes of a
+/// generation: the perturbations 0..2n, the agent's own rollout 2n, and (generation 0)
+/// the start's rollouts 2n + 1 + agent.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BestEpisode {
     generation: u64,
@@ -347,7 +349,10 @@ fn search(
             let mut agents = Vec::with_capacity(cfg.agents);
             for (i, (theta, r)) in thetas.into_iter().zip(rolled).enumerate() {
                 let r = r?;
-                count(recorder, &mut best, &r, 0, i as u64, || Ok(theta.clone()))?;
+                // Numbered after generation 0's perturbations (0..2n) and its agent's
+                // rollout (2n), so every episode has its own (generation, episode).
+                let episode = (episodes + 1 + i) as u64;
+                count(recorder, &mut best, &r, 0, episode, || Ok(theta.clone()))?;
                 agents.push(Agent {
                     theta,
                     adam: Adam::new(np, cfg.learning_rate),
