@@ -23,7 +23,7 @@ macro_rules! note {
 #[command(
     name = "mctspo",
     version,
-    about = "MCTSPO, Deep GA and TRPO on sparse-reward control tasks"
+    about = "MCTSPO and other policy search algorithms (`mctspo run --help` lists them) on sparse-reward control tasks"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -145,28 +145,6 @@ impl FormatArg {
         match self {
             FormatArg::Md => mctspo::report::table::Format::Markdown,
             FormatArg::Csv => mctspo::report::table::Format::Csv,
-        }
-    }
-}
-
-/// `--what` of `bench`.
-#[derive(Clone, Copy, ValueEnum)]
-enum WhatArg {
-    Env,
-    Policy,
-    Mctspo,
-    DeepGa,
-    Trpo,
-}
-
-impl WhatArg {
-    fn name(self) -> &'static str {
-        match self {
-            WhatArg::Env => "env",
-            WhatArg::Policy => "policy",
-            WhatArg::Mctspo => "mctspo",
-            WhatArg::DeepGa => "deep-ga",
-            WhatArg::Trpo => "trpo",
         }
     }
 }
@@ -426,8 +404,8 @@ struct BenchArgs {
     #[arg(long)]
     env: Option<String>,
     /// What to measure (default: all).
-    #[arg(long, value_enum)]
-    what: Option<WhatArg>,
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(mctspo::bench::whats()))]
+    what: Option<String>,
     /// Bound on each measurement, in seconds (at most 3600).
     #[arg(long, default_value_t = 2.0)]
     seconds: f64,
@@ -600,9 +578,7 @@ fn rollout(a: &RolloutArgs) -> Result<ExitCode> {
 }
 
 fn bench(a: &BenchArgs) -> Result<ExitCode> {
-    mctspo::bench::run(a.what.map(WhatArg::name), a.env.as_deref(), a.seconds, &mut |line| {
-        emit(line)
-    })?;
+    mctspo::bench::run(a.what.as_deref(), a.env.as_deref(), a.seconds, &mut |line| emit(line))?;
     Ok(ExitCode::SUCCESS)
 }
 
