@@ -153,6 +153,35 @@ pub struct RecorderState {
     pub wall_s: f64,
 }
 
+impl RecorderState {
+    /// Whether saved counts can go on under `budget`: the curve's steps and bests never
+    /// go back, and it ends at or before the counts.
+    pub fn check_restored(&self, budget: u64) -> Result<(), String> {
+        if self.real_env_steps > 0 && self.episodes == 0 {
+            return Err("env steps without an episode".into());
+        }
+        if self.env_steps > budget.saturating_mul(2).saturating_add(1 << 40) {
+            return Err(format!("{} env steps under a budget of {budget}", self.env_steps));
+        }
+        let mut prev: Option<&CurveRow> = None;
+        for r in &self.rows {
+            if r.env_steps > self.env_steps || r.episodes > self.episodes {
+                return Err("a curve row beyond the counts".into());
+            }
+            if let Some(p) = prev
+                && (r.env_steps < p.env_steps || r.best_return < p.best_return)
+            {
+                return Err("a curve row that goes back".into());
+            }
+            prev = Some(r);
+        }
+        if prev.is_some_and(|p| p.best_return > self.best_return) {
+            return Err("a curve above the best return".into());
+        }
+        Ok(())
+    }
+}
+
 impl<'p> Recorder<'p> {
     /// Creates the run directory and writes the `running` record and an empty curve.
     pub fn start(

@@ -92,6 +92,16 @@ pub trait Algorithm {
         resume: Option<Self::State>,
     ) -> Result<Outcome, RunError>;
 
+    /// Whether a state decoded from a checkpoint is one `search` can go on from for this
+    /// run: every length, index and invariant it reads without checking. A state that
+    /// fails is not used (one warning line; the run starts from zero). Deliberately
+    /// without a default: a damaged payload whose checksum was recomputed reaches here.
+    fn check_resume(
+        spec: &RunSpec,
+        settings: &Self::Settings,
+        state: &Self::State,
+    ) -> Result<(), String>;
+
     /// Reruns the best policy of a complete record of this algorithm (`record_path` is
     /// where it was read, for side files and messages).
     fn replay(
@@ -159,13 +169,16 @@ pub fn drive<S, F>(
     checkpoints: Checkpointer,
     progress: &dyn Progress,
     extra_first: Map<String, Value>,
+    check: &dyn Fn(&S) -> Result<(), String>,
     search: F,
 ) -> Result<RunSummary, RunError>
 where
     S: Serialize + DeserializeOwned,
     F: FnOnce(&mut Run<'_>, Option<S>) -> Result<Outcome, RunError>,
 {
-    let (recorder, saved) = start_recorder::<SavedRun<S>>(out, info, progress, &checkpoints)?;
+    let check_saved = |s: &SavedRun<S>| check(&s.algorithm);
+    let (recorder, saved) =
+        start_recorder::<SavedRun<S>>(out, info, progress, &checkpoints, &check_saved)?;
     let record = recorder.json_path().to_path_buf();
     let mut run = Run { recorder, points: SafePoints { checkpoints, record } };
     let outcome = search(&mut run, saved.map(|s| s.algorithm))?;
@@ -186,9 +199,16 @@ pub fn run_algorithm<A: Algorithm>(
     let id = A::identity();
     let checkpoints = spec.checkpointer(&id.noise, &id.forward_kernel)?;
     let info = spec.run_info(id.noise, id.forward_kernel);
-    drive::<A::State, _>(info, &spec.out, checkpoints, progress, Map::new(), |run, resume| {
-        A::search(spec, settings, run, resume)
-    })
+    let check = |state: &A::State| A::check_resume(spec, settings, state);
+    drive::<A::State, _>(
+        info,
+        &spec.out,
+        checkpoints,
+        progress,
+        Map::new(),
+        &check,
+        |run, resume| A::search(spec, settings, run, resume),
+    )
 }
 
 /// A `bench` line for an algorithm without a measurement of its own: whole runs at its

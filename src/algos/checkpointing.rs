@@ -18,14 +18,32 @@ pub trait Resumable: Serialize + DeserializeOwned {
 
 /// Starts the run's recorder: from the checkpoint's counts and curve when `ck` holds a
 /// usable checkpoint (saying so in one line, `resumed <record> from checkpoint at
-/// env_steps=<n>`), else from zero. Returns the saved state to go on from.
+/// env_steps=<n>`), else from zero. Returns the saved state to go on from. A checkpoint
+/// is usable only if its decoded state passes `check` (every index in range, every
+/// invariant the search relies on): a damaged payload whose checksum was recomputed
+/// gives the usual one-line warning and a start from zero, never a panic later.
 pub fn start_recorder<'p, S: Resumable>(
     out: &Path,
     info: RunInfo,
     progress: &'p dyn Progress,
     ck: &Checkpointer,
+    check: &dyn Fn(&S) -> Result<(), String>,
 ) -> Result<(Recorder<'p>, Option<S>), RunError> {
-    match ck.load::<S>(progress) {
+    let saved = ck.load::<S>(progress).and_then(|saved| {
+        let fits = saved.recorder().check_restored(info.budget).and_then(|()| check(&saved));
+        match fits {
+            Ok(()) => Some(saved),
+            Err(why) => {
+                progress.on_note(&format!(
+                    "warning: checkpoint {} not used: its state does not fit this run ({why}); \
+                     starting from zero",
+                    ck.path().display()
+                ));
+                None
+            }
+        }
+    });
+    match saved {
         Some(saved) => {
             let rec = Recorder::resume(out, info, progress, saved.recorder())?;
             progress.on_note(&format!(

@@ -247,6 +247,25 @@ impl Algorithm for DeepGaAlgorithm {
         vec![RawSettings::from_pairs(&[("population", "100")])]
     }
 
+    /// One chain and one fitness per member, the evaluated prefix within the
+    /// population, finite magnitudes.
+    fn check_resume(_: &RunSpec, cfg: &DeepGaConfig, state: &DeepGaState) -> Result<(), String> {
+        let pop = cfg.population;
+        if state.chains.len() != pop || state.fitness.len() != pop || state.evaluated > pop {
+            return Err(format!(
+                "{} chains, {} fitnesses, {} evaluated for a population of {pop}",
+                state.chains.len(),
+                state.fitness.len(),
+                state.evaluated
+            ));
+        }
+        let finite = |c: &Vec<Mutation>| c.iter().all(|m| m.magnitude.is_finite());
+        if !state.chains.iter().all(finite) || !state.best_chain.as_ref().is_none_or(finite) {
+            return Err("a mutation of non-finite magnitude".into());
+        }
+        Ok(())
+    }
+
     fn search(
         spec: &RunSpec,
         cfg: &DeepGaConfig,

@@ -396,6 +396,22 @@ pub struct TrpoState {
     non_finite: u64,
 }
 
+impl TrpoState {
+    /// Whether a learner of `n_params` parameters over `obs_dim` observations can go on
+    /// from this state: the parameters', the best episode's and the baseline's sizes.
+    pub fn check_restored(&self, n_params: usize, obs_dim: usize) -> Result<(), String> {
+        if self.params.len() != n_params
+            || self.best.as_ref().is_some_and(|b| b.params.len() != n_params)
+        {
+            return Err(format!(
+                "{} parameters where the policy has {n_params}",
+                self.params.len()
+            ));
+        }
+        self.baseline.check_restored(obs_dim)
+    }
+}
+
 /// A finished run: the recorder's summary and every iteration's statistics.
 #[derive(Clone, Debug)]
 pub struct TrpoRun {
@@ -428,7 +444,12 @@ pub fn run_with_env(
 ) -> Result<TrpoRun, RunError> {
     let RunOutput { dir: out, checkpoints: ck } = output;
     let mut iterations = Vec::new();
-    let summary = drive::<TrpoState, _>(info, out, ck, progress, extra, |run, resume| {
+    let probe = make_env()?;
+    let (obs, act) = (probe.obs_dim(), probe.act_dim());
+    drop(probe);
+    let check =
+        |state: &TrpoState| state.check_restored(GaussianMlp::trpo(obs, act).n_params(), obs);
+    let summary = drive::<TrpoState, _>(info, out, ck, progress, extra, &check, |run, resume| {
         let (outcome, its) = search(make_env, horizon, cfg, out, run, resume)?;
         iterations = its;
         Ok(outcome)
@@ -511,6 +532,11 @@ impl Algorithm for TrpoAlgorithm {
     }
 
     /// The registry's env, inside the pool `algos::run` installed.
+    fn check_resume(spec: &RunSpec, _: &TrpoConfig, state: &TrpoState) -> Result<(), String> {
+        let (obs, act) = (spec.env.spec.obs_dim, spec.env.spec.act_dim);
+        state.check_restored(GaussianMlp::trpo(obs, act).n_params(), obs)
+    }
+
     fn search(
         spec: &RunSpec,
         cfg: &TrpoConfig,

@@ -35,6 +35,24 @@ pub struct EvaluationSnapshot {
     cache: CacheOrder,
 }
 
+impl EvaluationSnapshot {
+    /// Whether a snapshot read back from a checkpoint fits `tree`, policies of
+    /// `num_params` and a cache of `cache_bytes`.
+    pub fn check_restored(
+        &self,
+        tree: &Tree,
+        num_params: usize,
+        cache_bytes: usize,
+    ) -> Result<(), String> {
+        if let Some(b) = self.best_node
+            && b.index() >= tree.len()
+        {
+            return Err(format!("best node {} of {}", b.index(), tree.len()));
+        }
+        ParamCache::check_order(num_params, cache_bytes, &self.cache, tree.len())
+    }
+}
+
 /// Rebuilds the parameters of `node` from the root, touching no cache or counter (a
 /// resume rebuilding what the saved run held).
 pub fn rebuild_from_root(
@@ -106,22 +124,6 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
 
     /// Goes on from `snap` (taken of a run of the same settings on `tree`): the seed
     /// stream, counters and best node as saved, the cache's parameters rebuilt.
-    /// Whether a snapshot read back from a checkpoint fits `tree` and a cache of
-    /// `cache_bytes`.
-    pub fn check_snapshot(
-        &self,
-        tree: &Tree,
-        snap: &EvaluationSnapshot,
-        cache_bytes: usize,
-    ) -> Result<(), String> {
-        if let Some(b) = snap.best_node
-            && b.index() >= tree.len()
-        {
-            return Err(format!("best node {} of {}", b.index(), tree.len()));
-        }
-        ParamCache::check_order(self.shape.num_params(), cache_bytes, &snap.cache, tree.len())
-    }
-
     pub fn restore(
         &mut self,
         tree: &Tree,

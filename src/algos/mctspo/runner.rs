@@ -48,6 +48,26 @@ pub struct MctspoState {
 }
 
 impl MctspoState {
+    /// Whether the search can go on from this state (see [`Algorithm::check_resume`]):
+    /// the tree's arenas and links, the parameter cache's entries, the best node, and the
+    /// window's leaves in flight for a window search (a sequential one has none).
+    pub fn check_restored(
+        &self,
+        spec: &RunSpec,
+        cfg: &MctspoConfig,
+        mode: SearchMode,
+    ) -> Result<(), String> {
+        self.tree.check_restored(cfg.n_ca, cfg.q0.value())?;
+        let (obs, act) = (spec.env.spec.obs_dim, spec.env.spec.act_dim);
+        let shape = MlpShape::paper(obs, act, cfg.hidden_activation).map_err(|e| e.to_string())?;
+        self.evaluation.check_restored(&self.tree, shape.num_params(), DEFAULT_CACHE_BYTES)?;
+        match (&self.window, mode) {
+            (None, SearchMode::Sequential) => Ok(()),
+            (Some(w), SearchMode::Window(width)) => w.check_restored(&self.tree, width),
+            _ => Err("the saved search is of another loop".into()),
+        }
+    }
+
     /// The state of a sequential search (`bench` measures what a checkpoint costs).
     pub fn sequential(tree: Tree, evaluation: EvaluationSnapshot, iterations: u64) -> Self {
         MctspoState { tree, evaluation, iterations, window: None }
@@ -106,6 +126,14 @@ impl Algorithm for MctspoAlgorithm {
         search(spec, cfg, run, resume, mode)
     }
 
+    fn check_resume(spec: &RunSpec, cfg: &MctspoConfig, state: &MctspoState) -> Result<(), String> {
+        let mode = match cfg.parallel_leaves {
+            1 => SearchMode::Sequential,
+            b => SearchMode::Window(b),
+        };
+        state.check_restored(spec, cfg, mode)
+    }
+
     fn replay(
         record: &RunRecord,
         cfg: &MctspoConfig,
@@ -140,7 +168,8 @@ pub fn run_mctspo_mode(
 ) -> Result<RunSummary, RunError> {
     let info = run_info(spec);
     let ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
-    drive::<MctspoState, _>(info, &spec.out, ck, progress, Map::new(), |run, resume| {
+    let check = |state: &MctspoState| state.check_restored(spec, cfg, mode);
+    drive::<MctspoState, _>(info, &spec.out, ck, progress, Map::new(), &check, |run, resume| {
         search(spec, cfg, run, resume, mode)
     })
 }

@@ -352,7 +352,8 @@ mod tests {
         assert_eq!(t.check_restored(2, 0.0), Ok(()));
         assert!(t.check_restored(3, 0.0).is_err(), "another n_ca");
         assert!(t.check_restored(2, f64::NEG_INFINITY).is_err(), "another Q0");
-        let damaged: [(&str, fn(&mut Tree)); 9] = [
+        type Damage = (&'static str, fn(&mut Tree));
+        let damaged: [Damage; 9] = [
             ("a sibling beyond the arena", |t| t.edges[3].next_sibling = 99),
             ("a sibling loop", |t| t.edges[4].next_sibling = 3),
             ("a child count", |t| t.nodes[1].num_children = 3),

@@ -227,6 +227,51 @@ pub struct NoveltySearchState {
 /// Episodes per wave and thread (where a checkpoint can be taken).
 const WAVE_PER_THREAD: usize = 16;
 
+impl NoveltySearchState {
+    fn check_restored(
+        &self,
+        np: usize,
+        agents: usize,
+        pairs: usize,
+        bc: usize,
+    ) -> Result<(), String> {
+        if self.agents.len() != agents || self.selections.len() != agents {
+            return Err(format!(
+                "{} agents ({} selection counts) of {agents}",
+                self.agents.len(),
+                self.selections.len()
+            ));
+        }
+        for a in &self.agents {
+            if a.theta.len() != np || a.behaviour.len() != bc {
+                return Err(format!(
+                    "an agent of {} parameters and {} coordinates",
+                    a.theta.len(),
+                    a.behaviour.len()
+                ));
+            }
+            a.adam.check_dim(np)?;
+        }
+        if self.archive.iter().any(|b| b.len() != bc) {
+            return Err(format!("an archive entry without {bc} coordinates"));
+        }
+        if self.best.as_ref().is_some_and(|b| b.params.len() != np) {
+            return Err("a best policy of another size".into());
+        }
+        if let Some(g) = &self.generation {
+            let fits = g.agent < agents
+                && g.seeds.len() == pairs
+                && g.returns.len() <= 2 * pairs
+                && g.behaviours.len() <= 2 * pairs
+                && g.behaviours.iter().all(|b| b.len() == bc);
+            if !fits {
+                return Err("a generation in progress that does not fit the settings".into());
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Novelty search in the registry.
 pub struct NoveltySearchAlgorithm;
 
@@ -256,6 +301,17 @@ impl Algorithm for NoveltySearchAlgorithm {
 
     fn quick_grid(family: Family) -> Vec<RawSettings> {
         Self::table1_grid(family)
+    }
+
+    fn check_resume(
+        spec: &RunSpec,
+        cfg: &NoveltySearchConfig,
+        state: &NoveltySearchState,
+    ) -> Result<(), String> {
+        let (obs, act) = (spec.env.spec.obs_dim, spec.env.spec.act_dim);
+        let shape = MlpShape::paper(obs, act, cfg.hidden_activation).map_err(|e| e.to_string())?;
+        let bc = spec.env.spec.behaviour.len();
+        state.check_restored(shape.num_params(), cfg.agents, cfg.pairs, bc)
     }
 
     fn search(

@@ -17,6 +17,18 @@ pub struct Adam {
 }
 
 impl Adam {
+    /// Whether saved moments fit parameters of `dim`.
+    pub fn check_dim(&self, dim: usize) -> Result<(), String> {
+        if self.m.len() != dim || self.v.len() != dim {
+            return Err(format!(
+                "Adam moments of {} and {} for {dim} parameters",
+                self.m.len(),
+                self.v.len()
+            ));
+        }
+        Ok(())
+    }
+
     pub fn new(dim: usize, learning_rate: f64) -> Self {
         Adam { learning_rate, m: vec![0.0; dim], v: vec![0.0; dim], t: 0 }
     }

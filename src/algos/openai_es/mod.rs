@@ -144,6 +144,26 @@ const WAVE_PER_THREAD: usize = 16;
 /// OpenAI-ES in the registry.
 pub struct OpenAiEsAlgorithm;
 
+impl OpenAiEsState {
+    fn check_restored(&self, np: usize, pairs: usize) -> Result<(), String> {
+        if self.theta.len() != np || self.best.as_ref().is_some_and(|b| b.params.len() != np) {
+            return Err(format!(
+                "a mean of {} parameters where the policy has {np}",
+                self.theta.len()
+            ));
+        }
+        self.adam.check_dim(np)?;
+        if self.seeds.len() != pairs || self.returns.len() > 2 * pairs {
+            return Err(format!(
+                "{} directions and {} returns for {pairs} pairs",
+                self.seeds.len(),
+                self.returns.len()
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Algorithm for OpenAiEsAlgorithm {
     const NAME: &'static str = "openai-es";
     const DISPLAY_NAME: &'static str = "OpenAI-ES";
@@ -171,6 +191,16 @@ impl Algorithm for OpenAiEsAlgorithm {
 
     fn quick_grid(_: Family) -> Vec<RawSettings> {
         vec![RawSettings::new()]
+    }
+
+    fn check_resume(
+        spec: &RunSpec,
+        cfg: &OpenAiEsConfig,
+        state: &OpenAiEsState,
+    ) -> Result<(), String> {
+        let (obs, act) = (spec.env.spec.obs_dim, spec.env.spec.act_dim);
+        let shape = MlpShape::paper(obs, act, cfg.hidden_activation).map_err(|e| e.to_string())?;
+        state.check_restored(shape.num_params(), cfg.pairs)
     }
 
     fn search(

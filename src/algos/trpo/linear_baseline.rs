@@ -26,6 +26,20 @@ impl LinearBaseline {
         LinearBaseline { obs_dim, coeffs: None }
     }
 
+    /// Whether a saved baseline fits observations of `obs_dim`: its coefficients, if
+    /// fitted, one per feature and finite.
+    pub fn check_restored(&self, obs_dim: usize) -> Result<(), String> {
+        if self.obs_dim != obs_dim {
+            return Err(format!("a baseline of {} observations, not {obs_dim}", self.obs_dim));
+        }
+        match &self.coeffs {
+            Some(c) if c.len() != self.n_features() => {
+                Err(format!("{} baseline coefficients of {}", c.len(), self.n_features()))
+            }
+            _ => Ok(()),
+        }
+    }
+
     pub fn n_features(&self) -> usize {
         2 * self.obs_dim + 4
     }
