@@ -6,6 +6,7 @@
 
 mod support;
 
+mod checkpoint_fuzz;
 mod checkpoints;
 mod classic_envs;
 mod cli;
