@@ -340,6 +340,24 @@ pub fn evolve_observed(
     let workers = Workers::for_current_pool(|| GaWorker::new(env, &shape))?;
     let (pop, np) = (cfg.population, shape.num_params());
     let max_item_steps = (env.horizon() * cfg.episodes_per_eval) as u64;
+    // The last evaluation started under the cap runs to its end and is charged in full,
+    // so a run may end up to one evaluation past its budget; one that cannot fit even
+    // once would run its whole first evaluation on a budget it exceeds many times over.
+    let budget = recorder.budget();
+    if recorder.info().charge_per_episode.is_some() && max_item_steps > budget {
+        return Err(crate::algos::settings::ConfigError::OutOfRange {
+            flag: "episodes-per-eval",
+            value: cfg.episodes_per_eval.to_string(),
+            expected: format!(
+                "at most {}: one evaluation is charged {max_item_steps} env steps ({} episodes \
+                 of horizon {}), more than the budget {budget}",
+                (budget / env.horizon() as u64).max(1),
+                cfg.episodes_per_eval,
+                env.horizon()
+            ),
+        }
+        .into());
+    }
     // Seeds and parent draws: one stream, independent of the parameter generators.
     let mut rng = ChaCha8Rng::seed_from_u64(0x6465_6570_6761_0000 ^ u64::from(seed));
     let mut fitness = vec![0.0f64; pop];

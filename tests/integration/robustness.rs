@@ -724,3 +724,47 @@ fn every_command_ends_quietly_with_both_streams_closed() {
         assert!(code == Some(0) || code == Some(141), "{c}: {status:?}");
     }
 }
+
+/// An evaluation that cannot fit the budget even once is refused (it would run the whole
+/// evaluation, 50 times the budget here); the record says `failed` with the reason.
+#[test]
+fn an_evaluation_longer_than_the_budget_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(&[
+        "run",
+        "--env",
+        "acrobot",
+        "--algo",
+        "deep-ga",
+        "--episodes-per-eval",
+        "100",
+        "--steps",
+        "200",
+        "--quiet",
+        "--out",
+        s(dir.path()),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--episodes-per-eval 100") && e.contains("more than the budget 200"), "{e}");
+    let found = walk_records(dir.path());
+    assert_eq!(found.len(), 1, "{found:?}");
+    let r = RunRecord::read(&found[0]).unwrap();
+    assert_eq!((r.status, r.env_steps), (Status::Failed, 0));
+}
+
+fn walk_records(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "json") {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
