@@ -211,6 +211,14 @@ pub struct DeepGaState {
     nan_fitnesses: u64,
 }
 
+/// The memory the kernel says a new allocation can have (`MemAvailable`), if it says.
+fn available_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib.saturating_mul(1024))
+}
+
 /// Members evaluated per wave and thread: the waves are the places a checkpoint can be
 /// taken. (Waves never change a result: members reach the recorder in index order.)
 const WAVE_PER_THREAD: usize = 16;
@@ -339,6 +347,25 @@ pub fn evolve_observed(
     crate::policy::warm_up();
     let workers = Workers::for_current_pool(|| GaWorker::new(env, &shape))?;
     let (pop, np) = (cfg.population, shape.num_params());
+    // The generation and the next one are held as parameters: refuse a population whose
+    // two copies cannot fit, before allocating them (an allocation failure aborts).
+    let need = 2u64.saturating_mul(pop as u64).saturating_mul(np as u64).saturating_mul(4);
+    if let Some(available) = available_memory_bytes()
+        && need > available
+    {
+        return Err(crate::algos::settings::ConfigError::OutOfRange {
+            flag: "population",
+            value: pop.to_string(),
+            expected: format!(
+                "at most {}: two generations of {pop} policies of {np} f32 parameters need \
+                 {:.1} GB, more than the {:.1} GB this machine has available",
+                available / (2 * 4 * np as u64).max(1),
+                need as f64 / 1e9,
+                available as f64 / 1e9
+            ),
+        }
+        .into());
+    }
     let max_item_steps = (env.horizon() * cfg.episodes_per_eval) as u64;
     // The last evaluation started under the cap runs to its end and is charged in full,
     // so a run may end up to one evaluation past its budget; one that cannot fit even

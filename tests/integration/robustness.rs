@@ -768,3 +768,28 @@ fn walk_records(dir: &Path) -> Vec<PathBuf> {
     }
     out
 }
+
+/// The documented largest population is refused up front with the memory it would need,
+/// never an abort in the allocator (two generations of 1e6 policies are about 90 GB).
+#[test]
+fn a_population_beyond_memory_is_refused_with_its_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(&[
+        "run",
+        "--env",
+        "acrobot",
+        "--algo",
+        "deep-ga",
+        "--population",
+        "1000000",
+        "--steps",
+        "1000",
+        "--quiet",
+        "--out",
+        s(dir.path()),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("--population 1000000 is out of range") && e.contains("90.1 GB"), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+}
