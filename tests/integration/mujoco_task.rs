@@ -418,12 +418,13 @@ fn a_nan_state_ends_the_step_as_diverged() {
 
 #[test]
 fn bad_model_files_return_mujocos_message() {
-    let missing = EnvConfig::new("hopper", &[], Some("/nonexistent/hopper.xml".into())).unwrap();
-    let err = missing.build().err().expect("missing file").to_string();
-    assert!(
-        err.contains("XML_ERROR_FILE_NOT_FOUND") && err.contains("/nonexistent/hopper.xml"),
-        "{err}"
-    );
+    // A missing file is found when the task is configured (its digest names the runs),
+    // before MuJoCo would see it.
+    let err = EnvConfig::new("hopper", &[], Some("/nonexistent/hopper.xml".into()))
+        .err()
+        .expect("missing file")
+        .to_string();
+    assert!(err.contains("cannot read /nonexistent/hopper.xml"), "{err}");
     let dir = tempfile::tempdir().unwrap();
     let broken = dir.path().join("broken.xml");
     std::fs::write(&broken, "<mujoco><worldbody><body></worldbody></mujoco>").unwrap();
