@@ -421,8 +421,7 @@ fn bad_model_files_return_mujocos_message() {
     // A missing file is found when the task is configured (its digest names the runs),
     // before MuJoCo would see it.
     let err = EnvConfig::new("hopper", &[], Some("/nonexistent/hopper.xml".into()))
-        .err()
-        .expect("missing file")
+        .expect_err("missing file")
         .to_string();
     assert!(err.contains("cannot read /nonexistent/hopper.xml"), "{err}");
     let dir = tempfile::tempdir().unwrap();
