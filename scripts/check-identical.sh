@@ -68,9 +68,11 @@ run_all "$new_bin" "$work/out-new"
 
 # Drops the wall-clock column of a curve, and the wall-clock/build lines of a record
 # (top-level keys of the pretty-printed JSON, one a line); side files stay as they are.
+# Curves written before 2026-12-22 end with their last row twice (the recorder no longer
+# repeats it): a base curve's repeated final row is read once, as every reader reads it.
 normalise() {
   case "$1" in
-    *.csv) sed 's/,[^,]*$//' "$1" >"$2" ;;
+    *.csv) sed 's/,[^,]*$//' "$1" | awk 'NR > 1 && $0 == prev { next } { print; prev = $0 }' >"$2" ;;
     *.json) grep -v '^  "wall_s": \|^  "git_commit": ' "$1" >"$2" ;;
     *) cp "$1" "$2" ;;
   esac
