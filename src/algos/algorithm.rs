@@ -38,6 +38,26 @@ pub struct Identity {
     pub forward_kernel: String,
 }
 
+impl Identity {
+    /// The identity of an algorithm whose directions come from the shared noise table and
+    /// whose policy passes run this build's forward kernel.
+    pub fn shared_noise_table() -> Identity {
+        Identity {
+            noise: crate::policy::noise_identity(),
+            forward_kernel: crate::policy::forward_kernel(),
+        }
+    }
+}
+
+/// The authors' accounting for episode-based searches: under `--count nominal` every
+/// episode is charged a full horizon however early it ended; under `real`, what ran.
+pub fn horizon_when_nominal(count: Count, horizon: u64) -> Option<u64> {
+    match count {
+        Count::Nominal => Some(horizon),
+        Count::Real => None,
+    }
+}
+
 /// What a search ends with: what `replay` needs, and the algorithm's counters for the
 /// record (keys beside the standard ones, so they must not reuse one).
 #[derive(Clone, Debug, Default)]

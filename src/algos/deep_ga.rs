@@ -19,7 +19,7 @@ use serde_json::{Map, json};
 
 use std::path::Path;
 
-use super::algorithm::{Algorithm, Identity, Outcome, Run, SafePoints};
+use super::algorithm::{Algorithm, Identity, Outcome, Run, SafePoints, horizon_when_nominal};
 use super::config::DeepGaConfig;
 use super::parallel::{Workers, items_certain_to_run};
 use super::safe_mutation::{
@@ -30,9 +30,7 @@ use super::{ReplayOutcome, RunError, RunSpec};
 use crate::bench::BenchError;
 use crate::checkpoint::RngState;
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{
-    MlpActor, MlpShape, Mutation, build_policy, forward_kernel, mutate_into, noise_identity,
-};
+use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
 use crate::record::{BestPolicy, Count, Recorder};
 use crate::rollout::{Episode, EpisodeRunner};
 use crate::run_record::RunRecord;
@@ -236,14 +234,11 @@ impl Algorithm for DeepGaAlgorithm {
     /// The authors' accounting: every evaluation episode is charged a horizon under
     /// `nominal`.
     fn charge(count: Count, horizon: u64) -> Option<u64> {
-        match count {
-            Count::Nominal => Some(horizon),
-            Count::Real => None,
-        }
+        horizon_when_nominal(count, horizon)
     }
 
     fn identity() -> Identity {
-        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+        Identity::shared_noise_table()
     }
 
     /// The paper's populations {100, 500, 1000}.

@@ -14,7 +14,7 @@ use super::tree::NodeId;
 use super::tree::{Tree, TreeAction};
 use std::path::Path;
 
-use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, drive};
+use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, drive, horizon_when_nominal};
 use crate::algos::config::MctspoConfig;
 use crate::algos::parallel::Workers;
 use crate::algos::settings::RawSettings;
@@ -86,10 +86,7 @@ impl Algorithm for MctspoAlgorithm {
 
     /// The authors' accounting: every rollout is charged a horizon under `nominal`.
     fn charge(count: Count, horizon: u64) -> Option<u64> {
-        match count {
-            Count::Nominal => Some(horizon),
-            Count::Real => None,
-        }
+        horizon_when_nominal(count, horizon)
     }
 
     fn config_json(settings: &MctspoConfig) -> Map<String, Value> {
@@ -101,7 +98,7 @@ impl Algorithm for MctspoAlgorithm {
     }
 
     fn identity() -> Identity {
-        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+        Identity::shared_noise_table()
     }
 
     /// The paper's k = alpha in {0.3, 0.5, 0.8}, c by family.

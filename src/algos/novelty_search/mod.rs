@@ -34,7 +34,9 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
 use super::openai_es::{Adam, centred_ranks};
-use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, bench_by_running};
+use crate::algos::algorithm::{
+    Algorithm, Identity, Outcome, Run, bench_by_running, horizon_when_nominal,
+};
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::settings::{
     Check, Checkable, ConfigError, RawSettings, SettingValue, algo_settings,
@@ -44,8 +46,7 @@ use crate::bench::BenchError;
 use crate::checkpoint::RngState;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{
-    Activation, MlpActor, MlpShape, Mutation, direction, forward_kernel, glorot_init, mutate_into,
-    noise_identity,
+    Activation, MlpActor, MlpShape, Mutation, direction, glorot_init, mutate_into,
 };
 use crate::record::{BestPolicy, Count, Recorder, write_atomic};
 use crate::rollout::{Episode, EpisodeRunner};
@@ -284,14 +285,11 @@ impl Algorithm for NoveltySearchAlgorithm {
 
     /// Charged like Deep GA: a full horizon per episode under `nominal`.
     fn charge(count: Count, horizon: u64) -> Option<u64> {
-        match count {
-            Count::Nominal => Some(horizon),
-            Count::Real => None,
-        }
+        horizon_when_nominal(count, horizon)
     }
 
     fn identity() -> Identity {
-        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+        Identity::shared_noise_table()
     }
 
     /// NS-ES and NSR-ES at the reference's settings.

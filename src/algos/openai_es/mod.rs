@@ -29,7 +29,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
-use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, bench_by_running};
+use crate::algos::algorithm::{
+    Algorithm, Identity, Outcome, Run, bench_by_running, horizon_when_nominal,
+};
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings};
 use crate::algos::{ReplayOutcome, RunError, RunSpec};
@@ -37,8 +39,7 @@ use crate::bench::BenchError;
 use crate::checkpoint::RngState;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{
-    Activation, MlpActor, MlpShape, Mutation, direction, forward_kernel, glorot_init, mutate_into,
-    noise_identity,
+    Activation, MlpActor, MlpShape, Mutation, direction, glorot_init, mutate_into,
 };
 use crate::record::{BestPolicy, Count, Recorder, write_atomic};
 use crate::rollout::{Episode, EpisodeRunner};
@@ -174,14 +175,11 @@ impl Algorithm for OpenAiEsAlgorithm {
     /// Charged like Deep GA: one episode per perturbation, a full horizon each under
     /// `nominal`.
     fn charge(count: Count, horizon: u64) -> Option<u64> {
-        match count {
-            Count::Nominal => Some(horizon),
-            Count::Real => None,
-        }
+        horizon_when_nominal(count, horizon)
     }
 
     fn identity() -> Identity {
-        Identity { noise: noise_identity(), forward_kernel: forward_kernel() }
+        Identity::shared_noise_table()
     }
 
     /// sigma in {0.02 (the starter's), 0.1}.
