@@ -519,16 +519,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
         .map_err(|source| RecordError::Io { path: path.to_path_buf(), source })
 }
 
-/// As [`write_atomic`], for a file that several processes may write at once (the
-/// `.sweep/plan.txt` of a sweep run as a Slurm array): the temporary sibling is
-/// `<path>.<pid>-<n>.tmp`, unique to this process and call, so no writer ever writes
-/// into, or renames away, another's temporary file; the file ends as one writer's whole
-/// content.
-pub fn write_atomic_shared(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
-    // Every atomic write now goes through a temporary unique to its writer.
-    write_atomic(path, bytes)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -547,7 +537,7 @@ mod tests {
                 let path = &path;
                 s.spawn(move || {
                     for _ in 0..20 {
-                        write_atomic_shared(path, c.as_bytes()).unwrap();
+                        write_atomic(path, c.as_bytes()).unwrap();
                     }
                 });
             }

@@ -15,7 +15,7 @@ use thiserror::Error;
 use crate::algos::{Algo, AlgoConfig, RawSettings, RunError, RunSpec, default_budget};
 use crate::envs::registry::{self, parse_param};
 use crate::envs::{EnvConfig, EnvError, Family};
-use crate::record::{Count, Progress, RunRecord, Status, write_atomic_shared};
+use crate::record::{Count, Progress, RunRecord, Status, write_atomic};
 
 #[derive(Debug, Error)]
 pub enum SweepError {
@@ -843,7 +843,7 @@ pub fn write_plan(runs: &[PlannedRun], out: &Path) -> Result<(), SweepError> {
     std::fs::create_dir_all(&state)
         .map_err(|e| SweepError::Bad(format!("cannot create {}: {e}", state.display())))?;
     let plan_text: String = runs.iter().map(|r| r.list_line() + "\n").collect();
-    write_atomic_shared(&state.join("plan.txt"), plan_text.as_bytes()).map_err(RunError::from)?;
+    write_atomic(&state.join("plan.txt"), plan_text.as_bytes()).map_err(RunError::from)?;
     // Every invocation's plan is kept, named by its content: the shards of one sweep
     // share a file, a later sweep with other filters adds its own.
     use sha2::Digest;
@@ -852,7 +852,7 @@ pub fn write_plan(runs: &[PlannedRun], out: &Path) -> Result<(), SweepError> {
     let plans = state.join("plans");
     std::fs::create_dir_all(&plans)
         .map_err(|e| SweepError::Bad(format!("cannot create {}: {e}", plans.display())))?;
-    write_atomic_shared(&plans.join(format!("plan-{name}.txt")), plan_text.as_bytes())
+    write_atomic(&plans.join(format!("plan-{name}.txt")), plan_text.as_bytes())
         .map_err(RunError::from)?;
     Ok(())
 }
