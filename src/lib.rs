@@ -7,28 +7,26 @@
 //! - [`envs`]: the six tasks behind one [`envs::Env`] contract and a name registry;
 //! - [`policy`]: the deterministic MLP every search mutates, its seeded init and
 //!   mutation directions, and the one fold that builds a policy from its seed chain;
-//! - [`algos`]: MCTSPO, Deep GA with safe mutation, TRPO, and the safe mutation itself;
+//! - [`algos`]: the algorithms (MCTSPO, Deep GA with safe mutation, TRPO, OpenAI-ES,
+//!   novelty search), one folder each behind one trait and one registry;
 //! - [`rollout`]: one episode of a policy on an env ([`rollout_csv`]: `mctspo rollout`,
-//!   a file of actions through a task); [`record`]: the step budget and the
-//!   learning-curve files;
-//! - [`sweep`] and [`report`]: grids of runs, Table 1, Figure 2 and the threshold check;
-//!   [`sweep_estimate`]: a grid's cost from a short slice of each cell.
+//!   a file of actions through a task);
+//! - [`run`]: one run from its spec to its files: the driver, the step budget and the
+//!   learning-curve recorder, the record, checkpoints and the stop request;
+//! - [`sweep`]: grids of runs (presets, plan, execution, claims, cost estimates);
+//!   [`report`]: Table 1, Figure 2, the threshold check and the comparisons.
 #![deny(unsafe_code)]
 
 pub mod algos;
 pub mod atomic_write;
 pub mod bench;
-pub mod checkpoint;
-pub mod claim;
 pub mod envs;
 pub mod number_text;
 pub mod policy;
 pub mod progress;
-pub mod record;
 pub mod report;
 pub mod rollout;
 pub mod rollout_csv;
-pub mod run_record;
+pub mod run;
 pub mod stderr;
 pub mod sweep;
-pub mod sweep_estimate;

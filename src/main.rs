@@ -8,7 +8,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use mctspo::algos::settings::all_flags;
 use mctspo::algos::{Algo, RawSettings};
-use mctspo::record::Count;
+use mctspo::run::recorder::Count;
 use mctspo::sweep::PresetName;
 
 /// A line on stderr that never panics (a closed stderr stops the process as SIGPIPE
@@ -158,7 +158,8 @@ struct RunArgs {
     algo: Algo,
     #[command(flatten)]
     algo_flags: AlgoFlags,
-    /// Env-step budget in charged steps (accepts 5e6; default 5e6 classic, 2e7 MuJoCo).
+    /// Env-step budget in charged steps, 1 to 1e15 (accepts 5e6; default 5e6 classic, 2e7
+    /// MuJoCo).
     #[arg(long)]
     steps: Option<String>,
     /// How episodes are charged against the budget: nominal (the authors' accounting:
@@ -178,7 +179,7 @@ struct RunArgs {
     /// Seconds of search between checkpoints (trial-<k>.ckpt; fractions allowed; 0 turns
     /// them off). A run also checkpoints on SIGTERM/SIGINT, and resumes from a valid
     /// checkpoint.
-    #[arg(long = "checkpoint-every", value_name = "S", default_value = "60", value_parser = mctspo::checkpoint::parse_every)]
+    #[arg(long = "checkpoint-every", value_name = "S", default_value = "60", value_parser = mctspo::run::checkpoint_file::parse_every)]
     checkpoint_every: f64,
     /// Output directory.
     #[arg(long)]
@@ -209,7 +210,8 @@ struct SweepArgs {
     configs: Option<Vec<String>>,
     /// A grid over an algorithm flag, ALGO.KEY=V1,V2 (`mctspo.k=0.2,0.4`; each value is
     /// checked by the flag's own range), or one task's budget, ENV.steps=N
-    /// (`hopper.steps=2e6`). Repeatable; several grids of one algorithm multiply.
+    /// (`hopper.steps=2e6`). Repeatable; several grids of one algorithm multiply; values
+    /// must be distinct, and a sweep plans at most 1000000 runs.
     #[arg(long = "set", value_name = "ALGO.KEY=V1,V2|ENV.steps=N")]
     sets: Vec<String>,
     /// How episodes are charged against the budget (see `run --help`).
@@ -230,7 +232,8 @@ struct SweepArgs {
     /// MCTSPO leaves evaluated per round in every mctspo run (default 1, the paper's search).
     #[arg(long = "parallel-leaves")]
     parallel_leaves: Option<usize>,
-    /// A grid over an env parameter: KEY=V1,V2 (repeatable).
+    /// A grid over an env parameter: KEY=V1,V2 with distinct values (repeatable; a sweep
+    /// plans at most 1000000 runs).
     #[arg(long = "param", value_name = "KEY=V1,V2")]
     params: Vec<String>,
     /// Another MJCF body for every selected MuJoCo task (as `run --model`); its runs carry
@@ -264,7 +267,7 @@ struct SweepArgs {
     /// Seconds of search between checkpoints (trial-<k>.ckpt; fractions allowed; 0 turns
     /// them off). A run also checkpoints on SIGTERM/SIGINT, and resumes from a valid
     /// checkpoint.
-    #[arg(long = "checkpoint-every", value_name = "S", default_value = "60", value_parser = mctspo::checkpoint::parse_every)]
+    #[arg(long = "checkpoint-every", value_name = "S", default_value = "60", value_parser = mctspo::run::checkpoint_file::parse_every)]
     checkpoint_every: f64,
     #[arg(long)]
     out: PathBuf,
@@ -624,9 +627,9 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     let algo = mctspo::algos::AlgoConfig::new(a.algo, family, &a.algo_flags.settings)?;
     let steps = match &a.steps {
         Some(s) => parse_steps(s)?,
-        None => mctspo::algos::default_budget(family),
+        None => mctspo::run::default_budget(family),
     };
-    let spec = mctspo::algos::RunSpec {
+    let spec = mctspo::run::RunSpec {
         env,
         algo,
         steps,
@@ -635,7 +638,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         trial: a.trial.unwrap_or(a.seed),
         threads: a.threads.unwrap_or_else(default_threads),
         out: a.out.clone(),
-        checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
+        checkpoint_every: mctspo::run::checkpoint_file::period(a.checkpoint_every),
     };
     prepare_out_dir(&spec.out)?;
     refuse_mismatched_record(&spec, a.rerun_mismatched)?;
@@ -643,7 +646,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     stop_on_signals(None)?;
     // A run claims its files exactly as a sweep's worker does.
     let claim_path = spec.location().claim_path(&spec.out);
-    let outcome = mctspo::claim::run_claimed(&claim_path, || mctspo::algos::run(&spec, &bar))
+    let outcome = mctspo::sweep::claim::run_claimed(&claim_path, || mctspo::run::run(&spec, &bar))
         .with_context(|| format!("cannot claim the run at {}", claim_path.display()))?;
     let outcome = match outcome {
         Ok(outcome) => outcome,
@@ -677,10 +680,10 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
 
 /// A complete record of this run made under another plan is kept unless the user asks
 /// for it to be replaced (`--rerun-mismatched`).
-fn refuse_mismatched_record(spec: &mctspo::algos::RunSpec, replace: bool) -> Result<()> {
+fn refuse_mismatched_record(spec: &mctspo::run::RunSpec, replace: bool) -> Result<()> {
     let path = spec.location().json_path(&spec.out);
-    let Ok(record) = mctspo::run_record::RunRecord::read(&path) else { return Ok(()) };
-    if replace || record.status != mctspo::run_record::Status::Complete {
+    let Ok(record) = mctspo::run::record::RunRecord::read(&path) else { return Ok(()) };
+    if replace || record.status != mctspo::run::record::Status::Complete {
         return Ok(());
     }
     if let Some(why) = mctspo::sweep::plan_mismatch(&record, spec) {
@@ -738,7 +741,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         count: a.count,
         retry_failed: a.retry_failed,
         rerun_mismatched: a.rerun_mismatched,
-        checkpoint_every: mctspo::checkpoint::period(a.checkpoint_every),
+        checkpoint_every: mctspo::run::checkpoint_file::period(a.checkpoint_every),
         configs: a.configs.clone(),
         sets: a.sets.clone(),
         model: a.model.clone(),
@@ -763,7 +766,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     if a.estimate {
-        let e = mctspo::sweep_estimate::estimate(&runs, a.jobs.unwrap_or_else(default_threads))?;
+        let e = mctspo::sweep::estimate::estimate(&runs, a.jobs.unwrap_or_else(default_threads))?;
         for c in &e.cells {
             emit(&c.line());
         }
@@ -787,7 +790,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         mctspo::progress::SweepBar::new(!std::io::IsTerminal::is_terminal(&std::io::stderr()));
     let summary = sweep::execute(&runs, jobs, held, &state, &bar)?;
     bar.finish();
-    if let Some(signal) = mctspo::checkpoint::stop_signal() {
+    if let Some(signal) = mctspo::run::stop::stop_signal() {
         let finished = summary.ran - summary.stopped.len();
         let rerun = if summary.stopped.is_empty() {
             "none".to_string()
@@ -803,7 +806,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         };
         note!(
             "sweep: stopped by {}: {finished} run(s) finished; in flight, rerun on resume: {rerun}{how}",
-            mctspo::checkpoint::signal_name(signal)
+            mctspo::run::stop::signal_name(signal)
         );
         return Ok(ExitCode::from(128 + signal.clamp(1, 127) as u8));
     }
@@ -842,7 +845,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
 }
 
 /// On the first SIGINT or SIGTERM every run of the process writes its checkpoint at its
-/// next safe point and stops ([`mctspo::checkpoint::request_stop`]); a sweep starts no
+/// next safe point and stops ([`mctspo::run::stop::request_stop`]); a sweep starts no
 /// more runs, says how far it got, and exits with 128 + the signal's number. A second
 /// signal exits at once: a sweep's runs in flight then rerun on resume from their last
 /// checkpoint (their records say `running`, with the curve so far).
@@ -853,10 +856,10 @@ fn stop_on_signals(state: Option<std::sync::Arc<mctspo::sweep::SweepState>>) -> 
     std::thread::spawn(move || {
         let mut signals = signals.forever();
         if let Some(sig) = signals.next() {
-            mctspo::checkpoint::request_stop(sig);
+            mctspo::run::stop::request_stop(sig);
         }
         if let Some(sig) = signals.next() {
-            let name = mctspo::checkpoint::signal_name(sig);
+            let name = mctspo::run::stop::signal_name(sig);
             match &state {
                 Some(state) => {
                     let finished = state.finished.load(std::sync::atomic::Ordering::Relaxed);

@@ -2,7 +2,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::record::Progress;
+use crate::run::recorder::Progress;
 
 /// A run's bar: env steps against the budget, best return, ETA.
 pub struct RunBar {

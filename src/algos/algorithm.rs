@@ -1,10 +1,11 @@
-//! The run contract (docs/extending.md): what every algorithm implements, and the one
-//! driver that owns the skeleton around it.
+//! The run contract (docs/extending.md): what every algorithm implements. The one driver
+//! that owns the skeleton around it is [`crate::run::driver`].
 //!
 //! An algorithm states its name, its settings type, its checkpoint state, how an
-//! episode is charged, its search (a loop of steps with a [`SafePoints::reach`] between
+//! episode is charged, its search (a loop of steps with a [`SafePoints::reach`](crate::run::driver::SafePoints::reach) between
 //! two of them), the best policy and statistics it ends with, and its replay. The driver
-//! ([`run_algorithm`], [`drive`]) does the rest the same way for all of them: the run
+//! ([`run_algorithm`](crate::run::driver::run_algorithm),
+//! [`drive`](crate::run::driver::drive)) does the rest the same way for all of them: the run
 //! record's identity, the checkpoint file and resume, the recorder, the stop signal,
 //! the record's `extra`, the final write and the checkpoint's removal.
 //!
@@ -13,20 +14,20 @@
 //! contract asks of every loop is that each step ends at a safe point, where everything
 //! the rest of the run reads is in the state the closure returns.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use serde::Serialize;
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use super::checkpointing::{Resumable, safe_point, start_recorder};
 use super::settings::{AlgoSettings, RawSettings};
-use super::{ReplayOutcome, RunError, RunSpec};
+use super::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
-use crate::checkpoint::Checkpointer;
 use crate::envs::{EnvConfig, Family};
-use crate::record::{BestPolicy, Count, Progress, Recorder, RecorderState, RunInfo, RunSummary};
-use crate::run_record::RunRecord;
+use crate::run::RunSpec;
+use crate::run::driver::Run;
+use crate::run::record::RunRecord;
+use crate::run::recorder::{BestPolicy, Count};
 
 /// What a record states about where its randomness and its floats come from: replay is
 /// exact only where both match this build's.
@@ -137,100 +138,6 @@ pub trait Algorithm {
 
 /// A checkpoint as the driver writes it: the recorder's counts and curve, then the
 /// algorithm's state.
-#[derive(Serialize, Deserialize)]
-#[serde(bound(serialize = "S: Serialize", deserialize = "S: DeserializeOwned"))]
-pub struct SavedRun<S> {
-    pub recorder: RecorderState,
-    pub algorithm: S,
-}
-
-impl<S: Serialize + DeserializeOwned> Resumable for SavedRun<S> {
-    fn recorder(&self) -> &RecorderState {
-        &self.recorder
-    }
-}
-
-/// The places a search may be checkpointed or stopped.
-pub struct SafePoints {
-    checkpoints: Checkpointer,
-    record: PathBuf,
-}
-
-impl SafePoints {
-    /// Called between two steps of a search, where `state()` is everything the rest of
-    /// the run reads besides the recorder: writes the checkpoint when it is due, and
-    /// after SIGTERM or SIGINT ends the search with [`RunError::Stopped`].
-    pub fn reach<S: Serialize>(
-        &mut self,
-        recorder: &Recorder<'_>,
-        state: impl FnOnce() -> S,
-    ) -> Result<(), RunError> {
-        safe_point(&mut self.checkpoints, &self.record, || SavedRun {
-            recorder: recorder.state(),
-            algorithm: state(),
-        })
-    }
-}
-
-/// What a search works with: the recorder every episode goes through, and its safe
-/// points. Separate fields, so a search can lend the recorder out and still reach a
-/// safe point.
-pub struct Run<'p> {
-    pub recorder: Recorder<'p>,
-    pub points: SafePoints,
-}
-
-/// Runs `search` from a fresh recorder, or from the checkpoint `checkpoints` holds,
-/// to the end: the final curve and record with the outcome's best policy and `extra`
-/// (after `extra_first`, keys an algorithm's caller adds), then the checkpoint removed.
-pub fn drive<S, F>(
-    info: RunInfo,
-    out: &Path,
-    checkpoints: Checkpointer,
-    progress: &dyn Progress,
-    extra_first: Map<String, Value>,
-    check: &dyn Fn(&S) -> Result<(), String>,
-    search: F,
-) -> Result<RunSummary, RunError>
-where
-    S: Serialize + DeserializeOwned,
-    F: FnOnce(&mut Run<'_>, Option<S>) -> Result<Outcome, RunError>,
-{
-    let check_saved = |s: &SavedRun<S>| check(&s.algorithm);
-    let (recorder, saved) =
-        start_recorder::<SavedRun<S>>(out, info, progress, &checkpoints, &check_saved)?;
-    let record = recorder.json_path().to_path_buf();
-    let mut run = Run { recorder, points: SafePoints { checkpoints, record } };
-    let outcome = search(&mut run, saved.map(|s| s.algorithm))?;
-    let Run { recorder, points } = run;
-    let mut extra = extra_first;
-    extra.extend(outcome.extra);
-    let finished = recorder.finish(outcome.best_policy, extra);
-    points.checkpoints.remove();
-    Ok(finished?)
-}
-
-/// `mctspo run` of algorithm `A`, inside the pool [`super::run`] installed.
-pub fn run_algorithm<A: Algorithm>(
-    spec: &RunSpec,
-    settings: &A::Settings,
-    progress: &dyn Progress,
-) -> Result<RunSummary, RunError> {
-    let id = A::identity();
-    let checkpoints = spec.checkpointer(&id.noise, &id.forward_kernel)?;
-    let info = spec.run_info(id.noise, id.forward_kernel);
-    let check = |state: &A::State| A::check_resume(spec, settings, state);
-    drive::<A::State, _>(
-        info,
-        &spec.out,
-        checkpoints,
-        progress,
-        Map::new(),
-        &check,
-        |run, resume| A::search(spec, settings, run, resume),
-    )
-}
-
 /// A `bench` line for an algorithm without a measurement of its own: whole runs at its
 /// default settings on one thread, the budget doubled until a run lasts `seconds`;
 /// `steps_per_s` is charged env steps per second of the last run.
@@ -256,8 +163,8 @@ pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<S
             checkpoint_every: None,
         };
         let t0 = std::time::Instant::now();
-        // `algos::run` runs it on a pool of `spec.threads` = 1.
-        let summary = super::run(&spec, &crate::record::NoProgress).map_err(run_err)?;
+        // `run::run` runs it on a pool of `spec.threads` = 1.
+        let summary = crate::run::run(&spec, &crate::run::recorder::NoProgress).map_err(run_err)?;
         let wall = t0.elapsed().as_secs_f64();
         if wall >= seconds || budget >= 1 << 40 {
             let _ = std::fs::remove_dir_all(&out);

@@ -46,7 +46,8 @@ algo_settings! {
     pub struct DeepGaConfig for "deep-ga" {
         population: usize = |_| 100, flag "population", label Label::Grid("p"),
             check Check::Count { min: 2, max: MAX_POPULATION },
-            default_help "100", help "Deep GA population.";
+            default_help "100",
+            help "Deep GA population, 2 to 1000000 (refused up front if it would not fit in memory).";
         truncation: usize = |_| 20, flag "truncation", label Label::IfChanged("trunc"),
             check Check::Count { min: 1, max: MAX_POPULATION },
             default_help "20", help "Deep GA truncation size (parents per generation).";

@@ -19,21 +19,23 @@ use serde_json::{Map, json};
 
 use std::path::Path;
 
-use super::algorithm::{Algorithm, Identity, Outcome, Run, SafePoints, horizon_when_nominal};
+use super::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
 use super::config::DeepGaConfig;
 use super::parallel::{Workers, items_certain_to_run};
 use super::safe_mutation::{
     CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
 };
 use super::settings::RawSettings;
-use super::{ReplayOutcome, RunError, RunSpec};
+use super::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
-use crate::checkpoint::RngState;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
-use crate::record::{BestPolicy, Count, Recorder};
 use crate::rollout::{Episode, EpisodeRunner};
-use crate::run_record::RunRecord;
+use crate::run::RunSpec;
+use crate::run::checkpoint_file::RngState;
+use crate::run::driver::{Run, SafePoints};
+use crate::run::record::RunRecord;
+use crate::run::recorder::{BestPolicy, Count, Recorder};
 
 fn policy_err(e: crate::policy::PolicyError) -> RunError {
     RunError::Policy(e)

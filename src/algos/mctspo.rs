@@ -10,14 +10,20 @@
 //! - [`tree`]: the arena of nodes and edges addressed by typed ids, candidate buffers;
 //! - [`widening`]: progressive widening `|A(s)| < k N(s)^alpha`;
 //! - [`ucb`]: UCB selection, ties to the oldest edge;
-//! - [`backup`]: the MaxUCT backup that returns the updated Q;
-//! - [`search`]: one iteration (selection, expansion, evaluation, backup) over any
-//!   [`search::Evaluator`];
+//! - [`backup`]: the MaxUCT backup that returns the updated Q, along a whole path;
+//! - [`descent`]: one descent step (count the visit, widen or pick by UCB, refill an empty
+//!   candidate buffer), the part both search loops share;
+//! - [`search`]: the paper's sequential loop, one iteration (selection, expansion,
+//!   evaluation, backup) over any [`search::Evaluator`];
+//! - [`parallel_leaves`]: the window loop over the same parts, B leaves in flight with
+//!   virtual visits (B = 1 gives the sequential search's bytes);
 //! - [`policy_evaluator`]: the real evaluator: rebuilds parameters along the path (with a
-//!   bounded cache of hot nodes), runs the rollout, computes candidates by safe mutation;
+//!   bounded cache of hot nodes), and [`policy_evaluator::evaluate_node`], the rollout and
+//!   safe-mutation candidates both loops evaluate and refill with;
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`.
 
 pub mod backup;
+pub mod descent;
 pub mod node_worker;
 pub mod parallel_leaves;
 pub mod param_cache;

@@ -8,13 +8,15 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
-use super::algorithm::{Algorithm, run_algorithm};
+use super::algorithm::Algorithm;
 use super::settings::{AlgoSettings, ConfigError, FlagDef, RawSettings};
-use super::{ReplayOutcome, RunError, RunSpec};
+use super::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
-use crate::record::{Count, Progress, RunSummary};
-use crate::run_record::RunRecord;
+use crate::run::RunSpec;
+use crate::run::driver::run_algorithm;
+use crate::run::record::RunRecord;
+use crate::run::recorder::{Count, Progress, RunSummary};
 
 // The folders of algorithms that live nowhere else: declared here, so adding one touches
 // this file only.
@@ -159,7 +161,7 @@ macro_rules! algorithms {
                 }
             }
 
-            /// Runs the algorithm (inside the pool `algos::run` installed).
+            /// Runs the algorithm (inside the pool `run::run` installed).
             pub(crate) fn run(
                 &self,
                 spec: &RunSpec,

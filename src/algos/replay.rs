@@ -18,7 +18,7 @@ use super::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, registry};
 use crate::policy::{Activation, MlpActor, MlpShape, Mutation, build_policy, noise_identity};
 use crate::rollout::{Episode, EpisodeRunner};
-use crate::run_record::{BestPolicy, RunRecord, Status};
+use crate::run::record::{BestPolicy, RunRecord, Status};
 
 fn bad(path: &Path, message: impl Into<String>) -> RunError {
     RunError::Replay { path: path.to_path_buf(), message: message.into() }

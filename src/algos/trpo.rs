@@ -35,19 +35,21 @@ pub mod lockstep;
 pub mod surrogate;
 pub mod trpo_step;
 
-use super::algorithm::{Algorithm, Identity, Outcome, Run, drive};
+use super::algorithm::{Algorithm, Identity, Outcome};
 use super::config::TrpoConfig;
 use super::settings::RawSettings;
-use super::{ReplayOutcome, RunError, RunSpec};
+use super::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
-use crate::checkpoint::Checkpointer;
 use crate::envs::{Env, EnvConfig, EnvError, Family};
 use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp, SAMPLER_MIN_ROWS};
 use crate::policy::{batched_kernel, single_step_kernel};
-use crate::record::{
+use crate::rollout::{Episode, EpisodeRunner};
+use crate::run::RunSpec;
+use crate::run::checkpoint_file::Checkpointer;
+use crate::run::driver::{Run, drive};
+use crate::run::recorder::{
     BestPolicy, Count, Progress, Recorder, RunInfo, RunRecord, RunSummary, write_atomic,
 };
-use crate::rollout::{Episode, EpisodeRunner};
 use gae::{discount_cumsum, gae_advantages, standardize};
 use linear_baseline::LinearBaseline;
 use lockstep::GroupCost;
@@ -531,7 +533,7 @@ impl Algorithm for TrpoAlgorithm {
         vec![RawSettings::from_pairs(&[("max-kl", "0.1")])]
     }
 
-    /// The registry's env, inside the pool `algos::run` installed.
+    /// The registry's env, inside the pool `run::run` installed.
     fn check_resume(spec: &RunSpec, _: &TrpoConfig, state: &TrpoState) -> Result<(), String> {
         let (obs, act) = (spec.env.spec.obs_dim, spec.env.spec.act_dim);
         state.check_restored(GaussianMlp::trpo(obs, act).n_params(), obs)

@@ -5,12 +5,13 @@
 use std::time::Instant;
 
 use super::BenchError;
+use crate::algos::RunError;
 use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::deep_ga::evolve;
 use crate::algos::settings::RawSettings;
-use crate::algos::{RunError, RunSpec};
 use crate::envs::EnvConfig;
-use crate::record::{NoProgress, Recorder};
+use crate::run::RunSpec;
+use crate::run::recorder::{NoProgress, Recorder};
 
 pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
@@ -31,7 +32,7 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
             env: config.clone(),
             algo: algo.clone(),
             steps: generations * gen_steps,
-            count: crate::record::Count::Real,
+            count: crate::run::recorder::Count::Real,
             seed: 0,
             trial: 0,
             threads: 1,

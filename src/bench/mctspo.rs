@@ -18,7 +18,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::BenchError;
-use crate::algos::algorithm::SavedRun;
+use crate::algos::RunError;
 use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::mctspo::node_worker::NodeWorker;
 use crate::algos::mctspo::policy_evaluator::{
@@ -28,12 +28,13 @@ use crate::algos::mctspo::runner::MctspoState;
 use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
 use crate::algos::settings::RawSettings;
-use crate::algos::{RunError, RunSpec};
-use crate::checkpoint::{Checkpointer, build_id, decode};
 use crate::envs::EnvConfig;
 use crate::policy::MlpShape;
-use crate::record::{NoProgress, Recorder, RecorderState};
 use crate::rollout::EpisodeRunner;
+use crate::run::RunSpec;
+use crate::run::checkpoint_file::{Checkpointer, build_id, decode};
+use crate::run::driver::SavedRun;
+use crate::run::recorder::{NoProgress, Recorder, RecorderState};
 
 /// Random values and seeds: drives the real tree code without policies or envs.
 pub struct SyntheticEvaluator {
@@ -122,7 +123,7 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         env: config.clone(),
         algo: algo.clone(),
         steps: u64::MAX / 4,
-        count: crate::record::Count::Real,
+        count: crate::run::recorder::Count::Real,
         seed: 0,
         trial: 0,
         threads: 1,

@@ -209,7 +209,7 @@ impl ParamStudy {
                                 let _ = write!(
                                     t,
                                     " ± {}",
-                                    super::stats::format_sig(se, table::MD_DIGITS)
+                                    super::aggregates::format_sig(se, table::MD_DIGITS)
                                 );
                             }
                             if let Some(i) = c.interval {

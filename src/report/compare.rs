@@ -13,12 +13,12 @@ use std::fmt::Write as _;
 
 use thiserror::Error;
 
+use super::aggregates::bootstrap::{self, Interval};
+use super::aggregates::improvement::probability_of_improvement;
 use super::goal::GoalError;
 use super::order;
 use super::records::ScannedRun;
 use super::statistic::Statistic;
-use super::stats::bootstrap::{self, Interval};
-use super::stats::improvement::probability_of_improvement;
 use super::summary::{Group, Summary};
 
 #[derive(Debug, Error)]

@@ -21,7 +21,7 @@ use super::records::{self, RecordError, ScannedRun};
 use super::statistic::Statistic;
 use super::summary::TrialOutcome;
 use crate::envs::registry;
-use crate::run_record::RunRecord;
+use crate::run::record::RunRecord;
 
 #[derive(Debug, Error)]
 pub enum ExportError {

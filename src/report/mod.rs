@@ -4,9 +4,10 @@
 //! [`records`] reads the per-run files of docs/design.md §3; [`summary`] groups them by
 //! (env, algo, config) over complete trials; [`table`], [`plot`], [`check`] and
 //! [`compare`] render or test those groups; [`statistic`] is what a cell reports, from
-//! the pure functions of [`stats`] and each task's goal bonus ([`goal`]); [`order`] is the
+//! the pure functions of [`aggregates`] and each task's goal bonus ([`goal`]); [`order`] is the
 //! one ordering they all share.
 
+pub mod aggregates;
 pub mod by_param;
 pub mod check;
 pub mod compare;
@@ -16,6 +17,5 @@ pub mod order;
 pub mod plot;
 pub mod records;
 pub mod statistic;
-pub mod stats;
 pub mod summary;
 pub mod table;

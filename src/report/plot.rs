@@ -15,9 +15,9 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use thiserror::Error;
 
+use super::aggregates;
 use super::records::{self, CurvePoint, RecordError, ScannedRun};
 use super::statistic::Statistic;
-use super::stats;
 use super::summary::Summary;
 
 #[derive(Debug, Error)]
@@ -140,12 +140,12 @@ fn band_of(
             .map(|&(x, m, _)| {
                 let i = grid.iter().position(|&g| g as f64 == x).expect("a point is on the grid");
                 let values: Vec<f64> = curves.iter().filter_map(|c| c[i]).collect();
-                stats::bootstrap::percentile_interval(
+                aggregates::bootstrap::percentile_interval(
                     &values,
-                    |v| stats::mean(v).unwrap_or(f64::NAN),
-                    stats::bootstrap::RESAMPLES,
+                    |v| aggregates::mean(v).unwrap_or(f64::NAN),
+                    aggregates::bootstrap::RESAMPLES,
                     0.05,
-                    stats::bootstrap::SEED,
+                    aggregates::bootstrap::SEED,
                 )
                 .map_or((m, m), |iv| (iv.low, iv.high))
             })
@@ -163,8 +163,8 @@ fn series_points(curves: &[Vec<Option<f64>>], grid: &[u64]) -> Vec<(f64, f64, f6
         if values.len() < curves.len() {
             continue;
         }
-        if let Some(mean) = stats::mean(&values) {
-            out.push((x as f64, mean, stats::std_error(&values).unwrap_or(0.0)));
+        if let Some(mean) = aggregates::mean(&values) {
+            out.push((x as f64, mean, aggregates::std_error(&values).unwrap_or(0.0)));
         }
     }
     out

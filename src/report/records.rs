@@ -28,10 +28,10 @@ pub enum RecordError {
     Empty { dir: PathBuf },
 }
 
-pub use crate::run_record::{Count, Status};
+pub use crate::run::record::{Count, Status};
 
 /// One run found under a directory: the keys the reports use, from its typed record
-/// ([`crate::run_record::RunRecord`]), plus where its files are.
+/// ([`crate::run::record::RunRecord`]), plus where its files are.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScannedRun {
     pub env: String,
@@ -207,11 +207,11 @@ fn collect_json(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), RecordError> {
 }
 
 fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
-    let raw = crate::run_record::RunRecord::read(path).map_err(|e| match e {
-        crate::run_record::RecordReadError::Io { source, .. } => {
+    let raw = crate::run::record::RunRecord::read(path).map_err(|e| match e {
+        crate::run::record::RecordReadError::Io { source, .. } => {
             RecordError::Io { path: path.to_path_buf(), reason: source.to_string() }
         }
-        crate::run_record::RecordReadError::Json { source, .. } => {
+        crate::run::record::RecordReadError::Json { source, .. } => {
             RecordError::Json { path: path.to_path_buf(), reason: source.to_string() }
         }
     })?;

@@ -7,8 +7,8 @@
 //! improvement work on the same scores, so with `success` a change that only moves costs
 //! changes nothing.
 
+use super::aggregates::{iqm, mean, median, success};
 use super::goal::{GoalError, goal_bonus};
-use super::stats::{iqm, mean, median, success};
 use super::summary::TrialOutcome;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

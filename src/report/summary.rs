@@ -2,8 +2,8 @@
 //! the trials still running. Table, plot and check all read their numbers from here, so
 //! "best config" and "mean best return" mean the same thing in all three.
 
+use super::aggregates;
 use super::records::{GoalOutcome, ScannedRun};
-use super::stats;
 
 /// What a report reads of one complete trial.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,11 +44,11 @@ impl Group<'_> {
 
     /// Mean final best return over the complete trials.
     pub fn mean(&self) -> Option<f64> {
-        stats::mean(&self.finals())
+        aggregates::mean(&self.finals())
     }
 
     pub fn std_error(&self) -> Option<f64> {
-        stats::std_error(&self.finals())
+        aggregates::std_error(&self.finals())
     }
 }
 

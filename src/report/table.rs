@@ -10,11 +10,11 @@ use std::fmt::Write as _;
 
 use thiserror::Error;
 
+use super::aggregates::bootstrap::{self, Interval};
+use super::aggregates::format_sig;
 use super::goal::GoalError;
 use super::records::ScannedRun;
 use super::statistic::Statistic;
-use super::stats::bootstrap::{self, Interval};
-use super::stats::format_sig;
 use super::summary::{Summary, TrialOutcome};
 
 #[derive(Debug, Error)]
@@ -386,7 +386,11 @@ pub(super) fn cell(
     Ok(Some(Cell {
         n: finals.len(),
         value,
-        std_error: if stat == Statistic::Mean { super::stats::std_error(&finals) } else { None },
+        std_error: if stat == Statistic::Mean {
+            super::aggregates::std_error(&finals)
+        } else {
+            None
+        },
         // The indicators are 0 or 1, so their sum is the count.
         successes: (stat == Statistic::Success)
             .then(|| scores.iter().filter(|&&x| x > 0.0).count()),

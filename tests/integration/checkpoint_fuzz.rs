@@ -9,9 +9,10 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use mctspo::algos::settings::RawSettings;
-use mctspo::algos::{Algo, AlgoConfig, RunSpec};
+use mctspo::algos::{Algo, AlgoConfig};
 use mctspo::envs::EnvConfig;
-use mctspo::record::{Count, Progress};
+use mctspo::run::RunSpec;
+use mctspo::run::recorder::{Count, Progress};
 use sha2::{Digest, Sha256};
 
 /// Copies the run's checkpoint once the run is half way (checkpoints are written at every
@@ -71,7 +72,7 @@ fn fuzz(env: &str, algo: &str, settings: &[(&str, &str)], steps: u64) {
     let spec = spec(env, algo, settings, steps, dir.path());
     let ckpt = spec.location().checkpoint_path(dir.path());
     let grab = Grab { ckpt: &ckpt, copy: Mutex::new(None), notes: Mutex::new(Vec::new()) };
-    mctspo::algos::run(&spec, &grab).unwrap();
+    mctspo::run::run(&spec, &grab).unwrap();
     let original = grab.copy.lock().unwrap().take().expect("a checkpoint half way");
     let start = payload_start(&original);
     let len = original.len() - start;
@@ -88,7 +89,7 @@ fn fuzz(env: &str, algo: &str, settings: &[(&str, &str)], steps: u64) {
         std::fs::write(&ckpt, &bytes).unwrap();
         grab.notes.lock().unwrap().clear();
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            mctspo::algos::run(&spec, &grab)
+            mctspo::run::run(&spec, &grab)
         }));
         let Ok(result) = outcome else { panic!("{algo}: payload byte {p} made the run panic") };
         // A state that decodes and passes the checks is a state the search can go on

@@ -8,9 +8,10 @@ use std::path::Path;
 
 use mctspo::algos::config::DeepGaConfig;
 use mctspo::algos::deep_ga::evolve_observed;
-use mctspo::algos::{AlgoConfig, RawSettings, RunSpec, run};
+use mctspo::algos::{AlgoConfig, RawSettings};
 use mctspo::policy::Mutation;
-use mctspo::record::{NoProgress, Recorder};
+use mctspo::run::recorder::{NoProgress, Recorder};
+use mctspo::run::{RunSpec, run};
 use run_support::{curve_without_wall, run_spec};
 
 fn spec(env: &str, steps: u64, threads: usize, out: &Path, s: RawSettings) -> RunSpec {

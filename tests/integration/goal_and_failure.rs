@@ -15,8 +15,8 @@ use mctspo::algos::trpo::surrogate::SurrogateBatch;
 use mctspo::algos::trpo::trpo_step::trpo_step;
 use mctspo::envs::EnvConfig;
 use mctspo::policy::gaussian_mlp::GaussianMlp;
-use mctspo::record::{RunRecord, Status};
 use mctspo::rollout::{ConstantActor, Cut, Episode, EpisodeRunner};
+use mctspo::run::recorder::{RunRecord, Status};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

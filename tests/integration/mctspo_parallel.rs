@@ -7,8 +7,9 @@ use crate::support::run_support;
 use std::path::Path;
 
 use mctspo::algos::mctspo::runner::{SearchMode, run_mctspo_mode};
-use mctspo::algos::{AlgoConfig, RawSettings, RunSpec, run};
-use mctspo::record::NoProgress;
+use mctspo::algos::{AlgoConfig, RawSettings};
+use mctspo::run::recorder::NoProgress;
+use mctspo::run::{RunSpec, run};
 use run_support::{curve_without_wall, read_record, run_spec};
 
 fn spec(env: &str, steps: u64, threads: usize, leaves: usize, out: &Path) -> RunSpec {
@@ -60,13 +61,15 @@ fn four_leaves_give_the_same_curve_on_one_and_two_threads() {
 #[test]
 fn the_leaves_in_flight_are_distinct_nodes() {
     use mctspo::algos::mctspo::node_worker::NodeWorker;
-    use mctspo::algos::mctspo::parallel_leaves::{WindowScratch, run_window};
+    use mctspo::algos::mctspo::parallel_leaves::{
+        WindowHooks, WindowScratch, WindowSearch, run_window,
+    };
     use mctspo::algos::mctspo::policy_evaluator::EvaluationState;
     use mctspo::algos::mctspo::search::SearchParams;
     use mctspo::algos::mctspo::tree::{NodeId, Tree};
     use mctspo::algos::parallel::Workers;
     use mctspo::policy::{Activation, MlpShape};
-    use mctspo::record::Recorder;
+    use mctspo::run::recorder::Recorder;
 
     let dir = tempfile::tempdir().unwrap();
     let s = spec("acrobot", 30_000, 2, 4, dir.path());
@@ -92,21 +95,11 @@ fn the_leaves_in_flight_are_distinct_nodes() {
         assert!(pending.iter().all(|&p| !t.is_evaluated(p)));
         full_windows += usize::from(pending.len() == 3);
     };
-    let evaluated = run_window(
-        &mut tree,
-        &params,
-        &mut state,
-        &pool,
-        &workers,
-        &mut own,
-        4,
-        100,
-        &mut scratch,
-        &mut on_leaf,
-        None,
-        &mut |_, _, _| Ok(()),
-    )
-    .unwrap();
+    let window =
+        WindowSearch { params, pool: &pool, workers: &workers, width: 4, max_leaf_steps: 100 };
+    let hooks = WindowHooks { on_leaf: &mut on_leaf, safe_point: &mut |_, _, _| Ok(()) };
+    let evaluated =
+        run_window(&mut tree, &window, &mut state, &mut own, &mut scratch, hooks, None).unwrap();
     assert_eq!(evaluated as usize, tree.len());
     // Once the tree has grown, the window stays full.
     assert!(full_windows > 100, "{full_windows}");

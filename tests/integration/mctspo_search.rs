@@ -6,8 +6,9 @@ use crate::support::run_support;
 
 use std::path::Path;
 
-use mctspo::algos::{RawSettings, RunSpec, run};
-use mctspo::record::NoProgress;
+use mctspo::algos::RawSettings;
+use mctspo::run::recorder::NoProgress;
+use mctspo::run::{RunSpec, run};
 use run_support::{curve_without_wall, run_spec};
 
 fn spec(env: &str, steps: u64, seed: u32, out: &Path, settings: RawSettings) -> RunSpec {
@@ -115,11 +116,11 @@ fn an_empty_buffer_is_refilled_with_one_counted_episode() {
         &Default::default(),
     )
     .unwrap();
-    let spec = mctspo::algos::RunSpec {
+    let spec = mctspo::run::RunSpec {
         env: env.clone(),
         algo,
         steps: 1_000_000,
-        count: mctspo::record::Count::Nominal,
+        count: mctspo::run::recorder::Count::Nominal,
         seed: 0,
         trial: 0,
         threads: 1,
@@ -127,8 +128,12 @@ fn an_empty_buffer_is_refilled_with_one_counted_episode() {
         checkpoint_every: None,
     };
     let info = mctspo::algos::mctspo::runner::run_info(&spec);
-    let mut recorder =
-        mctspo::record::Recorder::start(dir.path(), info, &mctspo::record::NoProgress).unwrap();
+    let mut recorder = mctspo::run::recorder::Recorder::start(
+        dir.path(),
+        info,
+        &mctspo::run::recorder::NoProgress,
+    )
+    .unwrap();
     let shape = mctspo::policy::MlpShape::paper(6, 1, mctspo::policy::Activation::Relu).unwrap();
     let state = EvaluationState::new(shape.clone(), &mut recorder, 0, 1.0, 1 << 24);
     let mut ev = PolicyEvaluator::new(state, NodeWorker::new(&env, &shape).unwrap());

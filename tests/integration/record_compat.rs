@@ -9,7 +9,7 @@ use std::process::Output;
 
 use mctspo::algos::{Algo, AlgoConfig, ConfigError, RawSettings, RunError};
 use mctspo::envs::{EnvConfig, Family};
-use mctspo::record::{BestPolicy, Count, NoProgress, RecordError, RunRecord, Status};
+use mctspo::run::recorder::{BestPolicy, Count, NoProgress, RecordError, RunRecord, Status};
 
 fn mctspo_in(dir: &Path, args: &[&str]) -> Output {
     crate::support::mctspo().current_dir(dir).args(args).output().unwrap()
@@ -179,10 +179,10 @@ fn every_flag_has_a_help_line_with_its_default() {
     }
 }
 
-fn spec(env: &str, out: &Path, model: Option<PathBuf>) -> mctspo::algos::RunSpec {
+fn spec(env: &str, out: &Path, model: Option<PathBuf>) -> mctspo::run::RunSpec {
     let env = EnvConfig::new(env, &[], model).unwrap();
     let algo = AlgoConfig::new(Algo::Mctspo, env.spec.family, &RawSettings::new()).unwrap();
-    mctspo::algos::RunSpec {
+    mctspo::run::RunSpec {
         env,
         algo,
         steps: 500,
@@ -203,12 +203,12 @@ fn each_error_kind_reaches_the_caller_as_its_own_variant() {
     std::fs::write(&bad_model, "<mujoco><worldbody><geom type='nonsense'/></worldbody></mujoco>")
         .unwrap();
     let e =
-        mctspo::algos::run(&spec("hopper", tmp.path(), Some(bad_model)), &NoProgress).unwrap_err();
+        mctspo::run::run(&spec("hopper", tmp.path(), Some(bad_model)), &NoProgress).unwrap_err();
     assert!(matches!(e, RunError::Env(_)), "{e:?}");
     // An I/O error: the output directory is a file.
     let file = tmp.path().join("a-file");
     std::fs::write(&file, "x").unwrap();
-    let e = mctspo::algos::run(&spec("acrobot", &file, None), &NoProgress).unwrap_err();
+    let e = mctspo::run::run(&spec("acrobot", &file, None), &NoProgress).unwrap_err();
     assert!(matches!(e, RunError::Record(RecordError::Io { .. })), "{e:?}");
     // A settings error.
     let e = AlgoConfig::new(Algo::Trpo, Family::Classic, &RawSettings::from_pairs(&[("k", "1")]))

@@ -7,7 +7,7 @@ use crate::support::report_common;
 use mctspo::envs::Env;
 use mctspo::envs::mountain_car::MountainCar;
 use mctspo::envs::registry;
-use mctspo::report::stats::{bootstrap, mean};
+use mctspo::report::aggregates::{bootstrap, mean};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};

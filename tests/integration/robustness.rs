@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use mctspo::record::{RunRecord, Status};
+use mctspo::run::recorder::{RunRecord, Status};
 
 use crate::support::run_support::curve_without_wall;
 
@@ -187,17 +187,17 @@ fn a_complete_run_of_another_plan_is_kept_unless_replaced() {
     // A record at the planned path, complete, but written with another count.
     let json = out.join("acrobot/trpo-kl0.1/trial-0.json");
     let mut r = RunRecord::read(&json).unwrap();
-    r.count = mctspo::record::Count::Real;
+    r.count = mctspo::run::recorder::Count::Real;
     std::fs::write(&json, r.to_json_pretty()).unwrap();
     let o = one("nominal", "0.002", &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(e.contains("recorded with --count real, planned --count nominal"), "{e}");
     assert!(e.contains("not overwritten") && e.contains("--rerun-mismatched"), "{e}");
-    assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::record::Count::Real, "kept");
+    assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::run::recorder::Count::Real, "kept");
     let o = one("nominal", "0.002", &["--rerun-mismatched"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::record::Count::Nominal);
+    assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::run::recorder::Count::Nominal);
     // Another budget (a sweep with another --scale into the same directory): kept too,
     // and a `run` of another budget at the same place is refused as well.
     let budget = RunRecord::read(&json).unwrap().budget;

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use mctspo::algos::trpo::{self, EnvFactory, RunOutput, TrpoRun, run_with_env};
 use mctspo::envs::{Env, EnvError};
-use mctspo::record::NoProgress;
+use mctspo::run::recorder::NoProgress;
 use serde_json::{Map, Value};
 use trpo_support::*;
 
@@ -37,8 +37,8 @@ fn run(
 }
 
 /// Checkpoints off: these runs are never stopped.
-fn no_checkpoints(dir: &Path) -> mctspo::checkpoint::Checkpointer {
-    mctspo::checkpoint::Checkpointer::new(dir.join("unused.ckpt"), [0; 32], None)
+fn no_checkpoints(dir: &Path) -> mctspo::run::checkpoint_file::Checkpointer {
+    mctspo::run::checkpoint_file::Checkpointer::new(dir.join("unused.ckpt"), [0; 32], None)
 }
 
 fn record(run: &TrpoRun) -> Value {
@@ -143,10 +143,10 @@ fn replay_reproduces_the_best_return_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let make_env = || point_env(false);
     let r = run(dir.path(), &make_env, 500, 4_000, 7, 2);
-    let rec = mctspo::record::RunRecord::read(&r.summary.json_path).unwrap();
+    let rec = mctspo::run::recorder::RunRecord::read(&r.summary.json_path).unwrap();
     assert!(matches!(
         &rec.best_policy,
-        Some(mctspo::record::BestPolicy::ParamsFile { params_file, .. }) if params_file == "trial-7.params.bin"
+        Some(mctspo::run::recorder::BestPolicy::ParamsFile { params_file, .. }) if params_file == "trial-7.params.bin"
     ));
     let side = r.summary.json_path.with_file_name("trial-7.params.bin");
     // Little-endian f32 of the 1 -> 128 -> 64 -> 32 -> 1 network plus one log-std.

@@ -28,12 +28,12 @@ use std::sync::mpsc;
 
 use serde::{Deserialize, Serialize};
 
+use super::backup::{EdgeVisits, back_up_path};
+use super::descent::{DescentStep, descent_step, pop_or_refill, store_candidates};
 use super::node_worker::{CandidateStats, NodeWorker, RolloutCount};
-use super::policy_evaluator::{EvaluationState, rebuild_from_root};
+use super::policy_evaluator::{EvaluationState, evaluate_node, rebuild_from_root};
 use super::search::SearchParams;
 use super::tree::{NodeId, Tree, TreeAction};
-use super::ucb::select_child;
-use super::widening::progressive_widening_allows;
 use crate::algos::RunError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
 
@@ -45,40 +45,48 @@ pub struct WindowScratch {
     /// Virtual visits of blocked descents, undone once the window is filled.
     blocked_nodes: Vec<NodeId>,
     blocked_edges: Vec<NodeId>,
-    refill: Vec<TreeAction>,
-    refill_params: Vec<f32>,
+    refill: RefillScratch,
 }
 
-/// Refills `node`'s empty candidate buffer on the first worker (one counted rollout for a
-/// non-root node), as the sequential evaluator does. `false`: the budget ran out first.
-/// (A descent starts only once its item is certain to fit after the leaves in flight, so
-/// the refill, which takes that item's place in index order, keeps the cap rule.)
+/// The coordinator's buffers for refills.
+#[derive(Default)]
+struct RefillScratch {
+    candidates: Vec<TreeAction>,
+    params: Vec<f32>,
+    seeds: Vec<u32>,
+}
+
+/// Refills `node`'s empty candidate buffer on the coordinator's own worker (one counted
+/// rollout for a non-root node), as the sequential evaluator does. `false`: the budget
+/// ran out first. (A descent starts only once its item is certain to fit after the
+/// leaves in flight, so the refill, which takes that item's place in index order, keeps
+/// the cap rule.)
 fn refill(
     tree: &mut Tree,
     node: NodeId,
     state: &mut EvaluationState<'_, '_>,
     own: &mut NodeWorker,
-    scratch: &mut WindowScratch,
+    buffers: &mut RefillScratch,
 ) -> Result<bool, RunError> {
-    let n_ca = tree.n_ca();
-    scratch.refill.resize(n_ca, TreeAction { seed: 0, magnitude: 0.0 });
+    buffers.candidates.resize(tree.n_ca(), TreeAction { seed: 0, magnitude: 0.0 });
     if node == NodeId::ROOT {
-        state.root_candidates(&mut scratch.refill);
+        state.root_candidates(&mut buffers.candidates);
     } else {
         if state.recorder().exhausted() {
             return Ok(false);
         }
-        scratch.refill_params.resize(state.shape().num_params(), 0.0);
-        state.rebuild(tree, node, &mut scratch.refill_params)?;
-        let w = own;
-        let r = w.rollout(&scratch.refill_params)?;
-        state.count_rollout(node, r);
-        let seeds = state.draw_seeds(n_ca).to_vec();
-        let st = w.candidates(&scratch.refill_params, &seeds, state.dmax(), &mut scratch.refill)?;
-        state.candidate_stats += st;
+        buffers.params.resize(state.shape().num_params(), 0.0);
+        state.rebuild(tree, node, &mut buffers.params)?;
+        evaluate_node(
+            state,
+            own,
+            node,
+            &buffers.params,
+            &mut buffers.seeds,
+            &mut buffers.candidates,
+        )?;
     }
-    tree.candidate_slots_mut(node).copy_from_slice(&scratch.refill);
-    tree.set_candidates_full(node);
+    store_candidates(tree, node, &buffers.candidates);
     Ok(true)
 }
 
@@ -107,34 +115,31 @@ fn descend(
     let certain = |state: &EvaluationState<'_, '_>| {
         items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) > index
     };
+    let WindowScratch { descent, visited, refill: buffers, .. } = scratch;
+    let mut take = |tree: &mut Tree, node: NodeId| {
+        // A refill spends a rollout, after which this leaf must still be certain to fit.
+        pop_or_refill(tree, node, |tree, node| {
+            Ok(refill(tree, node, state, own, buffers)? && certain(state))
+        })
+    };
     let mut s = NodeId::ROOT;
     let mut blocked = false;
     let leaf = loop {
-        let visits = tree.increment_visits(s);
-        scratch.visited.push(s);
-        if progressive_widening_allows(tree.num_children(s), visits, params.k, params.alpha) {
-            let action = match tree.pop_candidate(s) {
-                Some(a) => a,
-                None => {
-                    if !refill(tree, s, state, own, scratch)? || !certain(state) {
-                        break None;
-                    }
-                    tree.pop_candidate(s).expect("a refilled buffer holds n_ca >= 1 candidates")
-                }
-            };
-            let child = tree.add_child(s, action);
-            scratch.descent.push(child);
-            break Some(child);
-        }
-        match select_child(tree, s, params.c) {
-            Some(child) => {
-                scratch.descent.push(child);
+        visited.push(s);
+        match descent_step(tree, s, params, &mut take)? {
+            DescentStep::Widened(child) => {
+                descent.push(child);
+                break Some(child);
+            }
+            DescentStep::Selected(child) => {
+                descent.push(child);
                 s = child;
             }
-            None => {
+            DescentStep::NoSelectable => {
                 blocked = true;
                 break None;
             }
+            DescentStep::NoBudget => break None,
         }
     };
     if leaf.is_some() || blocked {
@@ -185,12 +190,9 @@ fn evaluate_root(
     }
     let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; tree.n_ca()];
     let zeros = vec![0.0f32; state.shape().num_params()];
-    let r = own.rollout(&zeros)?;
-    state.count_rollout(NodeId::ROOT, r);
-    state.root_candidates(&mut cands);
-    tree.set_value(NodeId::ROOT, r.ret);
-    tree.candidate_slots_mut(NodeId::ROOT).copy_from_slice(&cands);
-    tree.set_candidates_full(NodeId::ROOT);
+    let ret = evaluate_node(state, own, NodeId::ROOT, &zeros, &mut Vec::new(), &mut cands)?;
+    tree.set_value(NodeId::ROOT, ret);
+    store_candidates(tree, NodeId::ROOT, &cands);
     Ok(true)
 }
 
@@ -268,27 +270,40 @@ pub type SafePoint<'a> =
 /// What a leaf's task sends back: its rollout and its candidates in seed order.
 type LeafOutcome = Result<(RolloutCount, CandidateStats, Vec<TreeAction>), RunError>;
 
+/// What a window search runs on: its constants, the pool and per-thread workers that
+/// evaluate leaves, the window's width B and the longest a leaf's episode can be.
+pub struct WindowSearch<'a> {
+    pub params: SearchParams,
+    pub pool: &'a rayon::ThreadPool,
+    pub workers: &'a Workers<NodeWorker>,
+    pub width: usize,
+    pub max_leaf_steps: u64,
+}
+
+/// What a window search tells its caller: each recorded leaf, and each safe point.
+pub struct WindowHooks<'h, 'a> {
+    pub on_leaf: &'h mut LeafObserver<'a>,
+    pub safe_point: &'h mut SafePoint<'a>,
+}
+
 /// The sliding-window search: leaves are numbered in selection order, up to `width` are
 /// in flight at once, and leaf j is selected only after leaves 0..=j-width have been
 /// recorded and backed up, in index order. The tree a selection sees therefore depends
 /// on (seed, width) only, never on which task finished first; with `width = 1` it is the
 /// sequential search. A long episode delays only the admission of the next leaf, not a
-/// whole round. `on_leaf` is told the evaluated leaf and the leaves still in flight.
-#[allow(clippy::too_many_arguments)]
+/// whole round. `hooks.on_leaf` is told the evaluated leaf and the leaves still in
+/// flight. `own` is the coordinator's worker (the root, refills).
 pub fn run_window(
     tree: &mut Tree,
-    params: &SearchParams,
+    search: &WindowSearch<'_>,
     state: &mut EvaluationState<'_, '_>,
-    pool: &rayon::ThreadPool,
-    workers: &Workers<NodeWorker>,
     own: &mut NodeWorker,
-    width: usize,
-    max_leaf_steps: u64,
     scratch: &mut WindowScratch,
-    on_leaf: &mut LeafObserver<'_>,
+    hooks: WindowHooks<'_, '_>,
     resume: Option<WindowPosition>,
-    safe_point: &mut SafePoint<'_>,
 ) -> Result<u64, RunError> {
+    let WindowSearch { ref params, pool, workers, width, max_leaf_steps } = *search;
+    let WindowHooks { on_leaf, safe_point } = hooks;
     let n_ca = tree.n_ca();
     let p = state.shape().num_params();
     if resume.is_none() {
@@ -396,16 +411,9 @@ pub fn run_window(
             state.count_rollout(head.leaf, r);
             state.candidate_stats += st;
             tree.set_value(head.leaf, r.ret);
-            tree.candidate_slots_mut(head.leaf).copy_from_slice(&cands);
-            tree.set_candidates_full(head.leaf);
+            store_candidates(tree, head.leaf, &cands);
             state.cache_insert(head.leaf, &head.params);
-            let mut q = r.ret;
-            for &child in head.path.iter().rev() {
-                let updated = tree.edge_q(child).max(q);
-                let v = tree.edge_visits(child);
-                tree.set_edge(child, v, updated);
-                q = updated;
-            }
+            back_up_path(tree, &head.path, r.ret, EdgeVisits::CountedAtDescent);
             evaluated += 1;
             let pending: Vec<NodeId> = in_flight.iter().map(|f| f.leaf).collect();
             on_leaf(head.leaf, &pending, state, tree);

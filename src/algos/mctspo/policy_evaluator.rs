@@ -18,9 +18,9 @@ use super::param_cache::{CacheOrder, ParamCache};
 use super::search::Evaluator;
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::RunError;
-use crate::checkpoint::RngState;
 use crate::policy::{MlpShape, Mutation, apply_mutation, build_policy};
-use crate::record::Recorder;
+use crate::run::checkpoint_file::RngState;
+use crate::run::recorder::Recorder;
 
 /// 64 MiB of cached parameters: about 1,400 nodes of the paper's networks.
 pub const DEFAULT_CACHE_BYTES: usize = 64 << 20;
@@ -237,26 +237,40 @@ impl<'r, 'p> PolicyEvaluator<'r, 'p> {
     }
 
     /// Rollout and candidates of the node whose parameters are in `node_params`.
-    fn evaluate_current(
-        &mut self,
-        tree: &Tree,
-        node: NodeId,
-        out: &mut [TreeAction],
-    ) -> Result<f64, RunError> {
-        let r = self.worker.rollout(&self.node_params)?;
-        self.state.count_rollout(node, r);
-        if node == NodeId::ROOT {
-            self.state.root_candidates(out);
-        } else {
-            self.seeds.clear();
-            self.seeds.extend_from_slice(self.state.draw_seeds(out.len()));
-            let st =
-                self.worker.candidates(&self.node_params, &self.seeds, self.state.dmax(), out)?;
-            self.state.candidate_stats += st;
-        }
-        let _ = tree;
-        Ok(r.ret)
+    fn evaluate_current(&mut self, node: NodeId, out: &mut [TreeAction]) -> Result<f64, RunError> {
+        evaluate_node(
+            &mut self.state,
+            &mut self.worker,
+            node,
+            &self.node_params,
+            &mut self.seeds,
+            out,
+        )
     }
+}
+
+/// One counted rollout of `node` at `params` on `worker`, and its `out.len()` candidate
+/// actions: fresh seeds at Dmax for the root, safe mutations at `params` for any other
+/// node. Both searches evaluate and refill through it. Returns the rollout's return.
+pub fn evaluate_node(
+    state: &mut EvaluationState<'_, '_>,
+    worker: &mut NodeWorker,
+    node: NodeId,
+    params: &[f32],
+    seeds: &mut Vec<u32>,
+    out: &mut [TreeAction],
+) -> Result<f64, RunError> {
+    let r = worker.rollout(params)?;
+    state.count_rollout(node, r);
+    if node == NodeId::ROOT {
+        state.root_candidates(out);
+    } else {
+        seeds.clear();
+        seeds.extend_from_slice(state.draw_seeds(out.len()));
+        let st = worker.candidates(params, seeds, state.dmax(), out)?;
+        state.candidate_stats += st;
+    }
+    Ok(r.ret)
 }
 
 impl Evaluator for PolicyEvaluator<'_, '_> {
@@ -274,7 +288,7 @@ impl Evaluator for PolicyEvaluator<'_, '_> {
             return Ok(None);
         }
         self.state.rebuild(tree, node, &mut self.node_params)?;
-        let ret = self.evaluate_current(tree, node, candidates)?;
+        let ret = self.evaluate_current(node, candidates)?;
         if node != NodeId::ROOT {
             self.state.cache_insert(node, &self.node_params);
         }
@@ -295,7 +309,7 @@ impl Evaluator for PolicyEvaluator<'_, '_> {
             return Ok(false);
         }
         self.state.rebuild(tree, node, &mut self.node_params)?;
-        self.evaluate_current(tree, node, candidates)?;
+        self.evaluate_current(node, candidates)?;
         Ok(true)
     }
 }

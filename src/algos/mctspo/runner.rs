@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
 use super::node_worker::NodeWorker;
-use super::parallel_leaves::{WindowPosition, WindowScratch, run_window};
+use super::parallel_leaves::{
+    WindowHooks, WindowPosition, WindowScratch, WindowSearch, run_window,
+};
 use super::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
 };
@@ -14,17 +16,19 @@ use super::tree::NodeId;
 use super::tree::{Tree, TreeAction};
 use std::path::Path;
 
-use crate::algos::algorithm::{Algorithm, Identity, Outcome, Run, drive, horizon_when_nominal};
+use crate::algos::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
 use crate::algos::config::MctspoConfig;
 use crate::algos::parallel::Workers;
 use crate::algos::settings::RawSettings;
-use crate::algos::{ReplayOutcome, RunError, RunSpec};
+use crate::algos::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
-use crate::record::{BestPolicy, Count, Progress, RunInfo, RunSummary};
 use crate::rollout::EpisodeRunner;
-use crate::run_record::RunRecord;
+use crate::run::RunSpec;
+use crate::run::driver::{Run, drive};
+use crate::run::record::RunRecord;
+use crate::run::recorder::{BestPolicy, Count, Progress, RunInfo, RunSummary};
 
 /// The seed chain of a policy as the record stores it: `[[seed, magnitude], ...]`.
 pub fn chain_json(chain: &[TreeAction]) -> Value {
@@ -251,19 +255,22 @@ fn search(
                         window: Some(position),
                     })
                 };
+            let window = WindowSearch {
+                params,
+                pool: &pool,
+                workers: &workers,
+                width,
+                max_leaf_steps: horizon,
+            };
+            let hooks = WindowHooks { on_leaf: &mut on_leaf, safe_point: &mut at_safe_point };
             iterations = run_window(
                 &mut tree,
-                &params,
+                &window,
                 &mut state,
-                &pool,
-                &workers,
                 &mut own,
-                width,
-                horizon,
                 &mut scratch,
-                &mut on_leaf,
+                hooks,
                 window_resume,
-                &mut at_safe_point,
             )?;
         }
     }

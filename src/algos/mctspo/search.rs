@@ -5,10 +5,9 @@
 //! logic runs the same against the real rollouts and against a scripted evaluator in
 //! tests and benchmarks.
 
-use super::backup::max_backup;
+use super::backup::{EdgeVisits, back_up_path};
+use super::descent::{DescentStep, descent_step, pop_or_refill, store_candidates};
 use super::tree::{NodeId, Tree, TreeAction};
-use super::ucb::select_child;
-use super::widening::progressive_widening_allows;
 use crate::algos::RunError;
 
 /// The search constants of one run.
@@ -65,11 +64,6 @@ pub struct SearchScratch {
     candidates: Vec<TreeAction>,
 }
 
-fn store_candidates(tree: &mut Tree, node: NodeId, scratch: &[TreeAction]) {
-    tree.candidate_slots_mut(node).copy_from_slice(scratch);
-    tree.set_candidates_full(node);
-}
-
 /// Runs one iteration.
 pub fn iterate(
     tree: &mut Tree,
@@ -92,42 +86,42 @@ pub fn iterate(
         };
     }
     scratch.path.clear();
+    let SearchScratch { path, candidates } = scratch;
     let mut s = NodeId::ROOT;
-    let (leaf, value) = loop {
-        let visits = tree.increment_visits(s);
-        if progressive_widening_allows(tree.num_children(s), visits, params.k, params.alpha) {
-            let action = match tree.pop_candidate(s) {
-                Some(a) => a,
-                None => {
-                    if !evaluator.refill(tree, s, &mut scratch.candidates)? {
-                        return Ok(Iteration::BudgetExhausted);
-                    }
-                    store_candidates(tree, s, &scratch.candidates);
-                    tree.pop_candidate(s).expect("a refilled buffer holds n_ca >= 1 candidates")
+    let leaf = loop {
+        let mut take = |tree: &mut Tree, node: NodeId| {
+            let action = pop_or_refill(tree, node, |tree, node| {
+                let refilled = evaluator.refill(tree, node, candidates)?;
+                if refilled {
+                    store_candidates(tree, node, candidates);
                 }
-            };
-            if !evaluator.has_budget() {
-                return Ok(Iteration::BudgetExhausted);
+                Ok(refilled)
+            })?;
+            // Asked before the node is added, so no node is left unevaluated.
+            Ok(action.filter(|_| evaluator.has_budget()))
+        };
+        match descent_step(tree, s, params, &mut take)? {
+            DescentStep::Widened(child) => {
+                path.push(child);
+                break child;
             }
-            let child = tree.add_child(s, action);
-            scratch.path.push(child);
-            let Some(v) = evaluator.evaluate(tree, child, &mut scratch.candidates)? else {
-                return Ok(Iteration::BudgetExhausted);
-            };
-            tree.set_value(child, v);
-            store_candidates(tree, child, &scratch.candidates);
-            break (child, v);
+            DescentStep::Selected(child) => {
+                path.push(child);
+                s = child;
+            }
+            DescentStep::NoBudget => return Ok(Iteration::BudgetExhausted),
+            DescentStep::NoSelectable => {
+                unreachable!("a node that does not widen has at least one evaluated child")
+            }
         }
-        let child = select_child(tree, s, params.c)
-            .expect("a node that does not widen has at least one child");
-        scratch.path.push(child);
-        s = child;
     };
+    let Some(value) = evaluator.evaluate(tree, leaf, candidates)? else {
+        return Ok(Iteration::BudgetExhausted);
+    };
+    tree.set_value(leaf, value);
+    store_candidates(tree, leaf, candidates);
     // MaxUCT: each edge on the path, deepest first, takes the value its child passed up.
-    let mut q = value;
-    for &child in scratch.path.iter().rev() {
-        q = max_backup(tree, child, q);
-    }
+    back_up_path(tree, path, value, EdgeVisits::CountedAtBackup);
     Ok(Iteration::Expanded { node: leaf, value })
 }
 

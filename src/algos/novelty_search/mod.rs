@@ -35,22 +35,24 @@ use serde_json::{Map, Value, json};
 
 use super::openai_es::{Adam, centred_ranks};
 use crate::algos::algorithm::{
-    Algorithm, Identity, Outcome, Run, bench_by_running, horizon_when_nominal,
+    Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
 };
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::settings::{
     Check, Checkable, ConfigError, RawSettings, SettingValue, algo_settings,
 };
-use crate::algos::{ReplayOutcome, RunError, RunSpec};
+use crate::algos::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
-use crate::checkpoint::RngState;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{
     Activation, MlpActor, MlpShape, Mutation, direction, glorot_init, mutate_into,
 };
-use crate::record::{BestPolicy, Count, Recorder, write_atomic};
 use crate::rollout::{Episode, EpisodeRunner};
-use crate::run_record::RunRecord;
+use crate::run::RunSpec;
+use crate::run::checkpoint_file::RngState;
+use crate::run::driver::Run;
+use crate::run::record::RunRecord;
+use crate::run::recorder::{BestPolicy, Count, Recorder, write_atomic};
 
 /// The most agents and antithetic pairs a run may have.
 pub const MAX_AGENTS: usize = 1000;

@@ -30,20 +30,22 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
 use crate::algos::algorithm::{
-    Algorithm, Identity, Outcome, Run, bench_by_running, horizon_when_nominal,
+    Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
 };
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings};
-use crate::algos::{ReplayOutcome, RunError, RunSpec};
+use crate::algos::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
-use crate::checkpoint::RngState;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{
     Activation, MlpActor, MlpShape, Mutation, direction, glorot_init, mutate_into,
 };
-use crate::record::{BestPolicy, Count, Recorder, write_atomic};
 use crate::rollout::{Episode, EpisodeRunner};
-use crate::run_record::RunRecord;
+use crate::run::RunSpec;
+use crate::run::checkpoint_file::RngState;
+use crate::run::driver::Run;
+use crate::run::record::RunRecord;
+use crate::run::recorder::{BestPolicy, Count, Recorder, write_atomic};
 
 /// The most antithetic pairs a generation may have.
 pub const MAX_PAIRS: usize = 500_000;

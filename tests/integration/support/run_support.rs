@@ -4,9 +4,10 @@
 
 use std::path::Path;
 
-use mctspo::algos::{Algo, AlgoConfig, RawSettings, RunSpec};
+use mctspo::algos::{Algo, AlgoConfig, RawSettings};
 use mctspo::envs::EnvConfig;
-use mctspo::record::Count;
+use mctspo::run::RunSpec;
+use mctspo::run::recorder::Count;
 
 /// A run of `algo` on `env` with default env params.
 pub fn run_spec(

@@ -8,7 +8,7 @@
 use mctspo::algos::RawSettings;
 use mctspo::algos::config::{AlgoConfig, TrpoConfig};
 use mctspo::envs::{Env, EnvError, Family, Step};
-use mctspo::record::RunInfo;
+use mctspo::run::recorder::RunInfo;
 use serde_json::Map;
 
 pub const HORIZON: usize = 50;
@@ -68,7 +68,7 @@ pub fn run_info(budget: u64, seed: u32, threads: usize) -> RunInfo {
         threads,
         noise: mctspo::algos::trpo::noise_json(),
         forward_kernel: mctspo::algos::trpo::forward_kernel(),
-        count: mctspo::record::Count::Nominal,
+        count: mctspo::run::recorder::Count::Nominal,
         charge_per_episode: None,
     }
 }

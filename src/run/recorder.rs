@@ -20,7 +20,7 @@ use thiserror::Error;
 
 use crate::algos::config::Algo;
 pub use crate::rollout::Cut;
-pub use crate::run_record::{BestPolicy, Count, RunLocation, RunRecord, Status};
+pub use crate::run::record::{BestPolicy, Count, RunLocation, RunRecord, Status};
 
 #[derive(Debug, Error)]
 pub enum RecordError {

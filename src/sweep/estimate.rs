@@ -22,8 +22,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::algos::RunSpec;
-use crate::record::NoProgress;
+use crate::run::RunSpec;
+use crate::run::recorder::NoProgress;
 use crate::sweep::{PlannedRun, SweepError};
 
 /// The share of a cell's budget its slice runs.
@@ -149,7 +149,7 @@ fn run_slice(spec: &RunSpec, steps: u64, cell: usize) -> Result<Slice, SweepErro
     slice.out = dir.clone();
     let clock = Clock::start();
     let t0 = clock.now();
-    let result = crate::algos::run(&slice, &NoProgress);
+    let result = crate::run::run(&slice, &NoProgress);
     let seconds = (clock.now() - t0).max(0.0);
     // The slice's files are of no use to anyone; a failure to remove them is harmless.
     let _ = std::fs::remove_dir_all(&dir);

@@ -4,7 +4,7 @@
 //! A run writes its checkpoint at a point between two steps of its search (an MCTSPO
 //! iteration, a Deep GA wave of evaluations, a TRPO iteration) once `--checkpoint-every`
 //! seconds have passed since the last one, and at the next such point after SIGTERM or
-//! SIGINT ([`request_stop`]), after which it stops with [`crate::algos::RunError::Stopped`].
+//! SIGINT ([`super::stop::request_stop`]), after which it stops with [`crate::algos::RunError::Stopped`].
 //! The state saved is everything the rest of the run reads, so a resumed run ends with
 //! the bytes an uninterrupted one writes (wall times aside).
 //!
@@ -19,7 +19,6 @@
 //! one line and the run starts from zero.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::{Duration, Instant};
 
 use rand_chacha::ChaCha8Rng;
@@ -27,7 +26,8 @@ use serde::{Deserialize, Serialize, de::DeserializeOwned};
 use sha2::{Digest, Sha256};
 use thiserror::Error;
 
-use crate::record::{Progress, RecordError, write_atomic};
+use super::stop::stop_requested;
+use crate::run::recorder::{Progress, RecordError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
@@ -43,35 +43,6 @@ pub fn parse_every(s: &str) -> Result<f64, String> {
 /// The checkpoint period of `--checkpoint-every S`: `None` for 0.
 pub fn period(seconds: f64) -> Option<Duration> {
     (seconds > 0.0).then(|| Duration::from_secs_f64(seconds))
-}
-
-/// The signal that asked this process to stop; 0 while none has.
-static STOP: AtomicI32 = AtomicI32::new(0);
-
-/// Asks every run of this process to checkpoint at its next safe point and stop (what
-/// SIGTERM and SIGINT do); `signal` is the one received.
-pub fn request_stop(signal: i32) {
-    STOP.store(signal.max(1), Ordering::SeqCst);
-}
-
-/// Whether [`request_stop`] was called.
-pub fn stop_requested() -> bool {
-    STOP.load(Ordering::SeqCst) != 0
-}
-
-/// The signal passed to [`request_stop`], if any.
-pub fn stop_signal() -> Option<i32> {
-    let s = STOP.load(Ordering::SeqCst);
-    (s != 0).then_some(s)
-}
-
-/// `SIGINT` or `SIGTERM` (the signals a run stops on), else `signal N`.
-pub fn signal_name(signal: i32) -> String {
-    match signal {
-        2 => "SIGINT".into(),
-        15 => "SIGTERM".into(),
-        n => format!("signal {n}"),
-    }
 }
 
 /// This build's identity as checkpoints state it.

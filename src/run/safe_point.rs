@@ -1,5 +1,5 @@
-//! How a run uses its checkpoint file (`crate::checkpoint`), for the driver
-//! (`algorithm::drive`): the recorder starts fresh or from the saved counts, and the
+//! How a run uses its checkpoint file ([`super::checkpoint_file`]), for the driver
+//! ([`super::driver::drive`]): the recorder starts fresh or from the saved counts, and the
 //! search reaches [`safe_point`] between two of its steps.
 
 use std::path::Path;
@@ -7,9 +7,10 @@ use std::path::Path;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use super::RunError;
-use crate::checkpoint::{Checkpointer, stop_signal};
-use crate::record::{Progress, Recorder, RecorderState, RunInfo};
+use super::checkpoint_file::Checkpointer;
+use super::stop::stop_signal;
+use crate::algos::RunError;
+use crate::run::recorder::{Progress, Recorder, RecorderState, RunInfo};
 
 /// An algorithm's saved state: its own part and the recorder's.
 pub trait Resumable: Serialize + DeserializeOwned {

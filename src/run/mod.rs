@@ -1,0 +1,176 @@
+//! One run, from its spec to its files: what a run is ([`RunSpec`]), the driver every
+//! algorithm runs under ([`driver`]), the recorder that counts and writes the curve
+//! ([`recorder`]), the record it leaves ([`record`]: `trial-<k>.json` and where a run's
+//! files go), its checkpoint file ([`checkpoint_file`]) and safe points ([`safe_point`]),
+//! and the process's stop request ([`stop`]). Algorithms live in [`crate::algos`]; grids
+//! of runs in [`crate::sweep`].
+
+pub mod checkpoint_file;
+pub mod driver;
+pub mod record;
+pub mod recorder;
+pub mod safe_point;
+pub mod stop;
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::algos::{AlgoConfig, RunError};
+use crate::envs::{EnvConfig, Family};
+use record::Status;
+use recorder::{Count, Progress, RunInfo, RunSummary};
+
+/// The paper's budgets (its figure axes): 5e6 env steps classic, 2e7 MuJoCo.
+pub fn default_budget(family: Family) -> u64 {
+    match family {
+        Family::Classic => 5_000_000,
+        Family::Mujoco => 20_000_000,
+    }
+}
+
+/// Everything one run needs: (env, algo, config, trial) plus run-level settings that never
+/// enter the config label.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub env: EnvConfig,
+    pub algo: AlgoConfig,
+    /// The env-step cap, checked between episodes, in charged steps.
+    pub steps: u64,
+    /// How episodes are charged against `steps`.
+    pub count: Count,
+    pub seed: u32,
+    pub trial: u32,
+    pub threads: usize,
+    pub out: PathBuf,
+    /// Search time between checkpoints; `None` turns them off. Run-level: in no label,
+    /// config or settings hash.
+    pub checkpoint_every: Option<std::time::Duration>,
+}
+
+impl RunSpec {
+    /// The algorithm's label, with `_countreal` when the count is not the default.
+    pub fn config_label(&self) -> String {
+        let mut label = self.algo.label(self.env.spec.family);
+        if self.count != Count::Nominal {
+            label.push_str("_count");
+            label.push_str(self.count.name());
+        }
+        label
+    }
+
+    /// What one episode is charged: each algorithm states it (`Algorithm::charge`);
+    /// `None` charges the steps that ran.
+    pub fn charge_per_episode(&self) -> Option<u64> {
+        self.algo.algo().charge(self.count, self.env.horizon() as u64)
+    }
+
+    /// Where this run's files go.
+    pub fn location(&self) -> crate::run::recorder::RunLocation {
+        crate::run::recorder::RunLocation::new(
+            &self.env.label(),
+            self.algo.algo_name(),
+            &self.config_label(),
+            self.trial,
+        )
+    }
+
+    /// The SHA-256 of everything that decides this run's numbers (docs/design.md §5
+    /// "Checkpoints"): a checkpoint written under another hash is refused.
+    pub fn settings_hash(&self, noise: &Value, forward_kernel: &str) -> Result<[u8; 32], RunError> {
+        let mut h = crate::run::checkpoint_file::SettingsHash::default();
+        let config = Value::Object(self.config_json()).to_string();
+        let model = self.env.model_bytes()?;
+        h.part("env", self.env.label().as_bytes())
+            .part("algo", self.algo.algo().name().as_bytes())
+            .part("config", config.as_bytes())
+            .part("model", model.as_deref().unwrap_or(b""))
+            .part("seed", &self.seed.to_le_bytes())
+            .part("trial", &self.trial.to_le_bytes())
+            .part("budget", &self.steps.to_le_bytes())
+            .part("count", self.count.name().as_bytes())
+            .part("noise", noise.to_string().as_bytes())
+            .part("forward_kernel", forward_kernel.as_bytes());
+        Ok(h.finish())
+    }
+
+    /// This run's checkpoint file, at `--checkpoint-every`.
+    pub fn checkpointer(
+        &self,
+        noise: &Value,
+        forward_kernel: &str,
+    ) -> Result<crate::run::checkpoint_file::Checkpointer, RunError> {
+        Ok(crate::run::checkpoint_file::Checkpointer::new(
+            self.location().checkpoint_path(&self.out),
+            self.settings_hash(noise, forward_kernel)?,
+            self.checkpoint_every,
+        ))
+    }
+
+    /// The run record's identity fields, with the algorithm's direction or noise source
+    /// and forward kernel.
+    pub fn run_info(&self, noise: Value, forward_kernel: String) -> RunInfo {
+        RunInfo {
+            env: self.env.label(),
+            algo: self.algo.algo(),
+            config_label: self.config_label(),
+            config: self.config_json(),
+            trial: self.trial,
+            seed: self.seed,
+            budget: self.steps,
+            threads: self.threads,
+            noise,
+            forward_kernel,
+            count: self.count,
+            charge_per_episode: self.charge_per_episode(),
+        }
+    }
+
+    /// The JSON `config` object: every algorithm setting plus the env params, and the
+    /// model file's absolute path for a run on another MJCF file.
+    pub fn config_json(&self) -> serde_json::Map<String, Value> {
+        let mut m = self.algo.to_json();
+        for (k, v) in self.env.params() {
+            m.insert(k.clone(), serde_json::json!(v));
+        }
+        if let Some(model) = &self.env.model {
+            m.insert("model".into(), serde_json::json!(model.display().to_string()));
+        }
+        m
+    }
+}
+
+/// Runs one (env, algo, config, trial) to its budget, writing the curve and the record.
+pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunError> {
+    if spec.steps == 0 {
+        return Err(RunError::ZeroBudget(0));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(spec.threads.max(1))
+        .build()
+        .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
+    let result = pool.install(|| spec.algo.run(spec, progress));
+    if let Err(e) = &result
+        && !matches!(e, RunError::Stopped { .. })
+    {
+        mark_failed(&spec.location().json_path(&spec.out), &e.to_string());
+    }
+    result
+}
+
+/// Rewrites the record a run left behind when it ended on an error: `failed`, with the
+/// error's message, so no sweep takes it for a run in flight. The checkpoint and curve
+/// stay (`--retry-failed` resumes from them). Best effort: the error itself is what the
+/// caller reports, and a record that cannot be rewritten still says `running`.
+fn mark_failed(json_path: &Path, message: &str) {
+    let Ok(mut record) = crate::run::record::RunRecord::read(json_path) else { return };
+    let unexplained_failure = record.status == Status::Failed && record.error.is_none();
+    if record.status != Status::Running && !unexplained_failure {
+        return;
+    }
+    record.status = Status::Failed;
+    // A failed run states no result (as the recorder writes it).
+    record.best_return = None;
+    record.error = Some(message.to_string());
+    let _ = crate::run::recorder::write_atomic(json_path, record.to_json_pretty().as_bytes());
+}

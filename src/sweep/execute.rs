@@ -1,0 +1,303 @@
+//! Running a plan: a pool of workers that claim each run, run it, and report its `done`
+//! line; resume, held runs and the stop request.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
+use super::*;
+use crate::algos::RunError;
+use crate::run::recorder::Progress;
+
+/// Told about a sweep's progress.
+pub trait SweepProgress: Sync {
+    fn start(&self, _runs: usize, _env_steps: u64) {}
+    fn run_steps(&self, _delta: u64) {}
+    fn run_finished(&self, _line: &str) {}
+    /// A line to show as it is (a run that resume will run again, and why).
+    fn note(&self, _line: &str) {}
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug, Default)]
+pub struct SweepSummary {
+    pub ran: usize,
+    pub skipped_complete: usize,
+    /// Runs recorded as failed by an earlier sweep, not run again.
+    pub failed_before: Vec<String>,
+    /// Runs another live process holds (its sweep will finish them).
+    pub held_elsewhere: Vec<String>,
+    /// Runs whose record was there but did not count, with the reason.
+    pub reruns: Vec<String>,
+    /// Runs whose complete record is of another plan: not overwritten (one line each).
+    pub mismatched: Vec<String>,
+    pub failed: Vec<String>,
+    /// Runs a stop request (SIGTERM, SIGINT) ended before their budget; they resume
+    /// from their checkpoints.
+    pub stopped: Vec<String>,
+    pub env_steps: u64,
+    pub wall_s: f64,
+}
+
+/// Forwards one run's episodes to the sweep's overall counter.
+struct RunProgress<'a> {
+    sweep: &'a dyn SweepProgress,
+    last: AtomicU64,
+}
+
+impl Progress for RunProgress<'_> {
+    fn on_episode(&self, env_steps: u64, _budget: u64, _best: f64) {
+        let prev = self.last.swap(env_steps, Ordering::Relaxed);
+        self.sweep.run_steps(env_steps.saturating_sub(prev));
+    }
+    fn on_note(&self, line: &str) {
+        self.sweep.note(line);
+    }
+}
+
+/// How a sweep treats runs that another process holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HeldRuns {
+    /// Skip them and say so (a whole sweep: the holder will finish them).
+    Skip,
+    /// Wait for the holder, then run what it left undone (`--only`: the caller's exit
+    /// status must say whether the run is done).
+    Wait,
+}
+
+/// What the sweep's workers share: for the progress line on a signal.
+#[derive(Debug, Default)]
+pub struct SweepState {
+    pub finished: AtomicUsize,
+    /// The `--list` lines of the runs in flight, with the claim each holds.
+    pub in_flight: Mutex<Vec<(String, PathBuf)>>,
+    /// The `--list` lines of the runs a stop request ended: their records stay `running`
+    /// and they resume from their checkpoints.
+    pub stopped: Mutex<Vec<String>>,
+}
+
+impl SweepState {
+    /// The indices of the runs a resume reruns: those in flight and those stopped.
+    pub fn left_running(&self) -> Vec<String> {
+        let index = |l: &str| l.split(' ').next().unwrap_or("?").to_string();
+        let mut out: Vec<String> =
+            self.stopped.lock().map(|v| v.iter().map(|l| index(l)).collect()).unwrap_or_default();
+        if let Ok(v) = self.in_flight.lock() {
+            out.extend(v.iter().map(|(l, _)| index(l)));
+        }
+        out.sort_by_key(|i| i.parse::<usize>().unwrap_or(usize::MAX));
+        out.dedup();
+        out
+    }
+}
+
+/// Runs every run not yet complete on `jobs` workers (one run per worker at a time).
+/// Each run is claimed first (see [`super::claim`]), so processes sharing the output
+/// directory never run one run twice; whether it is still to do is decided under the
+/// claim.
+pub fn execute(
+    runs: &[PlannedRun],
+    jobs: usize,
+    held: HeldRuns,
+    state: &SweepState,
+    progress: &dyn SweepProgress,
+) -> Result<SweepSummary, SweepError> {
+    let mut todo: Vec<&PlannedRun> = Vec::new();
+    let mut reruns = Vec::new();
+    let mut failed_before = Vec::new();
+    let mut mismatched_before = Vec::new();
+    for r in runs {
+        match r.resume_state() {
+            ResumeState::Complete => {}
+            ResumeState::Failed => {
+                let line =
+                    format!("failed before, not rerun (--retry-failed runs it) {}", r.list_line());
+                progress.note(&line);
+                failed_before.push(line);
+            }
+            ResumeState::NotStarted => todo.push(r),
+            ResumeState::Rerun(why) => {
+                let line = format!("rerun {}: {why}", r.list_line());
+                progress.note(&line);
+                reruns.push(line);
+                todo.push(r);
+            }
+            ResumeState::Mismatched(why) => {
+                let line = mismatched_line(r, &why);
+                progress.note(&line);
+                mismatched_before.push(line);
+            }
+        }
+    }
+    let mut skipped = runs.len() - todo.len() - failed_before.len() - mismatched_before.len();
+    progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());
+    let next = AtomicUsize::new(0);
+    let failed = Mutex::new(Vec::new());
+    let stopped = Mutex::new(Vec::new());
+    let held_elsewhere = Mutex::new(Vec::new());
+    let mismatched = Mutex::new(mismatched_before);
+    let done_meanwhile = AtomicUsize::new(0);
+    let ran = AtomicUsize::new(0);
+    let steps = AtomicU64::new(0);
+    let heartbeat = crate::sweep::claim::Heartbeat::default();
+    let workers_left = AtomicUsize::new(jobs.max(1).min(todo.len().max(1)));
+    let started = std::time::Instant::now();
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let tick = std::time::Duration::from_millis(200);
+            let mut since = std::time::Duration::ZERO;
+            while workers_left.load(Ordering::Acquire) > 0 {
+                std::thread::sleep(tick);
+                since += tick;
+                if since >= crate::sweep::claim::HEARTBEAT {
+                    heartbeat.beat();
+                    since = std::time::Duration::ZERO;
+                }
+            }
+        });
+        for _ in 0..workers_left.load(Ordering::Acquire) {
+            scope.spawn(|| {
+                loop {
+                    if crate::run::stop::stop_requested() {
+                        break;
+                    }
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(run) = todo.get(i) else { break };
+                    let claim = match claim_run(run, held) {
+                        Ok(Claimed::Yes(c)) => c,
+                        Ok(Claimed::Elsewhere(holder)) => {
+                            let line = format!("held elsewhere ({holder}) {}", run.list_line());
+                            progress.note(&line);
+                            held_elsewhere.lock().expect("no panics under the lock").push(line);
+                            continue;
+                        }
+                        Ok(Claimed::DoneMeanwhile) => {
+                            done_meanwhile.fetch_add(1, Ordering::Relaxed);
+                            continue;
+                        }
+                        Ok(Claimed::Mismatched(why)) => {
+                            // Another process finished it under another plan meanwhile.
+                            let line = mismatched_line(run, &why);
+                            progress.note(&line);
+                            mismatched.lock().expect("no panics under the lock").push(line);
+                            continue;
+                        }
+                        Err(e) => {
+                            let msg = format!("FAILED {}: cannot claim it: {e}", run.list_line());
+                            progress.run_finished(&msg);
+                            failed.lock().expect("no panics under the lock").push(msg);
+                            continue;
+                        }
+                    };
+                    heartbeat.hold(&claim);
+                    state
+                        .in_flight
+                        .lock()
+                        .expect("no panics under the lock")
+                        .push((run.list_line(), claim.path().to_path_buf()));
+                    ran.fetch_add(1, Ordering::Relaxed);
+                    let rp = RunProgress { sweep: progress, last: AtomicU64::new(0) };
+                    // `None`: a stop request ended the run (it resumes from its checkpoint).
+                    let line = match crate::run::run(&run.spec, &rp) {
+                        Ok(s) => {
+                            steps.fetch_add(s.env_steps, Ordering::Relaxed);
+                            Some(format!(
+                                "done {} best_return={} env_steps={} wall_s={:.1}",
+                                run.list_line(),
+                                s.best_return,
+                                s.env_steps,
+                                s.wall_s
+                            ))
+                        }
+                        Err(RunError::Stopped { .. }) => None,
+                        Err(e) => {
+                            let msg = format!("FAILED {}: {e}", run.list_line());
+                            failed.lock().expect("no panics under the lock").push(msg.clone());
+                            Some(msg)
+                        }
+                    };
+                    // A stopped run is listed before it leaves the in-flight list, so a
+                    // second signal in between still names it.
+                    if line.is_none() {
+                        state
+                            .stopped
+                            .lock()
+                            .expect("no panics under the lock")
+                            .push(run.list_line());
+                    }
+                    heartbeat.release(&claim);
+                    drop(claim);
+                    state
+                        .in_flight
+                        .lock()
+                        .expect("no panics under the lock")
+                        .retain(|(l, _)| *l != run.list_line());
+                    let Some(line) = line else {
+                        stopped.lock().expect("no panics under the lock").push(run.list_line());
+                        break;
+                    };
+                    state.finished.fetch_add(1, Ordering::Relaxed);
+                    progress.run_finished(&line);
+                }
+                workers_left.fetch_sub(1, Ordering::AcqRel);
+            });
+        }
+    });
+    skipped += done_meanwhile.into_inner();
+    Ok(SweepSummary {
+        ran: ran.into_inner(),
+        skipped_complete: skipped,
+        held_elsewhere: held_elsewhere.into_inner().expect("workers done"),
+        failed_before,
+        reruns,
+        mismatched: mismatched.into_inner().expect("workers done"),
+        failed: failed.into_inner().expect("workers done"),
+        stopped: stopped.into_inner().expect("workers done"),
+        env_steps: steps.into_inner(),
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+enum Claimed {
+    Yes(crate::sweep::claim::Claim),
+    Elsewhere(String),
+    /// Another process finished it between planning and claiming.
+    DoneMeanwhile,
+    /// Another process finished it under another plan meanwhile.
+    Mismatched(String),
+}
+
+/// The note for a run whose complete record is of another plan.
+fn mismatched_line(run: &PlannedRun, why: &str) -> String {
+    format!(
+        "not overwritten (a complete record of another plan; --rerun-mismatched replaces it) {}: {why}",
+        run.list_line()
+    )
+}
+
+/// Claims `run`; under the claim, looks again whether it is still to do.
+fn claim_run(run: &PlannedRun, held: HeldRuns) -> std::io::Result<Claimed> {
+    use crate::sweep::claim::{ClaimOutcome, try_claim};
+    let path = run.spec.location().claim_path(&run.spec.out);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    loop {
+        match try_claim(&path)? {
+            ClaimOutcome::Claimed(c) => {
+                return Ok(match run.resume_state() {
+                    ResumeState::Complete => Claimed::DoneMeanwhile,
+                    ResumeState::Mismatched(why) => Claimed::Mismatched(why),
+                    _ => Claimed::Yes(c),
+                });
+            }
+            ClaimOutcome::HeldElsewhere { holder } => match held {
+                HeldRuns::Skip => return Ok(Claimed::Elsewhere(holder)),
+                HeldRuns::Wait if crate::run::stop::stop_requested() => {
+                    return Ok(Claimed::Elsewhere(holder));
+                }
+                HeldRuns::Wait => std::thread::sleep(std::time::Duration::from_secs(1)),
+            },
+        }
+    }
+}

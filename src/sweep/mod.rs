@@ -1,0 +1,53 @@
+//! Sweeps: grid presets ([`preset`]), the plan of runs ([`plan`]), the parallel runner and
+//! resume ([`execute`]), run claims ([`claim`]) and cost estimates
+//! ([`estimate`]) (docs/design.md §2-3, §6).
+//!
+//! A sweep is a list of runs with stable indices: envs in registry order (each env's
+//! parameter variants in the order given), then algorithm (registry order), then
+//! config in preset order, then trial. Trial k uses seed k. Runs whose record says
+//! `complete` are skipped, so a killed sweep started again reruns exactly the runs that
+//! were in flight or not started, and ends with the same files.
+
+use thiserror::Error;
+
+pub mod claim;
+pub mod estimate;
+pub mod execute;
+pub mod plan;
+pub mod preset;
+
+pub use execute::*;
+pub use plan::*;
+pub use preset::*;
+
+use crate::algos::RunError;
+use crate::envs::EnvError;
+
+#[derive(Debug, Error)]
+pub enum SweepError {
+    #[error("unknown preset `{0}` (known: table1, table1-best, quick, difficulty)")]
+    UnknownPreset(String),
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error("{0}")]
+    Bad(String),
+}
+
+/// The largest step budget a run accepts (as `run --steps`).
+pub const MAX_BUDGET: u64 = 1_000_000_000_000_000;
+
+/// The most trials per setting a sweep takes (`--trials`).
+pub const MAX_TRIALS: u32 = 10_000;
+
+/// The most runs one plan holds: a plan is listed and written whole, so its size is
+/// bounded before any of it is built.
+pub const MAX_PLANNED_RUNS: usize = 1_000_000;
+
+/// A budget as `--steps` takes it (`5e6`, `200000`): a whole number from 1 to
+/// [`MAX_BUDGET`].
+pub fn parse_budget(s: &str) -> Option<u64> {
+    let v: f64 = s.trim().parse().ok()?;
+    (v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= MAX_BUDGET as f64).then_some(v as u64)
+}
