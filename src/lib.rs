@@ -7,8 +7,8 @@
 //! - [`envs`]: the six tasks behind one [`envs::Env`] contract and a name registry;
 //! - [`policy`]: the deterministic MLP every search mutates, its seeded init and
 //!   mutation directions, and the one fold that builds a policy from its seed chain;
-//! - [`algos`]: the algorithms (MCTSPO, Deep GA with safe mutation, TRPO, OpenAI-ES,
-//!   novelty search), one folder each behind one trait and one registry;
+//! - [`algos`]: the algorithms, one folder each behind one trait
+//!   ([`algos::algorithm::Algorithm`]) and one registry ([`algos::registry`]);
 //! - [`rollout`]: one episode of a policy on an env ([`rollout_csv`]: `mctspo rollout`,
 //!   a file of actions through a task);
 //! - [`run`]: one run from its spec to its files: the driver, the step budget and the
