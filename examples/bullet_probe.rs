@@ -17,7 +17,7 @@ use mctspo::envs::mujoco::Robot;
 use mctspo::envs::mujoco::probe::{self, DropStart};
 use mctspo::envs::mujoco::robots::{ANT, HALF_CHEETAH, HOPPER};
 
-const ROBOTS: [&Robot; 3] = [&HOPPER, &HALF_CHEETAH, &ANT];
+static ROBOTS: [&Robot; 3] = [&HOPPER, &HALF_CHEETAH, &ANT];
 const EPISODES: u64 = 100;
 
 fn fail(msg: impl std::fmt::Display) -> ! {
@@ -31,7 +31,7 @@ fn write(path: &Path, text: &str) {
 
 fn reset_angles(path: &Path) {
     let mut s = String::from("robot,joint,angle\n");
-    for r in ROBOTS {
+    for r in &ROBOTS {
         for (joint, a) in probe::reset_angles(r).unwrap_or_else(|e| fail(e)) {
             writeln!(s, "{},{joint},{a:?}", r.name).unwrap();
         }
@@ -46,7 +46,7 @@ fn measure(dir: &Path) {
     let mut drops = String::from("robot,start,step,z,pitch\n");
     let mut summary = String::from("robot,start,first_not_alive\n");
     let mut episodes = String::from("robot,episode,length,fell,goal\n");
-    for r in ROBOTS {
+    for r in &ROBOTS {
         for l in probe::link_inertias(r).unwrap_or_else(|e| fail(e)) {
             let [x, y, z] = l.com;
             let [a, b, c, d, e, f] = l.inertia;
@@ -150,7 +150,7 @@ fn compare(bullet: &Path, project: &Path) {
     println!("| --- | --- | --- | --- | --- |");
     let (eb, ep) =
         (read_csv(&bullet.join("episodes.csv")), read_csv(&project.join("episodes.csv")));
-    for r in ROBOTS {
+    for r in &ROBOTS {
         let stats = |rows: &[BTreeMap<String, String>]| {
             let mine: Vec<_> = rows.iter().filter(|x| x["robot"] == r.name).collect();
             let n = mine.len().max(1) as f64;

@@ -16,7 +16,7 @@ use mctspo::envs::mujoco::robots::{ANT, HALF_CHEETAH, HOPPER};
 
 use crate::support::repo_file;
 
-const ROBOTS: [&Robot; 3] = [&HOPPER, &HALF_CHEETAH, &ANT];
+static ROBOTS: [&Robot; 3] = [&HOPPER, &HALF_CHEETAH, &ANT];
 
 type Row = BTreeMap<String, String>;
 
@@ -50,7 +50,7 @@ fn of<'a>(all: &'a [Row], robot: &Robot) -> Vec<&'a Row> {
 #[test]
 fn the_tools_reset_angles_are_the_tasks_reset_draw() {
     let file = rows("reset-angles.csv");
-    for r in ROBOTS {
+    for r in &ROBOTS {
         let ours = probe::reset_angles(r).unwrap();
         let theirs = of(&file, r);
         assert_eq!(ours.len(), theirs.len(), "{}", r.name);
@@ -88,7 +88,7 @@ fn the_action_stream_is_the_tools() {
 #[test]
 fn links_have_bullets_mass_centre_of_mass_and_inertia() {
     let file = rows("links.csv");
-    for r in ROBOTS {
+    for r in &ROBOTS {
         let ours = probe::link_inertias(r).unwrap();
         let theirs = of(&file, r);
         assert_eq!(ours.len(), theirs.len(), "{}: bodies with mass", r.name);
@@ -125,7 +125,7 @@ fn links_have_bullets_mass_centre_of_mass_and_inertia() {
 #[test]
 fn one_step_joint_response_is_within_10_percent_of_bullets() {
     let file = rows("response.csv");
-    for r in ROBOTS {
+    for r in &ROBOTS {
         let ours = probe::joint_response(r).unwrap();
         for row in of(&file, r) {
             let (_, v) = ours.iter().find(|(j, _)| *j == row["joint"]).expect("joint");
@@ -151,7 +151,7 @@ fn bullet_first_not_alive(file: &[Row], r: &Robot, start: DropStart) -> usize {
 #[test]
 fn zero_action_drop_from_the_reset_falls_within_25_percent_of_bullets_step() {
     let file = rows("drops-summary.csv");
-    for r in ROBOTS {
+    for r in &ROBOTS {
         let theirs = bullet_first_not_alive(&file, r, DropStart::Reset);
         let ours = probe::zero_action_drop(r, DropStart::Reset).unwrap().first_not_alive;
         let ours = ours.unwrap_or_else(|| {
@@ -182,7 +182,7 @@ fn zero_action_drop_from_zero_angles_falls_with_bullets_where_the_start_is_not_b
 #[test]
 fn random_action_mean_episode_length_is_within_15_percent_of_bullets() {
     let file = rows("episodes.csv");
-    for r in ROBOTS {
+    for r in &ROBOTS {
         let theirs = of(&file, r);
         let ours = probe::random_episodes(r, theirs.len() as u64).unwrap();
         let mean_b = theirs.iter().map(|x| num(x, "length")).sum::<f64>() / theirs.len() as f64;
