@@ -33,6 +33,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
+use super::openai_es::perturbation::{PerturbationWorker, perturbation};
 use super::openai_es::{Adam, centred_ranks};
 use crate::algos::algorithm::{
     Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
@@ -44,10 +45,8 @@ use crate::algos::settings::{
 use crate::algos::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{
-    Activation, MlpActor, MlpShape, Mutation, direction, glorot_init, mutate_into,
-};
-use crate::rollout::{Episode, EpisodeRunner};
+use crate::policy::{Activation, MlpShape, Mutation, direction, glorot_init, mutate_into};
+use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
 use crate::run::driver::Run;
@@ -137,13 +136,6 @@ impl NoveltySearchConfig {
     }
 }
 
-/// One thread's env and actor.
-struct NsWorker {
-    runner: EpisodeRunner,
-    actor: MlpActor,
-    episode: Episode,
-}
-
 /// One episode's count and where it ended.
 #[derive(Clone, Debug)]
 struct Rollout {
@@ -154,36 +146,21 @@ struct Rollout {
     behaviour: Vec<f64>,
 }
 
-impl NsWorker {
-    fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
-        Ok(NsWorker {
-            runner: EpisodeRunner::new(env)?,
-            actor: MlpActor::zeros(shape.clone()),
-            episode: Episode::default(),
-        })
-    }
-
-    /// One episode of `theta` moved by `m` (or `theta` itself).
-    fn evaluate(
-        &mut self,
-        shape: &MlpShape,
-        theta: &[f32],
-        m: Option<Mutation>,
-    ) -> Result<Rollout, RunError> {
-        match m {
-            Some(m) => mutate_into(shape, theta, m, self.actor.params_mut())?,
-            None => self.actor.set_params(theta)?,
-        }
-        let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
-        let ep = &self.episode;
-        Ok(Rollout {
-            steps: steps as u64,
-            ret: ep.ret,
-            reached_goal: ep.reached_goal,
-            cut: ep.cut,
-            behaviour: ep.behaviour.clone(),
-        })
-    }
+/// One episode of `theta` moved by `m` (or `theta` itself), with its behaviour.
+fn evaluate(
+    w: &mut PerturbationWorker,
+    shape: &MlpShape,
+    theta: &[f32],
+    m: Option<Mutation>,
+) -> Result<Rollout, RunError> {
+    let r = w.evaluate(shape, theta, m)?;
+    Ok(Rollout {
+        steps: r.steps,
+        ret: r.ret,
+        reached_goal: r.reached_goal,
+        cut: r.cut,
+        behaviour: w.behaviour().to_vec(),
+    })
 }
 
 /// One meta-population member.
@@ -338,11 +315,6 @@ impl Algorithm for NoveltySearchAlgorithm {
     }
 }
 
-/// Episode `j` of a generation: direction `j / 2`, `+sigma` for even `j`, `-sigma` odd.
-fn perturbation(seeds: &[u32], sigma: f32, j: usize) -> Mutation {
-    Mutation::new(seeds[j / 2], if j.is_multiple_of(2) { sigma } else { -sigma })
-}
-
 /// Counts one episode; a new best keeps `params()` as the best policy.
 fn count(
     recorder: &mut Recorder<'_>,
@@ -378,7 +350,7 @@ fn search(
     let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)?;
     drop(probe);
     crate::policy::warm_up();
-    let workers = Workers::for_current_pool(|| NsWorker::new(&spec.env, &shape))?;
+    let workers = Workers::for_current_pool(|| PerturbationWorker::new(&spec.env, &shape))?;
     let np = shape.num_params();
     let episodes = 2 * cfg.pairs;
     let sigma = cfg.sigma as f32;
@@ -399,7 +371,7 @@ fn search(
             let n = items_certain_to_run(recorder.remaining(), horizon, cfg.agents);
             let rolled: Vec<Result<Rollout, RunError>> = thetas[..n]
                 .par_iter()
-                .map(|t| workers.with(|w| w.evaluate(&shape, t, None)))
+                .map(|t| workers.with(|w| evaluate(w, &shape, t, None)))
                 .collect();
             let mut best = None;
             let mut agents = Vec::with_capacity(cfg.agents);
@@ -468,8 +440,9 @@ fn search(
             let wave: Vec<Result<Rollout, RunError>> = (start..start + n)
                 .into_par_iter()
                 .map(|j| {
-                    workers
-                        .with(|w| w.evaluate(&shape, theta, Some(perturbation(&g.seeds, sigma, j))))
+                    workers.with(|w| {
+                        evaluate(w, &shape, theta, Some(perturbation(&g.seeds, sigma, j)))
+                    })
                 })
                 .collect();
             let generation = state.generations;
@@ -494,7 +467,7 @@ fn search(
         let weights = perturbation_weights(cfg, &state.archive, &g);
         let agent = &mut state.agents[g.agent];
         update(agent, &g.seeds, &weights, cfg.weight_decay, np);
-        let r = workers.with(|w| w.evaluate(&shape, &agent.theta, None))?;
+        let r = workers.with(|w| evaluate(w, &shape, &agent.theta, None))?;
         let episode = episodes as u64;
         let theta = agent.theta.clone();
         count(recorder, &mut state.best, &r, state.generations, episode, || Ok(theta))?;

@@ -16,6 +16,7 @@
 //! its parameters go to `trial-<k>.params.bin`, which `replay` reruns.
 
 mod adam;
+pub mod perturbation;
 mod ranks;
 
 pub use adam::Adam;
@@ -37,15 +38,14 @@ use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings};
 use crate::algos::{ReplayOutcome, RunError};
 use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{
-    Activation, MlpActor, MlpShape, Mutation, direction, glorot_init, mutate_into,
-};
-use crate::rollout::{Episode, EpisodeRunner};
+use crate::policy::{Activation, MlpShape, direction, glorot_init, mutate_into};
+use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
 use crate::run::driver::Run;
 use crate::run::record::RunRecord;
 use crate::run::recorder::{BestPolicy, Count, Recorder, write_atomic};
+use perturbation::{EsRollout, PerturbationWorker, perturbation};
 
 /// The most antithetic pairs a generation may have.
 pub const MAX_PAIRS: usize = 500_000;
@@ -73,49 +73,6 @@ impl OpenAiEsConfig {
     fn check_together(&self) -> Result<(), ConfigError> {
         Ok(())
     }
-}
-
-/// One thread's env and actor.
-struct EsWorker {
-    runner: EpisodeRunner,
-    actor: MlpActor,
-    episode: Episode,
-}
-
-impl EsWorker {
-    fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
-        Ok(EsWorker {
-            runner: EpisodeRunner::new(env)?,
-            actor: MlpActor::zeros(shape.clone()),
-            episode: Episode::default(),
-        })
-    }
-
-    /// One episode of `theta + sign sigma eps(seed)`.
-    fn evaluate(
-        &mut self,
-        shape: &MlpShape,
-        theta: &[f32],
-        m: Mutation,
-    ) -> Result<Rollout, RunError> {
-        mutate_into(shape, theta, m, self.actor.params_mut())?;
-        let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
-        let ep = &self.episode;
-        Ok(Rollout { steps: steps as u64, ret: ep.ret, reached_goal: ep.reached_goal, cut: ep.cut })
-    }
-}
-
-#[derive(Clone, Copy, Debug)]
-struct Rollout {
-    steps: u64,
-    ret: f64,
-    reached_goal: bool,
-    cut: Option<crate::rollout::Cut>,
-}
-
-/// Episode `j` of a generation: direction `j / 2`, `+sigma` for even `j`, `-sigma` odd.
-fn perturbation(seeds: &[u32], sigma: f32, j: usize) -> Mutation {
-    Mutation::new(seeds[j / 2], if j.is_multiple_of(2) { sigma } else { -sigma })
 }
 
 /// The best perturbed episode so far and its parameters.
@@ -238,7 +195,7 @@ fn search(
     let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)?;
     drop(probe);
     crate::policy::warm_up();
-    let workers = Workers::for_current_pool(|| EsWorker::new(&spec.env, &shape))?;
+    let workers = Workers::for_current_pool(|| PerturbationWorker::new(&spec.env, &shape))?;
     let np = shape.num_params();
     let episodes = 2 * cfg.pairs;
     let sigma = cfg.sigma as f32;
@@ -275,9 +232,11 @@ fn search(
                 break 'generations;
             }
             let (theta, seeds) = (&state.theta, &state.seeds);
-            let wave: Vec<Result<Rollout, RunError>> = (start..start + n)
+            let wave: Vec<Result<EsRollout, RunError>> = (start..start + n)
                 .into_par_iter()
-                .map(|j| workers.with(|w| w.evaluate(&shape, theta, perturbation(seeds, sigma, j))))
+                .map(|j| {
+                    workers.with(|w| w.evaluate(&shape, theta, Some(perturbation(seeds, sigma, j))))
+                })
                 .collect();
             for (j, r) in (start..).zip(wave) {
                 let r = r?;
