@@ -2,9 +2,11 @@
 # shellcheck disable=SC2054 # the commas inside flag values (--envs a,b) are meant
 # Adversarial battery (issue 27, the second reliability round): tries the binary as an
 # adversarial user would and counts the cases that break the contract of docs/design.md
-# §5-6: bad input gives exit 2 with `error: ...` as the first stderr line and exactly one
-# `error:` line (clap's usage text may follow), never a panic, abort, signal death or hang,
-# and nothing lost or torn (a `complete` record always has its whole curve).
+# §5-6: bad input gives exit 2 with exactly one `error:` line on stderr, the first line
+# (clap's usage text may follow) or the last one (a sweep's `not overwritten ...` lines,
+# one per run, come first), never a panic, abort, signal death or hang, and nothing lost
+# or torn (a `complete` record always has its whole curve and its side file). Exit 1 is
+# allowed where the design gives it (check, compare, replay, a sweep with failed runs).
 #
 # Usage: scripts/battery.sh [--bin PATH] [--out DIR] [--kinds K1,K2] [--timeout S]
 #   --bin      the binary (default target/release/mctspo of this tree)
@@ -39,6 +41,7 @@
 # Output: one `FAIL <kind> <id>: <why>` line per failing case followed by `  repro: <cmd>`
 # (case directories of failing cases are kept under OUT/cases), and a closing
 #   battery cases=<M> failing=<N> <kind>=<failing>/<cases> ... runtime_s=<s>
+#     [failing_by_what=<first word of why>:<n>,...]
 # Every case is listed in OUT/results.tsv. Exit 0 when nothing failed, 1 otherwise.
 set -uo pipefail
 
@@ -153,7 +156,9 @@ judge() {
 }
 
 # case_cmd KIND ALLOW1 CHECK CMD: runs the shell command CMD in a fresh case directory
-# under `timeout`; CHECK=1 also checks the records it leaves (exit 0: none running).
+# under `timeout`; CHECK=2 also checks the records it leaves whatever the exit (and on
+# exit 0 that none says running), CHECK=1 only after exit 0 (a resume that refused or
+# failed says so; what it left is not claimed whole).
 case_cmd() {
   local kind=$1 allow1=$2 check=$3 cmd=$4 rc t0 secs bad
   new_case "$kind"
@@ -163,7 +168,7 @@ case_cmd() {
   rc=$?
   secs=$(($(date +%s) - t0))
   judge "$rc" "$secs" "$CASE_DIR/.err" "$CASE_DIR/.out" "$allow1"
-  if [ -z "$WHY" ] && [ "$check" = 1 ]; then
+  if [ -z "$WHY" ] && { [ "$check" = 2 ] || { [ "$check" = 1 ] && [ "$rc" -eq 0 ]; }; }; then
     bad=$(integrity "$CASE_DIR" | head -n 3 | tr '\n' ';')
     if [ -n "$bad" ]; then
       WHY="torn: $bad"
@@ -253,18 +258,18 @@ if want args; then
     "run --env acrobot --algo mctspo --steps 1000 --quiet --out /proc/self" \
     "run --env acrobot --algo mctspo --steps 1000 --quiet --out /dev/null"; do
     # shellcheck disable=SC2086
-    case_cmd args 1 1 "exec $B $c"
+    case_cmd args 1 2 "exec $B $c"
   done
 fi
 
 # --- env -----------------------------------------------------------------------------
 if want env; then
   for v in "" 0 -1 abc 1.5 100000 18446744073709551616 1e300; do
-    case_cmd env 0 1 "RAYON_NUM_THREADS=$(q "$v") exec $B run --env acrobot --algo deep-ga --steps 1000 --quiet --out o"
-    case_cmd env 0 1 "RAYON_NUM_THREADS=$(q "$v") exec $B sweep --preset quick --envs acrobot --algos trpo --trials 1 --scale 0.002 --out o"
+    case_cmd env 0 2 "RAYON_NUM_THREADS=$(q "$v") exec $B run --env acrobot --algo deep-ga --steps 1000 --quiet --out o"
+    case_cmd env 0 2 "RAYON_NUM_THREADS=$(q "$v") exec $B sweep --preset quick --envs acrobot --algos trpo --trials 1 --scale 0.002 --out o"
   done
   for v in "" garbage baseline scalar avx512 neon sse2 AVX2; do
-    case_cmd env 0 1 "MCTSPO_SIMD=$(q "$v") exec $B run --env acrobot --algo trpo --steps 1000 --quiet --out o"
+    case_cmd env 0 2 "MCTSPO_SIMD=$(q "$v") exec $B run --env acrobot --algo trpo --steps 1000 --quiet --out o"
   done
 fi
 
@@ -344,10 +349,10 @@ if want flags; then
       allow1=0
       case $cmd in check | compare | replay | sweep) allow1=1 ;; esac
       for v in "${vals[@]}"; do
-        case_cmd flags "$allow1" 1 "exec $B $(with_flag "$base" "$flag" "$v")"
+        case_cmd flags "$allow1" 2 "exec $B $(with_flag "$base" "$flag" "$v")"
       done
-      case_cmd flags "$allow1" 1 "exec $B $(with_flag "$base" "$flag" 1 2)"
-      case_cmd flags "$allow1" 1 "exec $B $(with_flag "$base" "$flag")"
+      case_cmd flags "$allow1" 2 "exec $B $(with_flag "$base" "$flag" 1 2)"
+      case_cmd flags "$allow1" 2 "exec $B $(with_flag "$base" "$flag")"
     done < <(flags_of "$cmd")
   done
   # Positionals: each replaced by every bad value.
@@ -533,7 +538,7 @@ if want model; then
     "cp $(q "$here/models/ant.xml") m.xml" "mkdir m.xml" "ln -s /dev/zero m.xml" "cp $M m.xml && printf '\\xff\\xfe' >>m.xml" \
     "sed 's/<actuator>/<actuator><motor joint=\"nope\"\\/>/' $M >m.xml" "{ echo '<mujoco>'; printf '<body>%.0s' \$(seq 3000); } >m.xml"; do
     case_cmd model 0 0 "$m; exec $B rollout --env hopper --model m.xml --actions $(q "$fix/act3.csv") --out r.csv"
-    case_cmd model 0 1 "$m; exec $B run --env hopper --model m.xml --algo mctspo --steps 500 --threads 1 --checkpoint-every 0 --quiet --out o"
+    case_cmd model 0 2 "$m; exec $B run --env hopper --model m.xml --algo mctspo --steps 500 --threads 1 --checkpoint-every 0 --quiet --out o"
   done
 fi
 
@@ -612,7 +617,7 @@ sig_case() {
   done
   while kill -0 "$pid" 2>/dev/null && [ $(($(date +%s) - t0)) -lt 90 ]; do sleep 0.1; done
   kill -KILL "$pid" 2>/dev/null
-  wait "$pid"; rc=$?
+  wait "$pid" 2>/dev/null; rc=$?
   WHY=
   local repro kills='' prev2=0
   for s in "${sched[@]}"; do
@@ -726,8 +731,11 @@ fi
 # --- summary -------------------------------------------------------------------------
 t_end=$(date +%s)
 awk -F'\t' -v secs="$((t_end - t_start))" '
-  { n++; k[$1]++; if ($3 == "FAIL") { f++; kf[$1]++ } if (!($1 in seen)) { seen[$1] = 1; order[++m] = $1 } }
+  { n++; k[$1]++; if (!($1 in seen)) { seen[$1] = 1; order[++m] = $1 }
+    if ($3 == "FAIL") { f++; kf[$1]++; w = $4; sub(/[ :(].*/, "", w); if (!(w in wc)) worder[++nw] = w; wc[w]++ } }
   END { printf "battery cases=%d failing=%d", n, f + 0
         for (i = 1; i <= m; i++) printf " %s=%d/%d", order[i], kf[order[i]] + 0, k[order[i]]
-        printf " runtime_s=%d\n", secs }' "$results"
+        printf " runtime_s=%d", secs
+        if (nw) { printf " failing_by_what="; for (i = 1; i <= nw; i++) printf "%s%s:%d", (i > 1 ? "," : ""), worder[i], wc[worder[i]] }
+        printf "\n" }' "$results"
 ! grep -q $'\tFAIL\t' "$results"
