@@ -415,11 +415,35 @@ struct BenchArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_end(&e),
+    };
     match dispatch(cli.command) {
         Ok(code) => code,
         Err(e) => {
             note!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Where clap ends the program itself: help and version go through [`emit_text`], so a
+/// full or closed stdout is reported (or ends quietly) as for every other output; a
+/// missing command is one `error:` line; a usage error is clap's `error:` line and usage.
+fn clap_end(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            emit_text(&e.render().to_string());
+            ExitCode::SUCCESS
+        }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            note!("error: a command is required (`mctspo --help` lists them)");
+            ExitCode::from(2)
+        }
+        _ => {
+            note!("{}", e.render().to_string().trim_end());
             ExitCode::from(2)
         }
     }

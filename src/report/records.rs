@@ -137,7 +137,7 @@ pub fn scan(dir: &Path) -> Result<Vec<ScannedRun>, RecordError> {
     collect_json(dir, &mut files)?;
     let mut records = Vec::with_capacity(files.len());
     for f in files {
-        records.push(parse_record(&f)?);
+        records.push(read_record(&f)?);
     }
     if records.is_empty() {
         return Err(RecordError::Empty { dir: dir.to_path_buf() });
@@ -206,7 +206,8 @@ fn collect_json(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), RecordError> {
     Ok(())
 }
 
-fn parse_record(path: &Path) -> Result<ScannedRun, RecordError> {
+/// One record file as [`scan`] reads it (sweep resume checks a run's files with it).
+pub fn read_record(path: &Path) -> Result<ScannedRun, RecordError> {
     let raw = crate::run::record::RunRecord::read(path).map_err(|e| match e {
         crate::run::record::RecordReadError::Io { source, .. } => {
             RecordError::Io { path: path.to_path_buf(), reason: source.to_string() }

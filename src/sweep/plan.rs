@@ -103,7 +103,7 @@ impl PlannedRun {
             };
         }
         let csv = self.spec.location().csv_path(&self.spec.out);
-        if let Err(why) = curve_ends_at_record(&record, &csv) {
+        if let Err(why) = files_are_whole(&record, &path, &csv) {
             return ResumeState::Rerun(format!("damaged: {why}"));
         }
         ResumeState::Complete
@@ -146,6 +146,24 @@ pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec) -> Option<String> {
         return Some(format!("recorded with other settings ({})", keys.join(", ")));
     }
     None
+}
+
+/// Whether a complete record's files are whole, so that what resume keeps is what the
+/// reports accept: its curve ends at the record's final row and reads, every row, as
+/// `table` and `plot` read it; the side file it names is a file beside it.
+fn files_are_whole(record: &RunRecord, json: &Path, csv: &Path) -> Result<(), String> {
+    curve_ends_at_record(record, csv)?;
+    let scanned = crate::report::records::read_record(json).map_err(|e| e.to_string())?;
+    crate::report::records::read_curve(&scanned).map_err(|e| e.to_string())?;
+    if let Some(crate::run::record::BestPolicy::ParamsFile { params_file, .. }) =
+        &record.best_policy
+    {
+        let side = crate::algos::replay::side_file(json, params_file).map_err(|e| e.to_string())?;
+        if !std::fs::metadata(&side).is_ok_and(|m| m.is_file()) {
+            return Err(format!("its side file {} is missing or not a file", side.display()));
+        }
+    }
+    Ok(())
 }
 
 /// Whether a complete record's curve file ends at its final row: the header, then a last

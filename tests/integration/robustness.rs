@@ -222,6 +222,99 @@ fn a_complete_run_of_another_plan_is_kept_unless_replaced() {
     assert_eq!(RunRecord::read(&json).unwrap().budget, budget);
 }
 
+/// What resume keeps is what the reports accept: a curve damaged in the middle (the last
+/// row still right) and a side file that is gone or points out of the run's directory
+/// make the run rerun, and the directory ends whole (`table` and `replay` accept it).
+#[test]
+fn resume_reruns_a_run_the_reports_would_refuse() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "sweep",
+        "--preset",
+        "quick",
+        "--envs",
+        "mountain-car",
+        "--algos",
+        "trpo",
+        "--trials",
+        "1",
+        "--scale",
+        "0.01",
+        "--out",
+    ];
+    let o = mctspo().args(args).arg(dir.path()).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cell = dir.path().join("mountain-car/trpo-kl0.1");
+    let (csv, json, side) =
+        (cell.join("trial-0.csv"), cell.join("trial-0.json"), cell.join("trial-0.params.bin"));
+    let whole = curve_without_wall(&csv);
+    let original_json = std::fs::read_to_string(&json).unwrap();
+    type Damage<'a> = (&'static str, Box<dyn Fn() + 'a>);
+    let damages: [Damage<'_>; 4] = [
+        (
+            "a garbage row in the middle",
+            Box::new(|| {
+                let text = std::fs::read_to_string(&csv).unwrap();
+                let (head, rest) = text.split_once('\n').unwrap();
+                std::fs::write(&csv, format!("{head}\ngarbage,line\n{rest}")).unwrap();
+            }),
+        ),
+        ("the side file removed", Box::new(|| std::fs::remove_file(&side).unwrap())),
+        (
+            "the side file named outside the run",
+            Box::new(|| {
+                let moved = original_json.replace("trial-0.params.bin", "../../../etc/passwd");
+                assert_ne!(moved, original_json);
+                std::fs::write(&json, moved).unwrap();
+            }),
+        ),
+        (
+            "a directory where the side file was",
+            Box::new(|| {
+                std::fs::remove_file(&side).unwrap();
+                std::fs::create_dir(&side).unwrap();
+            }),
+        ),
+    ];
+    for (what, damage) in &damages {
+        damage();
+        let o = mctspo().args(args).arg(dir.path()).output().unwrap();
+        let err = stderr(&o);
+        assert!(err.contains("damaged"), "{what}: says why it reruns: {err}");
+        if side.is_dir() {
+            // The run cannot write its side file: it fails, saying so, and is not complete.
+            assert_eq!(o.status.code(), Some(1), "{what}: {err}");
+            assert!(err.contains("Is a directory"), "{what}: {err}");
+            std::fs::remove_dir(&side).unwrap();
+            continue;
+        }
+        assert!(o.status.success(), "{what}: {err}");
+        assert_eq!(curve_without_wall(&csv), whole, "{what}");
+        let t = run(&["table", s(dir.path())]);
+        assert!(t.status.success(), "{what}: {}", stderr(&t));
+        let r = run(&["replay", s(&json)]);
+        assert!(r.status.success(), "{what}: {}", stderr(&r));
+    }
+}
+
+/// Where clap itself would end the program: no command is one `error:` line, and help
+/// that cannot be written is an error, not a silent exit 0.
+#[test]
+fn no_command_and_unwritable_help_say_so() {
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: a command is required"), "{err}");
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let o = mctspo().args(["run", "--help"]).stdout(full).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("error: cannot write to stdout"), "{}", stderr(&o));
+    let o = run(&["--version"]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("mctspo "));
+}
+
 #[test]
 fn a_closed_pipe_ends_the_listing_quietly() {
     let mut child = mctspo()
