@@ -446,20 +446,36 @@ if want params; then
 fi
 
 # --- checkpoints ---------------------------------------------------------------------
+# Sends SIGTERM to run PID once a checkpoint has appeared under DIR (at most 60 s), so the
+# stop lands mid-search however fast the machine is, then waits for the run to end.
+stop_at_first_checkpoint() {
+  local pid=$1 dir=$2 i
+  for ((i = 0; i < 1200; i++)); do
+    [ -n "$(find "$dir" -name '*.ckpt' 2>/dev/null | head -n 1)" ] && break
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.05
+  done
+  kill -TERM "$pid" 2>/dev/null
+  wait "$pid"
+}
 if want ckpt; then
   for algo in mctspo deep-ga trpo openai-es; do
-    RUNA=(run --env acrobot --algo "$algo" --steps 40000 --threads 1 --checkpoint-every 0.05 --quiet)
+    # A budget long enough that the run is still searching when its first checkpoint
+    # appears (a fast machine finishes 40,000 Acrobot steps in well under a second), and
+    # short enough that each damaged checkpoint's rerun takes seconds.
+    RUNA=(run --env acrobot --algo "$algo" --steps 200000 --threads 1 --checkpoint-every 0.05 --quiet)
     cd_="$fix/ck-$algo"
     mkdir -p "$cd_"
     "$bin" "${RUNA[@]}" --out "$cd_/ref" >/dev/null 2>&1
     "$bin" "${RUNA[@]}" --seed 7 --trial 0 --out "$cd_/other" >/dev/null 2>&1 &
-    p=$!; sleep 0.8; kill -TERM "$p" 2>/dev/null; wait "$p"
+    stop_at_first_checkpoint $! "$cd_/other"
     "$bin" "${RUNA[@]}" --out "$cd_/stop" >/dev/null 2>&1 &
-    p=$!; sleep 0.8; kill -TERM "$p" 2>/dev/null; wait "$p"
+    stop_at_first_checkpoint $! "$cd_/stop"
     ck=$(find "$cd_/stop" -name '*.ckpt' | head -n 1)
     ock=$(find "$cd_/other" -name '*.ckpt' | head -n 1)
     if [ -z "$ck" ]; then
-      new_case ckpt; WHY="no checkpoint after SIGTERM at 0.8s"; finish_case ckpt "?" "$(q "$bin" "${RUNA[@]}") --out o & sleep 0.8; kill -TERM \$!"
+      new_case ckpt; WHY="no checkpoint left by SIGTERM after the first one was written"
+      finish_case ckpt "?" "$(q "$bin" "${RUNA[@]}") --out o & (wait for o/**/*.ckpt); kill -TERM \$!"
       continue
     fi
     rel=${ck#"$cd_/stop/"}
