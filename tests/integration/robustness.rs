@@ -228,21 +228,13 @@ fn a_complete_run_of_another_plan_is_kept_unless_replaced() {
 #[test]
 fn resume_reruns_a_run_the_reports_would_refuse() {
     let dir = tempfile::tempdir().unwrap();
-    let args = [
-        "sweep",
-        "--preset",
-        "quick",
-        "--envs",
-        "mountain-car",
-        "--algos",
-        "trpo",
-        "--trials",
-        "1",
-        "--scale",
-        "0.01",
-        "--out",
-    ];
-    let o = mctspo().args(args).arg(dir.path()).output().unwrap();
+    // The Deep GA run's sweep with TRPO, whose best policy is a side file.
+    let args: Vec<&str> = ONE_DEEP_GA_RUN
+        .iter()
+        .map(|&a| if a == "deep-ga" { "trpo" } else { a })
+        .chain(["--out"])
+        .collect();
+    let o = mctspo().args(&args).arg(dir.path()).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let cell = dir.path().join("mountain-car/trpo-kl0.1");
     let (csv, json, side) =
@@ -278,7 +270,7 @@ fn resume_reruns_a_run_the_reports_would_refuse() {
     ];
     for (what, damage) in &damages {
         damage();
-        let o = mctspo().args(args).arg(dir.path()).output().unwrap();
+        let o = mctspo().args(&args).arg(dir.path()).output().unwrap();
         let err = stderr(&o);
         assert!(err.contains("damaged"), "{what}: says why it reruns: {err}");
         if side.is_dir() {
