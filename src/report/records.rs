@@ -206,8 +206,8 @@ fn collect_json(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), RecordError> {
     Ok(())
 }
 
-/// One record file as [`scan`] reads it (sweep resume checks a run's files with it).
-pub fn read_record(path: &Path) -> Result<ScannedRun, RecordError> {
+/// One record file as [`scan`] reads it.
+fn read_record(path: &Path) -> Result<ScannedRun, RecordError> {
     let raw = crate::run::record::RunRecord::read(path).map_err(|e| match e {
         crate::run::record::RecordReadError::Io { source, .. } => {
             RecordError::Io { path: path.to_path_buf(), reason: source.to_string() }
@@ -216,6 +216,15 @@ pub fn read_record(path: &Path) -> Result<ScannedRun, RecordError> {
             RecordError::Json { path: path.to_path_buf(), reason: source.to_string() }
         }
     })?;
+    scanned_run(raw, path)
+}
+
+/// A record already read from `path`, checked as [`scan`] checks it (sweep resume checks
+/// a run's files with it).
+pub fn scanned_run(
+    raw: crate::run::record::RunRecord,
+    path: &Path,
+) -> Result<ScannedRun, RecordError> {
     let invalid = |message: String| RecordError::Invalid { path: path.to_path_buf(), message };
     if raw.budget == 0 {
         return Err(invalid("budget 0: expected a step cap >= 1".into()));
@@ -288,9 +297,15 @@ pub const CURVE_COLUMNS: [&str; 8] =
 /// agrees with the record's `best_return`.
 pub fn read_curve(record: &ScannedRun) -> Result<Vec<CurvePoint>, RecordError> {
     let path = &record.csv_path;
-    let at = |line: u64, message: String| RecordError::Curve { path: path.clone(), line, message };
     let text = fs::read_to_string(path)
         .map_err(|e| RecordError::Io { path: path.clone(), reason: e.to_string() })?;
+    parse_curve(record, &text)
+}
+
+/// [`read_curve`] of a curve's text already read from `record.csv_path`.
+pub fn parse_curve(record: &ScannedRun, text: &str) -> Result<Vec<CurvePoint>, RecordError> {
+    let path = &record.csv_path;
+    let at = |line: u64, message: String| RecordError::Curve { path: path.clone(), line, message };
     let mut reader = csv::ReaderBuilder::new().from_reader(text.as_bytes());
     let header = reader.headers().map_err(|e| at(1, e.to_string()))?.clone();
     let header: Vec<&str> = header.iter().collect();

@@ -240,14 +240,21 @@ mod tests {
         assert_eq!(winners, 1);
     }
 
-    #[test]
-    fn a_claim_of_a_dead_local_process_is_abandoned_at_once() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("trial-0.claim");
+    /// The pid of a process of this machine that has exited, and this machine's host name
+    /// as a claim states it.
+    fn dead_local_holder() -> (u32, String) {
         let mut child = std::process::Command::new("true").spawn().unwrap();
         let dead = child.id();
         child.wait().unwrap();
         let host = holder_line().split_whitespace().nth(1).unwrap().to_string();
+        (dead, host)
+    }
+
+    #[test]
+    fn a_claim_of_a_dead_local_process_is_abandoned_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("trial-0.claim");
+        let (dead, host) = dead_local_holder();
         fs::write(&p, format!("pid={dead} {host}\n")).unwrap();
         assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::Claimed(_)));
         // A live local holder keeps it.
@@ -259,10 +266,7 @@ mod tests {
     fn a_dead_takers_lock_is_taken_over() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("trial-1.claim");
-        let mut child = std::process::Command::new("true").spawn().unwrap();
-        let dead = child.id();
-        child.wait().unwrap();
-        let host = holder_line().split_whitespace().nth(1).unwrap().to_string();
+        let (dead, host) = dead_local_holder();
         // Both the claim and the takeover lock belong to a process that is gone, and both
         // are fresh: the run is still taken at once.
         fs::write(&p, format!("pid={dead} {host}\n")).unwrap();

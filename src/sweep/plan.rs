@@ -103,7 +103,7 @@ impl PlannedRun {
             };
         }
         let csv = self.spec.location().csv_path(&self.spec.out);
-        if let Err(why) = files_are_whole(&record, &path, &csv) {
+        if let Err(why) = files_are_whole(record, &path, &csv) {
             return ResumeState::Rerun(format!("damaged: {why}"));
         }
         ResumeState::Complete
@@ -151,10 +151,9 @@ pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec) -> Option<String> {
 /// Whether a complete record's files are whole, so that what resume keeps is what the
 /// reports accept: its curve ends at the record's final row and reads, every row, as
 /// `table` and `plot` read it; the side file it names is a file beside it.
-fn files_are_whole(record: &RunRecord, json: &Path, csv: &Path) -> Result<(), String> {
-    curve_ends_at_record(record, csv)?;
-    let scanned = crate::report::records::read_record(json).map_err(|e| e.to_string())?;
-    crate::report::records::read_curve(&scanned).map_err(|e| e.to_string())?;
+fn files_are_whole(record: RunRecord, json: &Path, csv: &Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    curve_ends_at_record(&record, csv, &text)?;
     if let Some(crate::run::record::BestPolicy::ParamsFile { params_file, .. }) =
         &record.best_policy
     {
@@ -163,13 +162,14 @@ fn files_are_whole(record: &RunRecord, json: &Path, csv: &Path) -> Result<(), St
             return Err(format!("its side file {} is missing or not a file", side.display()));
         }
     }
+    let scanned = crate::report::records::scanned_run(record, json).map_err(|e| e.to_string())?;
+    crate::report::records::parse_curve(&scanned, &text).map_err(|e| e.to_string())?;
     Ok(())
 }
 
-/// Whether a complete record's curve file ends at its final row: the header, then a last
-/// row with the record's env steps, episodes and best return.
-fn curve_ends_at_record(record: &RunRecord, csv: &Path) -> Result<(), String> {
-    let text = std::fs::read_to_string(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+/// Whether a complete record's curve `text` (read from `csv`) ends at its final row: the
+/// header, then a last row with the record's env steps, episodes and best return.
+fn curve_ends_at_record(record: &RunRecord, csv: &Path, text: &str) -> Result<(), String> {
     let mut lines = text.lines();
     if lines.next() != Some(crate::run::recorder::CSV_HEADER) {
         return Err(format!("{} has no curve header", csv.display()));

@@ -7,6 +7,8 @@ use std::process::Output;
 
 use sha2::Digest;
 
+use crate::support::files_under;
+
 fn mctspo(args: &[&str]) -> Output {
     crate::support::mctspo().args(args).output().unwrap()
 }
@@ -144,20 +146,10 @@ fn write_hopper_model(dir: &Path) -> std::path::PathBuf {
 
 /// Every file under `dir`, relative to it.
 fn files(dir: &Path) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.push(p.strip_prefix(dir).unwrap().to_string_lossy().into_owned());
-            }
-        }
-    }
-    out.sort();
-    out
+    files_under(dir)
+        .iter()
+        .map(|p| p.strip_prefix(dir).unwrap().to_string_lossy().into_owned())
+        .collect()
 }
 
 #[test]

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use mctspo::run::recorder::{RunRecord, Status};
 
+use crate::support::files_under;
 use crate::support::run_support::curve_without_wall;
 
 fn mctspo() -> Command {
@@ -32,41 +33,22 @@ fn s(p: &Path) -> &str {
 
 /// Every curve under `dir`, relative path -> content without the wall-clock column.
 fn curves(dir: &Path) -> Vec<(PathBuf, String)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "csv") {
-                let text = curve_without_wall(&p);
-                out.push((p.strip_prefix(dir).unwrap().to_path_buf(), text));
-            }
-        }
-    }
-    out.sort();
-    out
+    files_under(dir)
+        .into_iter()
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .map(|p| (p.strip_prefix(dir).unwrap().to_path_buf(), curve_without_wall(&p)))
+        .collect()
 }
 
+/// Claims, temporaries and takeover locks left under `dir`.
 fn leftovers(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            let name = p.file_name().unwrap().to_string_lossy().into_owned();
-            if p.is_dir() {
-                stack.push(p);
-            } else if name.ends_with(".claim")
-                || name.ends_with(".tmp")
-                || name.contains(".takeover")
-            {
-                out.push(p);
-            }
-        }
-    }
-    out
+    files_under(dir)
+        .into_iter()
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.ends_with(".claim") || name.ends_with(".tmp") || name.contains(".takeover")
+        })
+        .collect()
 }
 
 /// One short Deep GA run on MountainCar, as a sweep.
@@ -839,19 +821,7 @@ fn an_evaluation_longer_than_the_budget_is_refused() {
 }
 
 fn walk_records(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "json") {
-                out.push(p);
-            }
-        }
-    }
-    out
+    files_under(dir).into_iter().filter(|p| p.extension().is_some_and(|x| x == "json")).collect()
 }
 
 /// The documented largest population is refused up front with the memory it would need,
