@@ -7,9 +7,9 @@
 #   walker   BipedalWalker: the paper's bold MCTSPO and Deep GA cells with 20 trials, the
 #            bold TRPO cell (max KL 1) with 5, every other cell with 3 (results/table1)
 #   mujoco   Hopper and HalfCheetah: every MCTSPO and Deep GA cell with 10 trials, the
-#            bold TRPO cell with 3 and the other with 2; Ant: the bold MCTSPO and Deep GA
-#            cells with ANT_TRIALS (default 5), the bold TRPO cell with 2, every other
-#            cell with 1 (results/table1)
+#            bold TRPO cell with 3 and the other with 2; Ant: the bold MCTSPO cell with
+#            ANT_TRIALS (default 5), the bold Deep GA cell with 10 (ANT_TRIALS if more),
+#            the bold TRPO cell with 2, every other cell with 1 (results/table1)
 #   all      the three in that order
 #
 # Then it writes results/table1/{table,success,steps-to-goal}.md and figure2.svg over
@@ -65,7 +65,10 @@ mujoco() {
   sweep "$out" --preset table1 "${hh[@]}" --algos mctspo,deep-ga --trials 10
   sweep "$out" --preset table1-best "${hh[@]}" --algos trpo --trials 3
   sweep "$out" --preset table1 "${hh[@]}" --algos trpo --trials 2
-  sweep "$out" --preset table1-best --envs ant --algos mctspo,deep-ga --trials "$ant_trials"
+  sweep "$out" --preset table1-best --envs ant --algos mctspo --trials "$ant_trials"
+  # The paper's 10 trials for Deep GA's bold Ant cell: its mean there (35.0) is what one
+  # goal trial in ten gives, which 5 trials cannot test; these runs take 5-10 minutes.
+  sweep "$out" --preset table1-best --envs ant --algos deep-ga --trials "$((ant_trials > 10 ? ant_trials : 10))"
   sweep "$out" --preset table1-best --envs ant --algos trpo --trials 2
   sweep "$out" --preset table1 "${paper[@]}" --envs ant --trials 1
 }
