@@ -21,6 +21,7 @@ pub mod algos;
 pub mod atomic_write;
 pub mod bench;
 pub mod envs;
+pub mod gym;
 pub mod number_text;
 pub mod policy;
 pub mod progress;

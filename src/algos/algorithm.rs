@@ -132,6 +132,16 @@ pub trait Algorithm {
         record_path: &Path,
     ) -> Result<ReplayOutcome, RunError>;
 
+    /// The best policy of a complete record of this algorithm as an actor (observation
+    /// to action, the search's own forward pass): what `mctspo.load_policy` hands out.
+    /// A stochastic policy gives its mean action.
+    fn best_actor(
+        record: &RunRecord,
+        settings: &Self::Settings,
+        env: &EnvConfig,
+        record_path: &Path,
+    ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError>;
+
     /// `mctspo bench --what NAME` on one task: `key=value` lines through `emit`.
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError>;
 }

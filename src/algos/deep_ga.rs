@@ -307,6 +307,15 @@ impl Algorithm for DeepGaAlgorithm {
         super::replay::replay_seed_chain_record(record, env, path, cfg.hidden_activation)
     }
 
+    fn best_actor(
+        record: &RunRecord,
+        cfg: &DeepGaConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+        crate::algos::replay::seed_chain_actor(record, env, path, cfg.hidden_activation)
+    }
+
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
         emit(&crate::bench::deep_ga::bench_deep_ga(env, seconds)?);
         Ok(())

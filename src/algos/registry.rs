@@ -172,6 +172,18 @@ macro_rules! algorithms {
                 }
             }
 
+            /// The best policy of `record` (which these settings came from) as an actor.
+            pub(crate) fn best_actor(
+                &self,
+                record: &RunRecord,
+                env: &EnvConfig,
+                path: &Path,
+            ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+                match self {
+                    $(AlgoConfig::$variant(s) => <$ty as Algorithm>::best_actor(record, s, env, path)),+
+                }
+            }
+
             /// Reruns the best policy of `record`, which these settings came from.
             pub(crate) fn replay(
                 &self,

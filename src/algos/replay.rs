@@ -69,9 +69,25 @@ pub fn side_file(path: &Path, name: &str) -> Result<PathBuf, RunError> {
     Ok(path.parent().unwrap_or(Path::new("")).join(name))
 }
 
+/// A record's best policy as an actor, with the task it ran on: what
+/// `mctspo.load_policy` hands out. The same checks as [`replay_record`].
+pub fn load_best_policy(
+    path: &Path,
+) -> Result<(Box<dyn crate::rollout::Actor + Send>, EnvConfig), RunError> {
+    let record = RunRecord::read(path)?;
+    let (settings, env) = replayable(&record, path)?;
+    Ok((settings.best_actor(&record, &env, path)?, env))
+}
+
 /// Reruns the best policy of a complete record read from `path`, through its
 /// algorithm's own replay.
 pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, RunError> {
+    let (settings, env) = replayable(record, path)?;
+    settings.replay(record, &env, path)
+}
+
+/// The settings and task of a record that has a best policy to rebuild.
+fn replayable(record: &RunRecord, path: &Path) -> Result<(AlgoConfig, EnvConfig), RunError> {
     let Some(algo) = Algo::parse(&record.algo) else {
         return Err(bad(
             path,
@@ -99,7 +115,7 @@ pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, R
     }
     let env = env_from_record(record)?;
     let settings = AlgoConfig::from_record(algo, env.spec.family, &record.config)?;
-    settings.replay(record, &env, path)
+    Ok((settings, env))
 }
 
 /// The replay of a seed-chain record (MCTSPO, Deep GA): the chain folded into the
@@ -142,15 +158,46 @@ fn replay_seed_chain(
             "the record's noise table differs from this build's; its seed chain means other directions",
         ));
     }
-    let chain: Vec<Mutation> = chain.iter().map(|&(s, m)| Mutation::new(s, m as f32)).collect();
+    let mut actor = seed_chain_mlp(chain, env, hidden)?;
     let mut runner = EpisodeRunner::new(env)?;
-    let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), hidden)?;
-    let mut params = vec![0.0; shape.num_params()];
-    build_policy(&shape, &chain, &mut params)?;
-    let mut actor = MlpActor::new(shape, params)?;
     let mut ep = Episode::default();
     runner.run(&mut actor, &mut ep)?;
     Ok(ep.ret)
+}
+
+/// The deterministic MLP a seed chain folds into, on `env`'s dimensions.
+fn seed_chain_mlp(
+    chain: &[(u32, f64)],
+    env: &EnvConfig,
+    hidden: Activation,
+) -> Result<MlpActor, RunError> {
+    let chain: Vec<Mutation> = chain.iter().map(|&(s, m)| Mutation::new(s, m as f32)).collect();
+    let shape = MlpShape::paper(env.spec.obs_dim, env.spec.act_dim, hidden)?;
+    let mut params = vec![0.0; shape.num_params()];
+    build_policy(&shape, &chain, &mut params)?;
+    Ok(MlpActor::new(shape, params)?)
+}
+
+/// The best policy of a seed-chain record (MCTSPO, Deep GA) as an actor.
+pub fn seed_chain_actor(
+    record: &RunRecord,
+    env: &EnvConfig,
+    path: &Path,
+    hidden: Activation,
+) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+    let Some(BestPolicy::SeedChain { chain, .. }) = &record.best_policy else {
+        return Err(bad(
+            path,
+            format!("best_policy is not of the kind --algo {} writes", record.algo),
+        ));
+    };
+    if record.noise != noise_identity() {
+        return Err(bad(
+            path,
+            "the record's noise table differs from this build's; its seed chain means other directions",
+        ));
+    }
+    Ok(Box::new(seed_chain_mlp(chain, env, hidden)?))
 }
 
 /// The replay of a record whose best policy is a deterministic MLP's parameters in a
@@ -169,10 +216,47 @@ pub fn replay_params_file(
             format!("best_policy is not of the kind --algo {} writes", record.algo),
         ));
     };
+    let mut actor = params_file_mlp(path, params_file, env, hidden)?;
+    let mut runner = EpisodeRunner::new(env)?;
+    let mut ep = Episode::default();
+    runner.run(&mut actor, &mut ep)?;
+    Ok(ReplayOutcome {
+        ret: ep.ret,
+        recorded,
+        mean_policy_return: None,
+        forward_kernel: crate::policy::forward_kernel(),
+        recorded_kernel: record.forward_kernel.clone(),
+    })
+}
+
+/// The best policy of a record whose parameters sit in a side file (OpenAI-ES, novelty
+/// search) as an actor.
+pub fn params_file_actor(
+    record: &RunRecord,
+    env: &EnvConfig,
+    path: &Path,
+    hidden: Activation,
+) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+    let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
+        return Err(bad(
+            path,
+            format!("best_policy is not of the kind --algo {} writes", record.algo),
+        ));
+    };
+    Ok(Box::new(params_file_mlp(path, params_file, env, hidden)?))
+}
+
+/// The deterministic MLP whose little-endian f32 parameters the side file `params_file`
+/// beside the record at `path` holds.
+fn params_file_mlp(
+    path: &Path,
+    params_file: &str,
+    env: &EnvConfig,
+    hidden: Activation,
+) -> Result<MlpActor, RunError> {
     let side = side_file(path, params_file)?;
     let bytes = std::fs::read(&side).map_err(|e| bad(path, format!("{}: {e}", side.display())))?;
-    let mut runner = EpisodeRunner::new(env)?;
-    let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), hidden)?;
+    let shape = MlpShape::paper(env.spec.obs_dim, env.spec.act_dim, hidden)?;
     if bytes.len() != 4 * shape.num_params() {
         return Err(bad(
             path,
@@ -187,14 +271,5 @@ pub fn replay_params_file(
     }
     let params: Vec<f32> =
         bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
-    let mut actor = MlpActor::new(shape, params)?;
-    let mut ep = Episode::default();
-    runner.run(&mut actor, &mut ep)?;
-    Ok(ReplayOutcome {
-        ret: ep.ret,
-        recorded,
-        mean_policy_return: None,
-        forward_kernel: crate::policy::forward_kernel(),
-        recorded_kernel: record.forward_kernel.clone(),
-    })
+    Ok(MlpActor::new(shape, params)?)
 }

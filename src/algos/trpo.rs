@@ -564,12 +564,61 @@ impl Algorithm for TrpoAlgorithm {
         replay_with_env(path, record, &|| env.build(), env.horizon())
     }
 
+    fn best_actor(
+        record: &RunRecord,
+        _: &TrpoConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+        mean_policy_actor(record, env, path)
+    }
+
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
         let line = crate::bench::trpo::run(Some(env.name()), seconds)
             .map_err(|e| BenchError::Run(e.to_string()))?;
         emit(&line);
         Ok(())
     }
+}
+
+/// The mean (noise-free) action of a TRPO record's best parameters: the Gaussian
+/// policy's deterministic part, which owns its parameters.
+pub struct MeanPolicy {
+    net: GaussianMlp,
+    params: Vec<f32>,
+}
+
+impl crate::rollout::Actor for MeanPolicy {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+        GaussianActor::new(&self.net, &self.params, None).act(obs, action);
+    }
+}
+
+/// A TRPO record's best policy as its mean action (the sampled episode that scored the
+/// record's best return drew noise on top of it; `replay` re-samples that one).
+pub fn mean_policy_actor(
+    record: &RunRecord,
+    env: &EnvConfig,
+    path: &Path,
+) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+    let err = |m: String| RunError::Replay { path: path.to_path_buf(), message: m };
+    let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
+        return Err(err(format!("best_policy {:?} names no params_file", record.best_policy)));
+    };
+    let side = super::replay::side_file(path, params_file)?;
+    let bytes = std::fs::read(&side).map_err(|e| err(format!("{}: {e}", side.display())))?;
+    let net = GaussianMlp::trpo(env.spec.obs_dim, env.spec.act_dim);
+    if bytes.len() != 4 * net.n_params() {
+        return Err(err(format!(
+            "{} holds {} bytes; the policy needs {}",
+            side.display(),
+            bytes.len(),
+            4 * net.n_params()
+        )));
+    }
+    let params =
+        bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    Ok(Box::new(MeanPolicy { net, params }))
 }
 
 /// `mctspo replay` of a TRPO record on the envs `make_env` builds: the side file the

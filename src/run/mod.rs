@@ -112,7 +112,7 @@ impl RunSpec {
     pub fn run_info(&self, noise: Value, forward_kernel: String) -> RunInfo {
         RunInfo {
             env: self.env.label(),
-            algo: self.algo.algo(),
+            algo: self.algo.algo_name().to_string(),
             config_label: self.config_label(),
             config: self.config_json(),
             trial: self.trial,

@@ -18,7 +18,6 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use thiserror::Error;
 
-use crate::algos::config::Algo;
 pub use crate::rollout::Cut;
 pub use crate::run::record::{BestPolicy, Count, RunLocation, RunRecord, Status};
 
@@ -55,7 +54,8 @@ impl Progress for NoProgress {}
 pub struct RunInfo {
     /// The env label (`mountain-car` or `mountain-car@power=0.002`).
     pub env: String,
-    pub algo: Algo,
+    /// The algorithm's name as records spell it (`mctspo`, or a Python method's own).
+    pub algo: String,
     pub config_label: String,
     /// Every setting, defaults included, plus the env params.
     pub config: Map<String, Value>,
@@ -75,7 +75,7 @@ pub struct RunInfo {
 
 impl RunInfo {
     pub fn location(&self) -> RunLocation {
-        RunLocation::new(&self.env, self.algo.name(), &self.config_label, self.trial)
+        RunLocation::new(&self.env, &self.algo, &self.config_label, self.trial)
     }
 }
 
@@ -329,6 +329,35 @@ impl<'p> Recorder<'p> {
         new_best
     }
 
+    /// Counts an episode the caller gave up before the task ended it or the horizon came
+    /// (a Python method that reset mid-episode): its steps are charged as any episode's,
+    /// but a prefix of an episode is not an episode's return, so it never sets a best.
+    pub fn abandoned_episode(&mut self, steps: u64) {
+        self.cut_pending = false;
+        self.mark_search_start();
+        self.env_steps += self.charge(steps);
+        self.real_env_steps += steps;
+        self.episodes += 1;
+        let periodic = self.env_steps >= self.next_periodic;
+        if periodic {
+            let k = self.env_steps / self.periodic_every;
+            self.next_periodic = (k + 1) * self.periodic_every;
+            self.push_row();
+            self.refresh();
+        }
+        self.progress.on_episode(self.env_steps, self.info.budget, self.best_return);
+    }
+
+    /// Ends the run as `failed` with `message` (what the method raised): the curve so far
+    /// and a record that states no result, so no sweep or table takes it for a result.
+    pub fn fail(mut self, message: &str) -> Result<(), RecordError> {
+        self.push_row();
+        self.write_csv()?;
+        let mut record = self.record(Status::Failed, None, &Map::new());
+        record.error = Some(message.to_string());
+        write_atomic(&self.json_path, record.to_json_pretty().as_bytes())
+    }
+
     /// Rewrites the `running` files with the curve so far.
     fn refresh(&mut self) {
         self.last_refresh = Instant::now();
@@ -444,7 +473,7 @@ impl<'p> Recorder<'p> {
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
                 self.info.env,
-                self.info.algo.name(),
+                self.info.algo,
                 self.info.config_label,
                 self.info.trial,
                 r.env_steps,
@@ -470,7 +499,7 @@ impl<'p> Recorder<'p> {
         let i = &self.info;
         RunRecord {
             env: i.env.clone(),
-            algo: i.algo.name().to_string(),
+            algo: i.algo.clone(),
             config_label: i.config_label.clone(),
             config: i.config.clone(),
             trial: i.trial,
@@ -552,7 +581,7 @@ mod tests {
     fn info(budget: u64) -> RunInfo {
         RunInfo {
             env: "acrobot".into(),
-            algo: Algo::Mctspo,
+            algo: "mctspo".into(),
             config_label: "k0.5_a0.5_c1.414".into(),
             config: Map::new(),
             trial: 3,

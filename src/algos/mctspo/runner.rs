@@ -144,6 +144,15 @@ impl Algorithm for MctspoAlgorithm {
         crate::algos::replay::replay_seed_chain_record(record, env, path, cfg.hidden_activation)
     }
 
+    fn best_actor(
+        record: &RunRecord,
+        cfg: &MctspoConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+        crate::algos::replay::seed_chain_actor(record, env, path, cfg.hidden_activation)
+    }
+
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
         emit(&crate::bench::mctspo::bench_mctspo(env, seconds)?);
         Ok(())

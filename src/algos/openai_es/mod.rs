@@ -178,6 +178,15 @@ impl Algorithm for OpenAiEsAlgorithm {
         crate::algos::replay::replay_params_file(record, env, path, cfg.hidden_activation)
     }
 
+    fn best_actor(
+        record: &RunRecord,
+        cfg: &OpenAiEsConfig,
+        env: &EnvConfig,
+        path: &Path,
+    ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+        crate::algos::replay::params_file_actor(record, env, path, cfg.hidden_activation)
+    }
+
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
         emit(&bench_by_running::<Self>(env, seconds)?);
         Ok(())

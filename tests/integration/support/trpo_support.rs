@@ -59,7 +59,7 @@ pub fn trpo_config(batch: usize, max_kl: f64) -> TrpoConfig {
 pub fn run_info(budget: u64, seed: u32, threads: usize) -> RunInfo {
     RunInfo {
         env: "point".into(),
-        algo: mctspo::algos::Algo::Trpo,
+        algo: "trpo".into(),
         config_label: "test".into(),
         config: Map::new(),
         trial: seed,

@@ -1,0 +1,185 @@
+//! One task stepped an action at a time, with the horizon applied: what a gymnasium env
+//! is. The task's own end (goal or fall) is `terminated`; the horizon is `truncated`; an
+//! episode the engine cuts (a NaN action, a diverged state, an engine warning) ends as
+//! [`crate::rollout::EpisodeRunner`] ends it: terminated, its step scored as the task's
+//! fall, with the cut named.
+
+use thiserror::Error;
+
+use crate::envs::{Env, EnvConfig, EnvError};
+use crate::rollout::Cut;
+
+#[derive(Debug, Error)]
+pub enum StepError {
+    #[error("step() before reset(): call reset() first")]
+    NotReset,
+    #[error("step() after the episode ended (terminated or truncated): call reset() first")]
+    Ended,
+    #[error("the action has {got} values, expected {expected} (the task's action dimension)")]
+    ActionLength { expected: usize, got: usize },
+    #[error(transparent)]
+    Env(#[from] EnvError),
+}
+
+/// What one step gives back besides the observation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transition {
+    pub reward: f64,
+    /// The task ended the episode (goal, fall) or the engine cut it.
+    pub terminated: bool,
+    /// The horizon ended it, and the task did not on the same step.
+    pub truncated: bool,
+    /// This step reached the task's goal.
+    pub goal: bool,
+    /// The engine cut the episode on this step.
+    pub cut: Option<Cut>,
+}
+
+impl Transition {
+    pub fn ended(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    NotReset,
+    Running,
+    Ended,
+}
+
+/// A task with its horizon and where the current episode stands.
+pub struct EpisodeEnv {
+    env: Box<dyn Env>,
+    horizon: usize,
+    /// Steps taken in the current episode.
+    t: usize,
+    phase: Phase,
+}
+
+impl EpisodeEnv {
+    pub fn new(config: &EnvConfig) -> Result<Self, EnvError> {
+        Ok(EpisodeEnv { env: config.build()?, horizon: config.horizon(), t: 0, phase: Phase::NotReset })
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.env.obs_dim()
+    }
+    pub fn act_dim(&self) -> usize {
+        self.env.act_dim()
+    }
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+    /// Steps taken in the current episode.
+    pub fn steps(&self) -> usize {
+        self.t
+    }
+    /// An episode has started and not ended.
+    pub fn in_episode(&self) -> bool {
+        self.phase == Phase::Running
+    }
+
+    /// Gives the episode in progress up: the next step needs a reset.
+    pub fn abandon(&mut self) {
+        self.phase = Phase::NotReset;
+    }
+
+    /// The task's fixed initial state (the paper's tasks have no random start).
+    pub fn reset(&mut self, obs: &mut [f64]) {
+        self.env.reset(obs);
+        self.t = 0;
+        self.phase = Phase::Running;
+    }
+
+    /// Applies `action` (unclipped, as `mctspo rollout` passes it) and writes the next
+    /// observation. After a cut, `obs` holds whatever the engine left: not a state.
+    pub fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Transition, StepError> {
+        match self.phase {
+            Phase::NotReset => return Err(StepError::NotReset),
+            Phase::Ended => return Err(StepError::Ended),
+            Phase::Running => {}
+        }
+        let expected = self.act_dim();
+        if action.len() != expected {
+            return Err(StepError::ActionLength { expected, got: action.len() });
+        }
+        let transition = match self.env.step(action, obs) {
+            Ok(step) => {
+                self.t += 1;
+                Transition {
+                    reward: step.reward,
+                    terminated: step.done,
+                    truncated: !step.done && self.t >= self.horizon,
+                    goal: step.goal,
+                    cut: None,
+                }
+            }
+            Err(e) => match Cut::of(&e) {
+                Some(cut) => {
+                    self.t += 1;
+                    Transition {
+                        reward: self.env.fall_penalty(),
+                        terminated: true,
+                        truncated: false,
+                        goal: false,
+                        cut: Some(cut),
+                    }
+                }
+                None => {
+                    self.phase = Phase::Ended;
+                    return Err(e.into());
+                }
+            },
+        };
+        if transition.ended() {
+            self.phase = Phase::Ended;
+        }
+        Ok(transition)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env(name: &str, horizon: f64) -> EpisodeEnv {
+        EpisodeEnv::new(&EnvConfig::new(name, &[("horizon".into(), horizon)], None).unwrap())
+            .unwrap()
+    }
+
+    #[test]
+    fn the_horizon_truncates_and_a_step_after_the_end_is_refused() {
+        let mut e = env("mountain-car", 3.0);
+        let mut obs = vec![0.0; 2];
+        assert!(matches!(e.step(&[0.0], &mut obs), Err(StepError::NotReset)));
+        e.reset(&mut obs);
+        for t in 1..=3 {
+            let tr = e.step(&[0.0], &mut obs).unwrap();
+            assert_eq!((tr.terminated, tr.truncated), (false, t == 3));
+        }
+        assert!(matches!(e.step(&[0.0], &mut obs), Err(StepError::Ended)));
+        assert!(matches!(e.step(&[0.0, 1.0], &mut obs), Err(StepError::Ended)));
+        e.reset(&mut obs);
+        assert!(matches!(
+            e.step(&[0.0, 1.0], &mut obs),
+            Err(StepError::ActionLength { expected: 1, got: 2 })
+        ));
+    }
+
+    #[test]
+    fn a_nan_action_ends_the_episode_as_the_rollout_scores_it() {
+        let mut e = env("hopper", 500.0);
+        let mut obs = vec![0.0; e.obs_dim()];
+        e.reset(&mut obs);
+        e.step(&[0.1, 0.2, 0.3], &mut obs).unwrap();
+        let tr = e.step(&[0.0, f64::NAN, 0.0], &mut obs).unwrap();
+        assert_eq!(tr.cut, Some(Cut::Diverged));
+        assert!(tr.terminated && !tr.truncated && !tr.goal);
+        // The same action through the harness's episode runner: the same score.
+        let config = EnvConfig::new("hopper", &[], None).unwrap();
+        let fall = config.build().unwrap().fall_penalty();
+        assert_eq!(tr.reward, fall);
+        assert_eq!(e.steps(), 2);
+    }
+}

@@ -1,0 +1,323 @@
+//! A trial of a method written elsewhere (Python), under the paper's protocol: its
+//! episodes go through the harness's own [`Recorder`], so they are charged as a run of
+//! the harness charges them (`--count nominal`: one horizon per episode, as MCTSPO and
+//! Deep GA are charged; `real`: the steps that ran), the curve gets a row at each new
+//! best and every 1% of the budget, and `trial-<k>.json` and `trial-<k>.csv` are written
+//! atomically in the record schema every report reads. The budget is a cap checked
+//! between episodes, as in the harness: the episode in progress may finish, and a reset
+//! past the cap is refused ([`TrialError::BudgetExhausted`]).
+
+use std::path::PathBuf;
+
+use serde_json::{Map, Value, json};
+use thiserror::Error;
+
+use super::episode::{EpisodeEnv, StepError, Transition};
+use crate::envs::{EnvConfig, EnvError};
+use crate::run::record::{RunRecord, Status};
+use crate::run::recorder::{Count, NoProgress, RecordError, Recorder, RunInfo, RunSummary};
+
+#[derive(Debug, Error)]
+pub enum TrialError {
+    #[error(
+        "the budget of {budget} env steps is spent ({env_steps} charged): a new episode is refused"
+    )]
+    BudgetExhausted { budget: u64, env_steps: u64 },
+    #[error("the trial has ended (finish() or fail() was called)")]
+    Finished,
+    #[error("{what} `{text}`: {why}")]
+    Name { what: &'static str, text: String, why: &'static str },
+    #[error("the budget must be a whole number of env steps from 1 to {max}, got {got}")]
+    Budget { got: String, max: u64 },
+    #[error(
+        "{} is a complete record already; pass overwrite=True to replace it",
+        path.display()
+    )]
+    Exists { path: PathBuf },
+    #[error(
+        "the trial stopped after {env_steps} of its {budget} charged env steps: recorded as \
+         failed, not complete"
+    )]
+    Unspent { env_steps: u64, budget: u64 },
+    #[error(transparent)]
+    Step(#[from] StepError),
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+}
+
+/// Who a trial is: what its record states besides the results.
+#[derive(Clone, Debug)]
+pub struct TrialSpec {
+    pub env: EnvConfig,
+    pub budget: u64,
+    pub count: Count,
+    pub trial: u32,
+    /// The seed the method used (the record's `seed`).
+    pub seed: u32,
+    /// The method's name in the records (`random-search`).
+    pub algo: String,
+    /// The config label (`lr1e-3`): runs of one label form one table cell.
+    pub config_label: String,
+    /// The method's settings, as the record's `config` (the env parameters are added).
+    pub settings: Map<String, Value>,
+    pub out: PathBuf,
+    /// Replace a complete record of this trial.
+    pub overwrite: bool,
+}
+
+/// The characters a name in a run's path may have.
+fn check_name(what: &'static str, text: &str) -> Result<(), TrialError> {
+    let bad = |why| Err(TrialError::Name { what, text: text.to_string(), why });
+    if text.is_empty() {
+        return bad("must not be empty");
+    }
+    if !text.chars().all(|c| c.is_ascii_alphanumeric() || "._+=-".contains(c)) || text.starts_with('.') {
+        return bad("use letters, digits and . _ + = - only (it names a directory and a CSV cell)");
+    }
+    Ok(())
+}
+
+impl TrialSpec {
+    fn check(&self) -> Result<(), TrialError> {
+        check_name("algo", &self.algo)?;
+        check_name("config", &self.config_label)?;
+        if crate::algos::Algo::parse(&self.algo).is_some() {
+            return Err(TrialError::Name {
+                what: "algo",
+                text: self.algo.clone(),
+                why: "is an algorithm of the harness; name your method otherwise",
+            });
+        }
+        if self.budget == 0 || self.budget > crate::sweep::MAX_BUDGET {
+            return Err(TrialError::Budget {
+                got: self.budget.to_string(),
+                max: crate::sweep::MAX_BUDGET,
+            });
+        }
+        Ok(())
+    }
+
+    fn run_info(&self) -> RunInfo {
+        let mut config = self.settings.clone();
+        for (k, v) in self.env.params() {
+            config.insert(k.clone(), json!(v));
+        }
+        if let Some(model) = &self.env.model {
+            config.insert("model".into(), json!(model.display().to_string()));
+        }
+        let horizon = self.env.horizon() as u64;
+        RunInfo {
+            env: self.env.label(),
+            algo: self.algo.clone(),
+            config_label: self.config_label.clone(),
+            config,
+            trial: self.trial,
+            seed: self.seed,
+            budget: self.budget,
+            threads: 1,
+            noise: json!("external"),
+            forward_kernel: "external".into(),
+            count: self.count,
+            charge_per_episode: match self.count {
+                Count::Nominal => Some(horizon),
+                Count::Real => None,
+            },
+        }
+    }
+}
+
+/// A trial in progress: one env whose every episode is charged and recorded.
+pub struct Trial {
+    env: EpisodeEnv,
+    recorder: Option<Recorder<'static>>,
+    /// The current episode's return, summed in step order.
+    ret: f64,
+}
+
+impl Trial {
+    /// Checks the spec and writes the `running` record and an empty curve.
+    pub fn start(spec: TrialSpec) -> Result<Self, TrialError> {
+        spec.check()?;
+        let env = EpisodeEnv::new(&spec.env)?;
+        let info = spec.run_info();
+        let json_path = info.location().json_path(&spec.out);
+        if !spec.overwrite
+            && RunRecord::read(&json_path).is_ok_and(|r| r.status == Status::Complete)
+        {
+            return Err(TrialError::Exists { path: json_path });
+        }
+        let recorder = Recorder::start(&spec.out, info, &NoProgress)?;
+        Ok(Trial { env, recorder: Some(recorder), ret: 0.0 })
+    }
+
+    fn recorder(&mut self) -> Result<&mut Recorder<'static>, TrialError> {
+        self.recorder.as_mut().ok_or(TrialError::Finished)
+    }
+
+    /// Counts an episode left before its end as charged steps without a return.
+    fn abandon_episode_in_progress(&mut self) -> Result<(), TrialError> {
+        if self.env.in_episode() && self.env.steps() > 0 {
+            let steps = self.env.steps() as u64;
+            self.recorder()?.abandoned_episode(steps);
+            self.env.abandon();
+        }
+        Ok(())
+    }
+
+    /// Starts an episode, unless the budget is spent.
+    pub fn reset(&mut self, obs: &mut [f64]) -> Result<(), TrialError> {
+        self.abandon_episode_in_progress()?;
+        let recorder = self.recorder()?;
+        if recorder.exhausted() {
+            return Err(TrialError::BudgetExhausted {
+                budget: recorder.budget(),
+                env_steps: recorder.env_steps(),
+            });
+        }
+        self.env.reset(obs);
+        self.ret = 0.0;
+        Ok(())
+    }
+
+    /// One step; the step that ends an episode counts it.
+    pub fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Transition, TrialError> {
+        self.recorder()?;
+        let t = self.env.step(action, obs)?;
+        self.ret += t.reward;
+        if t.ended() {
+            let (steps, ret) = (self.env.steps() as u64, self.ret);
+            let recorder = self.recorder()?;
+            if let Some(cut) = t.cut {
+                recorder.note_cut(cut);
+            }
+            recorder.episode(steps, ret, t.goal);
+        }
+        Ok(t)
+    }
+
+    /// Ends the trial: `complete` once the budget is spent, else `failed` (and
+    /// [`TrialError::Unspent`]).
+    pub fn finish(&mut self) -> Result<RunSummary, TrialError> {
+        self.abandon_episode_in_progress()?;
+        let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
+        if !recorder.exhausted() {
+            let (env_steps, budget) = (recorder.env_steps(), recorder.budget());
+            let err = TrialError::Unspent { env_steps, budget };
+            recorder.fail(&err.to_string())?;
+            return Err(err);
+        }
+        Ok(recorder.finish(None, Map::new())?)
+    }
+
+    /// Ends the trial as `failed` with `message` (what the method raised).
+    pub fn fail(&mut self, message: &str) -> Result<(), TrialError> {
+        self.abandon_episode_in_progress()?;
+        let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
+        Ok(recorder.fail(message)?)
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.env.obs_dim()
+    }
+    pub fn act_dim(&self) -> usize {
+        self.env.act_dim()
+    }
+    pub fn horizon(&self) -> usize {
+        self.env.horizon()
+    }
+    /// Charged env steps so far, the budget, the best return, and whether the cap is met.
+    pub fn env_steps(&self) -> u64 {
+        self.recorder.as_ref().map_or(0, |r| r.env_steps())
+    }
+    pub fn budget(&self) -> u64 {
+        self.recorder.as_ref().map_or(0, |r| r.budget())
+    }
+    pub fn best_return(&self) -> f64 {
+        self.recorder.as_ref().map_or(f64::NEG_INFINITY, |r| r.best_return())
+    }
+    pub fn exhausted(&self) -> bool {
+        self.recorder.as_ref().is_none_or(|r| r.exhausted())
+    }
+    pub fn json_path(&self) -> Option<PathBuf> {
+        self.recorder.as_ref().map(|r| r.json_path().to_path_buf())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(dir: &std::path::Path, count: Count, budget: u64) -> TrialSpec {
+        TrialSpec {
+            env: EnvConfig::new("mountain-car", &[], None).unwrap(),
+            budget,
+            count,
+            trial: 2,
+            seed: 2,
+            algo: "my-method".into(),
+            config_label: "default".into(),
+            settings: Map::new(),
+            out: dir.to_path_buf(),
+            overwrite: false,
+        }
+    }
+
+    #[test]
+    fn nominal_charges_a_horizon_per_episode_and_the_cap_is_between_episodes() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut t = Trial::start(spec(dir.path(), Count::Nominal, 250)).unwrap();
+        let mut obs = [0.0; 2];
+        for episode in 0..3 {
+            t.reset(&mut obs).unwrap();
+            // Ten steps, then a reset: an abandoned episode, still charged 100.
+            for _ in 0..10 {
+                t.step(&[1.0], &mut obs).unwrap();
+            }
+            assert_eq!(t.env_steps(), 100 * episode);
+        }
+        assert!(matches!(t.reset(&mut obs), Err(TrialError::BudgetExhausted { budget: 250, env_steps: 300 })));
+        let s = t.finish().unwrap();
+        let rec = RunRecord::read(&s.json_path).unwrap();
+        assert_eq!((rec.status, rec.env_steps, rec.real_env_steps), (Status::Complete, 300, Some(30)));
+        // Abandoned episodes have no return.
+        assert_eq!(rec.best_return, None);
+        assert_eq!(rec.algo, "my-method");
+    }
+
+    #[test]
+    fn a_full_episode_sets_the_best_and_an_unspent_budget_is_failed() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut t = Trial::start(spec(dir.path(), Count::Real, 1000)).unwrap();
+        let mut obs = [0.0; 2];
+        t.reset(&mut obs).unwrap();
+        let mut ret = 0.0;
+        loop {
+            let tr = t.step(&[0.5], &mut obs).unwrap();
+            ret += tr.reward;
+            if tr.ended() {
+                assert!(tr.truncated);
+                break;
+            }
+        }
+        assert_eq!((t.env_steps(), t.best_return()), (100, ret));
+        let path = t.json_path().unwrap();
+        assert!(matches!(t.finish(), Err(TrialError::Unspent { env_steps: 100, budget: 1000 })));
+        let rec = RunRecord::read(&path).unwrap();
+        assert_eq!(rec.status, Status::Failed);
+        assert!(rec.error.unwrap().contains("100 of its 1000"));
+        assert!(matches!(t.reset(&mut obs), Err(TrialError::Finished)));
+    }
+
+    #[test]
+    fn names_of_the_harness_and_odd_characters_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        for (algo, config) in [("mctspo", "a"), ("a/b", "a"), ("x", ""), ("x", "a,b"), (".x", "a")] {
+            let mut s = spec(dir.path(), Count::Real, 10);
+            s.algo = algo.into();
+            s.config_label = config.into();
+            assert!(matches!(Trial::start(s), Err(TrialError::Name { .. })), "{algo} {config}");
+        }
+    }
+}
