@@ -664,25 +664,13 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         out: a.out.clone(),
         checkpoint_every: mctspo::run::checkpoint_file::period(a.checkpoint_every),
     };
-    prepare_out_dir(&spec.out)?;
-    refuse_mismatched_record(&spec, a.rerun_mismatched)?;
     let bar = mctspo::progress::RunBar::new(steps, a.quiet);
     stop_on_signals(None)?;
-    // A run claims its files exactly as a sweep's worker does.
-    let claim_path = spec.location().claim_path(&spec.out);
-    let outcome = mctspo::sweep::claim::run_claimed(&claim_path, || mctspo::run::run(&spec, &bar))
-        .with_context(|| format!("cannot claim the run at {}", claim_path.display()))?;
-    let outcome = match outcome {
-        Ok(outcome) => outcome,
-        Err(holder) => bail!(
-            "{} is being run by another process ({holder}); its claim is {}",
-            spec.location().json_path(&spec.out).display(),
-            claim_path.display()
-        ),
-    };
-    let summary = match outcome {
+    let summary = match mctspo::sweep::single::run_single(&spec, &bar, a.rerun_mismatched) {
         Ok(summary) => summary,
-        Err(e @ mctspo::algos::RunError::Stopped { signal, .. }) => {
+        Err(mctspo::sweep::single::SingleRunError::Run(
+            e @ mctspo::algos::RunError::Stopped { signal, .. },
+        )) => {
             bar.finish();
             note!("run: {e}");
             return Ok(ExitCode::from(128 + signal.clamp(1, 127) as u8));
@@ -700,33 +688,6 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         summary.json_path.display()
     ));
     Ok(ExitCode::SUCCESS)
-}
-
-/// A complete record of this run made under another plan is kept unless the user asks
-/// for it to be replaced (`--rerun-mismatched`).
-fn refuse_mismatched_record(spec: &mctspo::run::RunSpec, replace: bool) -> Result<()> {
-    let path = spec.location().json_path(&spec.out);
-    let Ok(record) = mctspo::run::record::RunRecord::read(&path) else { return Ok(()) };
-    if replace || record.status != mctspo::run::record::Status::Complete {
-        return Ok(());
-    }
-    if let Some(why) = mctspo::sweep::plan_mismatch(&record, spec) {
-        bail!(
-            "{} is a complete run of another plan ({why}); --rerun-mismatched replaces it",
-            path.display()
-        );
-    }
-    Ok(())
-}
-
-/// `--out DIR` before anything is read or written under it: a file there, or a directory
-/// that cannot be made, is the one error the user sees.
-fn prepare_out_dir(out: &std::path::Path) -> Result<()> {
-    if out.exists() && !out.is_dir() {
-        bail!("--out {}: not a directory", out.display());
-    }
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("--out {}: cannot create the directory", out.display()))
 }
 
 fn cmd_replay(a: &ReplayArgs) -> Result<ExitCode> {
@@ -797,7 +758,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         emit(&e.total_line());
         return Ok(ExitCode::SUCCESS);
     }
-    prepare_out_dir(&a.out)?;
+    mctspo::sweep::single::prepare_out_dir(&a.out)?;
     // The whole plan, before selecting, so every task of a sharded sweep writes the same.
     sweep::write_plan(&runs, &a.out)?;
     if let Some(i) = a.only {

@@ -16,7 +16,7 @@
 
 use std::f64::consts::PI;
 
-use super::registry::{EnvConfig, EnvSpec, Family, ParamSpec};
+use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
 const LINK_LENGTH_1: f64 = 1.0;
@@ -55,6 +55,15 @@ pub static SPEC: EnvSpec = EnvSpec {
     accepts_model: false,
     // `T·[goal] / T` in the reward.
     goal_bonus: Some(1.0),
+    // cos and sin of both angles, then the clamped speeds.
+    obs_bounds: ObsBounds::Each(&[
+        (-1.0, 1.0),
+        (-1.0, 1.0),
+        (-1.0, 1.0),
+        (-1.0, 1.0),
+        (-MAX_VEL_1, MAX_VEL_1),
+        (-MAX_VEL_2, MAX_VEL_2),
+    ]),
     behaviour: &["tip_x", "tip_y"],
     build,
 };

@@ -24,7 +24,7 @@ pub(crate) fn reject_nan_action(env: &'static str, action: &[f64]) -> Result<(),
         None => Ok(()),
     }
 }
-pub use registry::{EnvConfig, EnvSpec, Family, ParamSpec};
+pub use registry::{ACTION_BOUND, EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 
 /// What one environment step reports.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -13,7 +13,7 @@
 //! All in f64 (`tests/data/golden/mountain-car-const-pos.csv`).
 
 use super::acrobot::REWARD_T;
-use super::registry::{EnvConfig, EnvSpec, Family, ParamSpec};
+use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
 const MIN_POSITION: f64 = -1.2;
@@ -44,6 +44,7 @@ pub static SPEC: EnvSpec = EnvSpec {
     accepts_model: false,
     // `T·[goal] / T` in the reward.
     goal_bonus: Some(1.0),
+    obs_bounds: ObsBounds::Each(&[(MIN_POSITION, MAX_POSITION), (-MAX_SPEED, MAX_SPEED)]),
     behaviour: &["position"],
     build,
 };

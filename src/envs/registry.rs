@@ -37,6 +37,29 @@ pub struct ParamSpec {
     pub help: &'static str,
 }
 
+/// Every task clips each action to [-ACTION_BOUND, ACTION_BOUND] (values beyond act as
+/// the bound; only a NaN has no meaning): the action box a gymnasium space states.
+pub const ACTION_BOUND: f64 = 1.0;
+
+/// The box an observation lies in.
+#[derive(Clone, Copy, Debug)]
+pub enum ObsBounds {
+    /// Every coordinate in [-b, b] (`f64::INFINITY`: unbounded).
+    Symmetric(f64),
+    /// One (low, high) per coordinate.
+    Each(&'static [(f64, f64)]),
+}
+
+impl ObsBounds {
+    /// (low, high) of coordinate i of an `obs_dim` observation.
+    pub fn of(self, i: usize) -> (f64, f64) {
+        match self {
+            ObsBounds::Symmetric(b) => (-b, b),
+            ObsBounds::Each(each) => each[i],
+        }
+    }
+}
+
 pub struct EnvSpec {
     pub name: &'static str,
     pub obs_dim: usize,
@@ -51,6 +74,8 @@ pub struct EnvSpec {
     /// reached the goal iff its final best return is at least half of it (the other
     /// rewards are action costs, small beside the bonus).
     pub goal_bonus: Option<f64>,
+    /// The box every observation lies in (what a gymnasium observation space states).
+    pub obs_bounds: ObsBounds,
     /// The behaviour characteristic (docs/tasks.md §7): the names of the coordinates
     /// [`super::Env::behaviour`] writes for the state an episode ends in.
     pub behaviour: &'static [&'static str],

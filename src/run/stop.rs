@@ -13,6 +13,12 @@ pub fn request_stop(signal: i32) {
     STOP.store(signal.max(1), Ordering::SeqCst);
 }
 
+/// Withdraws the stop request, so a process that goes on after a stopped run (a Python
+/// session that caught KeyboardInterrupt) can start the next one.
+pub fn clear_stop_request() {
+    STOP.store(0, Ordering::SeqCst);
+}
+
 /// Whether [`request_stop`] was called.
 pub fn stop_requested() -> bool {
     STOP.load(Ordering::SeqCst) != 0

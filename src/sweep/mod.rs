@@ -15,6 +15,7 @@ pub mod estimate;
 pub mod execute;
 pub mod plan;
 pub mod preset;
+pub mod single;
 
 pub use execute::*;
 pub use plan::*;

@@ -53,7 +53,7 @@ use self::box2d::{
     World,
 };
 use self::seeding::{RandomState, SeedingError};
-use super::registry::{EnvConfig, EnvSpec, Family, ParamSpec};
+use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
 pub const NAME: &str = "bipedal-walker";
@@ -130,6 +130,8 @@ pub static SPEC: EnvSpec = EnvSpec {
     accepts_model: false,
     // `100 [x > goal] / 100` in the reward.
     goal_bonus: Some(1.0),
+    // gym's walker states no bound (its speeds and angles are not clamped).
+    obs_bounds: ObsBounds::Symmetric(f64::INFINITY),
     behaviour: &["hull_x", "hull_y"],
     build: build_boxed,
 };

@@ -12,7 +12,7 @@
 use std::sync::OnceLock;
 
 use super::locomotion::{AliveRule, GOAL_BONUS, Locomotion, Robot};
-use crate::envs::{Env, EnvConfig, EnvError, EnvSpec, Family, ParamSpec};
+use crate::envs::{Env, EnvConfig, EnvError, EnvSpec, Family, ObsBounds, ParamSpec};
 
 const fn hopper(name: &'static str, file: &'static str, xml: &'static str) -> Robot {
     Robot {
@@ -116,6 +116,7 @@ const fn spec(
         params: PARAMS,
         accepts_model: true,
         goal_bonus: Some(GOAL_BONUS),
+        obs_bounds: ObsBounds::Symmetric(super::locomotion::OBS_CLIP),
         behaviour: &["body_x", "body_y"],
         build,
     }

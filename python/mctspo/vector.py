@@ -1,0 +1,93 @@
+"""N copies of a task stepped on Rust threads, as a gymnasium vector env."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _mctspo
+from .envs import GYM_IDS, spaces_of, task_params, _NO_RENDER
+
+
+class MctspoVectorEnv(VectorEnv):
+    """`num_envs` sub-envs stepped on `num_threads` Rust threads with the GIL released,
+    into preallocated arrays, with next-step autoreset: a sub-env whose episode ended
+    is reset by its next `step` (that action is ignored; reward 0, neither flag).
+    Sub-env i steps exactly as a lone env given the same actions. With `copy=False` the
+    returned arrays are the env's own buffers, overwritten by the next step."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        task: str,
+        num_envs: int,
+        num_threads: int = 1,
+        copy: bool = True,
+        render_mode: str | None = None,
+        model: str | None = None,
+        max_episode_steps: int | None = None,
+        **params: Any,
+    ):
+        if render_mode is not None:
+            raise ValueError(_NO_RENDER.format(render_mode))
+        pairs = task_params(task, params, max_episode_steps)
+        self.task = task
+        self.num_envs = int(num_envs)
+        self.render_mode = None
+        self._core = _mctspo.Vector(task, pairs, self.num_envs, int(num_threads), model)
+        self.info = _mctspo.task_info(task, pairs, model)
+        self.single_observation_space, self.single_action_space = spaces_of(self.info)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.copy = copy
+        n, od = self.num_envs, self.info.obs_dim
+        self._act_shape = (n, self.info.act_dim)
+        self._obs = np.zeros((n, od), dtype=np.float64)
+        self._rewards = np.zeros(n, dtype=np.float64)
+        self._terminated = np.zeros(n, dtype=np.bool_)
+        self._truncated = np.zeros(n, dtype=np.bool_)
+        self._goal = np.zeros(n, dtype=np.bool_)
+        self._cut = np.zeros(n, dtype=np.uint8)
+        self._all = np.ones(n, dtype=np.bool_)
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._core.reset_into(self._obs)
+        return (self._obs.copy() if self.copy else self._obs), {}
+
+    def step(self, actions):
+        a = np.ascontiguousarray(actions, dtype=np.float64)
+        if a.shape != self._act_shape:
+            raise ValueError(f"the actions have shape {a.shape}, expected {self._act_shape} (num_envs, action dimension)")
+        self._core.step_into(
+            a, self._obs, self._rewards, self._terminated, self._truncated, self._goal, self._cut
+        )
+        # `cut`: 0 none, 1 a diverged state or NaN action, 2 an engine warning.
+        info = {"goal": self._goal, "_goal": self._all, "cut": self._cut, "_cut": self._all}
+        if self.copy:
+            info = {k: v.copy() for k, v in info.items()}
+            return (
+                self._obs.copy(),
+                self._rewards.copy(),
+                self._terminated.copy(),
+                self._truncated.copy(),
+                info,
+            )
+        return self._obs, self._rewards, self._terminated, self._truncated, info
+
+
+def make(name: str, num_envs: int, num_threads: int = 1, **params: Any) -> MctspoVectorEnv:
+    """`num_envs` copies of the task `name` (the CLI's names and parameters)."""
+    return MctspoVectorEnv(name, num_envs=num_envs, num_threads=num_threads, **params)
+
+
+def make_vec_entry_point(task: str, num_envs: int = 1, **kwargs: Any) -> MctspoVectorEnv:
+    """What `gymnasium.make_vec(id, vectorization_mode="vector_entry_point")` calls."""
+    return MctspoVectorEnv(task, num_envs=num_envs, **kwargs)
+
+
+__all__ = ["MctspoVectorEnv", "make", "GYM_IDS"]

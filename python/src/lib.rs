@@ -1,0 +1,490 @@
+//! `mctspo._mctspo`: the Python face of the library. It converts arguments and results
+//! and calls the Rust core (`mctspo::gym`, `mctspo::algos::replay`, `mctspo::sweep`);
+//! every rule (parameter ranges, step accounting, records) stays there. The gymnasium
+//! classes around these live in the `mctspo` Python package.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use numpy::{
+    PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1,
+    PyReadwriteArray2,
+};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+use mctspo::envs::EnvConfig;
+use mctspo::gym::trial::TrialError;
+use mctspo::gym::vector::VectorError;
+use mctspo::gym::{EpisodeEnv, StepError, Transition, Trial, TrialSpec, VectorEnv, VectorOutputs};
+use mctspo::rollout::Cut;
+use mctspo::run::recorder::Count;
+
+create_exception!(_mctspo, BudgetExhausted, PyException, "The trial's step budget is spent.");
+create_exception!(_mctspo, ResetNeeded, PyRuntimeError, "step() before reset() or after the end.");
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn step_error(e: StepError) -> PyErr {
+    match e {
+        StepError::NotReset | StepError::Ended => ResetNeeded::new_err(e.to_string()),
+        StepError::ActionLength { .. } => value_error(e),
+        StepError::Env(_) => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn trial_error(e: TrialError) -> PyErr {
+    match e {
+        TrialError::BudgetExhausted { .. } => BudgetExhausted::new_err(e.to_string()),
+        TrialError::Step(s) => step_error(s),
+        TrialError::Name { .. } | TrialError::Budget { .. } | TrialError::Exists { .. } => {
+            value_error(e)
+        }
+        _ => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+/// A lock that a panic elsewhere left poisoned still guards whole data (every method
+/// writes its state before it can fail).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn env_config(name: &str, params: Vec<(String, f64)>, model: Option<PathBuf>) -> PyResult<EnvConfig> {
+    EnvConfig::new(name, &params, model).map_err(value_error)
+}
+
+fn cut_name(cut: Option<Cut>) -> Option<&'static str> {
+    match cut {
+        None => None,
+        Some(Cut::Diverged) => Some("diverged"),
+        Some(Cut::Warning) => Some("warning"),
+    }
+}
+
+type StepTuple<'py> = (Bound<'py, PyArray1<f64>>, f64, bool, bool, bool, Option<&'static str>);
+
+fn step_tuple<'py>(py: Python<'py>, obs: &[f64], t: Transition) -> StepTuple<'py> {
+    (PyArray1::from_slice(py, obs), t.reward, t.terminated, t.truncated, t.goal, cut_name(t.cut))
+}
+
+/// A contiguous f64 vector of a given length, or a ValueError naming what it is.
+fn slice_of<'a>(a: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
+    a.as_slice().map_err(|e| value_error(format!("{what}: {e}")))
+}
+
+/// What a task is: name, label, dimensions, horizon, bounds and parameters.
+#[pyclass(frozen, module = "mctspo._mctspo")]
+struct TaskInfo {
+    #[pyo3(get)]
+    name: &'static str,
+    #[pyo3(get)]
+    label: String,
+    #[pyo3(get)]
+    obs_dim: usize,
+    #[pyo3(get)]
+    act_dim: usize,
+    #[pyo3(get)]
+    horizon: usize,
+    #[pyo3(get)]
+    obs_low: Vec<f64>,
+    #[pyo3(get)]
+    obs_high: Vec<f64>,
+    #[pyo3(get)]
+    act_bound: f64,
+    #[pyo3(get)]
+    goal_bonus: Option<f64>,
+    #[pyo3(get)]
+    family: &'static str,
+    #[pyo3(get)]
+    params: Vec<(String, f64)>,
+}
+
+impl TaskInfo {
+    fn of(c: &EnvConfig) -> Self {
+        let s = c.spec;
+        let (obs_low, obs_high) = (0..s.obs_dim).map(|i| s.obs_bounds.of(i)).unzip();
+        TaskInfo {
+            name: s.name,
+            label: c.label(),
+            obs_dim: s.obs_dim,
+            act_dim: s.act_dim,
+            horizon: c.horizon(),
+            obs_low,
+            obs_high,
+            act_bound: mctspo::envs::ACTION_BOUND,
+            goal_bonus: s.goal_bonus,
+            family: s.family.name(),
+            params: c.params().iter().map(|(k, v)| (k.clone(), *v)).collect(),
+        }
+    }
+}
+
+/// The tasks' names in `mctspo envs` order, with their parameters' (name, default, min,
+/// max, integer).
+#[pyfunction]
+fn task_names() -> Vec<(&'static str, Vec<(&'static str, f64, f64, f64, bool)>)> {
+    mctspo::envs::registry::all()
+        .iter()
+        .map(|s| {
+            let params = s.all_params().iter().map(|p| (p.name, p.default, p.min, p.max, p.integer)).collect();
+            (s.name, params)
+        })
+        .collect()
+}
+
+/// Checks a task and its parameters as the CLI does; the task's description.
+#[pyfunction]
+#[pyo3(signature = (name, params, model=None))]
+fn task_info(name: &str, params: Vec<(String, f64)>, model: Option<PathBuf>) -> PyResult<TaskInfo> {
+    Ok(TaskInfo::of(&env_config(name, params, model)?))
+}
+
+/// One task stepped an action at a time (`mctspo::gym::EpisodeEnv`).
+#[pyclass(module = "mctspo._mctspo")]
+struct Env {
+    env: Mutex<EpisodeEnv>,
+    obs: Mutex<Vec<f64>>,
+}
+
+#[pymethods]
+impl Env {
+    #[new]
+    #[pyo3(signature = (name, params, model=None))]
+    fn new(name: &str, params: Vec<(String, f64)>, model: Option<PathBuf>) -> PyResult<Self> {
+        let config = env_config(name, params, model)?;
+        let env = EpisodeEnv::new(&config).map_err(value_error)?;
+        let obs = vec![0.0; env.obs_dim()];
+        Ok(Env { env: Mutex::new(env), obs: Mutex::new(obs) })
+    }
+
+    fn reset<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let mut obs = lock(&self.obs);
+        lock(&self.env).reset(&mut obs);
+        PyArray1::from_slice(py, &obs)
+    }
+
+    /// (obs, reward, terminated, truncated, goal, cut).
+    fn step<'py>(&self, py: Python<'py>, action: PyReadonlyArray1<'py, f64>) -> PyResult<StepTuple<'py>> {
+        let action = slice_of(&action, "action")?;
+        let mut obs = lock(&self.obs);
+        let t = lock(&self.env).step(action, &mut obs).map_err(step_error)?;
+        Ok(step_tuple(py, &obs, t))
+    }
+}
+
+/// N tasks on T threads with next-step autoreset (`mctspo::gym::VectorEnv`), stepped
+/// into the caller's preallocated arrays with the GIL released.
+#[pyclass(module = "mctspo._mctspo")]
+struct Vector {
+    envs: Mutex<VectorEnv>,
+}
+
+#[pymethods]
+impl Vector {
+    #[new]
+    #[pyo3(signature = (name, params, num_envs, num_threads, model=None))]
+    fn new(
+        name: &str,
+        params: Vec<(String, f64)>,
+        num_envs: usize,
+        num_threads: usize,
+        model: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let config = env_config(name, params, model)?;
+        let envs = VectorEnv::new(&config, num_envs, num_threads).map_err(value_error)?;
+        Ok(Vector { envs: Mutex::new(envs) })
+    }
+
+    fn reset_into(&self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
+        let obs = obs.as_slice_mut().map_err(value_error)?;
+        let mut envs = lock(&self.envs);
+        let envs = &mut *envs;
+        py.detach(move || envs.reset(obs)).map_err(value_error)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step_into(
+        &self,
+        py: Python<'_>,
+        actions: PyReadonlyArray2<'_, f64>,
+        mut obs: PyReadwriteArray2<'_, f64>,
+        mut rewards: PyReadwriteArray1<'_, f64>,
+        mut terminated: PyReadwriteArray1<'_, bool>,
+        mut truncated: PyReadwriteArray1<'_, bool>,
+        mut goal: PyReadwriteArray1<'_, bool>,
+        mut cut: PyReadwriteArray1<'_, u8>,
+    ) -> PyResult<()> {
+        let actions = actions.as_slice().map_err(|e| value_error(format!("actions: {e}")))?;
+        let out = VectorOutputs {
+            obs: obs.as_slice_mut().map_err(value_error)?,
+            rewards: rewards.as_slice_mut().map_err(value_error)?,
+            terminated: terminated.as_slice_mut().map_err(value_error)?,
+            truncated: truncated.as_slice_mut().map_err(value_error)?,
+            goal: goal.as_slice_mut().map_err(value_error)?,
+            cut: cut.as_slice_mut().map_err(value_error)?,
+        };
+        let mut envs = lock(&self.envs);
+        let envs = &mut *envs;
+        py.detach(move || envs.step(actions, out)).map_err(|e| match e {
+            VectorError::Step { source: StepError::Env(_), .. } => PyRuntimeError::new_err(e.to_string()),
+            e => value_error(e),
+        })
+    }
+}
+
+/// A trial of a Python method under the paper's protocol (`mctspo::gym::Trial`).
+#[pyclass(module = "mctspo._mctspo")]
+struct TrialCore {
+    trial: Mutex<Trial>,
+    obs: Mutex<Vec<f64>>,
+}
+
+#[pymethods]
+impl TrialCore {
+    #[new]
+    #[pyo3(signature = (name, params, model, budget, count, trial, seed, algo, config, settings_json, out, overwrite))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        name: &str,
+        params: Vec<(String, f64)>,
+        model: Option<PathBuf>,
+        budget: &str,
+        count: &str,
+        trial: u32,
+        seed: u32,
+        algo: String,
+        config: String,
+        settings_json: &str,
+        out: PathBuf,
+        overwrite: bool,
+    ) -> PyResult<Self> {
+        let env = env_config(name, params, model)?;
+        let budget = mctspo::sweep::parse_budget(budget).ok_or_else(|| {
+            value_error(format!(
+                "budget={budget}: expected a whole number of env steps from 1 to {:e}",
+                mctspo::sweep::MAX_BUDGET
+            ))
+        })?;
+        let count = match count {
+            "nominal" => Count::Nominal,
+            "real" => Count::Real,
+            other => return Err(value_error(format!("count={other:?}: expected \"nominal\" or \"real\""))),
+        };
+        let settings = match serde_json::from_str(settings_json) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => return Err(value_error("settings: expected a JSON object")),
+        };
+        let spec = TrialSpec { env, budget, count, trial, seed, algo, config_label: config, settings, out, overwrite };
+        let trial = Trial::start(spec).map_err(trial_error)?;
+        let obs = vec![0.0; trial.obs_dim()];
+        Ok(TrialCore { trial: Mutex::new(trial), obs: Mutex::new(obs) })
+    }
+
+    fn reset<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let mut obs = lock(&self.obs);
+        lock(&self.trial).reset(&mut obs).map_err(trial_error)?;
+        Ok(PyArray1::from_slice(py, &obs))
+    }
+
+    fn step<'py>(&self, py: Python<'py>, action: PyReadonlyArray1<'py, f64>) -> PyResult<StepTuple<'py>> {
+        let action = slice_of(&action, "action")?;
+        let mut obs = lock(&self.obs);
+        let t = lock(&self.trial).step(action, &mut obs).map_err(trial_error)?;
+        Ok(step_tuple(py, &obs, t))
+    }
+
+    /// Ends the trial; the record's path.
+    fn finish(&self) -> PyResult<String> {
+        let summary = lock(&self.trial).finish().map_err(trial_error)?;
+        Ok(summary.json_path.display().to_string())
+    }
+
+    fn fail(&self, message: &str) -> PyResult<()> {
+        lock(&self.trial).fail(message).map_err(trial_error)
+    }
+
+    #[getter]
+    fn env_steps(&self) -> u64 {
+        lock(&self.trial).env_steps()
+    }
+    #[getter]
+    fn budget(&self) -> u64 {
+        lock(&self.trial).budget()
+    }
+    #[getter]
+    fn best_return(&self) -> f64 {
+        lock(&self.trial).best_return()
+    }
+    #[getter]
+    fn exhausted(&self) -> bool {
+        lock(&self.trial).exhausted()
+    }
+    #[getter]
+    fn json_path(&self) -> Option<String> {
+        lock(&self.trial).json_path().map(|p| p.display().to_string())
+    }
+}
+
+/// A record's best policy: observation to action through the harness's forward pass
+/// (f64 observations narrowed to f32 and f32 actions widened, as a rollout does).
+#[pyclass(module = "mctspo._mctspo")]
+struct Policy {
+    actor: Mutex<Box<dyn mctspo::rollout::Actor + Send>>,
+    #[pyo3(get)]
+    env: String,
+    #[pyo3(get)]
+    params: Vec<(String, f64)>,
+    #[pyo3(get)]
+    model: Option<String>,
+    obs32: Mutex<Vec<f32>>,
+    act32: Mutex<Vec<f32>>,
+}
+
+#[pymethods]
+impl Policy {
+    fn __call__<'py>(&self, py: Python<'py>, obs: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let obs = slice_of(&obs, "observation")?;
+        let mut obs32 = lock(&self.obs32);
+        if obs.len() != obs32.len() {
+            return Err(value_error(format!(
+                "the observation has {} values, expected {}",
+                obs.len(),
+                obs32.len()
+            )));
+        }
+        for (d, s) in obs32.iter_mut().zip(obs) {
+            *d = *s as f32;
+        }
+        let mut act32 = lock(&self.act32);
+        lock(&self.actor).act(&obs32, &mut act32);
+        let action: Vec<f64> = act32.iter().map(|a| f64::from(*a)).collect();
+        Ok(PyArray1::from_vec(py, action))
+    }
+}
+
+#[pyfunction]
+fn load_policy(path: PathBuf) -> PyResult<Policy> {
+    let (actor, env) = mctspo::algos::replay::load_best_policy(&path).map_err(value_error)?;
+    Ok(Policy {
+        actor: Mutex::new(actor),
+        env: env.spec.name.to_string(),
+        params: env.params().iter().map(|(k, v)| (k.clone(), *v)).collect(),
+        model: env.model.as_ref().map(|m| m.display().to_string()),
+        obs32: Mutex::new(vec![0.0; env.spec.obs_dim]),
+        act32: Mutex::new(vec![0.0; env.spec.act_dim]),
+    })
+}
+
+/// `mctspo run` from Python: the record's path. SIGINT (Ctrl-C) stops the run as it
+/// stops the CLI (a checkpoint, the record left `running`), then raises
+/// KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(signature = (env, params, model, algo, settings, steps, count, seed, trial, threads, out, checkpoint_every, rerun_mismatched))]
+#[allow(clippy::too_many_arguments)]
+fn run(
+    py: Python<'_>,
+    env: &str,
+    params: Vec<(String, f64)>,
+    model: Option<PathBuf>,
+    algo: &str,
+    settings: Vec<(String, String)>,
+    steps: Option<String>,
+    count: &str,
+    seed: u32,
+    trial: Option<u32>,
+    threads: usize,
+    out: PathBuf,
+    checkpoint_every: f64,
+    rerun_mismatched: bool,
+) -> PyResult<String> {
+    use mctspo::algos::{Algo, AlgoConfig, RawSettings, RunError};
+    use mctspo::sweep::single::SingleRunError;
+    let env = env_config(env, params, model)?;
+    let family = env.spec.family;
+    let algo = Algo::parse(algo).ok_or_else(|| {
+        value_error(format!(
+            "algo={algo:?}: not an algorithm of this build (known: {})",
+            mctspo::algos::registry::ALGO_NAMES.join(", ")
+        ))
+    })?;
+    let mut raw = RawSettings::new();
+    for (k, v) in &settings {
+        raw.insert_once(k, v).map_err(value_error)?;
+    }
+    let algo = AlgoConfig::new(algo, family, &raw).map_err(value_error)?;
+    let steps = match steps {
+        Some(s) => mctspo::sweep::parse_budget(&s).ok_or_else(|| {
+            value_error(format!(
+                "steps={s}: expected a whole number of env steps from 1 to {:e}",
+                mctspo::sweep::MAX_BUDGET
+            ))
+        })?,
+        None => mctspo::run::default_budget(family),
+    };
+    let count = match count {
+        "nominal" => Count::Nominal,
+        "real" => Count::Real,
+        other => return Err(value_error(format!("count={other:?}: expected \"nominal\" or \"real\""))),
+    };
+    if !(1..=1024).contains(&threads) {
+        return Err(value_error(format!("threads={threads}: expected a whole number of workers from 1 to 1024")));
+    }
+    let every = mctspo::run::checkpoint_file::parse_every(&checkpoint_every.to_string()).map_err(value_error)?;
+    let spec = mctspo::run::RunSpec {
+        env,
+        algo,
+        steps,
+        count,
+        seed,
+        trial: trial.unwrap_or(seed),
+        threads,
+        out,
+        checkpoint_every: mctspo::run::checkpoint_file::period(every),
+    };
+    mctspo::run::stop::clear_stop_request();
+    let worker = std::thread::spawn(move || {
+        mctspo::sweep::single::run_single(&spec, &mctspo::run::recorder::NoProgress, rerun_mismatched)
+    });
+    // The run goes on in its thread; this one waits without the GIL and looks for a
+    // KeyboardInterrupt between waits, which it turns into the CLI's SIGINT stop.
+    let mut interrupted = None;
+    while !worker.is_finished() {
+        py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+        if interrupted.is_none()
+            && let Err(e) = py.check_signals()
+        {
+            mctspo::run::stop::request_stop(2);
+            interrupted = Some(e);
+        }
+    }
+    let result = worker.join().map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))?;
+    mctspo::run::stop::clear_stop_request();
+    match (result, interrupted) {
+        (Err(SingleRunError::Run(RunError::Stopped { .. })), Some(e)) => Err(e),
+        (_, Some(e)) => Err(e),
+        (Ok(summary), None) => Ok(summary.json_path.display().to_string()),
+        (Err(e @ SingleRunError::Run(RunError::Config(_))), None) => Err(value_error(e)),
+        (Err(e), None) => Err(PyRuntimeError::new_err(e.to_string())),
+    }
+}
+
+#[pymodule]
+fn _mctspo(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<TaskInfo>()?;
+    m.add_class::<Env>()?;
+    m.add_class::<Vector>()?;
+    m.add_class::<TrialCore>()?;
+    m.add_class::<Policy>()?;
+    m.add_function(wrap_pyfunction!(task_names, m)?)?;
+    m.add_function(wrap_pyfunction!(task_info, m)?)?;
+    m.add_function(wrap_pyfunction!(load_policy, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add("BudgetExhausted", m.py().get_type::<BudgetExhausted>())?;
+    m.add("ResetNeeded", m.py().get_type::<ResetNeeded>())?;
+    m.add("forward_kernel", mctspo::policy::forward_kernel())?;
+    Ok(())
+}

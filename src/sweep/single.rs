@@ -1,0 +1,72 @@
+//! One run as `mctspo run` starts it, for the command line and the Python package alike:
+//! the output directory made, a complete record of another plan kept unless asked, the
+//! run's claim taken (so a `run` and a sweep never write one run's files at once), then
+//! [`crate::run::run`].
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use crate::algos::RunError;
+use crate::run::RunSpec;
+use crate::run::record::{RunRecord, Status};
+use crate::run::recorder::{Progress, RunSummary};
+
+#[derive(Debug, Error)]
+pub enum SingleRunError {
+    #[error("--out {}: not a directory", .0.display())]
+    OutNotADirectory(PathBuf),
+    #[error("--out {}: cannot create the directory: {source}", path.display())]
+    OutCannotCreate { path: PathBuf, source: std::io::Error },
+    #[error("{} is a complete run of another plan ({why}); --rerun-mismatched replaces it", path.display())]
+    Mismatched { path: PathBuf, why: String },
+    #[error("cannot claim the run at {}: {source}", path.display())]
+    Claim { path: PathBuf, source: std::io::Error },
+    #[error("{} is being run by another process ({holder}); its claim is {}", record.display(), claim.display())]
+    Held { record: PathBuf, holder: String, claim: PathBuf },
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// `--out DIR` before anything is read or written under it.
+pub fn prepare_out_dir(out: &Path) -> Result<(), SingleRunError> {
+    if out.exists() && !out.is_dir() {
+        return Err(SingleRunError::OutNotADirectory(out.to_path_buf()));
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|source| SingleRunError::OutCannotCreate { path: out.to_path_buf(), source })
+}
+
+/// A complete record of this run made under another plan is kept unless `replace`.
+pub fn refuse_mismatched_record(spec: &RunSpec, replace: bool) -> Result<(), SingleRunError> {
+    let path = spec.location().json_path(&spec.out);
+    let Ok(record) = RunRecord::read(&path) else { return Ok(()) };
+    if replace || record.status != Status::Complete {
+        return Ok(());
+    }
+    match super::plan_mismatch(&record, spec) {
+        Some(why) => Err(SingleRunError::Mismatched { path, why }),
+        None => Ok(()),
+    }
+}
+
+/// Runs `spec` as `mctspo run` does, under its claim.
+pub fn run_single(
+    spec: &RunSpec,
+    progress: &dyn Progress,
+    rerun_mismatched: bool,
+) -> Result<RunSummary, SingleRunError> {
+    prepare_out_dir(&spec.out)?;
+    refuse_mismatched_record(spec, rerun_mismatched)?;
+    let claim = spec.location().claim_path(&spec.out);
+    let outcome = super::claim::run_claimed(&claim, || crate::run::run(spec, progress))
+        .map_err(|source| SingleRunError::Claim { path: claim.clone(), source })?;
+    match outcome {
+        Ok(result) => Ok(result?),
+        Err(holder) => Err(SingleRunError::Held {
+            record: spec.location().json_path(&spec.out),
+            holder,
+            claim,
+        }),
+    }
+}
