@@ -106,6 +106,14 @@ class Trial:
         self.env = TrialEnv(self._core, info)
         self.record_path: str | None = None
 
+    @property
+    def record(self) -> dict | None:
+        """The record as written, once the trial has ended."""
+        if self.record_path is None:
+            return None
+        with open(self.record_path) as f:
+            return json.load(f)
+
     def __enter__(self) -> TrialEnv:
         return self.env
 

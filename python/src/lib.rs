@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 
 use numpy::{
-    PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1,
+    PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1,
     PyReadwriteArray2,
 };
 use pyo3::create_exception;
@@ -472,6 +472,18 @@ fn run(
     }
 }
 
+/// `mctspo bench --what env --env NAME`: the task layer's own steps per second, as the
+/// lines the CLI prints.
+#[pyfunction]
+fn bench_env(py: Python<'_>, name: String, seconds: f64) -> PyResult<Vec<String>> {
+    py.detach(move || {
+        let mut lines = Vec::new();
+        mctspo::bench::run(Some("env"), Some(&name), seconds, &mut |l| lines.push(l.to_string()))
+            .map(|()| lines)
+    })
+    .map_err(value_error)
+}
+
 #[pymodule]
 fn _mctspo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<TaskInfo>()?;
@@ -483,6 +495,7 @@ fn _mctspo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task_info, m)?)?;
     m.add_function(wrap_pyfunction!(load_policy, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_env, m)?)?;
     m.add("BudgetExhausted", m.py().get_type::<BudgetExhausted>())?;
     m.add("ResetNeeded", m.py().get_type::<ResetNeeded>())?;
     m.add("forward_kernel", mctspo::policy::forward_kernel())?;
