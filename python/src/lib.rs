@@ -6,10 +6,7 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use numpy::{
-    PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1,
-    PyReadwriteArray2,
-};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -53,7 +50,11 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-fn env_config(name: &str, params: Vec<(String, f64)>, model: Option<PathBuf>) -> PyResult<EnvConfig> {
+fn env_config(
+    name: &str,
+    params: Vec<(String, f64)>,
+    model: Option<PathBuf>,
+) -> PyResult<EnvConfig> {
     EnvConfig::new(name, &params, model).map_err(value_error)
 }
 
@@ -123,14 +124,21 @@ impl TaskInfo {
     }
 }
 
+/// A task parameter: name, default, min, max, whole numbers only.
+type ParamRow = (&'static str, f64, f64, f64, bool);
+
 /// The tasks' names in `mctspo envs` order, with their parameters' (name, default, min,
 /// max, integer).
 #[pyfunction]
-fn task_names() -> Vec<(&'static str, Vec<(&'static str, f64, f64, f64, bool)>)> {
+fn task_names() -> Vec<(&'static str, Vec<ParamRow>)> {
     mctspo::envs::registry::all()
         .iter()
         .map(|s| {
-            let params = s.all_params().iter().map(|p| (p.name, p.default, p.min, p.max, p.integer)).collect();
+            let params = s
+                .all_params()
+                .iter()
+                .map(|p| (p.name, p.default, p.min, p.max, p.integer))
+                .collect();
             (s.name, params)
         })
         .collect()
@@ -168,7 +176,11 @@ impl Env {
     }
 
     /// (obs, reward, terminated, truncated, goal, cut).
-    fn step<'py>(&self, py: Python<'py>, action: PyReadonlyArray1<'py, f64>) -> PyResult<StepTuple<'py>> {
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        action: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<StepTuple<'py>> {
         let action = slice_of(&action, "action")?;
         let mut obs = lock(&self.obs);
         let t = lock(&self.env).step(action, &mut obs).map_err(step_error)?;
@@ -230,7 +242,9 @@ impl Vector {
         let mut envs = lock(&self.envs);
         let envs = &mut *envs;
         py.detach(move || envs.step(actions, out)).map_err(|e| match e {
-            VectorError::Step { source: StepError::Env(_), .. } => PyRuntimeError::new_err(e.to_string()),
+            VectorError::Step { source: StepError::Env(_), .. } => {
+                PyRuntimeError::new_err(e.to_string())
+            }
             e => value_error(e),
         })
     }
@@ -272,13 +286,28 @@ impl TrialCore {
         let count = match count {
             "nominal" => Count::Nominal,
             "real" => Count::Real,
-            other => return Err(value_error(format!("count={other:?}: expected \"nominal\" or \"real\""))),
+            other => {
+                return Err(value_error(format!(
+                    "count={other:?}: expected \"nominal\" or \"real\""
+                )));
+            }
         };
         let settings = match serde_json::from_str(settings_json) {
             Ok(serde_json::Value::Object(m)) => m,
             _ => return Err(value_error("settings: expected a JSON object")),
         };
-        let spec = TrialSpec { env, budget, count, trial, seed, algo, config_label: config, settings, out, overwrite };
+        let spec = TrialSpec {
+            env,
+            budget,
+            count,
+            trial,
+            seed,
+            algo,
+            config_label: config,
+            settings,
+            out,
+            overwrite,
+        };
         let trial = Trial::start(spec).map_err(trial_error)?;
         let obs = vec![0.0; trial.obs_dim()];
         Ok(TrialCore { trial: Mutex::new(trial), obs: Mutex::new(obs) })
@@ -290,7 +319,11 @@ impl TrialCore {
         Ok(PyArray1::from_slice(py, &obs))
     }
 
-    fn step<'py>(&self, py: Python<'py>, action: PyReadonlyArray1<'py, f64>) -> PyResult<StepTuple<'py>> {
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        action: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<StepTuple<'py>> {
         let action = slice_of(&action, "action")?;
         let mut obs = lock(&self.obs);
         let t = lock(&self.trial).step(action, &mut obs).map_err(trial_error)?;
@@ -346,7 +379,11 @@ struct Policy {
 
 #[pymethods]
 impl Policy {
-    fn __call__<'py>(&self, py: Python<'py>, obs: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        obs: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let obs = slice_of(&obs, "observation")?;
         let mut obs32 = lock(&self.obs32);
         if obs.len() != obs32.len() {
@@ -428,12 +465,17 @@ fn run(
     let count = match count {
         "nominal" => Count::Nominal,
         "real" => Count::Real,
-        other => return Err(value_error(format!("count={other:?}: expected \"nominal\" or \"real\""))),
+        other => {
+            return Err(value_error(format!("count={other:?}: expected \"nominal\" or \"real\"")));
+        }
     };
     if !(1..=1024).contains(&threads) {
-        return Err(value_error(format!("threads={threads}: expected a whole number of workers from 1 to 1024")));
+        return Err(value_error(format!(
+            "threads={threads}: expected a whole number of workers from 1 to 1024"
+        )));
     }
-    let every = mctspo::run::checkpoint_file::parse_every(&checkpoint_every.to_string()).map_err(value_error)?;
+    let every = mctspo::run::checkpoint_file::parse_every(&checkpoint_every.to_string())
+        .map_err(value_error)?;
     let spec = mctspo::run::RunSpec {
         env,
         algo,
@@ -447,7 +489,11 @@ fn run(
     };
     mctspo::run::stop::clear_stop_request();
     let worker = std::thread::spawn(move || {
-        mctspo::sweep::single::run_single(&spec, &mctspo::run::recorder::NoProgress, rerun_mismatched)
+        mctspo::sweep::single::run_single(
+            &spec,
+            &mctspo::run::recorder::NoProgress,
+            rerun_mismatched,
+        )
     });
     // The run goes on in its thread; this one waits without the GIL and looks for a
     // KeyboardInterrupt between waits, which it turns into the CLI's SIGINT stop.

@@ -59,7 +59,12 @@ pub struct EpisodeEnv {
 
 impl EpisodeEnv {
     pub fn new(config: &EnvConfig) -> Result<Self, EnvError> {
-        Ok(EpisodeEnv { env: config.build()?, horizon: config.horizon(), t: 0, phase: Phase::NotReset })
+        Ok(EpisodeEnv {
+            env: config.build()?,
+            horizon: config.horizon(),
+            t: 0,
+            phase: Phase::NotReset,
+        })
     }
 
     pub fn obs_dim(&self) -> usize {

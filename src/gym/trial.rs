@@ -73,7 +73,9 @@ fn check_name(what: &'static str, text: &str) -> Result<(), TrialError> {
     if text.is_empty() {
         return bad("must not be empty");
     }
-    if !text.chars().all(|c| c.is_ascii_alphanumeric() || "._+=-".contains(c)) || text.starts_with('.') {
+    if !text.chars().all(|c| c.is_ascii_alphanumeric() || "._+=-".contains(c))
+        || text.starts_with('.')
+    {
         return bad("use letters, digits and . _ + = - only (it names a directory and a CSV cell)");
     }
     Ok(())
@@ -277,10 +279,16 @@ mod tests {
             }
             assert_eq!(t.env_steps(), 100 * episode);
         }
-        assert!(matches!(t.reset(&mut obs), Err(TrialError::BudgetExhausted { budget: 250, env_steps: 300 })));
+        assert!(matches!(
+            t.reset(&mut obs),
+            Err(TrialError::BudgetExhausted { budget: 250, env_steps: 300 })
+        ));
         let s = t.finish().unwrap();
         let rec = RunRecord::read(&s.json_path).unwrap();
-        assert_eq!((rec.status, rec.env_steps, rec.real_env_steps), (Status::Complete, 300, Some(30)));
+        assert_eq!(
+            (rec.status, rec.env_steps, rec.real_env_steps),
+            (Status::Complete, 300, Some(30))
+        );
         // Abandoned episodes have no return.
         assert_eq!(rec.best_return, None);
         assert_eq!(rec.algo, "my-method");
@@ -313,7 +321,8 @@ mod tests {
     #[test]
     fn names_of_the_harness_and_odd_characters_are_refused() {
         let dir = tempfile::tempdir().unwrap();
-        for (algo, config) in [("mctspo", "a"), ("a/b", "a"), ("x", ""), ("x", "a,b"), (".x", "a")] {
+        for (algo, config) in [("mctspo", "a"), ("a/b", "a"), ("x", ""), ("x", "a,b"), (".x", "a")]
+        {
             let mut s = spec(dir.path(), Count::Real, 10);
             s.algo = algo.into();
             s.config_label = config.into();

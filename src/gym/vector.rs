@@ -136,13 +136,8 @@ impl VectorEnv {
         }
         let chunk = n.div_ceil(self.threads);
         let (od, ad) = (self.obs_dim, self.act_dim);
-        let mut part = Part {
-            envs: &mut self.envs,
-            autoreset: &mut self.autoreset,
-            actions,
-            out,
-            first: 0,
-        };
+        let mut part =
+            Part { envs: &mut self.envs, autoreset: &mut self.autoreset, actions, out, first: 0 };
         let first_error = match &self.pool {
             None => part.run(od, ad),
             Some(pool) => {
@@ -251,7 +246,13 @@ impl<'a> Part<'a> {
                 Err(source) => {
                     first_error.get_or_insert(VectorError::Step { index: self.first + i, source });
                     // The sub-env is unusable until reset: the next step resets it.
-                    Transition { reward: 0.0, terminated: true, truncated: false, goal: false, cut: None }
+                    Transition {
+                        reward: 0.0,
+                        terminated: true,
+                        truncated: false,
+                        goal: false,
+                        cut: None,
+                    }
                 }
             };
             self.autoreset[i] = t.ended();
@@ -283,7 +284,8 @@ mod tests {
             let (od, ad) = (v.obs_dim(), v.act_dim());
             let mut obs = vec![0.0; n * od];
             v.reset(&mut obs).unwrap();
-            let mut lone: Vec<EpisodeEnv> = (0..n).map(|_| EpisodeEnv::new(&config).unwrap()).collect();
+            let mut lone: Vec<EpisodeEnv> =
+                (0..n).map(|_| EpisodeEnv::new(&config).unwrap()).collect();
             let mut lone_obs = vec![vec![0.0; od]; n];
             for (e, o) in lone.iter_mut().zip(&mut lone_obs) {
                 e.reset(o);
@@ -309,7 +311,8 @@ mod tests {
                         assert_eq!((rw[i], te[i], tr[i]), (0.0, false, false));
                         ended[i] = false;
                     } else {
-                        let t = lone[i].step(&acts[i * ad..(i + 1) * ad], &mut lone_obs[i]).unwrap();
+                        let t =
+                            lone[i].step(&acts[i * ad..(i + 1) * ad], &mut lone_obs[i]).unwrap();
                         assert_eq!((rw[i], te[i], tr[i]), (t.reward, t.terminated, t.truncated));
                         ended[i] = t.ended();
                     }
