@@ -90,12 +90,14 @@ def test_names_and_budgets_are_checked(tmp_path):
         mctspo.Trial(env="hopper", budget=0, algo="x", out=tmp_path)
     with pytest.raises(ValueError, match="count"):
         mctspo.Trial(env="hopper", budget=10, algo="x", count="some", out=tmp_path)
-    # A complete record is not overwritten unless asked.
+    # A complete record of another plan is not overwritten unless asked; one of the
+    # same plan is run again (as `mctspo run` does).
     with mctspo.Trial(env="acrobot", budget=100, algo="x", out=tmp_path) as env:
         episodes(env, 1, np.zeros(1))
-    with pytest.raises(ValueError, match="complete record already"):
-        mctspo.Trial(env="acrobot", budget=100, algo="x", out=tmp_path)
-    mctspo.Trial(env="acrobot", budget=100, algo="x", out=tmp_path, overwrite=True).fail("test")
+    with pytest.raises(ValueError, match="complete record of another plan"):
+        mctspo.Trial(env="acrobot", budget=200, algo="x", out=tmp_path)
+    mctspo.Trial(env="acrobot", budget=100, algo="x", out=tmp_path).fail("test")
+    mctspo.Trial(env="acrobot", budget=200, algo="x", out=tmp_path, overwrite=True).fail("test")
 
 
 def test_python_runs_print_in_one_table_with_the_harness(tmp_path, mctspo_bin):

@@ -30,7 +30,8 @@ pub enum TrialError {
     #[error("the budget must be a whole number of env steps from 1 to {max}, got {got}")]
     Budget { got: String, max: u64 },
     #[error(
-        "{} is a complete record already; pass overwrite=True to replace it",
+        "{} is a complete record of another plan (budget, seed, count or settings); pass \
+         overwrite=True to replace it",
         path.display()
     )]
     Exists { path: PathBuf },
@@ -145,8 +146,13 @@ impl Trial {
         let env = EpisodeEnv::new(&spec.env)?;
         let info = spec.run_info();
         let json_path = info.location().json_path(&spec.out);
-        if !spec.overwrite
-            && RunRecord::read(&json_path).is_ok_and(|r| r.status == Status::Complete)
+        // As `mctspo run`: a complete record of another plan is kept unless asked; one
+        // of this plan is run again.
+        if let Ok(r) = RunRecord::read(&json_path)
+            && r.status == Status::Complete
+            && !spec.overwrite
+            && (r.budget, r.seed, r.count, &r.config)
+                != (info.budget, info.seed, info.count, &info.config)
         {
             return Err(TrialError::Exists { path: json_path });
         }
