@@ -23,7 +23,10 @@ use super::summary::{Group, Summary};
 
 #[derive(Debug, Error)]
 pub enum CompareError {
-    #[error("--alpha {0}: expected a number strictly between 0 and 1")]
+    #[error(
+        "--alpha {}: expected a number strictly between 0 and 1",
+        crate::number_text::shortest(*.0)
+    )]
     Alpha(f64),
     /// With the notes on what was left out, one `note:` line each after the error.
     #[error(

@@ -233,7 +233,10 @@ pub fn plan(
     if let Some(s) = opts.scale
         && !(s.is_finite() && s > 0.0)
     {
-        return Err(SweepError::Bad(format!("--scale {s}: expected a finite number > 0")));
+        return Err(SweepError::Bad(format!(
+            "--scale {}: expected a finite number > 0",
+            crate::number_text::shortest(s)
+        )));
     }
     if let Some(t) = opts.trials
         && !(1..=MAX_TRIALS).contains(&t)
@@ -369,8 +372,9 @@ pub fn plan(
                     let scaled = (ep.steps as f64 * f).ceil();
                     if scaled > MAX_BUDGET as f64 {
                         return Err(SweepError::Bad(format!(
-                            "--scale {f}: {}'s budget would be {scaled:e} env steps, more than the \
+                            "--scale {}: {}'s budget would be {scaled:e} env steps, more than the \
                              largest budget, {MAX_BUDGET:e}",
+                            crate::number_text::shortest(f),
                             ep.env
                         )));
                     }

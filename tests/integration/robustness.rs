@@ -667,10 +667,20 @@ fn limits_are_named_and_numbers_are_short() {
             &["run", "--env", "mountain-car", "--param", "power=2e300", "--algo", "mctspo"],
             "power=2e300 of env",
         ),
+        (
+            &["sweep", "--preset", "quick", "--scale", "1e300"],
+            "--scale 1e300: acrobot's budget would be",
+        ),
+        (
+            &["sweep", "--preset", "quick", "--scale", "1e300", "--dry-run"],
+            "--scale 1e300: acrobot's budget would be",
+        ),
+        (&["sweep", "--preset", "quick", "--scale=-1e300"], "--scale -1e300: expected"),
+        (&["compare", "a", "b", "--alpha", "1e300"], "--alpha 1e300: expected a number"),
     ];
     for (args, needle) in cases {
         let mut all: Vec<&str> = args.to_vec();
-        if args[0] != "bench" {
+        if args[0] != "bench" && args[0] != "compare" {
             all.extend_from_slice(&["--out", s(&out)]);
         }
         let o = run(&all);
