@@ -16,7 +16,9 @@ use std::path::{Path, PathBuf};
 use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
 use super::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, registry};
-use crate::policy::{Activation, MlpActor, MlpShape, Mutation, build_policy, noise_identity};
+use crate::policy::{
+    Activation, MlpActor, MlpShape, Mutation, build_policy, first_non_finite_link, noise_identity,
+};
 use crate::rollout::{Episode, EpisodeRunner};
 use crate::run::record::{BestPolicy, RunRecord, Status};
 
@@ -158,23 +160,41 @@ fn replay_seed_chain(
             "the record's noise table differs from this build's; its seed chain means other directions",
         ));
     }
-    let mut actor = seed_chain_mlp(chain, env, hidden)?;
+    let mut actor = seed_chain_mlp(chain, env, path, hidden)?;
     let mut runner = EpisodeRunner::new(env)?;
     let mut ep = Episode::default();
     runner.run(&mut actor, &mut ep)?;
     Ok(ep.ret)
 }
 
-/// The deterministic MLP a seed chain folds into, on `env`'s dimensions.
+/// The deterministic MLP a seed chain folds into, on `env`'s dimensions. A chain whose
+/// folded parameters are not all finite is refused, naming its first bad link: every
+/// action of such a policy is NaN, its episode is cut and would score whatever the record
+/// says, and no search keeps such a policy as its best.
 fn seed_chain_mlp(
-    chain: &[(u32, f64)],
+    record_chain: &[(u32, f64)],
     env: &EnvConfig,
+    path: &Path,
     hidden: Activation,
 ) -> Result<MlpActor, RunError> {
-    let chain: Vec<Mutation> = chain.iter().map(|&(s, m)| Mutation::new(s, m as f32)).collect();
+    let chain: Vec<Mutation> =
+        record_chain.iter().map(|&(s, m)| Mutation::new(s, m as f32)).collect();
     let shape = MlpShape::paper(env.spec.obs_dim, env.spec.act_dim, hidden)?;
     let mut params = vec![0.0; shape.num_params()];
     build_policy(&shape, &chain, &mut params)?;
+    if !params.iter().all(|v| v.is_finite())
+        && let Some(i) = first_non_finite_link(&shape, &chain)?
+    {
+        let (seed, magnitude) = record_chain[i];
+        return Err(bad(
+            path,
+            format!(
+                "best_policy.chain[{i}] (seed {seed}, magnitude {}) makes the folded parameters \
+                 non-finite: not a policy a run could have kept",
+                crate::number_text::shortest(magnitude)
+            ),
+        ));
+    }
     Ok(MlpActor::new(shape, params)?)
 }
 
@@ -197,7 +217,7 @@ pub fn seed_chain_actor(
             "the record's noise table differs from this build's; its seed chain means other directions",
         ));
     }
-    Ok(Box::new(seed_chain_mlp(chain, env, hidden)?))
+    Ok(Box::new(seed_chain_mlp(chain, env, path, hidden)?))
 }
 
 /// The replay of a record whose best policy is a deterministic MLP's parameters in a

@@ -50,6 +50,27 @@ pub fn build_policy(
     Ok(())
 }
 
+/// The index of the first link of `chain` after which the fold's parameters are not all
+/// finite (an overflowing magnitude, say), or `None` when the whole chain folds to finite
+/// parameters. The fold is [`build_policy`]'s, link by link.
+pub fn first_non_finite_link(
+    shape: &MlpShape,
+    chain: &[Mutation],
+) -> Result<Option<usize>, PolicyError> {
+    let mut theta = vec![0.0f32; shape.num_params()];
+    for (i, &m) in chain.iter().enumerate() {
+        if i == 0 {
+            build_policy(shape, &chain[..1], &mut theta)?;
+        } else {
+            apply_mutation(shape, &mut theta, m)?;
+        }
+        if !theta.iter().all(|v| v.is_finite()) {
+            return Ok(Some(i));
+        }
+    }
+    Ok(None)
+}
+
 /// `theta += m.magnitude * d(m.seed)`, in place: the one mutation step of the fold.
 pub fn apply_mutation(shape: &MlpShape, theta: &mut [f32], m: Mutation) -> Result<(), PolicyError> {
     check_len("parameter vector", theta.len(), shape.num_params())?;
@@ -86,5 +107,31 @@ wide_fn! {
         for ((c, &p), &di) in child.iter_mut().zip(parent).zip(d) {
             *c = p + s * di;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::Activation;
+
+    #[test]
+    fn the_first_link_that_overflows_is_named() {
+        let shape = MlpShape::paper(6, 1, Activation::Relu).unwrap();
+        let fine = [Mutation::new(1, 0.0), Mutation::new(2, 0.5), Mutation::new(3, -0.25)];
+        assert_eq!(first_non_finite_link(&shape, &fine).unwrap(), None);
+        // The first link's magnitude is ignored (it is an initialisation).
+        let huge_root = [Mutation::new(1, f32::INFINITY), Mutation::new(2, 0.5)];
+        assert_eq!(first_non_finite_link(&shape, &huge_root).unwrap(), None);
+        let inf = [Mutation::new(1, 0.0), Mutation::new(2, 0.5), Mutation::new(3, f32::INFINITY)];
+        assert_eq!(first_non_finite_link(&shape, &inf).unwrap(), Some(2));
+        // Finite magnitudes whose sum overflows f32.
+        let big = f32::MAX / 4.0;
+        let sum = [Mutation::new(1, 0.0), Mutation::new(2, big), Mutation::new(2, big)];
+        let sum_more: Vec<Mutation> =
+            sum.iter().copied().chain((0..40).map(|_| Mutation::new(2, big))).collect();
+        assert!(first_non_finite_link(&shape, &sum_more).unwrap().is_some());
+        let nan = [Mutation::new(1, 0.0), Mutation::new(2, f32::NAN)];
+        assert_eq!(first_non_finite_link(&shape, &nan).unwrap(), Some(1));
     }
 }

@@ -858,3 +858,53 @@ fn a_population_beyond_memory_is_refused_with_its_size() {
     assert!(e.contains("--population 1000000 is out of range") && e.contains("90.1 GB"), "{e}");
     assert_eq!(e.lines().count(), 1, "{e}");
 }
+
+/// A seed chain whose folded parameters overflow (magnitudes of 1e308) is no policy a run
+/// kept: replay refuses it, naming the first link that makes them non-finite, instead of
+/// scoring its NaN actions' cut episode as the record's own return.
+#[test]
+fn replay_refuses_a_chain_whose_parameters_are_not_finite() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = run(&[
+        "run",
+        "--env",
+        "acrobot",
+        "--algo",
+        "deep-ga",
+        "--steps",
+        "3000",
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = out.join("acrobot/deep-ga-p100/trial-0.json");
+    let o = run(&["replay", s(&json)]);
+    assert!(o.status.success(), "the intact record replays: {}", stderr(&o));
+    let mut record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let chain = record["best_policy"]["chain"].as_array_mut().unwrap();
+    // A chain of one link is an initialisation, whose magnitude the fold ignores: make
+    // it two links long.
+    if chain.len() < 2 {
+        chain.push(serde_json::json!([7, 0.5]));
+    }
+    for link in chain.iter_mut() {
+        link[1] = serde_json::json!(1e308);
+    }
+    std::fs::write(&json, serde_json::to_string_pretty(&record).unwrap()).unwrap();
+    let o = run(&["replay", s(&json)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with("error: cannot replay ")
+            && e.contains("best_policy.chain[1] (seed ")
+            && e.contains("magnitude 1e308) makes the folded parameters non-finite"),
+        "{e}"
+    );
+    assert!(o.stdout.is_empty(), "no return printed");
+}
