@@ -797,7 +797,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
     }
     emit(&format!(
         // Keys scripts read keep their places; new ones go at the end.
-        "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0} held_elsewhere={} failed_before={} mismatched={}",
+        "sweep ran={} skipped_complete={} failed={} env_steps={} wall_s={:.1} steps_per_s={:.0} held_elsewhere={} failed_before={} mismatched={} undone={}",
         summary.ran,
         summary.skipped_complete,
         summary.failed.len(),
@@ -806,7 +806,8 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
         summary.env_steps as f64 / summary.wall_s.max(1e-9),
         summary.held_elsewhere.len(),
         summary.failed_before.len(),
-        summary.mismatched.len()
+        summary.mismatched.len(),
+        summary.undone
     ));
     let failed = summary.failed.len() + summary.failed_before.len();
     if failed == 0 && !summary.mismatched.is_empty() {
@@ -817,6 +818,18 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
             summary.mismatched.len()
         );
         return Ok(ExitCode::from(2));
+    }
+    if failed == 0 && !summary.held_unnamed.is_empty() {
+        // Listed one per line above (as notes). A live holder finishes what it holds;
+        // these runs may have none, and the grid is not whole.
+        note!(
+            "error: {} planned run(s) left undone: their claim or takeover lock names no \
+             holder (a crash between creating and writing it), so nobody may be running them; \
+             such a file is abandoned once {}s old, and the sweep run again then runs them",
+            summary.held_unnamed.len(),
+            mctspo::sweep::claim::STALE_AFTER.as_secs()
+        );
+        return Ok(ExitCode::from(1));
     }
     if failed == 0 {
         Ok(ExitCode::SUCCESS)

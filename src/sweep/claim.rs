@@ -23,8 +23,12 @@ pub const STALE_AFTER: Duration = Duration::from_secs(60);
 pub enum ClaimOutcome {
     /// This process now holds the run.
     Claimed(Claim),
-    /// A live holder has it; its claim file says who.
-    HeldElsewhere { holder: String },
+    /// Another holder has it: `holder` says who (the claim's or the takeover lock's
+    /// holder line) or, for a file with no holder in it, which file and how old it is.
+    /// `named`: the file names its holder (a process that heartbeats, or is alive on
+    /// this host); `false` for a file with no holder written, which is judged by its age
+    /// alone (a crash between creating and writing it), so nobody may be running the run.
+    HeldElsewhere { holder: String, named: bool },
 }
 
 /// A held claim; dropping it releases the run.
@@ -83,6 +87,46 @@ fn is_stale(path: &Path, stale_after: Duration) -> bool {
     SystemTime::now().duration_since(modified).is_ok_and(|age| age > stale_after)
 }
 
+/// How long a holder takes between creating its claim or lock and writing its line
+/// into it, at most: a file found empty is read again after this before it counts as
+/// naming no holder.
+const WRITE_GRACE: Duration = Duration::from_millis(100);
+
+/// Who holds the claim or lock at `path`: its holder line, or, when it has none (even
+/// after [`WRITE_GRACE`]), the file, its age and when it counts as abandoned. The flag
+/// says whether the file names a holder.
+fn holder_of(path: &Path, what: &str, stale_after: Duration) -> (String, bool) {
+    let read = || fs::read_to_string(path).unwrap_or_default().trim().to_string();
+    let mut text = read();
+    if text.is_empty() {
+        std::thread::sleep(WRITE_GRACE);
+        text = read();
+    }
+    let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    if text.is_empty() && !path.exists() {
+        // Removed while we looked: a live holder has just moved on (took the run, or
+        // finished it).
+        return (format!("{what} {name}, released meanwhile"), true);
+    }
+    if text.split_whitespace().any(|kv| kv.starts_with("pid=")) {
+        let text = if what == "claim" { text } else { format!("{what}: {text}") };
+        return (text, true);
+    }
+    let age = fs::metadata(path)
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| SystemTime::now().duration_since(t).ok())
+        .map_or_else(|| "of unknown age".to_string(), |a| format!("{}s old", a.as_secs()));
+    let content = if text.is_empty() { "no holder written" } else { "no holder line" };
+    (
+        format!(
+            "{what} {name} with {content}, {age}; abandoned once {}s old",
+            stale_after.as_secs()
+        ),
+        false,
+    )
+}
+
 /// Tries to claim the run whose claim file is `path` (its directory must exist).
 pub fn try_claim(path: &Path) -> std::io::Result<ClaimOutcome> {
     try_claim_with(path, STALE_AFTER)
@@ -90,13 +134,13 @@ pub fn try_claim(path: &Path) -> std::io::Result<ClaimOutcome> {
 
 /// [`try_claim`] with another staleness limit (tests).
 pub fn try_claim_with(path: &Path, stale_after: Duration) -> std::io::Result<ClaimOutcome> {
-    let held = |path: &Path| {
-        let holder = fs::read_to_string(path).unwrap_or_default().trim().to_string();
-        Ok(ClaimOutcome::HeldElsewhere { holder })
+    let held = |file: &Path, what: &str| {
+        let (holder, named) = holder_of(file, what, stale_after);
+        Ok(ClaimOutcome::HeldElsewhere { holder, named })
     };
     match create_claim(path)? {
         Some(claim) => return Ok(ClaimOutcome::Claimed(claim)),
-        None if !is_stale(path, stale_after) => return held(path),
+        None if !is_stale(path, stale_after) => return held(path, "claim"),
         None => {}
     }
     // Abandoned. Only the process holding `<claim>.takeover` may remove it, and it looks
@@ -112,14 +156,15 @@ pub fn try_claim_with(path: &Path, stale_after: Duration) -> std::io::Result<Cla
                 }
                 match create_claim(path)? {
                     Some(claim) => Ok(ClaimOutcome::Claimed(claim)),
-                    None => held(path),
+                    None => held(path, "claim"),
                 }
             })();
             let _ = fs::remove_file(&lock);
             outcome
         }
-        // A live taker is at it: the run is its.
-        false => held(path),
+        // A taker that is not known to be gone holds the lock: the run is its (the
+        // lock, not the abandoned claim, says who).
+        false => held(&lock, "takeover lock"),
     }
 }
 
@@ -155,7 +200,7 @@ pub fn run_claimed<T>(path: &Path, work: impl FnOnce() -> T) -> std::io::Result<
     }
     let claim = match try_claim(path)? {
         ClaimOutcome::Claimed(c) => c,
-        ClaimOutcome::HeldElsewhere { holder } => return Ok(Err(holder)),
+        ClaimOutcome::HeldElsewhere { holder, .. } => return Ok(Err(holder)),
     };
     let (done, wait) = std::sync::mpsc::channel::<()>();
     let result = std::thread::scope(|s| {
@@ -274,6 +319,39 @@ mod tests {
             .unwrap();
         assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::Claimed(_)));
         assert!(!dir.path().join("trial-1.claim.takeover").exists());
+    }
+
+    #[test]
+    fn an_empty_takeover_lock_is_judged_by_its_age_and_names_itself() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("trial-2.claim");
+        let lock = dir.path().join("trial-2.claim.takeover");
+        let (dead, host) = dead_local_holder();
+        // What a taker that crashed between creating and writing its lock leaves.
+        fs::write(&p, format!("pid={dead} {host}\n")).unwrap();
+        fs::write(&lock, "").unwrap();
+        let ClaimOutcome::HeldElsewhere { holder, named } = try_claim(&p).unwrap() else {
+            panic!("a fresh lock is held")
+        };
+        assert!(!named, "{holder}");
+        assert!(!holder.contains(&format!("pid={dead}")), "not the dead claimant: {holder}");
+        assert!(
+            holder.starts_with("takeover lock trial-2.claim.takeover with no holder written, ")
+                && holder.ends_with("; abandoned once 60s old"),
+            "{holder}"
+        );
+        // Old enough, it is abandoned like any other stale lock.
+        let old = SystemTime::now() - Duration::from_secs(3600);
+        File::options().write(true).open(&lock).unwrap().set_modified(old).unwrap();
+        assert!(matches!(try_claim(&p).unwrap(), ClaimOutcome::Claimed(_)));
+        assert!(!lock.exists());
+        // A live taker's lock names it.
+        fs::write(&p, format!("pid={dead} {host}\n")).unwrap();
+        fs::write(&lock, format!("pid={} {host}\n", std::process::id())).unwrap();
+        let ClaimOutcome::HeldElsewhere { holder, named } = try_claim(&p).unwrap() else {
+            panic!("a live taker holds it")
+        };
+        assert!(named && holder.starts_with("takeover lock: pid="), "{holder}");
     }
 
     #[test]

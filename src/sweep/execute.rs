@@ -25,8 +25,15 @@ pub struct SweepSummary {
     pub skipped_complete: usize,
     /// Runs recorded as failed by an earlier sweep, not run again.
     pub failed_before: Vec<String>,
-    /// Runs another live process holds (its sweep will finish them).
+    /// Runs another process holds (its sweep will finish them).
     pub held_elsewhere: Vec<String>,
+    /// Of those, the runs whose claim or takeover lock names no holder (a crash between
+    /// creating and writing it): nobody may be running them, and the file is judged by
+    /// its age alone ([`super::claim::STALE_AFTER`]).
+    pub held_unnamed: Vec<String>,
+    /// The planned runs without a complete record when the sweep ended (failed, of
+    /// another plan, stopped, or held elsewhere and not finished meanwhile).
+    pub undone: usize,
     /// Runs whose record was there but did not count, with the reason.
     pub reruns: Vec<String>,
     /// Runs whose complete record is of another plan: not overwritten (one line each).
@@ -134,7 +141,8 @@ pub fn execute(
     let next = AtomicUsize::new(0);
     let failed = Mutex::new(Vec::new());
     let stopped = Mutex::new(Vec::new());
-    let held_elsewhere = Mutex::new(Vec::new());
+    let held_elsewhere: Mutex<Vec<(usize, String)>> = Mutex::new(Vec::new());
+    let held_unnamed = Mutex::new(Vec::new());
     let mismatched = Mutex::new(mismatched_before);
     let done_meanwhile = AtomicUsize::new(0);
     let ran = AtomicUsize::new(0);
@@ -165,10 +173,19 @@ pub fn execute(
                     let Some(run) = todo.get(i) else { break };
                     let claim = match claim_run(run, held) {
                         Ok(Claimed::Yes(c)) => c,
-                        Ok(Claimed::Elsewhere(holder)) => {
+                        Ok(Claimed::Elsewhere(holder, named)) => {
                             let line = format!("held elsewhere ({holder}) {}", run.list_line());
                             progress.note(&line);
-                            held_elsewhere.lock().expect("no panics under the lock").push(line);
+                            if !named {
+                                held_unnamed
+                                    .lock()
+                                    .expect("no panics under the lock")
+                                    .push(line.clone());
+                            }
+                            held_elsewhere
+                                .lock()
+                                .expect("no panics under the lock")
+                                .push((run.index, line));
                             continue;
                         }
                         Ok(Claimed::DoneMeanwhile) => {
@@ -244,15 +261,30 @@ pub fn execute(
         }
     });
     skipped += done_meanwhile.into_inner();
+    let held_elsewhere = held_elsewhere.into_inner().expect("workers done");
+    let mismatched = mismatched.into_inner().expect("workers done");
+    let failed = failed.into_inner().expect("workers done");
+    let stopped = stopped.into_inner().expect("workers done");
+    // A held run its holder finished meanwhile is done; every other run listed is not.
+    let held_undone = held_elsewhere
+        .iter()
+        .filter(|(i, _)| {
+            !runs.binary_search_by_key(i, |r| r.index).is_ok_and(|at| runs[at].is_complete())
+        })
+        .count();
+    let undone =
+        failed.len() + failed_before.len() + mismatched.len() + stopped.len() + held_undone;
     Ok(SweepSummary {
         ran: ran.into_inner(),
         skipped_complete: skipped,
-        held_elsewhere: held_elsewhere.into_inner().expect("workers done"),
+        held_elsewhere: held_elsewhere.into_iter().map(|(_, l)| l).collect(),
+        held_unnamed: held_unnamed.into_inner().expect("workers done"),
+        undone,
         failed_before,
         reruns,
-        mismatched: mismatched.into_inner().expect("workers done"),
-        failed: failed.into_inner().expect("workers done"),
-        stopped: stopped.into_inner().expect("workers done"),
+        mismatched,
+        failed,
+        stopped,
         env_steps: steps.into_inner(),
         wall_s: started.elapsed().as_secs_f64(),
     })
@@ -260,7 +292,8 @@ pub fn execute(
 
 enum Claimed {
     Yes(crate::sweep::claim::Claim),
-    Elsewhere(String),
+    /// The holder, and whether its file names it.
+    Elsewhere(String, bool),
     /// Another process finished it between planning and claiming.
     DoneMeanwhile,
     /// Another process finished it under another plan meanwhile.
@@ -291,10 +324,10 @@ fn claim_run(run: &PlannedRun, held: HeldRuns) -> std::io::Result<Claimed> {
                     _ => Claimed::Yes(c),
                 });
             }
-            ClaimOutcome::HeldElsewhere { holder } => match held {
-                HeldRuns::Skip => return Ok(Claimed::Elsewhere(holder)),
+            ClaimOutcome::HeldElsewhere { holder, named } => match held {
+                HeldRuns::Skip => return Ok(Claimed::Elsewhere(holder, named)),
                 HeldRuns::Wait if crate::run::stop::stop_requested() => {
-                    return Ok(Claimed::Elsewhere(holder));
+                    return Ok(Claimed::Elsewhere(holder, named));
                 }
                 HeldRuns::Wait => std::thread::sleep(std::time::Duration::from_secs(1)),
             },

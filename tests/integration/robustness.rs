@@ -908,3 +908,52 @@ fn replay_refuses_a_chain_whose_parameters_are_not_finite() {
     );
     assert!(o.stdout.is_empty(), "no return printed");
 }
+
+/// A dead claimant's claim plus an empty takeover lock (a crash between creating the lock
+/// and writing it): the run is held only while the lock is young, the note names the
+/// lock rather than the dead claimant, and a sweep that leaves the run undone says so in
+/// its summary (`undone=1`) and exits 1; once the lock is old, the sweep takes the run.
+#[test]
+fn an_empty_takeover_lock_leaves_the_run_undone_and_the_sweep_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let args = [&ONE_DEEP_GA_RUN[..], &["--out", s(&out)]].concat();
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(summary.trim_end().ends_with(" mismatched=0 undone=0"), "{summary}");
+    let cell = out.join("mountain-car/deep-ga-p100");
+    let json = cell.join("trial-0.json");
+    let mut r = RunRecord::read(&json).unwrap();
+    r.status = Status::Running;
+    std::fs::write(&json, r.to_json_pretty()).unwrap();
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let host = std::fs::read_to_string("/etc/hostname").unwrap_or_default().trim().to_string();
+    let host = if host.is_empty() { "?".to_string() } else { host };
+    std::fs::write(cell.join("trial-0.claim"), format!("pid={dead} host={host}\n")).unwrap();
+    let lock = cell.join("trial-0.claim.takeover");
+    std::fs::write(&lock, "").unwrap();
+    let o = run(&args);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    let summary = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(summary.contains(" held_elsewhere=1 ") && summary.contains(" undone=1"), "{summary}");
+    assert!(
+        e.contains("held elsewhere (takeover lock trial-0.claim.takeover with no holder"),
+        "{e}"
+    );
+    assert!(!e.contains(&format!("pid={dead}")), "the dead claimant is not the holder: {e}");
+    assert_eq!(e.lines().filter(|l| l.starts_with("error:")).count(), 1, "{e}");
+    assert!(e.lines().last().unwrap().starts_with("error: 1 planned run(s) left undone"), "{e}");
+    // Old enough, the lock is abandoned like any other, and the run is done.
+    let old = std::time::SystemTime::now() - Duration::from_secs(3600);
+    std::fs::File::options().write(true).open(&lock).unwrap().set_modified(old).unwrap();
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(summary.starts_with("sweep ran=1 ") && summary.contains(" undone=0"), "{summary}");
+    assert_eq!(RunRecord::read(&json).unwrap().status, Status::Complete);
+    assert!(leftovers(&out).is_empty(), "{:?}", leftovers(&out));
+}
