@@ -134,6 +134,16 @@ pub fn execute(
                 progress.note(&line);
                 mismatched_before.push(line);
             }
+            ResumeState::DamagedRecord(why) => {
+                let line = format!(
+                    "rerun {}: damaged record {}: {why}",
+                    r.list_line(),
+                    r.json_path().display()
+                );
+                progress.note(&line);
+                reruns.push(line);
+                todo.push(r);
+            }
         }
     }
     let mut skipped = runs.len() - todo.len() - failed_before.len() - mismatched_before.len();
@@ -172,7 +182,12 @@ pub fn execute(
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(run) = todo.get(i) else { break };
                     let claim = match claim_run(run, held) {
-                        Ok(Claimed::Yes(c)) => c,
+                        Ok(Claimed::Yes(c, set_aside)) => {
+                            if let Some(line) = set_aside {
+                                progress.note(&line);
+                            }
+                            c
+                        }
                         Ok(Claimed::Elsewhere(holder, named)) => {
                             let line = format!("held elsewhere ({holder}) {}", run.list_line());
                             progress.note(&line);
@@ -200,7 +215,7 @@ pub fn execute(
                             continue;
                         }
                         Err(e) => {
-                            let msg = format!("FAILED {}: cannot claim it: {e}", run.list_line());
+                            let msg = format!("FAILED {}: {e}", run.list_line());
                             progress.run_finished(&msg);
                             failed.lock().expect("no panics under the lock").push(msg);
                             continue;
@@ -291,7 +306,8 @@ pub fn execute(
 }
 
 enum Claimed {
-    Yes(crate::sweep::claim::Claim),
+    /// Claimed, with the note on a damaged record set aside under the claim, if any.
+    Yes(crate::sweep::claim::Claim, Option<String>),
     /// The holder, and whether its file names it.
     Elsewhere(String, bool),
     /// Another process finished it between planning and claiming.
@@ -308,20 +324,38 @@ fn mismatched_line(run: &PlannedRun, why: &str) -> String {
     )
 }
 
-/// Claims `run`; under the claim, looks again whether it is still to do.
-fn claim_run(run: &PlannedRun, held: HeldRuns) -> std::io::Result<Claimed> {
+/// Claims `run`; under the claim, looks again whether it is still to do, and sets a
+/// damaged record aside before the run replaces it.
+fn claim_run(run: &PlannedRun, held: HeldRuns) -> Result<Claimed, String> {
     use crate::sweep::claim::{ClaimOutcome, try_claim};
     let path = run.spec.location().claim_path(&run.spec.out);
+    let cannot_claim = |e: std::io::Error| format!("cannot claim it: {e}");
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
+        std::fs::create_dir_all(dir).map_err(cannot_claim)?;
     }
     loop {
-        match try_claim(&path)? {
+        match try_claim(&path).map_err(cannot_claim)? {
             ClaimOutcome::Claimed(c) => {
                 return Ok(match run.resume_state() {
                     ResumeState::Complete => Claimed::DoneMeanwhile,
                     ResumeState::Mismatched(why) => Claimed::Mismatched(why),
-                    _ => Claimed::Yes(c),
+                    ResumeState::DamagedRecord(_) => {
+                        let json = run.json_path();
+                        let moved = set_aside_damaged(&json).map_err(|e| {
+                            format!("cannot set aside the damaged record {}: {e}", json.display())
+                        })?;
+                        let names: Vec<String> = moved
+                            .iter()
+                            .map(|p| p.file_name().unwrap_or_default().to_string_lossy().into())
+                            .collect();
+                        let line = format!(
+                            "set aside the damaged record {} as {}",
+                            json.display(),
+                            names.join(", ")
+                        );
+                        Claimed::Yes(c, Some(line))
+                    }
+                    _ => Claimed::Yes(c, None),
                 });
             }
             ClaimOutcome::HeldElsewhere { holder, named } => match held {

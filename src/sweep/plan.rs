@@ -8,6 +8,7 @@ use crate::algos::{Algo, AlgoConfig, RawSettings, RunError};
 use crate::envs::EnvConfig;
 use crate::envs::registry::{self, parse_param};
 use crate::run::RunSpec;
+use crate::run::record::RecordReadError;
 use crate::run::recorder::{Count, RunRecord, Status, write_atomic};
 
 /// What the user asked of a sweep besides the preset.
@@ -81,6 +82,12 @@ impl PlannedRun {
         }
         let record = match RunRecord::read(&path) {
             Ok(r) => r,
+            // A file that is not a record at all: damaged, and kept aside like one.
+            Err(RecordReadError::Json { source, .. })
+                if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) =>
+            {
+                return ResumeState::DamagedRecord(format!("not a valid run record: {source}"));
+            }
             Err(e) => return ResumeState::Rerun(format!("unreadable record ({e})")),
         };
         match record.status {
@@ -94,6 +101,9 @@ impl PlannedRun {
             }
             Status::Failed => return ResumeState::Failed,
             Status::Complete => {}
+        }
+        if let Some(why) = record_damage(&record, &self.spec) {
+            return ResumeState::DamagedRecord(why);
         }
         if let Some(why) = plan_mismatch(&record, &self.spec) {
             return if self.rerun_mismatched {
@@ -113,6 +123,80 @@ impl PlannedRun {
     pub fn is_complete(&self) -> bool {
         self.resume_state() == ResumeState::Complete
     }
+}
+
+/// Why the complete record at `spec`'s place is a record of no plan at all: a field no
+/// run writes (a budget outside 1 to [`MAX_BUDGET`], a setting of the run's algorithm or a
+/// task parameter that does not read as one). `None` when every field could be a run's.
+/// Such a record is damaged, not of another plan: resume sets it aside
+/// ([`set_aside_damaged`]) and reruns the run.
+pub fn record_damage(record: &RunRecord, spec: &RunSpec) -> Option<String> {
+    if !(1..=MAX_BUDGET).contains(&record.budget) {
+        return Some(format!(
+            "budget is {}: expected 1 to {MAX_BUDGET:e} env steps",
+            record.budget
+        ));
+    }
+    let family = spec.env.spec.family;
+    if let Err(e) = AlgoConfig::from_record(spec.algo.algo(), family, &record.config) {
+        use crate::algos::settings::{ConfigError, json_key};
+        return Some(match e {
+            ConfigError::BadRecordValue { key, value } => {
+                format!("config.{key} is {value}: not a value --{} takes", key.replace('_', "-"))
+            }
+            ConfigError::OutOfRange { flag, value, expected } => {
+                format!("config.{} is {value}: expected {expected}", json_key(flag))
+            }
+            e => format!("config: {e}"),
+        });
+    }
+    for p in spec.env.spec.all_params() {
+        if let Some(v) = record.config.get(p.name)
+            && !v.as_f64().is_some_and(f64::is_finite)
+        {
+            return Some(format!("config.{} is {v}: expected a finite number", p.name));
+        }
+    }
+    None
+}
+
+/// Where [`set_aside_damaged`] keeps a damaged file: `NAME.damaged`, or `NAME.damaged.<n>`
+/// (n = 2, 3, ...) when that is taken, so an earlier damaged file is never replaced.
+fn damaged_name(path: &Path) -> PathBuf {
+    let with = |suffix: String| {
+        let mut name = path.as_os_str().to_owned();
+        name.push(suffix);
+        PathBuf::from(name)
+    };
+    let first = with(".damaged".into());
+    if std::fs::symlink_metadata(&first).is_err() {
+        return first;
+    }
+    (2u64..)
+        .map(|n| with(format!(".damaged.{n}")))
+        .find(|p| std::fs::symlink_metadata(p).is_err())
+        .expect("some suffix is free")
+}
+
+/// Sets a damaged record at `json` aside with the run's curve and side file, each renamed
+/// `<name>.damaged` (see [`damaged_name`]), so the rerun replaces nothing: call it
+/// holding the run's claim. Returns where each file went, the record first.
+pub fn set_aside_damaged(json: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let record_to = damaged_name(json);
+    std::fs::rename(json, &record_to)?;
+    let mut moved = vec![record_to];
+    let stem = json.with_extension("");
+    for suffix in [".csv", ".params.bin"] {
+        let mut name = stem.as_os_str().to_owned();
+        name.push(suffix);
+        let file = PathBuf::from(name);
+        if std::fs::symlink_metadata(&file).is_ok_and(|m| m.is_file()) {
+            let to = damaged_name(&file);
+            std::fs::rename(&file, &to)?;
+            moved.push(to);
+        }
+    }
+    Ok(moved)
 }
 
 /// How a complete record at a run's place differs from the plan `spec` (count, budget,
@@ -203,6 +287,9 @@ pub enum ResumeState {
     /// A complete record of another plan (budget, count, seed, settings) is there: not
     /// overwritten without `--rerun-mismatched`.
     Mismatched(String),
+    /// The record is of no plan (a field no run writes, or not a record at all): it is
+    /// set aside as `.damaged` and the run runs again.
+    DamagedRecord(String),
 }
 
 /// Parses `KEY=V1,V2` into the key and its values.
@@ -651,6 +738,24 @@ mod tests {
             "the sweep selects no runs: preset test has 1 env(s) after --envs and 1 settings \
              on them; --algos trpo keeps 0 (the preset's algorithms here: mctspo)"
         );
+    }
+
+    #[test]
+    fn a_damaged_record_is_set_aside_without_replacing_an_earlier_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let json = dir.path().join("trial-0.json");
+        let csv = dir.path().join("trial-0.csv");
+        for round in ["first", "second"] {
+            std::fs::write(&json, round).unwrap();
+            std::fs::write(&csv, round).unwrap();
+            let moved = set_aside_damaged(&json).unwrap();
+            assert_eq!(moved.len(), 2, "the record and its curve; no side file to move");
+            assert!(!json.exists() && !csv.exists());
+        }
+        let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+        assert_eq!(read("trial-0.json.damaged"), "first");
+        assert_eq!(read("trial-0.json.damaged.2"), "second");
+        assert_eq!(read("trial-0.csv.damaged.2"), "second");
     }
 
     #[test]

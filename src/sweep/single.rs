@@ -24,6 +24,8 @@ pub enum SingleRunError {
     Claim { path: PathBuf, source: std::io::Error },
     #[error("{} is being run by another process ({holder}); its claim is {}", record.display(), claim.display())]
     Held { record: PathBuf, holder: String, claim: PathBuf },
+    #[error("cannot set aside the damaged record {}: {source}", path.display())]
+    SetAside { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
     Run(#[from] RunError),
 }
@@ -44,10 +46,41 @@ pub fn refuse_mismatched_record(spec: &RunSpec, replace: bool) -> Result<(), Sin
     if replace || record.status != Status::Complete {
         return Ok(());
     }
+    if super::record_damage(&record, spec).is_some() {
+        // Not of another plan but of none: set aside under the claim (see
+        // [`set_aside_damaged_record`]).
+        return Ok(());
+    }
     match super::plan_mismatch(&record, spec) {
         Some(why) => Err(SingleRunError::Mismatched { path, why }),
         None => Ok(()),
     }
+}
+
+/// A complete record at this run's place whose fields no run writes (a record of no
+/// plan, [`super::record_damage`]) is damaged: said so on `progress`, and set aside as
+/// `.damaged` with its curve and side file ([`super::set_aside_damaged`]), so the run
+/// replaces nothing. Call it holding the run's claim.
+pub fn set_aside_damaged_record(
+    spec: &RunSpec,
+    progress: &dyn Progress,
+) -> Result<(), SingleRunError> {
+    let path = spec.location().json_path(&spec.out);
+    let Ok(record) = RunRecord::read(&path) else { return Ok(()) };
+    if record.status != Status::Complete {
+        return Ok(());
+    }
+    let Some(why) = super::record_damage(&record, spec) else { return Ok(()) };
+    let moved = super::set_aside_damaged(&path)
+        .map_err(|source| SingleRunError::SetAside { path: path.clone(), source })?;
+    let names: Vec<String> =
+        moved.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into()).collect();
+    progress.on_note(&format!(
+        "run: damaged record {}: {why}; set aside as {}",
+        path.display(),
+        names.join(", ")
+    ));
+    Ok(())
 }
 
 /// Runs `spec` as `mctspo run` does, under its claim.
@@ -59,10 +92,13 @@ pub fn run_single(
     prepare_out_dir(&spec.out)?;
     refuse_mismatched_record(spec, rerun_mismatched)?;
     let claim = spec.location().claim_path(&spec.out);
-    let outcome = super::claim::run_claimed(&claim, || crate::run::run(spec, progress))
-        .map_err(|source| SingleRunError::Claim { path: claim.clone(), source })?;
+    let outcome = super::claim::run_claimed(&claim, || {
+        set_aside_damaged_record(spec, progress)?;
+        Ok(crate::run::run(spec, progress)?)
+    })
+    .map_err(|source| SingleRunError::Claim { path: claim.clone(), source })?;
     match outcome {
-        Ok(result) => Ok(result?),
+        Ok(result) => result,
         Err(holder) => Err(SingleRunError::Held {
             record: spec.location().json_path(&spec.out),
             holder,

@@ -957,3 +957,94 @@ fn an_empty_takeover_lock_leaves_the_run_undone_and_the_sweep_says_so() {
     assert_eq!(RunRecord::read(&json).unwrap().status, Status::Complete);
     assert!(leftovers(&out).is_empty(), "{:?}", leftovers(&out));
 }
+
+/// A complete record whose fields no run writes (a budget of 0, a setting that is not a
+/// value of its flag) is damaged, not of another plan: resume says which file and field,
+/// sets it aside as `.damaged` (an earlier one is never replaced) and reruns the run
+/// without `--rerun-mismatched`; a `run` of it does the same. A record with another
+/// valid setting is still of another plan, kept.
+#[test]
+fn a_damaged_record_is_named_set_aside_and_rerun() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let args = [&ONE_DEEP_GA_RUN[..], &["--out", s(&out)]].concat();
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cell = out.join("mountain-car/deep-ga-p100");
+    let (json, csv) = (cell.join("trial-0.json"), cell.join("trial-0.csv"));
+    let whole = curve_without_wall(&csv);
+    let original = std::fs::read_to_string(&json).unwrap();
+    let budget = RunRecord::read(&json).unwrap().budget;
+    let damages: [(&str, String, &str); 3] = [
+        (
+            "budget 0",
+            original.replace(&format!("\"budget\": {budget},"), "\"budget\": 0,"),
+            "budget is 0: expected 1 to 1e15 env steps",
+        ),
+        (
+            "a word for a number",
+            original.replace("\"population\": 100,", "\"population\": \"big\","),
+            "config.population is \"big\": not a value --population takes",
+        ),
+        (
+            "out of range",
+            original.replace("\"population\": 100,", "\"population\": 0,"),
+            "config.population is 0: expected a whole number in [2, 1000000]",
+        ),
+    ];
+    for (n, (what, damaged, why)) in damages.iter().enumerate() {
+        assert_ne!(damaged, &original, "{what}");
+        std::fs::write(&json, damaged).unwrap();
+        let o = run(&args);
+        let e = stderr(&o);
+        assert!(o.status.success(), "{what}: {e}");
+        assert!(
+            e.contains(&format!("damaged record {}: {why}", json.display())),
+            "{what}: names the file, the field and what is wrong: {e}"
+        );
+        assert!(!e.contains("another plan"), "{what}: {e}");
+        let kept = if n == 0 {
+            "trial-0.json.damaged".into()
+        } else {
+            format!("trial-0.json.damaged.{}", n + 1)
+        };
+        assert!(
+            e.contains(&format!("set aside the damaged record {} as {kept}", json.display())),
+            "{what}: {e}"
+        );
+        assert_eq!(&std::fs::read_to_string(cell.join(&kept)).unwrap(), damaged, "{what}: kept");
+        assert_eq!(curve_without_wall(&csv), whole, "{what}: rerun to the same curve");
+        let r = RunRecord::read(&json).unwrap();
+        assert!(r.status == Status::Complete && r.budget == budget, "{what}: a new record");
+    }
+    // `run` of the same run.
+    std::fs::write(&json, &damages[0].1).unwrap();
+    let o = run(&[
+        "run",
+        "--env",
+        "mountain-car",
+        "--algo",
+        "deep-ga",
+        "--steps",
+        &budget.to_string(),
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("damaged record") && e.contains("set aside as trial-0.json.damaged.4"),
+        "{e}"
+    );
+    assert_eq!(curve_without_wall(&csv), whole);
+    // Another valid setting: a record of another plan, kept, as before.
+    let other = original.replace("\"elites\": 3,", "\"elites\": 2,");
+    assert_ne!(other, original);
+    std::fs::write(&json, other).unwrap();
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("recorded with other settings (elites)"), "{}", stderr(&o));
+}
