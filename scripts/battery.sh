@@ -5,8 +5,9 @@
 # §5-6: bad input gives exit 2 with exactly one `error:` line on stderr, the first line
 # (clap's usage text may follow) or the last one (a sweep's `not overwritten ...` lines,
 # one per run, come first), never a panic, abort, signal death or hang, and nothing lost
-# or torn (a `complete` record always has its whole curve and its side file). Exit 1 is
-# allowed where the design gives it (check, compare, replay, a sweep with failed runs).
+# or torn (a `complete` record always has its whole curve and its side file), and no
+# number on stderr hundreds of digits long. Exit 1 is allowed where the design gives it
+# (check, compare, replay, a sweep with failed runs or runs it left undone).
 #
 # Usage: scripts/battery.sh [--bin PATH] [--out DIR] [--kinds K1,K2] [--timeout S]
 #   --bin      the binary (default target/release/mctspo of this tree)
@@ -138,6 +139,8 @@ judge() {
     WHY="hang (killed after ${secs}s, exit $rc)"
   elif grep -q 'Press Enter' "$err" "$outf" 2>/dev/null; then
     WHY="MuJoCo's Press-Enter exit (exit $rc)"
+  elif grep -Eq '[0-9]{40}' "$err" 2>/dev/null; then
+    WHY="unreadable number (40+ digits) on stderr (exit $rc): $(grep -m1 -Eo '.{0,40}[0-9]{40}' "$err" | head -n 1 | cut -c1-80)..."
   elif [ "$rc" -ge 128 ]; then
     WHY="died by signal $((rc - 128)) (exit $rc): $(tail -n 1 "$err" | cut -c1-200)"
   elif [ "$rc" -eq 2 ]; then
@@ -248,6 +251,8 @@ if want args; then
     "sweep --preset quick --envs acrobot --algos mctspo --model $(q "$fix/hopper.xml") --trials 1 --scale 0.002 --out o" \
     "sweep --preset table1 --dry-run --out o" "sweep --preset difficulty --dry-run --out o" \
     "sweep --preset table1-best --dry-run --out o" "sweep --preset table1 --trials 10000 --dry-run --out o" \
+    "sweep --preset quick --scale 1e300 --out o" "sweep --preset quick --scale 1e300 --dry-run --out o" \
+    "sweep --preset quick --scale=-1e300 --dry-run --out o" "compare $(q "$fix/sweep") $(q "$fix/sweep") --alpha 1e300" \
     "sweep --preset table1 --trials 10000 --param y_goal=1,1.1,1.2,1.3,1.4,1.5,1.6,1.7,1.8,1.9 --dry-run --out o" \
     "sweep --preset quick --envs acrobot --algos deep-ga --configs k0.5_a0.5_c1.414 --dry-run --out o" \
     "sweep --preset quick --envs hopper --algos mctspo --param y_goal=1 --dry-run --out o" \
@@ -416,6 +421,23 @@ if want records; then
     [[ $d == *notes.json* ]] && nr=noresume # a stray .json is the user's; reports refuse it
     damage_cases records "$d" "$d" $nr
   done
+  # A dead claimant's claim with an empty takeover lock (a crash between creating and
+  # writing it): young, the resume must not exit 0 with the run undone; old, it is taken.
+  dead_claim="sed -i 's/\"status\": \"complete\"/\"status\": \"running\"/' $R && p=\$(sh -c 'echo \$\$') && echo \"pid=\$p host=\$(cat /etc/hostname)\" >\"\$F.claim\" && : >\"\$F.claim.takeover\""
+  damage_cases records "$dead_claim" "$dead_claim"
+  damage_cases records "$dead_claim && touch -d '-2 min' \"\$F.claim.takeover\"" "$dead_claim && touch -d '-2 min' \"\$F.claim.takeover\""
+  # Records no run writes are damaged, not of another plan: the resume must exit 0, keep
+  # the damaged file aside as .damaged, and give the reference table.
+  for d in "sed -i 's/^  \"budget\": [0-9]*/  \"budget\": 0/' $R" "sed -i 's/\"max_kl\": 0.1/\"max_kl\": \"big\"/' $R" \
+    "sed -i 's/\"k\": 0.5/\"k\": \"big\"/' \"\$F2.json\"" "sed -i 's/\"max_kl\": 0.1/\"max_kl\": -1/' $R" \
+    "sed -i 's/\"horizon\": [0-9.]*/\"horizon\": \"long\"/' $R"; do
+    prep="cp -a $(q "$fix/sweep") d && (cd d && F=$(q "$rec") && F2=$(q "$rec2") && $d) || exit 99"
+    case_cmd records 1 1 "$prep; $B sweep $FIXG --out d >/dev/null 2>sweep.err; rc=\$?; [ \$rc -eq 0 ] || { echo \"BATTERY: the resume exited \$rc on a damaged record: \$(grep -m1 'error:\|not overwritten' sweep.err | cut -c1-160)\" >&2; exit 3; }; [ -n \"\$(find d -name 'trial-*.json.damaged')\" ] || { echo 'BATTERY: the damaged record was not kept aside as .damaged' >&2; exit 3; }; $B table d >t.md && cmp -s t.md $(q "$fix/sweep.md") || { echo 'BATTERY: the resumed table differs from the reference' >&2; exit 3; }"
+  done
+  # A seed chain whose folded parameters overflow: replay must refuse it (exit 2).
+  chain="perl -0pi -e 's/\"chain\": \\[.*?\\](,\\s*\"depth\")/\"chain\": [[1, 0.5], [2, 1e308], [3, 1e308]]\\1/s' \"\$F2.json\""
+  prep="cp -a $(q "$fix/sweep") d && (cd d && F=$(q "$rec") && F2=$(q "$rec2") && $chain && grep -q 1e308 \"\$F2.json\") || exit 99"
+  case_cmd records 1 0 "$prep; $B replay d/$rec2.json >r.out 2>r.err; rc=\$?; if [ \$rc -ne 2 ]; then echo \"BATTERY: replay of a chain of magnitude 1e308 exited \$rc (\$(head -c 100 r.out))\" >&2; exit 3; fi; cat r.err >&2; exit 2"
 fi
 
 if want curves; then
