@@ -7,7 +7,7 @@
 //! with a no-mutation rollout, and backs the value up with MaxUCT.
 //!
 //! Where each concept lives:
-//! - [`tree`]: the arena of nodes and edges addressed by typed ids, candidate buffers;
+//! - [`tree`]: the arena of nodes and edges addressed by typed ids, candidate seed buffers;
 //! - [`widening`]: progressive widening `|A(s)| < k N(s)^alpha`;
 //! - [`ucb`]: UCB selection, ties to the oldest edge;
 //! - [`backup`]: the MaxUCT backup that returns the updated Q, along a whole path;
@@ -18,12 +18,17 @@
 //! - [`parallel_leaves`]: the window loop over the same parts, B leaves in flight with
 //!   virtual visits (B = 1 gives the sequential search's bytes);
 //! - [`policy_evaluator`]: the real evaluator: rebuilds parameters along the path (with a
-//!   bounded cache of hot nodes), and [`policy_evaluator::evaluate_node`], the rollout and
-//!   safe-mutation candidates both loops evaluate and refill with;
+//!   bounded cache of hot nodes), [`policy_evaluator::evaluate_node`], the rollout and
+//!   candidate seeds both loops evaluate and refill with, and
+//!   [`policy_evaluator::EvaluationState::candidate_action`], the safe mutation of a
+//!   candidate computed when widening first takes it;
+//! - [`episode_store`]: the parents' episodes those candidates are computed on, bounded in
+//!   bytes (a dropped one is rolled out again, uncharged);
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`.
 
 pub mod backup;
 pub mod descent;
+pub mod episode_store;
 pub mod node_worker;
 pub mod parallel_leaves;
 pub mod param_cache;

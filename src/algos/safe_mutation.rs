@@ -22,8 +22,8 @@ use serde::Serialize;
 
 use crate::policy::simd::wide_fn;
 use crate::policy::{
-    Jvp, JvpTangents, MlpShape, Mutation, PolicyError, Workspace, direction, forward_batched,
-    mutate_into,
+    Jvp, JvpTangents, MlpShape, Mutation, PolicyError, SMALL_PRODUCT_SIDE, Workspace, direction,
+    forward_batched, mutate_into,
 };
 use crate::rollout::Episode;
 
@@ -329,4 +329,53 @@ pub fn candidate_magnitudes_into(
         }
     }
     Ok(())
+}
+
+/// How many directions shared the JVP of the `index`-th of `count` seeds in
+/// [`safe_mutation_magnitudes_into`] (it takes them in groups of [`JVP_GROUP`]).
+pub fn jvp_group_of(index: usize, count: usize) -> usize {
+    assert!(index < count, "seed {index} of {count}");
+    JVP_GROUP.min(count - index / JVP_GROUP * JVP_GROUP)
+}
+
+/// The outcome of `seed` as the `index`-th of `count` seeds in one call of
+/// [`safe_mutation_magnitudes_into`] computes it, computed alone (the other seeds do not
+/// matter, only how many shared its JVP). A direction's tangents do not depend on its
+/// company except through the method of the stacked `dA W` product: on an episode of
+/// more than [`SMALL_PRODUCT_SIDE`] rows it is sgemm at any height, on a shorter one its
+/// height decides, so there the direction is stacked as often as its group was.
+#[allow(clippy::too_many_arguments)]
+pub fn safe_mutation_magnitude_alone(
+    shape: &MlpShape,
+    parent: &[f32],
+    batch: &ParentBatch,
+    seed: u32,
+    index: usize,
+    count: usize,
+    dmax: f64,
+    ws: &mut SafeMutationWorkspace,
+) -> Result<SafeMutationOutcome, PolicyError> {
+    check_dmax(dmax)?;
+    ws.parent.prepare(shape, parent, batch)?;
+    let (t, p) = (batch.steps, shape.num_params());
+    let n_out = t * shape.act_dim();
+    let stack = if t > SMALL_PRODUCT_SIDE { 1 } else { jvp_group_of(index, count) };
+    let sc = &mut ws.scratch;
+    if sc.jd.len() < stack * n_out {
+        sc.jd.resize(stack * n_out, 0.0);
+    }
+    if sc.y_try.len() < n_out {
+        sc.y_try.resize(n_out, 0.0);
+    }
+    if sc.theta_try.len() < p {
+        sc.theta_try.resize(p, 0.0);
+    }
+    let dir = direction(p, seed);
+    sc.dirs.clear();
+    sc.dirs.extend(std::iter::repeat_n(dir, stack));
+    let jd = &mut sc.jd[..stack * n_out];
+    ws.parent.jvp.apply_many_shared(shape, parent, batch.obs, &sc.dirs, jd, &mut sc.tangents)?;
+    let curvature = curvature_from_tangents(&sc.jd[..n_out], dir, t);
+    let v = initial_step(dmax, curvature);
+    Ok(line_search(shape, parent, batch, seed, dmax, curvature, v, sc))
 }

@@ -16,8 +16,10 @@ use super::forward::dense_row;
 use super::simd::wide_fn;
 use super::workspace::{Workspace, ensure};
 
-/// Below this, nalgebra's gemm would not call sgemm.
-const SMALL: usize = 5;
+/// Below this, nalgebra's gemm would not call sgemm: a product with a side this small
+/// goes row by row, in another order of operations (other floats) than sgemm's.
+pub const SMALL_PRODUCT_SIDE: usize = 5;
+const SMALL: usize = SMALL_PRODUCT_SIDE;
 
 /// `y += x·w` for `rows` row-major rows (sgemm with beta = 1).
 pub(crate) fn matmul_acc(

@@ -15,7 +15,7 @@
 
 use super::MlpShape;
 use super::activation::OUTPUT_ACTIVATION;
-use super::batched::{dense_batch, matmul_acc};
+use super::batched::{SMALL_PRODUCT_SIDE, dense_batch, matmul_acc};
 use super::error::{PolicyError, check_len};
 use super::simd::wide_fn;
 use super::workspace::ensure;
@@ -218,7 +218,8 @@ wide_fn! {
 /// `y += x·w` over `rows` rows, by sgemm when every side is large enough, else row by row.
 #[inline]
 fn add_matmul(x: &[f32], rows: usize, fan_in: usize, w: &[f32], fan_out: usize, y: &mut [f32]) {
-    if rows > 5 && fan_in > 5 && fan_out > 5 {
+    let small = SMALL_PRODUCT_SIDE;
+    if rows > small && fan_in > small && fan_out > small {
         matmul_acc(x, rows, fan_in, w, fan_out, y);
         return;
     }

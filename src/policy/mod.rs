@@ -28,7 +28,7 @@ mod workspace;
 
 pub use activation::{Activation, OUTPUT_ACTIVATION, tanh};
 pub use actor::MlpActor;
-pub use batched::forward_batched;
+pub use batched::{SMALL_PRODUCT_SIDE, forward_batched};
 pub use error::PolicyError;
 pub use fold::{Mutation, apply_mutation, build_policy, first_non_finite_link, mutate_into};
 pub use forward::{batched_kernel, forward, forward_kernel, single_step_kernel};

@@ -31,7 +31,7 @@ use crate::run::recorder::{Progress, RecordError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 /// `--checkpoint-every S`: seconds (fractions allowed) from 0 (off) to 1e9.
 pub fn parse_every(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
@@ -366,6 +366,19 @@ mod tests {
         assert!(matches!(decode::<State>(&bytes, "b2", &h), Err(Refused::OtherBuild { .. })));
         assert_eq!(decode::<State>(&bytes, "b1", &[4u8; 32]).unwrap_err(), Refused::OtherSettings);
         assert_eq!(decode::<State>(b"hello world", "b1", &h).unwrap_err(), Refused::NotACheckpoint);
+    }
+
+    #[test]
+    fn a_checkpoint_of_an_older_format_is_refused_by_its_format() {
+        // Format 2 stored MCTSPO's candidates with their magnitudes; format 3 stores
+        // their seeds only (issue 37). The format is read before anything it shapes.
+        let h = [3u8; 32];
+        let mut bytes = encode("b1", &h, &state()).unwrap();
+        bytes[MAGIC.len()..MAGIC.len() + 4].copy_from_slice(&(FORMAT - 1).to_le_bytes());
+        assert_eq!(
+            decode::<State>(&bytes, "b1", &h).unwrap_err(),
+            Refused::OtherFormat { found: FORMAT - 1 }
+        );
     }
 
     #[test]

@@ -102,13 +102,8 @@ fn records_say_what_ran() {
     assert!(v["best_policy"]["chain"].is_array());
 }
 
-#[test]
-fn an_empty_buffer_is_refilled_with_one_counted_episode() {
-    use mctspo::algos::mctspo::node_worker::NodeWorker;
-    use mctspo::algos::mctspo::policy_evaluator::{EvaluationState, PolicyEvaluator};
-    use mctspo::algos::mctspo::search::Evaluator;
-    use mctspo::algos::mctspo::tree::{NodeId, Tree, TreeAction};
-    let dir = tempfile::tempdir().unwrap();
+/// A sequential evaluator on acrobot (seed 0, Dmax 1) writing its record into `dir`.
+fn acrobot_recorder(dir: &Path) -> mctspo::run::recorder::Recorder<'static> {
     let env = mctspo::envs::EnvConfig::new("acrobot", &[], None).unwrap();
     let algo = mctspo::algos::AlgoConfig::new(
         mctspo::algos::Algo::Mctspo,
@@ -117,41 +112,169 @@ fn an_empty_buffer_is_refilled_with_one_counted_episode() {
     )
     .unwrap();
     let spec = mctspo::run::RunSpec {
-        env: env.clone(),
+        env,
         algo,
         steps: 1_000_000,
         count: mctspo::run::recorder::Count::Nominal,
         seed: 0,
         trial: 0,
         threads: 1,
-        out: dir.path().to_path_buf(),
+        out: dir.to_path_buf(),
         checkpoint_every: None,
     };
     let info = mctspo::algos::mctspo::runner::run_info(&spec);
-    let mut recorder = mctspo::run::recorder::Recorder::start(
-        dir.path(),
-        info,
-        &mctspo::run::recorder::NoProgress,
-    )
-    .unwrap();
+    mctspo::run::recorder::Recorder::start(dir, info, &mctspo::run::recorder::NoProgress).unwrap()
+}
+
+fn acrobot_evaluator<'r, 'p>(
+    recorder: &'r mut mctspo::run::recorder::Recorder<'p>,
+) -> mctspo::algos::mctspo::policy_evaluator::PolicyEvaluator<'r, 'p> {
+    use mctspo::algos::mctspo::node_worker::NodeWorker;
+    use mctspo::algos::mctspo::policy_evaluator::{EvaluationState, PolicyEvaluator};
+    let env = mctspo::envs::EnvConfig::new("acrobot", &[], None).unwrap();
     let shape = mctspo::policy::MlpShape::paper(6, 1, mctspo::policy::Activation::Relu).unwrap();
-    let state = EvaluationState::new(shape.clone(), &mut recorder, 0, 1.0, 1 << 24);
-    let mut ev = PolicyEvaluator::new(state, NodeWorker::new(&env, &shape).unwrap());
+    let state = EvaluationState::new(shape.clone(), recorder, 0, 1.0, 1 << 24);
+    PolicyEvaluator::new(state, NodeWorker::new(&env, &shape).unwrap())
+}
+
+#[test]
+fn an_empty_buffer_is_refilled_with_one_counted_episode() {
+    use mctspo::algos::mctspo::search::Evaluator;
+    use mctspo::algos::mctspo::tree::{NodeId, Tree, TreeAction};
+    let dir = tempfile::tempdir().unwrap();
+    let mut recorder = acrobot_recorder(dir.path());
+    let mut ev = acrobot_evaluator(&mut recorder);
     let mut tree = Tree::new(4, 0.0);
-    let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; 4];
-    Evaluator::evaluate(&mut ev, &tree, NodeId::ROOT, &mut cands).unwrap();
-    let child = tree.add_child(NodeId::ROOT, cands[3]);
-    Evaluator::evaluate(&mut ev, &tree, child, &mut cands).unwrap();
+    let mut seeds = vec![0u32; 4];
+    Evaluator::evaluate(&mut ev, &tree, NodeId::ROOT, &mut seeds).unwrap();
+    // The root's candidates are initialisations: magnitude Dmax, nothing computed.
+    let action = Evaluator::candidate(&mut ev, &tree, NodeId::ROOT, seeds[3]).unwrap();
+    assert_eq!(action, TreeAction { seed: seeds[3], magnitude: 1.0 });
+    let child = tree.add_child(NodeId::ROOT, action);
+    Evaluator::evaluate(&mut ev, &tree, child, &mut seeds).unwrap();
     let (episodes, steps) = (ev.state.recorder().episodes(), ev.state.recorder().env_steps());
     assert_eq!(episodes, 2);
-    assert!(Evaluator::refill(&mut ev, &tree, child, &mut cands).unwrap());
+    assert!(Evaluator::refill(&mut ev, &tree, child, &mut seeds).unwrap());
     // One more episode of the node's policy: the same 100 steps (acrobot's horizon).
     assert_eq!(ev.state.recorder().episodes(), episodes + 1);
     assert_eq!(ev.state.recorder().env_steps(), steps + 100);
-    // Safe-mutation candidates: negative magnitudes, fresh seeds.
-    assert!(cands.iter().all(|c| c.magnitude < 0.0));
+    // Safe-mutation candidates: negative magnitudes, computed when taken; no episode
+    // is counted for them.
+    for &seed in &seeds {
+        assert!(Evaluator::candidate(&mut ev, &tree, child, seed).unwrap().magnitude < 0.0);
+    }
+    assert_eq!(ev.state.candidate_stats.mutations, 4);
     // The root refills without sampling.
-    assert!(Evaluator::refill(&mut ev, &tree, NodeId::ROOT, &mut cands).unwrap());
+    assert!(Evaluator::refill(&mut ev, &tree, NodeId::ROOT, &mut seeds).unwrap());
     assert_eq!(ev.state.recorder().episodes(), episodes + 1);
-    assert!(cands.iter().all(|c| c.magnitude == 1.0));
+}
+
+#[test]
+fn a_candidate_computed_when_taken_is_the_one_computed_with_its_siblings() {
+    use mctspo::algos::mctspo::descent::store_candidates;
+    use mctspo::algos::mctspo::episode_store::EpisodeStore;
+    use mctspo::algos::mctspo::search::Evaluator;
+    use mctspo::algos::mctspo::tree::{NodeId, Tree};
+    use mctspo::algos::safe_mutation::{
+        ParentBatch, SafeMutationWorkspace, safe_mutation_magnitudes,
+    };
+    for store_bytes in [usize::MAX, 1] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut recorder = acrobot_recorder(dir.path());
+        let mut ev = acrobot_evaluator(&mut recorder);
+        // 1 byte: every episode but the newest is dropped, so candidates rerun parents.
+        ev.state.episodes = EpisodeStore::new(store_bytes);
+        let mut tree = Tree::new(4, 0.0);
+        let mut seeds = vec![0u32; 4];
+        Evaluator::evaluate(&mut ev, &tree, NodeId::ROOT, &mut seeds).unwrap();
+        let a = Evaluator::candidate(&mut ev, &tree, NodeId::ROOT, seeds[0]).unwrap();
+        let child = tree.add_child(NodeId::ROOT, a);
+        Evaluator::evaluate(&mut ev, &tree, child, &mut seeds).unwrap();
+        store_candidates(&mut tree, child, &seeds);
+        // All four at once, at the child's evaluation, on its episode (the old order).
+        let shape = ev.state.shape().clone();
+        let mut params = vec![0.0f32; shape.num_params()];
+        mctspo::algos::mctspo::policy_evaluator::rebuild_from_root(
+            &shape,
+            &tree,
+            child,
+            &mut params,
+        )
+        .unwrap();
+        let batch = ParentBatch::from_episode(ev.worker.episode());
+        let eager = safe_mutation_magnitudes(
+            &shape,
+            &params,
+            &batch,
+            &seeds,
+            1.0,
+            &mut SafeMutationWorkspace::new(),
+        )
+        .unwrap();
+        // Another node evaluated in between evicts the child's episode from a 1-byte store.
+        let b = Evaluator::candidate(&mut ev, &tree, NodeId::ROOT, seeds[1]).unwrap();
+        let other = tree.add_child(NodeId::ROOT, b);
+        let mut other_seeds = vec![0u32; 4];
+        Evaluator::evaluate(&mut ev, &tree, other, &mut other_seeds).unwrap();
+        for expected in eager.iter().rev() {
+            let seed = tree_pop(&mut tree, child);
+            let got = Evaluator::candidate(&mut ev, &tree, child, seed).unwrap();
+            assert_eq!(
+                (got.seed, got.magnitude.to_bits()),
+                (expected.seed, expected.magnitude.to_bits())
+            );
+        }
+        let reruns = ev.state.episodes.stats.reruns;
+        assert_eq!(reruns > 0, store_bytes == 1, "reruns {reruns} with a store of {store_bytes}");
+    }
+}
+
+/// Pops `node`'s next candidate seed as widening does.
+fn tree_pop(
+    tree: &mut mctspo::algos::mctspo::tree::Tree,
+    node: mctspo::algos::mctspo::tree::NodeId,
+) -> u32 {
+    mctspo::algos::mctspo::descent::pop_or_refill(tree, node, |_, _| panic!("four were stored"))
+        .unwrap()
+        .unwrap()
+}
+
+#[test]
+fn a_search_whose_episodes_are_dropped_and_rerun_gives_the_same_tree() {
+    use mctspo::algos::mctspo::episode_store::EpisodeStore;
+    use mctspo::algos::mctspo::search::{SearchParams, SearchScratch, iterate};
+    use mctspo::algos::mctspo::tree::Tree;
+    let params = SearchParams { k: 0.8, alpha: 0.8, c: 1.414 };
+    let search = |store_bytes: usize| {
+        let dir = tempfile::tempdir().unwrap();
+        let mut recorder = acrobot_recorder(dir.path());
+        let mut ev = acrobot_evaluator(&mut recorder);
+        ev.state.episodes = EpisodeStore::new(store_bytes);
+        let mut tree = Tree::new(4, 0.0);
+        let mut scratch = SearchScratch::default();
+        for _ in 0..400 {
+            iterate(&mut tree, &params, &mut ev, &mut scratch).unwrap();
+        }
+        let best = ev.state.best_node().map(|n| tree.path_actions(n));
+        let stats =
+            (ev.state.candidate_stats, ev.state.rebuild_steps, ev.state.episodes.stats.reruns);
+        (format!("{:?}", tree_summary(&tree)), best, stats, ev.state.recorder().env_steps())
+    };
+    let (kept, dropped) = (search(usize::MAX), search(20_000));
+    assert_eq!(kept.0, dropped.0);
+    assert_eq!(kept.1, dropped.1);
+    assert_eq!((kept.2.0, kept.2.1, kept.3), (dropped.2.0, dropped.2.1, dropped.3));
+    assert_eq!(kept.2.2, 0, "a store of every episode reruns none");
+    assert!(dropped.2.2 > 0, "a 20 kB store reruns some");
+}
+
+/// Every node's path of actions (bits) and value, in arena order.
+fn tree_summary(tree: &mctspo::algos::mctspo::tree::Tree) -> Vec<(Vec<(u32, u32)>, u64)> {
+    tree.node_ids()
+        .map(|n| {
+            let path =
+                tree.path_actions(n).iter().map(|a| (a.seed, a.magnitude.to_bits())).collect();
+            (path, tree.value(n).to_bits())
+        })
+        .collect()
 }

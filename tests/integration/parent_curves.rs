@@ -1,7 +1,8 @@
 //! MCTSPO and Deep GA give exactly the curves and results of commit 2f83b43, the commit
 //! before their hot spots (Deep GA's per-child parent pass, the UCB scan) were reworked:
 //! `tests/data/parent-curves/` holds runs made by that commit's binary, rerun here with the
-//! same flags. Wall times aside, every curve value and result must be the same bytes.
+//! same flags. Wall times aside, every curve value and result must be the same bytes (but
+//! MCTSPO's safe-mutation counts, which count work: it now computes fewer).
 
 use std::path::{Path, PathBuf};
 
@@ -101,6 +102,10 @@ const RESULT_KEYS: &[&str] = &[
     "rebuild_fold_steps",
 ];
 
+/// Result keys that count MCTSPO's safe mutations: work, which may only shrink, not what
+/// the work gave.
+const WORK_KEYS: &[&str] = &["safe_mutations", "safe_mutation_failures", "safe_mutation_tries"];
+
 /// The one file under `dir` (recursively) whose name ends with `suffix`.
 fn find(dir: &Path, suffix: &str) -> PathBuf {
     let mut stack = vec![dir.to_path_buf()];
@@ -174,7 +179,12 @@ fn mctspo_and_deep_ga_match_the_parent_commit() {
         let mut compared = 0;
         for key in RESULT_KEYS {
             if let (Some(w), Some(g)) = (want.get(key), got.get(key)) {
-                assert_eq!(w, g, "{name}: {key}");
+                if name.starts_with("mctspo") && WORK_KEYS.contains(key) {
+                    // MCTSPO computes only the candidates it uses (issue 37).
+                    assert!(g.as_u64() <= w.as_u64(), "{name}: {key} {g} above {w}");
+                } else {
+                    assert_eq!(w, g, "{name}: {key}");
+                }
                 compared += 1;
             }
         }

@@ -6,8 +6,8 @@ use crate::support::common;
 use common::normal_rows;
 use mctspo::algos::safe_mutation::{
     BACKTRACK_RATIO, CandidateScratch, MAX_TRIES, ParentBatch, PreparedParent,
-    SafeMutationWorkspace, candidate_magnitudes_into, divergence, initial_step,
-    safe_mutation_magnitudes, safe_mutation_magnitudes_into,
+    SafeMutationWorkspace, candidate_magnitudes_into, divergence, initial_step, jvp_group_of,
+    safe_mutation_magnitude_alone, safe_mutation_magnitudes, safe_mutation_magnitudes_into,
 };
 use mctspo::policy::{
     Activation, MlpShape, Mutation, PolicyError, Workspace, apply_mutation, build_policy,
@@ -168,6 +168,40 @@ fn candidates_are_independent_of_their_company() {
         .unwrap();
     }
     assert_eq!(all, shared);
+}
+
+#[test]
+fn a_candidate_alone_has_the_bits_it_has_among_its_siblings_on_any_episode_length() {
+    // Episodes of 1 to 7 rows: up to 5 the stacked JVP product changes method with its
+    // height (Hopper's early episodes are that short), past 5 it does not.
+    assert_eq!(
+        (0..10).map(|i| jvp_group_of(i, 10)).collect::<Vec<_>>(),
+        [8, 8, 8, 8, 8, 8, 8, 8, 2, 2]
+    );
+    for rows in 1..=7 {
+        let p = parent(15, 3, Activation::Relu, rows);
+        let batch = ParentBatch::new(&p.obs, &p.actions, p.rows);
+        let mut ws = SafeMutationWorkspace::new();
+        for count in [1usize, 2, 4, 10] {
+            let seeds: Vec<u32> = (0..count as u32).map(|i| 40 + 7 * i).collect();
+            let all = safe_mutation_magnitudes(&p.shape, &p.params, &batch, &seeds, 1.0, &mut ws)
+                .unwrap();
+            for (index, want) in all.iter().enumerate().rev() {
+                let got = safe_mutation_magnitude_alone(
+                    &p.shape,
+                    &p.params,
+                    &batch,
+                    seeds[index],
+                    index,
+                    count,
+                    1.0,
+                    &mut ws,
+                )
+                .unwrap();
+                assert_eq!(&got, want, "{rows} rows, seed {index} of {count}");
+            }
+        }
+    }
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! One step of a descent, shared by the sequential search and the window search: count
 //! the visit N(s) += 1, then either widen (take the next candidate, refilling an empty
-//! buffer first, and add it as a new child) or pick a child by UCB (docs/algorithms.md
+//! buffer first, compute its magnitude, and add it as a new child) or pick a child by UCB (docs/algorithms.md
 //! §2.2-2.4). The two loops differ only in what surrounds the step: the window counts
 //! edge visits at descent and skips children in flight; the budget checks are theirs.
 
@@ -24,13 +24,14 @@ pub enum DescentStep {
     NoBudget,
 }
 
-/// Supplies a widening's action: `None` when the budget no longer allows one.
+/// Supplies a widening's action (a candidate's seed with its computed magnitude): `None`
+/// when the budget no longer allows one.
 pub type TakeCandidate<'a> =
     dyn FnMut(&mut Tree, NodeId) -> Result<Option<TreeAction>, RunError> + 'a;
 
 /// One descent step at `s`. `take_candidate` supplies the widening's action (a popped
-/// candidate, after a refill if the buffer is empty; see [`pop_or_refill`]), or `None`
-/// when the budget no longer allows it.
+/// candidate seed, after a refill if the buffer is empty, see [`pop_or_refill`], with its
+/// magnitude), or `None` when the budget no longer allows it.
 pub fn descent_step(
     tree: &mut Tree,
     s: NodeId,
@@ -50,15 +51,16 @@ pub fn descent_step(
     })
 }
 
-/// The next candidate of `node`: popped from its buffer, or, when the buffer is empty,
-/// after `refill` has filled it (`Ok(false)` from `refill`: the budget ran out, `None`).
+/// The next candidate seed of `node`: popped from its buffer, or, when the buffer is
+/// empty, after `refill` has filled it (`Ok(false)` from `refill`: the budget ran out,
+/// `None`).
 pub fn pop_or_refill(
     tree: &mut Tree,
     node: NodeId,
     refill: impl FnOnce(&mut Tree, NodeId) -> Result<bool, RunError>,
-) -> Result<Option<TreeAction>, RunError> {
-    if let Some(action) = tree.pop_candidate(node) {
-        return Ok(Some(action));
+) -> Result<Option<u32>, RunError> {
+    if let Some(seed) = tree.pop_candidate(node) {
+        return Ok(Some(seed));
     }
     if !refill(tree, node)? {
         return Ok(None);
@@ -66,9 +68,9 @@ pub fn pop_or_refill(
     Ok(Some(tree.pop_candidate(node).expect("a refilled buffer holds n_ca >= 1 candidates")))
 }
 
-/// Copies freshly drawn candidates into `node`'s buffer and marks it full.
-pub fn store_candidates(tree: &mut Tree, node: NodeId, candidates: &[TreeAction]) {
-    tree.candidate_slots_mut(node).copy_from_slice(candidates);
+/// Copies freshly drawn candidate seeds into `node`'s buffer and marks it full.
+pub fn store_candidates(tree: &mut Tree, node: NodeId, seeds: &[u32]) {
+    tree.candidate_slots_mut(node).copy_from_slice(seeds);
     tree.set_candidates_full(node);
 }
 
@@ -85,14 +87,15 @@ mod tests {
     #[test]
     fn a_node_that_may_widen_adds_a_child_from_its_buffer_or_a_refill() {
         let mut tree = Tree::new(1, 0.0);
-        store_candidates(&mut tree, NodeId::ROOT, &[one(7)]);
+        store_candidates(&mut tree, NodeId::ROOT, &[7]);
         let mut refills = 0;
         let mut take = |t: &mut Tree, n: NodeId| {
-            pop_or_refill(t, n, |t, n| {
+            let seed = pop_or_refill(t, n, |t, n| {
                 refills += 1;
-                store_candidates(t, n, &[one(8)]);
+                store_candidates(t, n, &[8]);
                 Ok(true)
-            })
+            })?;
+            Ok(seed.map(one))
         };
         // k = alpha = 1: N(s) = 1 and no children, 0 < 1 widens with the buffered seed 7.
         let DescentStep::Widened(a) = descent_step(&mut tree, NodeId::ROOT, &P, &mut take).unwrap()
@@ -113,7 +116,8 @@ mod tests {
     #[test]
     fn a_refill_refused_by_the_budget_is_no_budget() {
         let mut tree = Tree::new(1, 0.0);
-        let mut take = |t: &mut Tree, n: NodeId| pop_or_refill(t, n, |_, _| Ok(false));
+        let mut take =
+            |t: &mut Tree, n: NodeId| Ok(pop_or_refill(t, n, |_, _| Ok(false))?.map(one));
         assert_eq!(
             descent_step(&mut tree, NodeId::ROOT, &P, &mut take).unwrap(),
             DescentStep::NoBudget

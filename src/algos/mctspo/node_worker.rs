@@ -7,23 +7,26 @@ use std::time::{Duration, Instant};
 use super::tree::TreeAction;
 use crate::algos::RunError;
 use crate::algos::safe_mutation::{
-    ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitudes_into,
+    ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitude_alone,
 };
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, PolicyError};
 use crate::rollout::{Episode, EpisodeRunner};
 
-/// Time spent in env steps + single-step forwards (rollouts) and in batched policy passes
-/// (safe mutation's JVP and line search); the rest of a run is overhead.
+/// Time spent in env steps + single-step forwards (counted rollouts, and uncharged reruns
+/// of a parent whose stored episode was dropped) and in batched policy passes (safe
+/// mutation's JVP and line search); the rest of a run is overhead.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct EvaluatorTimes {
     pub rollouts: Duration,
+    pub reruns: Duration,
     pub safe_mutation: Duration,
 }
 
 impl std::ops::AddAssign for EvaluatorTimes {
     fn add_assign(&mut self, o: Self) {
         self.rollouts += o.rollouts;
+        self.reruns += o.reruns;
         self.safe_mutation += o.safe_mutation;
     }
 }
@@ -63,7 +66,6 @@ pub struct NodeWorker {
     actor: MlpActor,
     episode: Episode,
     safe: SafeMutationWorkspace,
-    outcomes: Vec<SafeMutationOutcome>,
     pub times: EvaluatorTimes,
 }
 
@@ -79,12 +81,16 @@ impl NodeWorker {
             actor: MlpActor::zeros(shape.clone()),
             episode: Episode::default(),
             safe: SafeMutationWorkspace::new(),
-            outcomes: Vec::new(),
             times: EvaluatorTimes::default(),
         }
     }
 
-    /// One no-mutation rollout of `params`; the episode stays as the candidates' data.
+    /// The last rollout's episode.
+    pub fn episode(&self) -> &Episode {
+        &self.episode
+    }
+
+    /// One no-mutation rollout of `params`; the episode stays in the worker.
     pub fn rollout(&mut self, params: &[f32]) -> Result<RolloutCount, RunError> {
         let t0 = Instant::now();
         self.actor.set_params(params).map_err(policy_err)?;
@@ -99,40 +105,71 @@ impl NodeWorker {
         })
     }
 
-    /// Candidate children of the node whose parameters are `params` and whose episode is
-    /// the last rollout: the given seeds, magnitudes by safe mutation, all at `params`.
-    pub fn candidates(
+    /// Rolls `params` out again to reproduce an episode the store dropped: not counted
+    /// (the run was charged for it once), the same steps as the first time.
+    pub fn rerun(&mut self, params: &[f32]) -> Result<(), RunError> {
+        let t0 = Instant::now();
+        self.actor.set_params(params).map_err(policy_err)?;
+        self.runner.run(&mut self.actor, &mut self.episode)?;
+        self.times.reruns += t0.elapsed();
+        Ok(())
+    }
+
+    /// The action of candidate `seed`, slot `index` of `count`, of the node whose
+    /// parameters are `params` and whose episode is `batch` (a stored one): its magnitude
+    /// by safe mutation at `params`, the floats of computing all `count` at once.
+    pub fn candidate(
         &mut self,
         params: &[f32],
-        seeds: &[u32],
+        batch: &ParentBatch,
+        seed: u32,
+        (index, count): (usize, usize),
         dmax: f64,
-        out: &mut [TreeAction],
-    ) -> Result<CandidateStats, RunError> {
+    ) -> Result<(TreeAction, CandidateStats), RunError> {
         let t0 = Instant::now();
-        self.outcomes.clear();
-        safe_mutation_magnitudes_into(
+        let o = safe_mutation_magnitude_alone(
             &self.shape,
             params,
-            &ParentBatch::from_episode(&self.episode),
-            seeds,
+            batch,
+            seed,
+            index,
+            count,
             dmax,
             &mut self.safe,
-            &mut self.outcomes,
         )
         .map_err(policy_err)?;
         self.times.safe_mutation += t0.elapsed();
-        Ok(self.outcome_actions(out))
+        Ok(outcome_action(&o))
     }
 
-    /// Copies the last outcomes into `out` and counts them.
-    fn outcome_actions(&self, out: &mut [TreeAction]) -> CandidateStats {
-        let mut stats = CandidateStats::default();
-        for (c, o) in out.iter_mut().zip(&self.outcomes) {
-            stats.mutations += 1;
-            stats.failures += u64::from(o.failed);
-            stats.tries += u64::from(o.tries);
-            *c = TreeAction { seed: o.seed, magnitude: o.magnitude };
-        }
-        stats
+    /// As [`NodeWorker::candidate`] on the worker's last episode (a rerun of the node).
+    pub fn candidate_on_last_episode(
+        &mut self,
+        params: &[f32],
+        seed: u32,
+        (index, count): (usize, usize),
+        dmax: f64,
+    ) -> Result<(TreeAction, CandidateStats), RunError> {
+        let t0 = Instant::now();
+        let o = safe_mutation_magnitude_alone(
+            &self.shape,
+            params,
+            &ParentBatch::from_episode(&self.episode),
+            seed,
+            index,
+            count,
+            dmax,
+            &mut self.safe,
+        )
+        .map_err(policy_err)?;
+        self.times.safe_mutation += t0.elapsed();
+        Ok(outcome_action(&o))
     }
+}
+
+/// A safe-mutation outcome as the child's action, and its count.
+fn outcome_action(o: &SafeMutationOutcome) -> (TreeAction, CandidateStats) {
+    let stats =
+        CandidateStats { mutations: 1, failures: u64::from(o.failed), tries: u64::from(o.tries) };
+    (TreeAction { seed: o.seed, magnitude: o.magnitude }, stats)
 }

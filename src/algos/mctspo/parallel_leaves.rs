@@ -17,10 +17,12 @@
 //!   that includes such a visit stands.
 //!
 //! Every new leaf is a new node, so the leaves in flight are distinct. A leaf's rollout
-//! and safe mutations run as one task on a pool of `--threads` workers; the coordinating
-//! thread (selection, refills with its own worker, recording, backups) sleeps while it
-//! waits for the oldest leaf instead of running a task itself, so it is ready to admit
-//! the next leaf the moment the oldest is done.
+//! runs as one task on a pool of `--threads` workers and sends its episode back; the
+//! coordinating thread (selection, the safe mutation of each candidate widening takes,
+//! refills with its own worker, recording, backups) sleeps while it waits for the oldest
+//! leaf instead of running a task itself, so it is ready to admit the next leaf the
+//! moment the oldest is done. A leaf's candidates are computed, as in the sequential
+//! search, when widening first takes them: in selection order, on the coordinator.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
@@ -30,10 +32,11 @@ use serde::{Deserialize, Serialize};
 
 use super::backup::{EdgeVisits, back_up_path};
 use super::descent::{DescentStep, descent_step, pop_or_refill, store_candidates};
-use super::node_worker::{CandidateStats, NodeWorker, RolloutCount};
+use super::episode_store::StoredEpisode;
+use super::node_worker::{NodeWorker, RolloutCount};
 use super::policy_evaluator::{EvaluationState, evaluate_node, rebuild_from_root};
 use super::search::SearchParams;
-use super::tree::{NodeId, Tree, TreeAction};
+use super::tree::{NodeId, Tree};
 use crate::algos::RunError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
 
@@ -51,7 +54,6 @@ pub struct WindowScratch {
 /// The coordinator's buffers for refills.
 #[derive(Default)]
 struct RefillScratch {
-    candidates: Vec<TreeAction>,
     params: Vec<f32>,
     seeds: Vec<u32>,
 }
@@ -68,25 +70,18 @@ fn refill(
     own: &mut NodeWorker,
     buffers: &mut RefillScratch,
 ) -> Result<bool, RunError> {
-    buffers.candidates.resize(tree.n_ca(), TreeAction { seed: 0, magnitude: 0.0 });
+    buffers.seeds.resize(tree.n_ca(), 0);
     if node == NodeId::ROOT {
-        state.root_candidates(&mut buffers.candidates);
+        state.draw_candidate_seeds(&mut buffers.seeds);
     } else {
         if state.recorder().exhausted() {
             return Ok(false);
         }
         buffers.params.resize(state.shape().num_params(), 0.0);
         state.rebuild(tree, node, &mut buffers.params)?;
-        evaluate_node(
-            state,
-            own,
-            node,
-            &buffers.params,
-            &mut buffers.seeds,
-            &mut buffers.candidates,
-        )?;
+        evaluate_node(state, own, node, &buffers.params, &mut buffers.seeds)?;
     }
-    store_candidates(tree, node, &buffers.candidates);
+    store_candidates(tree, node, &buffers.seeds);
     Ok(true)
 }
 
@@ -118,9 +113,13 @@ fn descend(
     let WindowScratch { descent, visited, refill: buffers, .. } = scratch;
     let mut take = |tree: &mut Tree, node: NodeId| {
         // A refill spends a rollout, after which this leaf must still be certain to fit.
-        pop_or_refill(tree, node, |tree, node| {
+        let seed = pop_or_refill(tree, node, |tree, node| {
             Ok(refill(tree, node, state, own, buffers)? && certain(state))
-        })
+        })?;
+        match seed {
+            Some(seed) => Ok(Some(state.candidate_action(tree, node, seed, own)?)),
+            None => Ok(None),
+        }
     };
     let mut s = NodeId::ROOT;
     let mut blocked = false;
@@ -179,7 +178,7 @@ fn undo_blocked(tree: &mut Tree, scratch: &mut WindowScratch) {
 }
 
 /// Evaluates the root (the zero network) with one counted rollout; its candidates are
-/// fresh seeds with magnitude Dmax. `false`: the budget is already spent.
+/// fresh initialisation seeds. `false`: the budget is already spent.
 fn evaluate_root(
     tree: &mut Tree,
     state: &mut EvaluationState<'_, '_>,
@@ -188,11 +187,11 @@ fn evaluate_root(
     if state.recorder().exhausted() {
         return Ok(false);
     }
-    let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; tree.n_ca()];
+    let mut seeds = vec![0u32; tree.n_ca()];
     let zeros = vec![0.0f32; state.shape().num_params()];
-    let ret = evaluate_node(state, own, NodeId::ROOT, &zeros, &mut Vec::new(), &mut cands)?;
+    let ret = evaluate_node(state, own, NodeId::ROOT, &zeros, &mut seeds)?;
     tree.set_value(NodeId::ROOT, ret);
-    store_candidates(tree, NodeId::ROOT, &cands);
+    store_candidates(tree, NodeId::ROOT, &seeds);
     Ok(true)
 }
 
@@ -209,9 +208,9 @@ struct InFlight {
     params: Arc<Vec<f32>>,
 }
 
-/// A leaf in flight as a checkpoint saves it: selected, its seeds drawn, not yet
-/// recorded. A resume evaluates it again (its episode and candidates depend only on its
-/// parameters and seeds) and records it in its turn.
+/// A leaf in flight as a checkpoint saves it: selected (its action computed), its seeds
+/// drawn, not yet recorded. A resume evaluates it again (its episode depends only on its
+/// parameters) and records it in its turn.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SavedLeaf {
     index: usize,
@@ -267,8 +266,8 @@ impl WindowPosition {
 pub type SafePoint<'a> =
     dyn FnMut(&Tree, &EvaluationState<'_, '_>, WindowPosition) -> Result<(), RunError> + Send + 'a;
 
-/// What a leaf's task sends back: its rollout and its candidates in seed order.
-type LeafOutcome = Result<(RolloutCount, CandidateStats, Vec<TreeAction>), RunError>;
+/// What a leaf's task sends back: its rollout and its episode, for its candidates.
+type LeafOutcome = Result<(RolloutCount, StoredEpisode), RunError>;
 
 /// What a window search runs on: its constants, the pool and per-thread workers that
 /// evaluate leaves, the window's width B and the longest a leaf's episode can be.
@@ -312,21 +311,19 @@ pub fn run_window(
         }
         on_leaf(NodeId::ROOT, &[], state, tree);
     }
-    let dmax = state.dmax();
     pool.in_place_scope(|scope| -> Result<u64, RunError> {
         let (tx, rx) = mpsc::channel::<(usize, LeafOutcome)>();
-        let spawn = |index: usize, task_params: Arc<Vec<f32>>, seeds: Vec<u32>| {
+        let spawn = |index: usize, task_params: Arc<Vec<f32>>| {
             let tx = tx.clone();
             scope.spawn(move |_| {
                 // A panicking task still answers, so the coordinator never waits
                 // forever; the run ends with the panic as its error.
                 let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     workers.with(|w| -> LeafOutcome {
-                        // The worker's own episode buffer: no allocation a leaf.
+                        // The worker's own episode buffer during the rollout, one copy
+                        // for the coordinator's store after it.
                         let r = w.rollout(&task_params)?;
-                        let mut cands = vec![TreeAction { seed: 0, magnitude: 0.0 }; n_ca];
-                        let st = w.candidates(&task_params, &seeds, dmax, &mut cands)?;
-                        Ok((r, st, cands))
+                        Ok((r, StoredEpisode::of(w.episode())))
                     })
                 }))
                 .unwrap_or_else(|panic| Err(RunError::from_panic(panic.as_ref())));
@@ -344,7 +341,7 @@ pub fn run_window(
                 let mut leaf_params = vec![0.0f32; p];
                 rebuild_from_root(state.shape(), tree, saved.leaf, &mut leaf_params)?;
                 let leaf_params = Arc::new(leaf_params);
-                spawn(saved.index, Arc::clone(&leaf_params), saved.seeds.clone());
+                spawn(saved.index, Arc::clone(&leaf_params));
                 in_flight.push_back(InFlight {
                     index: saved.index,
                     leaf: saved.leaf,
@@ -379,12 +376,12 @@ pub fn run_window(
                 match descend(tree, params, state, own, scratch, k, max_leaf_steps)? {
                     Descent::Leaf(leaf) => {
                         let mut leaf_params = vec![0.0f32; p];
-                        state.rebuild(tree, leaf, &mut leaf_params)?;
+                        state.child_params(tree, leaf, &mut leaf_params)?;
                         let seeds = state.draw_seeds(n_ca).to_vec();
                         let index = next_index;
                         next_index += 1;
                         let leaf_params = Arc::new(leaf_params);
-                        spawn(index, Arc::clone(&leaf_params), seeds.clone());
+                        spawn(index, Arc::clone(&leaf_params));
                         in_flight.push_back(InFlight {
                             index,
                             leaf,
@@ -407,11 +404,11 @@ pub fn run_window(
                 let (i, o) = rx.recv().expect("a spawned leaf task always sends its outcome");
                 arrived.insert(i, o);
             };
-            let (r, st, cands) = outcome?;
+            let (r, episode) = outcome?;
             state.count_rollout(head.leaf, r);
-            state.candidate_stats += st;
             tree.set_value(head.leaf, r.ret);
-            store_candidates(tree, head.leaf, &cands);
+            store_candidates(tree, head.leaf, &head.seeds);
+            state.episodes.insert(head.leaf, episode);
             state.cache_insert(head.leaf, &head.params);
             back_up_path(tree, &head.path, r.ret, EdgeVisits::CountedAtDescent);
             evaluated += 1;

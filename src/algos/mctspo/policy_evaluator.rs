@@ -1,11 +1,19 @@
 //! The real [`Evaluator`]: nodes are policies, evaluated by one no-mutation rollout on
-//! the env, with candidate children computed by safe mutation on the node's own episode.
+//! the env, with candidate children by safe mutation on the node's own episode.
+//!
+//! An evaluation draws the node's `n_ca` candidate seeds and keeps its episode in the
+//! [`EpisodeStore`]; a candidate's magnitude is computed only when widening first takes
+//! it ([`EvaluationState::candidate_action`]). A candidate depends only on the parent's
+//! parameters, its episode and the seed, so this gives the bits of computing all `n_ca`
+//! at the evaluation, for the work of the ones that become children.
 //!
 //! Parameters are never stored per node. A node's parameters are rebuilt from its
 //! deepest ancestor in the [`ParamCache`] by the policy fold, and each newly evaluated
-//! node is cached (it is the next place widening is likely to happen).
+//! node is cached (it is the next place widening is likely to happen). The parent a
+//! candidate was computed at is rebuilt for it, and the new child is that parent plus
+//! one fold step: the rebuild the child's evaluation would have made, split in two.
 //!
-//! [`EvaluationState`] is the sequential part every evaluation shares (the cache, the
+//! [`EvaluationState`] is the sequential part every evaluation shares (the caches, the
 //! candidate-seed stream, the recorder, the best node); [`NodeWorker`] the part that can
 //! run on any thread. [`PolicyEvaluator`] is one of each: the paper's sequential search.
 
@@ -13,6 +21,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::episode_store::{DEFAULT_EPISODE_BYTES, EpisodeStore};
 use super::node_worker::{CandidateStats, NodeWorker, RolloutCount, policy_err};
 use super::param_cache::{CacheOrder, ParamCache};
 use super::search::Evaluator;
@@ -86,6 +95,12 @@ pub struct EvaluationState<'r, 'p> {
     pub candidate_stats: CandidateStats,
     /// Fold steps (initialisations and mutations) applied while rebuilding parameters.
     pub rebuild_steps: u64,
+    /// Episodes of evaluated nodes with candidates left.
+    pub episodes: EpisodeStore,
+    /// The parameters of the node the last candidate was computed at, and that node:
+    /// the next child's evaluation starts from them.
+    parent_params: Vec<f32>,
+    candidate_parent: Option<NodeId>,
 }
 
 impl<'r, 'p> EvaluationState<'r, 'p> {
@@ -106,6 +121,9 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             best_node: None,
             candidate_stats: CandidateStats::default(),
             rebuild_steps: 0,
+            episodes: EpisodeStore::new(DEFAULT_EPISODE_BYTES),
+            parent_params: vec![0.0; p],
+            candidate_parent: None,
             shape,
             recorder,
         }
@@ -139,6 +157,9 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         self.best_node = snap.best_node;
         self.candidate_stats = snap.candidate_stats;
         self.rebuild_steps = snap.rebuild_steps;
+        // The saved run's stored episodes are rerun when a candidate needs one.
+        self.episodes = EpisodeStore::new(DEFAULT_EPISODE_BYTES);
+        self.candidate_parent = None;
         Ok(())
     }
 
@@ -205,10 +226,10 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         }
     }
 
-    /// The root's candidates: fresh seeds with magnitude Dmax; nothing is sampled.
-    pub fn root_candidates(&mut self, out: &mut [TreeAction]) {
-        for c in out {
-            *c = TreeAction { seed: self.seeds.random::<u32>(), magnitude: self.dmax as f32 };
+    /// Draws `out.len()` candidate seeds from the stream.
+    pub fn draw_candidate_seeds(&mut self, out: &mut [u32]) {
+        for s in out {
+            *s = self.seeds.random::<u32>();
         }
     }
 
@@ -221,54 +242,121 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         }
         &self.seed_buf
     }
+
+    /// The action widening takes from the evaluated node `parent` with candidate `seed`
+    /// (just popped from its buffer): at the root a fresh initialisation (magnitude Dmax,
+    /// unused), elsewhere the safe-mutation magnitude at `parent` on its episode, from the
+    /// store or rolled out again on `worker` if the store dropped it. The parent's
+    /// parameters stay for the child's evaluation ([`EvaluationState::child_params`]);
+    /// its episode goes once its last candidate is taken.
+    pub fn candidate_action(
+        &mut self,
+        tree: &Tree,
+        parent: NodeId,
+        seed: u32,
+        worker: &mut NodeWorker,
+    ) -> Result<TreeAction, RunError> {
+        self.candidate_parent = Some(parent);
+        if parent == NodeId::ROOT {
+            return Ok(TreeAction { seed, magnitude: self.dmax as f32 });
+        }
+        let mut params = std::mem::take(&mut self.parent_params);
+        let rebuilt = self.rebuild(tree, parent, &mut params);
+        let computed =
+            rebuilt.and_then(|()| self.compute_candidate(tree, parent, seed, &params, worker));
+        self.parent_params = params;
+        let (action, stats) = computed?;
+        self.candidate_stats += stats;
+        Ok(action)
+    }
+
+    fn compute_candidate(
+        &mut self,
+        tree: &Tree,
+        parent: NodeId,
+        seed: u32,
+        params: &[f32],
+        worker: &mut NodeWorker,
+    ) -> Result<(TreeAction, CandidateStats), RunError> {
+        // The slot just popped: its seed was drawn `index`-th of the node's `n_ca`.
+        let index = tree.candidates_left(parent);
+        let slot = (index, tree.n_ca());
+        let used_up = index == 0;
+        let computed = if let Some(ep) = self.episodes.get(parent) {
+            let c = worker.candidate(params, &ep.batch(), seed, slot, self.dmax)?;
+            self.episodes.stats.hits += 1;
+            c
+        } else {
+            worker.rerun(params)?;
+            self.episodes.stats.reruns += 1;
+            if !used_up {
+                self.episodes.insert_copy(parent, worker.episode());
+            }
+            worker.candidate_on_last_episode(params, seed, slot, self.dmax)?
+        };
+        if used_up {
+            // A refill rolls the node out again before its next candidate.
+            self.episodes.remove(parent);
+        }
+        Ok(computed)
+    }
+
+    /// The parameters of `node` into `out`: the parent its candidate was just computed at
+    /// plus one fold step, or (a node whose candidate was not the last computed: the
+    /// root, a resumed leaf) a rebuild.
+    pub fn child_params(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        out: &mut [f32],
+    ) -> Result<(), RunError> {
+        let parent = tree.parent(node);
+        if parent.is_none() || self.candidate_parent != parent {
+            return self.rebuild(tree, node, out);
+        }
+        self.candidate_parent = None;
+        let a = tree.action(node);
+        let m = Mutation::new(a.seed, a.magnitude);
+        self.rebuild_steps += 1;
+        if tree.depth(node) == 1 {
+            out.fill(0.0);
+            build_policy(&self.shape, &[m], out).map_err(policy_err)
+        } else {
+            out.copy_from_slice(&self.parent_params);
+            apply_mutation(&self.shape, out, m).map_err(policy_err)
+        }
+    }
 }
 
 pub struct PolicyEvaluator<'r, 'p> {
     pub state: EvaluationState<'r, 'p>,
     pub worker: NodeWorker,
     node_params: Vec<f32>,
-    seeds: Vec<u32>,
 }
 
 impl<'r, 'p> PolicyEvaluator<'r, 'p> {
     pub fn new(state: EvaluationState<'r, 'p>, worker: NodeWorker) -> Self {
         let p = state.shape().num_params();
-        PolicyEvaluator { state, worker, node_params: vec![0.0; p], seeds: Vec::new() }
-    }
-
-    /// Rollout and candidates of the node whose parameters are in `node_params`.
-    fn evaluate_current(&mut self, node: NodeId, out: &mut [TreeAction]) -> Result<f64, RunError> {
-        evaluate_node(
-            &mut self.state,
-            &mut self.worker,
-            node,
-            &self.node_params,
-            &mut self.seeds,
-            out,
-        )
+        PolicyEvaluator { state, worker, node_params: vec![0.0; p] }
     }
 }
 
-/// One counted rollout of `node` at `params` on `worker`, and its `out.len()` candidate
-/// actions: fresh seeds at Dmax for the root, safe mutations at `params` for any other
-/// node. Both searches evaluate and refill through it. Returns the rollout's return.
+/// One counted rollout of `node` at `params` on `worker`, and its `seeds.len()` candidate
+/// seeds; a non-root node's episode is stored for its candidates. Both searches evaluate
+/// and refill through it. Returns the rollout's return.
 pub fn evaluate_node(
     state: &mut EvaluationState<'_, '_>,
     worker: &mut NodeWorker,
     node: NodeId,
     params: &[f32],
-    seeds: &mut Vec<u32>,
-    out: &mut [TreeAction],
+    seeds: &mut [u32],
 ) -> Result<f64, RunError> {
     let r = worker.rollout(params)?;
     state.count_rollout(node, r);
-    if node == NodeId::ROOT {
-        state.root_candidates(out);
-    } else {
-        seeds.clear();
-        seeds.extend_from_slice(state.draw_seeds(out.len()));
-        let st = worker.candidates(params, seeds, state.dmax(), out)?;
-        state.candidate_stats += st;
+    state.draw_candidate_seeds(seeds);
+    if node != NodeId::ROOT {
+        // The root's candidates are initialisations: nothing reads its episode.
+        state.episodes.insert_copy(node, worker.episode());
     }
     Ok(r.ret)
 }
@@ -282,34 +370,38 @@ impl Evaluator for PolicyEvaluator<'_, '_> {
         &mut self,
         tree: &Tree,
         node: NodeId,
-        candidates: &mut [TreeAction],
+        seeds: &mut [u32],
     ) -> Result<Option<f64>, RunError> {
         if self.state.recorder().exhausted() {
             return Ok(None);
         }
-        self.state.rebuild(tree, node, &mut self.node_params)?;
-        let ret = self.evaluate_current(node, candidates)?;
+        self.state.child_params(tree, node, &mut self.node_params)?;
+        let ret = evaluate_node(&mut self.state, &mut self.worker, node, &self.node_params, seeds)?;
         if node != NodeId::ROOT {
             self.state.cache_insert(node, &self.node_params);
         }
         Ok(Some(ret))
     }
 
-    fn refill(
-        &mut self,
-        tree: &Tree,
-        node: NodeId,
-        candidates: &mut [TreeAction],
-    ) -> Result<bool, RunError> {
+    fn refill(&mut self, tree: &Tree, node: NodeId, seeds: &mut [u32]) -> Result<bool, RunError> {
         if node == NodeId::ROOT {
-            self.state.root_candidates(candidates);
+            self.state.draw_candidate_seeds(seeds);
             return Ok(true);
         }
         if self.state.recorder().exhausted() {
             return Ok(false);
         }
         self.state.rebuild(tree, node, &mut self.node_params)?;
-        self.evaluate_current(node, candidates)?;
+        evaluate_node(&mut self.state, &mut self.worker, node, &self.node_params, seeds)?;
         Ok(true)
+    }
+
+    fn candidate(
+        &mut self,
+        tree: &Tree,
+        parent: NodeId,
+        seed: u32,
+    ) -> Result<TreeAction, RunError> {
+        self.state.candidate_action(tree, parent, seed, &mut self.worker)
     }
 }

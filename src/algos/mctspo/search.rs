@@ -21,13 +21,13 @@ pub struct SearchParams {
 /// Evaluates new nodes and supplies candidate actions.
 pub trait Evaluator {
     /// Evaluates the new node `node` (its policy is the fold of `tree.path_actions(node)`)
-    /// with one rollout, fills `candidates` (length `n_ca`) with its candidate child
-    /// actions and returns its value. `Ok(None)`: the budget ran out before the rollout.
+    /// with one rollout, fills `seeds` (length `n_ca`) with its candidate children's seeds
+    /// and returns its value. `Ok(None)`: the budget ran out before the rollout.
     fn evaluate(
         &mut self,
         tree: &Tree,
         node: NodeId,
-        candidates: &mut [TreeAction],
+        seeds: &mut [u32],
     ) -> Result<Option<f64>, RunError>;
 
     /// Whether another rollout may start (the budget is a cap checked between episodes).
@@ -40,12 +40,12 @@ pub trait Evaluator {
     /// Refills the empty candidate buffer of an evaluated node: a non-root node is
     /// re-sampled (one more counted rollout), the root draws fresh seeds without
     /// sampling. `Ok(false)`: the budget ran out first.
-    fn refill(
-        &mut self,
-        tree: &Tree,
-        node: NodeId,
-        candidates: &mut [TreeAction],
-    ) -> Result<bool, RunError>;
+    fn refill(&mut self, tree: &Tree, node: NodeId, seeds: &mut [u32]) -> Result<bool, RunError>;
+
+    /// The action of `parent`'s candidate `seed`, just taken by widening (the buffer's
+    /// count already lowered): its magnitude is computed now, on `parent`'s episode.
+    fn candidate(&mut self, tree: &Tree, parent: NodeId, seed: u32)
+    -> Result<TreeAction, RunError>;
 }
 
 /// How an iteration ended.
@@ -61,7 +61,7 @@ pub enum Iteration {
 #[derive(Default)]
 pub struct SearchScratch {
     path: Vec<NodeId>,
-    candidates: Vec<TreeAction>,
+    seeds: Vec<u32>,
 }
 
 /// Runs one iteration.
@@ -72,33 +72,37 @@ pub fn iterate(
     scratch: &mut SearchScratch,
 ) -> Result<Iteration, RunError> {
     let n_ca = tree.n_ca();
-    scratch.candidates.clear();
-    scratch.candidates.resize(n_ca, TreeAction { seed: 0, magnitude: 0.0 });
+    scratch.seeds.clear();
+    scratch.seeds.resize(n_ca, 0);
     if !tree.is_evaluated(NodeId::ROOT) {
         // Iteration 0: the root itself is the new node (one counted rollout).
-        return match evaluator.evaluate(tree, NodeId::ROOT, &mut scratch.candidates)? {
+        return match evaluator.evaluate(tree, NodeId::ROOT, &mut scratch.seeds)? {
             None => Ok(Iteration::BudgetExhausted),
             Some(v) => {
                 tree.set_value(NodeId::ROOT, v);
-                store_candidates(tree, NodeId::ROOT, &scratch.candidates);
+                store_candidates(tree, NodeId::ROOT, &scratch.seeds);
                 Ok(Iteration::Expanded { node: NodeId::ROOT, value: v })
             }
         };
     }
     scratch.path.clear();
-    let SearchScratch { path, candidates } = scratch;
+    let SearchScratch { path, seeds } = scratch;
     let mut s = NodeId::ROOT;
     let leaf = loop {
         let mut take = |tree: &mut Tree, node: NodeId| {
-            let action = pop_or_refill(tree, node, |tree, node| {
-                let refilled = evaluator.refill(tree, node, candidates)?;
+            let seed = pop_or_refill(tree, node, |tree, node| {
+                let refilled = evaluator.refill(tree, node, seeds)?;
                 if refilled {
-                    store_candidates(tree, node, candidates);
+                    store_candidates(tree, node, seeds);
                 }
                 Ok(refilled)
             })?;
-            // Asked before the node is added, so no node is left unevaluated.
-            Ok(action.filter(|_| evaluator.has_budget()))
+            // Asked before the node is added, so no node is left unevaluated (and no
+            // candidate is computed for a child that will not be).
+            match seed.filter(|_| evaluator.has_budget()) {
+                Some(seed) => Ok(Some(evaluator.candidate(tree, node, seed)?)),
+                None => Ok(None),
+            }
         };
         match descent_step(tree, s, params, &mut take)? {
             DescentStep::Widened(child) => {
@@ -115,11 +119,11 @@ pub fn iterate(
             }
         }
     };
-    let Some(value) = evaluator.evaluate(tree, leaf, candidates)? else {
+    let Some(value) = evaluator.evaluate(tree, leaf, seeds)? else {
         return Ok(Iteration::BudgetExhausted);
     };
     tree.set_value(leaf, value);
-    store_candidates(tree, leaf, candidates);
+    store_candidates(tree, leaf, seeds);
     // MaxUCT: each edge on the path, deepest first, takes the value its child passed up.
     back_up_path(tree, path, value, EdgeVisits::CountedAtBackup);
     Ok(Iteration::Expanded { node: leaf, value })
@@ -129,7 +133,8 @@ pub fn iterate(
 mod tests {
     use super::*;
 
-    /// Returns scripted values in creation order; candidates get consecutive seeds.
+    /// Returns scripted values in creation order; candidates get consecutive seeds and
+    /// magnitude -0.5.
     struct Scripted {
         values: Vec<f64>,
         next_value: usize,
@@ -142,9 +147,9 @@ mod tests {
         fn new(values: Vec<f64>) -> Self {
             Scripted { values, next_value: 0, next_seed: 100, evaluations: vec![], refills: vec![] }
         }
-        fn fill(&mut self, out: &mut [TreeAction]) {
-            for a in out {
-                *a = TreeAction { seed: self.next_seed, magnitude: -0.5 };
+        fn fill(&mut self, out: &mut [u32]) {
+            for s in out {
+                *s = self.next_seed;
                 self.next_seed += 1;
             }
         }
@@ -155,7 +160,7 @@ mod tests {
             &mut self,
             _: &Tree,
             node: NodeId,
-            out: &mut [TreeAction],
+            out: &mut [u32],
         ) -> Result<Option<f64>, RunError> {
             if self.next_value == self.values.len() {
                 return Ok(None);
@@ -165,15 +170,13 @@ mod tests {
             self.next_value += 1;
             Ok(Some(self.values[self.next_value - 1]))
         }
-        fn refill(
-            &mut self,
-            _: &Tree,
-            node: NodeId,
-            out: &mut [TreeAction],
-        ) -> Result<bool, RunError> {
+        fn refill(&mut self, _: &Tree, node: NodeId, out: &mut [u32]) -> Result<bool, RunError> {
             self.refills.push(node);
             self.fill(out);
             Ok(true)
+        }
+        fn candidate(&mut self, _: &Tree, _: NodeId, seed: u32) -> Result<TreeAction, RunError> {
+            Ok(TreeAction { seed, magnitude: -0.5 })
         }
     }
 

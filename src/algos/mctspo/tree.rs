@@ -1,5 +1,6 @@
-//! The search tree: nodes in one arena addressed by [`NodeId`], candidate actions in a
-//! second arena with `n_ca` slots per node. An edge (s, a) has exactly one child (the
+//! The search tree: nodes in one arena addressed by [`NodeId`], candidate seeds in a
+//! second arena with `n_ca` slots per node. A candidate is stored as its seed only: its
+//! magnitude is computed when widening takes it (docs/algorithms.md §2.7). An edge (s, a) has exactly one child (the
 //! transition is deterministic), so the edge's statistics N(s,a) and Q(s,a) are stored in
 //! the child node. Children of a node form a singly linked list in insertion order, which
 //! is also the UCB tie-break order (oldest first).
@@ -42,7 +43,7 @@ struct Node {
     /// N(s): revisits, not counting the creation visit.
     visits: u32,
     depth: u32,
-    /// How many of this node's candidate slots hold unused candidates.
+    /// How many of this node's candidate slots hold unused candidate seeds.
     candidates_left: u32,
 }
 
@@ -59,15 +60,15 @@ struct EdgeStats {
     next_sibling: u32,
 }
 
-/// The arena of nodes plus the candidate-action buffers. It is saved whole in a
+/// The arena of nodes plus the candidate-seed buffers. It is saved whole in a
 /// checkpoint (both arenas): every field is state the search reads.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tree {
     nodes: Vec<Node>,
     /// One per node, same index.
     edges: Vec<EdgeStats>,
-    /// `n_ca` slots per node: node i owns `candidates[i*n_ca .. (i+1)*n_ca]`.
-    candidates: Vec<TreeAction>,
+    /// `n_ca` seed slots per node: node i owns `candidates[i*n_ca .. (i+1)*n_ca]`.
+    candidates: Vec<u32>,
     n_ca: usize,
     q0: f64,
 }
@@ -99,8 +100,7 @@ impl Tree {
             edge_visits: 0,
             next_sibling: NodeId::NONE,
         });
-        self.candidates
-            .extend(std::iter::repeat_n(TreeAction { seed: 0, magnitude: 0.0 }, self.n_ca));
+        self.candidates.extend(std::iter::repeat_n(0, self.n_ca));
         id
     }
 
@@ -185,6 +185,11 @@ impl Tree {
         e.edge_q = q;
     }
 
+    /// Every node, in creation order (the root first).
+    pub fn node_ids(&self) -> impl Iterator<Item = NodeId> + '_ {
+        (0..self.nodes.len() as u32).map(NodeId)
+    }
+
     /// The children of `n`, oldest first.
     pub fn children(&self, n: NodeId) -> Children<'_> {
         Children { tree: self, next: self.nodes[n.index()].first_child }
@@ -202,8 +207,8 @@ impl Tree {
         v
     }
 
-    /// The candidate slots of `n`, to be filled by the evaluator.
-    pub fn candidate_slots_mut(&mut self, n: NodeId) -> &mut [TreeAction] {
+    /// The candidate seed slots of `n`, to be filled by the evaluator.
+    pub fn candidate_slots_mut(&mut self, n: NodeId) -> &mut [u32] {
         let s = n.index() * self.n_ca;
         &mut self.candidates[s..s + self.n_ca]
     }
@@ -217,9 +222,9 @@ impl Tree {
         self.nodes[n.index()].candidates_left as usize
     }
 
-    /// Takes the last unused candidate (the last one computed is used first, as the
-    /// authors' list pop does), or `None` when the buffer is empty.
-    pub(crate) fn pop_candidate(&mut self, n: NodeId) -> Option<TreeAction> {
+    /// Takes the seed of the last unused candidate (the last one drawn is used first, as
+    /// the authors' list pop does), or `None` when the buffer is empty.
+    pub(crate) fn pop_candidate(&mut self, n: NodeId) -> Option<u32> {
         let left = self.nodes[n.index()].candidates_left as usize;
         if left == 0 {
             return None;
@@ -310,7 +315,7 @@ impl Tree {
     pub fn heap_bytes(&self) -> usize {
         self.nodes.capacity() * std::mem::size_of::<Node>()
             + self.edges.capacity() * std::mem::size_of::<EdgeStats>()
-            + self.candidates.capacity() * std::mem::size_of::<TreeAction>()
+            + self.candidates.capacity() * std::mem::size_of::<u32>()
     }
 }
 
@@ -396,11 +401,10 @@ mod tests {
     fn candidates_pop_from_the_end() {
         let mut t = Tree::new(3, 0.0);
         for (i, s) in t.candidate_slots_mut(NodeId::ROOT).iter_mut().enumerate() {
-            s.seed = 10 + i as u32;
+            *s = 10 + i as u32;
         }
         t.set_candidates_full(NodeId::ROOT);
-        let order: Vec<u32> =
-            std::iter::from_fn(|| t.pop_candidate(NodeId::ROOT)).map(|a| a.seed).collect();
+        let order: Vec<u32> = std::iter::from_fn(|| t.pop_candidate(NodeId::ROOT)).collect();
         assert_eq!(order, vec![12, 11, 10]);
     }
 }
