@@ -3,7 +3,14 @@
 //! - `overhead_share`: after a warm-up that grows the tree to at least 1,000 nodes, the
 //!   share of wall time outside rollouts (env steps + single-step forwards) and safe
 //!   mutation (JVP and line-search passes): tree walks, parameter rebuilds, the cache,
-//!   recording.
+//!   recording. `rollout_share`, `rerun_share` (uncharged reruns of parents whose stored
+//!   episode was dropped) and `safe_mutation_share` are the rest, over the same phase.
+//! - `candidates_drawn`, `candidates_computed`, `candidates_used`: over the whole run,
+//!   the candidate seeds drawn (`n_ca` per evaluation or refill), the safe mutations
+//!   computed, and the candidates that became children (every node but the root; the
+//!   root's `root_children` are initialisations, computed by nothing).
+//!   `episode_store_hits` and `episode_reruns` say where each computed candidate read its
+//!   parent's episode; `episode_store_peak_bytes` the most the store held.
 //! - `bytes_per_node`: heap bytes held by the tree (both arenas, by capacity) after
 //!   50,000 iterations of the real search code driven by a synthetic evaluator, divided
 //!   by the node count (the parameter cache excluded).
@@ -45,26 +52,24 @@ impl SyntheticEvaluator {
     pub fn new(seed: u64) -> Self {
         SyntheticEvaluator { rng: ChaCha8Rng::seed_from_u64(seed) }
     }
-    fn fill(&mut self, out: &mut [TreeAction]) {
-        for a in out {
-            *a = TreeAction { seed: self.rng.random(), magnitude: -self.rng.random::<f32>() };
+    fn fill(&mut self, out: &mut [u32]) {
+        for s in out {
+            *s = self.rng.random();
         }
     }
 }
 
 impl Evaluator for SyntheticEvaluator {
-    fn evaluate(
-        &mut self,
-        _: &Tree,
-        _: NodeId,
-        out: &mut [TreeAction],
-    ) -> Result<Option<f64>, RunError> {
+    fn evaluate(&mut self, _: &Tree, _: NodeId, out: &mut [u32]) -> Result<Option<f64>, RunError> {
         self.fill(out);
         Ok(Some(self.rng.random::<f64>() - 0.9))
     }
-    fn refill(&mut self, _: &Tree, _: NodeId, out: &mut [TreeAction]) -> Result<bool, RunError> {
+    fn refill(&mut self, _: &Tree, _: NodeId, out: &mut [u32]) -> Result<bool, RunError> {
         self.fill(out);
         Ok(true)
+    }
+    fn candidate(&mut self, _: &Tree, _: NodeId, seed: u32) -> Result<TreeAction, RunError> {
+        Ok(TreeAction { seed, magnitude: -self.rng.random::<f32>() })
     }
 }
 
@@ -147,7 +152,7 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     while tree.len() < 1_000 && warm.elapsed().as_secs_f64() < 60.0 * seconds.max(1.0) {
         iterate(&mut tree, &params, &mut ev, &mut scratch).map_err(run)?;
     }
-    let (t_roll, t_safe) = (ev.worker.times.rollouts, ev.worker.times.safe_mutation);
+    let times0 = ev.worker.times;
     let steps0 = ev.state.recorder().env_steps();
     let t0 = Instant::now();
     while t0.elapsed().as_secs_f64() < seconds {
@@ -160,10 +165,17 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    let inside = (ev.worker.times.rollouts - t_roll).as_secs_f64()
-        + (ev.worker.times.safe_mutation - t_safe).as_secs_f64();
+    let times = ev.worker.times;
+    let rollouts = (times.rollouts - times0.rollouts).as_secs_f64();
+    let reruns = (times.reruns - times0.reruns).as_secs_f64();
+    let safe = (times.safe_mutation - times0.safe_mutation).as_secs_f64();
+    let inside = rollouts + reruns + safe;
     let steps = ev.state.recorder().env_steps() - steps0;
     let nodes = tree.len();
+    let drawn = ev.state.recorder().episodes() * cfg.n_ca as u64;
+    let computed = ev.state.candidate_stats.mutations;
+    let store = ev.state.episodes.stats;
+    let root_children = tree.num_children(NodeId::ROOT);
     let (rec_state, evaluation) = (ev.state.recorder().state(), ev.state.snapshot());
     drop(ev);
     drop(recorder);
@@ -172,9 +184,19 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     let (ck_nodes, ck_bytes, ck_write_s, ck_read_s) = cost?;
     let (bpn, synthetic_nodes) = bytes_per_node(50_000);
     Ok(format!(
-        "bench=mctspo env={} overhead_share={:.4} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={} checkpoint_nodes={} checkpoint_bytes={} checkpoint_write_s={:.4} checkpoint_read_s={:.4}",
+        "bench=mctspo env={} overhead_share={:.4} rollout_share={:.4} rerun_share={:.4} safe_mutation_share={:.4} candidates_drawn={} candidates_computed={} candidates_used={} root_children={} episode_store_hits={} episode_reruns={} episode_store_peak_bytes={} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={} checkpoint_nodes={} checkpoint_bytes={} checkpoint_write_s={:.4} checkpoint_read_s={:.4}",
         config.label(),
         (1.0 - inside / wall).max(0.0),
+        rollouts / wall,
+        reruns / wall,
+        safe / wall,
+        drawn,
+        computed,
+        nodes - 1,
+        root_children,
+        store.hits,
+        store.reruns,
+        store.peak_bytes,
         bpn,
         steps as f64 / wall,
         nodes,
