@@ -3,11 +3,18 @@
 # records as BASE_COMMIT's build: the same `mctspo run` lines with both binaries, then
 # `cmp` of every curve (CSV without its wall_s column), record (JSON without wall_s and
 # git_commit, the two wall-clock/build fields) and TRPO side file, file by file.
+# MCTSPO records are compared without their three safe-mutation counters
+# (`safe_mutations`, `safe_mutation_tries`, `safe_mutation_failures`): they count the
+# work done, which issue 37 cut to the candidates that become children (it computes a
+# candidate when widening first takes it); what the work gave is all compared.
+# SAME_WORK=1 compares those counters too (two builds that do the same work).
 #
 # Usage: scripts/check-identical.sh BASE_COMMIT [WORK-DIR]
 # Lines: mctspo, deep-ga and trpo on acrobot, mountain-car, bipedal-walker and hopper at
-# 2e4 steps with --threads 1 and 2; MCTSPO's window search (--parallel-leaves 2); a
-# checkpoint at every safe point; and runs stopped by SIGTERM mid-way and resumed.
+# 2e4 steps with --threads 1 and 2; MCTSPO's window search (--parallel-leaves 2); MCTSPO
+# at each Table 1 k = alpha (0.3, 0.5, 0.8) on the four tasks, sequential and with
+# --parallel-leaves 4 (--threads 1 and 2); a checkpoint at every safe point; and runs
+# stopped by SIGTERM mid-way and resumed (MCTSPO also with --parallel-leaves 4).
 # Prints one `same|DIFFERENT <file>` line per file and `identical=<n>/<total>`; exit 1 if
 # any file differs or is missing.
 set -euo pipefail
@@ -39,6 +46,17 @@ done
 for env in acrobot hopper; do
   lines+=("--env $env --algo mctspo --parallel-leaves 2 --steps 2e4 --seed 3 --trial 30 --threads 2")
 done
+# Table 1's MCTSPO grid (k = alpha, as the table1 preset sets them), long enough on the
+# classic tasks for nodes to be revisited many times.
+for env in acrobot mountain-car bipedal-walker hopper; do
+  case $env in hopper) steps=5e4 ;; *) steps=1e5 ;; esac
+  for k in 0.3 0.5 0.8; do
+    lines+=("--env $env --algo mctspo --k $k --alpha $k --steps $steps --seed 5 --trial 50 --threads 1")
+    for threads in 1 2; do
+      lines+=("--env $env --algo mctspo --k $k --alpha $k --parallel-leaves 4 --steps $steps --seed 5 --trial 5$threads --threads $threads")
+    done
+  done
+done
 
 run_all() {
   local bin=$1 out=$2
@@ -60,7 +78,19 @@ run_all() {
       }
     done
   done
-  echo "$(basename "$out"): $(grep -c 'resumed .* from checkpoint' "$out.resume.log" || true) of 6 stopped runs resumed from a checkpoint"
+  # MCTSPO at budgets that outlast the stop, sequential and with --parallel-leaves 4.
+  for args in "--env mountain-car --steps 1e6" "--env acrobot --steps 1e6 --parallel-leaves 4" \
+    "--env bipedal-walker --steps 2e5 --k 0.8 --alpha 0.8" "--env hopper --steps 2e6 --parallel-leaves 4"; do
+    args="$args --algo mctspo --seed 4 --trial 41 --threads 2 --checkpoint-every 0.3"
+    # shellcheck disable=SC2086
+    timeout -s TERM 1.5 "$bin" run $args --quiet --out "$out" >/dev/null 2>&1 || true
+    # shellcheck disable=SC2086
+    "$bin" run $args --quiet --out "$out" >/dev/null 2>>"$out.resume.log" || {
+      cat "$out.resume.log" >&2
+      exit 1
+    }
+  done
+  echo "$(basename "$out"): $(grep -c 'resumed .* from checkpoint' "$out.resume.log" || true) of 10 stopped runs resumed from a checkpoint"
 }
 
 run_all "$base_bin" "$work/out-base"
@@ -73,6 +103,11 @@ run_all "$new_bin" "$work/out-new"
 normalise() {
   case "$1" in
     *.csv) sed 's/,[^,]*$//' "$1" | awk 'NR > 1 && $0 == prev { next } { print; prev = $0 }' >"$2" ;;
+    */mctspo-k*/trial-*.json) if [ "${SAME_WORK:-0}" = 1 ]; then
+      grep -v '^  "wall_s": \|^  "git_commit": ' "$1" >"$2"
+    else
+      grep -v '^  "wall_s": \|^  "git_commit": \|^  "safe_mutation\(s\|_tries\|_failures\)": ' "$1" >"$2"
+    fi ;;
     *.json) grep -v '^  "wall_s": \|^  "git_commit": ' "$1" >"$2" ;;
     *) cp "$1" "$2" ;;
   esac
