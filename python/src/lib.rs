@@ -58,6 +58,15 @@ fn env_config(
     EnvConfig::new(name, &params, model).map_err(value_error)
 }
 
+/// `count="nominal"` or `"real"`, as `--count` takes them.
+fn parse_count(text: &str) -> PyResult<Count> {
+    match text {
+        "nominal" => Ok(Count::Nominal),
+        "real" => Ok(Count::Real),
+        other => Err(value_error(format!("count={other:?}: expected \"nominal\" or \"real\""))),
+    }
+}
+
 fn cut_name(cut: Option<Cut>) -> Option<&'static str> {
     match cut {
         None => None,
@@ -283,15 +292,7 @@ impl TrialCore {
                 mctspo::sweep::MAX_BUDGET
             ))
         })?;
-        let count = match count {
-            "nominal" => Count::Nominal,
-            "real" => Count::Real,
-            other => {
-                return Err(value_error(format!(
-                    "count={other:?}: expected \"nominal\" or \"real\""
-                )));
-            }
-        };
+        let count = parse_count(count)?;
         let settings = match serde_json::from_str(settings_json) {
             Ok(serde_json::Value::Object(m)) => m,
             _ => return Err(value_error("settings: expected a JSON object")),
@@ -462,13 +463,7 @@ fn run(
         })?,
         None => mctspo::run::default_budget(family),
     };
-    let count = match count {
-        "nominal" => Count::Nominal,
-        "real" => Count::Real,
-        other => {
-            return Err(value_error(format!("count={other:?}: expected \"nominal\" or \"real\"")));
-        }
-    };
+    let count = parse_count(count)?;
     if !(1..=1024).contains(&threads) {
         return Err(value_error(format!(
             "threads={threads}: expected a whole number of workers from 1 to 1024"
