@@ -45,19 +45,15 @@ sweep() {
   fi
 }
 
-# The paper's three families only: `--preset table1` also holds the baselines added since
-# (openai-es, novelty-search), which the paper's Table 1 does not have.
-paper=(--algos mctspo,deep-ga,trpo)
-
 classic() {
-  sweep results/table1-classic-20 --preset table1 "${paper[@]}" --envs acrobot,mountain-car --trials 20
+  sweep results/table1-classic-20 --preset table1 --envs acrobot,mountain-car --trials 20
 }
 
 walker() {
   local w=(--envs bipedal-walker)
   sweep "$out" --preset table1 "${w[@]}" --configs mctspo-k0.3_a0.3_c1.414,deep-ga-p500 --trials 20
   sweep "$out" --preset table1 "${w[@]}" --configs trpo-kl1 --trials 5
-  sweep "$out" --preset table1 "${paper[@]}" "${w[@]}" --trials 3
+  sweep "$out" --preset table1 "${w[@]}" --trials 3
 }
 
 mujoco() {
@@ -70,7 +66,7 @@ mujoco() {
   # goal trial in ten gives, which 5 trials cannot test; these runs take 5-10 minutes.
   sweep "$out" --preset table1-best --envs ant --algos deep-ga --trials "$((ant_trials > 10 ? ant_trials : 10))"
   sweep "$out" --preset table1-best --envs ant --algos trpo --trials 2
-  sweep "$out" --preset table1 "${paper[@]}" --envs ant --trials 1
+  sweep "$out" --preset table1 --envs ant --trials 1
 }
 
 case "$part" in

@@ -26,7 +26,7 @@ use crate::envs::EnvError;
 
 #[derive(Debug, Error)]
 pub enum SweepError {
-    #[error("unknown preset `{0}` (known: table1, table1-best, quick, difficulty)")]
+    #[error("unknown preset `{0}` (known: table1, table1-best, baselines, quick, difficulty)")]
     UnknownPreset(String),
     #[error(transparent)]
     Env(#[from] EnvError),

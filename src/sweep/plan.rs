@@ -311,12 +311,52 @@ fn parse_param_grid(kv: &str) -> Result<(String, Vec<f64>), SweepError> {
     Ok((k.trim().to_string(), values))
 }
 
-/// The runs of `preset` under `opts`, with stable indices, writing into `out`.
+/// The runs of `preset` under `opts`, with stable indices, writing into `out`: the
+/// preset's blocks in order, each env by env (parameter variants in order), setting by
+/// setting, trial by trial ([`Preset`]).
 pub fn plan(
     preset: &Preset,
     opts: &SweepOptions,
     out: &Path,
 ) -> Result<Vec<PlannedRun>, SweepError> {
+    check_numbers(opts)?;
+    let mut env_plans = select_envs(preset, opts)?;
+    let sets = parse_sets(&opts.sets)?;
+    apply_budgets(&mut env_plans, &sets.steps)?;
+    check_algo_sets(preset, opts, &env_plans, &sets.algo)?;
+    let grids = param_grids(&opts.params, &env_plans)?;
+    let mut planner = Planner {
+        preset,
+        opts,
+        out,
+        algo_sets: &sets.algo,
+        runs: Vec::new(),
+        seen_labels: Vec::new(),
+        selection: Selection::default(),
+    };
+    for block in &preset.blocks {
+        for ep in &env_plans {
+            let Ok(spec) = registry::find(ep.env) else {
+                // An env of the preset that this build does not register yet is skipped
+                // only when the user did not ask for it by name.
+                continue;
+            };
+            for variant in env_variants(preset, ep, spec, &grids) {
+                let env = EnvConfig::new(ep.env, &variant, opts.model.clone())?;
+                let steps = scaled_budget(ep, &env, opts.scale)?;
+                planner.add_cell(block, spec, &env, steps, ep.trials)?;
+            }
+        }
+    }
+    planner.check_configs_named()?;
+    if planner.runs.is_empty() {
+        return Err(SweepError::Bad(planner.selection.why_empty(preset, opts, env_plans.len())));
+    }
+    Ok(planner.runs)
+}
+
+/// `--scale` and `--trials` within their ranges.
+fn check_numbers(opts: &SweepOptions) -> Result<(), SweepError> {
     if let Some(s) = opts.scale
         && !(s.is_finite() && s > 0.0)
     {
@@ -330,6 +370,12 @@ pub fn plan(
     {
         return Err(SweepError::Bad(format!("--trials {t}: expected 1 to {MAX_TRIALS}")));
     }
+    Ok(())
+}
+
+/// The preset's envs that `--envs` keeps (a task outside the preset joins with the
+/// budget and trials of the first preset task of its family), each taking `--model`.
+fn select_envs(preset: &Preset, opts: &SweepOptions) -> Result<Vec<EnvPlan>, SweepError> {
     let mut env_plans: Vec<EnvPlan> = preset.envs.clone();
     if let Some(wanted) = &opts.envs {
         for w in wanted {
@@ -366,8 +412,12 @@ pub fn plan(
             )));
         }
     }
-    let sets = parse_sets(&opts.sets)?;
-    for (env, steps) in &sets.steps {
+    Ok(env_plans)
+}
+
+/// `--set ENV.steps=N`: each named env of the sweep takes its budget.
+fn apply_budgets(env_plans: &mut [EnvPlan], steps: &[(&str, u64)]) -> Result<(), SweepError> {
+    for (env, steps) in steps {
         let Some(plan) = env_plans.iter_mut().find(|p| p.env == *env) else {
             return Err(SweepError::Bad(format!(
                 "--set {env}.steps: {env} is not among this sweep's envs"
@@ -375,11 +425,21 @@ pub fn plan(
         };
         plan.steps = *steps;
     }
-    for set in &sets.algo {
+    Ok(())
+}
+
+/// Every `--set ALGO.KEY=...` names an algorithm the sweep runs.
+fn check_algo_sets(
+    preset: &Preset,
+    opts: &SweepOptions,
+    env_plans: &[EnvPlan],
+    algo_sets: &[AlgoSet],
+) -> Result<(), SweepError> {
+    for set in algo_sets {
         let in_sweep = opts.algos.as_ref().is_none_or(|a| a.contains(&set.algo))
             && env_plans.iter().any(|p| {
                 registry::find(p.env).is_ok_and(|s| {
-                    (preset.grid)(s.name, s.family).iter().any(|g| g.algo == set.algo)
+                    preset.grid(s.name, s.family).iter().any(|g| g.algo == set.algo)
                 })
             });
         if !in_sweep {
@@ -391,10 +451,17 @@ pub fn plan(
             )));
         }
     }
-    let algo_sets = sets.algo;
-    let mut seen_labels: Vec<(Algo, String)> = Vec::new();
+    Ok(())
+}
+
+/// The `--param KEY=V1,V2` grids, each key once and each a parameter of some env of the
+/// sweep.
+fn param_grids(
+    params: &[String],
+    env_plans: &[EnvPlan],
+) -> Result<Vec<(String, Vec<f64>)>, SweepError> {
     let grids: Vec<(String, Vec<f64>)> =
-        opts.params.iter().map(|p| parse_param_grid(p)).collect::<Result<_, _>>()?;
+        params.iter().map(|p| parse_param_grid(p)).collect::<Result<_, _>>()?;
     for (i, (key, _)) in grids.iter().enumerate() {
         if grids[..i].iter().any(|(k, _)| k == key) {
             return Err(SweepError::Bad(format!(
@@ -412,145 +479,182 @@ pub fn plan(
             )));
         }
     }
-    let mut runs = Vec::new();
-    let mut selection = Selection::default();
-    for ep in &env_plans {
-        let Ok(spec) = registry::find(ep.env) else {
-            // An env of the preset that this build does not register yet is skipped only
-            // when the user did not ask for it by name.
-            continue;
-        };
-        // The cartesian product of the grids that apply to this env: the preset's own,
-        // each replaced by a --param grid of the same parameter, then the other --param
-        // grids.
-        let mut env_grids: Vec<(String, Vec<f64>)> = preset
-            .params
-            .iter()
-            .filter(|(env, _, _)| *env == ep.env)
-            .map(|(_, key, values)| (key.to_string(), values.to_vec()))
-            .collect();
-        for (key, values) in &grids {
-            match env_grids.iter_mut().find(|(k, _)| k == key) {
-                Some(g) => g.1 = values.clone(),
-                None => env_grids.push((key.clone(), values.clone())),
-            }
+    Ok(grids)
+}
+
+/// The parameter variants of one env: the cartesian product of the grids that apply to
+/// it (the preset's own, each replaced by a `--param` grid of the same parameter, then
+/// the other `--param` grids).
+fn env_variants(
+    preset: &Preset,
+    ep: &EnvPlan,
+    spec: &registry::EnvSpec,
+    grids: &[(String, Vec<f64>)],
+) -> Vec<Vec<(String, f64)>> {
+    let mut env_grids: Vec<(String, Vec<f64>)> = preset
+        .params
+        .iter()
+        .filter(|(env, _, _)| *env == ep.env)
+        .map(|(_, key, values)| (key.to_string(), values.to_vec()))
+        .collect();
+    for (key, values) in grids {
+        match env_grids.iter_mut().find(|(k, _)| k == key) {
+            Some(g) => g.1 = values.clone(),
+            None => env_grids.push((key.clone(), values.clone())),
         }
-        let mut variants: Vec<Vec<(String, f64)>> = vec![vec![]];
-        for (key, values) in &env_grids {
-            if !spec.all_params().iter().any(|q| q.name == key) {
+    }
+    let mut variants: Vec<Vec<(String, f64)>> = vec![vec![]];
+    for (key, values) in &env_grids {
+        if !spec.all_params().iter().any(|q| q.name == key) {
+            continue;
+        }
+        variants = variants
+            .into_iter()
+            .flat_map(|v| {
+                values.iter().map(move |x| {
+                    let mut v2 = v.clone();
+                    v2.push((key.clone(), *x));
+                    v2
+                })
+            })
+            .collect();
+    }
+    variants
+}
+
+/// An env's budget under `--scale` (rounded up, at least one horizon, at most
+/// [`MAX_BUDGET`]).
+fn scaled_budget(ep: &EnvPlan, env: &EnvConfig, scale: Option<f64>) -> Result<u64, SweepError> {
+    let Some(f) = scale else { return Ok(ep.steps) };
+    let scaled = (ep.steps as f64 * f).ceil();
+    if scaled > MAX_BUDGET as f64 {
+        return Err(SweepError::Bad(format!(
+            "--scale {}: {}'s budget would be {scaled:e} env steps, more than the largest \
+             budget, {MAX_BUDGET:e}",
+            crate::number_text::shortest(f),
+            ep.env
+        )));
+    }
+    Ok((scaled as u64).max(env.horizon() as u64))
+}
+
+/// The runs of a plan as they are added, cell by cell.
+struct Planner<'a> {
+    preset: &'a Preset,
+    opts: &'a SweepOptions,
+    out: &'a Path,
+    algo_sets: &'a [AlgoSet],
+    runs: Vec<PlannedRun>,
+    /// Every config label the preset offers on the selected envs (for `--configs`).
+    seen_labels: Vec<(Algo, String)>,
+    selection: Selection,
+}
+
+impl Planner<'_> {
+    /// The runs of one block on one env variant: each setting (under the `--set` grids)
+    /// that the filters keep, once per config label, each trial.
+    fn add_cell(
+        &mut self,
+        block: &Block,
+        spec: &registry::EnvSpec,
+        env: &EnvConfig,
+        steps: u64,
+        preset_trials: u32,
+    ) -> Result<(), SweepError> {
+        let opts = self.opts;
+        // Labels already planned for this env variant: a --set that makes two preset
+        // settings equal plans the config once.
+        let mut planned_labels: Vec<(Algo, String)> = Vec::new();
+        for g in block.grid(spec.name, spec.family) {
+            self.selection.preset_settings += 1;
+            if !self.selection.preset_algos.contains(&g.algo) {
+                self.selection.preset_algos.push(g.algo);
+            }
+            if let Some(algos) = &opts.algos
+                && !algos.contains(&g.algo)
+            {
                 continue;
             }
-            variants = variants
-                .into_iter()
-                .flat_map(|v| {
-                    values.iter().map(move |x| {
-                        let mut v2 = v.clone();
-                        v2.push((key.clone(), *x));
-                        v2
-                    })
-                })
-                .collect();
-        }
-        for variant in variants {
-            let env = EnvConfig::new(ep.env, &variant, opts.model.clone())?;
-            let horizon = env.horizon() as u64;
-            let steps = match opts.scale {
-                Some(f) => {
-                    let scaled = (ep.steps as f64 * f).ceil();
-                    if scaled > MAX_BUDGET as f64 {
-                        return Err(SweepError::Bad(format!(
-                            "--scale {}: {}'s budget would be {scaled:e} env steps, more than the \
-                             largest budget, {MAX_BUDGET:e}",
-                            crate::number_text::shortest(f),
-                            ep.env
-                        )));
-                    }
-                    (scaled as u64).max(horizon)
+            self.selection.after_algos += 1;
+            for mut settings in expand_sets(&g, self.algo_sets) {
+                if let Some(b) = opts.parallel_leaves
+                    && g.algo.flags().iter().any(|f| f.flag == "parallel-leaves")
+                {
+                    settings.set("parallel-leaves", &b.to_string());
                 }
-                None => ep.steps,
-            };
-            // Labels already planned for this env variant: a --set that makes two preset
-            // settings equal plans the config once.
-            let mut planned_labels: Vec<(Algo, String)> = Vec::new();
-            for g in (preset.grid)(spec.name, spec.family) {
-                selection.preset_settings += 1;
-                if !selection.preset_algos.contains(&g.algo) {
-                    selection.preset_algos.push(g.algo);
+                let algo =
+                    AlgoConfig::new(g.algo, spec.family, &settings).map_err(RunError::from)?;
+                let label = algo.label(spec.family);
+                if !self.seen_labels.iter().any(|(a, l)| *a == g.algo && *l == label) {
+                    self.seen_labels.push((g.algo, label.clone()));
                 }
-                if let Some(algos) = &opts.algos
-                    && !algos.contains(&g.algo)
+                if let Some(wanted) = &opts.configs
+                    && !wanted.iter().any(|w| config_matches(w, g.algo, &label))
                 {
                     continue;
                 }
-                selection.after_algos += 1;
-                for mut settings in expand_sets(&g, &algo_sets) {
-                    if g.algo == Algo::Mctspo
-                        && let Some(b) = opts.parallel_leaves
-                    {
-                        settings.set("parallel-leaves", &b.to_string());
-                    }
-                    let algo =
-                        AlgoConfig::new(g.algo, spec.family, &settings).map_err(RunError::from)?;
-                    let label = algo.label(spec.family);
-                    if !seen_labels.iter().any(|(a, l)| *a == g.algo && *l == label) {
-                        seen_labels.push((g.algo, label.clone()));
-                    }
-                    if let Some(wanted) = &opts.configs
-                        && !wanted.iter().any(|w| config_matches(w, g.algo, &label))
-                    {
-                        continue;
-                    }
-                    if planned_labels.iter().any(|(a, l)| *a == g.algo && *l == label) {
-                        continue;
-                    }
-                    planned_labels.push((g.algo, label));
-                    selection.after_configs += 1;
-                    let trials = opts.trials.unwrap_or(ep.trials);
-                    if runs.len() + trials as usize > MAX_PLANNED_RUNS {
-                        return Err(SweepError::Bad(format!(
-                            "the sweep would plan more than {MAX_PLANNED_RUNS} runs: split it \
-                             with --envs, --algos or --configs"
-                        )));
-                    }
-                    for trial in 0..trials {
-                        runs.push(PlannedRun {
-                            retry_failed: opts.retry_failed,
-                            rerun_mismatched: opts.rerun_mismatched,
-                            index: runs.len(),
-                            spec: RunSpec {
-                                env: env.clone(),
-                                algo: algo.clone(),
-                                steps,
-                                count: opts.count,
-                                seed: trial,
-                                trial,
-                                threads: opts.threads.max(1),
-                                out: out.to_path_buf(),
-                                checkpoint_every: opts.checkpoint_every,
-                            },
-                        });
-                    }
+                if planned_labels.iter().any(|(a, l)| *a == g.algo && *l == label) {
+                    continue;
                 }
+                planned_labels.push((g.algo, label));
+                self.selection.after_configs += 1;
+                self.add_trials(env, algo, steps, opts.trials.unwrap_or(preset_trials))?;
             }
         }
+        Ok(())
     }
-    if let Some(wanted) = &opts.configs {
+
+    /// Trials 0..trials of one config, trial k with seed k.
+    fn add_trials(
+        &mut self,
+        env: &EnvConfig,
+        algo: AlgoConfig,
+        steps: u64,
+        trials: u32,
+    ) -> Result<(), SweepError> {
+        if self.runs.len() + trials as usize > MAX_PLANNED_RUNS {
+            return Err(SweepError::Bad(format!(
+                "the sweep would plan more than {MAX_PLANNED_RUNS} runs: split it with \
+                 --envs, --algos or --configs"
+            )));
+        }
+        for trial in 0..trials {
+            self.runs.push(PlannedRun {
+                retry_failed: self.opts.retry_failed,
+                rerun_mismatched: self.opts.rerun_mismatched,
+                index: self.runs.len(),
+                spec: RunSpec {
+                    env: env.clone(),
+                    algo: algo.clone(),
+                    steps,
+                    count: self.opts.count,
+                    seed: trial,
+                    trial,
+                    threads: self.opts.threads.max(1),
+                    out: self.out.to_path_buf(),
+                    checkpoint_every: self.opts.checkpoint_every,
+                },
+            });
+        }
+        Ok(())
+    }
+
+    /// Every `--configs` entry names a config the preset offers on the selected envs.
+    fn check_configs_named(&self) -> Result<(), SweepError> {
+        let Some(wanted) = &self.opts.configs else { return Ok(()) };
         for w in wanted {
-            if !seen_labels.iter().any(|(a, l)| config_matches(w, *a, l)) {
+            if !self.seen_labels.iter().any(|(a, l)| config_matches(w, *a, l)) {
                 let names: Vec<String> =
-                    seen_labels.iter().map(|(a, l)| format!("{}-{l}", a.name())).collect();
+                    self.seen_labels.iter().map(|(a, l)| format!("{}-{l}", a.name())).collect();
                 return Err(SweepError::Bad(format!(
                     "--configs {w}: not a config of preset {} on these envs (valid: {})",
-                    preset.name,
+                    self.preset.name,
                     names.join(", ")
                 )));
             }
         }
+        Ok(())
     }
-    if runs.is_empty() {
-        return Err(SweepError::Bad(selection.why_empty(preset, opts, env_plans.len())));
-    }
-    Ok(runs)
 }
 
 /// How many (env variant, setting) cells each filter of a plan kept, to say which one
@@ -722,13 +826,13 @@ mod tests {
 
     #[test]
     fn an_empty_selection_names_the_filter_that_emptied_it() {
-        fn only_mctspo(_env: &str, _family: Family) -> Vec<GridSetting> {
-            vec![mctspo_setting("0.5")]
+        fn at_default(_: Algo, _env: &str, _family: Family) -> Vec<RawSettings> {
+            vec![RawSettings::new()]
         }
         let preset = Preset {
             name: "test",
             envs: vec![EnvPlan { env: "acrobot", steps: 1000, trials: 1 }],
-            grid: only_mctspo,
+            blocks: vec![Block { algos: vec![Algo::Mctspo], settings: at_default }],
             params: &[],
         };
         let opts = SweepOptions { algos: Some(vec![Algo::Trpo]), ..Default::default() };

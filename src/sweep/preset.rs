@@ -1,6 +1,7 @@
-//! The named grids (`--preset`): Table 1's family grids, its bold cells, the quick
-//! benchmark and the difficulty study, each as envs with budgets and trial counts and a
-//! grid of settings per task.
+//! The named grids (`--preset`): Table 1's family grids, its bold cells, the baselines
+//! on the same tasks, the quick benchmark and the difficulty study, each as envs with
+//! budgets and trial counts and a grid of settings per task, in blocks whose run indices
+//! never move.
 
 use super::*;
 use crate::algos::{Algo, RawSettings};
@@ -23,51 +24,80 @@ pub struct EnvPlan {
     pub trials: u32,
 }
 
+/// The settings of one algorithm on one task (its registry name and family).
+pub type SettingsOf = fn(Algo, &str, Family) -> Vec<RawSettings>;
+
+/// A part of a preset's grid: some algorithms and their settings per task.
+#[derive(Clone, Debug)]
+pub struct Block {
+    pub algos: Vec<Algo>,
+    pub settings: SettingsOf,
+}
+
+impl Block {
+    /// The block's settings on a task, algorithm by algorithm in the block's order.
+    pub fn grid(&self, env: &str, family: Family) -> Vec<GridSetting> {
+        self.algos
+            .iter()
+            .flat_map(|&algo| {
+                (self.settings)(algo, env, family)
+                    .into_iter()
+                    .map(move |settings| GridSetting { algo, settings })
+            })
+            .collect()
+    }
+}
+
 /// A named grid.
+///
+/// Its runs are numbered block by block, and inside a block env by env (each env's
+/// parameter variants in order), then setting, then trial. A block is never changed once
+/// a preset has been published: an algorithm that joins a preset comes as a block after
+/// the others, so its runs take the indices after every existing run and no `--only`
+/// line or Slurm array written before moves.
 #[derive(Clone, Debug)]
 pub struct Preset {
     pub name: &'static str,
     pub envs: Vec<EnvPlan>,
-    /// The settings for an env (its registry name) of the given family.
-    pub grid: fn(&str, Family) -> Vec<GridSetting>,
+    /// The grid, in the order its parts joined the preset.
+    pub blocks: Vec<Block>,
     /// Task-parameter grids of the preset: (env, parameter, values). A `--param` grid of
     /// the same parameter replaces the preset's.
     pub params: &'static [(&'static str, &'static str, &'static [f64])],
 }
 
-pub(crate) fn mctspo_setting(k: &str) -> GridSetting {
-    GridSetting { algo: Algo::Mctspo, settings: RawSettings::from_pairs(&[("k", k), ("alpha", k)]) }
-}
-fn ga_setting(p: &str) -> GridSetting {
-    GridSetting { algo: Algo::DeepGa, settings: RawSettings::from_pairs(&[("population", p)]) }
-}
-fn trpo_setting(kl: &str) -> GridSetting {
-    GridSetting { algo: Algo::Trpo, settings: RawSettings::from_pairs(&[("max-kl", kl)]) }
+impl Preset {
+    /// Every setting of the preset on a task, in index order.
+    pub fn grid(&self, env: &str, family: Family) -> Vec<GridSetting> {
+        self.blocks.iter().flat_map(|b| b.grid(env, family)).collect()
+    }
 }
 
-/// The family grid: each registered algorithm's own (`Algorithm::table1_grid`; the
-/// paper's MCTSPO k = alpha in {0.3, 0.5, 0.8}, Deep GA population {100, 500, 1000}, TRPO
-/// max KL {0.1, 1.0}), in registry order.
-fn table1_grid(_env: &str, family: Family) -> Vec<GridSetting> {
-    registered_grid(family, Algo::table1_grid)
+/// The paper's three families, in the order of its Table 1.
+pub const PAPER_ALGOS: [Algo; 3] = [Algo::Mctspo, Algo::DeepGa, Algo::Trpo];
+
+/// The baselines added beside the paper's families, in the order they were added.
+pub const BASELINE_ALGOS: [Algo; 2] = [Algo::OpenAiEs, Algo::NoveltySearch];
+
+/// Each algorithm's own grid of `--preset table1` (`Algorithm::table1_grid`: the paper's
+/// MCTSPO k = alpha in {0.3, 0.5, 0.8}, Deep GA population {100, 500, 1000}, TRPO max KL
+/// {0.1, 1.0}).
+fn table1_settings(algo: Algo, _env: &str, family: Family) -> Vec<RawSettings> {
+    algo.table1_grid(family)
 }
 
-/// Every registered algorithm's settings of one preset, in registry order.
-fn registered_grid(family: Family, grid: fn(Algo, Family) -> Vec<RawSettings>) -> Vec<GridSetting> {
-    Algo::ALL
-        .iter()
-        .flat_map(|&algo| {
-            grid(algo, family).into_iter().map(move |settings| GridSetting { algo, settings })
-        })
-        .collect()
+/// Each algorithm at its default (`Algorithm::quick_grid`).
+fn quick_settings(algo: Algo, _env: &str, family: Family) -> Vec<RawSettings> {
+    algo.quick_grid(family)
 }
 
 /// The paper's bold cells: per task, the best setting of each family in the paper's
 /// Table 1 (MCTSPO k = alpha = 0.5 on the classic tasks, 0.3 elsewhere; Deep GA p1000 on
 /// Acrobot, MountainCar, HalfCheetah and Hopper, p500 on BipedalWalker, p100 on Ant;
 /// TRPO max KL 1 on BipedalWalker and Hopper, 0.1 elsewhere). A task outside the six
-/// (`hopper-gym`, say) takes its base task's cells.
-fn table1_best_grid(env: &str, _family: Family) -> Vec<GridSetting> {
+/// (`hopper-gym`, say) takes its base task's cells; a task the paper did not run, its
+/// family's table1 grid.
+fn table1_best_settings(algo: Algo, env: &str, family: Family) -> Vec<RawSettings> {
     let base = env.strip_suffix("-gym").unwrap_or(env);
     let (k, population, max_kl) = match base {
         "acrobot" | "mountain-car" => ("0.5", "1000", "0.1"),
@@ -75,15 +105,26 @@ fn table1_best_grid(env: &str, _family: Family) -> Vec<GridSetting> {
         "hopper" => ("0.3", "1000", "1.0"),
         "half-cheetah" => ("0.3", "1000", "0.1"),
         "ant" => ("0.3", "100", "0.1"),
-        // Not a task of the paper: its family's table1 grid.
-        _ => return table1_grid(env, _family),
+        _ => return table1_settings(algo, env, family),
     };
-    vec![mctspo_setting(k), ga_setting(population), trpo_setting(max_kl)]
+    let pairs: &[(&str, &str)] = match algo {
+        Algo::Mctspo => &[("k", k), ("alpha", k)],
+        Algo::DeepGa => &[("population", population)],
+        Algo::Trpo => &[("max-kl", max_kl)],
+        _ => return table1_settings(algo, env, family),
+    };
+    vec![RawSettings::from_pairs(pairs)]
 }
 
-/// Each registered algorithm at its default (`Algorithm::quick_grid`).
-fn quick_grid(_env: &str, family: Family) -> Vec<GridSetting> {
-    registered_grid(family, Algo::quick_grid)
+/// The paper's families as one block, then every other algorithm of `registered` as a
+/// block of its own in registry order: a new algorithm's line at the registry's end adds
+/// its runs after every existing run.
+fn every_algorithm(registered: &[Algo], settings: SettingsOf) -> Vec<Block> {
+    let mut blocks = vec![Block { algos: PAPER_ALGOS.to_vec(), settings }];
+    for &algo in registered.iter().filter(|a| !PAPER_ALGOS.contains(a)) {
+        blocks.push(Block { algos: vec![algo], settings });
+    }
+    blocks
 }
 
 /// The presets by name (`--preset`).
@@ -95,6 +136,9 @@ pub enum PresetName {
     /// trials.
     #[value(name = "table1-best")]
     Table1Best,
+    /// OpenAI-ES and novelty search on the paper's tasks, budgets and trials (their own
+    /// grids: sigma {0.02, 0.1}; NS-ES and NSR-ES).
+    Baselines,
     /// Every family on every task at a small budget: a few minutes on two cores.
     Quick,
     /// The paper's difficulty study: each family's best setting on MountainCar over
@@ -107,6 +151,7 @@ impl PresetName {
         match self {
             PresetName::Table1 => "table1",
             PresetName::Table1Best => "table1-best",
+            PresetName::Baselines => "baselines",
             PresetName::Quick => "quick",
             PresetName::Difficulty => "difficulty",
         }
@@ -116,7 +161,14 @@ impl PresetName {
     }
 }
 
+/// The preset called `name`.
 pub fn preset(name: &str) -> Result<Preset, SweepError> {
+    preset_of(name, &Algo::ALL)
+}
+
+/// The preset called `name` in a build that registers the algorithms `registered` (in
+/// registry order): the presets that take every algorithm (`quick`) take these.
+pub fn preset_of(name: &str, registered: &[Algo]) -> Result<Preset, SweepError> {
     let all_envs = ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
     // The paper's budgets and trials: 20 trials of each classic task, 10 of each robot.
     let paper_envs = || -> Vec<EnvPlan> {
@@ -132,28 +184,29 @@ pub fn preset(name: &str) -> Result<Preset, SweepError> {
             })
             .collect()
     };
-    match name {
-        "table1" => {
-            Ok(Preset { name: "table1", envs: paper_envs(), grid: table1_grid, params: &[] })
-        }
-        "table1-best" => Ok(Preset {
-            name: "table1-best",
-            envs: paper_envs(),
-            grid: table1_best_grid,
-            params: &[],
-        }),
-        "quick" => Ok(Preset { name: "quick", envs: quick_envs(), grid: quick_grid, params: &[] }),
-        "difficulty" => Ok(Preset {
-            name: "difficulty",
-            envs: vec![
+    let paper = |settings: SettingsOf| vec![Block { algos: PAPER_ALGOS.to_vec(), settings }];
+    let (name, envs, blocks, params) = match name {
+        "table1" => ("table1", paper_envs(), paper(table1_settings), &[][..]),
+        "table1-best" => ("table1-best", paper_envs(), paper(table1_best_settings), &[][..]),
+        "baselines" => (
+            "baselines",
+            paper_envs(),
+            vec![Block { algos: BASELINE_ALGOS.to_vec(), settings: table1_settings }],
+            &[][..],
+        ),
+        "quick" => ("quick", quick_envs(), every_algorithm(registered, quick_settings), &[][..]),
+        "difficulty" => (
+            "difficulty",
+            vec![
                 EnvPlan { env: "mountain-car", steps: 5_000_000, trials: 5 },
                 EnvPlan { env: "hopper", steps: 20_000_000, trials: 5 },
             ],
-            grid: table1_best_grid,
-            params: DIFFICULTY_PARAMS,
-        }),
-        other => Err(SweepError::UnknownPreset(other.to_string())),
-    }
+            paper(table1_best_settings),
+            DIFFICULTY_PARAMS,
+        ),
+        other => return Err(SweepError::UnknownPreset(other.to_string())),
+    };
+    Ok(Preset { name, envs, blocks, params })
 }
 
 /// The paper's difficulty remark (section 5): a stronger car, a nearer target. MountainCar's
@@ -175,4 +228,55 @@ fn quick_envs() -> Vec<EnvPlan> {
         EnvPlan { env: "half-cheetah", steps: 100_000, trials: 2 },
         EnvPlan { env: "ant", steps: 100_000, trials: 2 },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn lines(preset: &Preset) -> Vec<String> {
+        let runs = plan(preset, &SweepOptions::default(), Path::new("/x")).unwrap();
+        runs.iter().map(|r| r.list_line()).collect()
+    }
+
+    /// A build with fewer algorithms (the registry's first n, as before the later lines
+    /// were added) plans a prefix of every preset: adding an algorithm moves no index.
+    #[test]
+    fn an_added_algorithm_moves_no_index() {
+        for name in ["table1", "table1-best", "baselines", "quick", "difficulty"] {
+            let full = lines(&preset_of(name, &Algo::ALL).unwrap());
+            for n in PAPER_ALGOS.len()..Algo::ALL.len() {
+                let fewer = lines(&preset_of(name, &Algo::ALL[..n]).unwrap());
+                assert!(fewer.len() <= full.len(), "{name} with {n} algorithms");
+                assert_eq!(fewer[..], full[..fewer.len()], "{name} with {n} algorithms");
+            }
+        }
+    }
+
+    /// A block added to a preset adds runs after the existing ones.
+    #[test]
+    fn a_later_block_comes_after_every_run() {
+        for name in ["table1", "baselines", "quick"] {
+            let full = preset(name).unwrap();
+            let mut first = full.clone();
+            first.blocks.truncate(1);
+            let (all, some) = (lines(&full), lines(&first));
+            assert_eq!(all[..some.len()], some[..], "{name}");
+        }
+    }
+
+    #[test]
+    fn table1_is_the_papers_three_families_and_quick_has_every_algorithm() {
+        let algos = |name: &str| -> Vec<Algo> {
+            let mut a: Vec<Algo> =
+                preset(name).unwrap().blocks.iter().flat_map(|b| b.algos.clone()).collect();
+            a.sort();
+            a
+        };
+        assert_eq!(algos("table1"), PAPER_ALGOS.to_vec());
+        assert_eq!(algos("table1-best"), PAPER_ALGOS.to_vec());
+        assert_eq!(algos("baselines"), BASELINE_ALGOS.to_vec());
+        assert_eq!(algos("quick"), Algo::ALL.to_vec());
+    }
 }

@@ -10,47 +10,58 @@ fn mctspo() -> Command {
     crate::support::mctspo()
 }
 
-#[test]
-fn dry_run_lists_the_papers_720_runs_and_the_other_baselines() {
+fn list(preset: &str) -> String {
     let out = mctspo()
-        .args(["sweep", "--preset", "table1", "--dry-run", "--out", "/nonexistent"])
+        .args(["sweep", "--preset", preset, "--dry-run", "--out", "/nonexistent"])
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8(out.stdout).unwrap();
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// `table1` is the paper's grid with the indices it had when it was published (commit
+/// ef3a7b0): every `--only` line and Slurm array written for it still means the same run.
+#[test]
+fn dry_run_lists_the_papers_720_runs_at_their_published_indices() {
+    let text = list("table1");
+    let published = include_str!("../data/presets/table1-ef3a7b0.txt");
+    assert_eq!(text, published);
+    assert!(text.ends_with("total runs=720 env_steps=7200000000\n"), "{text}");
+    assert!(text.starts_with("0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000\n"));
+}
+
+/// `baselines`: OpenAI-ES's two settings and novelty search's two on the paper's tasks,
+/// budgets and trials.
+#[test]
+fn the_baselines_preset_runs_the_es_family_on_the_papers_grid() {
+    let text = list("baselines");
     let lines: Vec<&str> = text.lines().collect();
-    let six = ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
-    if six.iter().all(|e| mctspo::envs::registry::find(e).is_ok()) {
-        // The paper's 720 runs (7.2e9 steps), then OpenAI-ES's two settings and novelty
-        // search's two (180 runs, 1.8e9 steps each pair).
-        assert_eq!(lines.len(), 1081);
-        assert_eq!(*lines.last().unwrap(), "total runs=1080 env_steps=10800000000");
-    }
-    // 20 trials per classic setting, 10 per MuJoCo setting; the paper's 8 settings per
-    // env, then OpenAI-ES's 2 and novelty search's 2.
-    let paper = ["mctspo", "deep-ga", "trpo"];
+    assert_eq!(*lines.last().unwrap(), "total runs=360 env_steps=3600000000");
     for env in ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"] {
         let of_env: Vec<&&str> =
             lines.iter().filter(|l| l.contains(&format!(" env={env} "))).collect();
-        let in_paper = of_env
-            .iter()
-            .filter(|l| paper.iter().any(|a| l.contains(&format!(" algo={a} "))))
-            .count();
         let es = of_env.iter().filter(|l| l.contains(" algo=openai-es ")).count();
         let ns = of_env.iter().filter(|l| l.contains(" algo=novelty-search ")).count();
-        if mctspo::envs::registry::find(env).is_ok() {
-            let per = if ["hopper", "half-cheetah", "ant"].contains(&env) { 10 } else { 20 };
-            assert_eq!(
-                (in_paper, es, ns, of_env.len()),
-                (8 * per, 2 * per, 2 * per, 12 * per),
-                "{env}"
-            );
-        }
+        let per = if ["hopper", "half-cheetah", "ant"].contains(&env) { 10 } else { 20 };
+        assert_eq!((es, ns, of_env.len()), (2 * per, 2 * per, 4 * per), "{env}");
     }
-    assert_eq!(lines[0], "0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000");
-    // Indices are stable and consecutive.
     for (i, l) in lines[..lines.len() - 1].iter().enumerate() {
         assert!(l.starts_with(&format!("{i} env=")), "{l}");
+    }
+}
+
+/// `quick` keeps every algorithm; the paper's families keep the indices they had at
+/// ef3a7b0, and the algorithms added since follow them.
+#[test]
+fn quick_keeps_every_algorithm_after_its_published_runs() {
+    let text = list("quick");
+    let published = include_str!("../data/presets/quick-ef3a7b0.txt");
+    let runs = published.lines().count() - 1;
+    let old: Vec<&str> = published.lines().take(runs).collect();
+    let new: Vec<&str> = text.lines().collect();
+    assert_eq!(new[..runs], old[..]);
+    for name in mctspo::algos::registry::ALGO_NAMES {
+        assert!(text.contains(&format!(" algo={name} ")), "{name}");
     }
 }
 
