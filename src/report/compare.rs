@@ -178,6 +178,9 @@ pub fn check_alpha(alpha: f64) -> Result<(), CompareError> {
     if alpha > 0.0 && alpha < 1.0 { Ok(()) } else { Err(CompareError::Alpha(alpha)) }
 }
 
+/// The statistics `compare --stat` takes: those with a per-trial score to resample.
+pub const COMPARED: [Statistic; 2] = [Statistic::Mean, Statistic::Success];
+
 /// Judges NEW against BASE with `stat` at level 1 - `alpha`.
 pub fn compare(
     base: &[ScannedRun],

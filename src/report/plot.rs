@@ -58,13 +58,16 @@ pub struct Series {
 }
 
 /// What band surrounds each mean curve.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Band {
     /// +- std / sqrt(n), the paper's.
     #[default]
+    #[value(name = "se")]
     StdError,
     /// The 95% percentile-bootstrap interval of the mean over the trials.
+    #[value(name = "ci")]
     Bootstrap,
+    /// No band.
     None,
 }
 

@@ -11,15 +11,22 @@ use super::aggregates::{iqm, mean, median, success};
 use super::goal::{GoalError, goal_bonus};
 use super::summary::TrialOutcome;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What a cell reports over its trials (`table --stat`, `plot --by-param --stat`,
+/// `compare --stat`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Statistic {
+    #[value(help = "Mean final best return")]
     Mean,
+    #[value(help = "Median final best return")]
     Median,
+    #[value(help = "Interquartile mean: floor(n/4) trials dropped from each end")]
     Iqm,
+    #[value(help = "Fraction of trials that reached the goal")]
     Success,
     /// Median over trials of `first_goal_env_steps`, a trial that never reached the
     /// goal counting as more than any budget (so the median is "> budget" once half or
     /// more never reached it). Lower is better.
+    #[value(help = "Median charged steps to the first goal episode (censored: `> budget`)")]
     StepsToGoal,
 }
 

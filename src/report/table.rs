@@ -27,8 +27,10 @@ pub enum TableError {
     Goal(#[from] GoalError),
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// `table --format`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
+    #[value(name = "md")]
     Markdown,
     Csv,
 }

@@ -1,10 +1,13 @@
 //! Sweeps: grid presets ([`preset`]), the plan of runs ([`plan`]), the parallel runner and
-//! resume ([`execute`]), run claims ([`claim`]) and cost estimates
-//! ([`estimate`]) (docs/design.md §2-3, §6).
+//! resume ([`execute`]), run claims ([`claim`]), cost estimates ([`estimate`]), the part
+//! of a plan a process runs and what it exits with ([`outcome`]), the signal handlers
+//! ([`signals`]) and one run as `mctspo run` starts it ([`single`]) (docs/design.md §2-3,
+//! §6).
 //!
-//! A sweep is a list of runs with stable indices: envs in registry order (each env's
-//! parameter variants in the order given), then algorithm (registry order), then
-//! config in preset order, then trial. Trial k uses seed k. Runs whose record says
+//! A sweep is a list of runs with stable indices: the preset's blocks in the order they
+//! joined it, inside a block envs in the preset's order (each env's parameter variants in
+//! the order given), then algorithm, then config in preset order, then trial
+//! ([`preset::Preset`]). Trial k uses seed k. Runs whose record says
 //! `complete` are skipped, so a killed sweep started again reruns exactly the runs that
 //! were in flight or not started, and ends with the same files.
 
@@ -13,8 +16,10 @@ use thiserror::Error;
 pub mod claim;
 pub mod estimate;
 pub mod execute;
+pub mod outcome;
 pub mod plan;
 pub mod preset;
+pub mod signals;
 pub mod single;
 
 pub use execute::*;
@@ -51,4 +56,26 @@ pub const MAX_PLANNED_RUNS: usize = 1_000_000;
 pub fn parse_budget(s: &str) -> Option<u64> {
     let v: f64 = s.trim().parse().ok()?;
     (v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= MAX_BUDGET as f64).then_some(v as u64)
+}
+
+/// The most worker threads or side-by-side runs a process starts (`--threads`, `--jobs`).
+pub const MAX_WORKERS: usize = 1024;
+
+/// `--threads` / `--jobs`: a whole number of workers in 1..=[`MAX_WORKERS`].
+pub fn parse_workers(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=MAX_WORKERS).contains(&n) => Ok(n),
+        _ => Err(format!("expected a whole number of workers from 1 to {MAX_WORKERS}")),
+    }
+}
+
+/// The workers a process starts when not told: `RAYON_NUM_THREADS` when set (and
+/// positive), else every core, at most [`MAX_WORKERS`].
+pub fn default_threads() -> usize {
+    std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|&n: &usize| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(MAX_WORKERS)
 }

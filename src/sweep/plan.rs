@@ -438,9 +438,8 @@ fn check_algo_sets(
     for set in algo_sets {
         let in_sweep = opts.algos.as_ref().is_none_or(|a| a.contains(&set.algo))
             && env_plans.iter().any(|p| {
-                registry::find(p.env).is_ok_and(|s| {
-                    preset.grid(s.name, s.family).iter().any(|g| g.algo == set.algo)
-                })
+                registry::find(p.env)
+                    .is_ok_and(|s| preset.grid(s.name, s.family).iter().any(|g| g.algo == set.algo))
             });
         if !in_sweep {
             return Err(SweepError::Bad(format!(

@@ -27,7 +27,11 @@ fn dry_run_lists_the_papers_720_runs_at_their_published_indices() {
     let published = include_str!("../data/presets/table1-ef3a7b0.txt");
     assert_eq!(text, published);
     assert!(text.ends_with("total runs=720 env_steps=7200000000\n"), "{text}");
-    assert!(text.starts_with("0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000\n"));
+    assert!(
+        text.starts_with(
+            "0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000\n"
+        )
+    );
 }
 
 /// `baselines`: OpenAI-ES's two settings and novelty search's two on the paper's tasks,
