@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The classic columns of the paper's Table 1 (Acrobot, MountainCar) at the paper's budget
 # (5e6 env steps a run, 8 settings, TRIALS trials), run or resumed into OUT, then the
-# files the README's "Reproduction" section quotes: OUT/table.md (mean final best return
+# files docs/reproduction.md quotes: OUT/table.md (mean final best return
 # +- standard error), OUT/success.md (trials reaching the goal), OUT/figure2.svg.
 # Killing it loses at most a checkpoint interval of each run in flight; run it again to
 # go on.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The published Table 1 grids, run or resumed into results/ (docs: README "Reproduction").
+# The published Table 1 grids, run or resumed into results/ (docs/reproduction.md).
 # Every part resumes: run it again after a kill and it redoes only the runs in flight
 # (from their checkpoints) and the runs not started.
 #

@@ -146,8 +146,6 @@ pub trait Algorithm {
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError>;
 }
 
-/// A checkpoint as the driver writes it: the recorder's counts and curve, then the
-/// algorithm's state.
 /// A `bench` line for an algorithm without a measurement of its own: whole runs at its
 /// default settings on one thread, the budget doubled until a run lasts `seconds`;
 /// `steps_per_s` is charged env steps per second of the last run.

@@ -42,11 +42,11 @@ pub enum BenchError {
     Run(String),
 }
 
-/// Runs the measurements `what` (all built ones if `None`) on task `env` (every
-/// registered task if `None`), each bounded by `seconds`, passing each line to `emit`.
 /// The longest measurement `--seconds` asks for: an hour (a bench is a probe, not a run).
 pub const MAX_SECONDS: f64 = 3600.0;
 
+/// Runs the measurements `what` (all built ones if `None`) on task `env` (every
+/// registered task if `None`), each bounded by `seconds`, passing each line to `emit`.
 pub fn run(
     what: Option<&str>,
     env: Option<&str>,

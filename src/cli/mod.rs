@@ -101,7 +101,7 @@ impl EnvArgs {
 }
 
 /// Algorithm flags; which apply depends on --algo. Each flag, its help line and its
-/// default come from the algorithm's settings declaration (its `settings!` block, listed
+/// default come from the algorithm's settings declaration (its `algo_settings!` block, listed
 /// by `algos::settings::all_flags`), so this list never goes out of step with the
 /// library.
 #[derive(Clone, Default)]

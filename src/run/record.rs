@@ -1,8 +1,8 @@
 //! The run record, `trial-<k>.json`: one type, written by the recorder and read by
 //! `table`, `plot`, `check`, sweep resume and `replay` (docs/design.md §3).
 //!
-//! Every key the README's "Output files" documents is a field here, so renaming one is a
-//! compile error rather than a silent change of the format. Keys this build does not
+//! Every key docs/outputs.md documents is a field here, so renaming one is a compile
+//! error rather than a silent change of the format. Keys this build does not
 //! know (an algorithm's counters, or keys a later build adds) are kept in `extra` and
 //! written back unchanged. Records written before a key existed still read: a record
 //! without `count` was charged the env steps that ran (`real`), one without

@@ -540,9 +540,10 @@ impl<'p> Recorder<'p> {
     }
 }
 
-/// Writes `bytes` to `path` through `<path>.tmp` and a rename, so readers never see a
-/// half-written file. For a file with one writer at a time (a run's own records): a
-/// writer killed mid-write leaves `<path>.tmp`, which the rerun overwrites.
+/// Writes `bytes` to `path` through a temporary unique to this writer
+/// (`<path>.<pid>-<n>.tmp`, [`crate::atomic_write`]) and a rename, so readers never see a
+/// half-written file. A writer killed mid-write leaves its temporary, which the run's
+/// next start removes under its claim.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     crate::atomic_write::write_bytes_atomically(path, bytes)
         .map_err(|source| RecordError::Io { path: path.to_path_buf(), source })

@@ -12,6 +12,7 @@ mod classic_envs;
 mod cli;
 mod deep_ga;
 mod difficulty;
+mod docs;
 mod goal_and_failure;
 mod mctspo_parallel;
 mod mctspo_search;

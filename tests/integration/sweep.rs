@@ -24,14 +24,29 @@ fn list(preset: &str) -> String {
 #[test]
 fn dry_run_lists_the_papers_720_runs_at_their_published_indices() {
     let text = list("table1");
-    let published = include_str!("../data/presets/table1-ef3a7b0.txt");
-    assert_eq!(text, published);
-    assert!(text.ends_with("total runs=720 env_steps=7200000000\n"), "{text}");
+    let published = include_str!("../data/presets/table1.txt");
+    assert_eq!(text, format!("{published}total runs=720 env_steps=7200000000\n"));
     assert!(
         text.starts_with(
             "0 env=acrobot algo=mctspo config=k0.3_a0.3_c1.414 trial=0 steps=5000000\n"
         )
     );
+}
+
+/// Every preset plans its published runs first, at their published indices
+/// (tests/data/presets/): what an added algorithm brings comes after them.
+#[test]
+fn no_published_run_moves() {
+    for (preset, published) in [
+        ("table1", include_str!("../data/presets/table1.txt")),
+        ("table1-best", include_str!("../data/presets/table1-best.txt")),
+        ("baselines", include_str!("../data/presets/baselines.txt")),
+        ("quick", include_str!("../data/presets/quick.txt")),
+        ("difficulty", include_str!("../data/presets/difficulty.txt")),
+    ] {
+        let text = list(preset);
+        assert!(text.starts_with(published), "{preset}: a published run moved");
+    }
 }
 
 /// `baselines`: OpenAI-ES's two settings and novelty search's two on the paper's tasks,
@@ -54,16 +69,10 @@ fn the_baselines_preset_runs_the_es_family_on_the_papers_grid() {
     }
 }
 
-/// `quick` keeps every algorithm; the paper's families keep the indices they had at
-/// ef3a7b0, and the algorithms added since follow them.
+/// `quick` keeps every algorithm.
 #[test]
-fn quick_keeps_every_algorithm_after_its_published_runs() {
+fn quick_keeps_every_algorithm() {
     let text = list("quick");
-    let published = include_str!("../data/presets/quick-ef3a7b0.txt");
-    let runs = published.lines().count() - 1;
-    let old: Vec<&str> = published.lines().take(runs).collect();
-    let new: Vec<&str> = text.lines().collect();
-    assert_eq!(new[..runs], old[..]);
     for name in mctspo::algos::registry::ALGO_NAMES {
         assert!(text.contains(&format!(" algo={name} ")), "{name}");
     }
