@@ -464,9 +464,10 @@ fn run(
         None => mctspo::run::default_budget(family),
     };
     let count = parse_count(count)?;
-    if !(1..=1024).contains(&threads) {
+    if !(1..=mctspo::sweep::MAX_WORKERS).contains(&threads) {
         return Err(value_error(format!(
-            "threads={threads}: expected a whole number of workers from 1 to 1024"
+            "threads={threads}: expected a whole number of workers from 1 to {}",
+            mctspo::sweep::MAX_WORKERS
         )));
     }
     let every = mctspo::run::checkpoint_file::parse_every(&checkpoint_every.to_string())

@@ -54,6 +54,8 @@ fn synopsis(doc: &str, heading: &str) -> Vec<(String, String)> {
     block
         .lines()
         .filter_map(|l| l.strip_prefix("mctspo "))
+        // What follows two spaces is a comment column.
+        .map(|l| l.split("  ").next().unwrap_or(l))
         .map(|l| {
             let (command, rest) = l.split_once(' ').unwrap_or((l, ""));
             (command.to_string(), rest.to_string())
@@ -92,8 +94,11 @@ fn the_synopsis_of_cli_md_lists_every_flag_of_every_command() {
                 named.extend(named_flags(rest));
             }
         }
-        let declared: BTreeSet<String> =
-            declared_flags(&help(command)).difference(&algorithm_flags).cloned().collect();
+        // `run` stands for its algorithm flags with `[algo flags]` (the table below).
+        let mut declared = declared_flags(&help(command));
+        if command == "run" {
+            declared = declared.difference(&algorithm_flags).cloned().collect();
+        }
         assert_eq!(named, declared, "docs/cli.md's `mctspo {command}` line against its --help");
     }
 }
