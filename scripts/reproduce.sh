@@ -10,21 +10,24 @@
 #            bold TRPO cell with 3 and the other with 2; Ant: the bold MCTSPO cell with
 #            ANT_TRIALS (default 5), the bold Deep GA cell with 10 (ANT_TRIALS if more),
 #            the bold TRPO cell with 2, every other cell with 1 (results/table1)
-#   all      the three in that order
+#   best     the paper's bold cells at the paper's trial counts (`--preset table1-best`
+#            as it plans them, 270 runs; the parts above hold 228 of them): Ant MCTSPO
+#            first, then the TRPO cells from the cheapest (results/table1)
+#   all      the four in that order
 #
 # Then it writes results/table1/{table,success,steps-to-goal}.md and figure2.svg over
 # all six tasks (results/table1/acrobot and mountain-car link to the classic runs).
 #
-# Usage: scripts/reproduce.sh [classic|walker|mujoco|all]   (default all)
+# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|all]   (default all)
 # Environment: JOBS (default: all cores), ANT_TRIALS (default 5).
 # `--estimate` of each piece: ESTIMATE=1 scripts/reproduce.sh walker (runs nothing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 part=${1:-all}
 case "$part" in
-  classic | walker | mujoco | all) ;;
+  classic | walker | mujoco | best | all) ;;
   *)
-    echo "error: unknown part \`$part\`: expected classic, walker, mujoco or all" >&2
+    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best or all" >&2
     exit 2
     ;;
 esac
@@ -69,14 +72,26 @@ mujoco() {
   sweep "$out" --preset table1 --envs ant --trials 1
 }
 
+best() {
+  local b=(--preset table1-best)
+  sweep "$out" "${b[@]}" --envs ant --algos mctspo
+  for env in bipedal-walker hopper half-cheetah ant; do
+    sweep "$out" "${b[@]}" --envs "$env" --algos trpo
+  done
+  # Everything else the preset plans is complete already; this checks it.
+  sweep "$out" "${b[@]}"
+}
+
 case "$part" in
   classic) classic ;;
   walker) walker ;;
   mujoco) mujoco ;;
+  best) best ;;
   all)
     classic
     walker
     mujoco
+    best
     ;;
 esac
 [ "${ESTIMATE:-0}" = 1 ] && exit 0
