@@ -4,7 +4,7 @@
 //! An algorithm states its name, its settings type, its checkpoint state, how an
 //! episode is charged, its search (a loop of steps with a [`SafePoints::reach`](crate::run::driver::SafePoints::reach) between
 //! two of them), the best policy and statistics it ends with, and its replay. The driver
-//! ([`run_algorithm`](crate::run::driver::run_algorithm),
+//! ([`run_algorithm`](super::run_algorithm::run_algorithm),
 //! [`drive`](crate::run::driver::drive)) does the rest the same way for all of them: the run
 //! record's identity, the checkpoint file and resume, the recorder, the stop signal,
 //! the record's `extra`, the final write and the checkpoint's removal.
@@ -21,13 +21,15 @@ use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
 use super::settings::{AlgoSettings, RawSettings};
-use super::{ReplayOutcome, RunError};
+use super::ReplayOutcome;
+use crate::run::RunError;
 use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
+pub use crate::run::Outcome;
 use crate::run::RunSpec;
 use crate::run::driver::Run;
 use crate::run::record::RunRecord;
-use crate::run::recorder::{BestPolicy, Count};
+use crate::run::recorder::Count;
 
 /// What a record states about where its randomness and its floats come from: replay is
 /// exact only where both match this build's.
@@ -57,14 +59,6 @@ pub fn horizon_when_nominal(count: Count, horizon: u64) -> Option<u64> {
         Count::Nominal => Some(horizon),
         Count::Real => None,
     }
-}
-
-/// What a search ends with: what `replay` needs, and the algorithm's counters for the
-/// record (keys beside the standard ones, so they must not reuse one).
-#[derive(Clone, Debug, Default)]
-pub struct Outcome {
-    pub best_policy: Option<BestPolicy>,
-    pub extra: Map<String, Value>,
 }
 
 /// One policy-search algorithm, registered by one line in `algos/registry.rs`.

@@ -26,7 +26,8 @@ use super::safe_mutation::{
     CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
 };
 use super::settings::RawSettings;
-use super::{ReplayOutcome, RunError};
+use super::ReplayOutcome;
+use crate::run::RunError;
 use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};

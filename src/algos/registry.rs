@@ -10,11 +10,12 @@ use serde_json::{Map, Value};
 
 use super::algorithm::Algorithm;
 use super::settings::{AlgoSettings, ConfigError, FlagDef, RawSettings};
-use super::{ReplayOutcome, RunError};
+use super::ReplayOutcome;
+use crate::run::RunError;
 use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::run::RunSpec;
-use crate::run::driver::run_algorithm;
+use super::run_algorithm::run_algorithm;
 use crate::run::record::RunRecord;
 use crate::run::recorder::{Count, Progress, RunSummary};
 

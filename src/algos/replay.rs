@@ -14,7 +14,8 @@
 use std::path::{Path, PathBuf};
 
 use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
-use super::{ReplayOutcome, RunError};
+use super::ReplayOutcome;
+use crate::run::RunError;
 use crate::envs::{EnvConfig, registry};
 use crate::policy::{
     Activation, MlpActor, MlpShape, Mutation, build_policy, first_non_finite_link, noise_identity,

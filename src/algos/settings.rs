@@ -14,24 +14,9 @@
 use std::collections::BTreeMap;
 
 use serde_json::{Map, Value};
-use thiserror::Error;
-
+pub use crate::run::ConfigError;
 use crate::envs::Family;
 use crate::policy::Activation;
-
-#[derive(Debug, Error, PartialEq)]
-pub enum ConfigError {
-    #[error("--{flag} {value} is out of range: expected {expected}")]
-    OutOfRange { flag: &'static str, value: String, expected: String },
-    #[error("--{flag} {value}: expected {expected}")]
-    Unparsable { flag: &'static str, value: String, expected: &'static str },
-    #[error("--{flag} does not apply to --algo {algo}")]
-    NotForAlgo { flag: String, algo: &'static str },
-    #[error("--{flag} is given twice ({first} and {second})")]
-    Repeated { flag: String, first: String, second: String },
-    #[error("the record's config has {key} = {value}, which this build cannot read")]
-    BadRecordValue { key: String, value: String },
-}
 
 /// A type a hyperparameter can have: parsed from its flag's text, written to and read
 /// from the record's JSON, and shown in a config label.

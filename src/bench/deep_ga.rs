@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use super::BenchError;
-use crate::algos::RunError;
+use crate::run::RunError;
 use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::deep_ga::evolve;
 use crate::algos::settings::RawSettings;

@@ -13,7 +13,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use crate::algos::RunError;
+use crate::run::RunError;
 use crate::algos::config::{Algo, AlgoConfig, TrpoConfig};
 use crate::algos::settings::RawSettings;
 use crate::algos::trpo::{EnvFactory, EpisodeSink, Trpo};

@@ -1,7 +1,7 @@
 //! The run skeleton every algorithm shares: [`drive`] starts the recorder (fresh or from
 //! the checkpoint), hands the search its recorder and safe points, and finishes the curve
-//! and record with the search's outcome; [`run_algorithm`] is `mctspo run` of one
-//! registered algorithm (docs/extending.md "The run contract").
+//! and record with the search's outcome. An algorithm runs under it through the
+//! algorithms' `run_algorithm`, beside their registry (docs/extending.md "The run contract").
 
 use std::path::{Path, PathBuf};
 
@@ -9,12 +9,11 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use super::RunSpec;
 use super::checkpoint_file::Checkpointer;
 use super::recorder::{Progress, Recorder, RecorderState, RunInfo, RunSummary};
 use super::safe_point::{Resumable, safe_point, start_recorder};
-use crate::algos::RunError;
-use crate::algos::algorithm::{Algorithm, Outcome};
+use super::RunError;
+use super::outcome::Outcome;
 
 #[derive(Serialize, Deserialize)]
 #[serde(bound(serialize = "S: Serialize", deserialize = "S: DeserializeOwned"))]
@@ -87,25 +86,4 @@ where
     let finished = recorder.finish(outcome.best_policy, extra);
     points.checkpoints.remove();
     Ok(finished?)
-}
-
-/// `mctspo run` of algorithm `A`, inside the pool [`super::run`] installed.
-pub fn run_algorithm<A: Algorithm>(
-    spec: &RunSpec,
-    settings: &A::Settings,
-    progress: &dyn Progress,
-) -> Result<RunSummary, RunError> {
-    let id = A::identity();
-    let checkpoints = spec.checkpointer(&id.noise, &id.forward_kernel)?;
-    let info = spec.run_info(id.noise, id.forward_kernel);
-    let check = |state: &A::State| A::check_resume(spec, settings, state);
-    drive::<A::State, _>(
-        info,
-        &spec.out,
-        checkpoints,
-        progress,
-        Map::new(),
-        &check,
-        |run, resume| A::search(spec, settings, run, resume),
-    )
 }

@@ -6,7 +6,10 @@
 //! of runs in [`crate::sweep`].
 
 pub mod checkpoint_file;
+pub mod config_error;
 pub mod driver;
+pub mod error;
+pub mod outcome;
 pub mod record;
 pub mod recorder;
 pub mod safe_point;
@@ -16,7 +19,11 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::algos::{AlgoConfig, RunError};
+pub use config_error::ConfigError;
+pub use error::RunError;
+pub use outcome::Outcome;
+
+use crate::algos::AlgoConfig;
 use crate::envs::{EnvConfig, Family};
 use record::Status;
 use recorder::{Count, Progress, RunInfo, RunSummary};

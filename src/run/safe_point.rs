@@ -9,7 +9,7 @@ use serde::de::DeserializeOwned;
 
 use super::checkpoint_file::Checkpointer;
 use super::stop::stop_signal;
-use crate::algos::RunError;
+use super::RunError;
 use crate::run::recorder::{Progress, Recorder, RecorderState, RunInfo};
 
 /// An algorithm's saved state: its own part and the recorder's.

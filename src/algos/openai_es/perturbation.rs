@@ -3,7 +3,7 @@
 //! `j` and `theta - sigma eps(seed j/2)` for odd `j` (antithetic pairs from the shared
 //! noise table), or `theta` itself.
 
-use crate::algos::RunError;
+use crate::run::RunError;
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, Mutation, mutate_into};
 use crate::rollout::{Cut, Episode, EpisodeRunner};
