@@ -20,6 +20,7 @@
 pub mod algos;
 pub mod atomic_write;
 pub mod bench;
+pub mod bench_timing;
 pub mod envs;
 pub mod gym;
 pub mod number_text;

@@ -20,12 +20,12 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
-use super::settings::{AlgoSettings, RawSettings};
 use super::ReplayOutcome;
-use crate::run::RunError;
-use crate::bench::BenchError;
+use super::settings::{AlgoSettings, RawSettings};
+use crate::algos::bench_error::BenchError;
 use crate::envs::{EnvConfig, Family};
 pub use crate::run::Outcome;
+use crate::run::RunError;
 use crate::run::RunSpec;
 use crate::run::driver::Run;
 use crate::run::record::RunRecord;

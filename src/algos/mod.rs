@@ -7,6 +7,7 @@
 //! rebuilds a recorded best policy and reruns it.
 
 pub mod algorithm;
+pub mod bench_error;
 pub mod config;
 pub mod deep_ga;
 pub mod mctspo;

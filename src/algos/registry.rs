@@ -8,14 +8,14 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
-use super::algorithm::Algorithm;
-use super::settings::{AlgoSettings, ConfigError, FlagDef, RawSettings};
 use super::ReplayOutcome;
-use crate::run::RunError;
-use crate::bench::BenchError;
-use crate::envs::{EnvConfig, Family};
-use crate::run::RunSpec;
+use super::algorithm::Algorithm;
 use super::run_algorithm::run_algorithm;
+use super::settings::{AlgoSettings, ConfigError, FlagDef, RawSettings};
+use crate::algos::bench_error::BenchError;
+use crate::envs::{EnvConfig, Family};
+use crate::run::RunError;
+use crate::run::RunSpec;
 use crate::run::record::RunRecord;
 use crate::run::recorder::{Count, Progress, RunSummary};
 

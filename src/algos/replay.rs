@@ -13,14 +13,14 @@
 
 use std::path::{Path, PathBuf};
 
-use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
 use super::ReplayOutcome;
-use crate::run::RunError;
+use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
 use crate::envs::{EnvConfig, registry};
 use crate::policy::{
     Activation, MlpActor, MlpShape, Mutation, build_policy, first_non_finite_link, noise_identity,
 };
 use crate::rollout::{Episode, EpisodeRunner};
+use crate::run::RunError;
 use crate::run::record::{BestPolicy, RunRecord, Status};
 
 fn bad(path: &Path, message: impl Into<String>) -> RunError {

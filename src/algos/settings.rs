@@ -13,10 +13,10 @@
 
 use std::collections::BTreeMap;
 
-use serde_json::{Map, Value};
-pub use crate::run::ConfigError;
 use crate::envs::Family;
 use crate::policy::Activation;
+pub use crate::run::ConfigError;
+use serde_json::{Map, Value};
 
 /// A type a hyperparameter can have: parsed from its flag's text, written to and read
 /// from the record's JSON, and shown in a config label.

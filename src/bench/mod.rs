@@ -5,17 +5,16 @@
 //! keys such as the engine's share) get an arm there, every other task the generic
 //! [`env::bench_env`].
 
-pub mod deep_ga;
 pub mod env;
 pub mod mctspo;
 pub mod mujoco_env;
 pub mod policy;
-pub mod trpo;
 pub mod walker_env;
 
-use thiserror::Error;
-
-use crate::envs::{EnvConfig, EnvError, registry};
+// Each algorithm's own measurement lives in its folder (`Algorithm::bench`); the error
+// they all return sits beside the contract that names it.
+pub use crate::algos::bench_error::{BenchError, MAX_SECONDS};
+use crate::envs::{EnvConfig, registry};
 
 /// What `bench` can measure (`--what`): the env and the policy, then every registered
 /// algorithm.
@@ -24,26 +23,6 @@ pub fn whats() -> Vec<&'static str> {
     w.extend_from_slice(&crate::algos::config::ALGO_NAMES);
     w
 }
-
-#[derive(Debug, Error)]
-pub enum BenchError {
-    #[error("unknown --what `{what}` (known: {known})")]
-    UnknownWhat { what: String, known: String },
-    #[error("bench --what {what} is not built yet")]
-    NotBuilt { what: String },
-    #[error(
-        "--seconds {}: expected a number of seconds in (0, {MAX_SECONDS}]",
-        crate::number_text::shortest(*.value)
-    )]
-    BadSeconds { value: f64 },
-    #[error(transparent)]
-    Env(#[from] EnvError),
-    #[error("{0}")]
-    Run(String),
-}
-
-/// The longest measurement `--seconds` asks for: an hour (a bench is a probe, not a run).
-pub const MAX_SECONDS: f64 = 3600.0;
 
 /// Runs the measurements `what` (all built ones if `None`) on task `env` (every
 /// registered task if `None`), each bounded by `seconds`, passing each line to `emit`.

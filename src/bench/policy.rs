@@ -8,7 +8,6 @@
 //! thread only (docs/design.md §4).
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -18,14 +17,13 @@ use thiserror::Error;
 use crate::algos::safe_mutation::{
     ParentBatch, SafeMutationWorkspace, safe_mutation_magnitudes_into,
 };
+pub use crate::bench_timing::{BATCH_ROWS, time_per_call};
 use crate::envs::registry;
 use crate::policy::{
     Activation, MlpShape, Mutation, Workspace, apply_mutation, batched_kernel, forward,
     forward_batched, glorot_init, single_step_kernel, warm_up,
 };
 
-/// Rows of the batched pass (one classic episode).
-pub const BATCH_ROWS: usize = 100;
 /// Candidates per safe-mutation call (MCTSPO's n_ca).
 pub const CANDIDATES: usize = 4;
 
@@ -37,34 +35,6 @@ pub enum BenchError {
     BadSeconds(f64),
     #[error(transparent)]
     Policy(#[from] crate::policy::PolicyError),
-}
-
-/// Seconds per call of `f`: ten rounds within `seconds`, the fastest round's mean (the
-/// machine is shared, and interference only ever slows a round down).
-pub fn time_per_call(seconds: f64, mut f: impl FnMut()) -> f64 {
-    let t0 = Instant::now();
-    let mut calls = 0u64;
-    // Calibrate: about a twentieth of the budget.
-    while calls < 3 || t0.elapsed().as_secs_f64() < seconds / 20.0 {
-        f();
-        calls += 1;
-    }
-    let per = t0.elapsed().as_secs_f64() / calls as f64;
-    let rounds = 10;
-    let per_round = ((seconds * 0.9 / rounds as f64) / per).max(1.0) as u64;
-    let deadline = t0 + Duration::from_secs_f64(seconds);
-    let mut best = f64::INFINITY;
-    for _ in 0..rounds {
-        let r = Instant::now();
-        for _ in 0..per_round {
-            f();
-        }
-        best = best.min(r.elapsed().as_secs_f64() / per_round as f64);
-        if Instant::now() >= deadline {
-            break;
-        }
-    }
-    best
 }
 
 /// Runs the measurements for `env` (all tasks if `None`), calling `emit` with one

@@ -9,11 +9,11 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use super::RunError;
 use super::checkpoint_file::Checkpointer;
+use super::outcome::Outcome;
 use super::recorder::{Progress, Recorder, RecorderState, RunInfo, RunSummary};
 use super::safe_point::{Resumable, safe_point, start_recorder};
-use super::RunError;
-use super::outcome::Outcome;
 
 #[derive(Serialize, Deserialize)]
 #[serde(bound(serialize = "S: Serialize", deserialize = "S: DeserializeOwned"))]

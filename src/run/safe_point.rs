@@ -7,9 +7,9 @@ use std::path::Path;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+use super::RunError;
 use super::checkpoint_file::Checkpointer;
 use super::stop::stop_signal;
-use super::RunError;
 use crate::run::recorder::{Progress, Recorder, RecorderState, RunInfo};
 
 /// An algorithm's saved state: its own part and the recorder's.

@@ -209,7 +209,7 @@ fn a_failing_env_is_an_error_not_a_panic() {
 fn the_bench_splits_an_iteration_into_fractions() {
     let make_env = || point_env(false);
     let cfg = trpo_config(500, 0.1);
-    let t = mctspo::bench::trpo::measure(&make_env, HORIZON, &cfg, 0.0).unwrap();
+    let t = mctspo::algos::trpo::bench::measure(&make_env, HORIZON, &cfg, 0.0).unwrap();
     assert_eq!(t.iterations, 1);
     assert_eq!(t.env_steps, 500);
     let shares = [t.sampling_share(), t.baseline_share(), t.cg_share(), t.linesearch_share()];
@@ -224,7 +224,7 @@ fn the_bench_splits_an_iteration_into_fractions() {
     let passes = 1 + 1 + 1 + 2 * t.fisher_products + t.tries;
     let back = 128 * 64 + 64 * 32;
     assert_eq!(t.policy_macs, 500 * (per_row * passes + back));
-    let line = mctspo::bench::trpo::line("point", &t, 10.0);
+    let line = mctspo::algos::trpo::bench::line("point", &t, 10.0);
     assert!(line.starts_with("bench=trpo env=point sampling_share="), "{line}");
     for key in [
         "baseline_share=",

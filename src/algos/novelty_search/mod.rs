@@ -38,12 +38,12 @@ use super::openai_es::{Adam, centred_ranks};
 use crate::algos::algorithm::{
     Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
 };
+use crate::algos::bench_error::BenchError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::settings::{
     Check, Checkable, ConfigError, RawSettings, SettingValue, algo_settings,
 };
 use crate::algos::{ReplayOutcome, RunError};
-use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{Activation, MlpShape, Mutation, direction, glorot_init, mutate_into};
 use crate::rollout::EpisodeRunner;

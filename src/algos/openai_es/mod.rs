@@ -33,10 +33,10 @@ use serde_json::{Map, json};
 use crate::algos::algorithm::{
     Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
 };
+use crate::algos::bench_error::BenchError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings};
 use crate::algos::{ReplayOutcome, RunError};
-use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{Activation, MlpShape, direction, glorot_init, mutate_into};
 use crate::rollout::EpisodeRunner;

@@ -3,10 +3,10 @@
 //! `j` and `theta - sigma eps(seed j/2)` for odd `j` (antithetic pairs from the shared
 //! noise table), or `theta` itself.
 
-use crate::run::RunError;
 use crate::envs::EnvConfig;
 use crate::policy::{MlpActor, MlpShape, Mutation, mutate_into};
 use crate::rollout::{Cut, Episode, EpisodeRunner};
+use crate::run::RunError;
 
 /// Episode `j` of a generation: direction `j / 2`, `+sigma` for even `j`, `-sigma` odd.
 pub fn perturbation(seeds: &[u32], sigma: f32, j: usize) -> Mutation {

@@ -4,14 +4,14 @@
 
 use std::time::Instant;
 
-use super::BenchError;
-use crate::run::RunError;
+use super::evolve;
+use crate::algos::algorithm::Algorithm;
+use crate::algos::bench_error::BenchError;
 use crate::algos::config::{Algo, AlgoConfig};
-use crate::algos::deep_ga::evolve;
 use crate::algos::settings::RawSettings;
 use crate::envs::EnvConfig;
-use crate::run::RunSpec;
 use crate::run::recorder::{NoProgress, Recorder};
+use crate::run::{RunError, RunSpec};
 
 pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
@@ -39,7 +39,8 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
             out: out.clone(),
             checkpoint_every: None,
         };
-        let info = crate::algos::mctspo::runner::run_info(&spec);
+        let id = super::DeepGaAlgorithm::identity();
+        let info = spec.run_info(id.noise, id.forward_kernel);
         let mut recorder = Recorder::start(&out, info, &NoProgress).map_err(|e| run(e.into()))?;
         let t0 = Instant::now();
         let (_, stats) = pool.install(|| evolve(config, cfg, 0, &mut recorder)).map_err(run)?;

@@ -13,14 +13,14 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use crate::run::RunError;
+use super::{EnvFactory, EpisodeSink, Trpo};
 use crate::algos::config::{Algo, AlgoConfig, TrpoConfig};
 use crate::algos::settings::RawSettings;
-use crate::algos::trpo::{EnvFactory, EpisodeSink, Trpo};
-use crate::bench::policy::{BATCH_ROWS, time_per_call};
+use crate::bench_timing::{BATCH_ROWS, time_per_call};
 use crate::envs::EnvConfig;
 use crate::policy::gaussian_mlp::GaussianMlp;
 use crate::policy::{Workspace, forward_batched};
+use crate::run::RunError;
 
 /// The env `bench --what trpo` uses without `--env`.
 pub const DEFAULT_ENV: &str = "acrobot";

@@ -28,6 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
+pub mod bench;
 pub mod conjugate_gradient;
 pub mod gae;
 pub mod linear_baseline;
@@ -35,16 +36,16 @@ pub mod lockstep;
 pub mod surrogate;
 pub mod trpo_step;
 
+use super::ReplayOutcome;
 use super::algorithm::{Algorithm, Identity, Outcome};
 use super::config::TrpoConfig;
 use super::settings::RawSettings;
-use super::ReplayOutcome;
-use crate::run::RunError;
-use crate::bench::BenchError;
+use crate::algos::bench_error::BenchError;
 use crate::envs::{Env, EnvConfig, EnvError, Family};
 use crate::policy::gaussian_mlp::{GaussianActor, GaussianMlp, SAMPLER_MIN_ROWS};
 use crate::policy::{batched_kernel, single_step_kernel};
 use crate::rollout::{Episode, EpisodeRunner};
+use crate::run::RunError;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::Checkpointer;
 use crate::run::driver::{Run, drive};
@@ -575,8 +576,8 @@ impl Algorithm for TrpoAlgorithm {
     }
 
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
-        let line = crate::bench::trpo::run(Some(env.name()), seconds)
-            .map_err(|e| BenchError::Run(e.to_string()))?;
+        let line =
+            bench::run(Some(env.name()), seconds).map_err(|e| BenchError::Run(e.to_string()))?;
         emit(&line);
         Ok(())
     }

@@ -9,6 +9,8 @@
 //! ordered by slot index and reach the recorder in that order, so the result does not
 //! depend on the thread count.
 
+pub mod bench;
+
 use std::time::{Duration, Instant};
 
 use rand::{RngExt, SeedableRng};
@@ -19,6 +21,7 @@ use serde_json::{Map, json};
 
 use std::path::Path;
 
+use super::ReplayOutcome;
 use super::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
 use super::config::DeepGaConfig;
 use super::parallel::{Workers, items_certain_to_run};
@@ -26,12 +29,11 @@ use super::safe_mutation::{
     CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
 };
 use super::settings::RawSettings;
-use super::ReplayOutcome;
-use crate::run::RunError;
-use crate::bench::BenchError;
+use crate::algos::bench_error::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpActor, MlpShape, Mutation, build_policy, mutate_into};
 use crate::rollout::{Episode, EpisodeRunner};
+use crate::run::RunError;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
 use crate::run::driver::{Run, SafePoints};
@@ -318,7 +320,7 @@ impl Algorithm for DeepGaAlgorithm {
     }
 
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
-        emit(&crate::bench::deep_ga::bench_deep_ga(env, seconds)?);
+        emit(&bench::bench_deep_ga(env, seconds)?);
         Ok(())
     }
 }
