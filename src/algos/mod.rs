@@ -11,6 +11,8 @@ pub mod bench_error;
 pub mod config;
 pub mod deep_ga;
 pub mod mctspo;
+pub mod novelty_search;
+pub mod openai_es;
 pub mod parallel;
 pub mod registry;
 pub mod replay;

@@ -19,13 +19,6 @@ use crate::run::RunSpec;
 use crate::run::record::RunRecord;
 use crate::run::recorder::{Count, Progress, RunSummary};
 
-// The folders of algorithms that live nowhere else: declared here, so adding one touches
-// this file only.
-#[path = "novelty_search/mod.rs"]
-pub mod novelty_search;
-#[path = "openai_es/mod.rs"]
-pub mod openai_es;
-
 /// Declares [`Algo`] and [`AlgoConfig`] and their dispatch from `Variant => Type` lines,
 /// `Type` an [`Algorithm`]. The order is the report order and the sweep order.
 macro_rules! algorithms {
@@ -204,8 +197,8 @@ algorithms! {
     Mctspo => super::mctspo::runner::MctspoAlgorithm,
     DeepGa => super::deep_ga::DeepGaAlgorithm,
     Trpo => super::trpo::TrpoAlgorithm,
-    OpenAiEs => openai_es::OpenAiEsAlgorithm,
-    NoveltySearch => novelty_search::NoveltySearchAlgorithm,
+    OpenAiEs => super::openai_es::OpenAiEsAlgorithm,
+    NoveltySearch => super::novelty_search::NoveltySearchAlgorithm,
 }
 
 impl Algo {
