@@ -15,7 +15,7 @@ use thiserror::Error;
 use super::episode::{EpisodeEnv, StepError, Transition};
 use crate::envs::{EnvConfig, EnvError};
 use crate::run::record::{RunRecord, Status};
-use crate::run::recorder::{Count, NoProgress, RecordError, Recorder, RunInfo, RunSummary};
+use crate::run::recorder::{Count, NoProgress, RecordWriteError, Recorder, RunInfo, RunSummary};
 
 #[derive(Debug, Error)]
 pub enum TrialError {
@@ -45,7 +45,7 @@ pub enum TrialError {
     #[error(transparent)]
     Env(#[from] EnvError),
     #[error(transparent)]
-    Record(#[from] RecordError),
+    Record(#[from] RecordWriteError),
 }
 
 /// Who a trial is: what its record states besides the results.

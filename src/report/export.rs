@@ -17,7 +17,7 @@ use serde_json::Value;
 use thiserror::Error;
 
 use super::plot::step_values;
-use super::records::{self, RecordError, ScannedRun};
+use super::records::{self, ScanError, ScannedRun};
 use super::statistic::Statistic;
 use super::summary::TrialOutcome;
 use crate::envs::registry;
@@ -26,7 +26,7 @@ use crate::run::record::RunRecord;
 #[derive(Debug, Error)]
 pub enum ExportError {
     #[error(transparent)]
-    Records(#[from] RecordError),
+    Records(#[from] ScanError),
     #[error("cannot write {}: {reason}", path.display())]
     Write { path: PathBuf, reason: String },
 }
@@ -101,7 +101,7 @@ pub fn export(dir: &Path) -> Result<Export, ExportError> {
     let mut rows = Vec::with_capacity(scanned.len());
     for s in &scanned {
         let record = RunRecord::read(&s.json_path)
-            .map_err(|e| RecordError::Io { path: s.json_path.clone(), reason: e.to_string() })?;
+            .map_err(|e| ScanError::Io { path: s.json_path.clone(), reason: e.to_string() })?;
         let names = param_names(&s.env);
         let (mut params, mut settings) = (Vec::new(), Vec::new());
         for (k, v) in &record.config {

@@ -16,14 +16,14 @@ use plotters::prelude::*;
 use thiserror::Error;
 
 use super::aggregates;
-use super::records::{self, CurvePoint, RecordError, ScannedRun};
+use super::records::{self, CurvePoint, ScanError, ScannedRun};
 use super::statistic::Statistic;
 use super::summary::Summary;
 
 #[derive(Debug, Error)]
 pub enum PlotError {
     #[error(transparent)]
-    Records(#[from] RecordError),
+    Records(#[from] ScanError),
     #[error("no complete runs to plot (runs still running: {running})")]
     NothingComplete { running: usize },
     #[error("drawing the figure failed: {0}")]
@@ -122,11 +122,7 @@ pub fn step_values(curve: &[CurvePoint], budget: u64, grid: &[u64]) -> Vec<Optio
     out
 }
 
-/// Whether a `--configs` entry `wanted` names `config` of `algo` (the label, or
-/// `algo-label` as in a run's directory); `sweep --configs` reads its entries the same way.
-pub fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
-    wanted == config || wanted.strip_prefix(algo).and_then(|r| r.strip_prefix('-')) == Some(config)
-}
+pub use crate::run::record::config_named;
 
 /// The band around `points` (which come from `curves` on `grid`).
 fn band_of(

@@ -27,7 +27,7 @@ use sha2::{Digest, Sha256};
 use thiserror::Error;
 
 use super::stop::stop_requested;
-use crate::run::recorder::{Progress, RecordError, write_atomic};
+use crate::run::recorder::{Progress, RecordWriteError, write_atomic};
 
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
@@ -79,7 +79,7 @@ pub enum Refused {
 #[derive(Debug, Error)]
 pub enum CheckpointError {
     #[error(transparent)]
-    Write(#[from] RecordError),
+    Write(#[from] RecordWriteError),
     #[error("cannot encode the checkpoint of {path}: {message}")]
     Encode { path: PathBuf, message: String },
 }

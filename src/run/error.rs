@@ -8,7 +8,7 @@ use thiserror::Error;
 use super::checkpoint_file::CheckpointError;
 use super::config_error::ConfigError;
 use super::record::RecordReadError;
-use super::recorder::RecordError;
+use super::recorder::RecordWriteError;
 use crate::envs::EnvError;
 use crate::policy::PolicyError;
 
@@ -21,7 +21,7 @@ pub enum RunError {
     #[error(transparent)]
     Policy(#[from] PolicyError),
     #[error(transparent)]
-    Record(#[from] RecordError),
+    Record(#[from] RecordWriteError),
     #[error(transparent)]
     ReadRecord(#[from] RecordReadError),
     #[error(transparent)]

@@ -13,6 +13,7 @@ pub mod outcome;
 pub mod record;
 pub mod recorder;
 pub mod safe_point;
+pub mod scanned_run;
 pub mod stop;
 
 use std::path::{Path, PathBuf};

@@ -180,6 +180,15 @@ impl RunRecord {
     }
 }
 
+/// The header line of every curve file (`trial-<k>.csv`): its columns, in this order.
+pub const CSV_HEADER: &str = "env,algo,config,trial,env_steps,episodes,best_return,wall_s";
+
+/// Whether a `--configs` entry `wanted` names `config` of `algo`: the label, or
+/// `algo-label` as in a run's directory (`sweep`, `table` and `plot` read entries alike).
+pub fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
+    wanted == config || wanted.strip_prefix(algo).and_then(|r| r.strip_prefix('-')) == Some(config)
+}
+
 /// Which run a file belongs to, and the one place that knows the output layout:
 /// `<out>/<env>/<algo>-<config>/trial-<k>.{json,csv,params.bin}`.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

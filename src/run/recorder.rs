@@ -21,8 +21,9 @@ use thiserror::Error;
 pub use crate::rollout::Cut;
 pub use crate::run::record::{BestPolicy, Count, RunLocation, RunRecord, Status};
 
+/// Why the recorder could not write a run's files, or refuses to call the run complete.
 #[derive(Debug, Error)]
-pub enum RecordError {
+pub enum RecordWriteError {
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     #[error("the step budget must be at least 1 env step, got {0}")]
@@ -102,7 +103,7 @@ pub struct RunSummary {
     pub json_path: PathBuf,
 }
 
-pub const CSV_HEADER: &str = "env,algo,config,trial,env_steps,episodes,best_return,wall_s";
+pub use super::record::CSV_HEADER;
 
 /// How often a run in flight rewrites its files with the curve so far, at the latest
 /// (besides every 1% of the budget), so its progress can be watched from them.
@@ -188,13 +189,14 @@ impl<'p> Recorder<'p> {
         out: &Path,
         info: RunInfo,
         progress: &'p dyn Progress,
-    ) -> Result<Self, RecordError> {
+    ) -> Result<Self, RecordWriteError> {
         if info.budget == 0 {
-            return Err(RecordError::ZeroBudget(0));
+            return Err(RecordWriteError::ZeroBudget(0));
         }
         let location = info.location();
         let dir = location.dir(out);
-        fs::create_dir_all(&dir).map_err(|source| RecordError::Io { path: dir.clone(), source })?;
+        fs::create_dir_all(&dir)
+            .map_err(|source| RecordWriteError::Io { path: dir.clone(), source })?;
         // The run's writer holds its claim: temporaries a killed writer left are garbage.
         for path in [
             location.json_path(out),
@@ -239,7 +241,7 @@ impl<'p> Recorder<'p> {
         info: RunInfo,
         progress: &'p dyn Progress,
         saved: &RecorderState,
-    ) -> Result<Self, RecordError> {
+    ) -> Result<Self, RecordWriteError> {
         let mut rec = Recorder::start(out, info, progress)?;
         rec.env_steps = saved.env_steps;
         rec.real_env_steps = saved.real_env_steps;
@@ -350,7 +352,7 @@ impl<'p> Recorder<'p> {
 
     /// Ends the run as `failed` with `message` (what the method raised): the curve so far
     /// and a record that states no result, so no sweep or table takes it for a result.
-    pub fn fail(mut self, message: &str) -> Result<(), RecordError> {
+    pub fn fail(mut self, message: &str) -> Result<(), RecordWriteError> {
         self.push_row();
         self.write_csv()?;
         let mut record = self.record(Status::Failed, None, &Map::new());
@@ -437,7 +439,7 @@ impl<'p> Recorder<'p> {
         mut self,
         best_policy: Option<BestPolicy>,
         extra: Map<String, Value>,
-    ) -> Result<RunSummary, RecordError> {
+    ) -> Result<RunSummary, RecordWriteError> {
         // The final row, unless the last episode already wrote one at these counts: then
         // that row takes the final wall time, so (run, env_steps) stays unique.
         let last_counts = self.rows.last().map(|r| (r.env_steps, r.episodes));
@@ -448,7 +450,7 @@ impl<'p> Recorder<'p> {
         self.write_csv()?;
         if self.episodes > 0 && self.nan_resets + self.engine_warnings >= self.episodes {
             self.write_json(Status::Failed, None, &extra)?;
-            return Err(RecordError::AllEpisodesCut {
+            return Err(RecordWriteError::AllEpisodesCut {
                 episodes: self.episodes,
                 path: self.json_path.clone(),
             });
@@ -485,7 +487,7 @@ impl<'p> Recorder<'p> {
         s
     }
 
-    fn write_csv(&self) -> Result<(), RecordError> {
+    fn write_csv(&self) -> Result<(), RecordWriteError> {
         write_atomic(&self.csv_path, self.csv_text(&self.rows).as_bytes())
     }
 
@@ -534,7 +536,7 @@ impl<'p> Recorder<'p> {
         status: Status,
         best_policy: Option<BestPolicy>,
         extra: &Map<String, Value>,
-    ) -> Result<(), RecordError> {
+    ) -> Result<(), RecordWriteError> {
         let text = self.record(status, best_policy, extra).to_json_pretty();
         write_atomic(&self.json_path, text.as_bytes())
     }
@@ -544,9 +546,9 @@ impl<'p> Recorder<'p> {
 /// (`<path>.<pid>-<n>.tmp`, [`crate::atomic_write`]) and a rename, so readers never see a
 /// half-written file. A writer killed mid-write leaves its temporary, which the run's
 /// next start removes under its claim.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordWriteError> {
     crate::atomic_write::write_bytes_atomically(path, bytes)
-        .map_err(|source| RecordError::Io { path: path.to_path_buf(), source })
+        .map_err(|source| RecordWriteError::Io { path: path.to_path_buf(), source })
 }
 
 #[cfg(test)]
@@ -721,7 +723,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         assert!(matches!(
             Recorder::start(dir.path(), info(0), &NoProgress),
-            Err(RecordError::ZeroBudget(0))
+            Err(RecordWriteError::ZeroBudget(0))
         ));
     }
 }

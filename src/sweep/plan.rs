@@ -43,7 +43,7 @@ pub struct SweepOptions {
 
 /// Whether `--configs` entry `wanted` names config `label` of `algo`.
 fn config_matches(wanted: &str, algo: Algo, label: &str) -> bool {
-    crate::report::plot::config_named(wanted, algo.name(), label)
+    crate::run::record::config_named(wanted, algo.name(), label)
 }
 
 /// One planned run.
@@ -246,8 +246,8 @@ fn files_are_whole(record: RunRecord, json: &Path, csv: &Path) -> Result<(), Str
             return Err(format!("its side file {} is missing or not a file", side.display()));
         }
     }
-    let scanned = crate::report::records::scanned_run(record, json).map_err(|e| e.to_string())?;
-    crate::report::records::parse_curve(&scanned, &text).map_err(|e| e.to_string())?;
+    let scanned = crate::run::scanned_run::scanned_run(record, json).map_err(|e| e.to_string())?;
+    crate::run::scanned_run::parse_curve(&scanned, &text).map_err(|e| e.to_string())?;
     Ok(())
 }
 

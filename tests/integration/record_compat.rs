@@ -9,7 +9,7 @@ use std::process::Output;
 
 use mctspo::algos::{Algo, AlgoConfig, ConfigError, RawSettings, RunError};
 use mctspo::envs::{EnvConfig, Family};
-use mctspo::run::recorder::{BestPolicy, Count, NoProgress, RecordError, RunRecord, Status};
+use mctspo::run::recorder::{BestPolicy, Count, NoProgress, RecordWriteError, RunRecord, Status};
 
 fn mctspo_in(dir: &Path, args: &[&str]) -> Output {
     crate::support::mctspo().current_dir(dir).args(args).output().unwrap()
@@ -209,7 +209,7 @@ fn each_error_kind_reaches_the_caller_as_its_own_variant() {
     let file = tmp.path().join("a-file");
     std::fs::write(&file, "x").unwrap();
     let e = mctspo::run::run(&spec("acrobot", &file, None), &NoProgress).unwrap_err();
-    assert!(matches!(e, RunError::Record(RecordError::Io { .. })), "{e:?}");
+    assert!(matches!(e, RunError::Record(RecordWriteError::Io { .. })), "{e:?}");
     // A settings error.
     let e = AlgoConfig::new(Algo::Trpo, Family::Classic, &RawSettings::from_pairs(&[("k", "1")]))
         .unwrap_err();
