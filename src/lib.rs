@@ -31,4 +31,5 @@ pub mod rollout;
 pub mod rollout_csv;
 pub mod run;
 pub mod stderr;
+pub mod stop;
 pub mod sweep;

@@ -22,7 +22,7 @@ pub fn line(line: &str) {
     if let Err(e) = written {
         CLOSED.store(true, Ordering::Relaxed);
         if e.kind() == std::io::ErrorKind::BrokenPipe {
-            crate::run::stop::request_stop(SIGPIPE);
+            crate::stop::request_stop(SIGPIPE);
         }
     }
 }

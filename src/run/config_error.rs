@@ -1,6 +1,5 @@
 //! Why an algorithm's settings cannot be used. It sits in the run layer because
-//! [`super::RunError`] carries it; the settings themselves are the algorithms'
-//! (`crate::algos::settings`).
+//! [`super::RunError`] carries it; the settings themselves are the algorithms'.
 
 use thiserror::Error;
 

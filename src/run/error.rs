@@ -42,7 +42,7 @@ pub enum RunError {
     Checkpoint(#[from] CheckpointError),
     /// A stop was requested (SIGTERM, SIGINT): the run saved its checkpoint, when
     /// checkpoints are on, and its record says `running`.
-    #[error("{} stopped by {}; {}", record.display(), super::stop::signal_name(*signal), match checkpoint {
+    #[error("{} stopped by {}; {}", record.display(), crate::stop::signal_name(*signal), match checkpoint {
         Some(c) => format!("checkpoint {} resumes it", c.display()),
         None => "checkpoints are off, a resume starts it from zero".to_string(),
     })]

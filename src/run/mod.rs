@@ -2,8 +2,8 @@
 //! algorithm runs under ([`driver`]), the recorder that counts and writes the curve
 //! ([`recorder`]), the record it leaves ([`record`]: `trial-<k>.json` and where a run's
 //! files go), its checkpoint file ([`checkpoint_file`]) and safe points ([`safe_point`]),
-//! and the process's stop request ([`stop`]). Algorithms live in [`crate::algos`]; grids
-//! of runs in [`crate::sweep`].
+//! and the process's stop request ([`stop`]). The algorithms sit above this
+//! layer (docs/design.md §1), and so do grids of runs (the sweep).
 
 pub mod checkpoint_file;
 pub mod config_error;
@@ -14,7 +14,6 @@ pub mod record;
 pub mod recorder;
 pub mod safe_point;
 pub mod scanned_run;
-pub mod stop;
 
 use std::path::{Path, PathBuf};
 
@@ -22,6 +21,9 @@ use serde_json::Value;
 
 pub use config_error::ConfigError;
 pub use error::RunError;
+// The process's stop request sits below every layer (stderr sets it on a closed pipe);
+// runs read it at their safe points.
+pub use crate::stop;
 pub use outcome::Outcome;
 
 use crate::algos::AlgoConfig;

@@ -9,8 +9,8 @@ use serde::de::DeserializeOwned;
 
 use super::RunError;
 use super::checkpoint_file::Checkpointer;
-use super::stop::stop_signal;
 use crate::run::recorder::{Progress, Recorder, RecorderState, RunInfo};
+use crate::stop::stop_signal;
 
 /// An algorithm's saved state: its own part and the recorder's.
 pub trait Resumable: Serialize + DeserializeOwned {

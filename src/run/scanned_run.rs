@@ -50,7 +50,7 @@ pub struct ScannedRun {
     /// What the run's recorder knew of the goal; `None` for records written before it
     /// recorded that (their success is read from the best return).
     pub goal: Option<GoalOutcome>,
-    /// `goal` was read from the curve by the older rule (`crate::report::records::infer_legacy_goals`), not
+    /// `goal` was read from the curve by the older rule (the reports' `infer_legacy_goals`), not
     /// from the record.
     pub goal_inferred: bool,
     /// Why a failed run stopped, when its record says.
@@ -94,7 +94,7 @@ pub struct CurvePoint {
     pub best_return: Option<f64>,
 }
 
-/// A record already read from `path`, checked as `crate::report::records::scan` checks it (sweep resume checks
+/// A record already read from `path`, checked as the reports' `scan` checks it (sweep resume checks
 /// a run's files with it).
 pub fn scanned_run(raw: RunRecord, path: &Path) -> Result<ScannedRun, ScanError> {
     let invalid = |message: String| ScanError::Invalid { path: path.to_path_buf(), message };
