@@ -231,7 +231,7 @@ impl RunLocation {
     pub fn params_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".params.bin")
     }
-    /// The checkpoint a run in progress writes (`crate::checkpoint`).
+    /// The checkpoint a run in progress writes (`checkpoint_file`).
     pub fn checkpoint_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".ckpt")
     }

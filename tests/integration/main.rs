@@ -14,6 +14,7 @@ mod deep_ga;
 mod difficulty;
 mod docs;
 mod goal_and_failure;
+mod layers;
 mod mctspo_parallel;
 mod mctspo_search;
 mod mujoco_bullet_reference;

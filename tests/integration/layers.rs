@@ -1,0 +1,194 @@
+//! The library's layers (docs/design.md §1): every `crate::` and `super::` path in
+//! `src/` may name its own top-level module or one on a lower layer, never one above
+//! it or beside it on the same layer. Paths in comments count too: a doc link that
+//! points up is a dependency a reader follows.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+/// The top-level modules, top layer first (docs/design.md §1 gives the same order).
+const LAYERS: &[&[&str]] = &[
+    // The command line (src/main.rs is the binary and uses `mctspo::`, so it is not read).
+    &["cli"],
+    // Progress bars on stderr for the command line's runs and sweeps.
+    &["progress"],
+    // The tasks stepped from outside, for the Python package in python/.
+    &["gym"],
+    // The commands' libraries: grids of runs, reports over records, throughput probes.
+    &["sweep", "report", "bench"],
+    &["algos"],
+    &["run"],
+    &["policy"],
+    &["rollout", "rollout_csv"],
+    &["envs"],
+    &["stderr"],
+    // Support with no dependency inside the crate.
+    &["atomic_write", "bench_timing", "number_text", "stop"],
+];
+
+/// Imports that point up today, each with the reason it is still there. One that is no
+/// longer needed fails the test too, so this list only shrinks.
+const KNOWN_UPWARD: &[(&str, &str, &str)] = &[(
+    "src/run/mod.rs",
+    "algos",
+    "RunSpec.algo: the command line, the Python package and the sweep build a RunSpec with \
+     its AlgoConfig; it goes when they pass the settings beside the spec",
+)];
+
+fn layer_of(module: &str) -> Option<usize> {
+    LAYERS.iter().position(|layer| layer.contains(&module))
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    entries.sort();
+    for path in entries {
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// The module path of `file` (relative to `src/`): `algos/mctspo/tree.rs` is
+/// `[algos, mctspo, tree]`, a `mod.rs` is its folder's module.
+fn module_path(file: &Path) -> Vec<String> {
+    let mut parts: Vec<String> =
+        file.iter().map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string()).collect();
+    if parts.last().is_some_and(|p| p == "mod") {
+        parts.pop();
+    }
+    parts
+}
+
+fn ident_at(text: &str) -> &str {
+    let end = text.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(text.len());
+    &text[..end]
+}
+
+/// The top-level modules `line` names through `crate::` (or `$crate::`) and `super::`
+/// paths, `module` being the module the line is in.
+fn named_modules(line: &str, module: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    while let Some(i) = rest.find("crate::") {
+        let after = &rest[i + "crate::".len()..];
+        if let Some(group) = after.strip_prefix('{') {
+            // `crate::{a, b::c}`: each item's first segment.
+            let group = &group[..group.find('}').unwrap_or(group.len())];
+            out.extend(group.split(',').map(|g| ident_at(g.trim()).to_string()));
+        } else {
+            out.push(ident_at(after).to_string());
+        }
+        rest = after;
+    }
+    let mut rest = line;
+    while let Some(i) = rest.find("super::") {
+        // Only the start of a chain of `super::`s.
+        let before = &rest[..i];
+        let mut after = &rest[i..];
+        let mut ups = 0;
+        while let Some(a) = after.strip_prefix("super::") {
+            ups += 1;
+            after = a;
+        }
+        if !before.ends_with("::") && ups <= module.len() {
+            let base = &module[..module.len() - ups];
+            match base.first() {
+                Some(top) => out.push(top.clone()),
+                None => out.push(ident_at(after).to_string()),
+            }
+        }
+        rest = after;
+    }
+    out.retain(|m| !m.is_empty() && m != "self");
+    out
+}
+
+/// Every (file, line number, own top-level module, named top-level module) in `src/`.
+fn imports() -> Vec<(String, usize, String, String)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut out = Vec::new();
+    for file in files {
+        let rel = file.strip_prefix(&src).unwrap().to_path_buf();
+        if rel == Path::new("main.rs") || rel == Path::new("lib.rs") || rel.starts_with("bin") {
+            continue;
+        }
+        let mut module = module_path(&rel);
+        let own = module[0].clone();
+        let text = std::fs::read_to_string(&file).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            // An inline module (`mod tests {`): its `super::` is the file's module.
+            let t = line.trim_start();
+            if (t.starts_with("mod ") || t.starts_with("pub mod ")) && t.ends_with('{') {
+                module.push(String::new());
+            }
+            for named in named_modules(line, &module) {
+                out.push((format!("src/{}", rel.display()), n + 1, own.clone(), named));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_import_points_down_the_layers() {
+    let mut wrong = Vec::new();
+    let mut known_used = BTreeSet::new();
+    for (file, line, own, named) in imports() {
+        if own == named {
+            continue;
+        }
+        let (Some(from), Some(to)) = (layer_of(&own), layer_of(&named)) else {
+            wrong.push(format!(
+                "{file}:{line}: `{own}` or `{named}` is on no layer: add it to LAYERS here and \
+                 to docs/design.md §1"
+            ));
+            continue;
+        };
+        if to > from {
+            continue;
+        }
+        if let Some(k) = KNOWN_UPWARD.iter().position(|(f, m, _)| *f == file && *m == named) {
+            known_used.insert(k);
+            continue;
+        }
+        let how = if to == from { "beside it on its layer" } else { "above it" };
+        wrong.push(format!("{file}:{line}: `{own}` names `{named}`, {how}"));
+    }
+    for (k, (file, module, _)) in KNOWN_UPWARD.iter().enumerate() {
+        if !known_used.contains(&k) {
+            wrong.push(format!("{file} no longer names `{module}`: drop it from KNOWN_UPWARD"));
+        }
+    }
+    assert!(wrong.is_empty(), "imports against the layers:\n{}", wrong.join("\n"));
+}
+
+#[test]
+fn every_top_level_module_is_on_one_layer() {
+    let lib = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs"))
+        .unwrap();
+    let declared: Vec<&str> =
+        lib.lines().filter_map(|l| l.trim().strip_prefix("pub mod ")).map(ident_at).collect();
+    assert!(declared.len() > 5, "{declared:?}");
+    for m in declared {
+        let on: Vec<_> = LAYERS.iter().filter(|l| l.contains(&m)).collect();
+        assert_eq!(on.len(), 1, "`{m}` must be on exactly one layer");
+    }
+}
+
+#[test]
+fn paths_are_read_as_modules() {
+    let m = |s: &[&str]| s.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let here = m(&["algos", "deep_ga", "bench"]);
+    assert_eq!(named_modules("use crate::run::{RunError, RunSpec};", &here), ["run"]);
+    assert_eq!(named_modules("use crate::{envs, policy::x};", &here), ["envs", "policy"]);
+    assert_eq!(named_modules("use super::super::settings;", &here), ["algos"]);
+    assert_eq!(named_modules("use super::super::super::bench::x;", &here), ["bench"]);
+    assert_eq!(named_modules("$crate::envs::Family", &here), ["envs"]);
+    assert!(named_modules("let x = 1; // no path", &here).is_empty());
+}
