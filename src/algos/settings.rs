@@ -96,10 +96,12 @@ impl Q0 {
     }
 }
 
-/// Settings that take one of a few named values.
+/// A setting that takes one of a few named values: its text, JSON and label are the
+/// value's `name()`, and every value passes its check. Any algorithm's folder declares
+/// its own with it (`novelty_search::Variant`).
 macro_rules! choice_setting {
     ($ty:ty, $expected:literal, [$($name:literal => $variant:expr),+ $(,)?]) => {
-        impl SettingValue for $ty {
+        impl $crate::algos::settings::SettingValue for $ty {
             const EXPECTED: &'static str = $expected;
             const CHOICES: Option<&'static [&'static str]> = Some(&[$($name),+]);
             fn parse_text(text: &str) -> Option<Self> {
@@ -108,18 +110,29 @@ macro_rules! choice_setting {
                     _ => None,
                 }
             }
-            fn to_json(&self) -> Value {
-                Value::String(self.label())
+            fn to_json(&self) -> serde_json::Value {
+                serde_json::Value::String(self.name().to_string())
             }
-            fn from_json(v: &Value) -> Option<Self> {
+            fn from_json(v: &serde_json::Value) -> Option<Self> {
                 v.as_str().and_then(Self::parse_text)
             }
             fn label(&self) -> String {
                 self.name().to_string()
             }
         }
+
+        impl $crate::algos::settings::Checkable for $ty {
+            fn check(
+                &self,
+                _: &'static str,
+                _: $crate::algos::settings::Check,
+            ) -> Result<(), $crate::algos::settings::ConfigError> {
+                Ok(())
+            }
+        }
     };
 }
+pub(crate) use choice_setting;
 
 choice_setting!(Q0, "zero or neg-inf", ["zero" => Q0::Zero, "neg-inf" => Q0::NegInf]);
 choice_setting!(Activation, "relu or tanh", ["relu" => Activation::Relu, "tanh" => Activation::Tanh]);
@@ -177,17 +190,6 @@ impl Checkable for usize {
             }),
             _ => unreachable!("whole-number settings use Check::Count or Check::Any"),
         }
-    }
-}
-
-impl Checkable for Q0 {
-    fn check(&self, _: &'static str, _: Check) -> Result<(), ConfigError> {
-        Ok(())
-    }
-}
-impl Checkable for Activation {
-    fn check(&self, _: &'static str, _: Check) -> Result<(), ConfigError> {
-        Ok(())
     }
 }
 

@@ -170,8 +170,8 @@ fn every_import_points_down_the_layers() {
 
 #[test]
 fn every_top_level_module_is_on_one_layer() {
-    let lib = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs"))
-        .unwrap();
+    let lib =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
     let declared: Vec<&str> =
         lib.lines().filter_map(|l| l.trim().strip_prefix("pub mod ")).map(ident_at).collect();
     assert!(declared.len() > 5, "{declared:?}");

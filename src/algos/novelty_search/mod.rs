@@ -31,7 +31,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use serde_json::{Map, Value, json};
+use serde_json::{Map, json};
 
 use super::openai_es::perturbation::{PerturbationWorker, perturbation};
 use super::openai_es::{Adam, centred_ranks};
@@ -40,9 +40,7 @@ use crate::algos::algorithm::{
 };
 use crate::algos::bench_error::BenchError;
 use crate::algos::parallel::{Workers, items_certain_to_run};
-use crate::algos::settings::{
-    Check, Checkable, ConfigError, RawSettings, SettingValue, algo_settings,
-};
+use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings, choice_setting};
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{Activation, MlpShape, Mutation, direction, glorot_init, mutate_into};
@@ -75,32 +73,7 @@ impl Variant {
     }
 }
 
-impl SettingValue for Variant {
-    const EXPECTED: &'static str = "ns-es or nsr-es";
-    const CHOICES: Option<&'static [&'static str]> = Some(&["ns-es", "nsr-es"]);
-    fn parse_text(text: &str) -> Option<Self> {
-        match text.trim() {
-            "ns-es" => Some(Variant::NsEs),
-            "nsr-es" => Some(Variant::NsrEs),
-            _ => None,
-        }
-    }
-    fn to_json(&self) -> Value {
-        Value::String(self.name().into())
-    }
-    fn from_json(v: &Value) -> Option<Self> {
-        v.as_str().and_then(Self::parse_text)
-    }
-    fn label(&self) -> String {
-        self.name().into()
-    }
-}
-
-impl Checkable for Variant {
-    fn check(&self, _: &'static str, _: Check) -> Result<(), ConfigError> {
-        Ok(())
-    }
-}
+choice_setting!(Variant, "ns-es or nsr-es", ["ns-es" => Variant::NsEs, "nsr-es" => Variant::NsrEs]);
 
 algo_settings! {
     /// Novelty search (`--algo novelty-search`).
