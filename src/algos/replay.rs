@@ -222,7 +222,7 @@ pub fn seed_chain_actor(
 }
 
 /// The replay of a record whose best policy is a deterministic MLP's parameters in a
-/// side file (little-endian f32, as `trpo::params_bytes` writes them): one episode.
+/// side file (little-endian f32, as `params_file::params_bytes` writes them): one episode.
 pub fn replay_params_file(
     record: &RunRecord,
     env: &EnvConfig,
@@ -290,7 +290,6 @@ fn params_file_mlp(
             ),
         ));
     }
-    let params: Vec<f32> =
-        bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    let params = super::params_file::params_from_bytes(&bytes);
     Ok(MlpActor::new(shape, params)?)
 }

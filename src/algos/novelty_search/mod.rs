@@ -33,27 +33,27 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
-use super::openai_es::perturbation::{PerturbationWorker, perturbation};
-use super::openai_es::{Adam, centred_ranks};
 use crate::algos::algorithm::{
     Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
 };
 use crate::algos::bench_error::BenchError;
+use crate::algos::es::perturbation::{PerturbationWorker, perturbation};
+use crate::algos::es::{Adam, MAX_PAIRS, antithetic_step, centred_ranks};
 use crate::algos::parallel::{Workers, items_certain_to_run};
+use crate::algos::params_file::write_best_params;
 use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings, choice_setting};
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{Activation, MlpShape, Mutation, direction, glorot_init, mutate_into};
+use crate::policy::{Activation, MlpShape, Mutation, glorot_init, mutate_into};
 use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
 use crate::run::driver::Run;
 use crate::run::record::RunRecord;
-use crate::run::recorder::{BestPolicy, Count, Recorder, write_atomic};
+use crate::run::recorder::{Count, Recorder};
 
-/// The most agents and antithetic pairs a run may have.
+/// The most agents a run may have (pairs: the ES family's [`MAX_PAIRS`]).
 pub const MAX_AGENTS: usize = 1000;
-pub const MAX_PAIRS: usize = 500_000;
 
 /// What weights a perturbation: its novelty alone, or novelty and reward.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -491,21 +491,9 @@ fn perturbation_weights(
     }
 }
 
-/// One Adam step of the agent along -g + weight_decay theta, g = sum_i (w+_i - w-_i)
-/// eps_i / (2n).
+/// One Adam step of the agent along the antithetic estimate of `weights`.
 fn update(agent: &mut Agent, seeds: &[u32], weights: &[f64], weight_decay: f64, np: usize) {
-    let mut g = vec![0.0f64; np];
-    for (i, &seed) in seeds.iter().enumerate() {
-        let w = weights[2 * i] - weights[2 * i + 1];
-        for (gj, &d) in g.iter_mut().zip(direction(np, seed)) {
-            *gj += w * f64::from(d);
-        }
-    }
-    let n = weights.len() as f64;
-    for (gj, &t) in g.iter_mut().zip(&agent.theta) {
-        *gj = -*gj / n + weight_decay * f64::from(t);
-    }
-    agent.adam.step(&mut agent.theta, &g);
+    antithetic_step(&mut agent.theta, &mut agent.adam, seeds, weights, weight_decay, np);
 }
 
 /// The best episode's side file and the record's counters.
@@ -515,17 +503,9 @@ fn finish(
     generations: u64,
     selections: &[u64],
 ) -> Result<Outcome, RunError> {
-    let location = recorder.info().location();
     let best_policy = match best {
         Some(best) => {
-            let out = recorder.json_path().parent().unwrap_or(Path::new(""));
-            let file = location.file_name(".params.bin");
-            write_atomic(&out.join(&file), &crate::algos::trpo::params_bytes(&best.params))?;
-            Some(BestPolicy::ParamsFile {
-                params_file: file,
-                iteration: best.generation,
-                episode: best.episode,
-            })
+            Some(write_best_params(recorder, &best.params, best.generation, best.episode)?)
         }
         None => None,
     };
@@ -538,6 +518,7 @@ fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::policy::direction;
 
     fn config(variant: Variant) -> NoveltySearchConfig {
         let mut c = NoveltySearchConfig::defaults(Family::Classic);

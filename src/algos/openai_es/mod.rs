@@ -15,12 +15,8 @@
 //! the best perturbed episode (the harness's best-so-far, as for the other algorithms);
 //! its parameters go to `trial-<k>.params.bin`, which `replay` reruns.
 
-mod adam;
-pub mod perturbation;
-mod ranks;
-
-pub use adam::Adam;
-pub use ranks::centred_ranks;
+// Where the ES family's shared parts were found before they moved to `algos::es`.
+pub use crate::algos::es::{Adam, MAX_PAIRS, centred_ranks, perturbation};
 
 use std::path::Path;
 
@@ -34,21 +30,20 @@ use crate::algos::algorithm::{
     Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
 };
 use crate::algos::bench_error::BenchError;
+use crate::algos::es::antithetic_step;
+use crate::algos::es::perturbation::{EsRollout, PerturbationWorker, perturbation};
 use crate::algos::parallel::{Workers, items_certain_to_run};
+use crate::algos::params_file::write_best_params;
 use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings};
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{Activation, MlpShape, direction, glorot_init, mutate_into};
+use crate::policy::{Activation, MlpShape, glorot_init, mutate_into};
 use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
 use crate::run::driver::Run;
 use crate::run::record::RunRecord;
-use crate::run::recorder::{BestPolicy, Count, Recorder, write_atomic};
-use perturbation::{EsRollout, PerturbationWorker, perturbation};
-
-/// The most antithetic pairs a generation may have.
-pub const MAX_PAIRS: usize = 500_000;
+use crate::run::recorder::{Count, Recorder};
 
 algo_settings! {
     /// OpenAI-ES (`--algo openai-es`).
@@ -293,36 +288,16 @@ fn search(
 /// The generation's update: centred ranks of the 2n returns, the antithetic estimate,
 /// weight decay, one Adam step on the mean.
 fn update(state: &mut OpenAiEsState, cfg: &OpenAiEsConfig, shape: &MlpShape) {
-    let np = shape.num_params();
     let ranks = centred_ranks(&state.returns);
-    let mut g = vec![0.0f64; np];
-    for (i, &seed) in state.seeds.iter().enumerate() {
-        let w = ranks[2 * i] - ranks[2 * i + 1];
-        for (gj, &d) in g.iter_mut().zip(direction(np, seed)) {
-            *gj += w * f64::from(d);
-        }
-    }
-    let n = state.returns.len() as f64;
-    for (gj, &t) in g.iter_mut().zip(&state.theta) {
-        // The starter's `-g + l2coeff * theta`: Adam descends it.
-        *gj = -*gj / n + cfg.weight_decay * f64::from(t);
-    }
-    state.adam.step(&mut state.theta, &g);
+    let np = shape.num_params();
+    antithetic_step(&mut state.theta, &mut state.adam, &state.seeds, &ranks, cfg.weight_decay, np);
 }
 
 /// The best perturbation's side file and the record's counters.
 fn finish(recorder: &Recorder<'_>, state: OpenAiEsState) -> Result<Outcome, RunError> {
-    let location = recorder.info().location();
     let best_policy = match &state.best {
         Some(best) => {
-            let out = recorder.json_path().parent().unwrap_or(Path::new(""));
-            let file = location.file_name(".params.bin");
-            write_atomic(&out.join(&file), &crate::algos::trpo::params_bytes(&best.params))?;
-            Some(BestPolicy::ParamsFile {
-                params_file: file,
-                iteration: best.generation,
-                episode: best.episode,
-            })
+            Some(write_best_params(recorder, &best.params, best.generation, best.episode)?)
         }
         None => None,
     };

@@ -39,6 +39,7 @@ pub mod trpo_step;
 use super::ReplayOutcome;
 use super::algorithm::{Algorithm, Identity, Outcome};
 use super::config::TrpoConfig;
+use super::params_file::{params_from_bytes, write_best_params};
 use super::settings::RawSettings;
 use crate::algos::bench_error::BenchError;
 use crate::envs::{Env, EnvConfig, EnvError, Family};
@@ -49,9 +50,7 @@ use crate::run::RunError;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::Checkpointer;
 use crate::run::driver::{Run, drive};
-use crate::run::recorder::{
-    BestPolicy, Count, Progress, Recorder, RunInfo, RunRecord, RunSummary, write_atomic,
-};
+use crate::run::recorder::{BestPolicy, Count, Progress, Recorder, RunInfo, RunRecord, RunSummary};
 use gae::{discount_cumsum, gae_advantages, standardize};
 use linear_baseline::LinearBaseline;
 use lockstep::GroupCost;
@@ -423,11 +422,6 @@ pub struct TrpoRun {
     pub iterations: Vec<IterationStats>,
 }
 
-/// The parameters as the side file stores them: little-endian f32.
-pub fn params_bytes(params: &[f32]) -> Vec<u8> {
-    params.iter().flat_map(|v| v.to_le_bytes()).collect()
-}
-
 /// Where a run writes: the output directory, and its checkpoint file.
 pub struct RunOutput<'a> {
     pub dir: &'a Path,
@@ -454,7 +448,7 @@ pub fn run_with_env(
     let check =
         |state: &TrpoState| state.check_restored(GaussianMlp::trpo(obs, act).n_params(), obs);
     let summary = drive::<TrpoState, _>(info, out, ck, progress, extra, &check, |run, resume| {
-        let (outcome, its) = search(make_env, horizon, cfg, out, run, resume)?;
+        let (outcome, its) = search(make_env, horizon, cfg, run, resume)?;
         iterations = its;
         Ok(outcome)
     })?;
@@ -467,14 +461,10 @@ fn search(
     make_env: EnvFactory,
     horizon: usize,
     cfg: &TrpoConfig,
-    out: &Path,
     run: &mut Run<'_>,
     resume: Option<TrpoState>,
 ) -> Result<(Outcome, Vec<IterationStats>), RunError> {
     let Run { recorder: rec, points } = run;
-    let location = rec.info().location();
-    let file = location.file_name(".params.bin");
-    let params_path = location.params_path(out);
     let mut trpo = Trpo::new(make_env, horizon, cfg, rec.info().seed)?;
     if let Some(saved) = resume {
         trpo.restore(saved);
@@ -486,14 +476,7 @@ fn search(
         iterations.push(trpo.iterate(rec)?);
     }
     let best_policy = match trpo.best() {
-        Some(best) => {
-            write_atomic(&params_path, &params_bytes(&best.params))?;
-            Some(BestPolicy::ParamsFile {
-                params_file: file,
-                iteration: best.iteration,
-                episode: best.episode,
-            })
-        }
+        Some(best) => Some(write_best_params(rec, &best.params, best.iteration, best.episode)?),
         None => None,
     };
     let log_std: Vec<f64> =
@@ -549,7 +532,7 @@ impl Algorithm for TrpoAlgorithm {
     ) -> Result<Outcome, RunError> {
         let env = &spec.env;
         let make_env = || env.build();
-        let (mut outcome, _) = search(&make_env, env.horizon(), cfg, &spec.out, run, resume)?;
+        let (mut outcome, _) = search(&make_env, env.horizon(), cfg, run, resume)?;
         // Kept for readers of older records; the same absolute path as `config.model`.
         if let Some(m) = &env.model {
             outcome.extra.insert("env_model".into(), json!(m.display().to_string()));
@@ -618,8 +601,7 @@ pub fn mean_policy_actor(
             4 * net.n_params()
         )));
     }
-    let params =
-        bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    let params = params_from_bytes(&bytes);
     Ok(Box::new(MeanPolicy { net, params }))
 }
 
@@ -678,8 +660,7 @@ pub fn replay_params(
             net.n_params()
         )));
     }
-    let params: Vec<f32> =
-        bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    let params = params_from_bytes(&bytes);
     let mut runner = EpisodeRunner::from_env(env, horizon);
     let mut ep = Episode::default();
     let noise = action_noise(seed, iteration, episode);
@@ -711,11 +692,5 @@ mod tests {
         for other in [action_noise(4, 10, 4), action_noise(3, 11, 4), action_noise(3, 10, 5)] {
             assert_ne!(base, first_draws(other));
         }
-    }
-
-    #[test]
-    fn side_file_bytes_are_little_endian_f32() {
-        let b = params_bytes(&[1.0, -2.5]);
-        assert_eq!(b, [0, 0, 128, 63, 0, 0, 32, 192]);
     }
 }

@@ -1,0 +1,43 @@
+//! What the ES family (OpenAI-ES, novelty search) shares: the antithetic perturbations
+//! and their episodes ([`perturbation`]), centred ranks, Adam, the one update step both
+//! take ([`antithetic_step`]) and their common limits. Each algorithm's folder keeps
+//! what is its own: how it weights a perturbation, its state and its loop.
+
+mod adam;
+pub mod perturbation;
+mod ranks;
+
+pub use adam::Adam;
+pub use ranks::centred_ranks;
+
+use crate::policy::direction;
+
+/// The most antithetic pairs a generation may have (`--pairs`).
+pub const MAX_PAIRS: usize = 500_000;
+
+/// One Adam step of `theta` (`np` parameters) along -g + weight_decay theta, where
+/// g = sum_i (w+_i - w-_i) eps_i / (2n): `weights` holds each pair's two episodes'
+/// weights in seed order (centred ranks of the returns for OpenAI-ES, of novelty and
+/// reward for novelty search), eps_i the direction of `seeds[i]`.
+pub fn antithetic_step(
+    theta: &mut [f32],
+    adam: &mut Adam,
+    seeds: &[u32],
+    weights: &[f64],
+    weight_decay: f64,
+    np: usize,
+) {
+    let mut g = vec![0.0f64; np];
+    for (i, &seed) in seeds.iter().enumerate() {
+        let w = weights[2 * i] - weights[2 * i + 1];
+        for (gj, &d) in g.iter_mut().zip(direction(np, seed)) {
+            *gj += w * f64::from(d);
+        }
+    }
+    let n = weights.len() as f64;
+    for (gj, &t) in g.iter_mut().zip(theta.iter()) {
+        // The starter's `-g + l2coeff * theta`: Adam descends it.
+        *gj = -*gj / n + weight_decay * f64::from(t);
+    }
+    adam.step(theta, &g);
+}
