@@ -1,20 +1,22 @@
 //! Each algorithm's hyperparameters as its own checked type (the linfa pattern), declared
-//! once per setting with [`algo_settings!`](super::settings): the line gives the flag, the
-//! default per task family, the check, the label rule and the `--help` text, and the
-//! parser, the config label and the record's `config` keys follow from it.
+//! once per setting with [`algo_settings!`](super::settings) in the algorithm's folder
+//! (`deep_ga/config.rs`, `trpo/config.rs`, ...): the line gives the flag, the default
+//! per task family, the check, the label rule and the `--help` text, and the parser, the
+//! config label and the record's `config` keys follow from it. This file gathers them
+//! where callers find them, with the limits they share.
 
 use super::settings::{Check, ConfigError, Q0, algo_settings, by_family};
 use crate::policy::Activation;
 
+pub use super::deep_ga::config::{DeepGaConfig, MAX_POPULATION};
 pub use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
+pub use super::trpo::config::{MAX_TRPO_BATCH, TrpoConfig};
 
 /// The largest sizes a run accepts: beyond them buffers would not fit in memory, or a
 /// single step would outlast any budget.
 pub const MAX_CANDIDATE_SLOTS: usize = 1024;
 pub const MAX_PARALLEL_LEAVES: usize = 1024;
-pub const MAX_POPULATION: usize = 1_000_000;
-pub const MAX_TRPO_BATCH: usize = 10_000_000;
-pub const MAX_ITERATIONS_SETTING: usize = 1000;
+pub use super::settings::MAX_ITERATIONS_SETTING;
 
 algo_settings! {
     /// MCTSPO (`--algo mctspo`).
@@ -41,75 +43,7 @@ algo_settings! {
     }
 }
 
-algo_settings! {
-    /// Deep GA with safe mutation (`--algo deep-ga`).
-    pub struct DeepGaConfig for "deep-ga" {
-        population: usize = |_| 100, flag "population", label Label::Grid("p"),
-            check Check::Count { min: 2, max: MAX_POPULATION },
-            default_help "100",
-            help "Deep GA population, 2 to 1000000 (refused up front if it would not fit in memory).";
-        truncation: usize = |_| 20, flag "truncation", label Label::IfChanged("trunc"),
-            check Check::Count { min: 1, max: MAX_POPULATION },
-            default_help "20", help "Deep GA truncation size (parents per generation).";
-        elites: usize = |_| 3, flag "elites", label Label::IfChanged("elites"),
-            check Check::Count { min: 0, max: MAX_POPULATION },
-            default_help "3", help "Deep GA elites kept unmutated.";
-        dmax: f64 = |_| 1.0, flag "dmax", label Label::IfChanged("dmax"), check Check::Positive,
-            default_help "1.0", help "Safe-mutation divergence bound Dmax.";
-        episodes_per_eval: usize = |_| 1, flag "episodes-per-eval", label Label::IfChanged("epe"),
-            check Check::Count { min: 1, max: MAX_ITERATIONS_SETTING },
-            default_help "1; the authors' argparser reads 5", help "Deep GA episodes per evaluation.";
-        hidden_activation: Activation = |_| Activation::Relu, flag "hidden-activation",
-            label Label::IfChanged("act"), check Check::Any,
-            default_help "relu", help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
-    }
-}
-
-algo_settings! {
-    /// TRPO (`--algo trpo`).
-    pub struct TrpoConfig for "trpo" {
-        max_kl: f64 = |_| 0.1, flag "max-kl", label Label::Grid("kl"), check Check::Positive,
-            default_help "0.1", help "TRPO max KL per update.";
-        batch: usize = by_family(1000, 5000), flag "batch", label Label::IfChanged("batch"),
-            check Check::Count { min: 1, max: MAX_TRPO_BATCH },
-            default_help "1000 classic, 5000 MuJoCo", help "TRPO batch in env steps.";
-        cg_iters: usize = |_| 10, flag "cg-iters", label Label::IfChanged("cg"),
-            check Check::Count { min: 1, max: MAX_ITERATIONS_SETTING },
-            default_help "10", help "TRPO conjugate-gradient iterations.";
-        discount: f64 = |_| 0.99, flag "discount", label Label::IfChanged("gamma"),
-            check Check::UnitOpenClosed, default_help "0.99", help "TRPO discount gamma.";
-        gae_lambda: f64 = |_| 1.0, flag "gae-lambda", label Label::IfChanged("lambda"),
-            check Check::UnitClosed, default_help "1.0", help "TRPO GAE lambda.";
-    }
-}
-
 impl MctspoConfig {
-    fn check_together(&self) -> Result<(), ConfigError> {
-        Ok(())
-    }
-}
-
-impl DeepGaConfig {
-    fn check_together(&self) -> Result<(), ConfigError> {
-        if self.truncation > self.population {
-            return Err(ConfigError::OutOfRange {
-                flag: "truncation",
-                value: self.truncation.to_string(),
-                expected: format!("a whole number in [1, population = {}]", self.population),
-            });
-        }
-        if self.elites > self.truncation {
-            return Err(ConfigError::OutOfRange {
-                flag: "elites",
-                value: self.elites.to_string(),
-                expected: format!("a whole number in [0, truncation = {}]", self.truncation),
-            });
-        }
-        Ok(())
-    }
-}
-
-impl TrpoConfig {
     fn check_together(&self) -> Result<(), ConfigError> {
         Ok(())
     }

@@ -18,6 +18,10 @@ use crate::policy::Activation;
 pub use crate::run::ConfigError;
 use serde_json::{Map, Value};
 
+/// The most iterations a per-step count setting takes (episodes per evaluation, CG
+/// iterations): beyond it a single step would outlast any budget.
+pub const MAX_ITERATIONS_SETTING: usize = 1000;
+
 /// A type a hyperparameter can have: parsed from its flag's text, written to and read
 /// from the record's JSON, and shown in a config label.
 pub trait SettingValue: Sized + Clone + PartialEq + std::fmt::Debug {

@@ -10,6 +10,7 @@
 //! depend on the thread count.
 
 pub mod bench;
+pub mod config;
 
 use std::time::{Duration, Instant};
 
@@ -23,7 +24,6 @@ use std::path::Path;
 
 use super::ReplayOutcome;
 use super::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
-use super::config::DeepGaConfig;
 use super::parallel::{Workers, items_certain_to_run};
 use super::safe_mutation::{
     CandidateScratch, ParentBatch, PreparedParent, SafeMutationOutcome, candidate_magnitudes_into,
@@ -39,6 +39,7 @@ use crate::run::checkpoint_file::RngState;
 use crate::run::driver::{Run, SafePoints};
 use crate::run::record::RunRecord;
 use crate::run::recorder::{BestPolicy, Count, Recorder};
+pub use config::DeepGaConfig;
 
 fn policy_err(e: crate::policy::PolicyError) -> RunError {
     RunError::Policy(e)

@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
 pub mod bench;
+pub mod config;
 pub mod conjugate_gradient;
 pub mod gae;
 pub mod linear_baseline;
@@ -38,7 +39,6 @@ pub mod trpo_step;
 
 use super::ReplayOutcome;
 use super::algorithm::{Algorithm, Identity, Outcome};
-use super::config::TrpoConfig;
 use super::params_file::{params_from_bytes, write_best_params};
 use super::settings::RawSettings;
 use crate::algos::bench_error::BenchError;
@@ -51,6 +51,7 @@ use crate::run::RunSpec;
 use crate::run::checkpoint_file::Checkpointer;
 use crate::run::driver::{Run, drive};
 use crate::run::recorder::{BestPolicy, Count, Progress, Recorder, RunInfo, RunRecord, RunSummary};
+pub use config::TrpoConfig;
 use gae::{discount_cumsum, gae_advantages, standardize};
 use linear_baseline::LinearBaseline;
 use lockstep::GroupCost;
