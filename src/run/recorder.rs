@@ -113,26 +113,13 @@ pub struct Recorder<'p> {
     info: RunInfo,
     json_path: PathBuf,
     csv_path: PathBuf,
-    /// Charged against the budget.
-    env_steps: u64,
-    real_env_steps: u64,
-    episodes: u64,
-    best_return: f64,
-    /// The best episode ended on the task's goal.
-    best_reached_goal: bool,
-    /// Charged env steps when the first goal episode was counted.
-    first_goal_env_steps: Option<u64>,
-    nan_resets: u64,
-    engine_warnings: u64,
+    /// The counts and curve a checkpoint saves; its `wall_s` is the search seconds of
+    /// the runs this one resumes (0 for a fresh run), the clock below adds this run's.
+    counts: RecorderState,
     /// The engine cut the episode about to be counted ([`Recorder::note_cut`]).
     cut_pending: bool,
-    rows: Vec<CurveRow>,
-    /// The next env-step count at which a periodic row is due (every 1% of the budget).
-    next_periodic: u64,
     periodic_every: u64,
     started: Option<Instant>,
-    /// Search seconds of the runs this one resumes (0 for a fresh run).
-    wall_before: f64,
     last_refresh: Instant,
     progress: &'p dyn Progress,
 }
@@ -140,15 +127,19 @@ pub struct Recorder<'p> {
 /// Everything the recorder has counted, as a checkpoint saves it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RecorderState {
+    /// Charged against the budget.
     pub env_steps: u64,
     pub real_env_steps: u64,
     pub episodes: u64,
     pub best_return: f64,
+    /// The best episode ended on the task's goal.
     pub best_reached_goal: bool,
+    /// Charged env steps when the first goal episode was counted.
     pub first_goal_env_steps: Option<u64>,
     pub nan_resets: u64,
     pub engine_warnings: u64,
     pub rows: Vec<CurveRow>,
+    /// The next env-step count at which a periodic row is due (every 1% of the budget).
     pub next_periodic: u64,
     /// Search seconds so far: the resumed clock starts there.
     pub wall_s: f64,
@@ -211,20 +202,22 @@ impl<'p> Recorder<'p> {
             json_path: location.json_path(out),
             csv_path: location.csv_path(out),
             info,
-            env_steps: 0,
-            real_env_steps: 0,
-            episodes: 0,
-            best_return: f64::NEG_INFINITY,
-            best_reached_goal: false,
-            first_goal_env_steps: None,
-            nan_resets: 0,
-            engine_warnings: 0,
+            counts: RecorderState {
+                env_steps: 0,
+                real_env_steps: 0,
+                episodes: 0,
+                best_return: f64::NEG_INFINITY,
+                best_reached_goal: false,
+                first_goal_env_steps: None,
+                nan_resets: 0,
+                engine_warnings: 0,
+                rows: Vec::new(),
+                next_periodic: periodic_every,
+                wall_s: 0.0,
+            },
             cut_pending: false,
-            rows: Vec::new(),
-            next_periodic: periodic_every,
             periodic_every,
             started: None,
-            wall_before: 0.0,
             last_refresh: Instant::now(),
             progress,
         };
@@ -243,36 +236,14 @@ impl<'p> Recorder<'p> {
         saved: &RecorderState,
     ) -> Result<Self, RecordWriteError> {
         let mut rec = Recorder::start(out, info, progress)?;
-        rec.env_steps = saved.env_steps;
-        rec.real_env_steps = saved.real_env_steps;
-        rec.episodes = saved.episodes;
-        rec.best_return = saved.best_return;
-        rec.best_reached_goal = saved.best_reached_goal;
-        rec.first_goal_env_steps = saved.first_goal_env_steps;
-        rec.nan_resets = saved.nan_resets;
-        rec.engine_warnings = saved.engine_warnings;
-        rec.rows = saved.rows.clone();
-        rec.next_periodic = saved.next_periodic;
-        rec.wall_before = saved.wall_s;
+        rec.counts = saved.clone();
         rec.refresh();
         Ok(rec)
     }
 
     /// The counts and curve so far, for a checkpoint.
     pub fn state(&self) -> RecorderState {
-        RecorderState {
-            env_steps: self.env_steps,
-            real_env_steps: self.real_env_steps,
-            episodes: self.episodes,
-            best_return: self.best_return,
-            best_reached_goal: self.best_reached_goal,
-            first_goal_env_steps: self.first_goal_env_steps,
-            nan_resets: self.nan_resets,
-            engine_warnings: self.engine_warnings,
-            rows: self.rows.clone(),
-            next_periodic: self.next_periodic,
-            wall_s: self.wall_s(),
-        }
+        RecorderState { wall_s: self.wall_s(), ..self.counts.clone() }
     }
 
     /// Starts the search clock (`wall_s` covers the search loop only). Called by the
@@ -284,7 +255,7 @@ impl<'p> Recorder<'p> {
     }
 
     fn wall_s(&self) -> f64 {
-        self.wall_before + self.started.map_or(0.0, |t| t.elapsed().as_secs_f64())
+        self.counts.wall_s + self.started.map_or(0.0, |t| t.elapsed().as_secs_f64())
     }
 
     /// What an episode of `steps` env steps is charged.
@@ -299,27 +270,27 @@ impl<'p> Recorder<'p> {
     /// is left for the final write to report.
     pub fn episode(&mut self, steps: u64, ret: f64, reached_goal: bool) -> bool {
         self.mark_search_start();
-        self.env_steps += self.charge(steps);
-        self.real_env_steps += steps;
-        self.episodes += 1;
+        self.counts.env_steps += self.charge(steps);
+        self.counts.real_env_steps += steps;
+        self.counts.episodes += 1;
         // An episode the engine cut short is charged but never a result: its return is
         // the score of a fall, not of anything the policy did, so it ranks below every
         // episode that ran to its end (a run of cut episodes alone ends `failed`).
         let cut = std::mem::take(&mut self.cut_pending);
         let reached_goal = reached_goal && !cut;
-        if reached_goal && self.first_goal_env_steps.is_none() {
+        if reached_goal && self.counts.first_goal_env_steps.is_none() {
             // Charged steps including this episode's: the cost of finding the goal.
-            self.first_goal_env_steps = Some(self.env_steps);
+            self.counts.first_goal_env_steps = Some(self.counts.env_steps);
         }
-        let new_best = !cut && ret > self.best_return;
+        let new_best = !cut && ret > self.counts.best_return;
         if new_best {
-            self.best_return = ret;
-            self.best_reached_goal = reached_goal;
+            self.counts.best_return = ret;
+            self.counts.best_reached_goal = reached_goal;
         }
-        let periodic = self.env_steps >= self.next_periodic;
+        let periodic = self.counts.env_steps >= self.counts.next_periodic;
         if periodic {
-            let k = self.env_steps / self.periodic_every;
-            self.next_periodic = (k + 1) * self.periodic_every;
+            let k = self.counts.env_steps / self.periodic_every;
+            self.counts.next_periodic = (k + 1) * self.periodic_every;
         }
         if new_best || periodic {
             self.push_row();
@@ -327,7 +298,7 @@ impl<'p> Recorder<'p> {
         if periodic || self.last_refresh.elapsed() >= REFRESH_EVERY {
             self.refresh();
         }
-        self.progress.on_episode(self.env_steps, self.info.budget, self.best_return);
+        self.progress.on_episode(self.counts.env_steps, self.info.budget, self.counts.best_return);
         new_best
     }
 
@@ -337,17 +308,17 @@ impl<'p> Recorder<'p> {
     pub fn abandoned_episode(&mut self, steps: u64) {
         self.cut_pending = false;
         self.mark_search_start();
-        self.env_steps += self.charge(steps);
-        self.real_env_steps += steps;
-        self.episodes += 1;
-        let periodic = self.env_steps >= self.next_periodic;
+        self.counts.env_steps += self.charge(steps);
+        self.counts.real_env_steps += steps;
+        self.counts.episodes += 1;
+        let periodic = self.counts.env_steps >= self.counts.next_periodic;
         if periodic {
-            let k = self.env_steps / self.periodic_every;
-            self.next_periodic = (k + 1) * self.periodic_every;
+            let k = self.counts.env_steps / self.periodic_every;
+            self.counts.next_periodic = (k + 1) * self.periodic_every;
             self.push_row();
             self.refresh();
         }
-        self.progress.on_episode(self.env_steps, self.info.budget, self.best_return);
+        self.progress.on_episode(self.counts.env_steps, self.info.budget, self.counts.best_return);
     }
 
     /// Ends the run as `failed` with `message` (what the method raised): the curve so far
@@ -363,7 +334,7 @@ impl<'p> Recorder<'p> {
     /// Rewrites the `running` files with the curve so far.
     fn refresh(&mut self) {
         self.last_refresh = Instant::now();
-        let mut snapshot = self.rows.clone();
+        let mut snapshot = self.counts.rows.clone();
         snapshot.push(self.current_row());
         // Best effort: a full disk shows up at the final write, which does fail the run.
         let _ = write_atomic(&self.csv_path, self.csv_text(&snapshot).as_bytes());
@@ -375,54 +346,54 @@ impl<'p> Recorder<'p> {
     pub fn note_cut(&mut self, cut: Cut) {
         self.cut_pending = true;
         match cut {
-            Cut::Diverged => self.nan_resets += 1,
-            Cut::Warning => self.engine_warnings += 1,
+            Cut::Diverged => self.counts.nan_resets += 1,
+            Cut::Warning => self.counts.engine_warnings += 1,
         }
     }
 
     fn current_row(&self) -> CurveRow {
         CurveRow {
-            env_steps: self.env_steps,
-            episodes: self.episodes,
-            best_return: self.best_return,
+            env_steps: self.counts.env_steps,
+            episodes: self.counts.episodes,
+            best_return: self.counts.best_return,
             wall_s: self.wall_s(),
         }
     }
 
     fn push_row(&mut self) {
         let row = self.current_row();
-        self.rows.push(row);
+        self.counts.rows.push(row);
     }
 
     /// Charged env steps so far.
     pub fn env_steps(&self) -> u64 {
-        self.env_steps
+        self.counts.env_steps
     }
     pub fn real_env_steps(&self) -> u64 {
-        self.real_env_steps
+        self.counts.real_env_steps
     }
     pub fn episodes(&self) -> u64 {
-        self.episodes
+        self.counts.episodes
     }
     pub fn best_return(&self) -> f64 {
-        self.best_return
+        self.counts.best_return
     }
     pub fn budget(&self) -> u64 {
         self.info.budget
     }
     /// Charged steps left before the cap.
     pub fn remaining(&self) -> u64 {
-        self.info.budget.saturating_sub(self.env_steps)
+        self.info.budget.saturating_sub(self.counts.env_steps)
     }
     /// The cap, checked between episodes.
     pub fn exhausted(&self) -> bool {
-        self.env_steps >= self.info.budget
+        self.counts.env_steps >= self.info.budget
     }
     pub fn info(&self) -> &RunInfo {
         &self.info
     }
     pub fn rows(&self) -> &[CurveRow] {
-        &self.rows
+        &self.counts.rows
     }
     pub fn progress(&self) -> &'p dyn Progress {
         self.progress
@@ -442,27 +413,29 @@ impl<'p> Recorder<'p> {
     ) -> Result<RunSummary, RecordWriteError> {
         // The final row, unless the last episode already wrote one at these counts: then
         // that row takes the final wall time, so (run, env_steps) stays unique.
-        let last_counts = self.rows.last().map(|r| (r.env_steps, r.episodes));
-        if last_counts == Some((self.env_steps, self.episodes)) {
-            self.rows.pop();
+        let last_counts = self.counts.rows.last().map(|r| (r.env_steps, r.episodes));
+        if last_counts == Some((self.counts.env_steps, self.counts.episodes)) {
+            self.counts.rows.pop();
         }
         self.push_row();
         self.write_csv()?;
-        if self.episodes > 0 && self.nan_resets + self.engine_warnings >= self.episodes {
+        if self.counts.episodes > 0
+            && self.counts.nan_resets + self.counts.engine_warnings >= self.counts.episodes
+        {
             self.write_json(Status::Failed, None, &extra)?;
             return Err(RecordWriteError::AllEpisodesCut {
-                episodes: self.episodes,
+                episodes: self.counts.episodes,
                 path: self.json_path.clone(),
             });
         }
         self.write_json(Status::Complete, best_policy, &extra)?;
         Ok(RunSummary {
-            env_steps: self.env_steps,
-            real_env_steps: self.real_env_steps,
-            episodes: self.episodes,
-            best_return: self.best_return,
-            wall_s: self.rows.last().map_or(0.0, |r| r.wall_s),
-            nan_resets: self.nan_resets,
+            env_steps: self.counts.env_steps,
+            real_env_steps: self.counts.real_env_steps,
+            episodes: self.counts.episodes,
+            best_return: self.counts.best_return,
+            wall_s: self.counts.rows.last().map_or(0.0, |r| r.wall_s),
+            nan_resets: self.counts.nan_resets,
             json_path: self.json_path.clone(),
         })
     }
@@ -488,7 +461,7 @@ impl<'p> Recorder<'p> {
     }
 
     fn write_csv(&self) -> Result<(), RecordWriteError> {
-        write_atomic(&self.csv_path, self.csv_text(&self.rows).as_bytes())
+        write_atomic(&self.csv_path, self.csv_text(&self.counts.rows).as_bytes())
     }
 
     /// The record as it stands.
@@ -512,17 +485,17 @@ impl<'p> Recorder<'p> {
             git_commit: option_env!("MCTSPO_GIT_COMMIT").unwrap_or("unknown").to_string(),
             status,
             count: i.count,
-            env_steps: self.env_steps,
-            real_env_steps: Some(self.real_env_steps),
-            episodes: self.episodes,
-            wall_s: self.rows.last().map_or(0.0, |r| r.wall_s),
+            env_steps: self.counts.env_steps,
+            real_env_steps: Some(self.counts.real_env_steps),
+            episodes: self.counts.episodes,
+            wall_s: self.counts.rows.last().map_or(0.0, |r| r.wall_s),
             // A failed run states no result: nothing it found is a return of the task.
-            best_return: (status != Status::Failed && self.best_return.is_finite())
-                .then_some(self.best_return),
-            best_reached_goal: Some(self.best_reached_goal),
-            first_goal_env_steps: self.first_goal_env_steps,
-            nan_resets: self.nan_resets,
-            engine_warnings: self.engine_warnings,
+            best_return: (status != Status::Failed && self.counts.best_return.is_finite())
+                .then_some(self.counts.best_return),
+            best_reached_goal: Some(self.counts.best_reached_goal),
+            first_goal_env_steps: self.counts.first_goal_env_steps,
+            nan_resets: self.counts.nan_resets,
+            engine_warnings: self.counts.engine_warnings,
             noise: i.noise.clone(),
             forward_kernel: i.forward_kernel.clone(),
             best_policy,
