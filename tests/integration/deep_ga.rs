@@ -7,7 +7,7 @@ use crate::support::run_support;
 use std::path::Path;
 
 use mctspo::algos::config::DeepGaConfig;
-use mctspo::algos::deep_ga::evolve_observed;
+use mctspo::algos::deep_ga::{Evolution, evolve_observed};
 use mctspo::algos::{AlgoConfig, RawSettings};
 use mctspo::policy::Mutation;
 use mctspo::run::recorder::{NoProgress, Recorder};
@@ -45,15 +45,15 @@ fn elites_come_through_unchanged_and_slots_follow_the_rule() {
     let mut generations: Vec<(Vec<Vec<Mutation>>, Vec<f64>)> = Vec::new();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     pool.install(|| {
-        evolve_observed(
-            &rs.env,
-            &cfg,
-            5,
-            &mut recorder,
-            &mut |c, f| generations.push((c.to_vec(), f.to_vec())),
-            None,
-            None,
-        )
+        evolve_observed(Evolution {
+            env: &rs.env,
+            cfg: &cfg,
+            seed: 5,
+            recorder: &mut recorder,
+            observe: &mut |c, f| generations.push((c.to_vec(), f.to_vec())),
+            resume: None,
+            points: None,
+        })
     })
     .unwrap();
     assert_eq!(generations.len(), 6);

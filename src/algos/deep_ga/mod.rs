@@ -282,15 +282,15 @@ impl Algorithm for DeepGaAlgorithm {
         resume: Option<DeepGaState>,
     ) -> Result<Outcome, RunError> {
         let Run { recorder, points } = run;
-        let (best_chain, stats) = evolve_observed(
-            &spec.env,
+        let (best_chain, stats) = evolve_observed(Evolution {
+            env: &spec.env,
             cfg,
-            spec.seed,
+            seed: spec.seed,
             recorder,
-            &mut |_, _| {},
+            observe: &mut |_, _| {},
             resume,
-            Some(points),
-        )?;
+            points: Some(points),
+        })?;
         let best_policy = best_chain
             .as_ref()
             .map(|chain| BestPolicy::seed_chain(chain.iter().map(|m| (m.seed, m.magnitude)), None));
@@ -333,23 +333,34 @@ pub fn evolve(
     seed: u32,
     recorder: &mut Recorder<'_>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
-    evolve_observed(env, cfg, seed, recorder, &mut |_, _| {}, None, None)
+    let observe = &mut |_: &[Vec<Mutation>], _: &[f64]| {};
+    evolve_observed(Evolution { env, cfg, seed, recorder, observe, resume: None, points: None })
 }
 
 /// Shown each fully evaluated generation: chains by slot and their fitness.
 pub type GenerationObserver<'a> = dyn FnMut(&[Vec<Mutation>], &[f64]) + 'a;
 
-/// [`evolve`], showing `observe` every fully evaluated generation: the individuals'
-/// chains by slot and their fitness.
+/// One evolution: the task, the settings and run seed, the recorder every episode goes
+/// through, who is shown each generation, and where it goes on from and may stop.
+pub struct Evolution<'a, 'p, 'o> {
+    pub env: &'a EnvConfig,
+    pub cfg: &'a DeepGaConfig,
+    pub seed: u32,
+    pub recorder: &'a mut Recorder<'p>,
+    /// Shown every fully evaluated generation: the individuals' chains by slot and their
+    /// fitness.
+    pub observe: &'a mut GenerationObserver<'o>,
+    /// The checkpoint's state to go on from, if one was usable.
+    pub resume: Option<DeepGaState>,
+    /// The run's safe points; `None` (a bench, a test) checkpoints and stops nowhere.
+    pub points: Option<&'a mut SafePoints>,
+}
+
+/// [`evolve`], showing `observe` every fully evaluated generation.
 pub fn evolve_observed(
-    env: &EnvConfig,
-    cfg: &DeepGaConfig,
-    seed: u32,
-    recorder: &mut Recorder<'_>,
-    observe: &mut GenerationObserver<'_>,
-    resume: Option<DeepGaState>,
-    mut points: Option<&mut SafePoints>,
+    evolution: Evolution<'_, '_, '_>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {
+    let Evolution { env, cfg, seed, recorder, observe, resume, mut points } = evolution;
     let probe = EpisodeRunner::new(env)?;
     let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)
         .map_err(policy_err)?;
