@@ -5,9 +5,9 @@
 
 use std::alloc::System;
 
+use mctspo::algos::mctspo::bench::SyntheticEvaluator;
 use mctspo::algos::mctspo::search::{SearchParams, SearchScratch, iterate};
 use mctspo::algos::mctspo::tree::Tree;
-use mctspo::bench::mctspo::SyntheticEvaluator;
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]

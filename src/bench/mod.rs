@@ -6,7 +6,6 @@
 //! [`env::bench_env`].
 
 pub mod env;
-pub mod mctspo;
 pub mod mujoco_env;
 pub mod policy;
 pub mod walker_env;

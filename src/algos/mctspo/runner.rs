@@ -16,12 +16,12 @@ use super::tree::NodeId;
 use super::tree::{Tree, TreeAction};
 use std::path::Path;
 
+use super::config::MctspoConfig;
 use crate::algos::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
-use crate::algos::config::MctspoConfig;
+use crate::algos::bench_error::BenchError;
 use crate::algos::parallel::Workers;
 use crate::algos::settings::RawSettings;
 use crate::algos::{ReplayOutcome, RunError};
-use crate::bench::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
 use crate::rollout::EpisodeRunner;
@@ -154,7 +154,7 @@ impl Algorithm for MctspoAlgorithm {
     }
 
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
-        emit(&crate::bench::mctspo::bench_mctspo(env, seconds)?);
+        emit(&super::bench::bench_mctspo(env, seconds)?);
         Ok(())
     }
 }

@@ -24,9 +24,12 @@
 //!   candidate computed when widening first takes it;
 //! - [`episode_store`]: the parents' episodes those candidates are computed on, bounded in
 //!   bytes (a dropped one is rolled out again, uncharged);
-//! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`.
+//! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`;
+//! - [`config`]: its settings; [`bench`]: `bench --what mctspo`.
 
 pub mod backup;
+pub mod bench;
+pub mod config;
 pub mod descent;
 pub mod episode_store;
 pub mod node_worker;

@@ -24,24 +24,23 @@ use std::time::{Duration, Instant};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::BenchError;
-use crate::algos::RunError;
-use crate::algos::config::{Algo, AlgoConfig};
-use crate::algos::mctspo::node_worker::NodeWorker;
-use crate::algos::mctspo::policy_evaluator::{
+use super::node_worker::NodeWorker;
+use super::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
 };
-use crate::algos::mctspo::runner::MctspoState;
-use crate::algos::mctspo::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
-use crate::algos::mctspo::tree::{NodeId, Tree, TreeAction};
+use super::runner::MctspoState;
+use super::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
+use super::tree::{NodeId, Tree, TreeAction};
+use crate::algos::bench_error::BenchError;
+use crate::algos::config::{Algo, AlgoConfig};
 use crate::algos::settings::RawSettings;
 use crate::envs::EnvConfig;
 use crate::policy::MlpShape;
 use crate::rollout::EpisodeRunner;
-use crate::run::RunSpec;
 use crate::run::checkpoint_file::{Checkpointer, build_id, decode};
 use crate::run::driver::SavedRun;
 use crate::run::recorder::{NoProgress, Recorder, RecorderState};
+use crate::run::{RunError, RunSpec};
 
 /// Random values and seeds: drives the real tree code without policies or envs.
 pub struct SyntheticEvaluator {
@@ -139,9 +138,8 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)
         .map_err(|e| BenchError::Run(e.to_string()))?;
     crate::policy::warm_up();
-    let mut recorder =
-        Recorder::start(&out, crate::algos::mctspo::runner::run_info(&spec), &NoProgress)
-            .map_err(|e| run(e.into()))?;
+    let mut recorder = Recorder::start(&out, super::runner::run_info(&spec), &NoProgress)
+        .map_err(|e| run(e.into()))?;
     let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };
     let mut scratch = SearchScratch::default();
