@@ -20,7 +20,6 @@
 pub mod algos;
 pub mod atomic_write;
 pub mod bench;
-pub mod bench_timing;
 pub mod envs;
 pub mod gym;
 pub mod number_text;
@@ -33,3 +32,4 @@ pub mod run;
 pub mod stderr;
 pub mod stop;
 pub mod sweep;
+pub mod timing;

@@ -17,12 +17,12 @@ use thiserror::Error;
 use crate::algos::safe_mutation::{
     ParentBatch, SafeMutationWorkspace, safe_mutation_magnitudes_into,
 };
-pub use crate::bench_timing::{BATCH_ROWS, time_per_call};
 use crate::envs::registry;
 use crate::policy::{
     Activation, MlpShape, Mutation, Workspace, apply_mutation, batched_kernel, forward,
     forward_batched, glorot_init, single_step_kernel, warm_up,
 };
+pub use crate::timing::{BATCH_ROWS, time_per_call};
 
 /// Candidates per safe-mutation call (MCTSPO's n_ca).
 pub const CANDIDATES: usize = 4;

@@ -23,7 +23,7 @@ const LAYERS: &[&[&str]] = &[
     &["envs"],
     &["stderr"],
     // Support with no dependency inside the crate.
-    &["atomic_write", "bench_timing", "number_text", "stop"],
+    &["atomic_write", "timing", "number_text", "stop"],
 ];
 
 /// Imports that point up today, each with the reason it is still there. One that is no

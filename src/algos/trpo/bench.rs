@@ -16,11 +16,11 @@ use std::time::Instant;
 use super::{EnvFactory, EpisodeSink, Trpo};
 use crate::algos::config::{Algo, AlgoConfig, TrpoConfig};
 use crate::algos::settings::RawSettings;
-use crate::bench_timing::{BATCH_ROWS, time_per_call};
 use crate::envs::EnvConfig;
 use crate::policy::gaussian_mlp::GaussianMlp;
 use crate::policy::{Workspace, forward_batched};
 use crate::run::RunError;
+use crate::timing::{BATCH_ROWS, time_per_call};
 
 /// The env `bench --what trpo` uses without `--env`.
 pub const DEFAULT_ENV: &str = "acrobot";
