@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 /// The top-level modules, top layer first (docs/design.md §1 gives the same order).
 const LAYERS: &[&[&str]] = &[
-    // The command line (src/main.rs is the binary and uses `mctspo::`, so it is not read).
+    // The command line: src/main.rs and the modules it declares (`cli/`) are the binary,
+    // which reaches the library through `mctspo::`, below every layer here; not read.
     &["cli"],
     // Progress bars on stderr for the command line's runs and sweeps.
     &["progress"],
@@ -112,10 +113,22 @@ fn imports() -> Vec<(String, usize, String, String)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     rust_files(&src, &mut files);
+    // The binary's own modules: `mod x;` lines of main.rs (their `crate::` is the binary).
+    let main = std::fs::read_to_string(src.join("main.rs")).unwrap();
+    let binary: Vec<String> = main
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("mod ").or_else(|| l.trim().strip_prefix("pub mod ")))
+        .map(|l| ident_at(l).to_string())
+        .collect();
     let mut out = Vec::new();
     for file in files {
         let rel = file.strip_prefix(&src).unwrap().to_path_buf();
-        if rel == Path::new("main.rs") || rel == Path::new("lib.rs") || rel.starts_with("bin") {
+        let top = module_path(&rel)[0].clone();
+        if rel == Path::new("main.rs")
+            || rel == Path::new("lib.rs")
+            || rel.starts_with("bin")
+            || binary.contains(&top)
+        {
             continue;
         }
         let mut module = module_path(&rel);
