@@ -81,6 +81,20 @@ fn step_tuple<'py>(py: Python<'py>, obs: &[f64], t: Transition) -> StepTuple<'py
     (PyArray1::from_slice(py, obs), t.reward, t.terminated, t.truncated, t.goal, cut_name(t.cut))
 }
 
+/// One step of `step` (an env's or a trial's) from a numpy action into the observation
+/// buffer `obs`, as the (obs, reward, terminated, truncated, goal, cut) tuple.
+fn step_through<'py>(
+    py: Python<'py>,
+    action: &PyReadonlyArray1<'py, f64>,
+    obs: &Mutex<Vec<f64>>,
+    step: impl FnOnce(&[f64], &mut [f64]) -> PyResult<Transition>,
+) -> PyResult<StepTuple<'py>> {
+    let action = slice_of(action, "action")?;
+    let mut obs = lock(obs);
+    let t = step(action, &mut obs)?;
+    Ok(step_tuple(py, &obs, t))
+}
+
 /// A contiguous f64 vector of a given length, or a ValueError naming what it is.
 fn slice_of<'a>(a: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
     a.as_slice().map_err(|e| value_error(format!("{what}: {e}")))
@@ -190,10 +204,7 @@ impl Env {
         py: Python<'py>,
         action: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<StepTuple<'py>> {
-        let action = slice_of(&action, "action")?;
-        let mut obs = lock(&self.obs);
-        let t = lock(&self.env).step(action, &mut obs).map_err(step_error)?;
-        Ok(step_tuple(py, &obs, t))
+        step_through(py, &action, &self.obs, |a, o| lock(&self.env).step(a, o).map_err(step_error))
     }
 }
 
@@ -325,10 +336,9 @@ impl TrialCore {
         py: Python<'py>,
         action: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<StepTuple<'py>> {
-        let action = slice_of(&action, "action")?;
-        let mut obs = lock(&self.obs);
-        let t = lock(&self.trial).step(action, &mut obs).map_err(trial_error)?;
-        Ok(step_tuple(py, &obs, t))
+        step_through(py, &action, &self.obs, |a, o| {
+            lock(&self.trial).step(a, o).map_err(trial_error)
+        })
     }
 
     /// Ends the trial; the record's path.
