@@ -484,7 +484,6 @@ fn run(
         .map_err(value_error)?;
     let spec = mctspo::run::RunSpec {
         env,
-        algo,
         steps,
         count,
         seed,
@@ -497,6 +496,7 @@ fn run(
     let worker = std::thread::spawn(move || {
         mctspo::sweep::single::run_single(
             &spec,
+            &algo,
             &mctspo::run::recorder::NoProgress,
             rerun_mismatched,
         )

@@ -155,7 +155,6 @@ pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<S
     loop {
         let spec = RunSpec {
             env: env.clone(),
-            algo: settings.clone(),
             steps: budget,
             count: Count::Real,
             seed: 0,
@@ -166,7 +165,8 @@ pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<S
         };
         let t0 = std::time::Instant::now();
         // `run::run` runs it on a pool of `spec.threads` = 1.
-        let summary = crate::run::run(&spec, &crate::run::recorder::NoProgress).map_err(run_err)?;
+        let summary = crate::run::run(&spec, &settings, &crate::run::recorder::NoProgress)
+            .map_err(run_err)?;
         let wall = t0.elapsed().as_secs_f64();
         if wall >= seconds || budget >= 1 << 40 {
             let _ = std::fs::remove_dir_all(&out);

@@ -10,14 +10,14 @@ use serde_json::{Map, Value};
 
 use super::ReplayOutcome;
 use super::algorithm::Algorithm;
-use super::run_algorithm::run_algorithm;
+use super::run_algorithm::Configured;
 use super::settings::{AlgoSettings, ConfigError, FlagDef, RawSettings};
 use crate::algos::bench_error::BenchError;
 use crate::envs::{EnvConfig, Family};
 use crate::run::RunError;
-use crate::run::RunSpec;
 use crate::run::record::RunRecord;
 use crate::run::recorder::{Count, Progress, RunSummary};
+use crate::run::{RunSpec, RunnableAlgorithm};
 
 /// Declares [`Algo`] and [`AlgoConfig`] and their dispatch from `Variant => Type` lines,
 /// `Type` an [`Algorithm`]. The order is the report order and the sweep order.
@@ -142,28 +142,13 @@ macro_rules! algorithms {
             /// The run's config label: the family's grid settings, then
             /// `_<key><value>` for every other setting that differs from its default.
             pub fn label(&self, family: Family) -> String {
-                match self {
-                    $(AlgoConfig::$variant(s) => AlgoSettings::label_parts(s, family).join("_")),+
-                }
+                RunnableAlgorithm::label(self, family)
             }
 
             /// The record's `config` object: every setting, defaults included, keyed by
             /// flag name with `-` as `_`.
             pub fn to_json(&self) -> Map<String, Value> {
-                match self {
-                    $(AlgoConfig::$variant(s) => <$ty as Algorithm>::config_json(s)),+
-                }
-            }
-
-            /// Runs the algorithm (inside the pool `run::run` installed).
-            pub(crate) fn run(
-                &self,
-                spec: &RunSpec,
-                progress: &dyn Progress,
-            ) -> Result<RunSummary, RunError> {
-                match self {
-                    $(AlgoConfig::$variant(s) => run_algorithm::<$ty>(spec, s, progress)),+
-                }
+                self.settings_json()
             }
 
             /// The best policy of `record` (which these settings came from) as an actor.
@@ -187,6 +172,40 @@ macro_rules! algorithms {
             ) -> Result<ReplayOutcome, RunError> {
                 match self {
                     $(AlgoConfig::$variant(s) => <$ty as Algorithm>::replay(record, s, env, path)),+
+                }
+            }
+        }
+
+        /// The run layer reaches the algorithm through this; each arm is the one
+        /// algorithm's [`Configured`] settings.
+        impl RunnableAlgorithm for AlgoConfig {
+            fn name(&self) -> &'static str {
+                self.algo().name()
+            }
+
+            fn label(&self, family: Family) -> String {
+                match self {
+                    $(AlgoConfig::$variant(s) => Configured::<$ty>::new(s).label(family)),+
+                }
+            }
+
+            fn settings_json(&self) -> Map<String, Value> {
+                match self {
+                    $(AlgoConfig::$variant(s) => Configured::<$ty>::new(s).settings_json()),+
+                }
+            }
+
+            fn charge(&self, count: Count, horizon: u64) -> Option<u64> {
+                self.algo().charge(count, horizon)
+            }
+
+            fn search_run(
+                &self,
+                spec: &RunSpec,
+                progress: &dyn Progress,
+            ) -> Result<RunSummary, RunError> {
+                match self {
+                    $(AlgoConfig::$variant(s) => Configured::<$ty>::new(s).search_run(spec, progress)),+
                 }
             }
         }

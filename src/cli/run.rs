@@ -69,7 +69,6 @@ pub fn run(a: &RunArgs) -> Result<ExitCode> {
     };
     let spec = mctspo::run::RunSpec {
         env,
-        algo,
         steps,
         count: a.count,
         seed: a.seed,
@@ -80,7 +79,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode> {
     };
     let bar = mctspo::progress::RunBar::new(steps, a.quiet);
     mctspo::sweep::signals::stop_on_signals(None).context("cannot install the signal handlers")?;
-    let summary = match mctspo::sweep::single::run_single(&spec, &bar, a.rerun_mismatched) {
+    let summary = match mctspo::sweep::single::run_single(&spec, &algo, &bar, a.rerun_mismatched) {
         Ok(summary) => summary,
         Err(SingleRunError::Run(e @ mctspo::algos::RunError::Stopped { signal, .. })) => {
             bar.finish();

@@ -12,6 +12,7 @@ pub mod error;
 pub mod outcome;
 pub mod record;
 pub mod recorder;
+pub mod runnable;
 pub mod safe_point;
 pub mod scanned_run;
 
@@ -25,8 +26,8 @@ pub use error::RunError;
 // runs read it at their safe points.
 pub use crate::stop;
 pub use outcome::Outcome;
+pub use runnable::RunnableAlgorithm;
 
-use crate::algos::AlgoConfig;
 use crate::envs::{EnvConfig, Family};
 use record::Status;
 use recorder::{Count, Progress, RunInfo, RunSummary};
@@ -39,12 +40,12 @@ pub fn default_budget(family: Family) -> u64 {
     }
 }
 
-/// Everything one run needs: (env, algo, config, trial) plus run-level settings that never
-/// enter the config label.
+/// Everything one run needs but its algorithm: the task, the budget, the trial and the
+/// run-level settings that never enter the config label. The algorithm and its settings
+/// travel beside it as a [`RunnableAlgorithm`] (the algorithms sit above this layer).
 #[derive(Clone, Debug)]
 pub struct RunSpec {
     pub env: EnvConfig,
-    pub algo: AlgoConfig,
     /// The env-step cap, checked between episodes, in charged steps.
     pub steps: u64,
     /// How episodes are charged against `steps`.
@@ -60,8 +61,8 @@ pub struct RunSpec {
 
 impl RunSpec {
     /// The algorithm's label, with `_countreal` when the count is not the default.
-    pub fn config_label(&self) -> String {
-        let mut label = self.algo.label(self.env.spec.family);
+    pub fn config_label(&self, algo: &dyn RunnableAlgorithm) -> String {
+        let mut label = algo.label(self.env.spec.family);
         if self.count != Count::Nominal {
             label.push_str("_count");
             label.push_str(self.count.name());
@@ -71,28 +72,33 @@ impl RunSpec {
 
     /// What one episode is charged: each algorithm states it (`Algorithm::charge`);
     /// `None` charges the steps that ran.
-    pub fn charge_per_episode(&self) -> Option<u64> {
-        self.algo.algo().charge(self.count, self.env.horizon() as u64)
+    pub fn charge_per_episode(&self, algo: &dyn RunnableAlgorithm) -> Option<u64> {
+        algo.charge(self.count, self.env.horizon() as u64)
     }
 
     /// Where this run's files go.
-    pub fn location(&self) -> crate::run::recorder::RunLocation {
+    pub fn location(&self, algo: &dyn RunnableAlgorithm) -> crate::run::recorder::RunLocation {
         crate::run::recorder::RunLocation::new(
             &self.env.label(),
-            self.algo.algo_name(),
-            &self.config_label(),
+            algo.name(),
+            &self.config_label(algo),
             self.trial,
         )
     }
 
     /// The SHA-256 of everything that decides this run's numbers (docs/design.md §5
     /// "Checkpoints"): a checkpoint written under another hash is refused.
-    pub fn settings_hash(&self, noise: &Value, forward_kernel: &str) -> Result<[u8; 32], RunError> {
+    pub fn settings_hash(
+        &self,
+        algo: &dyn RunnableAlgorithm,
+        noise: &Value,
+        forward_kernel: &str,
+    ) -> Result<[u8; 32], RunError> {
         let mut h = crate::run::checkpoint_file::SettingsHash::default();
-        let config = Value::Object(self.config_json()).to_string();
+        let config = Value::Object(self.config_json(algo)).to_string();
         let model = self.env.model_bytes()?;
         h.part("env", self.env.label().as_bytes())
-            .part("algo", self.algo.algo().name().as_bytes())
+            .part("algo", algo.name().as_bytes())
             .part("config", config.as_bytes())
             .part("model", model.as_deref().unwrap_or(b""))
             .part("seed", &self.seed.to_le_bytes())
@@ -107,24 +113,30 @@ impl RunSpec {
     /// This run's checkpoint file, at `--checkpoint-every`.
     pub fn checkpointer(
         &self,
+        algo: &dyn RunnableAlgorithm,
         noise: &Value,
         forward_kernel: &str,
     ) -> Result<crate::run::checkpoint_file::Checkpointer, RunError> {
         Ok(crate::run::checkpoint_file::Checkpointer::new(
-            self.location().checkpoint_path(&self.out),
-            self.settings_hash(noise, forward_kernel)?,
+            self.location(algo).checkpoint_path(&self.out),
+            self.settings_hash(algo, noise, forward_kernel)?,
             self.checkpoint_every,
         ))
     }
 
     /// The run record's identity fields, with the algorithm's direction or noise source
     /// and forward kernel.
-    pub fn run_info(&self, noise: Value, forward_kernel: String) -> RunInfo {
+    pub fn run_info(
+        &self,
+        algo: &dyn RunnableAlgorithm,
+        noise: Value,
+        forward_kernel: String,
+    ) -> RunInfo {
         RunInfo {
             env: self.env.label(),
-            algo: self.algo.algo_name().to_string(),
-            config_label: self.config_label(),
-            config: self.config_json(),
+            algo: algo.name().to_string(),
+            config_label: self.config_label(algo),
+            config: self.config_json(algo),
             trial: self.trial,
             seed: self.seed,
             budget: self.steps,
@@ -132,14 +144,14 @@ impl RunSpec {
             noise,
             forward_kernel,
             count: self.count,
-            charge_per_episode: self.charge_per_episode(),
+            charge_per_episode: self.charge_per_episode(algo),
         }
     }
 
     /// The JSON `config` object: every algorithm setting plus the env params, and the
     /// model file's absolute path for a run on another MJCF file.
-    pub fn config_json(&self) -> serde_json::Map<String, Value> {
-        let mut m = self.algo.to_json();
+    pub fn config_json(&self, algo: &dyn RunnableAlgorithm) -> serde_json::Map<String, Value> {
+        let mut m = algo.settings_json();
         for (k, v) in self.env.params() {
             m.insert(k.clone(), serde_json::json!(v));
         }
@@ -151,7 +163,11 @@ impl RunSpec {
 }
 
 /// Runs one (env, algo, config, trial) to its budget, writing the curve and the record.
-pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunError> {
+pub fn run(
+    spec: &RunSpec,
+    algo: &dyn RunnableAlgorithm,
+    progress: &dyn Progress,
+) -> Result<RunSummary, RunError> {
     if spec.steps == 0 {
         return Err(RunError::ZeroBudget(0));
     }
@@ -159,11 +175,11 @@ pub fn run(spec: &RunSpec, progress: &dyn Progress) -> Result<RunSummary, RunErr
         .num_threads(spec.threads.max(1))
         .build()
         .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
-    let result = pool.install(|| spec.algo.run(spec, progress));
+    let result = pool.install(|| algo.search_run(spec, progress));
     if let Err(e) = &result
         && !matches!(e, RunError::Stopped { .. })
     {
-        mark_failed(&spec.location().json_path(&spec.out), &e.to_string());
+        mark_failed(&spec.location(algo).json_path(&spec.out), &e.to_string());
     }
     result
 }

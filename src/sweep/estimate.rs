@@ -22,7 +22,6 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::run::RunSpec;
 use crate::run::recorder::NoProgress;
 use crate::sweep::{PlannedRun, SweepError};
 
@@ -90,8 +89,8 @@ impl Estimate {
 
 type CellKey = (String, String, String);
 
-fn cell_key(spec: &RunSpec) -> CellKey {
-    (spec.env.label(), spec.algo.algo_name().to_string(), spec.config_label())
+fn cell_key(run: &PlannedRun) -> CellKey {
+    (run.spec.env.label(), run.algo.algo_name().to_string(), run.spec.config_label(&run.algo))
 }
 
 /// A fresh directory under the system's temporary directory for one slice.
@@ -142,14 +141,14 @@ struct Slice {
 }
 
 /// Runs `spec` for `steps` env steps in a scratch directory.
-fn run_slice(spec: &RunSpec, steps: u64, cell: usize) -> Result<Slice, SweepError> {
+fn run_slice(run: &PlannedRun, steps: u64, cell: usize) -> Result<Slice, SweepError> {
     let dir = scratch_dir(cell);
-    let mut slice = spec.clone();
+    let mut slice = run.spec.clone();
     slice.steps = steps;
     slice.out = dir.clone();
     let clock = Clock::start();
     let t0 = clock.now();
-    let result = crate::run::run(&slice, &NoProgress);
+    let result = crate::run::run(&slice, &run.algo, &NoProgress);
     let seconds = (clock.now() - t0).max(0.0);
     // The slice's files are of no use to anyone; a failure to remove them is harmless.
     let _ = std::fs::remove_dir_all(&dir);
@@ -162,12 +161,13 @@ fn run_slice(spec: &RunSpec, steps: u64, cell: usize) -> Result<Slice, SweepErro
 
 /// The slice of one cell: 1% of the budget (at least one horizon), longer if too short
 /// to time.
-fn measure_cell(spec: &RunSpec, cell: usize) -> Result<Slice, SweepError> {
+fn measure_cell(run: &PlannedRun, cell: usize) -> Result<Slice, SweepError> {
+    let spec = &run.spec;
     let horizon = spec.env.horizon() as u64;
     let mut steps =
         ((spec.steps as f64 * SLICE_FRACTION).ceil() as u64).max(horizon).min(spec.steps);
     loop {
-        let m = run_slice(spec, steps, cell)?;
+        let m = run_slice(run, steps, cell)?;
         if m.seconds >= MIN_SLICE_S || steps >= spec.steps {
             return Ok(m);
         }
@@ -181,14 +181,14 @@ pub fn estimate(runs: &[PlannedRun], jobs: usize) -> Result<Estimate, SweepError
     let jobs = jobs.max(1);
     // Cells in plan order, each with its runs' count and its first run.
     let mut order: Vec<CellKey> = Vec::new();
-    let mut cells: BTreeMap<CellKey, (usize, &RunSpec)> = BTreeMap::new();
+    let mut cells: BTreeMap<CellKey, (usize, &PlannedRun)> = BTreeMap::new();
     for r in runs {
-        let key = cell_key(&r.spec);
+        let key = cell_key(r);
         match cells.get_mut(&key) {
             Some((n, _)) => *n += 1,
             None => {
                 order.push(key.clone());
-                cells.insert(key, (1, &r.spec));
+                cells.insert(key, (1, r));
             }
         }
     }
@@ -196,14 +196,14 @@ pub fn estimate(runs: &[PlannedRun], jobs: usize) -> Result<Estimate, SweepError
     let mut cost: BTreeMap<CellKey, f64> = BTreeMap::new();
     let mut out = Vec::with_capacity(order.len());
     for (i, key) in order.iter().enumerate() {
-        let (n, spec) = cells[key];
-        let m = measure_cell(spec, i)?;
-        let threads = spec.threads.max(1) as f64;
+        let (n, run) = cells[key];
+        let m = measure_cell(run, i)?;
+        let threads = run.spec.threads.max(1) as f64;
         // CPU seconds are already core seconds; wall seconds hold `threads` cores.
         let (cores_per_s, wall_per_s) = if m.cpu { (1.0, 1.0 / threads) } else { (threads, 1.0) };
         let per_step_s = m.seconds / m.steps as f64;
         cost.insert(key.clone(), per_step_s * wall_per_s);
-        let run_s = spec.steps as f64 * per_step_s;
+        let run_s = run.spec.steps as f64 * per_step_s;
         let core_s = (n as f64 * run_s * cores_per_s * 1000.0).round() / 1000.0;
         out.push(CellEstimate {
             env: key.0.clone(),
@@ -219,7 +219,7 @@ pub fn estimate(runs: &[PlannedRun], jobs: usize) -> Result<Estimate, SweepError
     // The sweep's schedule: each run goes to the worker that frees up first, in order.
     let mut free_at = vec![0.0f64; jobs];
     for r in runs {
-        let d = r.spec.steps as f64 * cost[&cell_key(&r.spec)];
+        let d = r.spec.steps as f64 * cost[&cell_key(r)];
         let w = (0..jobs)
             .min_by(|&a, &b| free_at[a].total_cmp(&free_at[b]))
             .expect("at least one worker");

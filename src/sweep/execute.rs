@@ -230,7 +230,7 @@ pub fn execute(
                     ran.fetch_add(1, Ordering::Relaxed);
                     let rp = RunProgress { sweep: progress, last: AtomicU64::new(0) };
                     // `None`: a stop request ended the run (it resumes from its checkpoint).
-                    let line = match crate::run::run(&run.spec, &rp) {
+                    let line = match crate::run::run(&run.spec, &run.algo, &rp) {
                         Ok(s) => {
                             steps.fetch_add(s.env_steps, Ordering::Relaxed);
                             Some(format!(
@@ -328,7 +328,7 @@ fn mismatched_line(run: &PlannedRun, why: &str) -> String {
 /// damaged record aside before the run replaces it.
 fn claim_run(run: &PlannedRun, held: HeldRuns) -> Result<Claimed, String> {
     use crate::sweep::claim::{ClaimOutcome, try_claim};
-    let path = run.spec.location().claim_path(&run.spec.out);
+    let path = run.spec.location(&run.algo).claim_path(&run.spec.out);
     let cannot_claim = |e: std::io::Error| format!("cannot claim it: {e}");
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(cannot_claim)?;

@@ -51,6 +51,8 @@ fn config_matches(wanted: &str, algo: Algo, label: &str) -> bool {
 pub struct PlannedRun {
     pub index: usize,
     pub spec: RunSpec,
+    /// The run's algorithm with its checked settings.
+    pub algo: AlgoConfig,
     /// Resume runs a `failed` record again (`--retry-failed`).
     pub retry_failed: bool,
     /// A complete record that differs from the plan is replaced (`--rerun-mismatched`).
@@ -64,14 +66,14 @@ impl PlannedRun {
             "{} env={} algo={} config={} trial={} steps={}",
             self.index,
             self.spec.env.label(),
-            self.spec.algo.algo_name(),
-            self.spec.config_label(),
+            self.algo.algo_name(),
+            self.spec.config_label(&self.algo),
             self.spec.trial,
             self.spec.steps
         )
     }
     pub fn json_path(&self) -> PathBuf {
-        self.spec.location().json_path(&self.spec.out)
+        self.spec.location(&self.algo).json_path(&self.spec.out)
     }
 
     /// Whether this run is done, and if not, why a record that is there does not count.
@@ -92,7 +94,7 @@ impl PlannedRun {
         };
         match record.status {
             Status::Running => {
-                let ckpt = self.spec.location().checkpoint_path(&self.spec.out);
+                let ckpt = self.spec.location(&self.algo).checkpoint_path(&self.spec.out);
                 let how = if ckpt.exists() { ", with a checkpoint" } else { "" };
                 return ResumeState::Rerun(format!("interrupted (status running{how})"));
             }
@@ -102,17 +104,17 @@ impl PlannedRun {
             Status::Failed => return ResumeState::Failed,
             Status::Complete => {}
         }
-        if let Some(why) = record_damage(&record, &self.spec) {
+        if let Some(why) = record_damage(&record, &self.spec, &self.algo) {
             return ResumeState::DamagedRecord(why);
         }
-        if let Some(why) = plan_mismatch(&record, &self.spec) {
+        if let Some(why) = plan_mismatch(&record, &self.spec, &self.algo) {
             return if self.rerun_mismatched {
                 ResumeState::Rerun(format!("{why} (--rerun-mismatched)"))
             } else {
                 ResumeState::Mismatched(why)
             };
         }
-        let csv = self.spec.location().csv_path(&self.spec.out);
+        let csv = self.spec.location(&self.algo).csv_path(&self.spec.out);
         if let Err(why) = files_are_whole(record, &path, &csv) {
             return ResumeState::Rerun(format!("damaged: {why}"));
         }
@@ -130,7 +132,7 @@ impl PlannedRun {
 /// task parameter that does not read as one). `None` when every field could be a run's.
 /// Such a record is damaged, not of another plan: resume sets it aside
 /// ([`set_aside_damaged`]) and reruns the run.
-pub fn record_damage(record: &RunRecord, spec: &RunSpec) -> Option<String> {
+pub fn record_damage(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> Option<String> {
     if !(1..=MAX_BUDGET).contains(&record.budget) {
         return Some(format!(
             "budget is {}: expected 1 to {MAX_BUDGET:e} env steps",
@@ -138,7 +140,7 @@ pub fn record_damage(record: &RunRecord, spec: &RunSpec) -> Option<String> {
         ));
     }
     let family = spec.env.spec.family;
-    if let Err(e) = AlgoConfig::from_record(spec.algo.algo(), family, &record.config) {
+    if let Err(e) = AlgoConfig::from_record(algo.algo(), family, &record.config) {
         use crate::algos::settings::{ConfigError, json_key};
         return Some(match e {
             ConfigError::BadRecordValue { key, value } => {
@@ -201,8 +203,8 @@ pub fn set_aside_damaged(json: &Path) -> std::io::Result<Vec<PathBuf>> {
 
 /// How a complete record at a run's place differs from the plan `spec` (count, budget,
 /// seed, settings, task parameters, body), or `None` when it is the planned run.
-pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec) -> Option<String> {
-    let planned = spec.run_info(serde_json::Value::Null, String::new());
+pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> Option<String> {
+    let planned = spec.run_info(algo, serde_json::Value::Null, String::new());
     if record.count != spec.count {
         return Some(format!(
             "recorded with --count {}, planned --count {}",
@@ -622,9 +624,9 @@ impl Planner<'_> {
                 retry_failed: self.opts.retry_failed,
                 rerun_mismatched: self.opts.rerun_mismatched,
                 index: self.runs.len(),
+                algo: algo.clone(),
                 spec: RunSpec {
                     env: env.clone(),
-                    algo: algo.clone(),
                     steps,
                     count: self.opts.count,
                     seed: trial,

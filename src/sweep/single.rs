@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use crate::algos::RunError;
+use crate::algos::{AlgoConfig, RunError};
 use crate::run::RunSpec;
 use crate::run::record::{RunRecord, Status};
 use crate::run::recorder::{Progress, RunSummary};
@@ -40,18 +40,22 @@ pub fn prepare_out_dir(out: &Path) -> Result<(), SingleRunError> {
 }
 
 /// A complete record of this run made under another plan is kept unless `replace`.
-pub fn refuse_mismatched_record(spec: &RunSpec, replace: bool) -> Result<(), SingleRunError> {
-    let path = spec.location().json_path(&spec.out);
+pub fn refuse_mismatched_record(
+    spec: &RunSpec,
+    algo: &AlgoConfig,
+    replace: bool,
+) -> Result<(), SingleRunError> {
+    let path = spec.location(algo).json_path(&spec.out);
     let Ok(record) = RunRecord::read(&path) else { return Ok(()) };
     if replace || record.status != Status::Complete {
         return Ok(());
     }
-    if super::record_damage(&record, spec).is_some() {
+    if super::record_damage(&record, spec, algo).is_some() {
         // Not of another plan but of none: set aside under the claim (see
         // [`set_aside_damaged_record`]).
         return Ok(());
     }
-    match super::plan_mismatch(&record, spec) {
+    match super::plan_mismatch(&record, spec, algo) {
         Some(why) => Err(SingleRunError::Mismatched { path, why }),
         None => Ok(()),
     }
@@ -63,14 +67,15 @@ pub fn refuse_mismatched_record(spec: &RunSpec, replace: bool) -> Result<(), Sin
 /// replaces nothing. Call it holding the run's claim.
 pub fn set_aside_damaged_record(
     spec: &RunSpec,
+    algo: &AlgoConfig,
     progress: &dyn Progress,
 ) -> Result<(), SingleRunError> {
-    let path = spec.location().json_path(&spec.out);
+    let path = spec.location(algo).json_path(&spec.out);
     let Ok(record) = RunRecord::read(&path) else { return Ok(()) };
     if record.status != Status::Complete {
         return Ok(());
     }
-    let Some(why) = super::record_damage(&record, spec) else { return Ok(()) };
+    let Some(why) = super::record_damage(&record, spec, algo) else { return Ok(()) };
     let moved = super::set_aside_damaged(&path)
         .map_err(|source| SingleRunError::SetAside { path: path.clone(), source })?;
     let names: Vec<String> =
@@ -83,24 +88,25 @@ pub fn set_aside_damaged_record(
     Ok(())
 }
 
-/// Runs `spec` as `mctspo run` does, under its claim.
+/// Runs `spec` with `algo` as `mctspo run` does, under its claim.
 pub fn run_single(
     spec: &RunSpec,
+    algo: &AlgoConfig,
     progress: &dyn Progress,
     rerun_mismatched: bool,
 ) -> Result<RunSummary, SingleRunError> {
     prepare_out_dir(&spec.out)?;
-    refuse_mismatched_record(spec, rerun_mismatched)?;
-    let claim = spec.location().claim_path(&spec.out);
+    refuse_mismatched_record(spec, algo, rerun_mismatched)?;
+    let claim = spec.location(algo).claim_path(&spec.out);
     let outcome = super::claim::run_claimed(&claim, || {
-        set_aside_damaged_record(spec, progress)?;
-        Ok(crate::run::run(spec, progress)?)
+        set_aside_damaged_record(spec, algo, progress)?;
+        Ok(crate::run::run(spec, algo, progress)?)
     })
     .map_err(|source| SingleRunError::Claim { path: claim.clone(), source })?;
     match outcome {
         Ok(result) => result,
         Err(holder) => Err(SingleRunError::Held {
-            record: spec.location().json_path(&spec.out),
+            record: spec.location(algo).json_path(&spec.out),
             holder,
             claim,
         }),

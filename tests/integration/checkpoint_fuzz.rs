@@ -12,6 +12,8 @@ use mctspo::algos::settings::RawSettings;
 use mctspo::algos::{Algo, AlgoConfig};
 use mctspo::envs::EnvConfig;
 use mctspo::run::RunSpec;
+
+use crate::support::run_support::{TestRun, run};
 use mctspo::run::recorder::{Count, Progress};
 use sha2::{Digest, Sha256};
 
@@ -50,13 +52,12 @@ fn reseal(bytes: &mut [u8], start: usize) {
     bytes[start - 32..start].copy_from_slice(&sum);
 }
 
-fn spec(env: &str, algo: &str, settings: &[(&str, &str)], steps: u64, out: &Path) -> RunSpec {
+fn spec(env: &str, algo: &str, settings: &[(&str, &str)], steps: u64, out: &Path) -> TestRun {
     let env = EnvConfig::new(env, &[], None).unwrap();
     let algo = Algo::parse(algo).unwrap();
     let algo = AlgoConfig::new(algo, env.spec.family, &RawSettings::from_pairs(settings)).unwrap();
-    RunSpec {
+    let spec = RunSpec {
         env,
-        algo,
         steps,
         count: Count::Nominal,
         seed: 3,
@@ -64,22 +65,24 @@ fn spec(env: &str, algo: &str, settings: &[(&str, &str)], steps: u64, out: &Path
         threads: 2,
         out: out.to_path_buf(),
         checkpoint_every: Some(Duration::from_nanos(1)),
-    }
+    };
+    TestRun { spec, algo }
 }
 
 fn fuzz(env: &str, algo: &str, settings: &[(&str, &str)], steps: u64) {
     let dir = tempfile::tempdir().unwrap();
     let spec = spec(env, algo, settings, steps, dir.path());
-    let ckpt = spec.location().checkpoint_path(dir.path());
+    let ckpt = spec.spec.location(&spec.algo).checkpoint_path(dir.path());
     let grab = Grab { ckpt: &ckpt, copy: Mutex::new(None), notes: Mutex::new(Vec::new()) };
-    mctspo::run::run(&spec, &grab).unwrap();
+    run(&spec, &grab).unwrap();
     let original = grab.copy.lock().unwrap().take().expect("a checkpoint half way");
     let start = payload_start(&original);
     let len = original.len() - start;
     assert!(len > 64, "{algo}: a payload of {len} bytes");
     let stride = (len / 60).max(1);
     // The resumed runs need not checkpoint again.
-    let spec = RunSpec { checkpoint_every: Some(Duration::from_secs(3600)), ..spec };
+    let mut spec = spec;
+    spec.spec.checkpoint_every = Some(Duration::from_secs(3600));
     let positions = (0..64).chain((64..len).step_by(stride));
     let (mut resumed, mut refused) = (0, 0);
     for p in positions {
@@ -88,9 +91,7 @@ fn fuzz(env: &str, algo: &str, settings: &[(&str, &str)], steps: u64) {
         reseal(&mut bytes, start);
         std::fs::write(&ckpt, &bytes).unwrap();
         grab.notes.lock().unwrap().clear();
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            mctspo::run::run(&spec, &grab)
-        }));
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&spec, &grab)));
         let Ok(result) = outcome else { panic!("{algo}: payload byte {p} made the run panic") };
         // A state that decodes and passes the checks is a state the search can go on
         // from; anything else starts from zero. Either way the run ends on its budget.

@@ -11,10 +11,9 @@ use mctspo::algos::deep_ga::{Evolution, evolve_observed};
 use mctspo::algos::{AlgoConfig, RawSettings};
 use mctspo::policy::Mutation;
 use mctspo::run::recorder::{NoProgress, Recorder};
-use mctspo::run::{RunSpec, run};
-use run_support::{curve_without_wall, run_spec};
+use run_support::{TestRun, curve_without_wall, run, run_spec};
 
-fn spec(env: &str, steps: u64, threads: usize, out: &Path, s: RawSettings) -> RunSpec {
+fn spec(env: &str, steps: u64, threads: usize, out: &Path, s: RawSettings) -> TestRun {
     run_spec(mctspo::algos::Algo::DeepGa, env, steps, 5, threads, out, s)
 }
 
@@ -40,13 +39,13 @@ fn elites_come_through_unchanged_and_slots_follow_the_rule() {
     let rs = spec("mountain-car", 24 * 100 * 6, 1, dir.path(), settings);
     let AlgoConfig::DeepGa(cfg) = rs.algo.clone() else { unreachable!() };
     let cfg: DeepGaConfig = cfg;
-    let info = mctspo::algos::mctspo::runner::run_info(&rs);
+    let info = rs.seed_chain_info();
     let mut recorder = Recorder::start(dir.path(), info, &NoProgress).unwrap();
     let mut generations: Vec<(Vec<Vec<Mutation>>, Vec<f64>)> = Vec::new();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     pool.install(|| {
         evolve_observed(Evolution {
-            env: &rs.env,
+            env: &rs.spec.env,
             cfg: &cfg,
             seed: 5,
             recorder: &mut recorder,

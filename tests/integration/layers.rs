@@ -27,14 +27,9 @@ const LAYERS: &[&[&str]] = &[
     &["atomic_write", "timing", "number_text", "stop"],
 ];
 
-/// Imports that point up today, each with the reason it is still there. One that is no
+/// Imports that point up, each with the reason it is still there (none today). One that is no
 /// longer needed fails the test too, so this list only shrinks.
-const KNOWN_UPWARD: &[(&str, &str, &str)] = &[(
-    "src/run/mod.rs",
-    "algos",
-    "RunSpec.algo: the command line, the Python package and the sweep build a RunSpec with \
-     its AlgoConfig; it goes when they pass the settings beside the spec",
-)];
+const KNOWN_UPWARD: &[(&str, &str, &str)] = &[];
 
 fn layer_of(module: &str) -> Option<usize> {
     LAYERS.iter().position(|layer| layer.contains(&module))

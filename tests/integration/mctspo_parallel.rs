@@ -9,10 +9,9 @@ use std::path::Path;
 use mctspo::algos::mctspo::runner::{SearchMode, run_mctspo_mode};
 use mctspo::algos::{AlgoConfig, RawSettings};
 use mctspo::run::recorder::NoProgress;
-use mctspo::run::{RunSpec, run};
-use run_support::{curve_without_wall, read_record, run_spec};
+use run_support::{TestRun, curve_without_wall, read_record, run, run_spec};
 
-fn spec(env: &str, steps: u64, threads: usize, leaves: usize, out: &Path) -> RunSpec {
+fn spec(env: &str, steps: u64, threads: usize, leaves: usize, out: &Path) -> TestRun {
     let s = RawSettings::from_pairs(&[("parallel-leaves", &leaves.to_string())]);
     run_spec(mctspo::algos::Algo::Mctspo, env, steps, 4, threads, out, s)
 }
@@ -22,8 +21,8 @@ fn a_one_leaf_window_is_the_sequential_search() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let s = spec("mountain-car", 60_000, 1, 1, a.path());
     let AlgoConfig::Mctspo(cfg) = s.algo.clone() else { unreachable!() };
-    let seq = run_mctspo_mode(&s, &cfg, &NoProgress, SearchMode::Sequential).unwrap();
-    let s2 = RunSpec { out: b.path().to_path_buf(), ..s };
+    let seq = run_mctspo_mode(&s.spec, &cfg, &NoProgress, SearchMode::Sequential).unwrap();
+    let s2 = s.with_out(b.path()).spec;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let rounds =
         pool.install(|| run_mctspo_mode(&s2, &cfg, &NoProgress, SearchMode::Window(1))).unwrap();
@@ -74,7 +73,7 @@ fn the_leaves_in_flight_are_distinct_nodes() {
     let dir = tempfile::tempdir().unwrap();
     let s = spec("acrobot", 30_000, 2, 4, dir.path());
     let shape = MlpShape::paper(6, 1, Activation::Relu).unwrap();
-    let info = mctspo::algos::mctspo::runner::run_info(&s);
+    let info = s.seed_chain_info();
     let mut recorder = Recorder::start(dir.path(), info, &NoProgress).unwrap();
     let mut state = EvaluationState::new(shape.clone(), &mut recorder, 4, 1.0, 1 << 24);
     let mut tree = Tree::new(4, 0.0);
@@ -82,9 +81,10 @@ fn the_leaves_in_flight_are_distinct_nodes() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let mut scratch = WindowScratch::default();
     let mut full_windows = 0;
-    let workers =
-        pool.install(|| Workers::for_current_pool(|| NodeWorker::new(&s.env, &shape))).unwrap();
-    let mut own = NodeWorker::new(&s.env, &shape).unwrap();
+    let workers = pool
+        .install(|| Workers::for_current_pool(|| NodeWorker::new(&s.spec.env, &shape)))
+        .unwrap();
+    let mut own = NodeWorker::new(&s.spec.env, &shape).unwrap();
     let mut on_leaf = |leaf: NodeId, pending: &[NodeId], _: &EvaluationState<'_, '_>, t: &Tree| {
         assert!(t.is_evaluated(leaf));
         let mut all = pending.to_vec();

@@ -8,10 +8,9 @@ use std::path::Path;
 
 use mctspo::algos::RawSettings;
 use mctspo::run::recorder::NoProgress;
-use mctspo::run::{RunSpec, run};
-use run_support::{curve_without_wall, run_spec};
+use run_support::{TestRun, curve_without_wall, run, run_spec};
 
-fn spec(env: &str, steps: u64, seed: u32, out: &Path, settings: RawSettings) -> RunSpec {
+fn spec(env: &str, steps: u64, seed: u32, out: &Path, settings: RawSettings) -> TestRun {
     run_spec(mctspo::algos::Algo::Mctspo, env, steps, seed, 1, out, settings)
 }
 
@@ -113,7 +112,6 @@ fn acrobot_recorder(dir: &Path) -> mctspo::run::recorder::Recorder<'static> {
     .unwrap();
     let spec = mctspo::run::RunSpec {
         env,
-        algo,
         steps: 1_000_000,
         count: mctspo::run::recorder::Count::Nominal,
         seed: 0,
@@ -122,7 +120,7 @@ fn acrobot_recorder(dir: &Path) -> mctspo::run::recorder::Recorder<'static> {
         out: dir.to_path_buf(),
         checkpoint_every: None,
     };
-    let info = mctspo::algos::mctspo::runner::run_info(&spec);
+    let info = mctspo::algos::mctspo::runner::run_info(&spec, &algo);
     mctspo::run::recorder::Recorder::start(dir, info, &mctspo::run::recorder::NoProgress).unwrap()
 }
 

@@ -11,6 +11,8 @@ use mctspo::algos::{Algo, AlgoConfig, ConfigError, RawSettings, RunError};
 use mctspo::envs::{EnvConfig, Family};
 use mctspo::run::recorder::{BestPolicy, Count, NoProgress, RecordWriteError, RunRecord, Status};
 
+use crate::support::run_support::{TestRun, run};
+
 fn mctspo_in(dir: &Path, args: &[&str]) -> Output {
     crate::support::mctspo().current_dir(dir).args(args).output().unwrap()
 }
@@ -179,12 +181,11 @@ fn every_flag_has_a_help_line_with_its_default() {
     }
 }
 
-fn spec(env: &str, out: &Path, model: Option<PathBuf>) -> mctspo::run::RunSpec {
+fn spec(env: &str, out: &Path, model: Option<PathBuf>) -> TestRun {
     let env = EnvConfig::new(env, &[], model).unwrap();
     let algo = AlgoConfig::new(Algo::Mctspo, env.spec.family, &RawSettings::new()).unwrap();
-    mctspo::run::RunSpec {
+    let spec = mctspo::run::RunSpec {
         env,
-        algo,
         steps: 500,
         count: Count::Nominal,
         seed: 0,
@@ -192,7 +193,8 @@ fn spec(env: &str, out: &Path, model: Option<PathBuf>) -> mctspo::run::RunSpec {
         threads: 1,
         out: out.to_path_buf(),
         checkpoint_every: None,
-    }
+    };
+    TestRun { spec, algo }
 }
 
 #[test]
@@ -202,13 +204,12 @@ fn each_error_kind_reaches_the_caller_as_its_own_variant() {
     let bad_model = tmp.path().join("bad.xml");
     std::fs::write(&bad_model, "<mujoco><worldbody><geom type='nonsense'/></worldbody></mujoco>")
         .unwrap();
-    let e =
-        mctspo::run::run(&spec("hopper", tmp.path(), Some(bad_model)), &NoProgress).unwrap_err();
+    let e = run(&spec("hopper", tmp.path(), Some(bad_model)), &NoProgress).unwrap_err();
     assert!(matches!(e, RunError::Env(_)), "{e:?}");
     // An I/O error: the output directory is a file.
     let file = tmp.path().join("a-file");
     std::fs::write(&file, "x").unwrap();
-    let e = mctspo::run::run(&spec("acrobot", &file, None), &NoProgress).unwrap_err();
+    let e = run(&spec("acrobot", &file, None), &NoProgress).unwrap_err();
     assert!(matches!(e, RunError::Record(RecordWriteError::Io { .. })), "{e:?}");
     // A settings error.
     let e = AlgoConfig::new(Algo::Trpo, Family::Classic, &RawSettings::from_pairs(&[("k", "1")]))

@@ -30,7 +30,6 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
     loop {
         let spec = RunSpec {
             env: config.clone(),
-            algo: algo.clone(),
             steps: generations * gen_steps,
             count: crate::run::recorder::Count::Real,
             seed: 0,
@@ -40,7 +39,7 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
             checkpoint_every: None,
         };
         let id = super::DeepGaAlgorithm::identity();
-        let info = spec.run_info(id.noise, id.forward_kernel);
+        let info = spec.run_info(&algo, id.noise, id.forward_kernel);
         let mut recorder = Recorder::start(&out, info, &NoProgress).map_err(|e| run(e.into()))?;
         let t0 = Instant::now();
         let (_, stats) = pool.install(|| evolve(config, cfg, 0, &mut recorder)).map_err(run)?;

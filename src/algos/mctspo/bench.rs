@@ -125,7 +125,6 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     let out = std::env::temp_dir().join(format!("mctspo-bench-{}", std::process::id()));
     let spec = RunSpec {
         env: config.clone(),
-        algo: algo.clone(),
         steps: u64::MAX / 4,
         count: crate::run::recorder::Count::Real,
         seed: 0,
@@ -138,7 +137,7 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)
         .map_err(|e| BenchError::Run(e.to_string()))?;
     crate::policy::warm_up();
-    let mut recorder = Recorder::start(&out, super::runner::run_info(&spec), &NoProgress)
+    let mut recorder = Recorder::start(&out, super::runner::run_info(&spec, &algo), &NoProgress)
         .map_err(|e| run(e.into()))?;
     let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
     let params = SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c };

@@ -20,15 +20,16 @@ use super::config::MctspoConfig;
 use crate::algos::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
 use crate::algos::bench_error::BenchError;
 use crate::algos::parallel::Workers;
+use crate::algos::run_algorithm::Configured;
 use crate::algos::settings::RawSettings;
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
 use crate::rollout::EpisodeRunner;
-use crate::run::RunSpec;
 use crate::run::driver::{Run, drive};
 use crate::run::record::RunRecord;
 use crate::run::recorder::{BestPolicy, Count, Progress, RunInfo, RunSummary};
+use crate::run::{RunSpec, RunnableAlgorithm};
 
 /// The seed chain of a policy as the record stores it: `[[seed, magnitude], ...]`.
 pub fn chain_json(chain: &[TreeAction]) -> Value {
@@ -36,8 +37,8 @@ pub fn chain_json(chain: &[TreeAction]) -> Value {
 }
 
 /// The run record's identity fields shared by the seed-chain algorithms.
-pub fn run_info(spec: &RunSpec) -> RunInfo {
-    spec.run_info(noise_identity(), forward_kernel())
+pub fn run_info(spec: &RunSpec, algo: &dyn RunnableAlgorithm) -> RunInfo {
+    spec.run_info(algo, noise_identity(), forward_kernel())
 }
 
 /// An MCTSPO run's own part of a checkpoint, between two iterations (or two recorded
@@ -176,8 +177,9 @@ pub fn run_mctspo_mode(
     progress: &dyn Progress,
     mode: SearchMode,
 ) -> Result<RunSummary, RunError> {
-    let info = run_info(spec);
-    let ck = spec.checkpointer(&info.noise, &info.forward_kernel)?;
+    let algo = Configured::<MctspoAlgorithm>::new(cfg);
+    let info = run_info(spec, &algo);
+    let ck = spec.checkpointer(&algo, &info.noise, &info.forward_kernel)?;
     let check = |state: &MctspoState| state.check_restored(spec, cfg, mode);
     drive::<MctspoState, _>(info, &spec.out, ck, progress, Map::new(), &check, |run, resume| {
         search(spec, cfg, run, resume, mode)

@@ -4,10 +4,36 @@
 
 use std::path::Path;
 
-use mctspo::algos::{Algo, AlgoConfig, RawSettings};
+use mctspo::algos::{Algo, AlgoConfig, RawSettings, RunError};
 use mctspo::envs::EnvConfig;
 use mctspo::run::RunSpec;
-use mctspo::run::recorder::Count;
+use mctspo::run::recorder::{Count, Progress, RunInfo, RunSummary};
+
+/// A run's spec with its algorithm, as the library's callers carry them side by side.
+#[derive(Clone, Debug)]
+pub struct TestRun {
+    pub spec: RunSpec,
+    pub algo: AlgoConfig,
+}
+
+impl TestRun {
+    /// The same run writing under `out`.
+    pub fn with_out(&self, out: &Path) -> TestRun {
+        let mut t = self.clone();
+        t.spec.out = out.to_path_buf();
+        t
+    }
+
+    /// The record's identity fields of a seed-chain run (MCTSPO, Deep GA).
+    pub fn seed_chain_info(&self) -> RunInfo {
+        mctspo::algos::mctspo::runner::run_info(&self.spec, &self.algo)
+    }
+}
+
+/// `mctspo::run::run` of a test's run.
+pub fn run(t: &TestRun, progress: &dyn Progress) -> Result<RunSummary, RunError> {
+    mctspo::run::run(&t.spec, &t.algo, progress)
+}
 
 /// A run of `algo` on `env` with default env params.
 pub fn run_spec(
@@ -18,12 +44,11 @@ pub fn run_spec(
     threads: usize,
     out: &Path,
     settings: RawSettings,
-) -> RunSpec {
+) -> TestRun {
     let env = EnvConfig::new(env, &[], None).unwrap();
     let algo = AlgoConfig::new(algo, env.spec.family, &settings).unwrap();
-    RunSpec {
+    let spec = RunSpec {
         env,
-        algo,
         steps,
         count: Count::Nominal,
         seed,
@@ -31,7 +56,8 @@ pub fn run_spec(
         threads,
         out: out.to_path_buf(),
         checkpoint_every: None,
-    }
+    };
+    TestRun { spec, algo }
 }
 
 /// A curve file without its last (wall-clock) column.
