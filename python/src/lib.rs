@@ -416,7 +416,7 @@ impl Policy {
 
 #[pyfunction]
 fn load_policy(path: PathBuf) -> PyResult<Policy> {
-    let (actor, env) = mctspo::algos::replay::load_best_policy(&path).map_err(value_error)?;
+    let (actor, env) = mctspo::algos::best_policy::load_best_policy(&path).map_err(value_error)?;
     Ok(Policy {
         actor: Mutex::new(actor),
         env: env.spec.name.to_string(),

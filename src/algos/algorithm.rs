@@ -4,7 +4,7 @@
 //! An algorithm states its name, its settings type, its checkpoint state, how an
 //! episode is charged, its search (a loop of steps with a [`SafePoints::reach`](crate::run::driver::SafePoints::reach) between
 //! two of them), the best policy and statistics it ends with, and its replay. The driver
-//! ([`run_algorithm`](super::run_algorithm::run_algorithm),
+//! (`run_algorithm`, beside the registry, and
 //! [`drive`](crate::run::driver::drive)) does the rest the same way for all of them: the run
 //! record's identity, the checkpoint file and resume, the recorder, the stop signal,
 //! the record's `extra`, the final write and the checkpoint's removal.
@@ -138,47 +138,4 @@ pub trait Algorithm {
 
     /// `mctspo bench --what NAME` on one task: `key=value` lines through `emit`.
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError>;
-}
-
-/// A `bench` line for an algorithm without a measurement of its own: whole runs at its
-/// default settings on one thread, the budget doubled until a run lasts `seconds`;
-/// `steps_per_s` is charged env steps per second of the last run.
-pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
-    let run_err = |e: RunError| BenchError::Run(e.to_string());
-    let algo = super::Algo::parse(A::NAME).expect("a registered algorithm");
-    let settings = super::AlgoConfig::new(algo, env.spec.family, &RawSettings::new())
-        .map_err(|e| run_err(e.into()))?;
-    let out = std::env::temp_dir().join(format!("mctspo-bench-{}-{}", A::NAME, std::process::id()));
-    // The noise table is built once per process: not part of the measurement.
-    crate::policy::warm_up();
-    let mut budget = 20 * env.horizon() as u64;
-    loop {
-        let spec = RunSpec {
-            env: env.clone(),
-            steps: budget,
-            count: Count::Real,
-            seed: 0,
-            trial: 0,
-            threads: 1,
-            out: out.clone(),
-            checkpoint_every: None,
-        };
-        let t0 = std::time::Instant::now();
-        // `run::run` runs it on a pool of `spec.threads` = 1.
-        let summary = crate::run::run(&spec, &settings, &crate::run::recorder::NoProgress)
-            .map_err(run_err)?;
-        let wall = t0.elapsed().as_secs_f64();
-        if wall >= seconds || budget >= 1 << 40 {
-            let _ = std::fs::remove_dir_all(&out);
-            return Ok(format!(
-                "bench={} env={} steps_per_s={:.0} episodes={} budget={}",
-                A::NAME,
-                env.label(),
-                summary.env_steps as f64 / wall,
-                summary.episodes,
-                budget
-            ));
-        }
-        budget *= 2;
-    }
 }

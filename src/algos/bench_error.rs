@@ -1,4 +1,4 @@
-//! Why `mctspo bench` could not measure: the error [`super::algorithm::Algorithm::bench`]
+//! Why `mctspo bench` could not measure: the error `Algorithm::bench`
 //! returns, so it sits beside the contract (the `bench` subcommand re-exports it).
 
 use thiserror::Error;

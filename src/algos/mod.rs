@@ -8,6 +8,7 @@
 
 pub mod algorithm;
 pub mod bench_error;
+pub mod best_policy;
 pub mod config;
 pub mod deep_ga;
 pub mod es;
@@ -50,5 +51,5 @@ pub struct ReplayOutcome {
 /// record replays, and its side file must sit beside it.
 pub fn replay(path: &Path) -> Result<ReplayOutcome, RunError> {
     let record = crate::run::record::RunRecord::read(path)?;
-    replay::replay_record(&record, path)
+    best_policy::replay_record(&record, path)
 }

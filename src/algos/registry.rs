@@ -220,6 +220,21 @@ algorithms! {
     NoveltySearch => super::novelty_search::NoveltySearchAlgorithm,
 }
 
+/// Every algorithm flag once (a flag two algorithms share is listed once), in the order
+/// the algorithms declare them.
+pub fn all_flags() -> Vec<(FlagDef, Vec<&'static str>)> {
+    let mut out: Vec<(FlagDef, Vec<&'static str>)> = Vec::new();
+    for algo in Algo::ALL {
+        for f in algo.flags() {
+            match out.iter_mut().find(|(g, _)| g.flag == f.flag) {
+                Some((_, algos)) => algos.push(algo.name()),
+                None => out.push((*f, vec![algo.name()])),
+            }
+        }
+    }
+    out
+}
+
 impl Algo {
     /// The algorithm named `name`, if this build has it.
     pub fn parse(name: &str) -> Option<Algo> {

@@ -1,5 +1,6 @@
-//! `mctspo replay`: rebuild a recorded best policy and rerun it, through the record's
-//! algorithm (`Algorithm::replay`); a record of an algorithm this build lacks is refused.
+//! What the algorithms' replays share (`Algorithm::replay`, `Algorithm::best_actor`): the
+//! task a record ran on, its side file, and the rebuild of a seed chain or a parameter
+//! file into the policy the search ran. `best_policy.rs` picks the record's algorithm.
 //!
 //! Seed-chain algorithms (MCTSPO, Deep GA) store the chain; the policy is rebuilt by the
 //! same fold the search used, so the rerun's return equals the record bit for bit as long
@@ -14,16 +15,16 @@
 use std::path::{Path, PathBuf};
 
 use super::ReplayOutcome;
-use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
 use crate::envs::{EnvConfig, registry};
 use crate::policy::{
     Activation, MlpActor, MlpShape, Mutation, build_policy, first_non_finite_link, noise_identity,
 };
 use crate::rollout::{Episode, EpisodeRunner};
 use crate::run::RunError;
-use crate::run::record::{BestPolicy, RunRecord, Status};
+use crate::run::record::{BestPolicy, RunRecord};
 
-fn bad(path: &Path, message: impl Into<String>) -> RunError {
+/// A record that cannot be replayed, with why.
+pub(crate) fn bad(path: &Path, message: impl Into<String>) -> RunError {
     RunError::Replay { path: path.to_path_buf(), message: message.into() }
 }
 
@@ -70,55 +71,6 @@ pub fn side_file(path: &Path, name: &str) -> Result<PathBuf, RunError> {
         ));
     }
     Ok(path.parent().unwrap_or(Path::new("")).join(name))
-}
-
-/// A record's best policy as an actor, with the task it ran on: what
-/// `mctspo.load_policy` hands out. The same checks as [`replay_record`].
-pub fn load_best_policy(
-    path: &Path,
-) -> Result<(Box<dyn crate::rollout::Actor + Send>, EnvConfig), RunError> {
-    let record = RunRecord::read(path)?;
-    let (settings, env) = replayable(&record, path)?;
-    Ok((settings.best_actor(&record, &env, path)?, env))
-}
-
-/// Reruns the best policy of a complete record read from `path`, through its
-/// algorithm's own replay.
-pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, RunError> {
-    let (settings, env) = replayable(record, path)?;
-    settings.replay(record, &env, path)
-}
-
-/// The settings and task of a record that has a best policy to rebuild.
-fn replayable(record: &RunRecord, path: &Path) -> Result<(AlgoConfig, EnvConfig), RunError> {
-    let Some(algo) = Algo::parse(&record.algo) else {
-        return Err(bad(
-            path,
-            format!(
-                "its algorithm `{}` is not in this build (known: {}), so it cannot be replayed",
-                record.algo,
-                ALGO_NAMES.join(", ")
-            ),
-        ));
-    };
-    if record.status != Status::Complete {
-        return Err(bad(
-            path,
-            format!(
-                "its status is `{}`: only a complete run has a best policy to replay",
-                record.status.name()
-            ),
-        ));
-    }
-    if record.best_return.is_none() {
-        return Err(bad(path, "a complete record without best_return"));
-    }
-    if record.best_policy.is_none() {
-        return Err(bad(path, "the record has no best_policy"));
-    }
-    let env = env_from_record(record)?;
-    let settings = AlgoConfig::from_record(algo, env.spec.family, &record.config)?;
-    Ok((settings, env))
 }
 
 /// The replay of a seed-chain record (MCTSPO, Deep GA): the chain folded into the

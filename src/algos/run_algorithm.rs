@@ -1,14 +1,16 @@
 //! `mctspo run` of one registered algorithm: its identity, checkpoint and resume check
 //! handed to the run layer's [`drive`], which owns the skeleton around the search; and
-//! [`Configured`], one algorithm's typed settings as the run layer sees them.
+//! [`Configured`], one algorithm's typed settings as the run layer sees them; and
+//! [`bench_by_running`], the `bench` line of an algorithm timed by whole runs.
 
 use std::marker::PhantomData;
 
 use serde_json::{Map, Value};
 
 use super::algorithm::Algorithm;
-use super::settings::AlgoSettings;
-use crate::envs::Family;
+use super::bench_error::BenchError;
+use super::settings::{AlgoSettings, RawSettings};
+use crate::envs::{EnvConfig, Family};
 use crate::run::driver::drive;
 use crate::run::recorder::{Count, Progress, RunSummary};
 use crate::run::{RunError, RunSpec, RunnableAlgorithm};
@@ -26,10 +28,7 @@ impl<'a, A: Algorithm> Configured<'a, A> {
     }
 }
 
-impl<A: Algorithm> RunnableAlgorithm for Configured<'_, A>
-where
-    A::Settings: Sync,
-{
+impl<A: Algorithm> RunnableAlgorithm for Configured<'_, A> {
     fn name(&self) -> &'static str {
         A::NAME
     }
@@ -56,10 +55,7 @@ pub fn run_algorithm<A: Algorithm>(
     spec: &RunSpec,
     settings: &A::Settings,
     progress: &dyn Progress,
-) -> Result<RunSummary, RunError>
-where
-    A::Settings: Sync,
-{
+) -> Result<RunSummary, RunError> {
     let id = A::identity();
     let algo = Configured::<A>::new(settings);
     let checkpoints = spec.checkpointer(&algo, &id.noise, &id.forward_kernel)?;
@@ -74,4 +70,47 @@ where
         &check,
         |run, resume| A::search(spec, settings, run, resume),
     )
+}
+
+/// A `bench` line for an algorithm without a measurement of its own: whole runs at its
+/// default settings on one thread, the budget doubled until a run lasts `seconds`;
+/// `steps_per_s` is charged env steps per second of the last run.
+pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
+    let run_err = |e: RunError| BenchError::Run(e.to_string());
+    let settings = A::Settings::from_settings(env.spec.family, &RawSettings::new())
+        .map_err(|e| run_err(e.into()))?;
+    let algo = Configured::<A>::new(&settings);
+    let out = std::env::temp_dir().join(format!("mctspo-bench-{}-{}", A::NAME, std::process::id()));
+    // The noise table is built once per process: not part of the measurement.
+    crate::policy::warm_up();
+    let mut budget = 20 * env.horizon() as u64;
+    loop {
+        let spec = RunSpec {
+            env: env.clone(),
+            steps: budget,
+            count: Count::Real,
+            seed: 0,
+            trial: 0,
+            threads: 1,
+            out: out.clone(),
+            checkpoint_every: None,
+        };
+        let t0 = std::time::Instant::now();
+        // `run::run` runs it on a pool of `spec.threads` = 1.
+        let summary =
+            crate::run::run(&spec, &algo, &crate::run::recorder::NoProgress).map_err(run_err)?;
+        let wall = t0.elapsed().as_secs_f64();
+        if wall >= seconds || budget >= 1 << 40 {
+            let _ = std::fs::remove_dir_all(&out);
+            return Ok(format!(
+                "bench={} env={} steps_per_s={:.0} episodes={} budget={}",
+                A::NAME,
+                env.label(),
+                summary.env_steps as f64 / wall,
+                summary.episodes,
+                budget
+            ));
+        }
+        budget *= 2;
+    }
 }

@@ -3,9 +3,9 @@
 //! [`algo_settings!`] declares an algorithm's checked settings type. Each setting is
 //! written once, as a line of that declaration (its field, type, flag, default per task
 //! family, label rule, check and `--help` text), and everything else follows from the
-//! line: the command-line flag (`AlgoFlags` in the binary registers [`all_flags`]), the
-//! parse and range check, the config label, and the key in the record's `config` object
-//! (the flag name with `-` as `_`).
+//! line: the command-line flag (`AlgoFlags` in the binary registers the registry's
+//! `all_flags`), the parse and range check, the config label, and the key in the record's
+//! `config` object (the flag name with `-` as `_`).
 //!
 //! The command line hands the flags over as text ([`RawSettings`]); only once the
 //! algorithm is known are they parsed by the field's type, so a flag of another
@@ -308,7 +308,7 @@ pub fn json_key(flag: &str) -> String {
 
 /// What the registry and the driver use of an algorithm's settings type; implemented by
 /// [`algo_settings!`].
-pub trait AlgoSettings: Clone + PartialEq + std::fmt::Debug + Sized {
+pub trait AlgoSettings: Clone + PartialEq + std::fmt::Debug + Sized + Send + Sync {
     /// The command-line flags, one per setting.
     fn flags() -> &'static [FlagDef];
     /// Fills the family's defaults and checks every value.
@@ -323,8 +323,39 @@ pub trait AlgoSettings: Clone + PartialEq + std::fmt::Debug + Sized {
 
 /// Declares an algorithm's checked settings type. Each line:
 /// `field: Type = |family| default, flag "name", label Label::..., check Check::..., help "...";`
+/// or `shared NAME;`, where `NAME` is a macro in scope holding lines several algorithms
+/// declare alike ([`hidden_activation_setting`], the ES family's `es_step_settings`): they
+/// take that place, so the order of flags, labels and keys is as written.
 macro_rules! algo_settings {
     (
+        $(#[$meta:meta])*
+        pub struct $name:ident for $algo:literal { $($body:tt)* }
+    ) => {
+        $crate::algos::settings::algo_settings! {
+            @munch [$(#[$meta])* pub struct $name for $algo] [] $($body)*
+        }
+    };
+    // One `shared` entry: the named macro appends its lines and goes on munching.
+    (@munch $head:tt [$($done:tt)*] shared $group:ident; $($rest:tt)*) => {
+        $group! { @append $head [$($done)*] $($rest)* }
+    };
+    (@munch $head:tt [$($done:tt)*]
+        $field:ident : $ty:ty = $default:expr,
+        flag $flag:literal, label $label:expr, check $check:expr,
+        default_help $dhelp:literal, help $help:literal;
+        $($rest:tt)*
+    ) => {
+        $crate::algos::settings::algo_settings! {
+            @munch $head [$($done)*
+                $field : $ty = $default, flag $flag, label $label, check $check,
+                default_help $dhelp, help $help;
+            ] $($rest)*
+        }
+    };
+    (@munch [$($head:tt)*] [$($done:tt)*]) => {
+        $crate::algos::settings::algo_settings! { @declare $($head)* { $($done)* } }
+    };
+    (@declare
         $(#[$meta:meta])*
         pub struct $name:ident for $algo:literal {
             $(
@@ -451,20 +482,22 @@ macro_rules! algo_settings {
 }
 pub(crate) use algo_settings;
 
-/// Every algorithm flag once (a flag two algorithms share is listed once), in the order
-/// the algorithms declare them.
-pub fn all_flags() -> Vec<(FlagDef, Vec<&'static str>)> {
-    let mut out: Vec<(FlagDef, Vec<&'static str>)> = Vec::new();
-    for algo in super::registry::Algo::ALL {
-        for f in algo.flags() {
-            match out.iter_mut().find(|(g, _)| g.flag == f.flag) {
-                Some((_, algos)) => algos.push(algo.name()),
-                None => out.push((*f, vec![algo.name()])),
-            }
+/// `shared hidden_activation_setting;`: the deterministic MLP's hidden activation, which
+/// every algorithm searching that policy declares (MCTSPO, Deep GA, the ES family).
+macro_rules! hidden_activation_setting {
+    (@append $head:tt [$($done:tt)*] $($rest:tt)*) => {
+        $crate::algos::settings::algo_settings! {
+            @munch $head [$($done)*
+                hidden_activation: $crate::policy::Activation =
+                    |_| $crate::policy::Activation::Relu, flag "hidden-activation",
+                    label $crate::algos::settings::Label::IfChanged("act"),
+                    check $crate::algos::settings::Check::Any, default_help "relu",
+                    help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
+            ] $($rest)*
         }
-    }
-    out
+    };
 }
+pub(crate) use hidden_activation_setting;
 
 /// The family-dependent defaults.
 pub fn by_family<T>(classic: T, mujoco: T) -> impl Fn(Family) -> T

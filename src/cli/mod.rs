@@ -9,7 +9,7 @@ use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 
 use mctspo::algos::RawSettings;
-use mctspo::algos::settings::all_flags;
+use mctspo::algos::registry::all_flags;
 
 mod bench;
 mod check;
@@ -102,7 +102,7 @@ impl EnvArgs {
 
 /// Algorithm flags; which apply depends on --algo. Each flag, its help line and its
 /// default come from the algorithm's settings declaration (its `algo_settings!` block, listed
-/// by `algos::settings::all_flags`), so this list never goes out of step with the
+/// by `algos::registry::all_flags`), so this list never goes out of step with the
 /// library.
 #[derive(Clone, Default)]
 pub struct AlgoFlags {

@@ -730,7 +730,7 @@ fn parse_sets(entries: &[String]) -> Result<Sets, SweepError> {
         }
         if let Some(algo) = Algo::parse(owner) {
             let flag_name = key.replace('_', "-");
-            let Some((def, _)) = crate::algos::settings::all_flags()
+            let Some((def, _)) = crate::algos::registry::all_flags()
                 .into_iter()
                 .find(|(d, algos)| d.flag == flag_name && algos.contains(&algo.name()))
             else {

@@ -174,7 +174,7 @@ fn a_flag_of_another_algorithm_exits_2_naming_it() {
 fn every_flag_has_a_help_line_with_its_default() {
     let o = mctspo_in(Path::new("."), &["run", "--help"]);
     let help = text(&o.stdout);
-    for (def, _) in mctspo::algos::settings::all_flags() {
+    for (def, _) in mctspo::algos::registry::all_flags() {
         let flag = format!("--{} <VALUE>", def.flag);
         assert!(help.contains(&flag), "{flag} in run --help");
         assert!(help.contains(&format!("(default {})", def.default)), "{}", def.flag);

@@ -4,10 +4,11 @@
 
 use std::time::Instant;
 
+use super::config::DeepGaConfig;
 use super::evolve;
 use crate::algos::algorithm::Algorithm;
 use crate::algos::bench_error::BenchError;
-use crate::algos::config::{Algo, AlgoConfig};
+use crate::algos::run_algorithm::Configured;
 use crate::algos::settings::RawSettings;
 use crate::envs::EnvConfig;
 use crate::run::recorder::{NoProgress, Recorder};
@@ -15,9 +16,9 @@ use crate::run::{RunError, RunSpec};
 
 pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
-    let algo = AlgoConfig::new(Algo::DeepGa, config.spec.family, &RawSettings::new())
+    let cfg = &DeepGaConfig::from_settings(config.spec.family, &RawSettings::new())
         .map_err(|e| run(e.into()))?;
-    let AlgoConfig::DeepGa(cfg) = &algo else { unreachable!("asked for deep-ga") };
+    let algo = Configured::<super::DeepGaAlgorithm>::new(cfg);
     let out = std::env::temp_dir().join(format!("mctspo-bench-ga-{}", std::process::id()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)

@@ -1,7 +1,8 @@
 //! Deep GA's settings (`--algo deep-ga`).
 
-use crate::algos::settings::{Check, ConfigError, MAX_ITERATIONS_SETTING, algo_settings};
-use crate::policy::Activation;
+use crate::algos::settings::{
+    Check, ConfigError, MAX_ITERATIONS_SETTING, algo_settings, hidden_activation_setting,
+};
 
 /// The largest population a run accepts: beyond it the buffers would not fit in memory.
 pub const MAX_POPULATION: usize = 1_000_000;
@@ -24,9 +25,7 @@ algo_settings! {
         episodes_per_eval: usize = |_| 1, flag "episodes-per-eval", label Label::IfChanged("epe"),
             check Check::Count { min: 1, max: MAX_ITERATIONS_SETTING },
             default_help "1; the authors' argparser reads 5", help "Deep GA episodes per evaluation.";
-        hidden_activation: Activation = |_| Activation::Relu, flag "hidden-activation",
-            label Label::IfChanged("act"), check Check::Any,
-            default_help "relu", help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
+        shared hidden_activation_setting;
     }
 }
 

@@ -24,6 +24,7 @@ use std::time::{Duration, Instant};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::config::MctspoConfig;
 use super::node_worker::NodeWorker;
 use super::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
@@ -32,7 +33,7 @@ use super::runner::MctspoState;
 use super::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::bench_error::BenchError;
-use crate::algos::config::{Algo, AlgoConfig};
+use crate::algos::run_algorithm::Configured;
 use crate::algos::settings::RawSettings;
 use crate::envs::EnvConfig;
 use crate::policy::MlpShape;
@@ -119,9 +120,9 @@ fn checkpoint_cost(
 
 pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
-    let algo = AlgoConfig::new(Algo::Mctspo, config.spec.family, &RawSettings::new())
+    let cfg = &MctspoConfig::from_settings(config.spec.family, &RawSettings::new())
         .map_err(|e| run(e.into()))?;
-    let AlgoConfig::Mctspo(cfg) = &algo else { unreachable!("asked for mctspo") };
+    let algo = Configured::<super::runner::MctspoAlgorithm>::new(cfg);
     let out = std::env::temp_dir().join(format!("mctspo-bench-{}", std::process::id()));
     let spec = RunSpec {
         env: config.clone(),

@@ -1,7 +1,8 @@
 //! MCTSPO's settings (`--algo mctspo`).
 
-use crate::algos::settings::{Check, ConfigError, Q0, algo_settings, by_family};
-use crate::policy::Activation;
+use crate::algos::settings::{
+    Check, ConfigError, Q0, algo_settings, by_family, hidden_activation_setting,
+};
 
 /// The largest sizes a run accepts: beyond them buffers would not fit in memory, or a
 /// single step would outlast any budget.
@@ -24,9 +25,7 @@ algo_settings! {
             default_help "4", help "MCTSPO candidate actions computed per node.";
         q0: Q0 = |_| Q0::Zero, flag "q0", label Label::IfChanged("q0"), check Check::Any,
             default_help "zero", help "MCTSPO initial edge value: zero (paper-era code) or neg-inf (2021 code).";
-        hidden_activation: Activation = |_| Activation::Relu, flag "hidden-activation",
-            label Label::IfChanged("act"), check Check::Any,
-            default_help "relu", help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
+        shared hidden_activation_setting;
         parallel_leaves: usize = |_| 1, flag "parallel-leaves", label Label::IfChanged("pl"),
             check Check::Count { min: 1, max: MAX_PARALLEL_LEAVES },
             default_help "1: the paper's sequential search", help "MCTSPO leaves evaluated at once.";

@@ -33,18 +33,19 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
-use crate::algos::algorithm::{
-    Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
-};
+use crate::algos::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
 use crate::algos::bench_error::BenchError;
+use crate::algos::es::es_step_settings;
 use crate::algos::es::perturbation::{PerturbationWorker, perturbation};
-use crate::algos::es::{Adam, MAX_PAIRS, antithetic_step, centred_ranks};
+use crate::algos::es::{Adam, antithetic_step, centred_ranks};
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::params_file::write_best_params;
-use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings, choice_setting};
+use crate::algos::settings::{
+    Check, ConfigError, RawSettings, algo_settings, choice_setting, hidden_activation_setting,
+};
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{Activation, MlpShape, Mutation, glorot_init, mutate_into};
+use crate::policy::{MlpShape, Mutation, glorot_init, mutate_into};
 use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
@@ -89,17 +90,8 @@ algo_settings! {
             default_help "10", help "Novelty search: archive neighbours k a novelty averages over.";
         sigma: f64 = |_| 0.02, flag "sigma", label Label::IfChanged("sigma"), check Check::Positive,
             default_help "0.02 (the starter's noise_stdev)", help "ES perturbation standard deviation sigma.";
-        pairs: usize = |_| 50, flag "pairs", label Label::IfChanged("pairs"),
-            check Check::Count { min: 1, max: MAX_PAIRS },
-            default_help "50 (100 episodes a generation)", help "ES antithetic pairs per generation.";
-        learning_rate: f64 = |_| 0.01, flag "learning-rate", label Label::IfChanged("lr"),
-            check Check::Positive, default_help "0.01", help "ES Adam step size.";
-        weight_decay: f64 = |_| 0.005, flag "weight-decay", label Label::IfChanged("wd"),
-            check Check::NonNegative, default_help "0.005 (the starter's l2coeff)",
-            help "ES weight decay: the coefficient of theta added to the negated estimate.";
-        hidden_activation: Activation = |_| Activation::Relu, flag "hidden-activation",
-            label Label::IfChanged("act"), check Check::Any,
-            default_help "relu", help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
+        shared es_step_settings;
+        shared hidden_activation_setting;
     }
 }
 
@@ -292,7 +284,7 @@ impl Algorithm for NoveltySearchAlgorithm {
     }
 
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
-        emit(&bench_by_running::<Self>(env, seconds)?);
+        emit(&crate::algos::run_algorithm::bench_by_running::<Self>(env, seconds)?);
         Ok(())
     }
 }
@@ -518,7 +510,7 @@ fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::policy::direction;
+    use crate::policy::{Activation, direction};
 
     fn config(variant: Variant) -> NoveltySearchConfig {
         let mut c = NoveltySearchConfig::defaults(Family::Classic);

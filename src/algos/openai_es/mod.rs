@@ -26,18 +26,19 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
-use crate::algos::algorithm::{
-    Algorithm, Identity, Outcome, bench_by_running, horizon_when_nominal,
-};
+use crate::algos::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
 use crate::algos::bench_error::BenchError;
 use crate::algos::es::antithetic_step;
+use crate::algos::es::es_step_settings;
 use crate::algos::es::perturbation::{EsRollout, PerturbationWorker, perturbation};
 use crate::algos::parallel::{Workers, items_certain_to_run};
 use crate::algos::params_file::write_best_params;
-use crate::algos::settings::{Check, ConfigError, RawSettings, algo_settings};
+use crate::algos::settings::{
+    Check, ConfigError, RawSettings, algo_settings, hidden_activation_setting,
+};
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{Activation, MlpShape, glorot_init, mutate_into};
+use crate::policy::{MlpShape, glorot_init, mutate_into};
 use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
@@ -50,17 +51,8 @@ algo_settings! {
     pub struct OpenAiEsConfig for "openai-es" {
         sigma: f64 = |_| 0.02, flag "sigma", label Label::Grid("sigma"), check Check::Positive,
             default_help "0.02 (the starter's noise_stdev)", help "ES perturbation standard deviation sigma.";
-        pairs: usize = |_| 50, flag "pairs", label Label::IfChanged("pairs"),
-            check Check::Count { min: 1, max: MAX_PAIRS },
-            default_help "50 (100 episodes a generation)", help "ES antithetic pairs per generation.";
-        learning_rate: f64 = |_| 0.01, flag "learning-rate", label Label::IfChanged("lr"),
-            check Check::Positive, default_help "0.01", help "ES Adam step size.";
-        weight_decay: f64 = |_| 0.005, flag "weight-decay", label Label::IfChanged("wd"),
-            check Check::NonNegative, default_help "0.005 (the starter's l2coeff)",
-            help "ES weight decay: the coefficient of theta added to the negated estimate.";
-        hidden_activation: Activation = |_| Activation::Relu, flag "hidden-activation",
-            label Label::IfChanged("act"), check Check::Any,
-            default_help "relu", help "Hidden activation of the deterministic MLP: relu (authors' code) or tanh (paper text).";
+        shared es_step_settings;
+        shared hidden_activation_setting;
     }
 }
 
@@ -183,7 +175,7 @@ impl Algorithm for OpenAiEsAlgorithm {
     }
 
     fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
-        emit(&bench_by_running::<Self>(env, seconds)?);
+        emit(&crate::algos::run_algorithm::bench_by_running::<Self>(env, seconds)?);
         Ok(())
     }
 }

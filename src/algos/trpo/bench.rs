@@ -13,8 +13,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use super::config::TrpoConfig;
 use super::{EnvFactory, EpisodeSink, Trpo};
-use crate::algos::config::{Algo, AlgoConfig, TrpoConfig};
 use crate::algos::settings::RawSettings;
 use crate::envs::EnvConfig;
 use crate::policy::gaussian_mlp::GaussianMlp;
@@ -123,10 +123,7 @@ pub fn measure(
 pub fn run(env: Option<&str>, seconds: f64) -> Result<String, RunError> {
     let name = env.unwrap_or(DEFAULT_ENV);
     let env = EnvConfig::new(name, &[], None)?;
-    let cfg = match AlgoConfig::new(Algo::Trpo, env.spec.family, &RawSettings::new())? {
-        AlgoConfig::Trpo(c) => c,
-        _ => unreachable!("`trpo` gives a TRPO config"),
-    };
+    let cfg = TrpoConfig::from_settings(env.spec.family, &RawSettings::new())?;
     let make_env = || env.build();
     let t = measure(&make_env, env.horizon(), &cfg, seconds)?;
     let net = GaussianMlp::trpo(env.spec.obs_dim, env.spec.act_dim);
