@@ -200,3 +200,116 @@ fn paths_are_read_as_modules() {
     assert_eq!(named_modules("$crate::envs::Family", &here), ["envs"]);
     assert!(named_modules("let x = 1; // no path", &here).is_empty());
 }
+
+/// The files and folders directly under `src/algos` (the units of [`algos_edges`]).
+fn algos_units() -> BTreeSet<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/algos");
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir() || p.extension().is_some_and(|e| e == "rs"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().to_string())
+        .filter(|n| n != "mod")
+        .collect()
+}
+
+/// The units under `src/algos` that `line` names (through `crate::algos::` or
+/// `super::`), `module` being the module the line is in.
+fn algos_units_named(line: &str, module: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    while let Some(i) = rest.find("crate::algos::") {
+        let after = &rest[i + "crate::algos::".len()..];
+        match after.strip_prefix('{') {
+            Some(group) => {
+                let group = &group[..group.find('}').unwrap_or(group.len())];
+                out.extend(group.split(',').map(|g| ident_at(g.trim()).to_string()));
+            }
+            None => out.push(ident_at(after).to_string()),
+        }
+        rest = after;
+    }
+    let mut rest = line;
+    while let Some(i) = rest.find("super::") {
+        let before = &rest[..i];
+        let mut after = &rest[i..];
+        let mut ups = 0;
+        while let Some(a) = after.strip_prefix("super::") {
+            ups += 1;
+            after = a;
+        }
+        if !before.ends_with("::") && ups < module.len() {
+            let base = &module[..module.len() - ups];
+            if base == ["algos"] {
+                out.push(ident_at(after).to_string());
+            } else if base.len() > 1 && base[0] == "algos" {
+                out.push(base[1].clone());
+            }
+        }
+        rest = after;
+    }
+    out
+}
+
+/// Unit -> the other units under `src/algos` its non-test code names.
+fn algos_edges() -> std::collections::BTreeMap<String, BTreeSet<String>> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let units = algos_units();
+    let mut files = Vec::new();
+    rust_files(&src.join("algos"), &mut files);
+    let mut edges = std::collections::BTreeMap::<String, BTreeSet<String>>::new();
+    for file in files {
+        let module = module_path(file.strip_prefix(&src).unwrap());
+        let Some(own) = module.get(1).cloned() else { continue };
+        let text = std::fs::read_to_string(&file).unwrap();
+        // A unit's tests may reach anything; the code they test may not.
+        let code = text.split("#[cfg(test)]").next().unwrap();
+        for line in code.lines() {
+            for named in algos_units_named(line, &module) {
+                if named != own && units.contains(&named) {
+                    edges.entry(own.clone()).or_default().insert(named);
+                }
+            }
+        }
+    }
+    edges
+}
+
+#[test]
+fn no_import_cycle_joins_two_units_of_the_algorithms() {
+    // Each unit (an algorithm's folder, the registry, the contract, ...) may have cycles
+    // inside it; between two of them the imports form no loop.
+    let edges = algos_edges();
+    assert!(edges.get("registry").is_some_and(|e| e.contains("mctspo")), "{edges:?}");
+    let mut loops = Vec::new();
+    for start in edges.keys() {
+        // Depth-first from `start`: a path back to it is a loop.
+        let mut stack = vec![(start.clone(), vec![start.clone()])];
+        let mut seen = BTreeSet::new();
+        while let Some((at, path)) = stack.pop() {
+            for next in edges.get(&at).into_iter().flatten() {
+                if next == start {
+                    loops.push(format!("{} -> {start}", path.join(" -> ")));
+                } else if seen.insert(next.clone()) {
+                    let mut p = path.clone();
+                    p.push(next.clone());
+                    stack.push((next.clone(), p));
+                }
+            }
+        }
+    }
+    assert!(loops.is_empty(), "import loops between units of src/algos:\n{}", loops.join("\n"));
+}
+
+#[test]
+fn algos_units_are_read_from_paths() {
+    let m = |s: &[&str]| s.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let here = m(&["algos", "deep_ga", "bench"]);
+    assert_eq!(
+        algos_units_named("use crate::algos::{replay, settings::X};", &here),
+        ["replay", "settings"]
+    );
+    assert_eq!(algos_units_named("use super::super::registry::Algo;", &here), ["registry"]);
+    assert_eq!(algos_units_named("use super::config::DeepGaConfig;", &here), ["deep_ga"]);
+    assert!(algos_units_named("use crate::run::RunSpec;", &here).is_empty());
+}
