@@ -64,6 +64,27 @@ fn ident_at(text: &str) -> &str {
     &text[..end]
 }
 
+/// Each chain of `super::`s in `line` (the start of one, not one after another path), as
+/// the module it reaches from `module` and the name that follows it.
+fn super_paths<'a>(line: &'a str, module: &'a [String]) -> Vec<(&'a [String], &'a str)> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    while let Some(i) = rest.find("super::") {
+        let before = &rest[..i];
+        let mut after = &rest[i..];
+        let mut ups = 0;
+        while let Some(a) = after.strip_prefix("super::") {
+            ups += 1;
+            after = a;
+        }
+        if !before.ends_with("::") && ups <= module.len() {
+            out.push((&module[..module.len() - ups], ident_at(after)));
+        }
+        rest = after;
+    }
+    out
+}
+
 /// The top-level modules `line` names through `crate::` (or `$crate::`) and `super::`
 /// paths, `module` being the module the line is in.
 fn named_modules(line: &str, module: &[String]) -> Vec<String> {
@@ -80,24 +101,11 @@ fn named_modules(line: &str, module: &[String]) -> Vec<String> {
         }
         rest = after;
     }
-    let mut rest = line;
-    while let Some(i) = rest.find("super::") {
-        // Only the start of a chain of `super::`s.
-        let before = &rest[..i];
-        let mut after = &rest[i..];
-        let mut ups = 0;
-        while let Some(a) = after.strip_prefix("super::") {
-            ups += 1;
-            after = a;
+    for (base, next) in super_paths(line, module) {
+        match base.first() {
+            Some(top) => out.push(top.clone()),
+            None => out.push(next.to_string()),
         }
-        if !before.ends_with("::") && ups <= module.len() {
-            let base = &module[..module.len() - ups];
-            match base.first() {
-                Some(top) => out.push(top.clone()),
-                None => out.push(ident_at(after).to_string()),
-            }
-        }
-        rest = after;
     }
     out.retain(|m| !m.is_empty() && m != "self");
     out
@@ -229,24 +237,12 @@ fn algos_units_named(line: &str, module: &[String]) -> Vec<String> {
         }
         rest = after;
     }
-    let mut rest = line;
-    while let Some(i) = rest.find("super::") {
-        let before = &rest[..i];
-        let mut after = &rest[i..];
-        let mut ups = 0;
-        while let Some(a) = after.strip_prefix("super::") {
-            ups += 1;
-            after = a;
+    for (base, next) in super_paths(line, module) {
+        if base == ["algos"] {
+            out.push(next.to_string());
+        } else if base.len() > 1 && base[0] == "algos" {
+            out.push(base[1].clone());
         }
-        if !before.ends_with("::") && ups < module.len() {
-            let base = &module[..module.len() - ups];
-            if base == ["algos"] {
-                out.push(ident_at(after).to_string());
-            } else if base.len() > 1 && base[0] == "algos" {
-                out.push(base[1].clone());
-            }
-        }
-        rest = after;
     }
     out
 }
