@@ -17,7 +17,8 @@ pub struct PlotArgs {
     dir: PathBuf,
     #[arg(long)]
     out: PathBuf,
-    /// Draw these configs (labels or algo-label) instead of each family's best.
+    /// Draw these configs (labels or algo-label) instead of each family's best (with
+    /// --by-param: instead of every config).
     #[arg(long, value_delimiter = ',', value_name = "LABEL[,LABEL]")]
     configs: Option<Vec<String>>,
     /// Only these envs (labels as in the records), in this order.
@@ -46,16 +47,19 @@ pub fn plot(a: &PlotArgs) -> Result<ExitCode> {
     let mut records = records::scan(&a.dir)?;
     records::infer_legacy_goals(&mut records)?;
     if let Some(key) = &a.by_param {
-        if a.configs.is_some() || a.envs.is_some() || a.logx || a.trials {
+        if a.envs.is_some() || a.logx || a.trials {
             bail!(
-                "--by-param draws one line per config against {key}: --configs, --envs, \
-                 --logx and --trials are options of the curves figure"
+                "--by-param draws one line per config against {key}: --envs, --logx and \
+                 --trials are options of the curves figure"
             );
         }
         records::check_curves(&records)?;
         let stat = a.stat.unwrap_or(Statistic::Success);
         let options = TableOptions { stat, stderr: false, ci: false };
-        let study = ParamStudy::build(&records, key, options)?;
+        let mut study = ParamStudy::build(&records, key, options)?;
+        if let Some(wanted) = &a.configs {
+            study.retain_configs(wanted)?;
+        }
         study.write_svg(&a.out)?;
         crate::emit_text(&study.describe());
         crate::emit(&format!("wrote {} ({} panels)", a.out.display(), study.panels.len()));

@@ -18,6 +18,7 @@ use super::statistic::Statistic;
 use super::summary::Summary;
 use super::table::{self, Cell, TableError, TableOptions};
 use crate::envs::registry;
+use crate::run::record::config_named;
 
 #[derive(Debug, Error)]
 pub enum ByParamError {
@@ -25,6 +26,8 @@ pub enum ByParamError {
     NoSuchParam { key: String, tasks: String },
     #[error("--by-param {key}: no complete run to report")]
     NothingComplete { key: String },
+    #[error("--configs {wanted}: no config of the study is named so (here: {known})")]
+    NoSuchConfig { wanted: String, known: String },
     #[error(transparent)]
     Table(#[from] TableError),
     #[error("drawing the figure failed: {0}")]
@@ -182,6 +185,24 @@ impl ParamStudy {
 
     /// Markdown: one table per task variant (rows algorithm x config, columns KEY's
     /// values), the statistic's legend, then the runs not counted.
+    /// Keeps the rows whose config one of `wanted` names (a label, or `algo-label` as
+    /// `plot --configs` takes them); a name that keeps no row is an error listing the rows.
+    pub fn retain_configs(&mut self, wanted: &[String]) -> Result<(), ByParamError> {
+        let named = |w: &String, r: &ParamRow| config_named(w, &r.algo, &r.config);
+        let rows = || self.panels.iter().flat_map(|p| p.rows.iter());
+        if let Some(w) = wanted.iter().find(|w| !rows().any(|r| named(w, r))) {
+            let mut known: Vec<String> =
+                rows().map(|r| format!("{}-{}", r.algo, r.config)).collect();
+            known.dedup();
+            return Err(ByParamError::NoSuchConfig { wanted: w.clone(), known: known.join(", ") });
+        }
+        for panel in &mut self.panels {
+            panel.rows.retain(|r| wanted.iter().any(|w| named(w, r)));
+        }
+        self.panels.retain(|p| !p.rows.is_empty());
+        Ok(())
+    }
+
     pub fn to_markdown(&self) -> String {
         let stat = self.options.stat;
         let mut s = String::new();

@@ -128,6 +128,51 @@ fn by_param_reports_a_statistic_against_the_parameter() {
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg") && text.contains("power"), "an SVG with the axis title");
 
+    // A second config at one value: drawn beside the first, unless --configs keeps one.
+    ok(&mctspo(&[
+        "sweep",
+        "--preset",
+        "difficulty",
+        "--envs",
+        "mountain-car",
+        "--algos",
+        "deep-ga",
+        "--set",
+        "deep-ga.population=30",
+        "--set",
+        "mountain-car.steps=1000",
+        "--param",
+        "power=0.004",
+        "--trials",
+        "1",
+        "--out",
+        out,
+    ]));
+    let both = ok(&mctspo(&["plot", out, "--by-param", "power", "--out", svg_arg]));
+    assert!(both.contains("mountain-car: deep-ga p20, deep-ga p30 at power="), "{both}");
+    let one = ok(&mctspo(&[
+        "plot",
+        out,
+        "--by-param",
+        "power",
+        "--configs",
+        "deep-ga-p20",
+        "--out",
+        svg_arg,
+    ]));
+    assert!(one.contains("deep-ga p20") && !one.contains("p30"), "{one}");
+    let e = refused(&mctspo(&[
+        "plot",
+        out,
+        "--by-param",
+        "power",
+        "--configs",
+        "p99",
+        "--out",
+        svg_arg,
+    ]));
+    assert!(e.contains("--configs p99") && e.contains("deep-ga-p30"), "{e}");
+
     // What the options cannot do says so, in one line.
     let e = refused(&mctspo(&["table", out, "--by-param", "target_x"]));
     assert!(e.contains("no run's task has that parameter"), "{e}");
