@@ -13,21 +13,29 @@
 #   best     the paper's bold cells at the paper's trial counts (`--preset table1-best`
 #            as it plans them, 270 runs; the parts above hold 228 of them): Ant MCTSPO
 #            first, then the TRPO cells from the cheapest (results/table1)
-#   all      the four in that order
+#   difficulty  the paper's difficulty remark (`--preset difficulty`): MountainCar over
+#            power and Hopper over target_x, 5 trials of MCTSPO and Deep GA, TRPO with 3
+#            at target_x 1.5, 2 and 3 and 2 at 2.5; the paper's mitigation (MCTSPO at
+#            c in {1,3,10} x k = alpha in {0.1,0.3}, 5 trials) at power 0.004 and
+#            target_x 1.5; then results/difficulty/{mountain-car,hopper}-*.{md,svg}.
+#            Hopper at target_x 3 is Table 1's task: its records are linked trial by
+#            trial from results/table1, so run `best` first (results/difficulty)
+#   all      the five in that order
 #
-# Then it writes results/table1/{table,success,steps-to-goal}.md and figure2.svg over
-# all six tasks (results/table1/acrobot and mountain-car link to the classic runs).
+# Then (but for `difficulty` alone) it writes results/table1/{table,success,
+# steps-to-goal}.md and figure2.svg over all six tasks (results/table1/acrobot and
+# mountain-car link to the classic runs).
 #
-# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|all]   (default all)
+# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|difficulty|all]   (default all)
 # Environment: JOBS (default: all cores), ANT_TRIALS (default 5).
 # `--estimate` of each piece: ESTIMATE=1 scripts/reproduce.sh walker (runs nothing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 part=${1:-all}
 case "$part" in
-  classic | walker | mujoco | best | all) ;;
+  classic | walker | mujoco | best | difficulty | all) ;;
   *)
-    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best or all" >&2
+    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best, difficulty or all" >&2
     exit 2
     ;;
 esac
@@ -82,19 +90,68 @@ best() {
   sweep "$out" "${b[@]}"
 }
 
+# Links results/difficulty/hopper/<cell>/trial-<k>.* to Table 1's record of the same run
+# (same task, settings and seed) where Table 1 has it complete and the study has none.
+link_table1_hopper() {
+  local cell=$1 trials=$2 k ext
+  local from=results/table1/hopper/$cell to=results/difficulty/hopper/$cell
+  mkdir -p "$to"
+  for ((k = 0; k < trials; k++)); do
+    grep -q '"status": "complete"' "$from/trial-$k.json" 2>/dev/null || continue
+    [ -e "$to/trial-$k.json" ] && continue
+    for ext in json csv params.bin; do
+      [ -e "$from/trial-$k.$ext" ] && ln -s "../../../table1/hopper/$cell/trial-$k.$ext" "$to/trial-$k.$ext"
+    done
+  done
+}
+
+difficulty() {
+  local d=results/difficulty k
+  sweep "$d" --preset difficulty --envs mountain-car
+  link_table1_hopper mctspo-k0.3_a0.3_c10 5
+  link_table1_hopper deep-ga-p1000 5
+  link_table1_hopper trpo-kl1 3
+  sweep "$d" --preset difficulty --envs hopper --algos mctspo,deep-ga
+  sweep "$d" --preset difficulty --envs hopper --algos trpo --param target_x=1.5,2,3 --trials 3
+  sweep "$d" --preset difficulty --envs hopper --algos trpo --param target_x=2.5 --trials 2
+  # The mitigation the paper proposes, at the easiest value of each task.
+  for k in 0.1 0.3; do
+    local m=(--algos mctspo --set mctspo.c=1,3,10 --set "mctspo.k=$k" --set "mctspo.alpha=$k")
+    sweep "$d" --preset difficulty --envs mountain-car --param power=0.004 "${m[@]}"
+    sweep "$d" --preset difficulty --envs hopper --param target_x=1.5 "${m[@]}"
+  done
+  [ "${ESTIMATE:-0}" = 1 ] && return
+  local env key best stat
+  for env in mountain-car hopper; do
+    case $env in
+      mountain-car) key=power best=mctspo-k0.5_a0.5_c1.414,deep-ga-p1000,trpo-kl0.1 ;;
+      hopper) key=target_x best=mctspo-k0.3_a0.3_c10,deep-ga-p1000,trpo-kl1 ;;
+    esac
+    for stat in success steps-to-goal; do
+      # The tables list every setting (the mitigation's too); the figures the paper-best.
+      "$bin" table "$d" --by-param "$key" --stat "$stat" >"$d/$env-$stat.md"
+      "$bin" plot "$d" --by-param "$key" --stat "$stat" --configs "$best" \
+        --out "$d/$env-$stat.svg" >/dev/null
+    done
+  done
+  echo "wrote $d/{mountain-car,hopper}-{success,steps-to-goal}.{md,svg}"
+}
+
 case "$part" in
   classic) classic ;;
   walker) walker ;;
   mujoco) mujoco ;;
   best) best ;;
+  difficulty) difficulty ;;
   all)
     classic
     walker
     mujoco
     best
+    difficulty
     ;;
 esac
-[ "${ESTIMATE:-0}" = 1 ] && exit 0
+[ "${ESTIMATE:-0}" = 1 ] || [ "$part" = difficulty ] && exit 0
 
 # The six-column reports read the classic runs through links, so no record is copied.
 mkdir -p "$out"
