@@ -11,7 +11,8 @@
 #
 # Usage: scripts/check-identical.sh BASE_COMMIT [WORK-DIR]
 # Lines: mctspo, deep-ga and trpo on acrobot, mountain-car, bipedal-walker and hopper at
-# 2e4 steps with --threads 1 and 2; MCTSPO's window search (--parallel-leaves 2); MCTSPO
+# 2e4 steps with --threads 1 and 2; openai-es and novelty-search on acrobot, mountain-car
+# and hopper at 3e4 steps with --threads 1 and 2; MCTSPO's window search (--parallel-leaves 2); MCTSPO
 # at each Table 1 k = alpha (0.3, 0.5, 0.8) on the four tasks, sequential and with
 # --parallel-leaves 4 (--threads 1 and 2); a checkpoint at every safe point; and runs
 # stopped by SIGTERM mid-way and resumed (MCTSPO also with --parallel-leaves 4).
@@ -41,6 +42,14 @@ for algo in mctspo deep-ga trpo; do
       lines+=("--env $env --algo $algo --steps 2e4 --seed 1 --trial 1$threads --threads $threads")
     done
     lines+=("--env $env --algo $algo --steps 2e4 --seed 2 --trial 20 --threads 2 --checkpoint-every 0.000001")
+  done
+done
+# The ES family: a generation is 100 episodes, so 3e4 steps give several updates.
+for algo in openai-es novelty-search; do
+  for env in acrobot mountain-car hopper; do
+    for threads in 1 2; do
+      lines+=("--env $env --algo $algo --steps 3e4 --seed 1 --trial 1$threads --threads $threads")
+    done
   done
 done
 for env in acrobot hopper; do
