@@ -449,10 +449,9 @@ fn run(
     checkpoint_every: f64,
     rerun_mismatched: bool,
 ) -> PyResult<String> {
-    use mctspo::algos::{Algo, AlgoConfig, RawSettings, RunError};
-    use mctspo::sweep::single::SingleRunError;
+    use mctspo::algos::{Algo, RawSettings, RunError};
+    use mctspo::sweep::single::{SingleRunArgs, SingleRunArgsError, SingleRunError};
     let env = env_config(env, params, model)?;
-    let family = env.spec.family;
     let algo = Algo::parse(algo).ok_or_else(|| {
         value_error(format!(
             "algo={algo:?}: not an algorithm of this build (known: {})",
@@ -463,16 +462,6 @@ fn run(
     for (k, v) in &settings {
         raw.insert_once(k, v).map_err(value_error)?;
     }
-    let algo = AlgoConfig::new(algo, family, &raw).map_err(value_error)?;
-    let steps = match steps {
-        Some(s) => mctspo::sweep::parse_budget(&s).ok_or_else(|| {
-            value_error(format!(
-                "steps={s}: expected a whole number of env steps from 1 to {:e}",
-                mctspo::sweep::MAX_BUDGET
-            ))
-        })?,
-        None => mctspo::run::default_budget(family),
-    };
     let count = parse_count(count)?;
     if !(1..=mctspo::sweep::MAX_WORKERS).contains(&threads) {
         return Err(value_error(format!(
@@ -482,16 +471,22 @@ fn run(
     }
     let every = mctspo::run::checkpoint_file::parse_every(&checkpoint_every.to_string())
         .map_err(value_error)?;
-    let spec = mctspo::run::RunSpec {
+    let args = SingleRunArgs {
         env,
-        steps,
+        algo,
+        settings: &raw,
+        steps: steps.as_deref(),
         count,
         seed,
-        trial: trial.unwrap_or(seed),
+        trial,
         threads,
         out,
-        checkpoint_every: mctspo::run::checkpoint_file::period(every),
+        checkpoint_every_s: every,
     };
+    let (spec, algo) = args.plan().map_err(|e| match e {
+        SingleRunArgsError::Steps { ref given } => value_error(format!("steps={given}: {e}")),
+        e => value_error(e),
+    })?;
     mctspo::run::stop::clear_stop_request();
     let worker = std::thread::spawn(move || {
         mctspo::sweep::single::run_single(

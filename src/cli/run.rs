@@ -8,8 +8,8 @@ use clap::Args;
 
 use mctspo::algos::Algo;
 use mctspo::run::recorder::Count;
-use mctspo::sweep::single::SingleRunError;
-use mctspo::sweep::{MAX_BUDGET, parse_budget, parse_workers};
+use mctspo::sweep::parse_workers;
+use mctspo::sweep::single::{SingleRunArgs, SingleRunArgsError, SingleRunError};
 
 use super::{AlgoFlags, EnvArgs};
 
@@ -58,26 +58,23 @@ pub struct RunArgs {
 }
 
 pub fn run(a: &RunArgs) -> Result<ExitCode> {
-    let env = a.env.config()?;
-    let family = env.spec.family;
-    let algo = mctspo::algos::AlgoConfig::new(a.algo, family, &a.algo_flags.settings)?;
-    let steps = match &a.steps {
-        Some(s) => parse_budget(s).ok_or_else(|| {
-            anyhow!("--steps {s}: expected a whole number of env steps from 1 to {MAX_BUDGET:e}")
-        })?,
-        None => mctspo::run::default_budget(family),
-    };
-    let spec = mctspo::run::RunSpec {
-        env,
-        steps,
+    let args = SingleRunArgs {
+        env: a.env.config()?,
+        algo: a.algo,
+        settings: &a.algo_flags.settings,
+        steps: a.steps.as_deref(),
         count: a.count,
         seed: a.seed,
-        trial: a.trial.unwrap_or(a.seed),
+        trial: a.trial,
         threads: a.threads.unwrap_or_else(mctspo::sweep::default_threads),
         out: a.out.clone(),
-        checkpoint_every: mctspo::run::checkpoint_file::period(a.checkpoint_every),
+        checkpoint_every_s: a.checkpoint_every,
     };
-    let bar = mctspo::progress::RunBar::new(steps, a.quiet);
+    let (spec, algo) = args.plan().map_err(|e| match e {
+        SingleRunArgsError::Steps { ref given } => anyhow!("--steps {given}: {e}"),
+        e => e.into(),
+    })?;
+    let bar = mctspo::progress::RunBar::new(spec.steps, a.quiet);
     mctspo::sweep::signals::stop_on_signals(None).context("cannot install the signal handlers")?;
     let summary = match mctspo::sweep::single::run_single(&spec, &algo, &bar, a.rerun_mismatched) {
         Ok(summary) => summary,

@@ -7,10 +7,62 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use crate::algos::{AlgoConfig, RunError};
+use crate::algos::{Algo, AlgoConfig, ConfigError, RawSettings, RunError};
+use crate::envs::EnvConfig;
 use crate::run::RunSpec;
 use crate::run::record::{RunRecord, Status};
-use crate::run::recorder::{Progress, RunSummary};
+use crate::run::recorder::{Count, Progress, RunSummary};
+
+/// `mctspo run`'s arguments as the command line and `mctspo.run` both have them once
+/// each front end has read its own syntax; [`SingleRunArgs::plan`] makes the run.
+pub struct SingleRunArgs<'a> {
+    pub env: EnvConfig,
+    pub algo: Algo,
+    pub settings: &'a RawSettings,
+    /// The budget as given (`5e6`); `None`: the paper's budget for the task's family.
+    pub steps: Option<&'a str>,
+    pub count: Count,
+    pub seed: u32,
+    /// The trial index of the file names; `None`: the seed.
+    pub trial: Option<u32>,
+    pub threads: usize,
+    pub out: PathBuf,
+    /// Seconds of search between checkpoints, already checked; 0 turns them off.
+    pub checkpoint_every_s: f64,
+}
+
+/// Why [`SingleRunArgs::plan`] refused; each front end names the argument its way.
+#[derive(Debug, Error)]
+pub enum SingleRunArgsError {
+    #[error("expected a whole number of env steps from 1 to {:e}", super::MAX_BUDGET)]
+    Steps { given: String },
+    #[error(transparent)]
+    Settings(#[from] ConfigError),
+}
+
+impl SingleRunArgs<'_> {
+    /// The run's spec and its algorithm with checked settings.
+    pub fn plan(self) -> Result<(RunSpec, AlgoConfig), SingleRunArgsError> {
+        let family = self.env.spec.family;
+        let algo = AlgoConfig::new(self.algo, family, self.settings)?;
+        let steps = match self.steps {
+            Some(s) => super::parse_budget(s)
+                .ok_or_else(|| SingleRunArgsError::Steps { given: s.to_string() })?,
+            None => crate::run::default_budget(family),
+        };
+        let spec = RunSpec {
+            env: self.env,
+            steps,
+            count: self.count,
+            seed: self.seed,
+            trial: self.trial.unwrap_or(self.seed),
+            threads: self.threads,
+            out: self.out,
+            checkpoint_every: crate::run::checkpoint_file::period(self.checkpoint_every_s),
+        };
+        Ok((spec, algo))
+    }
+}
 
 #[derive(Debug, Error)]
 pub enum SingleRunError {
