@@ -71,25 +71,14 @@ fn the_difficulty_preset_is_the_papers_study() {
 fn by_param_reports_a_statistic_against_the_parameter() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
-    ok(&mctspo(&[
-        "sweep",
-        "--preset",
-        "difficulty",
-        "--envs",
-        "mountain-car",
-        "--algos",
-        "deep-ga",
-        "--set",
-        "deep-ga.population=20",
-        "--set",
-        "mountain-car.steps=1000",
-        "--trials",
-        "2",
-        "--jobs",
-        "2",
-        "--out",
-        out,
-    ]));
+    // The difficulty preset's MountainCar runs of Deep GA at 1000 steps, with `extra`.
+    let sweep = |extra: &[&str]| {
+        let mut args = vec!["sweep", "--preset", "difficulty", "--envs", "mountain-car"];
+        args.extend(["--algos", "deep-ga", "--set", "mountain-car.steps=1000", "--out", out]);
+        args.extend(extra);
+        ok(&mctspo(&args))
+    };
+    sweep(&["--set", "deep-ga.population=20", "--trials", "2", "--jobs", "2"]);
     let md = ok(&mctspo(&["table", out, "--by-param", "power", "--stat", "success"]));
     assert!(md.starts_with("### mountain-car: success against power\n"), "{md}");
     let header = md.lines().find(|l| l.starts_with("| Algorithm")).unwrap();
@@ -129,25 +118,7 @@ fn by_param_reports_a_statistic_against_the_parameter() {
     assert!(text.starts_with("<svg") && text.contains("power"), "an SVG with the axis title");
 
     // A second config at one value: drawn beside the first, unless --configs keeps one.
-    ok(&mctspo(&[
-        "sweep",
-        "--preset",
-        "difficulty",
-        "--envs",
-        "mountain-car",
-        "--algos",
-        "deep-ga",
-        "--set",
-        "deep-ga.population=30",
-        "--set",
-        "mountain-car.steps=1000",
-        "--param",
-        "power=0.004",
-        "--trials",
-        "1",
-        "--out",
-        out,
-    ]));
+    sweep(&["--set", "deep-ga.population=30", "--param", "power=0.004", "--trials", "1"]);
     let both = ok(&mctspo(&["plot", out, "--by-param", "power", "--out", svg_arg]));
     assert!(both.contains("mountain-car: deep-ga p20, deep-ga p30 at power="), "{both}");
     let one = ok(&mctspo(&[
