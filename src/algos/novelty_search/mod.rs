@@ -53,7 +53,7 @@ use crate::run::driver::Run;
 use crate::run::record::RunRecord;
 use crate::run::recorder::{Count, Recorder};
 
-/// The most agents a run may have (pairs: the ES family's [`MAX_PAIRS`]).
+/// The most agents a run may have (pairs: the ES family's [`MAX_PAIRS`](crate::algos::es::MAX_PAIRS)).
 pub const MAX_AGENTS: usize = 1000;
 
 /// What weights a perturbation: its novelty alone, or novelty and reward.
