@@ -85,16 +85,7 @@ pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<S
     crate::policy::warm_up();
     let mut budget = 20 * env.horizon() as u64;
     loop {
-        let spec = RunSpec {
-            env: env.clone(),
-            steps: budget,
-            count: Count::Real,
-            seed: 0,
-            trial: 0,
-            threads: 1,
-            out: out.clone(),
-            checkpoint_every: None,
-        };
+        let spec = RunSpec::for_bench(env, budget, &out);
         let t0 = std::time::Instant::now();
         // `run::run` runs it on a pool of `spec.threads` = 1.
         let summary =

@@ -60,6 +60,21 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
+    /// A measurement's run (`mctspo bench`): seed and trial 0, one thread, real steps
+    /// counted, no checkpoints, files under `out` (a scratch directory).
+    pub fn for_bench(env: &EnvConfig, steps: u64, out: &Path) -> RunSpec {
+        RunSpec {
+            env: env.clone(),
+            steps,
+            count: Count::Real,
+            seed: 0,
+            trial: 0,
+            threads: 1,
+            out: out.to_path_buf(),
+            checkpoint_every: None,
+        }
+    }
+
     /// The algorithm's label, with `_countreal` when the count is not the default.
     pub fn config_label(&self, algo: &dyn RunnableAlgorithm) -> String {
         let mut label = algo.label(self.env.spec.family);

@@ -29,16 +29,7 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
     let gen_steps = (cfg.population * config.horizon()) as u64;
     let mut generations = 2u64;
     loop {
-        let spec = RunSpec {
-            env: config.clone(),
-            steps: generations * gen_steps,
-            count: crate::run::recorder::Count::Real,
-            seed: 0,
-            trial: 0,
-            threads: 1,
-            out: out.clone(),
-            checkpoint_every: None,
-        };
+        let spec = RunSpec::for_bench(config, generations * gen_steps, &out);
         let id = super::DeepGaAlgorithm::identity();
         let info = spec.run_info(&algo, id.noise, id.forward_kernel);
         let mut recorder = Recorder::start(&out, info, &NoProgress).map_err(|e| run(e.into()))?;

@@ -124,16 +124,7 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         .map_err(|e| run(e.into()))?;
     let algo = Configured::<super::runner::MctspoAlgorithm>::new(cfg);
     let out = std::env::temp_dir().join(format!("mctspo-bench-{}", std::process::id()));
-    let spec = RunSpec {
-        env: config.clone(),
-        steps: u64::MAX / 4,
-        count: crate::run::recorder::Count::Real,
-        seed: 0,
-        trial: 0,
-        threads: 1,
-        out: out.clone(),
-        checkpoint_every: None,
-    };
+    let spec = RunSpec::for_bench(config, u64::MAX / 4, &out);
     let runner = EpisodeRunner::new(config)?;
     let shape = MlpShape::paper(runner.obs_dim(), runner.act_dim(), cfg.hidden_activation)
         .map_err(|e| BenchError::Run(e.to_string()))?;
