@@ -14,10 +14,11 @@ fn main() {
     println!("cargo:rustc-link-lib=dylib=mujoco");
     let bindings = bindgen::Builder::default()
         .header("wrapper.h")
-        .allowlist_function("mj_.*|mju_.*|mjd_.*|mjg_.*")
+        // mjv_/mjr_: the abstract scene and its OpenGL renderer (src/render/mujoco/).
+        .allowlist_function("mj_.*|mju_.*|mjd_.*|mjg_.*|mjv_.*|mjr_.*")
         .allowlist_type("mj.*")
         .allowlist_var("mj.*")
-        .blocklist_function("mjr_.*|mjui_.*|mjv_.*")
+        .blocklist_function("mjui_.*")
         .prepend_enum_name(false)
         .no_copy("mj(Model|Data|VFS)_")
         .no_default("mj(Model|Data|VFS)_")

@@ -25,6 +25,7 @@ pub mod gym;
 pub mod number_text;
 pub mod policy;
 pub mod progress;
+pub mod render;
 pub mod report;
 pub mod rollout;
 pub mod rollout_csv;

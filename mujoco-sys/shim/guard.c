@@ -94,3 +94,37 @@ int mjg_make_data(const mjModel* m, mjData** out) {
   *out = NULL;
   GUARDED(*out = mj_makeData(m), (void)0);
 }
+
+int mjg_copy_model(const mjModel* src, mjModel** out) {
+  *out = NULL;
+  GUARDED(*out = mj_copyModel(NULL, src), (void)0);
+}
+
+int mjg_copy_data(const mjModel* m, mjData* dest, const mjData* src) {
+  GUARDED(mj_copyData(dest, m, src), mj_resetData(m, dest));
+}
+
+int mjg_make_render_context(const mjModel* m, mjrContext* con, int fontscale) {
+  mjr_defaultContext(con);
+  GUARDED(mjr_makeContext(m, con, fontscale), mjr_freeContext(con));
+}
+
+int mjg_make_scene(const mjModel* m, mjvScene* scn, int maxgeom) {
+  mjv_defaultScene(scn);
+  GUARDED(mjv_makeScene(m, scn, maxgeom), mjv_freeScene(scn));
+}
+
+int mjg_update_scene(const mjModel* m, mjData* d, const mjvOption* opt,
+                     const mjvPerturb* pert, mjvCamera* cam, mjvScene* scn) {
+  GUARDED(mjv_updateScene(m, d, opt, pert, cam, mjCAT_ALL, scn), (void)0);
+}
+
+int mjg_render_offscreen(mjvScene* scn, mjrContext* con, mjrRect viewport, unsigned char* rgb) {
+  GUARDED(
+      {
+        mjr_setBuffer(mjFB_OFFSCREEN, con);
+        mjr_render(viewport, scn, con);
+        mjr_readPixels(rgb, NULL, viewport, con);
+      },
+      (void)0);
+}

@@ -37,4 +37,22 @@ int mjg_step_split(const mjModel* m, mjData* d, int n);
 // On success *out is the new mjData; on failure *out is NULL.
 int mjg_make_data(const mjModel* m, mjData** out);
 
+// On success *out is a copy of src (mj_copyModel); on failure *out is NULL.
+int mjg_copy_model(const mjModel* src, mjModel** out);
+// Copies the whole state of src into dest (mj_copyData); both of model m.
+int mjg_copy_data(const mjModel* m, mjData* dest, const mjData* src);
+
+// Rendering (MuJoCo's mjv_/mjr_ API). A current OpenGL context is the caller's part.
+// mjr_makeContext with mjr_defaultContext first; on failure the half-made context is
+// freed again (mjr_freeContext), so con is as after mjr_defaultContext.
+int mjg_make_render_context(const mjModel* m, mjrContext* con, int fontscale);
+// mjv_makeScene with mjv_defaultScene first; on failure the scene is freed again.
+int mjg_make_scene(const mjModel* m, mjvScene* scn, int maxgeom);
+// mjv_updateScene of all categories.
+int mjg_update_scene(const mjModel* m, mjData* d, const mjvOption* opt,
+                     const mjvPerturb* pert, mjvCamera* cam, mjvScene* scn);
+// mjr_setBuffer(mjFB_OFFSCREEN), mjr_render of scn into the viewport, then
+// mjr_readPixels of its RGB bytes (rows bottom up) into rgb (3 x width x height bytes).
+int mjg_render_offscreen(mjvScene* scn, mjrContext* con, mjrRect viewport, unsigned char* rgb);
+
 #endif

@@ -19,14 +19,16 @@ use std::f64::consts::PI;
 use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
-const LINK_LENGTH_1: f64 = 1.0;
+/// The length of each link (the tip height `-cos θ1 - cos(θ1 + θ2)` is in these units).
+pub const LINK_LENGTH_1: f64 = 1.0;
 const LINK_MASS_1: f64 = 1.0;
 const LINK_MASS_2: f64 = 1.0;
 const LINK_COM_POS_1: f64 = 0.5;
 const LINK_COM_POS_2: f64 = 0.5;
 const LINK_MOI: f64 = 1.0;
 const GRAVITY: f64 = 9.8;
-const DT: f64 = 0.2;
+/// Seconds per step.
+pub const DT: f64 = 0.2;
 const MAX_VEL_1: f64 = 4.0 * PI;
 const MAX_VEL_2: f64 = 9.0 * PI;
 /// The authors' `max_path_length`, which scales their reward: `(-|a|/10 + T·[goal]) / T`.
@@ -82,6 +84,11 @@ pub struct Acrobot {
 impl Acrobot {
     pub fn new(y_goal: f64) -> Self {
         Acrobot { state: [0.0; 4], y_goal }
+    }
+
+    /// The goal height of the tip, in link lengths.
+    pub fn y_goal(&self) -> f64 {
+        self.y_goal
     }
 
     /// The current state (θ1, θ2, θ̇1, θ̇2).
@@ -182,6 +189,9 @@ fn bound(x: f64, lo: f64, hi: f64) -> f64 {
 }
 
 impl Env for Acrobot {
+    fn view(&self) -> crate::envs::View<'_> {
+        crate::envs::View::Acrobot(self)
+    }
     /// The tip of the second link (x right, y up from the pivot, in link lengths).
     fn behaviour(&self, out: &mut Vec<f64>) {
         let s = self.state;

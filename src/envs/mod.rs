@@ -37,6 +37,18 @@ pub struct Step {
     pub goal: bool,
 }
 
+/// What a renderer may read of a task's current state (`src/render/` draws it): the
+/// task itself, read-only, so drawing a frame cannot change an episode.
+#[derive(Clone, Copy)]
+pub enum View<'a> {
+    Acrobot(&'a acrobot::Acrobot),
+    MountainCar(&'a mountain_car::MountainCar),
+    BipedalWalker(&'a bipedal_walker::BipedalWalker),
+    Locomotion(&'a mujoco::Locomotion),
+    /// A task with nothing to draw (a test double).
+    Nothing,
+}
+
 /// One task. Built once per worker thread; `step` must not allocate.
 pub trait Env: Send {
     fn obs_dim(&self) -> usize;
@@ -55,4 +67,8 @@ pub trait Env: Send {
     /// `behaviour` names, in that order, pushed onto `out` (the runner calls it once an
     /// episode has ended).
     fn behaviour(&self, out: &mut Vec<f64>);
+    /// The task's current state for a renderer.
+    fn view(&self) -> View<'_> {
+        View::Nothing
+    }
 }

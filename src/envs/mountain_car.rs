@@ -16,10 +16,11 @@ use super::acrobot::REWARD_T;
 use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
-const MIN_POSITION: f64 = -1.2;
-const MAX_POSITION: f64 = 0.6;
+pub const MIN_POSITION: f64 = -1.2;
+pub const MAX_POSITION: f64 = 0.6;
 const MAX_SPEED: f64 = 0.07;
-const GOAL_POSITION: f64 = 0.45;
+/// The goal: the car's position reaches this.
+pub const GOAL_POSITION: f64 = 0.45;
 const START_POSITION: f64 = -0.5;
 
 /// Default engine power (the paper's).
@@ -66,6 +67,11 @@ impl MountainCar {
         MountainCar { position: START_POSITION, velocity: 0.0, power }
     }
 
+    /// The valley's height at `x` (what the car rides on).
+    pub fn height(x: f64) -> f64 {
+        0.45 * (3.0 * x).sin() + 0.55
+    }
+
     /// The current (position, velocity).
     pub fn state(&self) -> [f64; 2] {
         [self.position, self.velocity]
@@ -81,6 +87,9 @@ impl MountainCar {
 }
 
 impl Env for MountainCar {
+    fn view(&self) -> crate::envs::View<'_> {
+        crate::envs::View::MountainCar(self)
+    }
     /// The car's position.
     fn behaviour(&self, out: &mut Vec<f64>) {
         out.push(self.position);

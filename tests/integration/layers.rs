@@ -16,11 +16,13 @@ const LAYERS: &[&[&str]] = &[
     // The tasks stepped from outside, for the Python package in python/.
     &["gym"],
     // The commands' libraries: grids of runs, reports over records, throughput probes.
-    &["sweep", "report", "bench"],
+    &["sweep", "report", "bench", "video"],
     &["algos"],
     &["run"],
     &["policy"],
     &["rollout", "rollout_csv"],
+    // Frames of a task's state: MuJoCo's renderer on EGL, tiny-skia for the classic tasks.
+    &["render"],
     &["envs"],
     &["stderr"],
     // Support with no dependency inside the crate.

@@ -279,9 +279,9 @@ fn engine(e: Box2dError) -> EnvError {
     EnvError::Engine(e.to_string())
 }
 
-/// A square of `half` about the origin would be `(half, half)`; gym's boxes.
-const UPPER_LEG_HALF: (f64, f64) = (LEG_W / 2.0, LEG_H / 2.0);
-const LOWER_LEG_HALF: (f64, f64) = (0.8 * LEG_W / 2.0, LEG_H / 2.0);
+/// Half-extents (metres) of the upper and lower leg boxes; gym's boxes.
+pub const UPPER_LEG_HALF: (f64, f64) = (LEG_W / 2.0, LEG_H / 2.0);
+pub const LOWER_LEG_HALF: (f64, f64) = (0.8 * LEG_W / 2.0, LEG_H / 2.0);
 
 fn build_world(plan: &ResetPlan, push: f64) -> Result<Bodies, Box2dError> {
     // pybox2d's b2World(): gravity (0, -10), sleeping allowed.
@@ -549,6 +549,9 @@ impl BipedalWalker {
 }
 
 impl Env for BipedalWalker {
+    fn view(&self) -> crate::envs::View<'_> {
+        crate::envs::View::BipedalWalker(self)
+    }
     /// The hull's position (metres).
     fn behaviour(&self, out: &mut Vec<f64>) {
         let hull = self.bodies.world.state(self.bodies.hull);

@@ -160,6 +160,35 @@ impl Data {
         &self.model
     }
 
+    /// Makes this state a copy of `src`, every field (`mj_copyData`): what is computed from
+    /// it next is what `src` gives. Both must be states of the same model (one `Arc`).
+    pub fn copy_from(&mut self, src: &Data) -> Result<(), MjError> {
+        if !Arc::ptr_eq(&self.model, &src.model) {
+            return Err(MjError::Invalid {
+                what: "mjData copy",
+                value: src.model.source().to_string(),
+                why: "the source state belongs to another model",
+            });
+        }
+        // SAFETY: both mjData were made for this model (checked above), so their buffers
+        // have the sizes mj_copyData reads from it; dest is exclusively borrowed, src is
+        // another value (two `&` cannot alias one `&mut`).
+        let rc =
+            unsafe { sys::mjg_copy_data(self.model.as_ptr(), self.raw.as_ptr(), src.raw.as_ptr()) };
+        self.fresh = src.fresh;
+        if rc != 0 {
+            self.fresh = false;
+            return Err(fatal("mj_copyData"));
+        }
+        self.totals = src.totals;
+        Ok(())
+    }
+
+    /// The raw state, for the render layer's `mjv_updateScene` (which takes it mutable).
+    pub(crate) fn as_mut_ptr(&mut self) -> *mut sys::mjData {
+        self.raw.as_ptr()
+    }
+
     fn d(&self) -> &sys::mjData {
         // SAFETY: raw is valid for the lifetime of self; &self excludes &mut access.
         unsafe { self.raw.as_ref() }

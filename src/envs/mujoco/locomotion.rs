@@ -244,6 +244,10 @@ impl Locomotion {
     pub fn initial_qpos(&self) -> &[f64] {
         &self.init_qpos
     }
+    /// The torso's body index (what the renderer's camera follows).
+    pub fn torso_body(&self) -> usize {
+        self.torso
+    }
     /// Target (x, y) and radius.
     pub fn target(&self) -> ([f64; 2], f64) {
         (self.target, self.radius)
@@ -413,6 +417,9 @@ fn engine_err(report_desc: String) -> EnvError {
 }
 
 impl Env for Locomotion {
+    fn view(&self) -> crate::envs::View<'_> {
+        crate::envs::View::Locomotion(self)
+    }
     /// The body's (x, y) on the ground, as the goal measures it.
     fn behaviour(&self, out: &mut Vec<f64>) {
         let (x, y) = self.body_xy();

@@ -36,6 +36,7 @@ pub enum ObjType {
     Geom,
     Site,
     Actuator,
+    Camera,
 }
 
 impl ObjType {
@@ -46,6 +47,7 @@ impl ObjType {
             ObjType::Geom => sys::mjOBJ_GEOM,
             ObjType::Site => sys::mjOBJ_SITE,
             ObjType::Actuator => sys::mjOBJ_ACTUATOR,
+            ObjType::Camera => sys::mjOBJ_CAMERA,
         }) as c_int
     }
 }
@@ -227,6 +229,28 @@ impl Model {
         self.load_warning.as_deref()
     }
 
+    /// A copy of this model whose offscreen framebuffer (`<visual><global offwidth
+    /// offheight>`) is at least `width` x `height`: what an OpenGL context made for
+    /// frames of that size needs (`mjr_makeContext` sizes its buffer from the model).
+    pub fn with_offscreen_size(&self, width: u32, height: u32) -> Result<Model, MjError> {
+        let mut raw: *mut sys::mjModel = std::ptr::null_mut();
+        // SAFETY: a valid model; `raw` is a valid out-pointer that stays null on failure.
+        let rc = unsafe { sys::mjg_copy_model(self.as_ptr(), &mut raw) };
+        let Some(mut raw) = NonNull::new(raw).filter(|_| rc == 0) else {
+            // SAFETY: the guard's thread-local error buffer is always NUL-terminated.
+            let message = unsafe { CStr::from_ptr(sys::mjg_last_error()) };
+            return Err(MjError::Fatal {
+                call: "mj_copyModel",
+                message: one_line(&message.to_string_lossy()),
+            });
+        };
+        // SAFETY: the copy is ours alone until it is wrapped below; two plain ints.
+        let global = unsafe { &mut raw.as_mut().vis.global };
+        global.offwidth = global.offwidth.max(width.min(i32::MAX as u32) as c_int);
+        global.offheight = global.offheight.max(height.min(i32::MAX as u32) as c_int);
+        Ok(Model { raw, source: self.source.clone(), load_warning: self.load_warning.clone() })
+    }
+
     pub(crate) fn as_ptr(&self) -> *const sys::mjModel {
         self.raw.as_ptr()
     }
@@ -260,6 +284,10 @@ impl Model {
     /// The `<size>` limits: (njmax, nconmax).
     pub fn size_limits(&self) -> (usize, usize) {
         (self.m().njmax as usize, self.m().nconmax as usize)
+    }
+    /// The free camera's vertical field of view, degrees (`<visual><global fovy>`).
+    pub fn visual_fovy(&self) -> f64 {
+        f64::from(self.m().vis.global.fovy)
     }
     pub fn timestep(&self) -> f64 {
         self.m().opt.timestep
