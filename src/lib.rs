@@ -34,3 +34,4 @@ pub mod stderr;
 pub mod stop;
 pub mod sweep;
 pub mod timing;
+pub mod video;

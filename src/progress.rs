@@ -101,3 +101,34 @@ impl crate::sweep::SweepProgress for SweepBar {
         }
     }
 }
+
+/// A count of things against their total (`mctspo video`'s frames).
+pub struct CountBar {
+    bar: ProgressBar,
+}
+
+impl CountBar {
+    pub fn new(unit: &str, hidden: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(
+            None,
+            if hidden { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
+        );
+        bar.set_style(
+            ProgressStyle::with_template(&format!(
+                "{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {unit}  eta {{eta}}"
+            ))
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        CountBar { bar }
+    }
+
+    pub fn set(&self, done: u64, total: u64) {
+        self.bar.set_length(total);
+        self.bar.set_position(done);
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

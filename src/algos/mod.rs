@@ -45,6 +45,10 @@ pub struct ReplayOutcome {
     /// gives other floats).
     pub forward_kernel: String,
     pub recorded_kernel: String,
+    /// The rerun best episode itself: its observations, the actions the task received
+    /// (widened to f64 they step it again to the same return: `mctspo video`) and its
+    /// rewards.
+    pub episode: crate::rollout::Episode,
 }
 
 /// Rebuilds the best policy of the run record at `path` and reruns it. Only a complete

@@ -89,24 +89,25 @@ pub fn replay_seed_chain_record(
             format!("best_policy is not of the kind --algo {} writes", record.algo),
         ));
     };
-    let ret = replay_seed_chain(record, chain, env, path, hidden)?;
+    let episode = replay_seed_chain(record, chain, env, path, hidden)?;
     Ok(ReplayOutcome {
-        ret,
+        ret: episode.ret,
         recorded,
         mean_policy_return: None,
         forward_kernel: crate::policy::forward_kernel(),
         recorded_kernel: record.forward_kernel.clone(),
+        episode,
     })
 }
 
-/// The return of the seed-chain policy `chain`.
+/// The episode of the seed-chain policy `chain`.
 fn replay_seed_chain(
     record: &RunRecord,
     chain: &[(u32, f64)],
     env: &EnvConfig,
     path: &Path,
     hidden: Activation,
-) -> Result<f64, RunError> {
+) -> Result<Episode, RunError> {
     if record.noise != noise_identity() {
         return Err(bad(
             path,
@@ -117,7 +118,7 @@ fn replay_seed_chain(
     let mut runner = EpisodeRunner::new(env)?;
     let mut ep = Episode::default();
     runner.run(&mut actor, &mut ep)?;
-    Ok(ep.ret)
+    Ok(ep)
 }
 
 /// The deterministic MLP a seed chain folds into, on `env`'s dimensions. A chain whose
@@ -199,6 +200,7 @@ pub fn replay_params_file(
         mean_policy_return: None,
         forward_kernel: crate::policy::forward_kernel(),
         recorded_kernel: record.forward_kernel.clone(),
+        episode: ep,
     })
 }
 

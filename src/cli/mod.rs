@@ -21,6 +21,7 @@ mod rollout;
 mod run;
 mod sweep;
 mod table;
+mod video;
 
 #[derive(Parser)]
 #[command(
@@ -58,6 +59,8 @@ pub enum Command {
     Replay(replay::ReplayArgs),
     /// Throughput measurements as key=value lines.
     Bench(bench::BenchArgs),
+    /// Draw a record's best episode (or a file of actions) into an MP4 or GIF.
+    Video(video::VideoArgs),
 }
 
 /// Runs one command; its exit status, or the error `main` reports with exit 2.
@@ -77,6 +80,7 @@ pub fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Compare(a) => compare::compare(&a),
         Command::Replay(a) => replay::replay(&a),
         Command::Bench(a) => bench::bench(&a),
+        Command::Video(a) => video::video(&a),
     }
 }
 

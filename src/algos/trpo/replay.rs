@@ -112,13 +112,14 @@ pub fn replay_params(
     let mut ep = Episode::default();
     let noise = action_noise(seed, iteration, episode);
     runner.run(&mut GaussianActor::new(&net, &params, Some(noise)), &mut ep)?;
-    let ret = ep.ret;
+    let episode = std::mem::take(&mut ep);
     runner.run(&mut GaussianActor::new(&net, &params, None), &mut ep)?;
     Ok(ReplayOutcome {
-        ret,
+        ret: episode.ret,
         recorded,
         mean_policy_return: Some(ep.ret),
         forward_kernel: forward_kernel(),
         recorded_kernel: record.forward_kernel.clone(),
+        episode,
     })
 }
