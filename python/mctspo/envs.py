@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import gymnasium
@@ -23,10 +24,25 @@ GYM_IDS = {
     "mctspo/AntGym-v0": "ant-gym",
 }
 
-_NO_RENDER = (
-    "render_mode={!r}: mctspo's tasks have no renderer (there is no GL context on the "
-    "machines it runs on); use render_mode=None"
-)
+RENDER_MODES = ["rgb_array"]
+
+
+def check_render_mode(render_mode: str | None) -> None:
+    """Refuses a render mode the tasks do not draw, with what to do instead."""
+    if render_mode is None or render_mode in RENDER_MODES:
+        return
+    if render_mode == "human":
+        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise ValueError(
+                'render_mode="human" needs a display, and this machine has none (DISPLAY '
+                'and WAYLAND_DISPLAY are unset): use render_mode="rgb_array", with '
+                "gymnasium.wrappers.RecordVideo to write the frames to a file"
+            )
+        raise ValueError(
+            'render_mode="human": mctspo draws rgb_array frames; for a window use '
+            'render_mode="rgb_array" inside gymnasium.wrappers.HumanRendering'
+        )
+    raise ValueError(f"render_mode={render_mode!r}: expected None or one of {RENDER_MODES}")
 
 
 def tasks() -> list[str]:
@@ -86,7 +102,9 @@ class MctspoEnv(gymnasium.Env):
     The paper's tasks start from one fixed state: `reset(seed=...)` seeds
     `self.np_random` as gymnasium asks, and the start does not depend on it."""
 
-    metadata = {"render_modes": []}
+    # render_fps is the task's control rate, set per instance (the robots' follows their
+    # model's timestep); the class states the modes, which gymnasium.make reads.
+    metadata = {"render_modes": RENDER_MODES, "render_fps": 30}
 
     def __init__(
         self,
@@ -94,17 +112,26 @@ class MctspoEnv(gymnasium.Env):
         render_mode: str | None = None,
         model: str | None = None,
         max_episode_steps: int | None = None,
+        width: int | None = None,
+        height: int | None = None,
+        camera: str | None = None,
         **params: Any,
     ):
-        if render_mode is not None:
-            raise ValueError(_NO_RENDER.format(render_mode))
+        """`width`, `height` (pixels) and `camera` (the robots': "track", "overview" or a
+        camera the MJCF names) shape the frames of `render_mode="rgb_array"`."""
+        check_render_mode(render_mode)
         pairs = task_params(task, params, max_episode_steps)
         self.task = task
-        self.render_mode = None
+        self.render_mode = render_mode
         self._core = _mctspo.Env(task, pairs, model)
         self.info = _mctspo.task_info(task, pairs, model)
         self.observation_space, self.action_space = spaces_of(self.info)
         self._act_dim = self.info.act_dim
+        self.metadata = {"render_modes": RENDER_MODES, "render_fps": self._core.render_fps()}
+        if render_mode == "rgb_array":
+            self.width, self.height = self._core.enable_render(width, height, camera)
+        elif (width, height, camera) != (None, None, None):
+            raise ValueError('width, height and camera shape the frames of render_mode="rgb_array"')
 
     @property
     def horizon(self) -> int:
@@ -119,7 +146,14 @@ class MctspoEnv(gymnasium.Env):
         return obs, reward, terminated, truncated, step_info(goal, cut)
 
     def render(self):
-        raise NotImplementedError(_NO_RENDER.format(self.render_mode))
+        """The current state as an (H, W, 3) uint8 frame (`render_mode="rgb_array"`), None
+        when the env was made without a render mode, as gymnasium's envs return."""
+        if self.render_mode is None:
+            gymnasium.logger.warn(
+                'render() of an env made with render_mode=None: make it with render_mode="rgb_array"'
+            )
+            return None
+        return self._core.render()
 
 
 def make(name: str, **params: Any) -> MctspoEnv:

@@ -15,8 +15,9 @@ class Policy:
     stepping the record's task with it reruns the record's best episode (TRPO's best
     episode sampled noise on top of the mean; `mctspo replay` re-samples it)."""
 
-    def __init__(self, core):
+    def __init__(self, core, record=None):
         self._core = core
+        self.record = record
         self.env = core.env
         self.params = dict(core.params)
         self.model = core.model
@@ -31,6 +32,23 @@ class Policy:
         return make(self.env, model=self.model, **self.params)
 
 
+    def video(
+        self,
+        out,
+        width: int | None = None,
+        height: int | None = None,
+        fps: float | None = None,
+        frame_skip: int = 1,
+        camera: str = "track",
+    ) -> int:
+        """Draws the record's best episode into `out` (.mp4 or .gif), as `mctspo video`
+        does; the number of frames written."""
+        if self.record is None:
+            raise ValueError("this policy was not loaded from a record: it has no episode to draw")
+        frames, _, _ = _mctspo.video(str(self.record), str(out), width, height, fps, int(frame_skip), camera)
+        return frames
+
+
 def load_policy(record_path) -> Policy:
     """The best policy of a complete run record (`trial-<k>.json`)."""
-    return Policy(_mctspo.load_policy(str(record_path)))
+    return Policy(_mctspo.load_policy(str(record_path)), record=str(record_path))

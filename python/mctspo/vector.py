@@ -9,7 +9,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _mctspo
-from .envs import GYM_IDS, spaces_of, task_params, _NO_RENDER
+from .envs import GYM_IDS, RENDER_MODES, check_render_mode, spaces_of, task_params
 
 
 class MctspoVectorEnv(VectorEnv):
@@ -19,7 +19,7 @@ class MctspoVectorEnv(VectorEnv):
     Sub-env i steps exactly as a lone env given the same actions. With `copy=False` the
     returned arrays are the env's own buffers, overwritten by the next step."""
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": RENDER_MODES}
 
     def __init__(
         self,
@@ -30,15 +30,21 @@ class MctspoVectorEnv(VectorEnv):
         render_mode: str | None = None,
         model: str | None = None,
         max_episode_steps: int | None = None,
+        width: int | None = None,
+        height: int | None = None,
+        camera: str | None = None,
         **params: Any,
     ):
-        if render_mode is not None:
-            raise ValueError(_NO_RENDER.format(render_mode))
+        check_render_mode(render_mode)
         pairs = task_params(task, params, max_episode_steps)
         self.task = task
         self.num_envs = int(num_envs)
-        self.render_mode = None
+        self.render_mode = render_mode
         self._core = _mctspo.Vector(task, pairs, self.num_envs, int(num_threads), model)
+        if render_mode == "rgb_array":
+            self.width, self.height = self._core.enable_render(width, height, camera)
+        elif (width, height, camera) != (None, None, None):
+            raise ValueError('width, height and camera shape the frames of render_mode="rgb_array"')
         self.info = _mctspo.task_info(task, pairs, model)
         self.single_observation_space, self.single_action_space = spaces_of(self.info)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -53,6 +59,13 @@ class MctspoVectorEnv(VectorEnv):
         self._goal = np.zeros(n, dtype=np.bool_)
         self._cut = np.zeros(n, dtype=np.uint8)
         self._all = np.ones(n, dtype=np.bool_)
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One (H, W, 3) uint8 frame per sub-env, in index order, as gymnasium's
+        SyncVectorEnv gives them; None without a render mode."""
+        if self.render_mode is None:
+            return None
+        return tuple(self._core.render(i) for i in range(self.num_envs))
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         super().reset(seed=seed)

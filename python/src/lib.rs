@@ -6,7 +6,10 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2};
+use numpy::{
+    PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1,
+    PyReadwriteArray2,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -14,7 +17,10 @@ use pyo3::prelude::*;
 use mctspo::envs::EnvConfig;
 use mctspo::gym::trial::TrialError;
 use mctspo::gym::vector::VectorError;
-use mctspo::gym::{EpisodeEnv, StepError, Transition, Trial, TrialSpec, VectorEnv, VectorOutputs};
+use mctspo::gym::{
+    EnvRenderer, EpisodeEnv, StepError, Transition, Trial, TrialSpec, VectorEnv, VectorOutputs,
+};
+use mctspo::render::Frame;
 use mctspo::rollout::Cut;
 use mctspo::run::recorder::Count;
 
@@ -174,11 +180,40 @@ fn task_info(name: &str, params: Vec<(String, f64)>, model: Option<PathBuf>) -> 
     Ok(TaskInfo::of(&env_config(name, params, model)?))
 }
 
+/// A frame as numpy's (H, W, 3) uint8 array.
+fn frame_array<'py>(py: Python<'py>, frame: &Frame) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    let shape = [frame.height as usize, frame.width as usize, 3];
+    PyArray1::from_slice(py, &frame.rgb).reshape(shape)
+}
+
+fn renderer(
+    name: &str,
+    width: Option<u32>,
+    height: Option<u32>,
+    camera: Option<&str>,
+) -> PyResult<EnvRenderer> {
+    let spec = mctspo::envs::registry::find(name).map_err(value_error)?;
+    EnvRenderer::new(spec, width, height, camera).map_err(render_error)
+}
+
+fn render_error(e: mctspo::render::RenderError) -> PyErr {
+    use mctspo::render::RenderError as R;
+    match e {
+        R::Size { .. } | R::Camera { .. } => value_error(e),
+        _ => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn no_renderer() -> PyErr {
+    PyRuntimeError::new_err("this env was made with render_mode=None: it draws no frames")
+}
+
 /// One task stepped an action at a time (`mctspo::gym::EpisodeEnv`).
 #[pyclass(module = "mctspo._mctspo")]
 struct Env {
     env: Mutex<EpisodeEnv>,
     obs: Mutex<Vec<f64>>,
+    renderer: Mutex<Option<EnvRenderer>>,
 }
 
 #[pymethods]
@@ -189,7 +224,38 @@ impl Env {
         let config = env_config(name, params, model)?;
         let env = EpisodeEnv::new(&config).map_err(value_error)?;
         let obs = vec![0.0; env.obs_dim()];
-        Ok(Env { env: Mutex::new(env), obs: Mutex::new(obs) })
+        Ok(Env { env: Mutex::new(env), obs: Mutex::new(obs), renderer: Mutex::new(None) })
+    }
+
+    /// Makes the env's renderer (`render_mode="rgb_array"`); its frame (width, height).
+    #[pyo3(signature = (width=None, height=None, camera=None))]
+    fn enable_render(
+        &self,
+        width: Option<u32>,
+        height: Option<u32>,
+        camera: Option<&str>,
+    ) -> PyResult<(u32, u32)> {
+        let name = lock(&self.env).task_name();
+        let r = renderer(name, width, height, camera)?;
+        let size = r.size();
+        *lock(&self.renderer) = Some(r);
+        Ok(size)
+    }
+
+    /// The current state as an (H, W, 3) uint8 frame.
+    fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let mut env = lock(&self.env);
+        let mut renderer = lock(&self.renderer);
+        let r = renderer.as_mut().ok_or_else(no_renderer)?;
+        // &mut, not &: a task is Send, not Sync.
+        let env = &mut *env;
+        let frame = py.detach(move || r.render(env).cloned()).map_err(render_error)?;
+        frame_array(py, &frame)
+    }
+
+    /// Frames per second at the task's control rate.
+    fn render_fps(&self) -> f64 {
+        mctspo::gym::render::render_fps(&lock(&self.env))
     }
 
     fn reset<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -213,6 +279,7 @@ impl Env {
 #[pyclass(module = "mctspo._mctspo")]
 struct Vector {
     envs: Mutex<VectorEnv>,
+    renderer: Mutex<Option<EnvRenderer>>,
 }
 
 #[pymethods]
@@ -228,7 +295,38 @@ impl Vector {
     ) -> PyResult<Self> {
         let config = env_config(name, params, model)?;
         let envs = VectorEnv::new(&config, num_envs, num_threads).map_err(value_error)?;
-        Ok(Vector { envs: Mutex::new(envs) })
+        Ok(Vector { envs: Mutex::new(envs), renderer: Mutex::new(None) })
+    }
+
+    /// Makes the renderer the sub-envs' frames are drawn with; the frame (width, height).
+    #[pyo3(signature = (width=None, height=None, camera=None))]
+    fn enable_render(
+        &self,
+        width: Option<u32>,
+        height: Option<u32>,
+        camera: Option<&str>,
+    ) -> PyResult<(u32, u32)> {
+        let name = lock(&self.envs).sub_env(0).task_name();
+        let r = renderer(name, width, height, camera)?;
+        let size = r.size();
+        *lock(&self.renderer) = Some(r);
+        Ok(size)
+    }
+
+    /// Sub-env `index`'s current state as an (H, W, 3) uint8 frame.
+    fn render<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let mut envs = lock(&self.envs);
+        if index >= envs.num_envs() {
+            return Err(value_error(format!(
+                "sub-env {index}: the vector has {} sub-envs",
+                envs.num_envs()
+            )));
+        }
+        let mut renderer = lock(&self.renderer);
+        let r = renderer.as_mut().ok_or_else(no_renderer)?;
+        let envs = &mut *envs;
+        let frame = py.detach(move || r.render_sub(envs, index).cloned()).map_err(render_error)?;
+        frame_array(py, &frame)
     }
 
     fn reset_into(&self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
@@ -427,6 +525,38 @@ fn load_policy(path: PathBuf) -> PyResult<Policy> {
     })
 }
 
+/// `mctspo video RECORD --out OUT` from Python: (frames, steps, return).
+#[pyfunction]
+#[pyo3(signature = (record, out, width=None, height=None, fps=None, frame_skip=1, camera="track"))]
+fn video(
+    py: Python<'_>,
+    record: PathBuf,
+    out: PathBuf,
+    width: Option<u32>,
+    height: Option<u32>,
+    fps: Option<f64>,
+    frame_skip: usize,
+    camera: &str,
+) -> PyResult<(usize, usize, f64)> {
+    let options = mctspo::video::VideoOptions {
+        width,
+        height,
+        fps,
+        frame_skip,
+        camera: mctspo::render::CameraChoice::parse(camera),
+    };
+    let summary = py
+        .detach(|| mctspo::video::record_video(&record, &out, &options, &mut |_, _| true))
+        .map_err(|e| match e {
+            mctspo::video::VideoError::Render(_)
+            | mctspo::video::VideoError::NoFfmpeg
+            | mctspo::video::VideoError::Ffmpeg { .. }
+            | mctspo::video::VideoError::Write { .. } => PyRuntimeError::new_err(e.to_string()),
+            e => value_error(e),
+        })?;
+    Ok((summary.frames, summary.steps, summary.ret))
+}
+
 /// `mctspo run` from Python: the record's path. SIGINT (Ctrl-C) stops the run as it
 /// stops the CLI (a checkpoint, the record left `running`), then raises
 /// KeyboardInterrupt.
@@ -542,6 +672,7 @@ fn _mctspo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task_info, m)?)?;
     m.add_function(wrap_pyfunction!(load_policy, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(video, m)?)?;
     m.add_function(wrap_pyfunction!(bench_env, m)?)?;
     m.add("BudgetExhausted", m.py().get_type::<BudgetExhausted>())?;
     m.add("ResetNeeded", m.py().get_type::<ResetNeeded>())?;

@@ -50,6 +50,7 @@ enum Phase {
 
 /// A task with its horizon and where the current episode stands.
 pub struct EpisodeEnv {
+    name: &'static str,
     env: Box<dyn Env>,
     horizon: usize,
     /// Steps taken in the current episode.
@@ -60,6 +61,7 @@ pub struct EpisodeEnv {
 impl EpisodeEnv {
     pub fn new(config: &EnvConfig) -> Result<Self, EnvError> {
         Ok(EpisodeEnv {
+            name: config.spec.name,
             env: config.build()?,
             horizon: config.horizon(),
             t: 0,
@@ -75,6 +77,14 @@ impl EpisodeEnv {
     }
     pub fn horizon(&self) -> usize {
         self.horizon
+    }
+    /// The task's registry name.
+    pub fn task_name(&self) -> &'static str {
+        self.name
+    }
+    /// The task itself, read-only (what a renderer draws).
+    pub fn task(&self) -> &dyn Env {
+        self.env.as_ref()
     }
     /// Steps taken in the current episode.
     pub fn steps(&self) -> usize {

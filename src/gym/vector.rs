@@ -107,6 +107,10 @@ impl VectorEnv {
     pub fn threads(&self) -> usize {
         self.threads
     }
+    /// Sub-env `index` (panics past `num_envs`, as indexing does).
+    pub fn sub_env(&self, index: usize) -> &EpisodeEnv {
+        &self.envs[index]
+    }
 
     /// Resets every sub-env into `obs` (N rows).
     pub fn reset(&mut self, obs: &mut [f64]) -> Result<(), VectorError> {
