@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian 12 machine lacks to build mctspo: MuJoCo 2.2.2, libclang
-# (for bindgen) and Box2D 2.4.1, and Python's venv and pip (for the Python package) when
-# python3 cannot make a virtualenv. Safe to run again; it installs only what is missing.
+# (for bindgen) and Box2D 2.4.1; for the frames (docs/design.md §1, render/), EGL with
+# Mesa's software rasterizer (libEGL and the GL dispatch MuJoCo's renderer loads) and
+# ffmpeg (`mctspo video --out X.mp4`); and Python's venv and pip (for the Python
+# package) when python3 cannot make a virtualenv. Safe to run again; it installs only
+# what is missing.
 set -euo pipefail
-pkgs=(libmujoco-dev libclang-dev libbox2d-dev)
+pkgs=(libmujoco-dev libclang-dev libbox2d-dev libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri ffmpeg)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

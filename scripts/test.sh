@@ -10,5 +10,6 @@ cargo test --release --workspace
 cargo build --release --bin mctspo
 venv=target/python-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
-"$venv/bin/python" -m pip install -q ./python pytest
+# moviepy: what gymnasium's RecordVideo writes with (the render tests wrap every task).
+"$venv/bin/python" -m pip install -q ./python pytest moviepy
 "$venv/bin/python" -m pytest -q python/tests

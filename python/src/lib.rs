@@ -528,6 +528,7 @@ fn load_policy(path: PathBuf) -> PyResult<Policy> {
 /// `mctspo video RECORD --out OUT` from Python: (frames, steps, return).
 #[pyfunction]
 #[pyo3(signature = (record, out, width=None, height=None, fps=None, frame_skip=1, camera="track"))]
+#[allow(clippy::too_many_arguments)]
 fn video(
     py: Python<'_>,
     record: PathBuf,

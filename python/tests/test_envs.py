@@ -87,8 +87,8 @@ def test_bad_input_raises_the_clis_messages():
         mctspo.make("hoper")
     with pytest.raises(ValueError, match="only for MuJoCo tasks"):
         mctspo.make("acrobot", model="x.xml")
-    with pytest.raises(ValueError, match="no renderer"):
-        gym.make("mctspo/Hopper-v0", render_mode="rgb_array")
+    with pytest.raises(ValueError, match="expected None or one of"):
+        gym.make("mctspo/Hopper-v0", render_mode="rgb")
     env = mctspo.make("hopper")
     with pytest.raises(mctspo.ResetNeeded, match="before reset"):
         env.step(np.zeros(3))

@@ -33,6 +33,7 @@ mod policy_jvp;
 mod policy_layout;
 mod policy_safe_mutation;
 mod record_compat;
+mod render;
 mod report_check;
 mod report_plot;
 mod report_stats;
