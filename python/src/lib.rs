@@ -652,11 +652,14 @@ fn run(
 
 /// `mctspo bench --what env --env NAME`: the task layer's own steps per second, as the
 /// lines the CLI prints.
+/// `mctspo bench --what WHAT --env NAME --seconds S`: its lines.
 #[pyfunction]
-fn bench_env(py: Python<'_>, name: String, seconds: f64) -> PyResult<Vec<String>> {
+#[pyo3(signature = (name, seconds, what="env"))]
+fn bench_env(py: Python<'_>, name: String, seconds: f64, what: &str) -> PyResult<Vec<String>> {
+    let what = what.to_string();
     py.detach(move || {
         let mut lines = Vec::new();
-        mctspo::bench::run(Some("env"), Some(&name), seconds, &mut |l| lines.push(l.to_string()))
+        mctspo::bench::run(Some(&what), Some(&name), seconds, &mut |l| lines.push(l.to_string()))
             .map(|()| lines)
     })
     .map_err(value_error)

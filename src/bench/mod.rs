@@ -8,6 +8,7 @@
 pub mod env;
 pub mod mujoco_env;
 pub mod policy;
+pub mod render;
 pub mod walker_env;
 
 // Each algorithm's own measurement lives in its folder (`Algorithm::bench`); the error
@@ -15,10 +16,10 @@ pub mod walker_env;
 pub use crate::algos::bench_error::{BenchError, MAX_SECONDS};
 use crate::envs::{EnvConfig, registry};
 
-/// What `bench` can measure (`--what`): the env and the policy, then every registered
-/// algorithm.
+/// What `bench` can measure (`--what`): the env, the policy and the frames, then every
+/// registered algorithm.
 pub fn whats() -> Vec<&'static str> {
-    let mut w = vec!["env", "policy"];
+    let mut w = vec!["env", "policy", "render"];
     w.extend_from_slice(&crate::algos::config::ALGO_NAMES);
     w
 }
@@ -54,6 +55,13 @@ pub fn run(
             "env" => {
                 for config in &configs {
                     for line in env_lines(config, seconds)? {
+                        emit(&line);
+                    }
+                }
+            }
+            "render" => {
+                for config in &configs {
+                    for line in render::bench_render(config, seconds)? {
                         emit(&line);
                     }
                 }
