@@ -21,21 +21,24 @@
 #            Hopper at target_x 3 is Table 1's task: its records are linked trial by
 #            trial from results/table1, so run `best` first (results/difficulty)
 #   all      the five in that order
+#   pictures the GIFs of docs/media/ from the records (`mctspo video`): the README's
+#            Hopper MCTSPO walk (k = alpha = 0.3, trial 0), each task's best published
+#            policy, and TRPO's best Hopper policy beside MCTSPO's. Runs nothing else.
 #
 # Then (but for `difficulty` alone) it writes results/table1/{table,success,
 # steps-to-goal}.md and figure2.svg over all six tasks (results/table1/acrobot and
 # mountain-car link to the classic runs).
 #
-# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|difficulty|all]   (default all)
+# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|difficulty|all|pictures]   (default all)
 # Environment: JOBS (default: all cores), ANT_TRIALS (default 5).
 # `--estimate` of each piece: ESTIMATE=1 scripts/reproduce.sh walker (runs nothing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 part=${1:-all}
 case "$part" in
-  classic | walker | mujoco | best | difficulty | all) ;;
+  classic | walker | mujoco | best | difficulty | all | pictures) ;;
   *)
-    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best, difficulty or all" >&2
+    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best, difficulty, all or pictures" >&2
     exit 2
     ;;
 esac
@@ -137,7 +140,48 @@ difficulty() {
   echo "wrote $d/{mountain-car,hopper}-{success,steps-to-goal}.{md,svg}"
 }
 
+# The complete record of $out with the highest best_return among the rows of
+# `mctspo export` whose env is $1 and (if given) algo is $2; the first such in the
+# export's order on a tie.
+best_record() {
+  awk -F, -v env="$1" -v algo="${2:-}" '
+    NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; next }
+    $h["status"] == "complete" && $1 == env && (algo == "" || $2 == algo) {
+      if (!found || $h["best_return"] + 0 > best) {
+        best = $h["best_return"] + 0; found = 1
+        path = $1 "/" $2 "-" $3 "/trial-" $4 ".json"
+      }
+    }
+    END { if (found) print path }' "$runs"
+}
+
+pictures() {
+  local media=docs/media env size record
+  mkdir -p "$media"
+  runs=$(mktemp -d)/runs-runs.csv
+  "$bin" export "$out" --out "${runs%-runs.csv}" >/dev/null
+  local robot=(--width 320 --height 240 --frame-skip 2)
+  "$bin" video "$out/hopper/mctspo-k0.3_a0.3_c10/trial-0.json" --out "$media/hopper-mctspo-trial-0.gif" "${robot[@]}" --quiet
+  for env in acrobot mountain-car bipedal-walker hopper half-cheetah ant; do
+    case $env in
+      acrobot) size=(--width 240 --height 240 --fps 15) ;;
+      mountain-car | bipedal-walker) size=(--width 300 --height 200) ;;
+      *) size=("${robot[@]}") ;;
+    esac
+    record=$(best_record "$env")
+    echo "$env: $record"
+    "$bin" video "$out/$record" --out "$media/$env-best.gif" "${size[@]}" --quiet
+  done
+  record=$(best_record hopper trpo)
+  echo "hopper, TRPO: $record"
+  "$bin" video "$out/$record" --out "$media/hopper-trpo-best.gif" "${robot[@]}" --quiet
+}
+
 case "$part" in
+  pictures)
+    pictures
+    exit 0
+    ;;
   classic) classic ;;
   walker) walker ;;
   mujoco) mujoco ;;

@@ -11,7 +11,7 @@ Rust library underneath); this package converts and calls it.
 from . import _mctspo
 from ._mctspo import BudgetExhausted, ResetNeeded
 from .envs import GYM_IDS, MctspoEnv, make, tasks
-from .policy import load_policy
+from .policy import load_policy, video
 from .protocol import Trial
 from .run import run
 from . import vector
@@ -27,6 +27,7 @@ __all__ = [
     "run",
     "tasks",
     "vector",
+    "video",
 ]
 
 

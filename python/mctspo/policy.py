@@ -45,8 +45,22 @@ class Policy:
         does; the number of frames written."""
         if self.record is None:
             raise ValueError("this policy was not loaded from a record: it has no episode to draw")
-        frames, _, _ = _mctspo.video(str(self.record), str(out), width, height, fps, int(frame_skip), camera)
-        return frames
+        return video(self.record, out, width, height, fps, frame_skip, camera)
+
+
+def video(
+    record,
+    out,
+    width: int | None = None,
+    height: int | None = None,
+    fps: float | None = None,
+    frame_skip: int = 1,
+    camera: str = "track",
+) -> int:
+    """`mctspo video RECORD --out OUT`: the record's best episode drawn into `out` (.mp4
+    through ffmpeg, or .gif); the number of frames written."""
+    frames, _, _ = _mctspo.video(str(record), str(out), width, height, fps, int(frame_skip), camera)
+    return frames
 
 
 def load_policy(record_path) -> Policy:

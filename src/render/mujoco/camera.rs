@@ -15,7 +15,7 @@ pub struct FreeCamera {
 /// Nearest the camera comes (metres): a robot fills about half the frame.
 const MIN_DISTANCE: f64 = 3.0;
 /// Room kept around the torso and beyond the goal sphere (metres).
-const MARGIN: f64 = 0.8;
+const MARGIN: f64 = 1.3;
 /// A little more distance than the frustum needs, so nothing touches the edge.
 const SLACK: f64 = 1.1;
 
