@@ -57,9 +57,10 @@ def test_an_episode_is_the_same_bits_with_and_without_rendering(task):
             break
 
 
-def test_record_video_writes_a_playable_file(tmp_path):
+@pytest.mark.parametrize("gym_id", IDS)
+def test_record_video_writes_a_playable_file(tmp_path, gym_id):
     env = RecordVideo(
-        gym.make("mctspo/Hopper-v0", render_mode="rgb_array", width=128, height=96),
+        gym.make(gym_id, render_mode="rgb_array", width=128, height=96, max_episode_steps=40),
         str(tmp_path),
         episode_trigger=lambda e: True,
         disable_logger=True,
@@ -68,7 +69,7 @@ def test_record_video_writes_a_playable_file(tmp_path):
     steps = 0
     while True:
         steps += 1
-        _, _, terminated, truncated, _ = env.step(np.zeros(3))
+        _, _, terminated, truncated, _ = env.step(np.zeros(env.action_space.shape))
         if terminated or truncated:
             break
     env.close()

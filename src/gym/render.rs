@@ -1,5 +1,6 @@
 //! A gymnasium env's `render()` in `rgb_array` mode: one renderer per env, made with the
-//! env (so a missing GL is an error at `make`, not at the first frame), reusing its frame.
+//! env (its size and camera checked there), reusing its frame. The robots' OpenGL is
+//! loaded at the first frame (`render::mujoco::MujocoRenderer::new` says why).
 
 use super::episode::EpisodeEnv;
 use super::vector::VectorEnv;

@@ -325,6 +325,18 @@ fn video_refuses_bad_input_in_one_line_and_writes_nothing() {
     let line = assert_bad_input(&o);
     assert!(line.contains("ffmpeg not found"), "{line}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    // No usable libEGL (a file that is no library first on the loader's path): one line
+    // that names it, no file.
+    let libs = tempfile::tempdir().unwrap();
+    std::fs::write(libs.path().join("libEGL.so.1"), b"not a library").unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_mctspo"))
+        .args(["video", s(&record), "--out", s(&out), "--quiet"])
+        .env("LD_LIBRARY_PATH", libs.path())
+        .output()
+        .unwrap();
+    let line = assert_bad_input(&o);
+    assert!(line.contains("cannot render the robots: cannot load libEGL.so.1"), "{line}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
 #[test]

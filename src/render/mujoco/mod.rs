@@ -25,10 +25,12 @@ pub struct MujocoRenderer {
 }
 
 impl MujocoRenderer {
-    /// Checks that an OpenGL context can be had, so a missing one is an error now, not
-    /// at the first frame.
+    /// Touches no OpenGL yet: EGL and Mesa are loaded at the first frame. Mesa loads its
+    /// LLVM into the process's global scope, and a library with its own LLVM loaded after
+    /// it (triton, which torch imports when an optimizer is made) crashes the process;
+    /// so an env made with `render_mode="rgb_array"` that never draws (stable-baselines3's
+    /// `make_vec_env` default) loads none of it. A missing GL is an error at that frame.
     pub fn new(env: &'static str, options: RenderOptions) -> Result<Self, RenderError> {
-        egl::describe()?;
         Ok(MujocoRenderer { env, options, scene: None })
     }
 
