@@ -71,4 +71,22 @@ pub trait Env: Send {
     fn view(&self) -> View<'_> {
         View::Nothing
     }
+    /// Appends the task's whole state (what its next step reads) and returns true, or
+    /// returns false for a task whose engine cannot be put back exactly (the walker's
+    /// Box2D world): the gym layer then replays the episode's actions from the reset.
+    fn save_state(&self, _out: &mut Vec<f64>) -> bool {
+        false
+    }
+    /// Puts back a state [`Env::save_state`] wrote for this task: the episode goes on
+    /// bit for bit as it would have.
+    fn restore_state(&mut self, _values: &[f64]) -> Result<(), EnvError> {
+        Err(EnvError::Engine("this task's state cannot be restored, only replayed".into()))
+    }
+}
+
+/// A saved state of the wrong length for its task (the state of another task or body).
+pub(crate) fn state_length(env: &str, got: usize, expected: usize) -> EnvError {
+    EnvError::Engine(format!(
+        "a saved state of `{env}` has {got} values, this task needs {expected}"
+    ))
 }

@@ -6,6 +6,7 @@
 
 use thiserror::Error;
 
+use super::state::{Kind, SavedEnv, StateError};
 use crate::envs::{Env, EnvConfig, EnvError};
 use crate::rollout::Cut;
 
@@ -51,7 +52,12 @@ enum Phase {
 /// A task with its horizon and where the current episode stands.
 pub struct EpisodeEnv {
     name: &'static str,
+    /// The task and its parameters (what a saved state must match).
+    label: String,
     env: Box<dyn Env>,
+    /// The actions of the current episode, in order: what a task that cannot save its
+    /// state exactly replays (`super::state`).
+    actions: Vec<f64>,
     horizon: usize,
     /// Steps taken in the current episode.
     t: usize,
@@ -62,7 +68,9 @@ impl EpisodeEnv {
     pub fn new(config: &EnvConfig) -> Result<Self, EnvError> {
         Ok(EpisodeEnv {
             name: config.spec.name,
+            label: config.label(),
             env: config.build()?,
+            actions: Vec::new(),
             horizon: config.horizon(),
             t: 0,
             phase: Phase::NotReset,
@@ -90,6 +98,10 @@ impl EpisodeEnv {
     pub fn steps(&self) -> usize {
         self.t
     }
+    /// The episode ended (terminated or truncated) and no reset followed.
+    pub fn ended(&self) -> bool {
+        self.phase == Phase::Ended
+    }
     /// An episode has started and not ended.
     pub fn in_episode(&self) -> bool {
         self.phase == Phase::Running
@@ -104,7 +116,72 @@ impl EpisodeEnv {
     pub fn reset(&mut self, obs: &mut [f64]) {
         self.env.reset(obs);
         self.t = 0;
+        self.actions.clear();
         self.phase = Phase::Running;
+    }
+
+    /// The env's whole state as self-describing bytes ([`super::state`]).
+    pub fn save_state(&self) -> Vec<u8> {
+        let mut task = Vec::new();
+        let kind = if self.env.save_state(&mut task) {
+            Kind::Exact
+        } else {
+            task.clear();
+            Kind::Replay
+        };
+        let phase = match self.phase {
+            Phase::NotReset => 0,
+            Phase::Running => 1,
+            Phase::Ended => 2,
+        };
+        SavedEnv {
+            label: self.label.clone(),
+            phase,
+            steps: self.t as u64,
+            kind,
+            task,
+            actions: self.actions.clone(),
+        }
+        .encode()
+    }
+
+    /// Puts back a state [`EpisodeEnv::save_state`] wrote for this task and parameters;
+    /// on any error the env is left as it was, or (after a failed replay) not reset.
+    pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
+        let saved = SavedEnv::decode(bytes)?;
+        if saved.label != self.label {
+            return Err(StateError::OtherTask { state: saved.label, env: self.label.clone() });
+        }
+        let a = self.act_dim();
+        let steps = saved.steps as usize;
+        if saved.actions.len() != steps * a {
+            return Err(StateError::Field {
+                field: "action count",
+                value: saved.actions.len() as u64,
+            });
+        }
+        let phase = match saved.phase {
+            0 => Phase::NotReset,
+            1 => Phase::Running,
+            _ => Phase::Ended,
+        };
+        match saved.kind {
+            Kind::Exact => self.env.restore_state(&saved.task)?,
+            Kind::Replay => {
+                let mut obs = vec![0.0; self.obs_dim()];
+                self.reset(&mut obs);
+                for (t, action) in saved.actions.chunks_exact(a.max(1)).take(steps).enumerate() {
+                    if let Err(e) = self.step(action, &mut obs) {
+                        self.phase = Phase::NotReset;
+                        return Err(StateError::Replay { step: t + 1, cause: e.to_string() });
+                    }
+                }
+            }
+        }
+        self.t = steps;
+        self.actions = saved.actions;
+        self.phase = phase;
+        Ok(())
     }
 
     /// Applies `action` (unclipped, as `mctspo rollout` passes it) and writes the next
@@ -119,6 +196,7 @@ impl EpisodeEnv {
         if action.len() != expected {
             return Err(StepError::ActionLength { expected, got: action.len() });
         }
+        self.actions.extend_from_slice(action);
         let transition = match self.env.step(action, obs) {
             Ok(step) => {
                 self.t += 1;

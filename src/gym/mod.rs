@@ -7,6 +7,7 @@
 
 pub mod episode;
 pub mod render;
+pub mod state;
 pub mod trial;
 pub mod vector;
 

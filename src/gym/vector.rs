@@ -51,6 +51,10 @@ pub enum VectorError {
     Length { what: &'static str, expected: usize, got: usize },
     #[error("sub-env {index}: {source}")]
     Step { index: usize, source: StepError },
+    #[error("sub-env {index}: {source}")]
+    State { index: usize, source: super::state::StateError },
+    #[error("sub-env {index}: the vector has {num_envs}")]
+    Index { index: usize, num_envs: usize },
     #[error(transparent)]
     Env(#[from] EnvError),
 }
@@ -107,6 +111,32 @@ impl VectorEnv {
     pub fn threads(&self) -> usize {
         self.threads
     }
+    fn check_index(&self, index: usize) -> Result<(), VectorError> {
+        if index < self.envs.len() {
+            Ok(())
+        } else {
+            Err(VectorError::Index { index, num_envs: self.envs.len() })
+        }
+    }
+
+    /// Sub-env `index`'s whole state (`EpisodeEnv::save_state`).
+    pub fn save_sub_env(&self, index: usize) -> Result<Vec<u8>, VectorError> {
+        self.check_index(index)?;
+        Ok(self.envs[index].save_state())
+    }
+
+    /// Puts back a state of sub-env `index` (one saved from any env of this task): a
+    /// sub-env restored to an ended episode is reset by its next step, as one that ended
+    /// there.
+    pub fn restore_sub_env(&mut self, index: usize, bytes: &[u8]) -> Result<(), VectorError> {
+        self.check_index(index)?;
+        self.envs[index]
+            .restore_state(bytes)
+            .map_err(|source| VectorError::State { index, source })?;
+        self.autoreset[index] = self.envs[index].ended();
+        Ok(())
+    }
+
     /// Sub-env `index` (panics past `num_envs`, as indexing does).
     pub fn sub_env(&self, index: usize) -> &EpisodeEnv {
         &self.envs[index]

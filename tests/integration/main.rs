@@ -13,6 +13,7 @@ mod cli;
 mod deep_ga;
 mod difficulty;
 mod docs;
+mod env_state;
 mod goal_and_failure;
 mod layers;
 mod mctspo_parallel;

@@ -184,6 +184,67 @@ impl Data {
         Ok(())
     }
 
+    /// The arrays the next step reads, in [`Data::write_state`]'s order, with their
+    /// lengths: MuJoCo's integration state (time, qpos, qvel, act), the solver's warm
+    /// start, and the inputs a step does not write (ctrl, applied forces, mocap poses).
+    /// (`time` is written and read apart: it is a field, not an array.)
+    fn state_arrays(&self) -> [(*mut f64, usize); 9] {
+        let (m, d) = (&self.model, self.d());
+        let (nv, nb, nm) = (m.nv(), m.nbody(), m.nmocap());
+        [
+            (d.qpos, m.nq()),
+            (d.qvel, nv),
+            (d.act, m.na()),
+            (d.qacc_warmstart, nv),
+            (d.ctrl, m.nu()),
+            (d.qfrc_applied, nv),
+            (d.xfrc_applied, 6 * nb),
+            (d.mocap_pos, 3 * nm),
+            (d.mocap_quat, 4 * nm),
+        ]
+    }
+
+    /// How many values [`Data::write_state`] writes.
+    pub fn state_len(&self) -> usize {
+        1 + self.state_arrays().iter().map(|(_, n)| n).sum::<usize>()
+    }
+
+    /// Appends everything of the state that the next `mj_step` reads (time, qpos, qvel,
+    /// act, the warm start `qacc_warmstart`, ctrl, the applied forces, the mocap poses):
+    /// restored by [`Data::read_state`], the next steps are the same bits.
+    pub fn write_state(&self, out: &mut Vec<f64>) {
+        out.push(self.d().time);
+        for (p, n) in self.state_arrays() {
+            // SAFETY: each pointer is one of this mjData's arrays, of n entries (the
+            // model's sizes); &self excludes writers.
+            out.extend_from_slice(unsafe { slice(p, n) });
+        }
+    }
+
+    /// Puts back a state [`Data::write_state`] wrote for a model of these sizes. The
+    /// derived quantities are recomputed by the next step (`mj_step1` first), which
+    /// computes them from exactly these values.
+    pub fn read_state(&mut self, values: &[f64]) -> Result<(), MjError> {
+        if values.len() != self.state_len() {
+            return Err(MjError::Invalid {
+                what: "saved physics state",
+                value: format!("{} values, the model needs {}", values.len(), self.state_len()),
+                why: "it is a state of another model",
+            });
+        }
+        self.fresh = false;
+        // SAFETY: exclusive access through &mut self; a plain field.
+        unsafe { self.raw.as_mut().time = values[0] };
+        let mut rest = &values[1..];
+        for (p, n) in self.state_arrays() {
+            let (these, tail) = rest.split_at(n);
+            // SAFETY: as in write_state, with exclusive access through &mut self.
+            unsafe { slice_mut(p, n) }.copy_from_slice(these);
+            rest = tail;
+        }
+        Ok(())
+    }
+
     /// The raw state, for the render layer's `mjv_updateScene` (which takes it mutable).
     pub(crate) fn as_mut_ptr(&mut self) -> *mut sys::mjData {
         self.raw.as_ptr()

@@ -420,6 +420,31 @@ impl Env for Locomotion {
     fn view(&self) -> crate::envs::View<'_> {
         crate::envs::View::Locomotion(self)
     }
+    /// The physics (`Data::write_state`), the foot contacts the next observation shows
+    /// and the reset's torso height. A task whose reset failed is replayed instead, so
+    /// the error comes back as it would.
+    fn save_state(&self, out: &mut Vec<f64>) -> bool {
+        if self.pending.is_some() {
+            return false;
+        }
+        self.data.write_state(out);
+        out.extend_from_slice(&self.feet_contact);
+        out.push(self.initial_z);
+        true
+    }
+    fn restore_state(&mut self, values: &[f64]) -> Result<(), EnvError> {
+        let physics = self.data.state_len();
+        let expected = physics + self.feet_contact.len() + 1;
+        if values.len() != expected {
+            return Err(crate::envs::state_length(self.robot.name, values.len(), expected));
+        }
+        self.data.read_state(&values[..physics])?;
+        let nf = self.feet_contact.len();
+        self.feet_contact.copy_from_slice(&values[physics..physics + nf]);
+        self.initial_z = values[physics + nf];
+        self.pending = None;
+        Ok(())
+    }
     /// The body's (x, y) on the ground, as the goal measures it.
     fn behaviour(&self, out: &mut Vec<f64>) {
         let (x, y) = self.body_xy();

@@ -272,6 +272,12 @@ impl Model {
     pub fn nbody(&self) -> usize {
         self.m().nbody as usize
     }
+    pub fn na(&self) -> usize {
+        self.m().na as usize
+    }
+    pub fn nmocap(&self) -> usize {
+        self.m().nmocap as usize
+    }
     pub fn njnt(&self) -> usize {
         self.m().njnt as usize
     }

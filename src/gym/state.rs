@@ -1,0 +1,193 @@
+//! A saved [`EpisodeEnv`]: what `get_state`, `set_state`, `copy.deepcopy` and `pickle`
+//! carry. Restored, the episode goes on bit for bit as the original would, mid-episode
+//! included.
+//!
+//! The bytes describe themselves, so a state of another task, another version or a cut
+//! file is refused with what it is, never half-applied:
+//!
+//! ```text
+//! magic "mctspo-env-state\n" | version u32 | label (u32 length, UTF-8: the task and
+//! its parameters) | phase u8 | steps u64 | kind u8 (1 exact, 2 replay) | task values
+//! (u64 count, f64 each) | actions since the reset (u64 count, f64 each)
+//! ```
+//!
+//! All numbers little-endian. `exact`: the task's own state (`Env::save_state`: the
+//! classic tasks' variables, the robots' `mjData` arrays the next step reads, warm start
+//! included). `replay`: a task whose engine cannot be put back exactly (the walker's
+//! Box2D world, whose contacts and solver caches are not reachable from outside) is reset
+//! and stepped through the episode's actions again, which costs one step per step taken.
+
+use thiserror::Error;
+
+use crate::envs::EnvError;
+
+pub const MAGIC: &[u8] = b"mctspo-env-state\n";
+pub const VERSION: u32 = 1;
+
+#[derive(Debug, Error)]
+pub enum StateError {
+    #[error("not a saved mctspo env state (it does not start with the state's magic bytes)")]
+    NotAState,
+    #[error("a saved env state of version {found}; this build reads version {VERSION}")]
+    Version { found: u32 },
+    #[error("a saved state of `{state}`, not of this env's `{env}`")]
+    OtherTask { state: String, env: String },
+    #[error("the saved state ends at byte {at}, inside its {field}: the bytes were cut")]
+    Truncated { field: &'static str, at: usize },
+    #[error("the saved state has {extra} bytes after its end")]
+    Trailing { extra: usize },
+    #[error("the saved state's {field} is {value}, which no state has")]
+    Field { field: &'static str, value: u64 },
+    #[error("replaying the saved episode, step {step}: {cause}")]
+    Replay { step: usize, cause: String },
+    #[error("restoring the saved state: {0}")]
+    Task(#[from] EnvError),
+}
+
+/// How the task's state is carried.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Exact = 1,
+    Replay = 2,
+}
+
+/// A saved env, decoded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SavedEnv {
+    pub label: String,
+    /// 0 not reset, 1 in an episode, 2 the episode ended.
+    pub phase: u8,
+    pub steps: u64,
+    pub kind: Kind,
+    pub task: Vec<f64>,
+    pub actions: Vec<f64>,
+}
+
+impl SavedEnv {
+    pub fn encode(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(64 + 8 * (self.task.len() + self.actions.len()));
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&VERSION.to_le_bytes());
+        out.extend_from_slice(&(self.label.len() as u32).to_le_bytes());
+        out.extend_from_slice(self.label.as_bytes());
+        out.push(self.phase);
+        out.extend_from_slice(&self.steps.to_le_bytes());
+        out.push(self.kind as u8);
+        for values in [&self.task, &self.actions] {
+            out.extend_from_slice(&(values.len() as u64).to_le_bytes());
+            for v in values.iter() {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out
+    }
+
+    pub fn decode(bytes: &[u8]) -> Result<SavedEnv, StateError> {
+        if !bytes.starts_with(MAGIC) {
+            return Err(StateError::NotAState);
+        }
+        let mut r = Reader { bytes, at: MAGIC.len() };
+        let version = u32::from_le_bytes(r.take("version")?);
+        if version != VERSION {
+            return Err(StateError::Version { found: version });
+        }
+        let len = u32::from_le_bytes(r.take("label length")?) as usize;
+        let label = r.slice("label", len)?;
+        let label = String::from_utf8(label.to_vec())
+            .map_err(|_| StateError::Field { field: "label", value: len as u64 })?;
+        let [phase] = r.take("phase")?;
+        if phase > 2 {
+            return Err(StateError::Field { field: "phase", value: phase.into() });
+        }
+        let steps = u64::from_le_bytes(r.take("step count")?);
+        let kind = match r.take("kind")? {
+            [1] => Kind::Exact,
+            [2] => Kind::Replay,
+            [k] => return Err(StateError::Field { field: "kind", value: k.into() }),
+        };
+        let task = r.floats("task values")?;
+        let actions = r.floats("actions")?;
+        if r.at != bytes.len() {
+            return Err(StateError::Trailing { extra: bytes.len() - r.at });
+        }
+        Ok(SavedEnv { label, phase, steps, kind, task, actions })
+    }
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn slice(&mut self, field: &'static str, n: usize) -> Result<&'a [u8], StateError> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
+        let end = end.ok_or(StateError::Truncated { field, at: self.bytes.len() })?;
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn take<const N: usize>(&mut self, field: &'static str) -> Result<[u8; N], StateError> {
+        Ok(self.slice(field, N)?.try_into().expect("N bytes"))
+    }
+    fn floats(&mut self, field: &'static str) -> Result<Vec<f64>, StateError> {
+        let n = u64::from_le_bytes(self.take(field)?);
+        // A count the remaining bytes cannot hold is a cut file, not a huge allocation.
+        let room = (self.bytes.len() - self.at) / 8;
+        if n > room as u64 {
+            return Err(StateError::Truncated { field, at: self.bytes.len() });
+        }
+        let raw = self.slice(field, 8 * n as usize)?;
+        Ok(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8"))).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> SavedEnv {
+        SavedEnv {
+            label: "hopper@target_x=2.5".into(),
+            phase: 1,
+            steps: 3,
+            kind: Kind::Exact,
+            task: vec![0.5, -1.25, f64::MIN_POSITIVE],
+            actions: vec![1.0, -0.0, 0.3, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+        }
+    }
+
+    #[test]
+    fn a_state_round_trips_bit_for_bit() {
+        let s = sample();
+        let back = SavedEnv::decode(&s.encode()).unwrap();
+        assert_eq!(back, s);
+        assert_eq!(back.actions[1].to_bits(), (-0.0f64).to_bits());
+    }
+
+    #[test]
+    fn every_truncation_and_every_bad_field_is_refused_by_name() {
+        let bytes = sample().encode();
+        for cut in 0..bytes.len() {
+            let e = SavedEnv::decode(&bytes[..cut]).unwrap_err();
+            if cut < MAGIC.len() {
+                assert!(matches!(e, StateError::NotAState), "cut at {cut}: {e}");
+            } else {
+                assert!(matches!(e, StateError::Truncated { .. }), "cut at {cut}: {e}");
+            }
+        }
+        let mut long = bytes.clone();
+        long.push(0);
+        assert!(matches!(SavedEnv::decode(&long), Err(StateError::Trailing { extra: 1 })));
+        let mut v2 = bytes.clone();
+        v2[MAGIC.len()] = 2;
+        assert!(matches!(SavedEnv::decode(&v2), Err(StateError::Version { found: 2 })));
+        let phase_at = MAGIC.len() + 4 + 4 + "hopper@target_x=2.5".len();
+        let mut bad = bytes.clone();
+        bad[phase_at] = 7;
+        assert!(matches!(SavedEnv::decode(&bad), Err(StateError::Field { field: "phase", .. })));
+        let mut bad = bytes;
+        bad[phase_at + 9] = 3;
+        assert!(matches!(SavedEnv::decode(&bad), Err(StateError::Field { field: "kind", .. })));
+    }
+}
