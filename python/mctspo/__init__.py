@@ -37,12 +37,13 @@ def _register() -> None:
     for gym_id, task in GYM_IDS.items():
         if gym_id in gymnasium.registry:
             continue
-        info = _mctspo.task_info(task, [])
         gymnasium.register(
             id=gym_id,
             entry_point="mctspo.envs:MctspoEnv",
             vector_entry_point="mctspo.vector:make_vec_entry_point",
-            max_episode_steps=info.horizon,
+            # No TimeLimit: the env ends episodes at its own horizon (`horizon=H` works
+            # through gymnasium.make), and its spec states it.
+            max_episode_steps=None,
             kwargs={"task": task},
         )
 

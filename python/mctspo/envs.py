@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from typing import Any
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 
 from . import _mctspo
 
@@ -78,8 +80,25 @@ def spaces_of(info) -> tuple[spaces.Box, spaces.Box]:
         high=np.asarray(info.obs_high, dtype=np.float64),
         dtype=np.float64,
     )
-    act = spaces.Box(low=-info.act_bound, high=info.act_bound, shape=(info.act_dim,), dtype=np.float64)
+    # float32, as gymnasium's own MuJoCo envs and stable-baselines3 ask: the harness's
+    # policies emit f32 actions, so the space loses nothing of theirs; an action is widened
+    # to f64 as given (a float64 action is not rounded), as `mctspo rollout` reads it.
+    act = spaces.Box(low=-info.act_bound, high=info.act_bound, shape=(info.act_dim,), dtype=np.float32)
     return obs, act
+
+
+def gym_id(task: str) -> str:
+    """The gymnasium id registered for a task name."""
+    return next(i for i, t in GYM_IDS.items() if t == task)
+
+
+def as_state(state: Any) -> bytes:
+    """A saved state given as bytes, bytearray, memoryview or a uint8 numpy array."""
+    if isinstance(state, np.ndarray):
+        if state.dtype != np.uint8:
+            raise ValueError(f"a saved state as a numpy array must be uint8, got {state.dtype}")
+        return state.tobytes()
+    return bytes(memoryview(state))
 
 
 def as_action(action: Any, act_dim: int) -> np.ndarray:
@@ -121,6 +140,11 @@ class MctspoEnv(gymnasium.Env):
         camera the MJCF names) shape the frames of `render_mode="rgb_array"`."""
         check_render_mode(render_mode)
         pairs = task_params(task, params, max_episode_steps)
+        # What pickling and deepcopy rebuild the env from (its state goes beside).
+        self._args = dict(
+            task=task, render_mode=render_mode, model=model, width=width, height=height,
+            camera=camera, **dict(pairs),
+        )
         self.task = task
         self.render_mode = render_mode
         self._core = _mctspo.Env(task, pairs, model)
@@ -132,10 +156,58 @@ class MctspoEnv(gymnasium.Env):
             self.width, self.height = self._core.enable_render(width, height, camera)
         elif (width, height, camera) != (None, None, None):
             raise ValueError('width, height and camera shape the frames of render_mode="rgb_array"')
+        # `gymnasium.make` replaces this with its own spec (the setter below keeps the
+        # horizon in it); `mctspo.make` keeps it.
+        kwargs = {k: v for k, v in self._args.items() if v is not None}
+        self.spec = EnvSpec(id=gym_id(task), entry_point="mctspo.envs:MctspoEnv", kwargs=kwargs)
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        # The env ends its episodes at its own horizon (`truncated`), so it is registered
+        # without gymnasium's TimeLimit (which would cut `horizon=200` at the registered
+        # 100); the spec still states the horizon, as a TimeLimit's would.
+        if value is not None and value.max_episode_steps is None:
+            value = dataclasses.replace(value, max_episode_steps=self.horizon)
+        self._spec = value
 
     @property
     def horizon(self) -> int:
         return self.info.horizon
+
+    def get_state(self) -> bytes:
+        """The env's whole state as bytes (the task's own state, or for the walker the
+        episode's actions, replayed on restore); `set_state` puts it back, into this env
+        or another of the same task and parameters, and the episode goes on bit for bit."""
+        return self._core.get_state()
+
+    def set_state(self, state: Any) -> None:
+        """Puts back a state of `get_state` (bytes-like or a uint8 numpy array)."""
+        self._core.set_state(as_state(state))
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {
+            "args": self._args,
+            "state": self.get_state(),
+            "np_random": self._np_random,
+            "np_random_seed": self._np_random_seed,
+            "spec": self._spec,
+        }
+
+    def __setstate__(self, saved: dict[str, Any]) -> None:
+        self.__init__(**saved["args"])
+        self.set_state(saved["state"])
+        self._np_random = saved["np_random"]
+        self._np_random_seed = saved["np_random_seed"]
+        self._spec = saved["spec"]
+
+    def close(self) -> None:
+        """Frees the task's engine state and renderer now; a later step raises."""
+        self._core.close()
+        super().close()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

@@ -12,6 +12,10 @@ from . import _mctspo
 from .envs import GYM_IDS, RENDER_MODES, check_render_mode, spaces_of, task_params
 
 
+# The Rust vector's cut codes (0 none, 1 diverged, 2 warning) as the single env names them.
+_CUT_NAMES = np.array([None, "diverged", "warning"], dtype=object)
+
+
 class MctspoVectorEnv(VectorEnv):
     """`num_envs` sub-envs stepped on `num_threads` Rust threads with the GIL released,
     into preallocated arrays, with next-step autoreset: a sub-env whose episode ended
@@ -60,6 +64,22 @@ class MctspoVectorEnv(VectorEnv):
         self._cut = np.zeros(n, dtype=np.uint8)
         self._all = np.ones(n, dtype=np.bool_)
 
+    def get_state(self, index: int) -> bytes:
+        """Sub-env `index`'s whole state, as a single env's `get_state` gives it (a state
+        of one may be set into the other)."""
+        return self._core.get_state(int(index))
+
+    def set_state(self, index: int, state) -> None:
+        """Puts back a state into sub-env `index`; one saved at an episode's end is reset
+        by that sub-env's next step, as one that ended there."""
+        from .envs import as_state
+
+        self._core.set_state(int(index), as_state(state))
+
+    def close_extras(self, **kwargs) -> None:
+        """Frees the sub-envs and their worker threads now; a later step raises."""
+        self._core.close()
+
     def render(self) -> tuple[np.ndarray, ...] | None:
         """One (H, W, 3) uint8 frame per sub-env, in index order, as gymnasium's
         SyncVectorEnv gives them; None without a render mode."""
@@ -79,8 +99,11 @@ class MctspoVectorEnv(VectorEnv):
         self._core.step_into(
             a, self._obs, self._rewards, self._terminated, self._truncated, self._goal, self._cut
         )
-        # `cut`: 0 none, 1 a diverged state or NaN action, 2 an engine warning.
-        info = {"goal": self._goal, "_goal": self._all, "cut": self._cut, "_cut": self._all}
+        # As gymnasium's SyncVectorEnv gathers the single env's infos: `goal` on every
+        # step; `cut` ("diverged" or "warning") only where a sub-env was cut, `_cut` saying
+        # where.
+        cut = self._cut != 0
+        info = {"goal": self._goal, "_goal": self._all, "cut": _CUT_NAMES[self._cut], "_cut": cut}
         if self.copy:
             info = {k: v.copy() for k, v in info.items()}
             return (

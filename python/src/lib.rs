@@ -13,6 +13,7 @@ use numpy::{
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyBytes;
 
 use mctspo::envs::EnvConfig;
 use mctspo::gym::trial::TrialError;
@@ -208,10 +209,27 @@ fn no_renderer() -> PyErr {
     PyRuntimeError::new_err("this env was made with render_mode=None: it draws no frames")
 }
 
-/// One task stepped an action at a time (`mctspo::gym::EpisodeEnv`).
+fn closed() -> PyErr {
+    PyRuntimeError::new_err("the env is closed: close() freed it; make a new one")
+}
+
+/// The value of an env that `close()` has not freed.
+fn open<T>(slot: &mut Option<T>) -> PyResult<&mut T> {
+    slot.as_mut().ok_or_else(closed)
+}
+
+fn state_error(e: mctspo::gym::state::StateError) -> PyErr {
+    use mctspo::gym::state::StateError as S;
+    match e {
+        S::Replay { .. } | S::Task(_) => PyRuntimeError::new_err(e.to_string()),
+        e => value_error(e),
+    }
+}
+
+/// One task stepped an action at a time (`mctspo::gym::EpisodeEnv`); `close()` frees it.
 #[pyclass(module = "mctspo._mctspo")]
 struct Env {
-    env: Mutex<EpisodeEnv>,
+    env: Mutex<Option<EpisodeEnv>>,
     obs: Mutex<Vec<f64>>,
     renderer: Mutex<Option<EnvRenderer>>,
 }
@@ -224,7 +242,7 @@ impl Env {
         let config = env_config(name, params, model)?;
         let env = EpisodeEnv::new(&config).map_err(value_error)?;
         let obs = vec![0.0; env.obs_dim()];
-        Ok(Env { env: Mutex::new(env), obs: Mutex::new(obs), renderer: Mutex::new(None) })
+        Ok(Env { env: Mutex::new(Some(env)), obs: Mutex::new(obs), renderer: Mutex::new(None) })
     }
 
     /// Makes the env's renderer (`render_mode="rgb_array"`); its frame (width, height).
@@ -235,7 +253,7 @@ impl Env {
         height: Option<u32>,
         camera: Option<&str>,
     ) -> PyResult<(u32, u32)> {
-        let name = lock(&self.env).task_name();
+        let name = open(&mut lock(&self.env))?.task_name();
         let r = renderer(name, width, height, camera)?;
         let size = r.size();
         *lock(&self.renderer) = Some(r);
@@ -245,23 +263,23 @@ impl Env {
     /// The current state as an (H, W, 3) uint8 frame.
     fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let mut env = lock(&self.env);
+        // &mut, not &: a task is Send, not Sync.
+        let env = open(&mut env)?;
         let mut renderer = lock(&self.renderer);
         let r = renderer.as_mut().ok_or_else(no_renderer)?;
-        // &mut, not &: a task is Send, not Sync.
-        let env = &mut *env;
         let frame = py.detach(move || r.render(env).cloned()).map_err(render_error)?;
         frame_array(py, &frame)
     }
 
     /// Frames per second at the task's control rate.
-    fn render_fps(&self) -> f64 {
-        mctspo::gym::render::render_fps(&lock(&self.env))
+    fn render_fps(&self) -> PyResult<f64> {
+        Ok(mctspo::gym::render::render_fps(open(&mut lock(&self.env))?))
     }
 
-    fn reset<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn reset<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut obs = lock(&self.obs);
-        lock(&self.env).reset(&mut obs);
-        PyArray1::from_slice(py, &obs)
+        open(&mut lock(&self.env))?.reset(&mut obs);
+        Ok(PyArray1::from_slice(py, &obs))
     }
 
     /// (obs, reward, terminated, truncated, goal, cut).
@@ -270,16 +288,55 @@ impl Env {
         py: Python<'py>,
         action: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<StepTuple<'py>> {
-        step_through(py, &action, &self.obs, |a, o| lock(&self.env).step(a, o).map_err(step_error))
+        step_through(py, &action, &self.obs, |a, o| {
+            open(&mut lock(&self.env))?.step(a, o).map_err(step_error)
+        })
+    }
+
+    /// The env's whole state (`mctspo::gym::state`).
+    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = open(&mut lock(&self.env))?.save_state();
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    fn set_state(&self, state: &[u8]) -> PyResult<()> {
+        open(&mut lock(&self.env))?.restore_state(state).map_err(state_error)
+    }
+
+    /// Frees the task (its MuJoCo or Box2D state) and the renderer; later calls raise.
+    fn close(&self) {
+        *lock(&self.env) = None;
+        *lock(&self.renderer) = None;
     }
 }
 
 /// N tasks on T threads with next-step autoreset (`mctspo::gym::VectorEnv`), stepped
-/// into the caller's preallocated arrays with the GIL released.
+/// into the caller's preallocated arrays with the GIL released; `close()` frees them and
+/// the threads.
 #[pyclass(module = "mctspo._mctspo")]
 struct Vector {
-    envs: Mutex<VectorEnv>,
+    envs: Mutex<Option<VectorEnv>>,
     renderer: Mutex<Option<EnvRenderer>>,
+}
+
+fn vector_error(e: VectorError) -> PyErr {
+    match e {
+        VectorError::Step { source: StepError::Env(_), .. } => {
+            PyRuntimeError::new_err(e.to_string())
+        }
+        VectorError::State { source, index } => {
+            let inner = state_error(source);
+            Python::attach(|py| {
+                let message = format!("sub-env {index}: {}", inner.value(py));
+                if inner.is_instance_of::<PyValueError>(py) {
+                    value_error(message)
+                } else {
+                    PyRuntimeError::new_err(message)
+                }
+            })
+        }
+        e => value_error(e),
+    }
 }
 
 #[pymethods]
@@ -295,7 +352,7 @@ impl Vector {
     ) -> PyResult<Self> {
         let config = env_config(name, params, model)?;
         let envs = VectorEnv::new(&config, num_envs, num_threads).map_err(value_error)?;
-        Ok(Vector { envs: Mutex::new(envs), renderer: Mutex::new(None) })
+        Ok(Vector { envs: Mutex::new(Some(envs)), renderer: Mutex::new(None) })
     }
 
     /// Makes the renderer the sub-envs' frames are drawn with; the frame (width, height).
@@ -306,7 +363,7 @@ impl Vector {
         height: Option<u32>,
         camera: Option<&str>,
     ) -> PyResult<(u32, u32)> {
-        let name = lock(&self.envs).sub_env(0).task_name();
+        let name = open(&mut lock(&self.envs))?.sub_env(0).task_name();
         let r = renderer(name, width, height, camera)?;
         let size = r.size();
         *lock(&self.renderer) = Some(r);
@@ -316,6 +373,7 @@ impl Vector {
     /// Sub-env `index`'s current state as an (H, W, 3) uint8 frame.
     fn render<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let mut envs = lock(&self.envs);
+        let envs = open(&mut envs)?;
         if index >= envs.num_envs() {
             return Err(value_error(format!(
                 "sub-env {index}: the vector has {} sub-envs",
@@ -324,7 +382,6 @@ impl Vector {
         }
         let mut renderer = lock(&self.renderer);
         let r = renderer.as_mut().ok_or_else(no_renderer)?;
-        let envs = &mut *envs;
         let frame = py.detach(move || r.render_sub(envs, index).cloned()).map_err(render_error)?;
         frame_array(py, &frame)
     }
@@ -332,7 +389,7 @@ impl Vector {
     fn reset_into(&self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
         let obs = obs.as_slice_mut().map_err(value_error)?;
         let mut envs = lock(&self.envs);
-        let envs = &mut *envs;
+        let envs = open(&mut envs)?;
         py.detach(move || envs.reset(obs)).map_err(value_error)
     }
 
@@ -358,13 +415,24 @@ impl Vector {
             cut: cut.as_slice_mut().map_err(value_error)?,
         };
         let mut envs = lock(&self.envs);
-        let envs = &mut *envs;
-        py.detach(move || envs.step(actions, out)).map_err(|e| match e {
-            VectorError::Step { source: StepError::Env(_), .. } => {
-                PyRuntimeError::new_err(e.to_string())
-            }
-            e => value_error(e),
-        })
+        let envs = open(&mut envs)?;
+        py.detach(move || envs.step(actions, out)).map_err(vector_error)
+    }
+
+    /// Sub-env `index`'s whole state.
+    fn get_state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = open(&mut lock(&self.envs))?.save_sub_env(index).map_err(vector_error)?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    fn set_state(&self, index: usize, state: &[u8]) -> PyResult<()> {
+        open(&mut lock(&self.envs))?.restore_sub_env(index, state).map_err(vector_error)
+    }
+
+    /// Frees the sub-envs, their worker threads and the renderer; later calls raise.
+    fn close(&self) {
+        *lock(&self.envs) = None;
+        *lock(&self.renderer) = None;
     }
 }
 

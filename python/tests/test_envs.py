@@ -32,7 +32,7 @@ def test_check_env_passes_without_warnings(task):
             warnings.filterwarnings("ignore", message=".*observation space (minimum|maximum) value is")
         check_env(env, skip_render_check=True)
     assert env.observation_space.dtype == np.float64
-    assert env.action_space.dtype == np.float64
+    assert env.action_space.dtype == np.float32
     assert np.all(env.action_space.low == -1.0) and np.all(env.action_space.high == 1.0)
 
 

@@ -61,7 +61,7 @@ def test_an_episode_is_the_same_bits_with_and_without_rendering(task):
 def test_record_video_writes_a_playable_file(tmp_path, gym_id):
     env = RecordVideo(
         gym.make(gym_id, render_mode="rgb_array", width=128, height=96, max_episode_steps=40),
-        str(tmp_path),
+        str(tmp_path / "videos"),
         episode_trigger=lambda e: True,
         disable_logger=True,
     )
@@ -73,7 +73,7 @@ def test_record_video_writes_a_playable_file(tmp_path, gym_id):
         if terminated or truncated:
             break
     env.close()
-    (video,) = tmp_path.glob("*.mp4")
+    (video,) = (tmp_path / "videos").glob("*.mp4")
     probe = subprocess.run(
         ["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
          "-show_entries", "stream=nb_read_frames,width,height", "-of", "csv=p=0", str(video)],

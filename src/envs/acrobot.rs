@@ -192,13 +192,12 @@ impl Env for Acrobot {
     fn view(&self) -> crate::envs::View<'_> {
         crate::envs::View::Acrobot(self)
     }
-    fn save_state(&self, out: &mut Vec<f64>) -> bool {
-        out.extend_from_slice(&self.state);
+    fn save_state(&self, out: &mut Vec<u8>) -> bool {
+        super::push_floats(out, &self.state);
         true
     }
-    fn restore_state(&mut self, values: &[f64]) -> Result<(), EnvError> {
-        self.state =
-            values.try_into().map_err(|_| super::state_length("acrobot", values.len(), 4))?;
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), EnvError> {
+        self.state = super::read_floats("acrobot", bytes)?;
         Ok(())
     }
     /// The tip of the second link (x right, y up from the pivot, in link lengths).

@@ -74,12 +74,12 @@ pub trait Env: Send {
     /// Appends the task's whole state (what its next step reads) and returns true, or
     /// returns false for a task whose engine cannot be put back exactly (the walker's
     /// Box2D world): the gym layer then replays the episode's actions from the reset.
-    fn save_state(&self, _out: &mut Vec<f64>) -> bool {
+    fn save_state(&self, _out: &mut Vec<u8>) -> bool {
         false
     }
     /// Puts back a state [`Env::save_state`] wrote for this task: the episode goes on
     /// bit for bit as it would have.
-    fn restore_state(&mut self, _values: &[f64]) -> Result<(), EnvError> {
+    fn restore_state(&mut self, _bytes: &[u8]) -> Result<(), EnvError> {
         Err(EnvError::Engine("this task's state cannot be restored, only replayed".into()))
     }
 }
@@ -87,6 +87,21 @@ pub trait Env: Send {
 /// A saved state of the wrong length for its task (the state of another task or body).
 pub(crate) fn state_length(env: &str, got: usize, expected: usize) -> EnvError {
     EnvError::Engine(format!(
-        "a saved state of `{env}` has {got} values, this task needs {expected}"
+        "a saved state of `{env}` has {got} bytes, this task needs {expected}"
     ))
+}
+
+/// `values` as little-endian bytes (the classic tasks' saved states).
+pub(crate) fn push_floats(out: &mut Vec<u8>, values: &[f64]) {
+    for v in values {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+}
+
+/// The `N` floats of a saved state of `env`, or the length refusal.
+pub(crate) fn read_floats<const N: usize>(env: &str, bytes: &[u8]) -> Result<[f64; N], EnvError> {
+    if bytes.len() != 8 * N {
+        return Err(state_length(env, bytes.len(), 8 * N));
+    }
+    Ok(std::array::from_fn(|i| f64::from_le_bytes(bytes[8 * i..8 * i + 8].try_into().expect("8"))))
 }

@@ -90,14 +90,12 @@ impl Env for MountainCar {
     fn view(&self) -> crate::envs::View<'_> {
         crate::envs::View::MountainCar(self)
     }
-    fn save_state(&self, out: &mut Vec<f64>) -> bool {
-        out.extend_from_slice(&[self.position, self.velocity]);
+    fn save_state(&self, out: &mut Vec<u8>) -> bool {
+        super::push_floats(out, &[self.position, self.velocity]);
         true
     }
-    fn restore_state(&mut self, values: &[f64]) -> Result<(), EnvError> {
-        let [p, v] =
-            values.try_into().map_err(|_| super::state_length("mountain-car", values.len(), 2))?;
-        (self.position, self.velocity) = (p, v);
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), EnvError> {
+        [self.position, self.velocity] = super::read_floats("mountain-car", bytes)?;
         Ok(())
     }
     /// The car's position.

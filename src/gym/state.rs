@@ -7,13 +7,14 @@
 //!
 //! ```text
 //! magic "mctspo-env-state\n" | version u32 | label (u32 length, UTF-8: the task and
-//! its parameters) | phase u8 | steps u64 | kind u8 (1 exact, 2 replay) | task values
-//! (u64 count, f64 each) | actions since the reset (u64 count, f64 each)
+//! its parameters) | phase u8 | steps u64 | kind u8 (1 exact, 2 replay) | task bytes
+//! (u64 count, then the bytes) | actions since the reset (u64 count, f64 each)
 //! ```
 //!
 //! All numbers little-endian. `exact`: the task's own state (`Env::save_state`: the
-//! classic tasks' variables, the robots' `mjData` arrays the next step reads, warm start
-//! included). `replay`: a task whose engine cannot be put back exactly (the walker's
+//! classic tasks' variables; the robots' whole `mjData`, 120 to 390 KB, since `mj_step1`
+//! rewrites `qpos` and no smaller part restores the same bits), valid for this build's
+//! MuJoCo. `replay`: a task whose engine cannot be put back exactly (the walker's
 //! Box2D world, whose contacts and solver caches are not reachable from outside) is reset
 //! and stepped through the episode's actions again, which costs one step per step taken.
 
@@ -59,13 +60,13 @@ pub struct SavedEnv {
     pub phase: u8,
     pub steps: u64,
     pub kind: Kind,
-    pub task: Vec<f64>,
+    pub task: Vec<u8>,
     pub actions: Vec<f64>,
 }
 
 impl SavedEnv {
     pub fn encode(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(64 + 8 * (self.task.len() + self.actions.len()));
+        let mut out = Vec::with_capacity(64 + self.task.len() + 8 * self.actions.len());
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&VERSION.to_le_bytes());
         out.extend_from_slice(&(self.label.len() as u32).to_le_bytes());
@@ -73,11 +74,11 @@ impl SavedEnv {
         out.push(self.phase);
         out.extend_from_slice(&self.steps.to_le_bytes());
         out.push(self.kind as u8);
-        for values in [&self.task, &self.actions] {
-            out.extend_from_slice(&(values.len() as u64).to_le_bytes());
-            for v in values.iter() {
-                out.extend_from_slice(&v.to_le_bytes());
-            }
+        out.extend_from_slice(&(self.task.len() as u64).to_le_bytes());
+        out.extend_from_slice(&self.task);
+        out.extend_from_slice(&(self.actions.len() as u64).to_le_bytes());
+        for v in &self.actions {
+            out.extend_from_slice(&v.to_le_bytes());
         }
         out
     }
@@ -105,7 +106,8 @@ impl SavedEnv {
             [2] => Kind::Replay,
             [k] => return Err(StateError::Field { field: "kind", value: k.into() }),
         };
-        let task = r.floats("task values")?;
+        let n = u64::from_le_bytes(r.take("task state length")?);
+        let task = r.slice("task state", usize::try_from(n).unwrap_or(usize::MAX))?.to_vec();
         let actions = r.floats("actions")?;
         if r.at != bytes.len() {
             return Err(StateError::Trailing { extra: bytes.len() - r.at });
@@ -152,7 +154,7 @@ mod tests {
             phase: 1,
             steps: 3,
             kind: Kind::Exact,
-            task: vec![0.5, -1.25, f64::MIN_POSITIVE],
+            task: vec![1, 2, 3, 250],
             actions: vec![1.0, -0.0, 0.3, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
         }
     }

@@ -147,3 +147,29 @@ fn the_vector_env_saves_and_restores_one_sub_env() {
     assert!(matches!(v.save_sub_env(3), Err(mctspo::gym::vector::VectorError::Index { .. })));
     let _ = single;
 }
+
+#[test]
+fn the_robots_restore_exactly_wherever_the_state_is_saved() {
+    // Saved after 1 to 30 random steps (contacts, joint limits and the solver's warm
+    // start in play): a restore that recomputed the derived quantities from qpos would
+    // miss by an ulp in some of these (mj_step1 renormalises the free joint in place).
+    for name in ["hopper", "half-cheetah", "ant", "ant-gym"] {
+        for seed in 0..30u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut original = env(name);
+            let ad = original.act_dim();
+            let mut obs = vec![0.0; original.obs_dim()];
+            original.reset(&mut obs);
+            let prefix = actions(ad, rng.random_range(1..30), seed);
+            if go_on(&mut original, &prefix).last().is_some_and(|s| s.2 || s.3) {
+                continue;
+            }
+            let saved = original.save_state();
+            let after = actions(ad, 20, seed + 1000);
+            let expected = go_on(&mut original, &after);
+            let mut copy = env(name);
+            copy.restore_state(&saved).unwrap();
+            assert_eq!(go_on(&mut copy, &after), expected, "{name} seed {seed}");
+        }
+    }
+}

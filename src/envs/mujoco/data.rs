@@ -184,65 +184,107 @@ impl Data {
         Ok(())
     }
 
-    /// The arrays the next step reads, in [`Data::write_state`]'s order, with their
-    /// lengths: MuJoCo's integration state (time, qpos, qvel, act), the solver's warm
-    /// start, and the inputs a step does not write (ctrl, applied forces, mocap poses).
-    /// (`time` is written and read apart: it is a field, not an array.)
-    fn state_arrays(&self) -> [(*mut f64, usize); 9] {
-        let (m, d) = (&self.model, self.d());
-        let (nv, nb, nm) = (m.nv(), m.nbody(), m.nmocap());
-        [
-            (d.qpos, m.nq()),
-            (d.qvel, nv),
-            (d.act, m.na()),
-            (d.qacc_warmstart, nv),
-            (d.ctrl, m.nu()),
-            (d.qfrc_applied, nv),
-            (d.xfrc_applied, 6 * nb),
-            (d.mocap_pos, 3 * nm),
-            (d.mocap_quat, 4 * nm),
-        ]
+    /// Appends the whole state as bytes: the freshness flag, the counts and scalars of
+    /// `mjData` (time, energy, contact and constraint counts, warnings, the stack mark,
+    /// memory and solver diagnostics; the timers are left out) and its main buffer, which
+    /// holds every array (qpos, qvel, the warm start, the derived quantities, contacts).
+    /// All of it, not only the integration state: `mj_step1` normalises the free joints'
+    /// quaternions in `qpos` in place, so recomputing the derived quantities from a saved
+    /// `qpos` is not the same bits as the step that made them.
+    pub fn write_state(&self, out: &mut Vec<u8>) {
+        let d = self.d();
+        out.push(u8::from(self.fresh));
+        let ints = [
+            d.nstack,
+            d.nbuffer,
+            d.pstack,
+            d.maxuse_stack,
+            d.maxuse_con,
+            d.maxuse_efc,
+            d.solver_iter,
+            d.solver_nnz,
+            d.ne,
+            d.nf,
+            d.nefc,
+            d.ncon,
+        ];
+        for v in ints {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        for w in &d.warning {
+            out.extend_from_slice(&w.lastinfo.to_le_bytes());
+            out.extend_from_slice(&w.number.to_le_bytes());
+        }
+        for v in [d.solver_fwdinv[0], d.solver_fwdinv[1], d.time, d.energy[0], d.energy[1]] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        // SAFETY: the buffer is nbuffer bytes that mj_makeData allocated and
+        // mj_resetData zeroed, so every byte is initialised; &self excludes writers.
+        out.extend_from_slice(unsafe { slice(d.buffer as *const u8, d.nbuffer as usize) });
     }
 
-    /// How many values [`Data::write_state`] writes.
+    /// How many bytes [`Data::write_state`] writes.
     pub fn state_len(&self) -> usize {
-        1 + self.state_arrays().iter().map(|(_, n)| n).sum::<usize>()
+        1 + 4 * (12 + 2 * NWARNING) + 8 * 5 + self.buffer_len()
     }
 
-    /// Appends everything of the state that the next `mj_step` reads (time, qpos, qvel,
-    /// act, the warm start `qacc_warmstart`, ctrl, the applied forces, the mocap poses):
-    /// restored by [`Data::read_state`], the next steps are the same bits.
-    pub fn write_state(&self, out: &mut Vec<f64>) {
-        out.push(self.d().time);
-        for (p, n) in self.state_arrays() {
-            // SAFETY: each pointer is one of this mjData's arrays, of n entries (the
-            // model's sizes); &self excludes writers.
-            out.extend_from_slice(unsafe { slice(p, n) });
+    /// Puts back a state [`Data::write_state`] wrote for a model of these sizes (the
+    /// sizes are checked): the next steps are the same bits as after the save.
+    pub fn read_state(&mut self, bytes: &[u8]) -> Result<(), MjError> {
+        let refuse = |why: String| MjError::Invalid {
+            what: "saved physics state",
+            value: why,
+            why: "it is a state of another model",
+        };
+        if bytes.len() != self.state_len() {
+            return Err(refuse(format!(
+                "{} bytes, the model needs {}",
+                bytes.len(),
+                self.state_len()
+            )));
         }
-    }
-
-    /// Puts back a state [`Data::write_state`] wrote for a model of these sizes. The
-    /// derived quantities are recomputed by the next step (`mj_step1` first), which
-    /// computes them from exactly these values.
-    pub fn read_state(&mut self, values: &[f64]) -> Result<(), MjError> {
-        if values.len() != self.state_len() {
-            return Err(MjError::Invalid {
-                what: "saved physics state",
-                value: format!("{} values, the model needs {}", values.len(), self.state_len()),
-                why: "it is a state of another model",
-            });
+        let int = |k: usize| i32::from_le_bytes(bytes[1 + 4 * k..5 + 4 * k].try_into().expect("4"));
+        let (nstack, nbuffer) = (int(0), int(1));
+        if (nstack, nbuffer) != (self.d().nstack, self.d().nbuffer) {
+            return Err(refuse(format!("stack {nstack} and buffer {nbuffer} sizes")));
         }
-        self.fresh = false;
-        // SAFETY: exclusive access through &mut self; a plain field.
-        unsafe { self.raw.as_mut().time = values[0] };
-        let mut rest = &values[1..];
-        for (p, n) in self.state_arrays() {
-            let (these, tail) = rest.split_at(n);
-            // SAFETY: as in write_state, with exclusive access through &mut self.
-            unsafe { slice_mut(p, n) }.copy_from_slice(these);
-            rest = tail;
+        let fresh = bytes[0] != 0;
+        let nint = 12 + 2 * NWARNING;
+        let float = |k: usize| {
+            let at = 1 + 4 * nint + 8 * k;
+            f64::from_le_bytes(bytes[at..at + 8].try_into().expect("8"))
+        };
+        let buffer = &bytes[1 + 4 * nint + 8 * 5..];
+        // SAFETY: exclusive access through &mut self; plain fields, and a buffer of
+        // exactly nbuffer bytes (checked above) into which every array pointer points.
+        unsafe {
+            let d = self.raw.as_mut();
+            d.pstack = int(2);
+            d.maxuse_stack = int(3);
+            d.maxuse_con = int(4);
+            d.maxuse_efc = int(5);
+            d.solver_iter = int(6);
+            d.solver_nnz = int(7);
+            d.ne = int(8);
+            d.nf = int(9);
+            d.nefc = int(10);
+            d.ncon = int(11);
+            for (w, k) in d.warning.iter_mut().zip((12..).step_by(2)) {
+                w.lastinfo = int(k);
+                w.number = int(k + 1);
+            }
+            d.solver_fwdinv = [float(0), float(1)];
+            d.time = float(2);
+            d.energy = [float(3), float(4)];
+            slice_mut(d.buffer as *mut u8, buffer.len()).copy_from_slice(buffer);
         }
+        self.fresh = fresh;
         Ok(())
+    }
+
+    /// Bytes of the main buffer (every array of the state).
+    pub fn buffer_len(&self) -> usize {
+        self.d().nbuffer as usize
     }
 
     /// The raw state, for the render layer's `mjv_updateScene` (which takes it mutable).

@@ -420,28 +420,34 @@ impl Env for Locomotion {
     fn view(&self) -> crate::envs::View<'_> {
         crate::envs::View::Locomotion(self)
     }
-    /// The physics (`Data::write_state`), the foot contacts the next observation shows
-    /// and the reset's torso height. A task whose reset failed is replayed instead, so
-    /// the error comes back as it would.
-    fn save_state(&self, out: &mut Vec<f64>) -> bool {
+    /// The physics (`Data::write_state`: all of `mjData`), the foot contacts the next
+    /// observation shows and the reset's torso height. A task whose reset failed is
+    /// replayed instead, so the error comes back as it would.
+    fn save_state(&self, out: &mut Vec<u8>) -> bool {
         if self.pending.is_some() {
             return false;
         }
         self.data.write_state(out);
-        out.extend_from_slice(&self.feet_contact);
-        out.push(self.initial_z);
+        crate::envs::push_floats(out, &self.feet_contact);
+        crate::envs::push_floats(out, &[self.initial_z]);
         true
     }
-    fn restore_state(&mut self, values: &[f64]) -> Result<(), EnvError> {
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), EnvError> {
         let physics = self.data.state_len();
-        let expected = physics + self.feet_contact.len() + 1;
-        if values.len() != expected {
-            return Err(crate::envs::state_length(self.robot.name, values.len(), expected));
-        }
-        self.data.read_state(&values[..physics])?;
         let nf = self.feet_contact.len();
-        self.feet_contact.copy_from_slice(&values[physics..physics + nf]);
-        self.initial_z = values[physics + nf];
+        let expected = physics + 8 * (nf + 1);
+        if bytes.len() != expected {
+            return Err(crate::envs::state_length(self.robot.name, bytes.len(), expected));
+        }
+        let floats = |i: usize| {
+            let at = physics + 8 * i;
+            f64::from_le_bytes(bytes[at..at + 8].try_into().expect("8"))
+        };
+        self.data.read_state(&bytes[..physics])?;
+        for (k, c) in self.feet_contact.iter_mut().enumerate() {
+            *c = floats(k);
+        }
+        self.initial_z = floats(nf);
         self.pending = None;
         Ok(())
     }
