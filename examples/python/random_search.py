@@ -49,7 +49,9 @@ def main():
             plus = np.array([episode_return(env, policy + a.noise * d) for d in deltas])
             minus = np.array([episode_return(env, policy - a.noise * d) for d in deltas])
             policy += a.step_size / a.directions * np.tensordot(plus - minus, deltas, axes=1)
-    print(f"record={trial.record_path} best_return={trial.record['best_return']}")
+    record = trial.record
+    assert record is not None, "the trial ended without its record"
+    print(f"record={trial.record_path} best_return={record['best_return']}")
 
 
 if __name__ == "__main__":

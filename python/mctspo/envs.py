@@ -198,7 +198,7 @@ class MctspoEnv(gymnasium.Env):
         }
 
     def __setstate__(self, saved: dict[str, Any]) -> None:
-        self.__init__(**saved["args"])
+        MctspoEnv.__init__(self, **saved["args"])
         self.set_state(saved["state"])
         self._np_random = saved["np_random"]
         self._np_random_seed = saved["np_random_seed"]
@@ -206,7 +206,9 @@ class MctspoEnv(gymnasium.Env):
 
     def close(self) -> None:
         """Frees the task's engine state and renderer now; a later step raises."""
-        self._core.close()
+        core = getattr(self, "_core", None)  # None when __init__ refused its arguments
+        if core is not None:
+            core.close()
         super().close()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -78,7 +78,9 @@ class MctspoVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs) -> None:
         """Frees the sub-envs and their worker threads now; a later step raises."""
-        self._core.close()
+        core = getattr(self, "_core", None)  # None when __init__ refused its arguments
+        if core is not None:
+            core.close()
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """One (H, W, 3) uint8 frame per sub-env, in index order, as gymnasium's

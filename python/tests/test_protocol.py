@@ -130,3 +130,34 @@ def test_run_is_the_clis_run(tmp_path, mctspo_bin):
         assert rec[key] == cli[key], key
     with pytest.raises(ValueError, match="not an algorithm"):
         mctspo.run(env="acrobot", algo="nope", out=tmp_path)
+
+
+def test_a_second_process_on_a_running_trial_is_refused_and_a_dead_holders_claim_is_taken(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+
+    holder = subprocess.Popen(
+        [sys.executable, "-c", (
+            "import sys, time, mctspo\n"
+            f"t = mctspo.Trial(env='mountain-car', budget=1000, algo='held', out={str(tmp_path)!r})\n"
+            "print('holding', flush=True)\n"
+            "time.sleep(600)\n"
+        )],
+        stdout=subprocess.PIPE, text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "holding"
+        with pytest.raises(RuntimeError, match="is being run by another process"):
+            mctspo.Trial(env="mountain-car", budget=1000, algo="held", out=str(tmp_path))
+    finally:
+        os.kill(holder.pid, signal.SIGKILL)
+        holder.wait()
+    claim = tmp_path / "mountain-car" / "held-default" / "trial-0.claim"
+    assert claim.exists(), "SIGKILL leaves the claim behind"
+    # Its holder is a process of this host that is gone: the claim is taken over.
+    t = mctspo.Trial(env="mountain-car", budget=1000, algo="held", out=str(tmp_path))
+    t.fail("done")
+    assert not claim.exists()

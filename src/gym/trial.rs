@@ -16,6 +16,7 @@ use super::episode::{EpisodeEnv, StepError, Transition};
 use crate::envs::{EnvConfig, EnvError};
 use crate::run::record::{RunRecord, Status};
 use crate::run::recorder::{Count, NoProgress, RecordWriteError, Recorder, RunInfo, RunSummary};
+use crate::sweep::claim::HeldClaim;
 
 #[derive(Debug, Error)]
 pub enum TrialError {
@@ -40,6 +41,10 @@ pub enum TrialError {
          failed, not complete"
     )]
     Unspent { env_steps: u64, budget: u64 },
+    #[error("{} is being run by another process ({holder}); its claim is {}", record.display(), claim.display())]
+    Held { record: PathBuf, holder: String, claim: PathBuf },
+    #[error("cannot claim the trial at {}: {source}", path.display())]
+    Claim { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
     Step(#[from] StepError),
     #[error(transparent)]
@@ -131,10 +136,14 @@ impl TrialSpec {
     }
 }
 
-/// A trial in progress: one env whose every episode is charged and recorded.
+/// A trial in progress: one env whose every episode is charged and recorded, under the
+/// harness's claim on its run (so a second process on the same trial, a `mctspo run` or a
+/// sweep included, is refused while this one lives).
 pub struct Trial {
     env: EpisodeEnv,
     recorder: Option<Recorder<'static>>,
+    /// Released when the trial ends (finish, fail) or is dropped.
+    claim: Option<HeldClaim>,
     /// The current episode's return, summed in step order.
     ret: f64,
 }
@@ -146,6 +155,14 @@ impl Trial {
         let env = EpisodeEnv::new(&spec.env)?;
         let info = spec.run_info();
         let json_path = info.location().json_path(&spec.out);
+        let claim_path = info.location().claim_path(&spec.out);
+        let claim = match HeldClaim::take(&claim_path) {
+            Ok(Ok(claim)) => claim,
+            Ok(Err(holder)) => {
+                return Err(TrialError::Held { record: json_path, holder, claim: claim_path });
+            }
+            Err(source) => return Err(TrialError::Claim { path: claim_path, source }),
+        };
         // As `mctspo run`: a complete record of another plan is kept unless asked; one
         // of this plan is run again.
         if let Ok(r) = RunRecord::read(&json_path)
@@ -157,7 +174,7 @@ impl Trial {
             return Err(TrialError::Exists { path: json_path });
         }
         let recorder = Recorder::start(&spec.out, info, &NoProgress)?;
-        Ok(Trial { env, recorder: Some(recorder), ret: 0.0 })
+        Ok(Trial { env, recorder: Some(recorder), claim: Some(claim), ret: 0.0 })
     }
 
     fn recorder(&mut self) -> Result<&mut Recorder<'static>, TrialError> {
@@ -210,20 +227,25 @@ impl Trial {
     pub fn finish(&mut self) -> Result<RunSummary, TrialError> {
         self.abandon_episode_in_progress()?;
         let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
-        if !recorder.exhausted() {
+        let result = if !recorder.exhausted() {
             let (env_steps, budget) = (recorder.env_steps(), recorder.budget());
             let err = TrialError::Unspent { env_steps, budget };
             recorder.fail(&err.to_string())?;
-            return Err(err);
-        }
-        Ok(recorder.finish(None, Map::new())?)
+            Err(err)
+        } else {
+            Ok(recorder.finish(None, Map::new())?)
+        };
+        self.claim = None;
+        result
     }
 
     /// Ends the trial as `failed` with `message` (what the method raised).
     pub fn fail(&mut self, message: &str) -> Result<(), TrialError> {
         self.abandon_episode_in_progress()?;
         let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
-        Ok(recorder.fail(message)?)
+        let result = recorder.fail(message);
+        self.claim = None;
+        Ok(result?)
     }
 
     pub fn obs_dim(&self) -> usize {
@@ -322,6 +344,21 @@ mod tests {
         assert_eq!(rec.status, Status::Failed);
         assert!(rec.error.unwrap().contains("100 of its 1000"));
         assert!(matches!(t.reset(&mut obs), Err(TrialError::Finished)));
+    }
+
+    #[test]
+    fn a_second_trial_on_the_same_run_is_refused_while_the_first_holds_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let first = Trial::start(spec(dir.path(), Count::Real, 100)).unwrap();
+        let e = Trial::start(spec(dir.path(), Count::Real, 100)).err().expect("held");
+        assert!(matches!(e, TrialError::Held { .. }), "{e}");
+        assert!(e.to_string().contains("is being run by another process"), "{e}");
+        drop(first);
+        let mut again = Trial::start(spec(dir.path(), Count::Real, 100)).unwrap();
+        let claim = again.claim.as_ref().unwrap().path().to_path_buf();
+        assert!(claim.exists());
+        let _ = again.fail("stopped");
+        assert!(!claim.exists(), "an ended trial releases its claim");
     }
 
     #[test]

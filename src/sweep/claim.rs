@@ -219,6 +219,57 @@ pub fn run_claimed<T>(path: &Path, work: impl FnOnce() -> T) -> std::io::Result<
     Ok(Ok(result))
 }
 
+/// A claim held for as long as the value lives, refreshed every [`HEARTBEAT`] by a
+/// thread of its own: what a run driven from outside (a Python trial, call by call)
+/// holds, where [`run_claimed`] holds one for the length of a closure.
+#[derive(Debug)]
+pub struct HeldClaim {
+    claim: Option<Claim>,
+    stop: Option<std::sync::mpsc::Sender<()>>,
+    beat: Option<std::thread::JoinHandle<()>>,
+}
+
+impl HeldClaim {
+    /// Claims the run at `path` (its directory is created) and starts its heartbeat;
+    /// `Err(holder)` when a live holder has it (a dead one's claim is taken over, as
+    /// [`try_claim`] takes it over).
+    pub fn take(path: &Path) -> std::io::Result<Result<HeldClaim, String>> {
+        if let Some(dir) = path.parent() {
+            fs::create_dir_all(dir)?;
+        }
+        let claim = match try_claim(path)? {
+            ClaimOutcome::Claimed(c) => c,
+            ClaimOutcome::HeldElsewhere { holder, .. } => return Ok(Err(holder)),
+        };
+        let (stop, wait) = std::sync::mpsc::channel::<()>();
+        let file = claim.path.clone();
+        let beat = std::thread::Builder::new().name("mctspo-claim".into()).spawn(move || {
+            while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) = wait.recv_timeout(HEARTBEAT)
+            {
+                if let Ok(f) = OpenOptions::new().write(true).open(&file) {
+                    let _ = f.set_modified(SystemTime::now());
+                }
+            }
+        })?;
+        Ok(Ok(HeldClaim { claim: Some(claim), stop: Some(stop), beat: Some(beat) }))
+    }
+
+    pub fn path(&self) -> &Path {
+        self.claim.as_ref().map_or(Path::new(""), |c| c.path())
+    }
+}
+
+impl Drop for HeldClaim {
+    /// Stops the heartbeat, then removes the claim.
+    fn drop(&mut self) {
+        drop(self.stop.take());
+        if let Some(beat) = self.beat.take() {
+            let _ = beat.join();
+        }
+        drop(self.claim.take());
+    }
+}
+
 /// Creates the claim file exclusively; `None` when it exists.
 fn create_claim(path: &Path) -> std::io::Result<Option<Claim>> {
     match OpenOptions::new().write(true).create_new(true).open(path) {
