@@ -113,6 +113,48 @@ class TrialCore:
     @property
     def json_path(self) -> Optional[str]: ...
 
+class VectorTrialCore:
+    def __init__(
+        self,
+        name: str,
+        params: list[tuple[str, float]],
+        model: Optional[_Path],
+        budget: str,
+        count: str,
+        trial: int,
+        seed: int,
+        algo: str,
+        config: str,
+        settings_json: str,
+        out: _Path,
+        overwrite: bool,
+        num_envs: int,
+        num_threads: int,
+    ) -> None: ...
+    def reset_into(self, obs: _F64) -> None: ...
+    def step_into(
+        self,
+        actions: _F64,
+        obs: _F64,
+        rewards: _F64,
+        terminated: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+        goal: npt.NDArray[np.bool_],
+        cut: npt.NDArray[np.uint8],
+    ) -> None: ...
+    def finish(self) -> str: ...
+    def fail(self, message: str) -> None: ...
+    @property
+    def env_steps(self) -> int: ...
+    @property
+    def budget(self) -> int: ...
+    @property
+    def best_return(self) -> float: ...
+    @property
+    def exhausted(self) -> bool: ...
+    @property
+    def json_path(self) -> Optional[str]: ...
+
 class Policy:
     @property
     def env(self) -> str: ...

@@ -12,6 +12,7 @@ import gymnasium
 from . import _mctspo
 from ._mctspo import BudgetExhausted
 from .envs import as_action, spaces_of, step_info, task_params
+from .vector import MctspoVectorEnv
 
 
 def _budget_text(budget: Any) -> str:
@@ -63,6 +64,46 @@ class TrialEnv(gymnasium.Env):
         return self._core.exhausted
 
 
+class TrialVectorEnv(MctspoVectorEnv):
+    """The vector env of a trial with `num_envs`: N sub-envs with next-step autoreset, as
+    `mctspo.vector`'s, whose every finished sub-episode is an episode of the record, in
+    sub-env order within a step. At the budget the sub-episodes still in flight are
+    charged as abandoned and a further step or reset raises `mctspo.BudgetExhausted`;
+    `reset` abandons (charges) those in flight. The autoreset step is not charged."""
+
+    def __init__(self, core, info, num_envs: int, copy: bool = True):
+        self.task = info.name
+        self.num_envs = int(num_envs)
+        self.render_mode = None
+        self._core = core
+        self._buffers(info, copy)
+
+    def get_state(self, index: int) -> bytes:
+        raise NotImplementedError("a trial's sub-envs cannot be saved: a restore would rerun charged steps")
+
+    def set_state(self, index: int, state) -> None:
+        raise NotImplementedError("a trial's sub-envs cannot be restored: a restore would rerun charged steps")
+
+    def close_extras(self, **kwargs) -> None:
+        """The trial ends with its `with` block (or finish/fail), not here."""
+
+    @property
+    def env_steps(self) -> int:
+        return self._core.env_steps
+
+    @property
+    def budget(self) -> int:
+        return self._core.budget
+
+    @property
+    def best_return(self) -> float:
+        return self._core.best_return
+
+    @property
+    def exhausted(self) -> bool:
+        return self._core.exhausted
+
+
 class Trial:
     """One trial of a method under the protocol, as a context manager handing out its
     env:
@@ -94,16 +135,24 @@ class Trial:
         settings: dict | None = None,
         model: str | None = None,
         overwrite: bool = False,
+        num_envs: int | None = None,
+        num_threads: int = 1,
         **params: Any,
     ):
         pairs = task_params(env, params)
         info = _mctspo.task_info(env, pairs, model)
         settings_json = json.dumps(settings or {}, allow_nan=False)
-        self._core = _mctspo.TrialCore(
+        args = (
             env, pairs, model, _budget_text(budget), count, int(trial),
             int(trial if seed is None else seed), algo, config, settings_json, str(out), overwrite,
         )
-        self.env = TrialEnv(self._core, info)
+        self.env: TrialEnv | TrialVectorEnv
+        if num_envs is None:
+            self._core = _mctspo.TrialCore(*args)
+            self.env = TrialEnv(self._core, info)
+        else:
+            self._core = _mctspo.VectorTrialCore(*args, int(num_envs), int(num_threads))
+            self.env = TrialVectorEnv(self._core, info, int(num_envs))
         self.record_path: str | None = None
 
     @property
@@ -114,7 +163,7 @@ class Trial:
         with open(self.record_path) as f:
             return json.load(f)
 
-    def __enter__(self) -> TrialEnv:
+    def __enter__(self) -> TrialEnv | TrialVectorEnv:
         return self.env
 
     def __exit__(self, exc_type, exc, tb) -> bool:

@@ -49,7 +49,11 @@ class MctspoVectorEnv(VectorEnv):
             self.width, self.height = self._core.enable_render(width, height, camera)
         elif (width, height, camera) != (None, None, None):
             raise ValueError('width, height and camera shape the frames of render_mode="rgb_array"')
-        self.info = _mctspo.task_info(task, pairs, model)
+        self._buffers(_mctspo.task_info(task, pairs, model), copy)
+
+    def _buffers(self, info, copy: bool) -> None:
+        """The spaces and the arrays every step writes into (`self.num_envs` set)."""
+        self.info = info
         self.single_observation_space, self.single_action_space = spaces_of(self.info)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

@@ -20,6 +20,7 @@ use mctspo::gym::trial::TrialError;
 use mctspo::gym::vector::VectorError;
 use mctspo::gym::{
     EnvRenderer, EpisodeEnv, StepError, Transition, Trial, TrialSpec, VectorEnv, VectorOutputs,
+    VectorTrial,
 };
 use mctspo::render::Frame;
 use mctspo::rollout::Cut;
@@ -436,6 +437,49 @@ impl Vector {
     }
 }
 
+/// A trial's spec from the arguments `mctspo.Trial` passes (one env or a vector).
+#[allow(clippy::too_many_arguments)]
+fn trial_spec(
+    name: &str,
+    params: Vec<(String, f64)>,
+    model: Option<PathBuf>,
+    budget: &str,
+    count: &str,
+    trial: u32,
+    seed: u32,
+    algo: String,
+    config: String,
+    settings_json: &str,
+    out: PathBuf,
+    overwrite: bool,
+) -> PyResult<TrialSpec> {
+    let env = env_config(name, params, model)?;
+    let budget = mctspo::sweep::parse_budget(budget).ok_or_else(|| {
+        value_error(format!(
+            "budget={budget}: expected a whole number of env steps from 1 to {:e}",
+            mctspo::sweep::MAX_BUDGET
+        ))
+    })?;
+    let count = parse_count(count)?;
+    let settings = match serde_json::from_str(settings_json) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => return Err(value_error("settings: expected a JSON object")),
+    };
+    let spec = TrialSpec {
+        env,
+        budget,
+        count,
+        trial,
+        seed,
+        algo,
+        config_label: config,
+        settings,
+        out,
+        overwrite,
+    };
+    Ok(spec)
+}
+
 /// A trial of a Python method under the paper's protocol (`mctspo::gym::Trial`).
 #[pyclass(module = "mctspo._mctspo")]
 struct TrialCore {
@@ -462,30 +506,20 @@ impl TrialCore {
         out: PathBuf,
         overwrite: bool,
     ) -> PyResult<Self> {
-        let env = env_config(name, params, model)?;
-        let budget = mctspo::sweep::parse_budget(budget).ok_or_else(|| {
-            value_error(format!(
-                "budget={budget}: expected a whole number of env steps from 1 to {:e}",
-                mctspo::sweep::MAX_BUDGET
-            ))
-        })?;
-        let count = parse_count(count)?;
-        let settings = match serde_json::from_str(settings_json) {
-            Ok(serde_json::Value::Object(m)) => m,
-            _ => return Err(value_error("settings: expected a JSON object")),
-        };
-        let spec = TrialSpec {
-            env,
+        let spec = trial_spec(
+            name,
+            params,
+            model,
             budget,
             count,
             trial,
             seed,
             algo,
-            config_label: config,
-            settings,
+            config,
+            settings_json,
             out,
             overwrite,
-        };
+        )?;
         let trial = Trial::start(spec).map_err(trial_error)?;
         let obs = vec![0.0; trial.obs_dim()];
         Ok(TrialCore { trial: Mutex::new(trial), obs: Mutex::new(obs) })
@@ -540,6 +574,118 @@ impl TrialCore {
 }
 
 /// A record's best policy: observation to action through the harness's forward pass
+
+/// A trial of a vectorised Python method (`mctspo::gym::VectorTrial`), stepped into the
+/// caller's arrays with the GIL released.
+#[pyclass(module = "mctspo._mctspo")]
+struct VectorTrialCore {
+    trial: Mutex<VectorTrial>,
+}
+
+#[pymethods]
+impl VectorTrialCore {
+    #[new]
+    #[pyo3(signature = (name, params, model, budget, count, trial, seed, algo, config, settings_json, out, overwrite, num_envs, num_threads))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        name: &str,
+        params: Vec<(String, f64)>,
+        model: Option<PathBuf>,
+        budget: &str,
+        count: &str,
+        trial: u32,
+        seed: u32,
+        algo: String,
+        config: String,
+        settings_json: &str,
+        out: PathBuf,
+        overwrite: bool,
+        num_envs: usize,
+        num_threads: usize,
+    ) -> PyResult<Self> {
+        let spec = trial_spec(
+            name,
+            params,
+            model,
+            budget,
+            count,
+            trial,
+            seed,
+            algo,
+            config,
+            settings_json,
+            out,
+            overwrite,
+        )?;
+        let trial = VectorTrial::start(spec, num_envs, num_threads).map_err(trial_error)?;
+        Ok(VectorTrialCore { trial: Mutex::new(trial) })
+    }
+
+    fn reset_into(&self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
+        let obs = obs.as_slice_mut().map_err(value_error)?;
+        let mut trial = lock(&self.trial);
+        let trial = &mut *trial;
+        py.detach(move || trial.reset(obs)).map_err(trial_error)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step_into(
+        &self,
+        py: Python<'_>,
+        actions: PyReadonlyArray2<'_, f64>,
+        mut obs: PyReadwriteArray2<'_, f64>,
+        mut rewards: PyReadwriteArray1<'_, f64>,
+        mut terminated: PyReadwriteArray1<'_, bool>,
+        mut truncated: PyReadwriteArray1<'_, bool>,
+        mut goal: PyReadwriteArray1<'_, bool>,
+        mut cut: PyReadwriteArray1<'_, u8>,
+    ) -> PyResult<()> {
+        let actions = actions.as_slice().map_err(|e| value_error(format!("actions: {e}")))?;
+        let out = VectorOutputs {
+            obs: obs.as_slice_mut().map_err(value_error)?,
+            rewards: rewards.as_slice_mut().map_err(value_error)?,
+            terminated: terminated.as_slice_mut().map_err(value_error)?,
+            truncated: truncated.as_slice_mut().map_err(value_error)?,
+            goal: goal.as_slice_mut().map_err(value_error)?,
+            cut: cut.as_slice_mut().map_err(value_error)?,
+        };
+        let mut trial = lock(&self.trial);
+        let trial = &mut *trial;
+        py.detach(move || trial.step(actions, out)).map_err(trial_error)
+    }
+
+    /// Ends the trial; the record's path.
+    fn finish(&self) -> PyResult<String> {
+        let summary = lock(&self.trial).finish().map_err(trial_error)?;
+        Ok(summary.json_path.display().to_string())
+    }
+
+    fn fail(&self, message: &str) -> PyResult<()> {
+        lock(&self.trial).fail(message).map_err(trial_error)
+    }
+
+    #[getter]
+    fn env_steps(&self) -> u64 {
+        lock(&self.trial).env_steps()
+    }
+    #[getter]
+    fn budget(&self) -> u64 {
+        lock(&self.trial).budget()
+    }
+    #[getter]
+    fn best_return(&self) -> f64 {
+        lock(&self.trial).best_return()
+    }
+    #[getter]
+    fn exhausted(&self) -> bool {
+        lock(&self.trial).exhausted()
+    }
+    #[getter]
+    fn json_path(&self) -> Option<String> {
+        lock(&self.trial).json_path().map(|p| p.display().to_string())
+    }
+}
+
 /// (f64 observations narrowed to f32 and f32 actions widened, as a rollout does).
 #[pyclass(module = "mctspo._mctspo")]
 struct Policy {
@@ -739,6 +885,7 @@ fn _mctspo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Env>()?;
     m.add_class::<Vector>()?;
     m.add_class::<TrialCore>()?;
+    m.add_class::<VectorTrialCore>()?;
     m.add_class::<Policy>()?;
     m.add_function(wrap_pyfunction!(task_names, m)?)?;
     m.add_function(wrap_pyfunction!(task_info, m)?)?;

@@ -10,8 +10,10 @@ pub mod render;
 pub mod state;
 pub mod trial;
 pub mod vector;
+pub mod vector_trial;
 
 pub use episode::{EpisodeEnv, StepError, Transition};
 pub use render::EnvRenderer;
 pub use trial::{Trial, TrialError, TrialSpec};
 pub use vector::{VectorEnv, VectorOutputs};
+pub use vector_trial::VectorTrial;

@@ -45,6 +45,8 @@ pub enum TrialError {
     Held { record: PathBuf, holder: String, claim: PathBuf },
     #[error("cannot claim the trial at {}: {source}", path.display())]
     Claim { path: PathBuf, source: std::io::Error },
+    #[error("{0}")]
+    Vector(String),
     #[error(transparent)]
     Step(#[from] StepError),
     #[error(transparent)]
@@ -136,6 +138,34 @@ impl TrialSpec {
     }
 }
 
+/// Checks the spec, takes the run's claim and starts its recorder (the `running` record
+/// and an empty curve): what a trial of one env and one of a vector env share.
+pub(crate) fn open_record(spec: &TrialSpec) -> Result<(Recorder<'static>, HeldClaim), TrialError> {
+    spec.check()?;
+    let info = spec.run_info();
+    let json_path = info.location().json_path(&spec.out);
+    let claim_path = info.location().claim_path(&spec.out);
+    let claim = match HeldClaim::take(&claim_path) {
+        Ok(Ok(claim)) => claim,
+        Ok(Err(holder)) => {
+            return Err(TrialError::Held { record: json_path, holder, claim: claim_path });
+        }
+        Err(source) => return Err(TrialError::Claim { path: claim_path, source }),
+    };
+    // As `mctspo run`: a complete record of another plan is kept unless asked; one of
+    // this plan is run again.
+    if let Ok(r) = RunRecord::read(&json_path)
+        && r.status == Status::Complete
+        && !spec.overwrite
+        && (r.budget, r.seed, r.count, &r.config)
+            != (info.budget, info.seed, info.count, &info.config)
+    {
+        return Err(TrialError::Exists { path: json_path });
+    }
+    let recorder = Recorder::start(&spec.out, info, &NoProgress)?;
+    Ok((recorder, claim))
+}
+
 /// A trial in progress: one env whose every episode is charged and recorded, under the
 /// harness's claim on its run (so a second process on the same trial, a `mctspo run` or a
 /// sweep included, is refused while this one lives).
@@ -151,29 +181,8 @@ pub struct Trial {
 impl Trial {
     /// Checks the spec and writes the `running` record and an empty curve.
     pub fn start(spec: TrialSpec) -> Result<Self, TrialError> {
-        spec.check()?;
         let env = EpisodeEnv::new(&spec.env)?;
-        let info = spec.run_info();
-        let json_path = info.location().json_path(&spec.out);
-        let claim_path = info.location().claim_path(&spec.out);
-        let claim = match HeldClaim::take(&claim_path) {
-            Ok(Ok(claim)) => claim,
-            Ok(Err(holder)) => {
-                return Err(TrialError::Held { record: json_path, holder, claim: claim_path });
-            }
-            Err(source) => return Err(TrialError::Claim { path: claim_path, source }),
-        };
-        // As `mctspo run`: a complete record of another plan is kept unless asked; one
-        // of this plan is run again.
-        if let Ok(r) = RunRecord::read(&json_path)
-            && r.status == Status::Complete
-            && !spec.overwrite
-            && (r.budget, r.seed, r.count, &r.config)
-                != (info.budget, info.seed, info.count, &info.config)
-        {
-            return Err(TrialError::Exists { path: json_path });
-        }
-        let recorder = Recorder::start(&spec.out, info, &NoProgress)?;
+        let (recorder, claim) = open_record(&spec)?;
         Ok(Trial { env, recorder: Some(recorder), claim: Some(claim), ret: 0.0 })
     }
 
