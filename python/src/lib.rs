@@ -573,8 +573,6 @@ impl TrialCore {
     }
 }
 
-/// A record's best policy: observation to action through the harness's forward pass
-
 /// A trial of a vectorised Python method (`mctspo::gym::VectorTrial`), stepped into the
 /// caller's arrays with the GIL released.
 #[pyclass(module = "mctspo._mctspo")]
@@ -686,6 +684,7 @@ impl VectorTrialCore {
     }
 }
 
+/// A record's best policy: observation to action through the harness's forward pass
 /// (f64 observations narrowed to f32 and f32 actions widened, as a rollout does).
 #[pyclass(module = "mctspo._mctspo")]
 struct Policy {
