@@ -12,7 +12,7 @@ venv=target/python-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 # moviepy: what gymnasium's RecordVideo writes with (the render tests wrap every task);
 # mypy: the examples type-check against the extension's stubs (mctspo/_mctspo.pyi).
-"$venv/bin/python" -m pip install -q ./python pytest moviepy mypy
+"$venv/bin/python" -m pip install -q ./python pytest moviepy mypy cma
 "$venv/bin/python" -m pytest -q python/tests
 "$venv/bin/python" -m mypy --check-untyped-defs examples/python
 # The gymnasium floor pyproject declares, in a venv of its own: the import and env tests.

@@ -98,12 +98,19 @@ class MctspoVectorEnv(VectorEnv):
         self._core.reset_into(self._obs)
         return (self._obs.copy() if self.copy else self._obs), {}
 
-    def step(self, actions):
+    def step(self, actions, active=None):
+        """gymnasium's step; `active` (N bools, an extension of gymnasium's contract)
+        steps only the sub-envs it marks: the others are not stepped nor reset (their
+        observation rows stay, reward 0, both flags false), so a population method can
+        wait for its slowest episode without starting new ones."""
         a = np.ascontiguousarray(actions, dtype=np.float64)
         if a.shape != self._act_shape:
             raise ValueError(f"the actions have shape {a.shape}, expected {self._act_shape} (num_envs, action dimension)")
+        mask = None if active is None else np.ascontiguousarray(active, dtype=np.bool_)
+        if mask is not None and mask.shape != (self.num_envs,):
+            raise ValueError(f"active has shape {mask.shape}, expected ({self.num_envs},)")
         self._core.step_into(
-            a, self._obs, self._rewards, self._terminated, self._truncated, self._goal, self._cut
+            a, self._obs, self._rewards, self._terminated, self._truncated, self._goal, self._cut, mask
         )
         # As gymnasium's SyncVectorEnv gathers the single env's infos: `goal` on every
         # step; `cut` ("diverged" or "warning") only where a sub-env was cut, `_cut` saying

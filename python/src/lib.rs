@@ -394,6 +394,7 @@ impl Vector {
         py.detach(move || envs.reset(obs)).map_err(value_error)
     }
 
+    #[pyo3(signature = (actions, obs, rewards, terminated, truncated, goal, cut, active=None))]
     #[allow(clippy::too_many_arguments)]
     fn step_into(
         &self,
@@ -405,8 +406,13 @@ impl Vector {
         mut truncated: PyReadwriteArray1<'_, bool>,
         mut goal: PyReadwriteArray1<'_, bool>,
         mut cut: PyReadwriteArray1<'_, u8>,
+        active: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
         let actions = actions.as_slice().map_err(|e| value_error(format!("actions: {e}")))?;
+        let active = match &active {
+            Some(a) => Some(a.as_slice().map_err(|e| value_error(format!("active: {e}")))?),
+            None => None,
+        };
         let out = VectorOutputs {
             obs: obs.as_slice_mut().map_err(value_error)?,
             rewards: rewards.as_slice_mut().map_err(value_error)?,
@@ -417,7 +423,7 @@ impl Vector {
         };
         let mut envs = lock(&self.envs);
         let envs = open(&mut envs)?;
-        py.detach(move || envs.step(actions, out)).map_err(vector_error)
+        py.detach(move || envs.step_where(actions, active, out)).map_err(vector_error)
     }
 
     /// Sub-env `index`'s whole state.
@@ -626,6 +632,7 @@ impl VectorTrialCore {
         py.detach(move || trial.reset(obs)).map_err(trial_error)
     }
 
+    #[pyo3(signature = (actions, obs, rewards, terminated, truncated, goal, cut, active=None))]
     #[allow(clippy::too_many_arguments)]
     fn step_into(
         &self,
@@ -637,8 +644,13 @@ impl VectorTrialCore {
         mut truncated: PyReadwriteArray1<'_, bool>,
         mut goal: PyReadwriteArray1<'_, bool>,
         mut cut: PyReadwriteArray1<'_, u8>,
+        active: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
         let actions = actions.as_slice().map_err(|e| value_error(format!("actions: {e}")))?;
+        let active = match &active {
+            Some(a) => Some(a.as_slice().map_err(|e| value_error(format!("active: {e}")))?),
+            None => None,
+        };
         let out = VectorOutputs {
             obs: obs.as_slice_mut().map_err(value_error)?,
             rewards: rewards.as_slice_mut().map_err(value_error)?,
@@ -649,7 +661,7 @@ impl VectorTrialCore {
         };
         let mut trial = lock(&self.trial);
         let trial = &mut *trial;
-        py.detach(move || trial.step(actions, out)).map_err(trial_error)
+        py.detach(move || trial.step_where(actions, active, out)).map_err(trial_error)
     }
 
     /// Ends the trial; the record's path.

@@ -75,3 +75,35 @@ def test_at_the_cap_the_sub_episodes_in_flight_are_charged_and_a_step_is_refused
     trial.finish()
     r = trial.record
     assert r["env_steps"] >= 200 and r["status"] == "complete"
+
+
+def test_a_left_out_sub_env_is_not_stepped_charged_or_reset(tmp_path):
+    trial = mctspo.Trial(env="mountain-car", budget=10_000, algo="vec", count="real",
+                         out=str(tmp_path), num_envs=2)
+    env = trial.env
+    obs, _ = env.reset()
+    first = obs.copy()
+    for _ in range(10):
+        obs, rewards, te, tr, _ = env.step(np.ones((2, 1)), active=np.array([True, False]))
+        assert rewards[1] == 0.0 and not te[1] and not tr[1]
+    np.testing.assert_array_equal(obs[1], first[1])
+    assert not np.array_equal(obs[0], first[0])
+    trial.fail("done")
+    assert trial.record["real_env_steps"] == 10  # sub-env 0's abandoned episode alone
+
+
+def test_the_cma_es_example_runs_on_the_protocol_and_table_reads_it(tmp_path, mctspo_bin):
+    import subprocess
+    import sys
+
+    from conftest import REPO
+
+    subprocess.run(
+        [sys.executable, str(REPO / "examples/python/cma_es.py"), "--env", "mountain-car",
+         "--budget", "3e4", "--out", str(tmp_path)],
+        check=True, capture_output=True, text=True,
+    )
+    record = json.loads((tmp_path / "mountain-car/cma-es-linear_s0.5/trial-0.json").read_text())
+    assert record["status"] == "complete" and record["env_steps"] >= 30_000
+    table = subprocess.run([str(mctspo_bin), "table", str(tmp_path)], check=True, capture_output=True, text=True)
+    assert "cma-es" in table.stdout

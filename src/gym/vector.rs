@@ -30,6 +30,8 @@ pub fn cut_code(cut: Option<Cut>) -> u8 {
 
 pub struct VectorEnv {
     envs: Vec<EpisodeEnv>,
+    /// Every sub-env, for a step with no `active` mask (kept, so a step allocates nothing).
+    all_active: Vec<bool>,
     /// Sub-env i ended on the last step: its next step resets it.
     autoreset: Vec<bool>,
     obs_dim: usize,
@@ -93,6 +95,7 @@ impl VectorEnv {
             obs_dim: envs[0].obs_dim(),
             act_dim: envs[0].act_dim(),
             autoreset: vec![false; num_envs],
+            all_active: vec![true; num_envs],
             envs,
             threads,
             pool,
@@ -154,7 +157,25 @@ impl VectorEnv {
 
     /// One step of every sub-env: `actions` has N rows of the action dimension.
     pub fn step(&mut self, actions: &[f64], out: VectorOutputs<'_>) -> Result<(), VectorError> {
+        self.step_where(actions, None, out)
+    }
+
+    /// One step of the sub-envs `active` marks (all when `None`): a sub-env left out is
+    /// not stepped (nor reset, if its reset is due): its observation row stays, its reward
+    /// is 0 and its flags false. A population method uses it to wait for its slowest
+    /// episode without starting new ones.
+    pub fn step_where(
+        &mut self,
+        actions: &[f64],
+        active: Option<&[bool]>,
+        out: VectorOutputs<'_>,
+    ) -> Result<(), VectorError> {
         let n = self.num_envs();
+        if let Some(a) = active
+            && a.len() != n
+        {
+            return Err(VectorError::Length { what: "active", expected: n, got: a.len() });
+        }
         self.check("actions", actions.len(), self.act_dim)?;
         self.check("observations", out.obs.len(), self.obs_dim)?;
         for (what, len) in [
@@ -170,8 +191,16 @@ impl VectorEnv {
         }
         let chunk = n.div_ceil(self.threads);
         let (od, ad) = (self.obs_dim, self.act_dim);
-        let mut part =
-            Part { envs: &mut self.envs, autoreset: &mut self.autoreset, actions, out, first: 0 };
+        self.all_active.resize(n, true);
+        let active = active.unwrap_or(&self.all_active);
+        let mut part = Part {
+            envs: &mut self.envs,
+            autoreset: &mut self.autoreset,
+            active,
+            actions,
+            out,
+            first: 0,
+        };
         let first_error = match &self.pool {
             None => part.run(od, ad),
             Some(pool) => {
@@ -217,6 +246,7 @@ impl VectorEnv {
 struct Part<'a> {
     envs: &'a mut [EpisodeEnv],
     autoreset: &'a mut [bool],
+    active: &'a [bool],
     actions: &'a [f64],
     out: VectorOutputs<'a>,
     /// The index of `envs[0]` in the vector, for error messages.
@@ -227,6 +257,7 @@ impl<'a> Part<'a> {
     fn split(self, at: usize, od: usize, ad: usize) -> (Part<'a>, Part<'a>) {
         let (e0, e1) = self.envs.split_at_mut(at);
         let (r0, r1) = self.autoreset.split_at_mut(at);
+        let (x0, x1) = self.active.split_at(at);
         let (a0, a1) = self.actions.split_at(at * ad);
         let o = self.out;
         let (obs0, obs1) = o.obs.split_at_mut(at * od);
@@ -252,8 +283,15 @@ impl<'a> Part<'a> {
             cut: c1,
         };
         (
-            Part { envs: e0, autoreset: r0, actions: a0, out: head, first: self.first },
-            Part { envs: e1, autoreset: r1, actions: a1, out: tail, first: self.first + at },
+            Part { envs: e0, autoreset: r0, active: x0, actions: a0, out: head, first: self.first },
+            Part {
+                envs: e1,
+                autoreset: r1,
+                active: x1,
+                actions: a1,
+                out: tail,
+                first: self.first + at,
+            },
         )
     }
 
@@ -262,6 +300,14 @@ impl<'a> Part<'a> {
     fn run(&mut self, od: usize, ad: usize) -> Option<VectorError> {
         let mut first_error = None;
         for (i, env) in self.envs.iter_mut().enumerate() {
+            if !self.active[i] {
+                self.out.rewards[i] = 0.0;
+                self.out.terminated[i] = false;
+                self.out.truncated[i] = false;
+                self.out.goal[i] = false;
+                self.out.cut[i] = 0;
+                continue;
+            }
             let obs = &mut self.out.obs[i * od..(i + 1) * od];
             let transition = if self.autoreset[i] {
                 env.reset(obs);

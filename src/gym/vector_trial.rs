@@ -13,6 +13,8 @@
 //!   `--count nominal`), without a return, and a further step or reset is refused
 //!   ([`TrialError::BudgetExhausted`]).
 //! - `reset` abandons the sub-episodes in flight (charged, no return) and starts N new.
+//! - A step may leave sub-envs out (`active`): they are not stepped, charged or reset,
+//!   so a population method can wait for its slowest episode without starting others.
 //! - With N = 1 the record is the bytes a [`super::Trial`] of one env writes for the
 //!   same actions.
 
@@ -107,6 +109,17 @@ impl VectorTrial {
 
     /// One step of every sub-env; the sub-episodes that end in it are recorded.
     pub fn step(&mut self, actions: &[f64], out: VectorOutputs<'_>) -> Result<(), TrialError> {
+        self.step_where(actions, None, out)
+    }
+
+    /// One step of the sub-envs `active` marks (`VectorEnv::step_where`): the others are
+    /// not stepped, charged or reset, and their episodes stay as they were.
+    pub fn step_where(
+        &mut self,
+        actions: &[f64],
+        active: Option<&[bool]>,
+        out: VectorOutputs<'_>,
+    ) -> Result<(), TrialError> {
         self.refuse_if_spent()?;
         let VectorOutputs { obs, rewards, terminated, truncated, goal, cut } = out;
         let outputs = VectorOutputs {
@@ -117,8 +130,11 @@ impl VectorTrial {
             goal: &mut *goal,
             cut: &mut *cut,
         };
-        self.envs.step(actions, outputs).map_err(vector)?;
+        self.envs.step_where(actions, active, outputs).map_err(vector)?;
         for i in 0..self.envs.num_envs() {
+            if active.is_some_and(|a| !a[i]) {
+                continue;
+            }
             if self.resets_next[i] {
                 // The autoreset step: a new episode's start, no env step.
                 self.resets_next[i] = false;
