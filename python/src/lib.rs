@@ -11,7 +11,7 @@ use numpy::{
     PyReadwriteArray2,
 };
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
@@ -819,14 +819,10 @@ fn run(
         raw.insert_once(k, v).map_err(value_error)?;
     }
     let count = parse_count(count)?;
-    if !(1..=mctspo::sweep::MAX_WORKERS).contains(&threads) {
-        return Err(value_error(format!(
-            "threads={threads}: expected a whole number of workers from 1 to {}",
-            mctspo::sweep::MAX_WORKERS
-        )));
-    }
-    let every = mctspo::run::checkpoint_file::parse_every(&checkpoint_every.to_string())
-        .map_err(value_error)?;
+    let threads = mctspo::sweep::check_workers(threads)
+        .map_err(|e| value_error(format!("threads={threads}: {e}")))?;
+    let every = mctspo::run::checkpoint_file::check_every(checkpoint_every)
+        .map_err(|e| value_error(format!("checkpoint_every={checkpoint_every}: {e}")))?;
     let args = SingleRunArgs {
         env,
         algo,
@@ -843,29 +839,13 @@ fn run(
         SingleRunArgsError::Steps { ref given } => value_error(format!("steps={given}: {e}")),
         e => value_error(e),
     })?;
-    mctspo::run::stop::clear_stop_request();
-    let worker = std::thread::spawn(move || {
-        mctspo::sweep::single::run_single(
-            &spec,
-            &algo,
-            &mctspo::run::recorder::NoProgress,
-            rerun_mismatched,
-        )
+    // Python owns SIGINT: a KeyboardInterrupt between waits is the CLI's SIGINT stop.
+    let (result, stopped) = py.detach(|| {
+        mctspo::sweep::single::run_single_interruptible(spec, algo, rerun_mismatched, &mut || {
+            Python::attach(|py| py.check_signals().is_err())
+        })
     });
-    // The run goes on in its thread; this one waits without the GIL and looks for a
-    // KeyboardInterrupt between waits, which it turns into the CLI's SIGINT stop.
-    let mut interrupted = None;
-    while !worker.is_finished() {
-        py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
-        if interrupted.is_none()
-            && let Err(e) = py.check_signals()
-        {
-            mctspo::run::stop::request_stop(2);
-            interrupted = Some(e);
-        }
-    }
-    let result = worker.join().map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))?;
-    mctspo::run::stop::clear_stop_request();
+    let interrupted = stopped.then(|| PyKeyboardInterrupt::new_err("the run was stopped (SIGINT)"));
     match (result, interrupted) {
         (Err(SingleRunError::Run(RunError::Stopped { .. })), Some(e)) => Err(e),
         (_, Some(e)) => Err(e),

@@ -34,10 +34,16 @@ const MAGIC: &[u8; 8] = b"MCTSPOCK";
 pub const FORMAT: u32 = 3;
 /// `--checkpoint-every S`: seconds (fractions allowed) from 0 (off) to 1e9.
 pub fn parse_every(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && (0.0..=1e9).contains(&v) => Ok(v),
-        _ => Err("expected seconds between checkpoints: a number from 0 (off) to 1e9".into()),
-    }
+    s.trim().parse::<f64>().map_err(|_| every_message()).and_then(check_every)
+}
+
+/// Seconds between checkpoints as a number, checked as `parse_every` checks text.
+pub fn check_every(v: f64) -> Result<f64, String> {
+    if v.is_finite() && (0.0..=1e9).contains(&v) { Ok(v) } else { Err(every_message()) }
+}
+
+fn every_message() -> String {
+    "expected seconds between checkpoints: a number from 0 (off) to 1e9".into()
 }
 
 /// The checkpoint period of `--checkpoint-every S`: `None` for 0.

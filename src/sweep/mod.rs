@@ -63,10 +63,17 @@ pub const MAX_WORKERS: usize = 1024;
 
 /// `--threads` / `--jobs`: a whole number of workers in 1..=[`MAX_WORKERS`].
 pub fn parse_workers(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(n) if (1..=MAX_WORKERS).contains(&n) => Ok(n),
-        _ => Err(format!("expected a whole number of workers from 1 to {MAX_WORKERS}")),
-    }
+    s.trim().parse::<usize>().map_err(|_| workers_message()).and_then(check_workers)
+}
+
+/// A worker count from 1 to [`MAX_WORKERS`], as a number (what `parse_workers` checks of
+/// text, for a front end that has the number already).
+pub fn check_workers(n: usize) -> Result<usize, String> {
+    if (1..=MAX_WORKERS).contains(&n) { Ok(n) } else { Err(workers_message()) }
+}
+
+fn workers_message() -> String {
+    format!("expected a whole number of workers from 1 to {MAX_WORKERS}")
 }
 
 /// The workers a process starts when not told: `RAYON_NUM_THREADS` when set (and

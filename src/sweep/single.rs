@@ -164,3 +164,32 @@ pub fn run_single(
         }),
     }
 }
+
+/// [`run_single`] on a thread of its own, for a front end that owns SIGINT itself (the
+/// Python package): `interrupted` is asked every 50 ms on the calling thread, and its first
+/// `true` stops the run as the CLI's SIGINT does (a checkpoint at the next safe point,
+/// the record left `running`). Returns the run's result and whether it was interrupted.
+pub fn run_single_interruptible(
+    spec: RunSpec,
+    algo: AlgoConfig,
+    rerun_mismatched: bool,
+    interrupted: &mut dyn FnMut() -> bool,
+) -> (Result<RunSummary, SingleRunError>, bool) {
+    crate::run::stop::clear_stop_request();
+    let worker = std::thread::spawn(move || {
+        run_single(&spec, &algo, &crate::run::recorder::NoProgress, rerun_mismatched)
+    });
+    let mut stopped = false;
+    while !worker.is_finished() {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        if !stopped && interrupted() {
+            crate::run::stop::request_stop(signal_hook::consts::SIGINT);
+            stopped = true;
+        }
+    }
+    let result = worker
+        .join()
+        .unwrap_or_else(|payload| Err(SingleRunError::Run(RunError::from_panic(&*payload))));
+    crate::run::stop::clear_stop_request();
+    (result, stopped)
+}
