@@ -22,6 +22,10 @@ pub struct CompareArgs {
     /// The interval is two-sided at level 1 - alpha.
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     alpha: f64,
+    /// Judge every NEW cell against BASE's one cell of the same task (another method
+    /// against a published cell); the line adds base_cell=ALGO-CONFIG.
+    #[arg(long)]
+    by_env: bool,
 }
 
 /// The statistics of [`COMPARED`], by their names.
@@ -35,7 +39,11 @@ pub fn compare(a: &CompareArgs) -> Result<ExitCode> {
     mctspo::report::compare::check_alpha(a.alpha)?;
     let base = mctspo::report::records::scan(&a.base)?;
     let new = mctspo::report::records::scan(&a.new)?;
-    let comparison = mctspo::report::compare::compare(&base, &new, a.stat, a.alpha)?;
+    let comparison = if a.by_env {
+        mctspo::report::compare::compare_by_env(&base, &new, a.stat, a.alpha)?
+    } else {
+        mctspo::report::compare::compare(&base, &new, a.stat, a.alpha)?
+    };
     for note in &comparison.notes {
         note!("note: {note}");
     }

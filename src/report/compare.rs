@@ -82,6 +82,9 @@ pub struct CellComparison {
     pub interval: Interval,
     pub p_improve: f64,
     pub verdict: Verdict,
+    /// `compare --by-env`: the BASE cell (`algo-config`) this NEW cell was judged
+    /// against; `None` when both are the same cell.
+    pub base_cell: Option<String>,
 }
 
 impl CellComparison {
@@ -102,7 +105,7 @@ impl CellComparison {
             number(self.interval.high),
             number(self.p_improve),
             self.verdict.name()
-        )
+        ) + &self.base_cell.as_ref().map(|c| format!(" base_cell={c}")).unwrap_or_default()
     }
 }
 
@@ -273,7 +276,64 @@ fn judge(
         interval,
         p_improve: probability_of_improvement(&sb, &sn).unwrap_or(f64::NAN),
         verdict: Verdict::of(interval),
+        base_cell: None,
     })
+}
+
+/// `compare --by-env`: every NEW cell judged against BASE's one cell of the same task
+/// (another method against a published cell: CMA-ES against MCTSPO's bold Hopper cell).
+/// A task with no BASE cell, or with several, is a note and not judged.
+pub fn compare_by_env(
+    base: &[ScannedRun],
+    new: &[ScannedRun],
+    stat: Statistic,
+    alpha: f64,
+) -> Result<Comparison, CompareError> {
+    check_alpha(alpha)?;
+    let (sb, sn) = (Summary::new(base), Summary::new(new));
+    let mut cells = Vec::new();
+    let mut notes = Vec::new();
+    let mut groups: Vec<&Group> = sn.groups.iter().filter(|g| !g.complete.is_empty()).collect();
+    groups.sort_by(|a, b| key_cmp((a.env, a.algo, a.config), (b.env, b.algo, b.config)));
+    for gn in groups {
+        let name = cell_name(gn.env, gn.algo, gn.config);
+        let bases: Vec<&Group> =
+            sb.groups.iter().filter(|g| g.env == gn.env && !g.complete.is_empty()).collect();
+        let gb = match bases[..] {
+            [one] => one,
+            [] => {
+                notes.push(format!("no base cell of {}, not judged: {name}", gn.env));
+                continue;
+            }
+            _ => {
+                notes.push(format!(
+                    "base has {} cells of {}, not judged: {name} (--by-env wants one a task)",
+                    bases.len(),
+                    gn.env
+                ));
+                continue;
+            }
+        };
+        let (bb, bn) = (budgets(gb), budgets(gn));
+        if bb != bn {
+            notes.push(format!("budget differs, compared anyway: {name} base={bb} new={bn}"));
+        }
+        let mut c = judge(gb, gn, stat, alpha)?;
+        c.algo = gn.algo.to_string();
+        c.config = gn.config.to_string();
+        c.base_cell = Some(format!("{}-{}", gb.algo, gb.config));
+        cells.push(c);
+    }
+    if cells.is_empty() {
+        let with_complete =
+            |s: &Summary| s.groups.iter().filter(|g| !g.complete.is_empty()).count();
+        return Err(CompareError::NoSharedCell {
+            base: with_complete(&sb),
+            new: with_complete(&sn),
+            notes,
+        });
+    }
+    Ok(Comparison { cells, notes })
 }
 
 #[cfg(test)]

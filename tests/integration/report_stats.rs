@@ -466,3 +466,31 @@ fn goal_bonus_is_the_rewards_goal_step() {
     }
     assert!(out.contains("\t1\n") && out.contains("\t1000\n"), "{out}");
 }
+
+#[test]
+fn compare_by_env_judges_another_method_against_the_one_base_cell_of_its_task() {
+    let (base, new) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let published: Vec<Run> = (0..4)
+        .map(|k| Run::complete("hopper", "mctspo", "k0.3_a0.3_c10", k, 2_000_000, 900.0))
+        .collect();
+    write_all(base.path(), &published);
+    let mine: Vec<Run> =
+        (0..4).map(|k| Run::complete("hopper", "cma-es", "linear", k, 2_000_000, -3.0)).collect();
+    write_all(new.path(), &mine);
+    let o = mctspo(&["compare", s(base.path()), s(new.path()), "--by-env"]);
+    assert_eq!(o.status.code(), Some(1), "a worse method exits 1; {}", stderr(&o));
+    let line = stdout(&o);
+    assert!(
+        line.starts_with("compare env=hopper algo=cma-es config=linear n_base=4 n_new=4"),
+        "{line}"
+    );
+    assert!(line.contains("diff=-903") && line.contains("verdict=worse"), "{line}");
+    assert!(line.trim_end().ends_with("base_cell=mctspo-k0.3_a0.3_c10"), "{line}");
+    // Without --by-env the two cells share nothing.
+    assert_bad_input(&mctspo(&["compare", s(base.path()), s(new.path())]));
+    // A base with two cells of the task is not a reference: not judged.
+    write_all(base.path(), &[Run::complete("hopper", "deep-ga", "p100", 0, 2_000_000, 1.0)]);
+    let o = mctspo(&["compare", s(base.path()), s(new.path()), "--by-env"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("base has 2 cells of hopper"), "{}", stderr(&o));
+}
