@@ -32,20 +32,13 @@ class Policy:
         return make(self.env, model=self.model, **self.params)
 
 
-    def video(
-        self,
-        out,
-        width: int | None = None,
-        height: int | None = None,
-        fps: float | None = None,
-        frame_skip: int = 1,
-        camera: str = "track",
-    ) -> int:
+    def video(self, out, **options) -> int:
         """Draws the record's best episode into `out` (.mp4 or .gif), as `mctspo video`
-        does; the number of frames written."""
+        does (`width`, `height`, `fps`, `frame_skip`, `camera` as in `mctspo.video`); the
+        number of frames written."""
         if self.record is None:
             raise ValueError("this policy was not loaded from a record: it has no episode to draw")
-        return video(self.record, out, width, height, fps, frame_skip, camera)
+        return video(self.record, out, **options)
 
 
 def video(

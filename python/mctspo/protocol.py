@@ -21,26 +21,10 @@ def _budget_text(budget: Any) -> str:
     return str(budget)
 
 
-class TrialEnv(gymnasium.Env):
-    """The trial's env. `reset` refuses a new episode once the budget is spent
-    (`mctspo.BudgetExhausted`); the episode in progress may finish, as in the harness.
-    A reset before an episode ended charges its steps but gives it no return."""
+class _TrialCounts:
+    """What both trial envs say of their trial's charges."""
 
-    metadata = {"render_modes": []}
-
-    def __init__(self, core, info):
-        self._core = core
-        self.info = info
-        self.observation_space, self.action_space = spaces_of(info)
-        self.render_mode = None
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        return self._core.reset(), {}
-
-    def step(self, action):
-        obs, reward, terminated, truncated, goal, cut = self._core.step(as_action(action, self.info.act_dim))
-        return obs, reward, terminated, truncated, step_info(goal, cut)
+    _core: Any
 
     @property
     def env_steps(self) -> int:
@@ -64,7 +48,28 @@ class TrialEnv(gymnasium.Env):
         return self._core.exhausted
 
 
-class TrialVectorEnv(MctspoVectorEnv):
+class TrialEnv(_TrialCounts, gymnasium.Env):
+    """The trial's env. `reset` refuses a new episode once the budget is spent
+    (`mctspo.BudgetExhausted`); the episode in progress may finish, as in the harness.
+    A reset before an episode ended charges its steps but gives it no return."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, core, info):
+        self._core = core
+        self.info = info
+        self.observation_space, self.action_space = spaces_of(info)
+        self.render_mode = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        return self._core.reset(), {}
+
+    def step(self, action):
+        obs, reward, terminated, truncated, goal, cut = self._core.step(as_action(action, self.info.act_dim))
+        return obs, reward, terminated, truncated, step_info(goal, cut)
+
+class TrialVectorEnv(_TrialCounts, MctspoVectorEnv):
     """The vector env of a trial with `num_envs`: N sub-envs with next-step autoreset, as
     `mctspo.vector`'s, whose every finished sub-episode is an episode of the record, in
     sub-env order within a step. At the budget the sub-episodes still in flight are
@@ -86,22 +91,6 @@ class TrialVectorEnv(MctspoVectorEnv):
 
     def close_extras(self, **kwargs) -> None:
         """The trial ends with its `with` block (or finish/fail), not here."""
-
-    @property
-    def env_steps(self) -> int:
-        return self._core.env_steps
-
-    @property
-    def budget(self) -> int:
-        return self._core.budget
-
-    @property
-    def best_return(self) -> float:
-        return self._core.best_return
-
-    @property
-    def exhausted(self) -> bool:
-        return self._core.exhausted
 
 
 class Trial:

@@ -320,6 +320,25 @@ struct Vector {
     renderer: Mutex<Option<EnvRenderer>>,
 }
 
+/// The caller's arrays as the buffers a vector step writes (each contiguous).
+fn vector_outputs<'a>(
+    obs: &'a mut PyReadwriteArray2<'_, f64>,
+    rewards: &'a mut PyReadwriteArray1<'_, f64>,
+    terminated: &'a mut PyReadwriteArray1<'_, bool>,
+    truncated: &'a mut PyReadwriteArray1<'_, bool>,
+    goal: &'a mut PyReadwriteArray1<'_, bool>,
+    cut: &'a mut PyReadwriteArray1<'_, u8>,
+) -> PyResult<VectorOutputs<'a>> {
+    Ok(VectorOutputs {
+        obs: obs.as_slice_mut().map_err(value_error)?,
+        rewards: rewards.as_slice_mut().map_err(value_error)?,
+        terminated: terminated.as_slice_mut().map_err(value_error)?,
+        truncated: truncated.as_slice_mut().map_err(value_error)?,
+        goal: goal.as_slice_mut().map_err(value_error)?,
+        cut: cut.as_slice_mut().map_err(value_error)?,
+    })
+}
+
 fn vector_error(e: VectorError) -> PyErr {
     match e {
         VectorError::Step { source: StepError::Env(_), .. } => {
@@ -413,14 +432,14 @@ impl Vector {
             Some(a) => Some(a.as_slice().map_err(|e| value_error(format!("active: {e}")))?),
             None => None,
         };
-        let out = VectorOutputs {
-            obs: obs.as_slice_mut().map_err(value_error)?,
-            rewards: rewards.as_slice_mut().map_err(value_error)?,
-            terminated: terminated.as_slice_mut().map_err(value_error)?,
-            truncated: truncated.as_slice_mut().map_err(value_error)?,
-            goal: goal.as_slice_mut().map_err(value_error)?,
-            cut: cut.as_slice_mut().map_err(value_error)?,
-        };
+        let out = vector_outputs(
+            &mut obs,
+            &mut rewards,
+            &mut terminated,
+            &mut truncated,
+            &mut goal,
+            &mut cut,
+        )?;
         let mut envs = lock(&self.envs);
         let envs = open(&mut envs)?;
         py.detach(move || envs.step_where(actions, active, out)).map_err(vector_error)
@@ -651,14 +670,14 @@ impl VectorTrialCore {
             Some(a) => Some(a.as_slice().map_err(|e| value_error(format!("active: {e}")))?),
             None => None,
         };
-        let out = VectorOutputs {
-            obs: obs.as_slice_mut().map_err(value_error)?,
-            rewards: rewards.as_slice_mut().map_err(value_error)?,
-            terminated: terminated.as_slice_mut().map_err(value_error)?,
-            truncated: truncated.as_slice_mut().map_err(value_error)?,
-            goal: goal.as_slice_mut().map_err(value_error)?,
-            cut: cut.as_slice_mut().map_err(value_error)?,
-        };
+        let out = vector_outputs(
+            &mut obs,
+            &mut rewards,
+            &mut terminated,
+            &mut truncated,
+            &mut goal,
+            &mut cut,
+        )?;
         let mut trial = lock(&self.trial);
         let trial = &mut *trial;
         py.detach(move || trial.step_where(actions, active, out)).map_err(trial_error)

@@ -47,6 +47,9 @@ pub enum TrialError {
     Claim { path: PathBuf, source: std::io::Error },
     #[error("{0}")]
     Vector(String),
+    /// What `close_record` returns after recording a failure it was asked to record.
+    #[error("the trial was recorded as failed")]
+    Failed,
     #[error(transparent)]
     Step(#[from] StepError),
     #[error(transparent)]
@@ -166,6 +169,28 @@ pub(crate) fn open_record(spec: &TrialSpec) -> Result<(Recorder<'static>, HeldCl
     Ok((recorder, claim))
 }
 
+/// Ends a trial's record and releases its claim: `failed` with `message` when one is
+/// given (then [`TrialError::Failed`]), else `complete` once the budget is spent, or
+/// `failed` and [`TrialError::Unspent`] before.
+pub(crate) fn close_record(
+    recorder: &mut Option<Recorder<'static>>,
+    claim: &mut Option<HeldClaim>,
+    message: Option<&str>,
+) -> Result<RunSummary, TrialError> {
+    let recorder = recorder.take().ok_or(TrialError::Finished)?;
+    let result = match message {
+        Some(m) => recorder.fail(m).map_err(TrialError::from).and(Err(TrialError::Failed)),
+        None if !recorder.exhausted() => {
+            let (env_steps, budget) = (recorder.env_steps(), recorder.budget());
+            let err = TrialError::Unspent { env_steps, budget };
+            recorder.fail(&err.to_string()).map_err(TrialError::from).and(Err(err))
+        }
+        None => recorder.finish(None, Map::new()).map_err(TrialError::from),
+    };
+    *claim = None;
+    result
+}
+
 /// A trial in progress: one env whose every episode is charged and recorded, under the
 /// harness's claim on its run (so a second process on the same trial, a `mctspo run` or a
 /// sweep included, is refused while this one lives).
@@ -235,26 +260,16 @@ impl Trial {
     /// [`TrialError::Unspent`]).
     pub fn finish(&mut self) -> Result<RunSummary, TrialError> {
         self.abandon_episode_in_progress()?;
-        let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
-        let result = if !recorder.exhausted() {
-            let (env_steps, budget) = (recorder.env_steps(), recorder.budget());
-            let err = TrialError::Unspent { env_steps, budget };
-            recorder.fail(&err.to_string())?;
-            Err(err)
-        } else {
-            Ok(recorder.finish(None, Map::new())?)
-        };
-        self.claim = None;
-        result
+        close_record(&mut self.recorder, &mut self.claim, None)
     }
 
     /// Ends the trial as `failed` with `message` (what the method raised).
     pub fn fail(&mut self, message: &str) -> Result<(), TrialError> {
         self.abandon_episode_in_progress()?;
-        let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
-        let result = recorder.fail(message);
-        self.claim = None;
-        Ok(result?)
+        match close_record(&mut self.recorder, &mut self.claim, Some(message)) {
+            Err(TrialError::Failed) => Ok(()),
+            other => other.map(|_| ()),
+        }
     }
 
     pub fn obs_dim(&self) -> usize {

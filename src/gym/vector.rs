@@ -19,6 +19,20 @@ pub struct VectorOutputs<'a> {
     pub cut: &'a mut [u8],
 }
 
+impl VectorOutputs<'_> {
+    /// The same buffers, borrowed again: a caller that reads them after the step.
+    pub fn reborrow(&mut self) -> VectorOutputs<'_> {
+        VectorOutputs {
+            obs: self.obs,
+            rewards: self.rewards,
+            terminated: self.terminated,
+            truncated: self.truncated,
+            goal: self.goal,
+            cut: self.cut,
+        }
+    }
+}
+
 /// A cut as the vector's `cut` column spells it.
 pub fn cut_code(cut: Option<Cut>) -> u8 {
     match cut {

@@ -18,9 +18,7 @@
 //! - With N = 1 the record is the bytes a [`super::Trial`] of one env writes for the
 //!   same actions.
 
-use serde_json::Map;
-
-use super::trial::{TrialError, TrialSpec, open_record};
+use super::trial::{TrialError, TrialSpec, close_record, open_record};
 use super::vector::{VectorEnv, VectorError, VectorOutputs};
 use crate::rollout::Cut;
 use crate::run::recorder::{Recorder, RunSummary};
@@ -121,16 +119,9 @@ impl VectorTrial {
         out: VectorOutputs<'_>,
     ) -> Result<(), TrialError> {
         self.refuse_if_spent()?;
-        let VectorOutputs { obs, rewards, terminated, truncated, goal, cut } = out;
-        let outputs = VectorOutputs {
-            obs: &mut *obs,
-            rewards: &mut *rewards,
-            terminated: &mut *terminated,
-            truncated: &mut *truncated,
-            goal: &mut *goal,
-            cut: &mut *cut,
-        };
-        self.envs.step_where(actions, active, outputs).map_err(vector)?;
+        let mut out = out;
+        self.envs.step_where(actions, active, out.reborrow()).map_err(vector)?;
+        let VectorOutputs { rewards, terminated, truncated, goal, cut, .. } = out;
         for i in 0..self.envs.num_envs() {
             if active.is_some_and(|a| !a[i]) {
                 continue;
@@ -155,42 +146,34 @@ impl VectorTrial {
                 self.resets_next[i] = true;
             }
         }
-        if self.recorder()?.exhausted() && !self.closed {
-            self.abandon_in_flight()?;
-            self.closed = true;
+        if self.recorder()?.exhausted() {
+            self.close_in_flight()?;
         }
         Ok(())
     }
 
     /// Ends the trial: `complete` once the budget is spent, else `failed`.
     pub fn finish(&mut self) -> Result<RunSummary, TrialError> {
-        if !self.closed {
-            self.abandon_in_flight()?;
-            self.closed = true;
-        }
-        let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
-        let result = if !recorder.exhausted() {
-            let (env_steps, budget) = (recorder.env_steps(), recorder.budget());
-            let err = TrialError::Unspent { env_steps, budget };
-            recorder.fail(&err.to_string())?;
-            Err(err)
-        } else {
-            Ok(recorder.finish(None, Map::new())?)
-        };
-        self.claim = None;
-        result
+        self.close_in_flight()?;
+        close_record(&mut self.recorder, &mut self.claim, None)
     }
 
     /// Ends the trial as `failed` with `message`.
     pub fn fail(&mut self, message: &str) -> Result<(), TrialError> {
+        self.close_in_flight()?;
+        match close_record(&mut self.recorder, &mut self.claim, Some(message)) {
+            Err(TrialError::Failed) => Ok(()),
+            other => other.map(|_| ()),
+        }
+    }
+
+    /// Charges the sub-episodes in flight, once.
+    fn close_in_flight(&mut self) -> Result<(), TrialError> {
         if !self.closed {
             self.abandon_in_flight()?;
             self.closed = true;
         }
-        let recorder = self.recorder.take().ok_or(TrialError::Finished)?;
-        let result = recorder.fail(message);
-        self.claim = None;
-        Ok(result?)
+        Ok(())
     }
 
     pub fn env_steps(&self) -> u64 {

@@ -232,12 +232,22 @@ pub fn compare(
         }
         cells.push(judge(gb, gn, stat, alpha)?);
     }
+    judged(cells, notes, &sb, &sn)
+}
+
+/// The comparison, or the refusal when no cell was judged.
+fn judged(
+    cells: Vec<CellComparison>,
+    notes: Vec<String>,
+    sb: &Summary,
+    sn: &Summary,
+) -> Result<Comparison, CompareError> {
     if cells.is_empty() {
         let with_complete =
             |s: &Summary| s.groups.iter().filter(|g| !g.complete.is_empty()).count();
         return Err(CompareError::NoSharedCell {
-            base: with_complete(&sb),
-            new: with_complete(&sn),
+            base: with_complete(sb),
+            new: with_complete(sn),
             notes,
         });
     }
@@ -324,16 +334,7 @@ pub fn compare_by_env(
         c.base_cell = Some(format!("{}-{}", gb.algo, gb.config));
         cells.push(c);
     }
-    if cells.is_empty() {
-        let with_complete =
-            |s: &Summary| s.groups.iter().filter(|g| !g.complete.is_empty()).count();
-        return Err(CompareError::NoSharedCell {
-            base: with_complete(&sb),
-            new: with_complete(&sn),
-            notes,
-        });
-    }
-    Ok(Comparison { cells, notes })
+    judged(cells, notes, &sb, &sn)
 }
 
 #[cfg(test)]
