@@ -5,6 +5,7 @@
 //! and the process's stop request ([`stop`]). The algorithms sit above this
 //! layer (docs/design.md §1), and so do grids of runs (the sweep).
 
+pub mod background_writer;
 pub mod checkpoint_file;
 pub mod config_error;
 pub mod driver;

@@ -18,6 +18,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use thiserror::Error;
 
+use super::background_writer::BackgroundWriter;
+
 pub use crate::rollout::Cut;
 pub use crate::run::record::{BestPolicy, Count, RunLocation, RunRecord, Status};
 
@@ -121,6 +123,8 @@ pub struct Recorder<'p> {
     periodic_every: u64,
     started: Option<Instant>,
     last_refresh: Instant,
+    /// The periodic rewrites, off the search's thread.
+    writer: BackgroundWriter,
     progress: &'p dyn Progress,
 }
 
@@ -219,6 +223,7 @@ impl<'p> Recorder<'p> {
             periodic_every,
             started: None,
             last_refresh: Instant::now(),
+            writer: BackgroundWriter::default(),
             progress,
         };
         rec.write_csv()?;
@@ -328,17 +333,19 @@ impl<'p> Recorder<'p> {
         self.write_csv()?;
         let mut record = self.record(Status::Failed, None, &Map::new());
         record.error = Some(message.to_string());
+        self.writer.wait_idle();
         write_atomic(&self.json_path, record.to_json_pretty().as_bytes())
     }
 
-    /// Rewrites the `running` files with the curve so far.
+    /// Rewrites the `running` files with the curve so far, on the background writer.
     fn refresh(&mut self) {
         self.last_refresh = Instant::now();
         let mut snapshot = self.counts.rows.clone();
         snapshot.push(self.current_row());
         // Best effort: a full disk shows up at the final write, which does fail the run.
-        let _ = write_atomic(&self.csv_path, self.csv_text(&snapshot).as_bytes());
-        let _ = self.write_json(Status::Running, None, &Map::new());
+        let csv = self.csv_text(&snapshot).into_bytes();
+        let json = self.record(Status::Running, None, &Map::new()).to_json_pretty().into_bytes();
+        self.writer.submit(vec![(self.csv_path.clone(), csv), (self.json_path.clone(), json)]);
     }
 
     /// Counts an episode the physics engine cut short, by why; call it right before that
@@ -460,7 +467,9 @@ impl<'p> Recorder<'p> {
         s
     }
 
+    /// Written inline, after any rewrite still in flight, so this is the file that stays.
     fn write_csv(&self) -> Result<(), RecordWriteError> {
+        self.writer.wait_idle();
         write_atomic(&self.csv_path, self.csv_text(&self.counts.rows).as_bytes())
     }
 
@@ -511,6 +520,7 @@ impl<'p> Recorder<'p> {
         extra: &Map<String, Value>,
     ) -> Result<(), RecordWriteError> {
         let text = self.record(status, best_policy, extra).to_json_pretty();
+        self.writer.wait_idle();
         write_atomic(&self.json_path, text.as_bytes())
     }
 }

@@ -15,6 +15,13 @@
 //!   50,000 iterations of the real search code driven by a synthetic evaluator, divided
 //!   by the node count (the parameter cache excluded).
 //! - `steps_per_s`: env steps per second of the measured phase.
+//! - `window_*`: the window search (`--parallel-leaves 4`) run from a fresh tree for
+//!   about `seconds` of work, on 1 and on 2 worker threads (the same search, so the same
+//!   work: `window_speedup_2` is their wall-time ratio). `window_serial_share` is the
+//!   coordinator's own time (selection, rebuilds of parents, refills, recording,
+//!   backups) over all the work done at 1 thread, coordinator plus leaf tasks;
+//!   `window_amdahl_{4,8,16}` what Amdahl's law gives from it at 4, 8 and 16 threads
+//!   with a window as wide.
 //! - `checkpoint_*`: the checkpoint of a tree of 100,000 synthetic iterations (about
 //!   1e5 nodes) with the measured run's recorder and evaluation state: its size, the
 //!   time to encode and write it atomically (fsync included), and to read it back.
@@ -26,6 +33,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::config::MctspoConfig;
 use super::node_worker::NodeWorker;
+use super::parallel_leaves::{WindowHooks, WindowScratch, WindowSearch, WindowTimes, run_window};
 use super::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
 };
@@ -33,6 +41,7 @@ use super::runner::MctspoState;
 use super::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::bench_error::BenchError;
+use crate::algos::parallel::Workers;
 use crate::algos::run_algorithm::Configured;
 use crate::algos::settings::RawSettings;
 use crate::envs::EnvConfig;
@@ -118,6 +127,55 @@ fn checkpoint_cost(
     Ok((nodes, ck.last_bytes, ck.last_write_s, read_s))
 }
 
+/// One window search of `width` leaves on `threads` workers from a fresh tree, to a
+/// budget of `steps`: where its time went, and its wall seconds.
+fn window_phase(
+    config: &EnvConfig,
+    cfg: &MctspoConfig,
+    shape: &MlpShape,
+    steps: u64,
+    width: usize,
+    threads: usize,
+) -> Result<(WindowTimes, f64), BenchError> {
+    let run = |e: RunError| BenchError::Run(e.to_string());
+    let algo = Configured::<super::runner::MctspoAlgorithm>::new(cfg);
+    let out =
+        std::env::temp_dir().join(format!("mctspo-bench-window-{}-{threads}", std::process::id()));
+    let spec = RunSpec::for_bench(config, steps, &out);
+    let runner = EpisodeRunner::new(config)?;
+    let horizon = runner.horizon() as u64;
+    let mut recorder = Recorder::start(&out, super::runner::run_info(&spec, &algo), &NoProgress)
+        .map_err(|e| run(e.into()))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| BenchError::Run(e.to_string()))?;
+    let workers = pool
+        .install(|| Workers::for_current_pool(|| NodeWorker::new(config, shape)))
+        .map_err(run)?;
+    let mut own = NodeWorker::from_runner(runner, shape);
+    let mut state =
+        EvaluationState::new(shape.clone(), &mut recorder, 0, cfg.dmax, DEFAULT_CACHE_BYTES);
+    let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
+    let mut scratch = WindowScratch::default();
+    let search = WindowSearch {
+        params: SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c },
+        pool: &pool,
+        workers: &workers,
+        width,
+        max_leaf_steps: horizon,
+    };
+    let hooks = WindowHooks { on_leaf: &mut |_, _, _, _| {}, safe_point: &mut |_, _, _| Ok(()) };
+    let t0 = Instant::now();
+    let searched = run_window(&mut tree, &search, &mut state, &mut own, &mut scratch, hooks, None);
+    let wall = t0.elapsed().as_secs_f64();
+    drop(state);
+    drop(recorder);
+    let _ = std::fs::remove_dir_all(&out);
+    searched.map_err(run)?;
+    Ok((scratch.times, wall))
+}
+
 pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
     let cfg = &MctspoConfig::from_settings(config.spec.family, &RawSettings::new())
@@ -172,9 +230,26 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     let _ = std::fs::remove_dir_all(&out);
     let (ck_nodes, ck_bytes, ck_write_s, ck_read_s) = cost?;
     let (bpn, synthetic_nodes) = bytes_per_node(50_000);
+    // The window's phases: about `seconds` of work at the sequential rate, on 1 and on 2
+    // workers (the same search: the same leaves, the same work).
+    let window_steps = ((steps as f64 / wall) * seconds).max(1e4) as u64;
+    let shape = MlpShape::paper(config.spec.obs_dim, config.spec.act_dim, cfg.hidden_activation)
+        .map_err(|e| BenchError::Run(e.to_string()))?;
+    let (one, wall_1) = window_phase(config, cfg, &shape, window_steps, 4, 1)?;
+    let (_, wall_2) = window_phase(config, cfg, &shape, window_steps, 4, 2)?;
+    let share = one.serial_share();
+    let amdahl = |n| WindowTimes::amdahl_speedup(share, n);
     Ok(format!(
-        "bench=mctspo env={} overhead_share={:.4} rollout_share={:.4} rerun_share={:.4} safe_mutation_share={:.4} candidates_drawn={} candidates_computed={} candidates_used={} root_children={} episode_store_hits={} episode_reruns={} episode_store_peak_bytes={} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={} checkpoint_nodes={} checkpoint_bytes={} checkpoint_write_s={:.4} checkpoint_read_s={:.4}",
+        "bench=mctspo env={} window_width=4 window_leaves={} window_serial_share={:.4} window_amdahl_4={:.2} window_amdahl_8={:.2} window_amdahl_16={:.2} window_steps_per_s_1={:.0} window_steps_per_s_2={:.0} window_speedup_2={:.2} overhead_share={:.4} rollout_share={:.4} rerun_share={:.4} safe_mutation_share={:.4} candidates_drawn={} candidates_computed={} candidates_used={} root_children={} episode_store_hits={} episode_reruns={} episode_store_peak_bytes={} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={} checkpoint_nodes={} checkpoint_bytes={} checkpoint_write_s={:.4} checkpoint_read_s={:.4}",
         config.label(),
+        one.leaves,
+        share,
+        amdahl(4),
+        amdahl(8),
+        amdahl(16),
+        window_steps as f64 / wall_1,
+        window_steps as f64 / wall_2,
+        wall_1 / wall_2,
         (1.0 - inside / wall).max(0.0),
         rollouts / wall,
         reruns / wall,

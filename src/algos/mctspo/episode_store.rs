@@ -10,6 +10,7 @@
 //! saves none of it: a resumed run reruns what it needs.
 
 use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
 
 use super::tree::NodeId;
 use crate::algos::safe_mutation::ParentBatch;
@@ -67,8 +68,10 @@ pub struct EpisodeStoreStats {
     pub peak_bytes: usize,
 }
 
+/// A stored episode is shared: the window search hands it to the worker that computes a
+/// candidate on it, which may outlive the entry.
 struct Entry {
-    episode: StoredEpisode,
+    episode: Arc<StoredEpisode>,
     last_used: u64,
 }
 
@@ -111,6 +114,21 @@ impl EpisodeStore {
         self.bytes
     }
 
+    /// An empty episode buffer, reused from a dropped episode when there is one.
+    pub fn spare_buffer(&mut self) -> StoredEpisode {
+        self.spare.pop().unwrap_or_default()
+    }
+
+    /// Takes back a shared episode a worker read: its buffer is reused if no one else
+    /// holds it.
+    pub fn give_back(&mut self, episode: Arc<StoredEpisode>) {
+        if self.spare.len() < MAX_SPARE
+            && let Ok(buffer) = Arc::try_unwrap(episode)
+        {
+            self.spare.push(buffer);
+        }
+    }
+
     /// Stores a copy of `ep` as `node`'s episode (replacing any older one).
     pub fn insert_copy(&mut self, node: NodeId, ep: &Episode) {
         let mut stored = self.spare.pop().unwrap_or_default();
@@ -125,7 +143,7 @@ impl EpisodeStore {
         self.clock += 1;
         self.bytes += episode.bytes();
         self.by_use.insert(self.clock, node);
-        self.entries.insert(node, Entry { episode, last_used: self.clock });
+        self.entries.insert(node, Entry { episode: Arc::new(episode), last_used: self.clock });
         while self.bytes > self.max_bytes && self.entries.len() > 1 {
             let (_, oldest) = self.by_use.pop_first().expect("one entry per use time");
             let entry = self.entries.remove(&oldest).expect("listed entries are present");
@@ -137,6 +155,11 @@ impl EpisodeStore {
 
     /// `node`'s stored episode, marking it used.
     pub fn get(&mut self, node: NodeId) -> Option<&StoredEpisode> {
+        self.get_shared(node).map(|e| &**e)
+    }
+
+    /// `node`'s stored episode as a shared handle (for a worker), marking it used.
+    pub fn get_shared(&mut self, node: NodeId) -> Option<&Arc<StoredEpisode>> {
         let entry = self.entries.get_mut(&node)?;
         self.by_use.remove(&entry.last_used);
         self.clock += 1;
@@ -155,8 +178,11 @@ impl EpisodeStore {
 
     fn release(&mut self, entry: Entry) {
         self.bytes -= entry.episode.bytes();
-        if self.spare.len() < MAX_SPARE {
-            self.spare.push(entry.episode);
+        // A buffer a worker still reads is left to it.
+        if self.spare.len() < MAX_SPARE
+            && let Ok(buffer) = Arc::try_unwrap(entry.episode)
+        {
+            self.spare.push(buffer);
         }
     }
 }

@@ -22,6 +22,8 @@
 //!   candidate seeds both loops evaluate and refill with, and
 //!   [`policy_evaluator::EvaluationState::candidate_action`], the safe mutation of a
 //!   candidate computed when widening first takes it;
+//! - [`route`]: the way to a node's parameters (a cached ancestor and the fold steps
+//!   below it), which the window search's workers walk;
 //! - [`episode_store`]: the parents' episodes those candidates are computed on, bounded in
 //!   bytes (a dropped one is rolled out again, uncharged);
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`;
@@ -36,6 +38,7 @@ pub mod node_worker;
 pub mod parallel_leaves;
 pub mod param_cache;
 pub mod policy_evaluator;
+pub mod route;
 pub mod runner;
 pub mod search;
 pub mod tree;

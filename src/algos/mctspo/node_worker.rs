@@ -2,15 +2,18 @@
 //! and the safe-mutation buffers. The sequential search has one; parallel leaves have one
 //! per thread of the run's pool.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::episode_store::StoredEpisode;
+use super::route::Route;
 use super::tree::TreeAction;
 use crate::algos::RunError;
 use crate::algos::safe_mutation::{
     ParentBatch, SafeMutationOutcome, SafeMutationWorkspace, safe_mutation_magnitude_alone,
 };
 use crate::envs::EnvConfig;
-use crate::policy::{MlpActor, MlpShape, PolicyError};
+use crate::policy::{MlpActor, MlpShape, Mutation, PolicyError, apply_mutation, build_policy};
 use crate::rollout::{Episode, EpisodeRunner};
 
 /// Time spent in env steps + single-step forwards (counted rollouts, and uncharged reruns
@@ -54,6 +57,27 @@ impl std::ops::AddAssign for CandidateStats {
         self.failures += o.failures;
         self.tries += o.tries;
     }
+}
+
+/// Where a window leaf's parameters come from: what its worker computes before the
+/// rollout. The coordinator has only taken the candidate's seed; the magnitude (the safe
+/// mutation) and the fold step are the worker's. The buffers are the coordinator's, lent
+/// for the task and sent back with its outcome, so memory is allocated and freed on one
+/// thread (freeing another thread's blocks makes the allocator trim, and its TLB
+/// shootdowns stall every core).
+pub enum LeafStart {
+    /// A child of the root: the initialisation `seed` (its magnitude is Dmax, unused).
+    Initialisation { seed: u32, magnitude: f32 },
+    /// Candidate `seed`, slot `slot` = (index, n_ca), of the node at the end of `parent`:
+    /// its magnitude by safe mutation on the parent's stored `episode`, or on a rerun of
+    /// the parent when there is none (a leaf resumed from a checkpoint).
+    Mutation {
+        seed: u32,
+        slot: (usize, usize),
+        dmax: f64,
+        parent: Route,
+        episode: Option<Arc<StoredEpisode>>,
+    },
 }
 
 pub(crate) fn policy_err(e: PolicyError) -> RunError {
@@ -140,6 +164,42 @@ impl NodeWorker {
         .map_err(policy_err)?;
         self.times.safe_mutation += t0.elapsed();
         Ok(outcome_action(&o))
+    }
+
+    /// The parameters of a window leaf into `out` (its parent's into `parent_params` on
+    /// the way), and its magnitude and safe-mutation count: the floats of the sequential
+    /// search's rebuild, candidate and fold step.
+    pub fn expand(
+        &mut self,
+        start: &LeafStart,
+        parent_params: &mut Vec<f32>,
+        out: &mut Vec<f32>,
+    ) -> Result<(f32, CandidateStats), RunError> {
+        out.clear();
+        out.resize(self.shape.num_params(), 0.0);
+        match *start {
+            LeafStart::Initialisation { seed, magnitude } => {
+                build_policy(&self.shape, &[Mutation::new(seed, magnitude)], out)
+                    .map_err(policy_err)?;
+                Ok((magnitude, CandidateStats::default()))
+            }
+            LeafStart::Mutation { seed, slot, dmax, ref parent, ref episode } => {
+                parent_params.resize(self.shape.num_params(), 0.0);
+                parent.walk(&self.shape, parent_params)?;
+                let parent_params = &parent_params[..];
+                let (action, stats) = match episode {
+                    Some(ep) => self.candidate(parent_params, &ep.batch(), seed, slot, dmax)?,
+                    None => {
+                        self.rerun(parent_params)?;
+                        self.candidate_on_last_episode(parent_params, seed, slot, dmax)?
+                    }
+                };
+                out.copy_from_slice(parent_params);
+                apply_mutation(&self.shape, out, Mutation::new(action.seed, action.magnitude))
+                    .map_err(policy_err)?;
+                Ok((action.magnitude, stats))
+            }
+        }
     }
 
     /// As [`NodeWorker::candidate`] on the worker's last episode (a rerun of the node).

@@ -16,25 +16,35 @@
 //!   admission, and their visits are undone afterwards. A widening decided on an N(s)
 //!   that includes such a visit stands.
 //!
-//! Every new leaf is a new node, so the leaves in flight are distinct. A leaf's rollout
-//! runs as one task on a pool of `--threads` workers and sends its episode back; the
-//! coordinating thread (selection, the safe mutation of each candidate widening takes,
-//! refills with its own worker, recording, backups) sleeps while it waits for the oldest
-//! leaf instead of running a task itself, so it is ready to admit the next leaf the
-//! moment the oldest is done. A leaf's candidates are computed, as in the sequential
-//! search, when widening first takes them: in selection order, on the coordinator.
+//! Every new leaf is a new node, so the leaves in flight are distinct. A leaf is one task
+//! on a pool of `--threads` threads: the walk of its parent's route (a cached ancestor
+//! and fold steps), the safe mutation that gives its magnitude (on the parent's stored
+//! episode), the fold step to its own parameters, its rollout; the task sends them back
+//! in the coordinator's own buffers, and its parameters become its cache entry without a
+//! copy. The coordinating thread is one of the pool's: its serial part (selection, the
+//! parents' routes, refills with its own worker, recording, backups) is a few per cent
+//! of a round (`bench --what mctspo` measures it); while it waits for the oldest leaf it
+//! runs a task that no other thread has started, if another is still waiting, and
+//! otherwise sleeps, so a core is free when it wakes. Selection never reads a magnitude (a leaf in flight is not
+//! selectable, and nothing below it exists), so the leaf enters the tree with its
+//! magnitude unknown (NaN) and gets it when it is recorded, in index order: the tree at
+//! every safe point, and so every checkpoint, is the same whatever finished first.
+//! A candidate depends only on its parent's parameters, episode, seed and slot, so
+//! computing it on a worker gives the sequential search's bits.
 
 use std::collections::{HashMap, VecDeque};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
 use super::backup::{EdgeVisits, back_up_path};
 use super::descent::{DescentStep, descent_step, pop_or_refill, store_candidates};
 use super::episode_store::StoredEpisode;
-use super::node_worker::{NodeWorker, RolloutCount};
+use super::node_worker::{CandidateStats, LeafStart, NodeWorker, RolloutCount};
 use super::policy_evaluator::{EvaluationState, evaluate_node, rebuild_from_root};
+use super::route::Route;
 use super::search::SearchParams;
 use super::tree::{NodeId, Tree};
 use crate::algos::RunError;
@@ -49,6 +59,39 @@ pub struct WindowScratch {
     blocked_nodes: Vec<NodeId>,
     blocked_edges: Vec<NodeId>,
     refill: RefillScratch,
+    /// Parameter buffers lent to leaf tasks and given back with their outcomes.
+    param_buffers: Vec<Vec<f32>>,
+    /// Where the window's time went, summed over calls of [`run_window`].
+    pub times: WindowTimes,
+}
+
+/// Where a window search's time goes: the coordinator's own work (the serial part of
+/// every round: selection, the parents' rebuilds, refills, recording, backups), the time
+/// it slept waiting for the oldest leaf, and the time the leaf tasks took on the
+/// workers (safe mutation, fold step, rollout).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WindowTimes {
+    pub coordinator: Duration,
+    pub waiting: Duration,
+    pub tasks: Duration,
+    pub leaves: u64,
+}
+
+impl WindowTimes {
+    /// The coordinator's share of all the work done: the serial fraction s of Amdahl's
+    /// law, if every task could run beside every other.
+    pub fn serial_share(&self) -> f64 {
+        let serial = self.coordinator.as_secs_f64();
+        let total = serial + self.tasks.as_secs_f64();
+        if total > 0.0 { serial / total } else { 0.0 }
+    }
+
+    /// Amdahl's law: the speed-up over one thread that `threads` workers give when a
+    /// share `serial_share` of the work cannot be spread (a window at least as wide as
+    /// the pool).
+    pub fn amdahl_speedup(serial_share: f64, threads: usize) -> f64 {
+        1.0 / (serial_share + (1.0 - serial_share) / threads.max(1) as f64)
+    }
 }
 
 /// The coordinator's buffers for refills.
@@ -87,7 +130,8 @@ fn refill(
 
 /// How a descent ended.
 enum Descent {
-    Leaf(NodeId),
+    /// A new leaf, and what its worker computes before its rollout.
+    Leaf(NodeId, LeafStart),
     /// Every selectable path ran into children still being evaluated.
     Blocked,
     /// The budget no longer covers this leaf (the descent was undone).
@@ -111,13 +155,18 @@ fn descend(
         items_certain_to_run(state.recorder().remaining(), max_leaf_steps, index + 1) > index
     };
     let WindowScratch { descent, visited, refill: buffers, .. } = scratch;
+    let mut start = None;
     let mut take = |tree: &mut Tree, node: NodeId| {
         // A refill spends a rollout, after which this leaf must still be certain to fit.
         let seed = pop_or_refill(tree, node, |tree, node| {
             Ok(refill(tree, node, state, own, buffers)? && certain(state))
         })?;
         match seed {
-            Some(seed) => Ok(Some(state.candidate_action(tree, node, seed, own)?)),
+            Some(seed) => {
+                let (action, leaf_start) = state.take_for_worker(tree, node, seed, own)?;
+                start = Some(leaf_start);
+                Ok(Some(action))
+            }
             None => Ok(None),
         }
     };
@@ -149,7 +198,10 @@ fn descend(
         }
     }
     match leaf {
-        Some(leaf) => Ok(Descent::Leaf(leaf)),
+        Some(leaf) => {
+            let start = start.expect("a widened descent took a candidate");
+            Ok(Descent::Leaf(leaf, start))
+        }
         None if blocked => {
             scratch.blocked_nodes.extend_from_slice(&scratch.visited);
             scratch.blocked_edges.extend_from_slice(&scratch.descent);
@@ -205,18 +257,22 @@ struct InFlight {
     leaf: NodeId,
     path: Vec<NodeId>,
     seeds: Vec<u32>,
-    params: Arc<Vec<f32>>,
+    /// The candidate slot of a leaf whose magnitude its task computes (not a root child).
+    slot: Option<usize>,
 }
 
-/// A leaf in flight as a checkpoint saves it: selected (its action computed), its seeds
-/// drawn, not yet recorded. A resume evaluates it again (its episode depends only on its
-/// parameters) and records it in its turn.
+/// A leaf in flight as a checkpoint saves it: selected, its seeds drawn, not yet
+/// recorded. A resume evaluates it again (its candidate and episode depend only on its
+/// parent's parameters, its seed and slot) and records it in its turn.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SavedLeaf {
     index: usize,
     leaf: NodeId,
     path: Vec<NodeId>,
     seeds: Vec<u32>,
+    /// The slot its candidate was popped from, for a leaf below depth 1: its magnitude is
+    /// not in the saved tree, and a resume computes it again on a rerun of the parent.
+    slot: Option<usize>,
 }
 
 /// Where the window search stands between two recorded leaves (the tree and the
@@ -256,6 +312,12 @@ impl WindowPosition {
             if leaf.seeds.len() != tree.n_ca() {
                 return Err(format!("{} seeds for {} candidates", leaf.seeds.len(), tree.n_ca()));
             }
+            let root_child = tree.depth(leaf.leaf) == 1;
+            match leaf.slot {
+                None if root_child => {}
+                Some(slot) if !root_child && tree.depth(leaf.leaf) > 1 && slot < tree.n_ca() => {}
+                _ => return Err(format!("leaf {} has no candidate slot it fits", leaf.index)),
+            }
         }
         Ok(())
     }
@@ -266,8 +328,27 @@ impl WindowPosition {
 pub type SafePoint<'a> =
     dyn FnMut(&Tree, &EvaluationState<'_, '_>, WindowPosition) -> Result<(), RunError> + Send + 'a;
 
-/// What a leaf's task sends back: its rollout and its episode, for its candidates.
-type LeafOutcome = Result<(RolloutCount, StoredEpisode), RunError>;
+/// A leaf's task: where its parameters come from, and the coordinator's buffers its
+/// parent's and its own parameters and its episode are written into.
+struct LeafTask {
+    start: LeafStart,
+    parent_params: Vec<f32>,
+    params: Vec<f32>,
+    episode: StoredEpisode,
+}
+
+/// What a leaf's task sends back: its magnitude and safe-mutation count, its rollout, the
+/// task with its parameters and episode (for its own candidates) written, and how long it
+/// took.
+struct LeafDone {
+    magnitude: f32,
+    stats: CandidateStats,
+    rollout: RolloutCount,
+    task: LeafTask,
+    took: Duration,
+}
+
+type LeafOutcome = Result<LeafDone, RunError>;
 
 /// What a window search runs on: its constants, the pool and per-thread workers that
 /// evaluate leaves, the window's width B and the longest a leaf's episode can be.
@@ -304,26 +385,40 @@ pub fn run_window(
     let WindowSearch { ref params, pool, workers, width, max_leaf_steps } = *search;
     let WindowHooks { on_leaf, safe_point } = hooks;
     let n_ca = tree.n_ca();
-    let p = state.shape().num_params();
+    let begun = Instant::now();
+    let mut waiting = Duration::ZERO;
+    let mut working = Duration::ZERO;
+    let not_started = AtomicUsize::new(0);
+    let pool_threads = pool.current_num_threads();
     if resume.is_none() {
         if !evaluate_root(tree, state, own)? {
             return Ok(0);
         }
         on_leaf(NodeId::ROOT, &[], state, tree);
     }
-    pool.in_place_scope(|scope| -> Result<u64, RunError> {
+    // The coordinator is one of the pool's threads: between its own steps it runs leaf
+    // tasks, and it sleeps only when every task has been started, so a core is free
+    // when it wakes (a coordinator beside busy workers waits for the scheduler's slice).
+    let evaluated = pool.scope(|scope| -> Result<u64, RunError> {
         let (tx, rx) = mpsc::channel::<(usize, LeafOutcome)>();
-        let spawn = |index: usize, task_params: Arc<Vec<f32>>| {
+        let not_started = &not_started;
+        let spawn = |index: usize, mut task: LeafTask| {
             let tx = tx.clone();
+            not_started.fetch_add(1, Ordering::Relaxed);
             scope.spawn(move |_| {
+                not_started.fetch_sub(1, Ordering::Relaxed);
                 // A panicking task still answers, so the coordinator never waits
                 // forever; the run ends with the panic as its error.
                 let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     workers.with(|w| -> LeafOutcome {
+                        let t0 = Instant::now();
+                        let (magnitude, stats) =
+                            w.expand(&task.start, &mut task.parent_params, &mut task.params)?;
                         // The worker's own episode buffer during the rollout, one copy
-                        // for the coordinator's store after it.
-                        let r = w.rollout(&task_params)?;
-                        Ok((r, StoredEpisode::of(w.episode())))
+                        // into the coordinator's buffer after it.
+                        let rollout = w.rollout(&task.params)?;
+                        task.episode.copy_from(w.episode());
+                        Ok(LeafDone { magnitude, stats, rollout, task, took: t0.elapsed() })
                     })
                 }))
                 .unwrap_or_else(|panic| Err(RunError::from_panic(panic.as_ref())));
@@ -338,16 +433,14 @@ pub fn run_window(
             next_index = pos.next_index;
             evaluated = pos.evaluated;
             for saved in pos.in_flight {
-                let mut leaf_params = vec![0.0f32; p];
-                rebuild_from_root(state.shape(), tree, saved.leaf, &mut leaf_params)?;
-                let leaf_params = Arc::new(leaf_params);
-                spawn(saved.index, Arc::clone(&leaf_params));
+                let start = resumed_start(tree, state, &saved)?;
+                spawn(saved.index, lend(start, scratch, state));
                 in_flight.push_back(InFlight {
                     index: saved.index,
                     leaf: saved.leaf,
                     path: saved.path,
                     seeds: saved.seeds,
-                    params: leaf_params,
+                    slot: saved.slot,
                 });
             }
         }
@@ -362,6 +455,7 @@ pub fn run_window(
                         leaf: f.leaf,
                         path: f.path.clone(),
                         seeds: f.seeds.clone(),
+                        slot: f.slot,
                     })
                     .collect(),
             };
@@ -374,20 +468,21 @@ pub fn run_window(
                     break;
                 }
                 match descend(tree, params, state, own, scratch, k, max_leaf_steps)? {
-                    Descent::Leaf(leaf) => {
-                        let mut leaf_params = vec![0.0f32; p];
-                        state.child_params(tree, leaf, &mut leaf_params)?;
+                    Descent::Leaf(leaf, start) => {
+                        let slot = match start {
+                            LeafStart::Mutation { slot: (index, _), .. } => Some(index),
+                            LeafStart::Initialisation { .. } => None,
+                        };
                         let seeds = state.draw_seeds(n_ca).to_vec();
                         let index = next_index;
                         next_index += 1;
-                        let leaf_params = Arc::new(leaf_params);
-                        spawn(index, Arc::clone(&leaf_params));
+                        spawn(index, lend(start, scratch, state));
                         in_flight.push_back(InFlight {
                             index,
                             leaf,
                             path: scratch.descent.clone(),
                             seeds,
-                            params: leaf_params,
+                            slot,
                         });
                     }
                     Descent::Blocked => blocked += 1,
@@ -396,25 +491,92 @@ pub fn run_window(
             }
             undo_blocked(tree, scratch);
             let Some(head) = in_flight.pop_front() else { break };
-            // Wait (asleep) for the oldest leaf; the pool's threads do the evaluations.
+            // Until the oldest leaf is back: run tasks not yet started, then sleep.
             let outcome = loop {
                 if let Some(o) = arrived.remove(&head.index) {
                     break o;
                 }
+                if let Ok((i, o)) = rx.try_recv() {
+                    arrived.insert(i, o);
+                    continue;
+                }
+                let t0 = Instant::now();
+                // A task is taken only while another waits for the other workers, so the
+                // coordinator is seldom busy when the oldest leaf comes back.
+                if (pool_threads == 1 || not_started.load(Ordering::Relaxed) > 1)
+                    && let Some(rayon::Yield::Executed) = rayon::yield_local()
+                {
+                    working += t0.elapsed();
+                    continue;
+                }
                 let (i, o) = rx.recv().expect("a spawned leaf task always sends its outcome");
+                waiting += t0.elapsed();
                 arrived.insert(i, o);
             };
-            let (r, episode) = outcome?;
+            let done = outcome?;
+            scratch.times.tasks += done.took;
+            scratch.times.leaves += 1;
+            let r = done.rollout;
+            tree.set_magnitude(head.leaf, done.magnitude);
+            state.add_candidate_stats(done.stats);
             state.count_rollout(head.leaf, r);
             tree.set_value(head.leaf, r.ret);
             store_candidates(tree, head.leaf, &head.seeds);
+            let LeafTask { start, parent_params, params: leaf_params, episode } = done.task;
             state.episodes.insert(head.leaf, episode);
-            state.cache_insert(head.leaf, &head.params);
+            // The leaf's buffer becomes its cache entry; whatever the cache lets go of,
+            // and the parent's buffer, go back to the lending pool.
+            scratch.param_buffers.extend(state.cache_insert_owned(head.leaf, leaf_params));
+            scratch.param_buffers.push(parent_params);
+            if let LeafStart::Mutation { episode: Some(read), .. } = start {
+                state.episodes.give_back(read);
+            }
             back_up_path(tree, &head.path, r.ret, EdgeVisits::CountedAtDescent);
             evaluated += 1;
             let pending: Vec<NodeId> = in_flight.iter().map(|f| f.leaf).collect();
             on_leaf(head.leaf, &pending, state, tree);
         }
         Ok(evaluated)
+    });
+    scratch.times.waiting += waiting;
+    scratch.times.coordinator += begun.elapsed().saturating_sub(waiting + working);
+    evaluated
+}
+
+/// The task of a leaf from `start`, with buffers for its parameters and episode.
+fn lend(
+    start: LeafStart,
+    scratch: &mut WindowScratch,
+    state: &mut EvaluationState<'_, '_>,
+) -> LeafTask {
+    LeafTask {
+        start,
+        parent_params: scratch.param_buffers.pop().unwrap_or_default(),
+        params: scratch.param_buffers.pop().unwrap_or_default(),
+        episode: state.episodes.spare_buffer(),
+    }
+}
+
+/// What the task of a leaf saved in flight computes again: a root child's initialisation,
+/// or its candidate at its parent's parameters (rebuilt from the root, touching no cache
+/// or counter) on a rerun of the parent.
+fn resumed_start(
+    tree: &Tree,
+    state: &EvaluationState<'_, '_>,
+    saved: &SavedLeaf,
+) -> Result<LeafStart, RunError> {
+    let action = tree.action(saved.leaf);
+    let Some(slot) = saved.slot else {
+        return Ok(LeafStart::Initialisation { seed: action.seed, magnitude: action.magnitude });
+    };
+    let parent = tree.parent(saved.leaf).expect("a leaf in flight has a parent");
+    let mut parent_params = vec![0.0f32; state.shape().num_params()];
+    rebuild_from_root(state.shape(), tree, parent, &mut parent_params)?;
+    Ok(LeafStart::Mutation {
+        seed: action.seed,
+        slot: (slot, tree.n_ca()),
+        dmax: state.dmax(),
+        parent: Route::at(parent_params),
+        episode: None,
     })
 }

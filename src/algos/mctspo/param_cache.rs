@@ -6,6 +6,7 @@
 //! speed only, never a result.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
@@ -24,8 +25,9 @@ pub struct CacheOrder {
 pub struct ParamCache {
     num_params: usize,
     capacity: usize,
-    /// Slot i holds `storage[i*P .. (i+1)*P]`.
-    storage: Vec<f32>,
+    /// Slot i's parameters, shared: the window search lends an entry to the worker that
+    /// walks a route from it, and takes a worker's buffer in as an entry without a copy.
+    slots: Vec<Arc<Vec<f32>>>,
     owner: Vec<NodeId>,
     last_used: Vec<u64>,
     slot_of: HashMap<NodeId, usize>,
@@ -39,7 +41,7 @@ impl ParamCache {
         ParamCache {
             num_params,
             capacity,
-            storage: Vec::new(),
+            slots: Vec::new(),
             owner: Vec::new(),
             last_used: Vec::new(),
             slot_of: HashMap::new(),
@@ -92,9 +94,10 @@ impl ParamCache {
         mut fill: impl FnMut(NodeId, &mut [f32]) -> Result<(), E>,
     ) -> Result<Self, E> {
         let mut cache = ParamCache::new(num_params, max_bytes);
-        cache.storage = vec![0.0; order.owners.len() * num_params];
         for (slot, &node) in order.owners.iter().enumerate() {
-            fill(node, &mut cache.storage[slot * num_params..(slot + 1) * num_params])?;
+            let mut params = vec![0.0; num_params];
+            fill(node, &mut params)?;
+            cache.slots.push(Arc::new(params));
             cache.slot_of.insert(node, slot);
         }
         cache.owner = order.owners.clone();
@@ -115,47 +118,78 @@ impl ParamCache {
 
     /// The cached parameters of `node`, marking it used.
     pub fn get(&mut self, node: NodeId) -> Option<&[f32]> {
+        self.get_shared(node).map(|p| &p[..])
+    }
+
+    /// As [`ParamCache::get`], the entry itself (to lend to another thread).
+    pub fn get_shared(&mut self, node: NodeId) -> Option<&Arc<Vec<f32>>> {
         let slot = *self.slot_of.get(&node)?;
         self.clock += 1;
         self.last_used[slot] = self.clock;
-        let p = self.num_params;
-        Some(&self.storage[slot * p..(slot + 1) * p])
+        Some(&self.slots[slot])
     }
 
     pub fn contains(&self, node: NodeId) -> bool {
         self.slot_of.contains_key(&node)
     }
 
+    /// The slot `node` goes into: its own, a new one while there is room, or the least
+    /// recently used one's (evicted). `None`: a new slot, to be pushed.
+    fn slot_for(&mut self, node: NodeId) -> Option<usize> {
+        self.clock += 1;
+        if let Some(&s) = self.slot_of.get(&node) {
+            return Some(s);
+        }
+        if self.owner.len() < self.capacity {
+            self.owner.push(node);
+            self.last_used.push(self.clock);
+            self.slot_of.insert(node, self.owner.len() - 1);
+            return None;
+        }
+        let (s, _) =
+            self.last_used.iter().enumerate().min_by_key(|&(_, t)| *t).expect("capacity >= 1");
+        self.slot_of.remove(&self.owner[s]);
+        self.owner[s] = node;
+        self.slot_of.insert(node, s);
+        Some(s)
+    }
+
     /// Stores a copy of `params` for `node`, evicting the least recently used entry when
     /// full.
     pub fn insert(&mut self, node: NodeId, params: &[f32]) {
         debug_assert_eq!(params.len(), self.num_params);
-        self.clock += 1;
-        let p = self.num_params;
-        let slot = if let Some(&s) = self.slot_of.get(&node) {
-            s
-        } else if self.owner.len() < self.capacity {
-            self.owner.push(node);
-            self.last_used.push(0);
-            self.storage.extend_from_slice(params);
-            let s = self.owner.len() - 1;
-            self.slot_of.insert(node, s);
-            s
-        } else {
-            let (s, _) =
-                self.last_used.iter().enumerate().min_by_key(|&(_, t)| *t).expect("capacity >= 1");
-            self.slot_of.remove(&self.owner[s]);
-            self.owner[s] = node;
-            self.slot_of.insert(node, s);
-            s
-        };
-        self.storage[slot * p..(slot + 1) * p].copy_from_slice(params);
-        self.last_used[slot] = self.clock;
+        match self.slot_for(node) {
+            None => self.slots.push(Arc::new(params.to_vec())),
+            Some(s) => {
+                self.last_used[s] = self.clock;
+                match Arc::get_mut(&mut self.slots[s]) {
+                    Some(entry) => entry.copy_from_slice(params),
+                    None => self.slots[s] = Arc::new(params.to_vec()),
+                }
+            }
+        }
+    }
+
+    /// Stores `params` itself for `node` (as [`ParamCache::insert`], without the copy),
+    /// and gives back the evicted or replaced entry's buffer when no one else holds it.
+    pub fn insert_owned(&mut self, node: NodeId, params: Vec<f32>) -> Option<Vec<f32>> {
+        debug_assert_eq!(params.len(), self.num_params);
+        match self.slot_for(node) {
+            None => {
+                self.slots.push(Arc::new(params));
+                None
+            }
+            Some(s) => {
+                self.last_used[s] = self.clock;
+                let old = std::mem::replace(&mut self.slots[s], Arc::new(params));
+                Arc::try_unwrap(old).ok()
+            }
+        }
     }
 
     /// Heap bytes held by the cache.
     pub fn heap_bytes(&self) -> usize {
-        self.storage.capacity() * 4
+        self.slots.iter().map(|s| s.capacity() * 4).sum::<usize>()
             + self.owner.capacity() * 4
             + self.last_used.capacity() * 8
             + self.slot_of.capacity() * 16
@@ -193,5 +227,29 @@ mod tests {
         c.insert(ids[2], &[3.0, 3.5]);
         assert_eq!(c.get(ids[2]), Some(&[3.0, 3.5][..]));
         assert_eq!(c.len(), 2);
+    }
+
+    #[test]
+    fn an_owned_insert_evicts_as_a_copy_does_and_gives_the_buffer_back() {
+        let mut t = super::super::tree::Tree::new(1, 0.0);
+        let ids = id(&mut t, 4);
+        let (mut copied, mut owned) = (ParamCache::new(2, 16), ParamCache::new(2, 16));
+        let mut given_back = Vec::new();
+        for (k, &n) in [ids[0], ids[1], ids[0], ids[2], ids[3], ids[2]].iter().enumerate() {
+            let params = [k as f32, -(k as f32)];
+            copied.insert(n, &params);
+            given_back.extend(owned.insert_owned(n, params.to_vec()));
+            let _ = (copied.get(ids[0]), owned.get(ids[0]));
+        }
+        assert_eq!(copied.order(), owned.order());
+        for &n in &ids {
+            assert_eq!(copied.get(n), owned.get(n));
+        }
+        // Replacing ids[0] twice and evicting twice: four buffers let go of, none held.
+        assert_eq!(given_back.len(), 4);
+        // An entry a worker still holds is not given back: it is its holder's now.
+        let held = Arc::clone(owned.get_shared(ids[2]).unwrap());
+        assert!(owned.insert_owned(ids[2], vec![9.0, 9.0]).is_none());
+        assert_eq!(held[..], [5.0, -5.0]);
     }
 }

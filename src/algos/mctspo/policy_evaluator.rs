@@ -21,9 +21,12 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::episode_store::{DEFAULT_EPISODE_BYTES, EpisodeStore};
-use super::node_worker::{CandidateStats, NodeWorker, RolloutCount, policy_err};
+use std::sync::Arc;
+
+use super::episode_store::{DEFAULT_EPISODE_BYTES, EpisodeStore, StoredEpisode};
+use super::node_worker::{CandidateStats, LeafStart, NodeWorker, RolloutCount, policy_err};
 use super::param_cache::{CacheOrder, ParamCache};
+use super::route::{FoldStep, Route, walk};
 use super::search::Evaluator;
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::RunError;
@@ -87,6 +90,8 @@ pub struct EvaluationState<'r, 'p> {
     recorder: &'r mut Recorder<'p>,
     cache: ParamCache,
     chain: Vec<NodeId>,
+    /// The fold steps of the last rebuild's route.
+    steps: Vec<FoldStep>,
     /// Candidate seeds: a stream independent of everything that rebuilds parameters.
     seeds: ChaCha8Rng,
     seed_buf: Vec<u32>,
@@ -115,6 +120,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         EvaluationState {
             cache: ParamCache::new(p, cache_bytes),
             chain: Vec::new(),
+            steps: Vec::new(),
             seeds: ChaCha8Rng::seed_from_u64(0x6d63_7473_706f_0000 ^ u64::from(seed)),
             seed_buf: Vec::new(),
             dmax,
@@ -179,9 +185,15 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         self.dmax
     }
 
-    /// Rebuilds the parameters of `node` into `out`: from its deepest cached ancestor (or
-    /// the root) down, one fold step per edge.
-    pub fn rebuild(&mut self, tree: &Tree, node: NodeId, out: &mut [f32]) -> Result<(), RunError> {
+    /// The route to `node`'s parameters: its deepest cached ancestor (marked used; none:
+    /// the root's zero network) and, into `steps`, one fold step per edge below it (the
+    /// depth-1 step an initialisation, deeper ones mutations). Counts the steps.
+    fn route(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        steps: &mut Vec<FoldStep>,
+    ) -> Option<Arc<Vec<f32>>> {
         self.chain.clear();
         let mut cur = node;
         let mut start: Option<NodeId> = None;
@@ -193,27 +205,35 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             self.chain.push(cur);
             cur = tree.parent(cur).expect("a non-root node has a parent");
         }
-        match start {
-            Some(c) => out.copy_from_slice(self.cache.get(c).expect("present")),
-            None => out.fill(0.0),
-        }
-        // Walk back down: the depth-1 step is an initialisation, deeper ones mutations.
+        let base = start.map(|c| Arc::clone(self.cache.get_shared(c).expect("present")));
         self.rebuild_steps += self.chain.len() as u64;
-        for &n in self.chain.iter().rev() {
-            let a = tree.action(n);
-            let m = Mutation::new(a.seed, a.magnitude);
-            if tree.depth(n) == 1 {
-                build_policy(&self.shape, &[m], out).map_err(policy_err)?;
-            } else {
-                // In place: the fold's own step, so the bytes equal any other route's.
-                apply_mutation(&self.shape, out, m).map_err(policy_err)?;
-            }
-        }
-        Ok(())
+        steps.clear();
+        steps.extend(
+            self.chain
+                .iter()
+                .rev()
+                .map(|&n| FoldStep { action: tree.action(n), initialisation: tree.depth(n) == 1 }),
+        );
+        base
+    }
+
+    /// Rebuilds the parameters of `node` into `out`: from its deepest cached ancestor (or
+    /// the root) down, one fold step per edge.
+    pub fn rebuild(&mut self, tree: &Tree, node: NodeId, out: &mut [f32]) -> Result<(), RunError> {
+        let mut steps = std::mem::take(&mut self.steps);
+        let base = self.route(tree, node, &mut steps);
+        let walked = walk(&self.shape, base.as_deref().map(|b| &b[..]), &steps, out);
+        self.steps = steps;
+        walked
     }
 
     pub fn cache_insert(&mut self, node: NodeId, params: &[f32]) {
         self.cache.insert(node, params);
+    }
+
+    /// Caches `params` itself for `node`; gives back a buffer the cache let go of.
+    pub fn cache_insert_owned(&mut self, node: NodeId, params: Vec<f32>) -> Option<Vec<f32>> {
+        self.cache.insert_owned(node, params)
     }
 
     /// Counts one rollout of `node`; keeps `node` if it set a new best.
@@ -268,6 +288,73 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         let (action, stats) = computed?;
         self.candidate_stats += stats;
         Ok(action)
+    }
+
+    /// The window search's side of taking candidate `seed` (just popped from `parent`'s
+    /// buffer): the child's action with its magnitude still to come (NaN; a child of the
+    /// root has Dmax), and what a worker needs to compute it, in [`LeafStart`]. The
+    /// parent's rebuild, the episode store's bookkeeping and the counters are those of
+    /// [`EvaluationState::candidate_action`] and [`EvaluationState::child_params`], in the
+    /// same order, so caches and counts match the sequential route; only the safe
+    /// mutation and the fold step move to the worker. A parent whose stored episode was
+    /// dropped is rerun here, on the coordinator's `own` worker (rare: the store holds
+    /// 512 MiB); otherwise the worker walks the parent's route itself.
+    pub fn take_for_worker(
+        &mut self,
+        tree: &Tree,
+        parent: NodeId,
+        seed: u32,
+        own: &mut NodeWorker,
+    ) -> Result<(TreeAction, LeafStart), RunError> {
+        // The child's own fold step, which `child_params` counts.
+        self.rebuild_steps += 1;
+        if parent == NodeId::ROOT {
+            let magnitude = self.dmax as f32;
+            return Ok((
+                TreeAction { seed, magnitude },
+                LeafStart::Initialisation { seed, magnitude },
+            ));
+        }
+        let mut steps = Vec::new();
+        let base = self.route(tree, parent, &mut steps);
+        let mut route = Route { base, steps };
+        let index = tree.candidates_left(parent);
+        let used_up = index == 0;
+        let episode = match self.episodes.get_shared(parent) {
+            Some(ep) => {
+                let ep = Arc::clone(ep);
+                self.episodes.stats.hits += 1;
+                ep
+            }
+            None => {
+                let mut params = vec![0.0; self.shape.num_params()];
+                route.walk(&self.shape, &mut params)?;
+                own.rerun(&params)?;
+                route = Route::at(params);
+                self.episodes.stats.reruns += 1;
+                let ep = Arc::new(StoredEpisode::of(own.episode()));
+                if !used_up {
+                    self.episodes.insert_copy(parent, own.episode());
+                }
+                ep
+            }
+        };
+        if used_up {
+            self.episodes.remove(parent);
+        }
+        let start = LeafStart::Mutation {
+            seed,
+            slot: (index, tree.n_ca()),
+            dmax: self.dmax,
+            parent: route,
+            episode: Some(episode),
+        };
+        Ok((TreeAction { seed, magnitude: f32::NAN }, start))
+    }
+
+    /// Adds a window leaf's safe-mutation count, when the leaf is recorded.
+    pub fn add_candidate_stats(&mut self, stats: CandidateStats) {
+        self.candidate_stats += stats;
     }
 
     fn compute_candidate(

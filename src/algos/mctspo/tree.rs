@@ -122,6 +122,12 @@ impl Tree {
         child
     }
 
+    /// Sets the magnitude of the action into `n`: the window search adds a leaf before its
+    /// worker has computed the magnitude, and sets it when the leaf is recorded.
+    pub fn set_magnitude(&mut self, n: NodeId, magnitude: f32) {
+        self.nodes[n.index()].action.magnitude = magnitude;
+    }
+
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
