@@ -1,4 +1,4 @@
-//! Policy search algorithms, one folder (or file) each, listed in [`registry`]; the
+//! Policy search algorithms, one folder each, listed in [`registry`]; the
 //! contract they implement is [`algorithm::Algorithm`] (docs/extending.md).
 //!
 //! [`crate::run::run`] is the one entry point the CLI and the sweep call: it builds the

@@ -240,7 +240,7 @@ impl EnvConfig {
     }
 
     /// `<env>` or `<env>@KEY=V[@KEY=V]` for a parameterised task, then `@model=<8 hex>`
-    /// for a run on a `--model` file (docs/design.md §3); never a comma, so labels stay
+    /// for a run on a `--model` file (docs/outputs.md); never a comma, so labels stay
     /// single CSV cells.
     pub fn label(&self) -> String {
         let mut s = self.spec.name.to_string();

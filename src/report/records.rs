@@ -1,5 +1,5 @@
 //! Reading a sweep directory: every per-run record (`trial-<k>.json`) and, on demand, its
-//! learning curve (`trial-<k>.csv`), as docs/design.md §3 lays them out:
+//! learning curve (`trial-<k>.csv`), as docs/outputs.md lays them out:
 //! `<out>/<env>/<algo>-<config>/trial-<k>.{json,csv}`.
 //!
 //! Every `.json` file under the directory is a run record; `.sweep/` (and any other

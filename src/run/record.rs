@@ -126,7 +126,8 @@ pub struct RunRecord {
     /// `None` before any episode ended.
     pub best_return: Option<f64>,
     /// The best episode ended on the task's goal; absent in records written before the
-    /// recorder knew (their success is read from `best_return`, see `report::success`).
+    /// recorder knew (the reports read their success from `best_return` and the curve:
+    /// `infer_legacy_goals` in src/report/records.rs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub best_reached_goal: Option<bool>,
     /// Charged env steps when the first goal episode was counted; `null` when none was

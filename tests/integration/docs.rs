@@ -1,7 +1,7 @@
 //! The docs cannot drift from the binary: the command synopsis of docs/cli.md lists
 //! exactly each command's flags, design.md §6 names only real ones, the algorithm-flag
-//! table of docs/cli.md is generated from `mctspo run --help`, and every relative link in
-//! the README and docs/ resolves.
+//! table of docs/cli.md is generated from `mctspo run --help`, every relative link in
+//! the README and docs/ resolves, and every file and folder design.md §1 names exists.
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -168,4 +168,137 @@ fn the_readme_is_read_in_five_minutes() {
     for doc in ["docs/reproduction.md", "docs/outputs.md", "docs/slurm.md", "docs/cli.md"] {
         assert!(readme.contains(doc.trim_start_matches("docs/")), "README links {doc}");
     }
+}
+
+/// The paths of the files and folders the layout tree of design.md §1 names, from the
+/// repository's root: each entry (its indentation says its folder) and each `name.rs` or
+/// `name/` of an entry's description, which sits in the entry's folder, or in the folder a
+/// parenthesis follows (`mujoco/ (egl.rs, ...)`), or, holding a `/`, at the root. A
+/// description wraps onto lines indented past the entries' column. A file named without
+/// `.rs` is prose, not read.
+fn layout_paths(tree: &str) -> Vec<String> {
+    const ENTRY_INDENT_BELOW: usize = 8;
+    let mut out = Vec::new();
+    // The folder entries enclosing the next entry, outermost first (`src/`, `src/envs/`).
+    let mut folders: Vec<String> = Vec::new();
+    // Where a description's names sit: the entry's folder, then one per open parenthesis.
+    let mut scopes: Vec<String> = Vec::new();
+    for line in tree.lines() {
+        let text = line.trim_start();
+        let indent = line.len() - text.len();
+        if text.is_empty() {
+            continue;
+        }
+        let description = if indent < ENTRY_INDENT_BELOW {
+            folders.truncate(indent / 2);
+            let parent = folders.last().cloned().unwrap_or_default();
+            let (entries, description) = text.split_once("  ").unwrap_or((text, ""));
+            let entries: Vec<&str> = entries.split(", ").collect();
+            out.extend(entries.iter().map(|e| format!("{parent}{e}")));
+            let last = entries.last().unwrap();
+            let scope = if last.ends_with('/') { format!("{parent}{last}") } else { parent };
+            if last.ends_with('/') {
+                folders.push(scope.clone());
+            }
+            scopes = vec![scope];
+            description
+        } else {
+            text
+        };
+        // The folder named just before, with only spaces since: a `(` opens inside it.
+        let mut folder_before: Option<String> = None;
+        let mut word = String::new();
+        for c in description.chars().chain([' ']) {
+            if c.is_ascii_alphanumeric() || "_.-/<>'".contains(c) {
+                word.push(c);
+                continue;
+            }
+            if !word.is_empty() {
+                let is_name = word.ends_with(".rs") || word.ends_with('/');
+                let valid = word.chars().all(|c| c.is_ascii_alphanumeric() || "_.-/".contains(c));
+                folder_before = None;
+                if is_name && valid && !word.starts_with('-') {
+                    // A name with a folder in it (`tests/data/golden/`) is a path from the root.
+                    let from_root = word.trim_end_matches('/').contains('/');
+                    let scope = if from_root { "" } else { scopes.last().unwrap() };
+                    let path = format!("{scope}{word}");
+                    if word.ends_with('/') {
+                        folder_before = Some(path.clone());
+                    }
+                    out.push(path);
+                }
+                word.clear();
+            }
+            match c {
+                '(' => {
+                    let inside =
+                        folder_before.take().unwrap_or_else(|| scopes.last().unwrap().clone());
+                    scopes.push(inside);
+                }
+                ')' if scopes.len() > 1 => {
+                    scopes.pop();
+                }
+                ' ' => {}
+                _ => folder_before = None,
+            }
+        }
+    }
+    out
+}
+
+/// The first code block of design.md §1.
+fn design_layout_tree() -> String {
+    let doc = read("docs/design.md");
+    let section = &doc[doc.find("## 1. Layout").unwrap()..doc.find("## 2. ").unwrap()];
+    section.split("```").nth(1).unwrap().to_string()
+}
+
+#[test]
+fn every_file_the_layout_of_design_md_names_exists() {
+    let named = layout_paths(&design_layout_tree());
+    // Entries, folders' files and the parenthesised ones are all read.
+    for path in ["src/gym/vector.rs", "src/envs/bipedal_walker/", "src/render/mujoco/egl.rs"] {
+        assert!(named.iter().any(|p| p == path), "{path} not read from the layout: {named:?}");
+    }
+    let root = crate::support::repo_file("");
+    let missing: Vec<&String> = named.iter().filter(|p| !root.join(p).exists()).collect();
+    assert!(missing.is_empty(), "docs/design.md §1 names what does not exist: {missing:?}");
+}
+
+#[test]
+fn the_layout_is_read_as_a_tree() {
+    let tree = "\
+src/
+  lib.rs          overview
+  algos/          a.rs (what), one folder per
+                  algorithm (x/, y/), es/ (b.rs, c.rs), d.rs,
+                  workers.rs
+  envs/           the tasks
+    acrobot.rs, walker/   the walker
+  stop.rs, e.rs   support
+tests/            integration tests; tests/data/golden/ has (docs/design.md, a/b)
+";
+    assert_eq!(
+        layout_paths(tree),
+        [
+            "src/",
+            "src/lib.rs",
+            "src/algos/",
+            "src/algos/a.rs",
+            "src/algos/x/",
+            "src/algos/y/",
+            "src/algos/es/",
+            "src/algos/es/b.rs",
+            "src/algos/es/c.rs",
+            "src/algos/d.rs",
+            "src/algos/workers.rs",
+            "src/envs/",
+            "src/envs/acrobot.rs",
+            "src/envs/walker/",
+            "src/stop.rs",
+            "src/e.rs",
+            "tests/",
+            "tests/data/golden/",
+        ]
+    );
 }
