@@ -78,16 +78,17 @@ pub struct TrialSpec {
     pub overwrite: bool,
 }
 
-/// The characters a name in a run's path may have.
+/// The characters a name in a run's path may have: those of the harness's own labels
+/// (docs/design.md §3), not starting with the dot of a directory the readers skip.
 fn check_name(what: &'static str, text: &str) -> Result<(), TrialError> {
     let bad = |why| Err(TrialError::Name { what, text: text.to_string(), why });
     if text.is_empty() {
         return bad("must not be empty");
     }
-    if !text.chars().all(|c| c.is_ascii_alphanumeric() || "._+=-".contains(c))
+    if !text.chars().all(|c| c.is_ascii_alphanumeric() || "._-".contains(c))
         || text.starts_with('.')
     {
-        return bad("use letters, digits and . _ + = - only (it names a directory and a CSV cell)");
+        return bad("use letters, digits and . _ - only (it names a directory and a CSV cell)");
     }
     Ok(())
 }
@@ -388,8 +389,17 @@ mod tests {
     #[test]
     fn names_of_the_harness_and_odd_characters_are_refused() {
         let dir = tempfile::tempdir().unwrap();
-        for (algo, config) in [("mctspo", "a"), ("a/b", "a"), ("x", ""), ("x", "a,b"), (".x", "a")]
-        {
+        let refused = [
+            ("mctspo", "a"),
+            ("a/b", "a"),
+            ("x", ""),
+            ("x", "a,b"),
+            (".x", "a"),
+            ("x", "lr=1"),
+            ("a+b", "a"),
+            ("x", "a b"),
+        ];
+        for (algo, config) in refused {
             let mut s = spec(dir.path(), Count::Real, 10);
             s.algo = algo.into();
             s.config_label = config.into();
