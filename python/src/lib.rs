@@ -479,12 +479,8 @@ fn trial_spec(
     overwrite: bool,
 ) -> PyResult<TrialSpec> {
     let env = env_config(name, params, model)?;
-    let budget = mctspo::sweep::parse_budget(budget).ok_or_else(|| {
-        value_error(format!(
-            "budget={budget}: expected a whole number of env steps from 1 to {:e}",
-            mctspo::sweep::MAX_BUDGET
-        ))
-    })?;
+    let budget = mctspo::sweep::parse_budget(budget)
+        .map_err(|e| value_error(format!("budget={budget}: {e}")))?;
     let count = parse_count(count)?;
     let settings = match serde_json::from_str(settings_json) {
         Ok(serde_json::Value::Object(m)) => m,
@@ -855,7 +851,7 @@ fn run(
         checkpoint_every_s: every,
     };
     let (spec, algo) = args.plan().map_err(|e| match e {
-        SingleRunArgsError::Steps { ref given } => value_error(format!("steps={given}: {e}")),
+        SingleRunArgsError::Steps { ref given, .. } => value_error(format!("steps={given}: {e}")),
         e => value_error(e),
     })?;
     // Python owns SIGINT: a KeyboardInterrupt between waits is the CLI's SIGINT stop.

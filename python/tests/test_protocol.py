@@ -132,6 +132,32 @@ def test_run_is_the_clis_run(tmp_path, mctspo_bin):
         mctspo.run(env="acrobot", algo="nope", out=tmp_path)
 
 
+def test_bad_values_say_the_clis_message_after_their_python_names(tmp_path, mctspo_bin):
+    def cli_why(*flag):
+        """The reason of `mctspo run`'s error line, without the flag's name."""
+        line = run_cli(mctspo_bin, "run", "--env", "acrobot", "--algo", "mctspo", *flag,
+                       "--out", tmp_path / "cli", check=False).stderr.splitlines()[0]
+        # clap: `error: invalid value '0' for '--threads <THREADS>': WHY`; ours: `error: --steps 0: WHY`.
+        return line.split("': ", 1)[1] if "invalid value" in line else line.split(": ", 2)[2]
+
+    steps, workers = cli_why("--steps", "0"), cli_why("--threads", "0")
+    every = cli_why("--checkpoint-every=-1")
+    assert steps.startswith("expected a whole number of env steps"), steps
+    cases = [
+        (lambda: mctspo.Trial(env="acrobot", budget=0, algo="x", out=tmp_path), f"budget=0: {steps}"),
+        (lambda: mctspo.run(env="acrobot", algo="mctspo", steps=0, out=tmp_path), f"steps=0: {steps}"),
+        (lambda: mctspo.run(env="acrobot", algo="mctspo", threads=0, out=tmp_path), f"threads=0: {workers}"),
+        (lambda: mctspo.vector.make("acrobot", num_envs=2, num_threads=0), f"num_threads=0: {workers}"),
+        (lambda: mctspo.run(env="acrobot", algo="mctspo", checkpoint_every=-1, out=tmp_path),
+         f"checkpoint_every=-1: {every}"),
+    ]
+    for make, message in cases:
+        with pytest.raises(ValueError) as e:
+            make()
+        assert str(e.value) == message
+    assert not (tmp_path / "acrobot").exists() and not (tmp_path / "cli").exists()
+
+
 def test_a_second_process_on_a_running_trial_is_refused_and_a_dead_holders_claim_is_taken(tmp_path):
     import os
     import signal

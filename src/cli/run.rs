@@ -71,7 +71,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode> {
         checkpoint_every_s: a.checkpoint_every,
     };
     let (spec, algo) = args.plan().map_err(|e| match e {
-        SingleRunArgsError::Steps { ref given } => anyhow!("--steps {given}: {e}"),
+        SingleRunArgsError::Steps { ref given, .. } => anyhow!("--steps {given}: {e}"),
         e => e.into(),
     })?;
     let bar = mctspo::progress::RunBar::new(spec.steps, a.quiet);

@@ -28,8 +28,8 @@ pub enum TrialError {
     Finished,
     #[error("{what} `{text}`: {why}")]
     Name { what: &'static str, text: String, why: &'static str },
-    #[error("the budget must be a whole number of env steps from 1 to {max}, got {got}")]
-    Budget { got: String, max: u64 },
+    #[error("budget={got}: {source}")]
+    Budget { got: u64, source: crate::sweep::BudgetError },
     #[error(
         "{} is a complete record of another plan (budget, seed, count or settings); pass \
          overwrite=True to replace it",
@@ -104,12 +104,8 @@ impl TrialSpec {
                 why: "is an algorithm of the harness; name your method otherwise",
             });
         }
-        if self.budget == 0 || self.budget > crate::sweep::MAX_BUDGET {
-            return Err(TrialError::Budget {
-                got: self.budget.to_string(),
-                max: crate::sweep::MAX_BUDGET,
-            });
-        }
+        crate::sweep::check_budget(self.budget)
+            .map_err(|source| TrialError::Budget { got: self.budget, source })?;
         Ok(())
     }
 
@@ -384,6 +380,16 @@ mod tests {
         assert!(claim.exists());
         let _ = again.fail("stopped");
         assert!(!claim.exists(), "an ended trial releases its claim");
+    }
+
+    #[test]
+    fn a_budget_out_of_range_is_refused_with_the_budget_message() {
+        let dir = tempfile::tempdir().unwrap();
+        for budget in [0, crate::sweep::MAX_BUDGET + 1] {
+            let err = Trial::start(spec(dir.path(), Count::Real, budget)).err().unwrap();
+            assert!(matches!(err, TrialError::Budget { got, .. } if got == budget), "{err}");
+            assert_eq!(err.to_string(), format!("budget={budget}: {}", crate::sweep::BudgetError));
+        }
     }
 
     #[test]

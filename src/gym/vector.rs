@@ -59,8 +59,8 @@ pub struct VectorEnv {
 pub enum VectorError {
     #[error("num_envs must be at least 1, got {0}")]
     NoEnvs(usize),
-    #[error("num_threads must be from 1 to 1024, got {0}")]
-    Threads(usize),
+    #[error("num_threads={got}: {source}")]
+    Threads { got: usize, source: crate::sweep::WorkersError },
     #[error("cannot start {threads} worker threads: {message}")]
     ThreadPool { threads: usize, message: String },
     #[error("{what} has {got} values, expected {expected}")]
@@ -90,9 +90,8 @@ impl VectorEnv {
         if num_envs == 0 {
             return Err(VectorError::NoEnvs(num_envs));
         }
-        if !(1..=1024).contains(&threads) {
-            return Err(VectorError::Threads(threads));
-        }
+        crate::sweep::check_workers(threads)
+            .map_err(|source| VectorError::Threads { got: threads, source })?;
         let envs = (0..num_envs).map(|_| EpisodeEnv::new(config)).collect::<Result<Vec<_>, _>>()?;
         let pool = if threads > 1 {
             Some(
@@ -420,7 +419,14 @@ mod tests {
     fn wrong_lengths_are_refused() {
         let config = EnvConfig::new("mountain-car", &[], None).unwrap();
         assert!(matches!(VectorEnv::new(&config, 0, 1), Err(VectorError::NoEnvs(0))));
-        assert!(matches!(VectorEnv::new(&config, 2, 0), Err(VectorError::Threads(0))));
+        for threads in [0, crate::sweep::MAX_WORKERS + 1] {
+            let err = VectorEnv::new(&config, 2, threads).err().unwrap();
+            assert!(matches!(err, VectorError::Threads { got, .. } if got == threads), "{err}");
+            assert_eq!(
+                err.to_string(),
+                format!("num_threads={threads}: {}", crate::sweep::WorkersError)
+            );
+        }
         let mut v = VectorEnv::new(&config, 2, 1).unwrap();
         let mut obs = vec![0.0; 3];
         assert!(matches!(v.reset(&mut obs), Err(VectorError::Length { expected: 4, got: 3, .. })));

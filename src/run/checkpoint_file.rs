@@ -32,18 +32,20 @@ use crate::stop::stop_requested;
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
 pub const FORMAT: u32 = 3;
+/// Why a text or a number is no checkpoint period (`--checkpoint-every`,
+/// `checkpoint_every=`), in one message for every front end.
+#[derive(Clone, Copy, Debug, Error, PartialEq, Eq)]
+#[error("expected seconds between checkpoints: a number from 0 (off) to 1e9")]
+pub struct CheckpointEveryError;
+
 /// `--checkpoint-every S`: seconds (fractions allowed) from 0 (off) to 1e9.
-pub fn parse_every(s: &str) -> Result<f64, String> {
-    s.trim().parse::<f64>().map_err(|_| every_message()).and_then(check_every)
+pub fn parse_every(s: &str) -> Result<f64, CheckpointEveryError> {
+    s.trim().parse::<f64>().map_err(|_| CheckpointEveryError).and_then(check_every)
 }
 
 /// Seconds between checkpoints as a number, checked as `parse_every` checks text.
-pub fn check_every(v: f64) -> Result<f64, String> {
-    if v.is_finite() && (0.0..=1e9).contains(&v) { Ok(v) } else { Err(every_message()) }
-}
-
-fn every_message() -> String {
-    "expected seconds between checkpoints: a number from 0 (off) to 1e9".into()
+pub fn check_every(v: f64) -> Result<f64, CheckpointEveryError> {
+    if v.is_finite() && (0.0..=1e9).contains(&v) { Ok(v) } else { Err(CheckpointEveryError) }
 }
 
 /// The checkpoint period of `--checkpoint-every S`: `None` for 0.
@@ -329,6 +331,17 @@ mod tests {
 
     fn state() -> State {
         State { a: vec![1.5, f64::NEG_INFINITY, -0.0, f64::NAN], b: 7, c: Some("x".into()) }
+    }
+
+    #[test]
+    fn checkpoint_periods_are_seconds_from_zero_to_a_billion() {
+        assert_eq!(parse_every("0"), Ok(0.0));
+        assert_eq!(parse_every(" 0.25 "), Ok(0.25));
+        assert_eq!(parse_every("1e9"), Ok(1e9));
+        for bad in ["-1", "1.1e9", "inf", "NaN", "soon", ""] {
+            assert_eq!(parse_every(bad), Err(CheckpointEveryError), "{bad}");
+        }
+        assert_eq!(check_every(f64::NAN), Err(CheckpointEveryError));
     }
 
     fn same(x: &State, y: &State) -> bool {

@@ -747,9 +747,7 @@ fn parse_sets(entries: &[String]) -> Result<Sets, SweepError> {
             let [value] = &values[..] else {
                 return Err(bad("a task has one budget".into()));
             };
-            let steps = parse_budget(value).ok_or_else(|| {
-                bad(format!("expected a whole number of env steps from 1 to {MAX_BUDGET:e}"))
-            })?;
+            let steps = parse_budget(value).map_err(|e| bad(e.to_string()))?;
             if sets.steps.iter().any(|(e, _)| *e == spec.name) {
                 return Err(bad(format!("{}.steps is set twice", spec.name)));
             }

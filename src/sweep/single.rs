@@ -34,8 +34,8 @@ pub struct SingleRunArgs<'a> {
 /// Why [`SingleRunArgs::plan`] refused; each front end names the argument its way.
 #[derive(Debug, Error)]
 pub enum SingleRunArgsError {
-    #[error("expected a whole number of env steps from 1 to {:e}", super::MAX_BUDGET)]
-    Steps { given: String },
+    #[error("{source}")]
+    Steps { given: String, source: super::BudgetError },
     #[error(transparent)]
     Settings(#[from] ConfigError),
 }
@@ -47,7 +47,7 @@ impl SingleRunArgs<'_> {
         let algo = AlgoConfig::new(self.algo, family, self.settings)?;
         let steps = match self.steps {
             Some(s) => super::parse_budget(s)
-                .ok_or_else(|| SingleRunArgsError::Steps { given: s.to_string() })?,
+                .map_err(|source| SingleRunArgsError::Steps { given: s.to_string(), source })?,
             None => crate::run::default_budget(family),
         };
         let spec = RunSpec {
