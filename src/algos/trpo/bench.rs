@@ -9,11 +9,21 @@
 //! `batched_gflops`, the same mean network's batched forward over 100 rows on one thread,
 //! measured in this process; and `gemm_efficiency` = policy_gflops / batched_gflops (the
 //! iterations use every thread of the pool, `threads`, so it may exceed 1).
+//!
+//! The floor: the same iterations again on one thread, with the FLOPs an iteration must
+//! do counted by pass (`gflop_sampling`: the sampler's per-step forwards; `gflop_build`:
+//! the forward at theta_old and the mean's sensitivities; `gflop_gradient`; `gflop_fisher`:
+//! CG's Fisher-vector products and the step size's; `gflop_line_search`: the candidates'
+//! forward passes), all per iteration. `floor_s` is their sum at `batched_gflops`, the
+//! time an iteration would take if every product ran at the batched rate;
+//! `one_thread_s` the iteration's time on one thread without its env steps, and
+//! `floor_share` = floor_s / one_thread_s (1 would be at the floor).
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use super::config::TrpoConfig;
+use super::surrogate::PassMacs;
 use super::{EnvFactory, EpisodeSink, Trpo};
 use crate::algos::settings::RawSettings;
 use crate::envs::EnvConfig;
@@ -42,6 +52,10 @@ pub struct TrpoTimes {
     pub tries: u64,
     /// Fisher-vector products taken (CG's and the step size's).
     pub fisher_products: u64,
+    /// The sampler's multiply-adds (per-step forwards).
+    pub sampling_macs: u64,
+    /// The updates' multiply-adds, by pass.
+    pub pass_macs: PassMacs,
 }
 
 impl TrpoTimes {
@@ -105,7 +119,9 @@ pub fn measure(
         t.baseline_s += s.baseline_s;
         t.env_step_s += s.env_step_s;
         t.policy_macs += s.policy_macs;
+        t.sampling_macs += s.policy_macs - s.step.as_ref().map_or(0, |step| step.policy_macs);
         if let Some(step) = &s.step {
+            t.pass_macs += step.pass_macs;
             t.cg_s += step.cg_s;
             t.linesearch_s += step.linesearch_s;
             t.tries += step.tries as u64;
@@ -128,7 +144,33 @@ pub fn run(env: Option<&str>, seconds: f64) -> Result<String, RunError> {
     let t = measure(&make_env, env.horizon(), &cfg, seconds)?;
     let net = GaussianMlp::trpo(env.spec.obs_dim, env.spec.act_dim);
     let batched = batched_gflops(&net, (seconds / 4.0).max(0.2))?;
-    Ok(line(name, &t, batched))
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| RunError::ThreadPool { threads: 1, message: e.to_string() })?;
+    let t1 = one_thread.install(|| measure(&make_env, env.horizon(), &cfg, seconds))?;
+    Ok(format!("{} {}", line(name, &t, batched), floor_fields(&t1, batched)))
+}
+
+/// The one-thread iterations `t1` against the floor of their FLOPs at `batched_gflops`.
+pub fn floor_fields(t1: &TrpoTimes, batched_gflops: f64) -> String {
+    let per_iter = |macs: u64| 2.0 * macs as f64 / t1.iterations.max(1) as f64 / 1e9;
+    let p = t1.pass_macs;
+    let gflop = per_iter(t1.sampling_macs + p.total());
+    let floor_s = if batched_gflops > 0.0 { gflop / batched_gflops } else { 0.0 };
+    let one_thread_s = (t1.total_s - t1.env_step_s) / t1.iterations.max(1) as f64;
+    format!(
+        "gflop_sampling={:.4} gflop_build={:.4} gflop_gradient={:.4} gflop_fisher={:.4} \
+         gflop_line_search={:.4} floor_s={:.5} one_thread_s={:.5} floor_share={:.3}",
+        per_iter(t1.sampling_macs),
+        per_iter(p.build),
+        per_iter(p.gradient),
+        per_iter(p.fisher),
+        per_iter(p.line_search),
+        floor_s,
+        one_thread_s,
+        if one_thread_s > 0.0 { floor_s / one_thread_s } else { 0.0 },
+    )
 }
 
 /// GFLOP/s of the mean network's batched forward over [`BATCH_ROWS`] rows on this thread.

@@ -103,6 +103,35 @@ struct Chunk {
     sums: (f64, f64),
 }
 
+/// Multiply-adds of a batch's matrix products, by pass (`bench --what trpo` sets them
+/// against the batched GEMM rate: the floor of the update's time).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PassMacs {
+    /// The forward pass at theta_old and the mean's sensitivities.
+    pub build: u64,
+    /// J^T u of the loss gradient.
+    pub gradient: u64,
+    /// The Fisher-vector products (J v and J^T u each).
+    pub fisher: u64,
+    /// The line search's forward passes (the chunks a rejection proof left out excluded).
+    pub line_search: u64,
+}
+
+impl PassMacs {
+    pub fn total(&self) -> u64 {
+        self.build + self.gradient + self.fisher + self.line_search
+    }
+}
+
+impl std::ops::AddAssign for PassMacs {
+    fn add_assign(&mut self, o: Self) {
+        self.build += o.build;
+        self.gradient += o.gradient;
+        self.fisher += o.fisher;
+        self.line_search += o.line_search;
+    }
+}
+
 /// One batch of (observation, action, advantage) with the policy that sampled it.
 pub struct SurrogateBatch {
     net: GaussianMlp,
@@ -113,7 +142,7 @@ pub struct SurrogateBatch {
     live: Vec<bool>,
     chunks: Vec<Chunk>,
     n: usize,
-    macs: u64,
+    macs: PassMacs,
 }
 
 impl SurrogateBatch {
@@ -179,7 +208,7 @@ impl SurrogateBatch {
             live,
             chunks,
             n,
-            macs: forward + back * ad as u64 * n as u64,
+            macs: PassMacs { build: forward + back * ad as u64 * n as u64, ..PassMacs::default() },
         }
     }
 
@@ -198,6 +227,10 @@ impl SurrogateBatch {
     }
     /// Multiply-adds of the matrix products taken so far (construction included).
     pub fn macs(&self) -> u64 {
+        self.macs.total()
+    }
+    /// The same, by pass.
+    pub fn pass_macs(&self) -> PassMacs {
         self.macs
     }
 
@@ -221,7 +254,7 @@ impl SurrogateBatch {
             c.sums = loss_kl_sums(c, &c.mean, &c.acts[last], rho, std, old_rho, old_std);
         });
         let rows: u64 = chunks.iter().map(|c| c.m as u64).sum();
-        self.macs += self.net.macs_per_row() as u64 * rows;
+        self.macs.line_search += self.net.macs_per_row() as u64 * rows;
     }
 
     /// [`SurrogateBatch::loss_kl`] for a line-search candidate that passes only with a mean
@@ -285,7 +318,7 @@ impl SurrogateBatch {
     }
 
     /// `out[..log_std_offset()]` = the chunks' parts of J^T u, summed in chunk order.
-    fn sum_network_grads(&mut self, out: &mut [f64]) {
+    fn sum_network_grads(&self, out: &mut [f64]) {
         let off = self.net.log_std_offset();
         out[..off].fill(0.0);
         for c in &self.chunks {
@@ -293,7 +326,11 @@ impl SurrogateBatch {
                 *o += f64::from(*x);
             }
         }
-        self.macs += self.net.macs_per_row() as u64 * self.n as u64;
+    }
+
+    /// Multiply-adds of one pass over the batch.
+    fn pass(&self) -> u64 {
+        self.net.macs_per_row() as u64 * self.n as u64
     }
 
     /// The gradient of the surrogate loss at theta_old into `grad`; returns the loss there.
@@ -303,6 +340,7 @@ impl SurrogateBatch {
         let inv_n = 1.0 / self.n as f64;
         self.chunks.par_iter_mut().for_each(|c| gradient_chunk(net, old_std, inv_n, c));
         self.sum_network_grads(grad);
+        self.macs.gradient += self.pass();
         grad[off..].fill(0.0);
         let mut adv_sum = 0.0;
         for c in &self.chunks {
@@ -328,8 +366,8 @@ impl SurrogateBatch {
         let scale: Vec<f32> = self.old_std.iter().map(|s| (inv_n / (s * s)) as f32).collect();
         let v32 = narrow(&v[..off]);
         self.chunks.par_iter_mut().for_each(|c| fvp_chunk(net, &v32, &scale, c));
-        self.macs += net.macs_per_row() as u64 * self.n as u64;
         self.sum_network_grads(out);
+        self.macs.fisher += 2 * self.pass();
         for ((o, vi), &live) in out[off..].iter_mut().zip(&v[off..]).zip(&self.live) {
             *o = if live { 2.0 * vi } else { 0.0 };
         }

@@ -16,7 +16,7 @@
 use std::time::Instant;
 
 use super::conjugate_gradient::{RESIDUAL_TOL, conjugate_gradient, dot};
-use super::surrogate::SurrogateBatch;
+use super::surrogate::{PassMacs, SurrogateBatch};
 
 /// rllab's `reg_coeff` (damping of the Fisher matrix).
 pub const DAMPING: f64 = 1e-5;
@@ -43,6 +43,8 @@ pub struct StepOutcome {
     pub linesearch_s: f64,
     /// Multiply-adds of the batch's matrix products (its construction included).
     pub policy_macs: u64,
+    /// The same, by pass.
+    pub pass_macs: PassMacs,
     /// Rejected because the batch's loss or gradient at theta_old is not finite.
     pub non_finite: bool,
 }
@@ -92,6 +94,7 @@ pub fn trpo_step(
         cg_s,
         linesearch_s: 0.0,
         policy_macs: 0,
+        pass_macs: PassMacs::default(),
         non_finite: false,
     };
     for j in 0..MAX_BACKTRACKS {
@@ -118,6 +121,7 @@ pub fn trpo_step(
     }
     outcome.linesearch_s = t1.elapsed().as_secs_f64();
     outcome.policy_macs = batch.macs();
+    outcome.pass_macs = batch.pass_macs();
     outcome
 }
 
@@ -134,6 +138,7 @@ fn rejected_non_finite(batch: &SurrogateBatch, t0: Instant) -> StepOutcome {
         cg_s: t0.elapsed().as_secs_f64(),
         linesearch_s: 0.0,
         policy_macs: batch.macs(),
+        pass_macs: batch.pass_macs(),
         non_finite: true,
     }
 }
