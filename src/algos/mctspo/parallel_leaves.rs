@@ -386,10 +386,8 @@ pub fn run_window(
     let WindowHooks { on_leaf, safe_point } = hooks;
     let n_ca = tree.n_ca();
     let begun = Instant::now();
-    let mut waiting = Duration::ZERO;
-    let mut working = Duration::ZERO;
+    let mut idle = Idle::default();
     let not_started = AtomicUsize::new(0);
-    let pool_threads = pool.current_num_threads();
     if resume.is_none() {
         if !evaluate_root(tree, state, own)? {
             return Ok(0);
@@ -401,65 +399,22 @@ pub fn run_window(
     // when it wakes (a coordinator beside busy workers waits for the scheduler's slice).
     let evaluated = pool.scope(|scope| -> Result<u64, RunError> {
         let (tx, rx) = mpsc::channel::<(usize, LeafOutcome)>();
-        let not_started = &not_started;
-        let spawn = |index: usize, mut task: LeafTask| {
-            let tx = tx.clone();
-            not_started.fetch_add(1, Ordering::Relaxed);
-            scope.spawn(move |_| {
-                not_started.fetch_sub(1, Ordering::Relaxed);
-                // A panicking task still answers, so the coordinator never waits
-                // forever; the run ends with the panic as its error.
-                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    workers.with(|w| -> LeafOutcome {
-                        let t0 = Instant::now();
-                        let (magnitude, stats) =
-                            w.expand(&task.start, &mut task.parent_params, &mut task.params)?;
-                        // The worker's own episode buffer during the rollout, one copy
-                        // into the coordinator's buffer after it.
-                        let rollout = w.rollout(&task.params)?;
-                        task.episode.copy_from(w.episode());
-                        Ok(LeafDone { magnitude, stats, rollout, task, took: t0.elapsed() })
-                    })
-                }))
-                .unwrap_or_else(|panic| Err(RunError::from_panic(panic.as_ref())));
-                let _ = tx.send((index, outcome));
-            });
+        let spawn = |index: usize, task: LeafTask| {
+            spawn_leaf(scope, workers, &not_started, tx.clone(), index, task)
         };
         let mut in_flight: VecDeque<InFlight> = VecDeque::new();
         let mut arrived: HashMap<usize, LeafOutcome> = HashMap::new();
-        let mut next_index = 0usize;
-        let mut evaluated = 1u64;
+        let (mut next_index, mut evaluated) = (0usize, 1u64);
         if let Some(pos) = resume {
-            next_index = pos.next_index;
-            evaluated = pos.evaluated;
+            (next_index, evaluated) = (pos.next_index, pos.evaluated);
             for saved in pos.in_flight {
                 let start = resumed_start(tree, state, &saved)?;
                 spawn(saved.index, lend(start, scratch, state));
-                in_flight.push_back(InFlight {
-                    index: saved.index,
-                    leaf: saved.leaf,
-                    path: saved.path,
-                    seeds: saved.seeds,
-                    slot: saved.slot,
-                });
+                in_flight.push_back(InFlight::resumed(saved));
             }
         }
         loop {
-            let position = || WindowPosition {
-                next_index,
-                evaluated,
-                in_flight: in_flight
-                    .iter()
-                    .map(|f| SavedLeaf {
-                        index: f.index,
-                        leaf: f.leaf,
-                        path: f.path.clone(),
-                        seeds: f.seeds.clone(),
-                        slot: f.slot,
-                    })
-                    .collect(),
-            };
-            safe_point(tree, state, position())?;
+            safe_point(tree, state, position(next_index, evaluated, &in_flight))?;
             // Admit leaves while the window has room and the budget covers them.
             let mut blocked = 0;
             while in_flight.len() < width && blocked < 4 * width {
@@ -477,13 +432,8 @@ pub fn run_window(
                         let index = next_index;
                         next_index += 1;
                         spawn(index, lend(start, scratch, state));
-                        in_flight.push_back(InFlight {
-                            index,
-                            leaf,
-                            path: scratch.descent.clone(),
-                            seeds,
-                            slot,
-                        });
+                        let path = scratch.descent.clone();
+                        in_flight.push_back(InFlight { index, leaf, path, seeds, slot });
                     }
                     Descent::Blocked => blocked += 1,
                     Descent::OutOfBudget => break,
@@ -491,56 +441,139 @@ pub fn run_window(
             }
             undo_blocked(tree, scratch);
             let Some(head) = in_flight.pop_front() else { break };
-            // Until the oldest leaf is back: run tasks not yet started, then sleep.
-            let outcome = loop {
-                if let Some(o) = arrived.remove(&head.index) {
-                    break o;
-                }
-                if let Ok((i, o)) = rx.try_recv() {
-                    arrived.insert(i, o);
-                    continue;
-                }
-                let t0 = Instant::now();
-                // A task is taken only while another waits for the other workers, so the
-                // coordinator is seldom busy when the oldest leaf comes back.
-                if (pool_threads == 1 || not_started.load(Ordering::Relaxed) > 1)
-                    && let Some(rayon::Yield::Executed) = rayon::yield_local()
-                {
-                    working += t0.elapsed();
-                    continue;
-                }
-                let (i, o) = rx.recv().expect("a spawned leaf task always sends its outcome");
-                waiting += t0.elapsed();
-                arrived.insert(i, o);
-            };
-            let done = outcome?;
-            scratch.times.tasks += done.took;
-            scratch.times.leaves += 1;
-            let r = done.rollout;
-            tree.set_magnitude(head.leaf, done.magnitude);
-            state.add_candidate_stats(done.stats);
-            state.count_rollout(head.leaf, r);
-            tree.set_value(head.leaf, r.ret);
-            store_candidates(tree, head.leaf, &head.seeds);
-            let LeafTask { start, parent_params, params: leaf_params, episode } = done.task;
-            state.episodes.insert(head.leaf, episode);
-            // The leaf's buffer becomes its cache entry; whatever the cache lets go of,
-            // and the parent's buffer, go back to the lending pool.
-            scratch.param_buffers.extend(state.cache_insert_owned(head.leaf, leaf_params));
-            scratch.param_buffers.push(parent_params);
-            if let LeafStart::Mutation { episode: Some(read), .. } = start {
-                state.episodes.give_back(read);
-            }
-            back_up_path(tree, &head.path, r.ret, EdgeVisits::CountedAtDescent);
+            let threads = pool.current_num_threads();
+            let done = wait_for(head.index, &mut arrived, &rx, &not_started, threads, &mut idle)?;
+            record_leaf(tree, state, scratch, &head, done);
             evaluated += 1;
             let pending: Vec<NodeId> = in_flight.iter().map(|f| f.leaf).collect();
             on_leaf(head.leaf, &pending, state, tree);
         }
         Ok(evaluated)
     });
-    scratch.times.waiting += waiting;
-    scratch.times.coordinator += begun.elapsed().saturating_sub(waiting + working);
+    scratch.times.waiting += idle.waiting;
+    scratch.times.coordinator += begun.elapsed().saturating_sub(idle.waiting + idle.working);
     evaluated
+}
+
+/// The window's position for a safe point.
+fn position(next_index: usize, evaluated: u64, in_flight: &VecDeque<InFlight>) -> WindowPosition {
+    let in_flight = in_flight
+        .iter()
+        .map(|f| SavedLeaf {
+            index: f.index,
+            leaf: f.leaf,
+            path: f.path.clone(),
+            seeds: f.seeds.clone(),
+            slot: f.slot,
+        })
+        .collect();
+    WindowPosition { next_index, evaluated, in_flight }
+}
+
+impl InFlight {
+    fn resumed(saved: SavedLeaf) -> Self {
+        let SavedLeaf { index, leaf, path, seeds, slot } = saved;
+        InFlight { index, leaf, path, seeds, slot }
+    }
+}
+
+/// The coordinator's time away from its own work: asleep, or running a leaf task.
+#[derive(Default)]
+struct Idle {
+    waiting: Duration,
+    working: Duration,
+}
+
+/// Spawns leaf `index`'s task: expand (route, safe mutation, fold step), roll out, and
+/// send the outcome back on `tx`.
+fn spawn_leaf<'scope>(
+    scope: &rayon::Scope<'scope>,
+    workers: &'scope Workers<NodeWorker>,
+    not_started: &'scope AtomicUsize,
+    tx: mpsc::Sender<(usize, LeafOutcome)>,
+    index: usize,
+    mut task: LeafTask,
+) {
+    not_started.fetch_add(1, Ordering::Relaxed);
+    scope.spawn(move |_| {
+        not_started.fetch_sub(1, Ordering::Relaxed);
+        // A panicking task still answers, so the coordinator never waits forever; the
+        // run ends with the panic as its error.
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            workers.with(|w| -> LeafOutcome {
+                let t0 = Instant::now();
+                let (magnitude, stats) =
+                    w.expand(&task.start, &mut task.parent_params, &mut task.params)?;
+                // The worker's own episode buffer during the rollout, one copy into the
+                // coordinator's buffer after it.
+                let rollout = w.rollout(&task.params)?;
+                task.episode.copy_from(w.episode());
+                Ok(LeafDone { magnitude, stats, rollout, task, took: t0.elapsed() })
+            })
+        }))
+        .unwrap_or_else(|panic| Err(RunError::from_panic(panic.as_ref())));
+        let _ = tx.send((index, outcome));
+    });
+}
+
+/// Leaf `index`'s outcome: until it is back, run tasks no other thread has started (only
+/// while another still waits, so the coordinator is seldom busy when it arrives, unless
+/// the pool is this thread alone), then sleep.
+fn wait_for(
+    index: usize,
+    arrived: &mut HashMap<usize, LeafOutcome>,
+    rx: &mpsc::Receiver<(usize, LeafOutcome)>,
+    not_started: &AtomicUsize,
+    pool_threads: usize,
+    idle: &mut Idle,
+) -> LeafOutcome {
+    loop {
+        if let Some(o) = arrived.remove(&index) {
+            return o;
+        }
+        if let Ok((i, o)) = rx.try_recv() {
+            arrived.insert(i, o);
+            continue;
+        }
+        let t0 = Instant::now();
+        if (pool_threads == 1 || not_started.load(Ordering::Relaxed) > 1)
+            && let Some(rayon::Yield::Executed) = rayon::yield_local()
+        {
+            idle.working += t0.elapsed();
+            continue;
+        }
+        let (i, o) = rx.recv().expect("a spawned leaf task always sends its outcome");
+        idle.waiting += t0.elapsed();
+        arrived.insert(i, o);
+    }
+}
+
+/// Records the oldest leaf, in its turn: its magnitude, count, value and candidates, its
+/// episode and parameters into the store and the cache (the buffers the cache lets go of
+/// back to the lending pool), and its backup.
+fn record_leaf(
+    tree: &mut Tree,
+    state: &mut EvaluationState<'_, '_>,
+    scratch: &mut WindowScratch,
+    head: &InFlight,
+    done: LeafDone,
+) {
+    scratch.times.tasks += done.took;
+    scratch.times.leaves += 1;
+    let r = done.rollout;
+    tree.set_magnitude(head.leaf, done.magnitude);
+    state.add_candidate_stats(done.stats);
+    state.count_rollout(head.leaf, r);
+    tree.set_value(head.leaf, r.ret);
+    store_candidates(tree, head.leaf, &head.seeds);
+    let LeafTask { start, parent_params, params: leaf_params, episode } = done.task;
+    state.episodes.insert(head.leaf, episode);
+    scratch.param_buffers.extend(state.cache_insert_owned(head.leaf, leaf_params));
+    scratch.param_buffers.push(parent_params);
+    if let LeafStart::Mutation { episode: Some(read), .. } = start {
+        state.episodes.give_back(read);
+    }
+    back_up_path(tree, &head.path, r.ret, EdgeVisits::CountedAtDescent);
 }
 
 /// The task of a leaf from `start`, with buffers for its parameters and episode.

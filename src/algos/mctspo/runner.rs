@@ -26,7 +26,7 @@ use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
 use crate::policy::{MlpShape, forward_kernel, noise_identity};
 use crate::rollout::EpisodeRunner;
-use crate::run::driver::{Run, drive};
+use crate::run::driver::{Run, SafePoints, drive};
 use crate::run::record::RunRecord;
 use crate::run::recorder::{BestPolicy, Count, Progress, RunInfo, RunSummary};
 use crate::run::{RunSpec, RunnableAlgorithm};
@@ -186,6 +186,73 @@ pub fn run_mctspo_mode(
     })
 }
 
+/// Told every 64 iterations (or leaves): the progress message.
+type Report<'a> = dyn Fn(u64, &EvaluationState<'_, '_>, &Tree) + Sync + 'a;
+
+/// The paper's loop, one leaf an iteration, with a safe point before each.
+fn search_sequential(
+    tree: &mut Tree,
+    params: &SearchParams,
+    ev: &mut PolicyEvaluator<'_, '_>,
+    points: &mut SafePoints,
+    iterations: &mut u64,
+    report: &Report<'_>,
+) -> Result<(), RunError> {
+    let mut scratch = SearchScratch::default();
+    loop {
+        points.reach(ev.state.recorder(), || {
+            MctspoState::sequential(tree.clone(), ev.state.snapshot(), *iterations)
+        })?;
+        match iterate(tree, params, ev, &mut scratch)? {
+            Iteration::Expanded { .. } => {
+                *iterations += 1;
+                report(*iterations, &ev.state, tree);
+            }
+            Iteration::BudgetExhausted => return Ok(()),
+        }
+    }
+}
+
+/// The window loop of (width, longest leaf, saved position): `--threads` evaluation
+/// threads in a pool of their own, this thread among them as the coordinator (which also
+/// refills with its own worker). Returns the leaves evaluated.
+#[allow(clippy::too_many_arguments)]
+fn search_window(
+    spec: &RunSpec,
+    shape: &MlpShape,
+    tree: &mut Tree,
+    params: SearchParams,
+    state: &mut EvaluationState<'_, '_>,
+    mut own: NodeWorker,
+    points: &mut SafePoints,
+    (width, max_leaf_steps, resume): (usize, u64, Option<WindowPosition>),
+    report: &Report<'_>,
+) -> Result<u64, RunError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(spec.threads.max(1))
+        .build()
+        .map_err(|e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() })?;
+    let workers =
+        pool.install(|| Workers::for_current_pool(|| NodeWorker::new(&spec.env, shape)))?;
+    let mut scratch = WindowScratch::default();
+    let mut done = 0u64;
+    let mut on_leaf = |_: NodeId, _: &[NodeId], st: &EvaluationState<'_, '_>, t: &Tree| {
+        done += 1;
+        report(done, st, t);
+    };
+    let mut at_safe_point = |t: &Tree, st: &EvaluationState<'_, '_>, position: WindowPosition| {
+        points.reach(st.recorder(), || MctspoState {
+            tree: t.clone(),
+            evaluation: st.snapshot(),
+            iterations: 0,
+            window: Some(position),
+        })
+    };
+    let window = WindowSearch { params, pool: &pool, workers: &workers, width, max_leaf_steps };
+    let hooks = WindowHooks { on_leaf: &mut on_leaf, safe_point: &mut at_safe_point };
+    run_window(tree, &window, state, &mut own, &mut scratch, hooks, resume)
+}
+
 /// The search proper, in either loop.
 fn search(
     spec: &RunSpec,
@@ -223,65 +290,17 @@ fn search(
             ));
         }
     };
+    let worker = NodeWorker::from_runner(runner, &shape);
     match mode {
         SearchMode::Sequential => {
-            let mut scratch = SearchScratch::default();
-            let mut ev = PolicyEvaluator::new(state, NodeWorker::from_runner(runner, &shape));
-            loop {
-                points.reach(ev.state.recorder(), || {
-                    MctspoState::sequential(tree.clone(), ev.state.snapshot(), iterations)
-                })?;
-                match iterate(&mut tree, &params, &mut ev, &mut scratch)? {
-                    Iteration::Expanded { .. } => {
-                        iterations += 1;
-                        report(iterations, &ev.state, &tree);
-                    }
-                    Iteration::BudgetExhausted => break,
-                }
-            }
+            let mut ev = PolicyEvaluator::new(state, worker);
+            search_sequential(&mut tree, &params, &mut ev, points, &mut iterations, &report)?;
             state = ev.state;
         }
         SearchMode::Window(width) => {
-            // `--threads` evaluation workers in a pool of their own; this thread
-            // coordinates (and refills with its own worker).
-            let pool =
-                rayon::ThreadPoolBuilder::new().num_threads(spec.threads.max(1)).build().map_err(
-                    |e| RunError::ThreadPool { threads: spec.threads, message: e.to_string() },
-                )?;
-            let workers =
-                pool.install(|| Workers::for_current_pool(|| NodeWorker::new(&spec.env, &shape)))?;
-            let mut own = NodeWorker::from_runner(runner, &shape);
-            let mut scratch = WindowScratch::default();
-            let mut done = 0u64;
-            let mut on_leaf = |_: NodeId, _: &[NodeId], st: &EvaluationState<'_, '_>, t: &Tree| {
-                done += 1;
-                report(done, st, t);
-            };
-            let mut at_safe_point =
-                |t: &Tree, st: &EvaluationState<'_, '_>, position: WindowPosition| {
-                    points.reach(st.recorder(), || MctspoState {
-                        tree: t.clone(),
-                        evaluation: st.snapshot(),
-                        iterations: 0,
-                        window: Some(position),
-                    })
-                };
-            let window = WindowSearch {
-                params,
-                pool: &pool,
-                workers: &workers,
-                width,
-                max_leaf_steps: horizon,
-            };
-            let hooks = WindowHooks { on_leaf: &mut on_leaf, safe_point: &mut at_safe_point };
-            iterations = run_window(
-                &mut tree,
-                &window,
-                &mut state,
-                &mut own,
-                &mut scratch,
-                hooks,
-                window_resume,
+            let window = (width, horizon, window_resume);
+            iterations = search_window(
+                spec, &shape, &mut tree, params, &mut state, worker, points, window, &report,
             )?;
         }
     }
