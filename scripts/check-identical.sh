@@ -7,7 +7,8 @@
 # (`safe_mutations`, `safe_mutation_tries`, `safe_mutation_failures`): they count the
 # work done, which issue 37 cut to the candidates that become children (it computes a
 # candidate when widening first takes it); what the work gave is all compared.
-# SAME_WORK=1 compares those counters too (two builds that do the same work).
+# SAME_WORK=1 compares those counters too (two builds that do the same work). REUSE_BASE=1
+# reuses the base outputs of an earlier complete call with the same WORK-DIR.
 #
 # Usage: scripts/check-identical.sh BASE_COMMIT [WORK-DIR]
 # Lines: mctspo, deep-ga and trpo on acrobot, mountain-car, bipedal-walker and hopper at
@@ -102,7 +103,15 @@ run_all() {
   echo "$(basename "$out"): $(grep -c 'resumed .* from checkpoint' "$out.resume.log" || true) of 10 stopped runs resumed from a checkpoint"
 }
 
-run_all "$base_bin" "$work/out-base"
+# REUSE_BASE=1 keeps WORK-DIR's base outputs from an earlier complete call (the base build
+# is the same commit, so its runs are the same bytes).
+if [ "${REUSE_BASE:-0}" = 1 ] && [ -f "$work/out-base.complete" ]; then
+  echo "out-base: reused from an earlier call"
+else
+  rm -f "$work/out-base.complete"
+  run_all "$base_bin" "$work/out-base"
+  touch "$work/out-base.complete"
+fi
 run_all "$new_bin" "$work/out-new"
 
 # Drops the wall-clock column of a curve, and the wall-clock/build lines of a record

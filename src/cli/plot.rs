@@ -41,11 +41,19 @@ pub struct PlotArgs {
     /// With --by-param: the statistic on the y axis.
     #[arg(long, value_enum)]
     stat: Option<Statistic>,
+    /// Each family's best only among its configs of at least N complete trials (default:
+    /// all compete, and a line chosen with fewer trials than its family's largest cell
+    /// says so in the legend).
+    #[arg(long = "min-trials", value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    min_trials: Option<u32>,
 }
 
 pub fn plot(a: &PlotArgs) -> Result<ExitCode> {
     let mut records = records::scan(&a.dir)?;
     records::infer_legacy_goals(&mut records)?;
+    if a.min_trials.is_some() && (a.by_param.is_some() || a.configs.is_some()) {
+        bail!("--min-trials chooses each family's best config: not with --by-param or --configs");
+    }
     if let Some(key) = &a.by_param {
         if a.envs.is_some() || a.logx || a.trials {
             bail!(
@@ -55,7 +63,7 @@ pub fn plot(a: &PlotArgs) -> Result<ExitCode> {
         }
         records::check_curves(&records)?;
         let stat = a.stat.unwrap_or(Statistic::Success);
-        let options = TableOptions { stat, stderr: false, ci: false };
+        let options = TableOptions { stat, stderr: false, ci: false, min_trials: 0 };
         let mut study = ParamStudy::build(&records, key, options)?;
         if let Some(wanted) = &a.configs {
             study.retain_configs(wanted)?;
@@ -77,6 +85,7 @@ pub fn plot(a: &PlotArgs) -> Result<ExitCode> {
         logx: a.logx,
         band: a.band,
         trials: a.trials,
+        min_trials: a.min_trials.unwrap_or(0) as usize,
     };
     let figure = Figure::with_options(&records, &options)?;
     figure.write_svg(&a.out)?;

@@ -31,14 +31,22 @@ pub struct TableArgs {
     /// where a label does not name it).
     #[arg(long = "by-param", value_name = "KEY")]
     by_param: Option<String>,
+    /// Bold only among cells of at least N complete trials (default: every cell competes,
+    /// and a bold cell with fewer trials than its algorithm's largest cell is marked †).
+    #[arg(long = "min-trials", value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    min_trials: Option<u32>,
 }
 
 pub fn table(a: &TableArgs) -> Result<ExitCode> {
-    let options = TableOptions { stat: a.stat, stderr: a.stderr, ci: a.ci };
+    let min_trials = a.min_trials.unwrap_or(0) as usize;
+    let options = TableOptions { stat: a.stat, stderr: a.stderr, ci: a.ci, min_trials };
     let mut records = records::scan(&a.dir)?;
     records::check_curves(&records)?;
     records::infer_legacy_goals(&mut records)?;
     if let Some(key) = &a.by_param {
+        if a.min_trials.is_some() {
+            anyhow::bail!("--min-trials chooses Table 1's bold cells: not with --by-param");
+        }
         let study = ParamStudy::build(&records, key, options)?;
         crate::emit_text(&match a.format {
             Format::Markdown => study.to_markdown(),

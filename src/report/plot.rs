@@ -55,6 +55,9 @@ pub struct Series {
     pub band: Vec<(f64, f64)>,
     /// Each trial's own (env steps, best so far) on the grid, with `--trials`.
     pub trial_lines: Vec<Vec<(f64, f64)>>,
+    /// Chosen as its family's best with fewer trials than the family's largest cell in
+    /// this env (that cell's count): the legend says so.
+    pub fewer_trials_than: Option<usize>,
 }
 
 /// What band surrounds each mean curve.
@@ -83,6 +86,9 @@ pub struct PlotOptions {
     pub band: Band,
     /// Thin per-trial lines under each mean.
     pub trials: bool,
+    /// Each family's best only among its configs of at least this many complete trials
+    /// (`--min-trials`; 0: all).
+    pub min_trials: usize,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -216,7 +222,7 @@ impl Figure {
                 None => summary
                     .algos_in(env)
                     .into_iter()
-                    .filter_map(|a| summary.best_group(env, a))
+                    .filter_map(|a| summary.best_group(env, a, options.min_trials))
                     .collect(),
                 Some(wanted) => summary
                     .groups
@@ -259,7 +265,10 @@ impl Figure {
                 } else {
                     Vec::new()
                 };
+                let most = summary.most_trials(env, algo);
+                let chosen_as_best = options.configs.is_none();
                 series.push(Series {
+                    fewer_trials_than: (chosen_as_best && g.complete.len() < most).then_some(most),
                     algo: algo.to_string(),
                     config: g.config.to_string(),
                     n: g.complete.len(),
@@ -285,8 +294,17 @@ impl Figure {
     pub fn describe(&self) -> String {
         let mut s = String::new();
         for p in &self.panels {
-            let drawn: Vec<String> =
-                p.series.iter().map(|c| format!("{} {} (n={})", c.algo, c.config, c.n)).collect();
+            let drawn: Vec<String> = p
+                .series
+                .iter()
+                .map(|c| match c.fewer_trials_than {
+                    Some(most) => format!(
+                        "{} {} (n={}, fewer trials than its family's {most})",
+                        c.algo, c.config, c.n
+                    ),
+                    None => format!("{} {} (n={})", c.algo, c.config, c.n),
+                })
+                .collect();
             let _ = writeln!(s, "{}: {}", p.env, drawn.join(", "));
         }
         s
@@ -456,12 +474,15 @@ fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>
         for (i, s) in panel.series.iter().enumerate() {
             let colour = family_colour(&s.algo);
             let y = 4 + LEGEND_LINE_H as i32 * i as i32 + LEGEND_LINE_H as i32 / 2;
-            let label = match s.goals {
+            let mut label = match s.goals {
                 Some(k) => {
                     format!("{} {} (goal in {k} of {})", family_name(&s.algo), s.config, s.n)
                 }
                 None => format!("{} {} (n={})", family_name(&s.algo), s.config, s.n),
             };
+            if let Some(most) = s.fewer_trials_than {
+                label.push_str(&format!(", fewer trials than its family's {most}"));
+            }
             legend_area.draw(&PathElement::new(vec![(74, y), (98, y)], colour.stroke_width(2)))?;
             legend_area.draw(&Text::new(
                 label,

@@ -118,21 +118,36 @@ impl<'a> Summary<'a> {
         v
     }
 
-    /// The highest mean final best return of `algo` in `env` over its configs with a
-    /// complete trial; `None` if it has none.
-    pub fn best_mean(&self, env: &str, algo: &str) -> Option<f64> {
+    /// The highest mean final best return of `algo` in `env` over its configs with at
+    /// least `min_trials` complete trials (and at least one); `None` if it has none.
+    pub fn best_mean(&self, env: &str, algo: &str, min_trials: usize) -> Option<f64> {
         self.groups
             .iter()
-            .filter(|g| g.env == env && g.algo == algo)
+            .filter(|g| g.env == env && g.algo == algo && g.complete.len() >= min_trials)
             .filter_map(|g| g.mean())
             .max_by(f64::total_cmp)
     }
 
-    /// The config of `algo` with the highest mean final best return in `env`; on a tie
-    /// the first in report order.
-    pub fn best_group(&self, env: &str, algo: &str) -> Option<&Group<'a>> {
-        let best = self.best_mean(env, algo)?;
-        self.groups.iter().find(|g| g.env == env && g.algo == algo && g.mean() == Some(best))
+    /// The config of `algo` with the highest mean final best return in `env` among those
+    /// with at least `min_trials` complete trials; on a tie the first in report order.
+    pub fn best_group(&self, env: &str, algo: &str, min_trials: usize) -> Option<&Group<'a>> {
+        let best = self.best_mean(env, algo, min_trials)?;
+        self.groups.iter().find(|g| {
+            g.env == env
+                && g.algo == algo
+                && g.complete.len() >= min_trials
+                && g.mean() == Some(best)
+        })
+    }
+
+    /// The most complete trials any config of `algo` has in `env`.
+    pub fn most_trials(&self, env: &str, algo: &str) -> usize {
+        self.groups
+            .iter()
+            .filter(|g| g.env == env && g.algo == algo)
+            .map(|g| g.complete.len())
+            .max()
+            .unwrap_or(0)
     }
 
     /// Every run that is not complete, in report order.

@@ -59,13 +59,21 @@ pub struct TableOptions {
     pub stderr: bool,
     /// A 95% percentile-bootstrap interval per cell.
     pub ci: bool,
+    /// Bold only among the cells of at least this many complete trials (`--min-trials`;
+    /// 0: every cell competes, and a bold cell with fewer trials than its family's largest
+    /// cell in that env is marked).
+    pub min_trials: usize,
 }
 
 impl Default for TableOptions {
     fn default() -> Self {
-        TableOptions { stat: Statistic::Mean, stderr: false, ci: false }
+        TableOptions { stat: Statistic::Mean, stderr: false, ci: false, min_trials: 0 }
     }
 }
+
+/// The mark after a bold cell that won with fewer trials than its family's largest cell
+/// in that env.
+pub const FEWER_TRIALS_MARK: &str = "†";
 
 /// One cell's statistics over the complete trials.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,6 +89,9 @@ pub struct Cell {
     pub interval: Option<Interval>,
     /// The best config of its algorithm in this env (ties all count as best).
     pub best: bool,
+    /// Best, with fewer complete trials than the largest cell of its algorithm in this
+    /// env: a choice made between cells of unequal size.
+    pub best_on_fewer_trials: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -126,7 +137,7 @@ impl Table {
             }
             rows.push(Row { algo: algo.to_string(), config: config.to_string(), cells });
         }
-        mark_best(&mut rows, envs.len(), options.stat);
+        mark_best(&mut rows, envs.len(), options.stat, options.min_trials);
         let legacy_goal_records = records
             .iter()
             .filter(|r| r.is_complete() && (r.goal.is_none() || r.goal_inferred))
@@ -174,8 +185,9 @@ impl Table {
 
     /// Markdown: the table, a legend line, then the incomplete runs if any.
     pub fn to_markdown(&self) -> String {
-        let TableOptions { stat, stderr, ci } = self.options;
+        let TableOptions { stat, stderr, ci, min_trials } = self.options;
         let common_n = self.common_n();
+        let mut marked = false;
         let mut s = String::from("| Algorithm | Config |");
         for env in &self.envs {
             let _ = write!(s, " {env} |");
@@ -211,6 +223,10 @@ impl Table {
                         } else if common_n.is_none() {
                             let _ = write!(t, " (n={})", c.n);
                         }
+                        if c.best_on_fewer_trials {
+                            t.push_str(FEWER_TRIALS_MARK);
+                            marked = true;
+                        }
                         t
                     }
                 };
@@ -236,6 +252,16 @@ impl Table {
         } else {
             "; bold: the best config of each algorithm in that env (the fewest steps)"
         });
+        if min_trials > 0 {
+            let _ = write!(s, " among its cells of at least {min_trials} trials");
+        }
+        if marked {
+            let _ = write!(
+                s,
+                "; {FEWER_TRIALS_MARK}: bold with fewer trials than the algorithm's largest \
+                 cell in that env"
+            );
+        }
         match common_n {
             Some(n) => {
                 let _ = write!(s, "; n = {n} trial{} per cell.", if n == 1 { "" } else { "s" });
@@ -285,7 +311,7 @@ impl Table {
     /// (with `--ci`); full-precision numbers, empty cells where a row has no complete
     /// trial. Notes about incomplete runs are not part of it (see [`Table::incomplete`]).
     pub fn to_csv(&self) -> String {
-        let TableOptions { stat, stderr, ci } = self.options;
+        let TableOptions { stat, stderr, ci, .. } = self.options;
         let counts = stat == Statistic::Success;
         let mut s = String::from("algo,config");
         for env in &self.envs {
@@ -398,18 +424,20 @@ pub(super) fn cell(
             .then(|| scores.iter().filter(|&&x| x > 0.0).count()),
         interval: interval.flatten(),
         best: false,
+        best_on_fewer_trials: false,
     }))
 }
 
 /// Bold on the best value of each algorithm in each env (every config on a tie): the
 /// highest, or for steps to the goal the lowest that is known and within the budget.
-fn mark_best(rows: &mut [Row], n_envs: usize, stat: Statistic) {
+fn mark_best(rows: &mut [Row], n_envs: usize, stat: Statistic, min_trials: usize) {
     for e in 0..n_envs {
         let mut algos: Vec<String> = rows.iter().map(|r| r.algo.clone()).collect();
         algos.dedup();
         for algo in &algos {
-            let values =
-                rows.iter().filter(|r| &r.algo == algo).filter_map(|r| r.cells[e].map(|c| c.value));
+            let cells = || rows.iter().filter(|r| &r.algo == algo).filter_map(|r| r.cells[e]);
+            let most = cells().map(|c| c.n).max().unwrap_or(0);
+            let values = cells().filter(|c| c.n >= min_trials).map(|c| c.value);
             let best = if stat.higher_is_better() {
                 values.max_by(f64::total_cmp)
             } else {
@@ -417,7 +445,8 @@ fn mark_best(rows: &mut [Row], n_envs: usize, stat: Statistic) {
             };
             for r in rows.iter_mut().filter(|r| &r.algo == algo) {
                 if let Some(c) = r.cells[e].as_mut() {
-                    c.best = Some(c.value) == best;
+                    c.best = c.n >= min_trials && Some(c.value) == best;
+                    c.best_on_fewer_trials = c.best && c.n < most;
                 }
             }
         }

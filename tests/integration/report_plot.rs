@@ -169,6 +169,7 @@ fn plot_options_choose_envs_configs_band_and_trial_lines() {
         band: Band::Bootstrap,
         trials: true,
         logx: true,
+        min_trials: 0,
     };
     let fig = Figure::with_options(&recs, &options).unwrap();
     let envs: Vec<&str> = fig.panels.iter().map(|p| p.env.as_str()).collect();
@@ -196,4 +197,36 @@ fn plot_options_choose_envs_configs_band_and_trial_lines() {
         let o = mctspo(&["plot", s(dir.path()), "--out", s(&out), flag, value]);
         assert!(assert_bad_input(&o).contains(&format!("{flag} {value}")));
     }
+}
+
+#[test]
+fn a_best_line_chosen_on_fewer_trials_says_so_and_min_trials_sets_a_floor() {
+    use mctspo::report::plot::PlotOptions;
+    let dir = tempfile::tempdir().unwrap();
+    // K3's one trial (0.9) tops K5's three (mean 0.2): a choice between unequal cells.
+    let mut v = vec![Run::complete("acrobot", "mctspo", K3, 0, B, 0.9)];
+    v.extend((0..3).map(|k| Run::complete("acrobot", "mctspo", K5, k, B, 0.1 * (k + 1) as f64)));
+    write_all(dir.path(), &v);
+    let recs = records::scan(dir.path()).unwrap();
+    let fig = Figure::from_records(&recs).unwrap();
+    let line = &fig.panels[0].series[0];
+    assert_eq!((line.config.as_str(), line.n, line.fewer_trials_than), (K3, 1, Some(3)));
+    assert!(
+        fig.describe().contains("(n=1, fewer trials than its family's 3)"),
+        "{}",
+        fig.describe()
+    );
+    let floor = PlotOptions { min_trials: 3, ..PlotOptions::default() };
+    let fig = Figure::with_options(&recs, &floor).unwrap();
+    let line = &fig.panels[0].series[0];
+    assert_eq!((line.config.as_str(), line.n, line.fewer_trials_than), (K5, 3, None));
+    // The binary: the floor; and a floor beside --configs (which chooses no best) refused.
+    let out = dir.path().join("f.svg");
+    let o = mctspo(&["plot", s(dir.path()), "--out", s(&out), "--min-trials", "3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains(&format!("mctspo {K5} (n=3)")), "{}", stdout(&o));
+    let o =
+        mctspo(&["plot", s(dir.path()), "--out", s(&out), "--min-trials", "3", "--configs", K5]);
+    assert!(assert_bad_input(&o).contains("--min-trials"));
+    assert_bad_input(&mctspo(&["plot", s(dir.path()), "--out", s(&out), "--min-trials", "0"]));
 }

@@ -170,7 +170,8 @@ fn runs_of_different_budgets_never_share_a_cell() {
     );
     let rows = md_rows(&stdout(&mctspo(&["table", s(dir.path())])));
     assert_eq!(rows[1], ["deep-ga", "p100 (budget 3000)", "0.200 (n=2)"]);
-    assert_eq!(rows[2], ["deep-ga", "p100 (budget 6000)", "**0.700** (n=1)"]);
+    // Bold on one trial beside a cell of two: marked.
+    assert_eq!(rows[2], ["deep-ga", "p100 (budget 6000)", "**0.700** (n=1)†"]);
     // The figure draws the two as two series.
     let svg = dir.path().join("f.svg");
     let o = mctspo(&[
@@ -204,6 +205,55 @@ fn uneven_trial_counts_are_shown_per_cell() {
     // 500, 300: mean 400, s = 141.42, se = 100.
     assert_eq!(rows[1], ["mctspo", "k0.3_a0.3_c10", "**400 ± 100** (n=2)"]);
     assert_eq!(rows[2], ["deep-ga", "p100", "**-2.50** (n=1)"]);
+}
+
+#[test]
+fn a_bold_cell_on_fewer_trials_is_marked_and_min_trials_sets_a_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    // Ant TRPO: max KL 1's one trial (-12.4) tops max KL 0.1's three (mean -13); MCTSPO's
+    // best cell has the most trials, so it is bold unmarked.
+    let mut v = vec![Run::complete("ant", "trpo", "kl1", 0, B, -12.4)];
+    v.extend(
+        [-14.0, -13.0, -12.0]
+            .iter()
+            .enumerate()
+            .map(|(k, f)| Run::complete("ant", "trpo", "kl0.1", k as u32, B, *f)),
+    );
+    v.push(Run::complete("ant", "mctspo", "k0.3_a0.3_c10", 0, B, 500.0));
+    v.push(Run::complete("ant", "mctspo", "k0.3_a0.3_c10", 1, B, 700.0));
+    v.push(Run::complete("ant", "mctspo", "k0.5_a0.5_c10", 0, B, 900.0));
+    write_all(dir.path(), &v);
+    let md = stdout(&mctspo(&["table", s(dir.path())]));
+    let rows = md_rows(&md);
+    let cell = |algo: &str, config: &str| {
+        rows.iter().find(|r| r[0] == algo && r[1] == config).map(|r| r[2].clone()).unwrap()
+    };
+    assert_eq!(cell("trpo", "kl1"), "**-12.4** (n=1)†");
+    assert_eq!(cell("trpo", "kl0.1"), "-13.0 (n=3)");
+    assert_eq!(cell("mctspo", "k0.5_a0.5_c10"), "**900** (n=1)†");
+    assert!(md.contains("†: bold with fewer trials than the algorithm's largest cell"), "{md}");
+    // At least 2 trials: max KL 0.1 and k = 0.3 take the bold, and nothing is marked.
+    let md = stdout(&mctspo(&["table", s(dir.path()), "--min-trials", "2"]));
+    let rows = md_rows(&md);
+    let cell = |algo: &str, config: &str| {
+        rows.iter().find(|r| r[0] == algo && r[1] == config).map(|r| r[2].clone()).unwrap()
+    };
+    assert_eq!(cell("trpo", "kl1"), "-12.4 (n=1)");
+    assert_eq!(cell("trpo", "kl0.1"), "**-13.0** (n=3)");
+    assert_eq!(cell("mctspo", "k0.3_a0.3_c10"), "**600** (n=2)");
+    assert!(md.contains("among its cells of at least 2 trials") && !md.contains('†'), "{md}");
+    // A floor no cell of a family reaches leaves that family without bold.
+    let md = stdout(&mctspo(&["table", s(dir.path()), "--min-trials", "3"]));
+    assert!(!md_rows(&md).iter().any(|r| r[0] == "mctspo" && r[2].starts_with("**")), "{md}");
+    // Equal cells: no mark and the legend of before.
+    let dir = tempfile::tempdir().unwrap();
+    write_all(dir.path(), &runs());
+    let md = stdout(&mctspo(&["table", s(dir.path())]));
+    assert!(!md.contains('†'), "{md}");
+    // Bad floors are one error line.
+    assert_bad_input(&mctspo(&["table", s(dir.path()), "--min-trials", "0"]));
+    let o = mctspo(&["table", s(dir.path()), "--min-trials", "2", "--by-param", "power"]);
+    assert!(assert_bad_input(&o).contains("--min-trials"));
 }
 
 #[test]
