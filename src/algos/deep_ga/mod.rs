@@ -367,9 +367,54 @@ pub fn evolve_observed(
     drop(probe);
     crate::policy::warm_up();
     let workers = Workers::for_current_pool(|| GaWorker::new(env, &shape))?;
-    let (pop, np) = (cfg.population, shape.num_params());
-    // The generation and the next one are held as parameters: refuse a population whose
-    // two copies cannot fit, before allocating them (an allocation failure aborts).
+    let max_item_steps = (env.horizon() * cfg.episodes_per_eval) as u64;
+    refuse_what_cannot_run(env, cfg, recorder, shape.num_params(), max_item_steps)?;
+    let ga = Ga {
+        cfg,
+        np: shape.num_params(),
+        shape,
+        workers,
+        max_item_steps,
+        wave_cap: WAVE_PER_THREAD * rayon::current_num_threads().max(1),
+    };
+    let (mut population, mut start) = Population::start(&ga, seed, resume)?;
+    recorder.mark_search_start();
+    loop {
+        if !population.evaluate(&ga, recorder, &mut points, start)? {
+            break;
+        }
+        start = 0;
+        population.stats.generations += 1;
+        observe(&population.chains, &population.fitness);
+        if recorder.exhausted() {
+            break;
+        }
+        population.breed(&ga)?;
+        recorder.progress().on_message(&format!(
+            "best {:.4}  generation {}",
+            recorder.best_return(),
+            population.stats.generations
+        ));
+    }
+    let Population { best_chain, mut stats, .. } = population;
+    for w in ga.workers.into_inner() {
+        stats.rollout_time += w.rollout_time;
+        stats.mutation_time += w.mutation_time;
+    }
+    Ok((best_chain, stats))
+}
+
+/// Refuses, before anything is allocated, a population whose two generations cannot fit
+/// in memory (an allocation failure aborts) and an evaluation charged more than the
+/// whole budget.
+fn refuse_what_cannot_run(
+    env: &EnvConfig,
+    cfg: &DeepGaConfig,
+    recorder: &Recorder<'_>,
+    np: usize,
+    max_item_steps: u64,
+) -> Result<(), RunError> {
+    let pop = cfg.population;
     let need = 2u64.saturating_mul(pop as u64).saturating_mul(np as u64).saturating_mul(4);
     if let Some(available) = available_memory_bytes()
         && need > available
@@ -387,7 +432,6 @@ pub fn evolve_observed(
         }
         .into());
     }
-    let max_item_steps = (env.horizon() * cfg.episodes_per_eval) as u64;
     // The last evaluation started under the cap runs to its end and is charged in full,
     // so a run may end up to one evaluation past its budget; one that cannot fit even
     // once would run its whole first evaluation on a budget it exceeds many times over.
@@ -406,131 +450,171 @@ pub fn evolve_observed(
         }
         .into());
     }
-    // Seeds and parent draws: one stream, independent of the parameter generators.
-    let mut rng = ChaCha8Rng::seed_from_u64(0x6465_6570_6761_0000 ^ u64::from(seed));
-    let mut fitness = vec![0.0f64; pop];
-    let mut best_chain: Option<Vec<Mutation>> = None;
-    let mut stats = GaStats::default();
-    // Members whose episode in `episodes` is this generation's (a resume lacks those
-    // evaluated before its checkpoint).
-    let mut episode_current = vec![true; pop];
-    let mut first_start = 0;
-    let mut chains: Vec<Vec<Mutation>> = match resume {
-        None => (0..pop).map(|_| vec![Mutation::new(rng.random::<u32>(), 1.0)]).collect(),
-        Some(saved) => {
-            rng = saved.rng.restore();
-            fitness = saved.fitness;
-            best_chain = saved.best_chain;
-            stats.generations = saved.generations;
-            stats.mutations = saved.mutations;
-            stats.failed_mutations = saved.failed_mutations;
-            stats.nan_fitnesses = saved.nan_fitnesses;
-            first_start = saved.evaluated;
-            episode_current[..saved.evaluated].fill(false);
-            saved.chains
-        }
-    };
-    let mut params = vec![0.0f32; pop * np];
-    params
-        .par_chunks_mut(np)
-        .zip(chains.par_iter())
-        .try_for_each(|(out, chain)| build_policy(&shape, chain, out))
-        .map_err(policy_err)?;
-    let mut next_params = vec![0.0f32; pop * np];
-    let mut episodes = vec![Episode::default(); pop];
-    let wave_cap = WAVE_PER_THREAD * rayon::current_num_threads().max(1);
-    recorder.mark_search_start();
+    Ok(())
+}
 
-    'generations: loop {
-        // Evaluate every individual, in waves of the items certain to run under the cap.
-        let mut start = std::mem::take(&mut first_start);
+/// What stays fixed through an evolution: the settings, the policy's shape, the workers
+/// and the sizes of an evaluation and a wave.
+struct Ga<'a> {
+    cfg: &'a DeepGaConfig,
+    shape: MlpShape,
+    np: usize,
+    workers: Workers<GaWorker>,
+    /// What one evaluation may be charged at most.
+    max_item_steps: u64,
+    wave_cap: usize,
+}
+
+/// The generation being evaluated, with what the next one is bred from.
+struct Population {
+    chains: Vec<Vec<Mutation>>,
+    /// The members' parameters, `np` a member, and the buffer the next generation's go to.
+    params: Vec<f32>,
+    next_params: Vec<f32>,
+    /// Each member's last episode: its children's safe mutations read it.
+    episodes: Vec<Episode>,
+    /// Members whose episode in `episodes` is this generation's (a resume lacks those
+    /// evaluated before its checkpoint).
+    episode_current: Vec<bool>,
+    fitness: Vec<f64>,
+    best_chain: Option<Vec<Mutation>>,
+    /// Seeds and parent draws: one stream, independent of the parameter generators.
+    rng: ChaCha8Rng,
+    stats: GaStats,
+}
+
+impl Population {
+    /// The first generation, or the checkpoint's; with the first member still to evaluate.
+    fn start(
+        ga: &Ga<'_>,
+        seed: u32,
+        resume: Option<DeepGaState>,
+    ) -> Result<(Population, usize), RunError> {
+        let (pop, np) = (ga.cfg.population, ga.np);
+        let mut population = Population {
+            chains: Vec::new(),
+            params: vec![0.0f32; pop * np],
+            next_params: vec![0.0f32; pop * np],
+            episodes: vec![Episode::default(); pop],
+            episode_current: vec![true; pop],
+            fitness: vec![0.0f64; pop],
+            best_chain: None,
+            rng: ChaCha8Rng::seed_from_u64(0x6465_6570_6761_0000 ^ u64::from(seed)),
+            stats: GaStats::default(),
+        };
+        let first_start = match resume {
+            None => {
+                let rng = &mut population.rng;
+                population.chains =
+                    (0..pop).map(|_| vec![Mutation::new(rng.random::<u32>(), 1.0)]).collect();
+                0
+            }
+            Some(saved) => {
+                population.rng = saved.rng.restore();
+                population.fitness = saved.fitness;
+                population.best_chain = saved.best_chain;
+                let stats = &mut population.stats;
+                stats.generations = saved.generations;
+                stats.mutations = saved.mutations;
+                stats.failed_mutations = saved.failed_mutations;
+                stats.nan_fitnesses = saved.nan_fitnesses;
+                population.episode_current[..saved.evaluated].fill(false);
+                population.chains = saved.chains;
+                saved.evaluated
+            }
+        };
+        population
+            .params
+            .par_chunks_mut(np)
+            .zip(population.chains.par_iter())
+            .try_for_each(|(out, chain)| build_policy(&ga.shape, chain, out))
+            .map_err(policy_err)?;
+        Ok((population, first_start))
+    }
+
+    /// The checkpoint's state with members `0..evaluated` evaluated.
+    fn state(&self, evaluated: usize) -> DeepGaState {
+        DeepGaState {
+            chains: self.chains.clone(),
+            fitness: self.fitness.clone(),
+            evaluated,
+            rng: RngState::of(&self.rng),
+            best_chain: self.best_chain.clone(),
+            generations: self.stats.generations,
+            mutations: self.stats.mutations,
+            failed_mutations: self.stats.failed_mutations,
+            nan_fitnesses: self.stats.nan_fitnesses,
+        }
+    }
+
+    /// Evaluates members `start..`, in waves of the items certain to run under the cap,
+    /// a safe point before each; false when the budget ended first.
+    fn evaluate(
+        &mut self,
+        ga: &Ga<'_>,
+        recorder: &mut Recorder<'_>,
+        points: &mut Option<&mut SafePoints>,
+        mut start: usize,
+    ) -> Result<bool, RunError> {
+        let (pop, np) = (ga.cfg.population, ga.np);
         while start < pop {
             if let Some(points) = points.as_deref_mut() {
-                points.reach(recorder, || DeepGaState {
-                    chains: chains.clone(),
-                    fitness: fitness.clone(),
-                    evaluated: start,
-                    rng: RngState::of(&rng),
-                    best_chain: best_chain.clone(),
-                    generations: stats.generations,
-                    mutations: stats.mutations,
-                    failed_mutations: stats.failed_mutations,
-                    nan_fitnesses: stats.nan_fitnesses,
-                })?;
+                points.reach(recorder, || self.state(start))?;
             }
-            let n = items_certain_to_run(recorder.remaining(), max_item_steps, pop - start)
-                .min(wave_cap);
+            let n = items_certain_to_run(recorder.remaining(), ga.max_item_steps, pop - start)
+                .min(ga.wave_cap);
             if n == 0 {
-                break 'generations;
+                return Ok(false);
             }
-            let wave: Vec<Result<Vec<EpisodeCount>, RunError>> = episodes[start..start + n]
+            let params = &self.params;
+            let wave: Vec<Result<Vec<EpisodeCount>, RunError>> = self.episodes[start..start + n]
                 .par_iter_mut()
                 .enumerate()
                 .map(|(j, ep)| {
                     let i = start + j;
-                    workers.with(|w| {
-                        w.evaluate(&params[i * np..(i + 1) * np], cfg.episodes_per_eval, ep)
+                    ga.workers.with(|w| {
+                        w.evaluate(&params[i * np..(i + 1) * np], ga.cfg.episodes_per_eval, ep)
                     })
                 })
                 .collect();
             for (j, counts) in wave.into_iter().enumerate() {
-                let counts = counts?;
-                let i = start + j;
-                let mut sum = 0.0;
-                for c in &counts {
-                    if let Some(cut) = c.cut {
-                        recorder.note_cut(cut);
-                    }
-                    if recorder.episode(c.steps, c.ret, c.reached_goal) {
-                        best_chain = Some(chains[i].clone());
-                    }
-                    sum += c.ret;
-                }
-                fitness[i] = sum / counts.len() as f64;
-                episode_current[i] = true;
-                if fitness[i].is_nan() {
-                    stats.nan_fitnesses += 1;
-                }
+                self.count(recorder, start + j, &counts?);
             }
             start += n;
         }
-        stats.generations += 1;
-        observe(&chains, &fitness);
-        if recorder.exhausted() {
-            break;
+        Ok(true)
+    }
+
+    /// Member `i`'s episodes through the recorder, and its fitness.
+    fn count(&mut self, recorder: &mut Recorder<'_>, i: usize, counts: &[EpisodeCount]) {
+        let mut sum = 0.0;
+        for c in counts {
+            if let Some(cut) = c.cut {
+                recorder.note_cut(cut);
+            }
+            if recorder.episode(c.steps, c.ret, c.reached_goal) {
+                self.best_chain = Some(self.chains[i].clone());
+            }
+            sum += c.ret;
         }
-        // Selection and the seeds of the next generation, drawn in slot order.
-        let ranked = rank(&fitness);
-        let parents = assign_parents(&ranked, pop, cfg.truncation, &mut rng);
+        self.fitness[i] = sum / counts.len() as f64;
+        self.episode_current[i] = true;
+        if self.fitness[i].is_nan() {
+            self.stats.nan_fitnesses += 1;
+        }
+    }
+
+    /// Selection and the seeds of the next generation, drawn in slot order, then the
+    /// children by safe mutation; the next generation replaces this one.
+    fn breed(&mut self, ga: &Ga<'_>) -> Result<(), RunError> {
+        let (pop, cfg) = (ga.cfg.population, ga.cfg);
+        let ranked = rank(&self.fitness);
+        let parents = assign_parents(&ranked, pop, cfg.truncation, &mut self.rng);
         let seeds: Vec<u32> =
-            (0..pop).map(|s| if s < cfg.elites { 0 } else { rng.random::<u32>() }).collect();
-        // The mutated slots grouped by parent, so each distinct parent's primal pass is
-        // computed once for all its children.
-        let groups = children_by_parent(&parents, cfg.elites);
-        // After a resume: the parents evaluated before the checkpoint run their (same)
-        // episode again, uncounted, for their children's safe mutations.
-        for (p, _) in &groups {
-            if !episode_current[*p] {
-                let parent = &params[p * np..(p + 1) * np];
-                workers.with(|w| w.evaluate(parent, 1, &mut episodes[*p]))?;
-                episode_current[*p] = true;
-            }
-        }
-        let grouped: Vec<Result<Vec<SafeMutationOutcome>, RunError>> = groups
-            .par_iter()
-            .map(|(p, slots)| {
-                let parent = &params[p * np..(p + 1) * np];
-                let seeds = slots.iter().map(|&s| seeds[s]);
-                workers.with(|w| w.magnitudes(&shape, parent, &episodes[*p], seeds, cfg.dmax))
-            })
-            .collect();
-        let mut made: Vec<Option<SafeMutationOutcome>> = vec![None; pop];
-        for ((_, slots), outcomes) in groups.iter().zip(grouped) {
-            for (&slot, o) in slots.iter().zip(outcomes?) {
-                made[slot] = Some(o);
-            }
-        }
-        next_params
+            (0..pop).map(|s| if s < cfg.elites { 0 } else { self.rng.random::<u32>() }).collect();
+        let made = self.mutations(ga, &parents, &seeds)?;
+        let (np, params) = (ga.np, &self.params);
+        self.next_params
             .par_chunks_mut(np)
             .enumerate()
             .try_for_each(|(slot, out)| {
@@ -541,33 +625,63 @@ pub fn evolve_observed(
                         out.copy_from_slice(parent);
                         Ok(())
                     }
-                    Some(o) => mutate_into(&shape, parent, o.mutation(), out),
+                    Some(o) => mutate_into(&ga.shape, parent, o.mutation(), out),
                 }
             })
             .map_err(policy_err)?;
         let mut next_chains = Vec::with_capacity(pop);
         for (slot, r) in made.into_iter().enumerate() {
-            let mut chain = chains[parents[slot]].clone();
+            let mut chain = self.chains[parents[slot]].clone();
             if let Some(o) = r {
-                stats.mutations += 1;
-                stats.failed_mutations += u64::from(o.failed);
+                self.stats.mutations += 1;
+                self.stats.failed_mutations += u64::from(o.failed);
                 chain.push(o.mutation());
             }
             next_chains.push(chain);
         }
-        chains = next_chains;
-        std::mem::swap(&mut params, &mut next_params);
-        recorder.progress().on_message(&format!(
-            "best {:.4}  generation {}",
-            recorder.best_return(),
-            stats.generations
-        ));
+        self.chains = next_chains;
+        std::mem::swap(&mut self.params, &mut self.next_params);
+        Ok(())
     }
-    for w in workers.into_inner() {
-        stats.rollout_time += w.rollout_time;
-        stats.mutation_time += w.mutation_time;
+
+    /// Each mutated slot's safe mutation (`None` for an elite's copy), with the slots
+    /// grouped by parent so each distinct parent's primal pass is computed once for all
+    /// its children.
+    fn mutations(
+        &mut self,
+        ga: &Ga<'_>,
+        parents: &[usize],
+        seeds: &[u32],
+    ) -> Result<Vec<Option<SafeMutationOutcome>>, RunError> {
+        let np = ga.np;
+        let groups = children_by_parent(parents, ga.cfg.elites);
+        // After a resume: the parents evaluated before the checkpoint run their (same)
+        // episode again, uncounted, for their children's safe mutations.
+        for (p, _) in &groups {
+            if !self.episode_current[*p] {
+                let parent = &self.params[p * np..(p + 1) * np];
+                ga.workers.with(|w| w.evaluate(parent, 1, &mut self.episodes[*p]))?;
+                self.episode_current[*p] = true;
+            }
+        }
+        let grouped: Vec<Result<Vec<SafeMutationOutcome>, RunError>> = groups
+            .par_iter()
+            .map(|(p, slots)| {
+                let parent = &self.params[p * np..(p + 1) * np];
+                let seeds = slots.iter().map(|&s| seeds[s]);
+                ga.workers.with(|w| {
+                    w.magnitudes(&ga.shape, parent, &self.episodes[*p], seeds, ga.cfg.dmax)
+                })
+            })
+            .collect();
+        let mut made: Vec<Option<SafeMutationOutcome>> = vec![None; parents.len()];
+        for ((_, slots), outcomes) in groups.iter().zip(grouped) {
+            for (&slot, o) in slots.iter().zip(outcomes?) {
+                made[slot] = Some(o);
+            }
+        }
+        Ok(made)
     }
-    Ok((best_chain, stats))
 }
 
 #[cfg(test)]
