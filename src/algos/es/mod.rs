@@ -1,11 +1,13 @@
 //! What the ES family (OpenAI-ES, novelty search) shares: the antithetic perturbations
 //! and their episodes ([`perturbation`]), centred ranks, Adam, the one update step both
-//! take ([`antithetic_step`]) and their common limits. Each algorithm's folder keeps
-//! what is its own: how it weights a perturbation, its state and its loop.
+//! take ([`antithetic_step`]), the search loop around it ([`search`]) and their common
+//! limits. Each algorithm's folder keeps what is its own: how it weights a perturbation,
+//! its state and what it does between generations.
 
 mod adam;
 pub mod perturbation;
 mod ranks;
+pub mod search;
 
 pub use adam::Adam;
 pub use ranks::centred_ranks;

@@ -25,33 +25,30 @@ mod archive;
 
 pub use archive::{novelty, select_agent};
 
-use std::path::Path;
-
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
-use crate::algos::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
-use crate::algos::bench_error::BenchError;
+use crate::algos::RunError;
+use crate::algos::algorithm::{Algorithm, Outcome};
 use crate::algos::es::es_step_settings;
-use crate::algos::es::perturbation::{PerturbationWorker, perturbation};
+use crate::algos::es::perturbation::{EsRollout, PerturbationWorker, perturbation};
+use crate::algos::es::search::{
+    BestEpisode, EsSearch, Perturbed, best_params_file, count_episode, es_algorithm_methods,
+};
 use crate::algos::es::{Adam, antithetic_step, centred_ranks};
-use crate::algos::parallel::{Workers, items_certain_to_run};
-use crate::algos::params_file::write_best_params;
+use crate::algos::parallel::items_certain_to_run;
 use crate::algos::settings::{
     Check, ConfigError, RawSettings, algo_settings, choice_setting, hidden_activation_setting,
 };
-use crate::algos::{ReplayOutcome, RunError};
-use crate::envs::{EnvConfig, Family};
+use crate::envs::Family;
 use crate::policy::{MlpShape, Mutation, glorot_init, mutate_into};
-use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
 use crate::run::driver::Run;
-use crate::run::record::RunRecord;
-use crate::run::recorder::{Count, Recorder};
+use crate::run::recorder::Recorder;
 
 /// The most agents a run may have (pairs: the ES family's [`MAX_PAIRS`](crate::algos::es::MAX_PAIRS)).
 pub const MAX_AGENTS: usize = 1000;
@@ -104,10 +101,7 @@ impl NoveltySearchConfig {
 /// One episode's count and where it ended.
 #[derive(Clone, Debug)]
 struct Rollout {
-    steps: u64,
-    ret: f64,
-    reached_goal: bool,
-    cut: Option<crate::rollout::Cut>,
+    counts: EsRollout,
     behaviour: Vec<f64>,
 }
 
@@ -118,14 +112,8 @@ fn evaluate(
     theta: &[f32],
     m: Option<Mutation>,
 ) -> Result<Rollout, RunError> {
-    let r = w.evaluate(shape, theta, m)?;
-    Ok(Rollout {
-        steps: r.steps,
-        ret: r.ret,
-        reached_goal: r.reached_goal,
-        cut: r.cut,
-        behaviour: w.behaviour().to_vec(),
-    })
+    let counts = w.evaluate(shape, theta, m)?;
+    Ok(Rollout { counts, behaviour: w.behaviour().to_vec() })
 }
 
 /// One meta-population member.
@@ -147,16 +135,6 @@ pub struct Generation {
     behaviours: Vec<Vec<f64>>,
 }
 
-/// The best episode so far and its parameters. `episode` numbers the episodes of a
-/// generation: the perturbations 0..2n, the agent's own rollout 2n, and (generation 0)
-/// the start's rollouts 2n + 1 + agent.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct BestEpisode {
-    generation: u64,
-    episode: u64,
-    params: Vec<f32>,
-}
-
 /// A novelty-search run's own part of a checkpoint, between two waves.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct NoveltySearchState {
@@ -164,13 +142,13 @@ pub struct NoveltySearchState {
     archive: Vec<Vec<f64>>,
     generation: Option<Generation>,
     rng: RngState,
+    /// The best episode; `episode` numbers the episodes of a generation: the
+    /// perturbations 0..2n, the agent's own rollout 2n, and (generation 0) the start's
+    /// rollouts 2n + 1 + agent.
     best: Option<BestEpisode>,
     generations: u64,
     selections: Vec<u64>,
 }
-
-/// Episodes per wave and thread (where a checkpoint can be taken).
-const WAVE_PER_THREAD: usize = 16;
 
 impl NoveltySearchState {
     fn check_restored(
@@ -227,14 +205,7 @@ impl Algorithm for NoveltySearchAlgorithm {
     type Settings = NoveltySearchConfig;
     type State = NoveltySearchState;
 
-    /// Charged like Deep GA: a full horizon per episode under `nominal`.
-    fn charge(count: Count, horizon: u64) -> Option<u64> {
-        horizon_when_nominal(count, horizon)
-    }
-
-    fn identity() -> Identity {
-        Identity::shared_noise_table()
-    }
+    es_algorithm_methods!();
 
     /// NS-ES and NSR-ES at the reference's settings.
     fn table1_grid(_: Family) -> Vec<RawSettings> {
@@ -262,206 +233,179 @@ impl Algorithm for NoveltySearchAlgorithm {
         run: &mut Run<'_>,
         resume: Option<NoveltySearchState>,
     ) -> Result<Outcome, RunError> {
-        search(spec, cfg, run, resume)
-    }
-
-    fn replay(
-        record: &RunRecord,
-        cfg: &NoveltySearchConfig,
-        env: &EnvConfig,
-        path: &Path,
-    ) -> Result<ReplayOutcome, RunError> {
-        crate::algos::replay::replay_params_file(record, env, path, cfg.hidden_activation)
-    }
-
-    fn best_actor(
-        record: &RunRecord,
-        cfg: &NoveltySearchConfig,
-        env: &EnvConfig,
-        path: &Path,
-    ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
-        crate::algos::replay::params_file_actor(record, env, path, cfg.hidden_activation)
-    }
-
-    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
-        emit(&crate::algos::run_algorithm::bench_by_running::<Self>(env, seconds)?);
-        Ok(())
-    }
-}
-
-/// Counts one episode; a new best keeps `params()` as the best policy.
-fn count(
-    recorder: &mut Recorder<'_>,
-    best: &mut Option<BestEpisode>,
-    r: &Rollout,
-    generation: u64,
-    episode: u64,
-    params: impl FnOnce() -> Result<Vec<f32>, RunError>,
-) -> Result<(), RunError> {
-    if let Some(cut) = r.cut {
-        recorder.note_cut(cut);
-    }
-    if recorder.episode(r.steps, r.ret, r.reached_goal) {
-        *best = Some(BestEpisode { generation, episode, params: params()? });
-    }
-    Ok(())
-}
-
-fn search(
-    spec: &RunSpec,
-    cfg: &NoveltySearchConfig,
-    run: &mut Run<'_>,
-    resume: Option<NoveltySearchState>,
-) -> Result<Outcome, RunError> {
-    let Run { recorder, points } = run;
-    if spec.env.spec.behaviour.is_empty() {
-        return Err(RunError::NoBehaviour {
-            env: spec.env.name().to_string(),
-            algo: NoveltySearchAlgorithm::NAME,
-        });
-    }
-    let probe = EpisodeRunner::new(&spec.env)?;
-    let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)?;
-    drop(probe);
-    crate::policy::warm_up();
-    let workers = Workers::for_current_pool(|| PerturbationWorker::new(&spec.env, &shape))?;
-    let np = shape.num_params();
-    let episodes = 2 * cfg.pairs;
-    let sigma = cfg.sigma as f32;
-    let horizon = spec.env.horizon() as u64;
-    let wave_cap = WAVE_PER_THREAD * rayon::current_num_threads().max(1);
-    recorder.mark_search_start();
-    let mut state = match resume {
-        Some(saved) => saved,
-        None => {
-            // The agents' inits and every draw after: one stream of the run seed.
-            let mut rng = ChaCha8Rng::seed_from_u64(0x6e6f_7665_6c74_7900 ^ u64::from(spec.seed));
-            let mut thetas = Vec::with_capacity(cfg.agents);
-            for _ in 0..cfg.agents {
-                let mut theta = vec![0.0f32; np];
-                glorot_init(&shape, rng.random::<u32>(), &mut theta)?;
-                thetas.push(theta);
-            }
-            let n = items_certain_to_run(recorder.remaining(), horizon, cfg.agents);
-            let rolled: Vec<Result<Rollout, RunError>> = thetas[..n]
-                .par_iter()
-                .map(|t| workers.with(|w| evaluate(w, &shape, t, None)))
-                .collect();
-            let mut best = None;
-            let mut agents = Vec::with_capacity(cfg.agents);
-            for (i, (theta, r)) in thetas.into_iter().zip(rolled).enumerate() {
-                let r = r?;
-                // Numbered after generation 0's perturbations (0..2n) and its agent's
-                // rollout (2n), so every episode has its own (generation, episode).
-                let episode = (episodes + 1 + i) as u64;
-                count(recorder, &mut best, &r, 0, episode, || Ok(theta.clone()))?;
-                agents.push(Agent {
-                    theta,
-                    adam: Adam::new(np, cfg.learning_rate),
-                    behaviour: r.behaviour,
-                });
-            }
-            if agents.len() < cfg.agents {
-                // The budget ended before every agent was rolled out.
-                return finish(recorder, &best, 0, &[]);
-            }
-            let archive = agents.iter().map(|a| a.behaviour.clone()).collect();
-            NoveltySearchState {
-                agents,
-                archive,
-                generation: None,
-                rng: RngState::of(&rng),
-                best,
-                generations: 0,
-                selections: vec![0; cfg.agents],
-            }
-        }
-    };
-    'generations: loop {
-        if state.generation.is_none() {
-            let novelties: Vec<f64> = state
-                .agents
-                .iter()
-                .map(|a| novelty(&state.archive, &a.behaviour, cfg.neighbours))
-                .collect();
-            let mut rng = state.rng.restore();
-            let agent = select_agent(&novelties, rng.random::<f64>());
-            let seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
-            state.rng = RngState::of(&rng);
-            state.selections[agent] += 1;
-            state.generation = Some(Generation {
-                agent,
-                seeds,
-                returns: Vec::with_capacity(episodes),
-                behaviours: Vec::with_capacity(episodes),
+        let Run { recorder, points } = run;
+        if spec.env.spec.behaviour.is_empty() {
+            return Err(RunError::NoBehaviour {
+                env: spec.env.name().to_string(),
+                algo: NoveltySearchAlgorithm::NAME,
             });
         }
-        // The perturbations' episodes, in waves.
+        let es = EsSearch::new(spec, cfg.hidden_activation, cfg.pairs, cfg.sigma)?;
+        recorder.mark_search_start();
+        let mut state = match resume {
+            Some(saved) => saved,
+            None => match NoveltySearchState::first(spec.seed, cfg, &es, recorder)? {
+                Ok(state) => state,
+                // The budget ended before every agent was rolled out.
+                Err(best) => return finish(recorder, &best, 0, &[]),
+            },
+        };
         loop {
-            let g = state.generation.as_ref().expect("a generation in progress");
-            if g.returns.len() == episodes {
+            if state.generation.is_none() {
+                state.draw_generation(cfg);
+            }
+            let whole = es.perturbations(
+                recorder,
+                points,
+                &mut state,
+                |s| {
+                    let g = s.generation.as_ref().expect("a generation in progress");
+                    Perturbed {
+                        theta: &s.agents[g.agent].theta,
+                        seeds: &g.seeds,
+                        done: g.returns.len(),
+                    }
+                },
+                |w, theta, m| evaluate(w, &es.shape, theta, Some(m)),
+                |recorder, state, j, r: Rollout| {
+                    let g = state.generation.as_mut().expect("a generation in progress");
+                    let theta = &state.agents[g.agent].theta;
+                    count_episode(
+                        recorder,
+                        &mut state.best,
+                        &r.counts,
+                        state.generations,
+                        j as u64,
+                        || {
+                            let mut p = vec![0.0f32; es.np];
+                            mutate_into(
+                                &es.shape,
+                                theta,
+                                perturbation(&g.seeds, es.sigma, j),
+                                &mut p,
+                            )?;
+                            Ok(p)
+                        },
+                    )?;
+                    g.returns.push(r.counts.ret);
+                    g.behaviours.push(r.behaviour);
+                    Ok(())
+                },
+            )?;
+            if !whole || items_certain_to_run(recorder.remaining(), es.horizon, 1) == 0 {
                 break;
             }
-            points.reach(recorder, || state.clone())?;
-            let g = state.generation.as_ref().expect("a generation in progress");
-            let start = g.returns.len();
-            let n =
-                items_certain_to_run(recorder.remaining(), horizon, episodes - start).min(wave_cap);
-            if n == 0 {
-                break 'generations;
-            }
-            let theta = &state.agents[g.agent].theta;
-            let wave: Vec<Result<Rollout, RunError>> = (start..start + n)
-                .into_par_iter()
-                .map(|j| {
-                    workers.with(|w| {
-                        evaluate(w, &shape, theta, Some(perturbation(&g.seeds, sigma, j)))
-                    })
-                })
-                .collect();
-            let generation = state.generations;
-            let g = state.generation.as_mut().expect("a generation in progress");
-            for (j, r) in (start..).zip(wave) {
-                let r = r?;
-                let theta = &state.agents[g.agent].theta;
-                count(recorder, &mut state.best, &r, generation, j as u64, || {
-                    let mut p = vec![0.0f32; np];
-                    mutate_into(&shape, theta, perturbation(&g.seeds, sigma, j), &mut p)?;
-                    Ok(p)
-                })?;
-                g.returns.push(r.ret);
-                g.behaviours.push(r.behaviour);
+            state.finish_generation(cfg, &es, recorder)?;
+            recorder.progress().on_message(&format!(
+                "best {:.4}  generation {}  archive {}",
+                recorder.best_return(),
+                state.generations,
+                state.archive.len()
+            ));
+            if recorder.exhausted() {
+                break;
             }
         }
-        // The update, then the agent's own rollout, whose BC joins the archive.
-        if items_certain_to_run(recorder.remaining(), horizon, 1) == 0 {
-            break;
-        }
-        let g = state.generation.take().expect("a generation in progress");
-        let weights = perturbation_weights(cfg, &state.archive, &g);
-        let agent = &mut state.agents[g.agent];
-        update(agent, &g.seeds, &weights, cfg.weight_decay, np);
-        let r = workers.with(|w| evaluate(w, &shape, &agent.theta, None))?;
-        let episode = episodes as u64;
-        let theta = agent.theta.clone();
-        count(recorder, &mut state.best, &r, state.generations, episode, || Ok(theta))?;
-        agent.behaviour = r.behaviour.clone();
-        state.archive.push(r.behaviour);
-        state.generations += 1;
-        recorder.progress().on_message(&format!(
-            "best {:.4}  generation {}  archive {}",
-            recorder.best_return(),
-            state.generations,
-            state.archive.len()
-        ));
-        if recorder.exhausted() {
-            break;
-        }
+        finish(recorder, &state.best, state.generations, &state.selections).map(|mut o| {
+            o.extra.insert("archive_size".into(), json!(state.archive.len()));
+            o
+        })
     }
-    finish(recorder, &state.best, state.generations, &state.selections).map(|mut o| {
-        o.extra.insert("archive_size".into(), json!(state.archive.len()));
-        o
-    })
+}
+
+impl NoveltySearchState {
+    /// The start: the agents' inits (and every draw after, one stream of the run seed),
+    /// each rolled out once and its BC archived; or, when the budget ends before every
+    /// agent is rolled out, the best of those that were.
+    fn first(
+        seed: u32,
+        cfg: &NoveltySearchConfig,
+        es: &EsSearch,
+        recorder: &mut Recorder<'_>,
+    ) -> Result<Result<Self, Option<BestEpisode>>, RunError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(0x6e6f_7665_6c74_7900 ^ u64::from(seed));
+        let mut thetas = Vec::with_capacity(cfg.agents);
+        for _ in 0..cfg.agents {
+            let mut theta = vec![0.0f32; es.np];
+            glorot_init(&es.shape, rng.random::<u32>(), &mut theta)?;
+            thetas.push(theta);
+        }
+        let n = items_certain_to_run(recorder.remaining(), es.horizon, cfg.agents);
+        let rolled: Vec<Result<Rollout, RunError>> = thetas[..n]
+            .par_iter()
+            .map(|t| es.workers.with(|w| evaluate(w, &es.shape, t, None)))
+            .collect();
+        let mut best = None;
+        let mut agents = Vec::with_capacity(cfg.agents);
+        for (i, (theta, r)) in thetas.into_iter().zip(rolled).enumerate() {
+            let r = r?;
+            // Numbered after generation 0's perturbations (0..2n) and its agent's
+            // rollout (2n), so every episode has its own (generation, episode).
+            let episode = (es.episodes + 1 + i) as u64;
+            count_episode(recorder, &mut best, &r.counts, 0, episode, || Ok(theta.clone()))?;
+            agents.push(Agent {
+                theta,
+                adam: Adam::new(es.np, cfg.learning_rate),
+                behaviour: r.behaviour,
+            });
+        }
+        if agents.len() < cfg.agents {
+            return Ok(Err(best));
+        }
+        let archive = agents.iter().map(|a| a.behaviour.clone()).collect();
+        Ok(Ok(NoveltySearchState {
+            agents,
+            archive,
+            generation: None,
+            rng: RngState::of(&rng),
+            best,
+            generations: 0,
+            selections: vec![0; cfg.agents],
+        }))
+    }
+
+    /// A new generation: an agent drawn by novelty, and its directions.
+    fn draw_generation(&mut self, cfg: &NoveltySearchConfig) {
+        let novelties: Vec<f64> = self
+            .agents
+            .iter()
+            .map(|a| novelty(&self.archive, &a.behaviour, cfg.neighbours))
+            .collect();
+        let mut rng = self.rng.restore();
+        let agent = select_agent(&novelties, rng.random::<f64>());
+        let seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
+        self.rng = RngState::of(&rng);
+        self.selections[agent] += 1;
+        self.generation = Some(Generation {
+            agent,
+            seeds,
+            returns: Vec::with_capacity(2 * cfg.pairs),
+            behaviours: Vec::with_capacity(2 * cfg.pairs),
+        });
+    }
+
+    /// The update, then the agent's own rollout, whose BC joins the archive.
+    fn finish_generation(
+        &mut self,
+        cfg: &NoveltySearchConfig,
+        es: &EsSearch,
+        recorder: &mut Recorder<'_>,
+    ) -> Result<(), RunError> {
+        let g = self.generation.take().expect("a generation in progress");
+        let weights = perturbation_weights(cfg, &self.archive, &g);
+        let agent = &mut self.agents[g.agent];
+        update(agent, &g.seeds, &weights, cfg.weight_decay, es.np);
+        let r = es.workers.with(|w| evaluate(w, &es.shape, &agent.theta, None))?;
+        let episode = es.episodes as u64;
+        let theta = agent.theta.clone();
+        count_episode(recorder, &mut self.best, &r.counts, self.generations, episode, || {
+            Ok(theta)
+        })?;
+        agent.behaviour = r.behaviour.clone();
+        self.archive.push(r.behaviour);
+        self.generations += 1;
+        Ok(())
+    }
 }
 
 /// Each episode's weight in the estimate: the centred ranks of the novelties (NS-ES),
@@ -495,12 +439,7 @@ fn finish(
     generations: u64,
     selections: &[u64],
 ) -> Result<Outcome, RunError> {
-    let best_policy = match best {
-        Some(best) => {
-            Some(write_best_params(recorder, &best.params, best.generation, best.episode)?)
-        }
-        None => None,
-    };
+    let best_policy = best_params_file(recorder, best)?;
     let mut extra = Map::new();
     extra.insert("generations".into(), json!(generations));
     extra.insert("agent_selections".into(), json!(selections));

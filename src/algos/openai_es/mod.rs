@@ -18,33 +18,28 @@
 // Where the ES family's shared parts were found before they moved to `algos::es`.
 pub use crate::algos::es::{Adam, MAX_PAIRS, centred_ranks, perturbation};
 
-use std::path::Path;
-
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, json};
 
-use crate::algos::algorithm::{Algorithm, Identity, Outcome, horizon_when_nominal};
-use crate::algos::bench_error::BenchError;
+use crate::algos::RunError;
+use crate::algos::algorithm::{Algorithm, Outcome};
 use crate::algos::es::antithetic_step;
 use crate::algos::es::es_step_settings;
-use crate::algos::es::perturbation::{EsRollout, PerturbationWorker, perturbation};
-use crate::algos::parallel::{Workers, items_certain_to_run};
-use crate::algos::params_file::write_best_params;
+use crate::algos::es::perturbation::{EsRollout, perturbation};
+use crate::algos::es::search::{
+    BestEpisode, EsSearch, Perturbed, best_params_file, count_episode, es_algorithm_methods,
+};
 use crate::algos::settings::{
     Check, ConfigError, RawSettings, algo_settings, hidden_activation_setting,
 };
-use crate::algos::{ReplayOutcome, RunError};
-use crate::envs::{EnvConfig, Family};
+use crate::envs::Family;
 use crate::policy::{MlpShape, glorot_init, mutate_into};
-use crate::rollout::EpisodeRunner;
 use crate::run::RunSpec;
 use crate::run::checkpoint_file::RngState;
 use crate::run::driver::Run;
-use crate::run::record::RunRecord;
-use crate::run::recorder::{Count, Recorder};
+use crate::run::recorder::Recorder;
 
 algo_settings! {
     /// OpenAI-ES (`--algo openai-es`).
@@ -62,14 +57,6 @@ impl OpenAiEsConfig {
     }
 }
 
-/// The best perturbed episode so far and its parameters.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct BestPerturbation {
-    generation: u64,
-    episode: u64,
-    params: Vec<f32>,
-}
-
 /// An ES run's own part of a checkpoint, between two waves: the mean, Adam's moments,
 /// the generation's directions and the returns evaluated so far, and the seed stream.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -79,14 +66,11 @@ pub struct OpenAiEsState {
     seeds: Vec<u32>,
     returns: Vec<f64>,
     rng: RngState,
-    best: Option<BestPerturbation>,
+    /// The best perturbed episode; `episode` is its index in its generation.
+    best: Option<BestEpisode>,
     generations: u64,
     nan_returns: u64,
 }
-
-/// Episodes per wave and thread: the waves are where a checkpoint can be taken (they
-/// never change a result: episodes reach the recorder in index order).
-const WAVE_PER_THREAD: usize = 16;
 
 /// OpenAI-ES in the registry.
 pub struct OpenAiEsAlgorithm;
@@ -118,15 +102,7 @@ impl Algorithm for OpenAiEsAlgorithm {
     type Settings = OpenAiEsConfig;
     type State = OpenAiEsState;
 
-    /// Charged like Deep GA: one episode per perturbation, a full horizon each under
-    /// `nominal`.
-    fn charge(count: Count, horizon: u64) -> Option<u64> {
-        horizon_when_nominal(count, horizon)
-    }
-
-    fn identity() -> Identity {
-        Identity::shared_noise_table()
-    }
+    es_algorithm_methods!();
 
     /// sigma in {0.02 (the starter's), 0.1}.
     fn table1_grid(_: Family) -> Vec<RawSettings> {
@@ -153,128 +129,87 @@ impl Algorithm for OpenAiEsAlgorithm {
         run: &mut Run<'_>,
         resume: Option<OpenAiEsState>,
     ) -> Result<Outcome, RunError> {
-        search(spec, cfg, run, resume)
-    }
-
-    fn replay(
-        record: &RunRecord,
-        cfg: &OpenAiEsConfig,
-        env: &EnvConfig,
-        path: &Path,
-    ) -> Result<ReplayOutcome, RunError> {
-        crate::algos::replay::replay_params_file(record, env, path, cfg.hidden_activation)
-    }
-
-    fn best_actor(
-        record: &RunRecord,
-        cfg: &OpenAiEsConfig,
-        env: &EnvConfig,
-        path: &Path,
-    ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
-        crate::algos::replay::params_file_actor(record, env, path, cfg.hidden_activation)
-    }
-
-    fn bench(env: &EnvConfig, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
-        emit(&crate::algos::run_algorithm::bench_by_running::<Self>(env, seconds)?);
-        Ok(())
+        let Run { recorder, points } = run;
+        let es = EsSearch::new(spec, cfg.hidden_activation, cfg.pairs, cfg.sigma)?;
+        let mut state = match resume {
+            Some(saved) => saved,
+            None => OpenAiEsState::first(spec.seed, cfg, &es.shape)?,
+        };
+        recorder.mark_search_start();
+        loop {
+            let whole = es.perturbations(
+                recorder,
+                points,
+                &mut state,
+                |s| Perturbed { theta: &s.theta, seeds: &s.seeds, done: s.returns.len() },
+                |w, theta, m| w.evaluate(&es.shape, theta, Some(m)),
+                |recorder, state, j, r: EsRollout| {
+                    let (theta, seeds) = (&state.theta, &state.seeds);
+                    count_episode(
+                        recorder,
+                        &mut state.best,
+                        &r,
+                        state.generations,
+                        j as u64,
+                        || {
+                            let mut params = vec![0.0f32; es.np];
+                            mutate_into(
+                                &es.shape,
+                                theta,
+                                perturbation(seeds, es.sigma, j),
+                                &mut params,
+                            )?;
+                            Ok(params)
+                        },
+                    )?;
+                    if r.ret.is_nan() {
+                        state.nan_returns += 1;
+                    }
+                    state.returns.push(r.ret);
+                    Ok(())
+                },
+            )?;
+            if !whole {
+                break;
+            }
+            update(&mut state, cfg, &es.shape);
+            state.generations += 1;
+            recorder.progress().on_message(&format!(
+                "best {:.4}  generation {}",
+                recorder.best_return(),
+                state.generations
+            ));
+            if recorder.exhausted() {
+                break;
+            }
+            let mut rng = state.rng.restore();
+            state.seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
+            state.rng = RngState::of(&rng);
+            state.returns.clear();
+        }
+        finish(recorder, state)
     }
 }
 
-fn search(
-    spec: &RunSpec,
-    cfg: &OpenAiEsConfig,
-    run: &mut Run<'_>,
-    resume: Option<OpenAiEsState>,
-) -> Result<Outcome, RunError> {
-    let Run { recorder, points } = run;
-    let probe = EpisodeRunner::new(&spec.env)?;
-    let shape = MlpShape::paper(probe.obs_dim(), probe.act_dim(), cfg.hidden_activation)?;
-    drop(probe);
-    crate::policy::warm_up();
-    let workers = Workers::for_current_pool(|| PerturbationWorker::new(&spec.env, &shape))?;
-    let np = shape.num_params();
-    let episodes = 2 * cfg.pairs;
-    let sigma = cfg.sigma as f32;
-    let mut state = match resume {
-        Some(saved) => saved,
-        None => {
-            // Init and directions: one stream of the run seed.
-            let mut rng = ChaCha8Rng::seed_from_u64(0x6f70_656e_6169_6573 ^ u64::from(spec.seed));
-            let mut theta = vec![0.0f32; np];
-            glorot_init(&shape, rng.random::<u32>(), &mut theta)?;
-            let seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
-            OpenAiEsState {
-                theta,
-                adam: Adam::new(np, cfg.learning_rate),
-                seeds,
-                returns: Vec::with_capacity(episodes),
-                rng: RngState::of(&rng),
-                best: None,
-                generations: 0,
-                nan_returns: 0,
-            }
-        }
-    };
-    let wave_cap = WAVE_PER_THREAD * rayon::current_num_threads().max(1);
-    let max_steps = spec.env.horizon() as u64;
-    recorder.mark_search_start();
-    'generations: loop {
-        while state.returns.len() < episodes {
-            points.reach(recorder, || state.clone())?;
-            let start = state.returns.len();
-            let n = items_certain_to_run(recorder.remaining(), max_steps, episodes - start)
-                .min(wave_cap);
-            if n == 0 {
-                break 'generations;
-            }
-            let (theta, seeds) = (&state.theta, &state.seeds);
-            let wave: Vec<Result<EsRollout, RunError>> = (start..start + n)
-                .into_par_iter()
-                .map(|j| {
-                    workers.with(|w| w.evaluate(&shape, theta, Some(perturbation(seeds, sigma, j))))
-                })
-                .collect();
-            for (j, r) in (start..).zip(wave) {
-                let r = r?;
-                if let Some(cut) = r.cut {
-                    recorder.note_cut(cut);
-                }
-                if recorder.episode(r.steps, r.ret, r.reached_goal) {
-                    let mut params = vec![0.0f32; np];
-                    mutate_into(
-                        &shape,
-                        &state.theta,
-                        perturbation(&state.seeds, sigma, j),
-                        &mut params,
-                    )?;
-                    state.best = Some(BestPerturbation {
-                        generation: state.generations,
-                        episode: j as u64,
-                        params,
-                    });
-                }
-                if r.ret.is_nan() {
-                    state.nan_returns += 1;
-                }
-                state.returns.push(r.ret);
-            }
-        }
-        update(&mut state, cfg, &shape);
-        state.generations += 1;
-        recorder.progress().on_message(&format!(
-            "best {:.4}  generation {}",
-            recorder.best_return(),
-            state.generations
-        ));
-        if recorder.exhausted() {
-            break;
-        }
-        let mut rng = state.rng.restore();
-        state.seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
-        state.rng = RngState::of(&rng);
-        state.returns.clear();
+impl OpenAiEsState {
+    /// The start: init and directions from one stream of the run seed.
+    fn first(seed: u32, cfg: &OpenAiEsConfig, shape: &MlpShape) -> Result<Self, RunError> {
+        let np = shape.num_params();
+        let mut rng = ChaCha8Rng::seed_from_u64(0x6f70_656e_6169_6573 ^ u64::from(seed));
+        let mut theta = vec![0.0f32; np];
+        glorot_init(shape, rng.random::<u32>(), &mut theta)?;
+        let seeds = (0..cfg.pairs).map(|_| rng.random::<u32>()).collect();
+        Ok(OpenAiEsState {
+            theta,
+            adam: Adam::new(np, cfg.learning_rate),
+            seeds,
+            returns: Vec::with_capacity(2 * cfg.pairs),
+            rng: RngState::of(&rng),
+            best: None,
+            generations: 0,
+            nan_returns: 0,
+        })
     }
-    finish(recorder, state)
 }
 
 /// The generation's update: centred ranks of the 2n returns, the antithetic estimate,
@@ -287,12 +222,7 @@ fn update(state: &mut OpenAiEsState, cfg: &OpenAiEsConfig, shape: &MlpShape) {
 
 /// The best perturbation's side file and the record's counters.
 fn finish(recorder: &Recorder<'_>, state: OpenAiEsState) -> Result<Outcome, RunError> {
-    let best_policy = match &state.best {
-        Some(best) => {
-            Some(write_best_params(recorder, &best.params, best.generation, best.episode)?)
-        }
-        None => None,
-    };
+    let best_policy = best_params_file(recorder, &state.best)?;
     let mut extra = Map::new();
     extra.insert("generations".into(), json!(state.generations));
     extra.insert("adam_steps".into(), json!(state.adam.steps()));
