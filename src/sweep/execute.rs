@@ -2,12 +2,14 @@
 //! line; resume, held runs and the stop request.
 
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard};
+use std::time::{Duration, Instant};
 
 use super::*;
 use crate::algos::RunError;
 use crate::run::recorder::Progress;
+use crate::sweep::claim::{Claim, HEARTBEAT, Heartbeat};
 
 /// Told about a sweep's progress.
 pub trait SweepProgress: Sync {
@@ -79,8 +81,14 @@ pub struct SweepState {
     /// The `--list` lines of the runs in flight, with the claim each holds.
     pub in_flight: Mutex<Vec<(String, PathBuf)>>,
     /// The `--list` lines of the runs a stop request ended: their records stay `running`
-    /// and they resume from their checkpoints.
+    /// and they resume from their checkpoints. The one list of them: the summary's
+    /// `stopped` is read from here.
     pub stopped: Mutex<Vec<String>>,
+}
+
+/// A lock no code panics under: poisoning would mean a bug, not a state to recover.
+fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().expect("no panics under the lock")
 }
 
 impl SweepState {
@@ -96,6 +104,202 @@ impl SweepState {
         out.dedup();
         out
     }
+
+    fn begin(&self, line: String, claim: PathBuf) {
+        locked(&self.in_flight).push((line, claim));
+    }
+
+    fn end(&self, line: &str) {
+        locked(&self.in_flight).retain(|(l, _)| l != line);
+    }
+}
+
+/// The runs a sweep has to do, and what it says about those it does not, from their
+/// resume states.
+struct Triage<'r> {
+    todo: Vec<&'r PlannedRun>,
+    reruns: Vec<String>,
+    failed_before: Vec<String>,
+    mismatched_before: Vec<String>,
+}
+
+impl<'r> Triage<'r> {
+    fn of(runs: &'r [PlannedRun], progress: &dyn SweepProgress) -> Self {
+        let mut t = Triage {
+            todo: Vec::new(),
+            reruns: Vec::new(),
+            failed_before: Vec::new(),
+            mismatched_before: Vec::new(),
+        };
+        for r in runs {
+            match r.resume_state() {
+                ResumeState::Complete => {}
+                ResumeState::Failed => {
+                    let line = format!(
+                        "failed before, not rerun (--retry-failed runs it) {}",
+                        r.list_line()
+                    );
+                    progress.note(&line);
+                    t.failed_before.push(line);
+                }
+                ResumeState::NotStarted => t.todo.push(r),
+                ResumeState::Rerun(why) => {
+                    let line = format!("rerun {}: {why}", r.list_line());
+                    progress.note(&line);
+                    t.reruns.push(line);
+                    t.todo.push(r);
+                }
+                ResumeState::Mismatched(why) => {
+                    let line = mismatched_line(r, &why);
+                    progress.note(&line);
+                    t.mismatched_before.push(line);
+                }
+                ResumeState::DamagedRecord(why) => {
+                    let line = format!(
+                        "rerun {}: damaged record {}: {why}",
+                        r.list_line(),
+                        r.json_path().display()
+                    );
+                    progress.note(&line);
+                    t.reruns.push(line);
+                    t.todo.push(r);
+                }
+            }
+        }
+        t
+    }
+}
+
+/// What the workers report about the runs they did not finish.
+#[derive(Default)]
+struct Reports {
+    failed: Vec<String>,
+    /// With each run's index, to look again at the end whether its holder finished it.
+    held_elsewhere: Vec<(usize, String)>,
+    held_unnamed: Vec<String>,
+    mismatched: Vec<String>,
+}
+
+/// The sweep's workers: each takes the next run to do until none is left or a stop is
+/// requested.
+struct WorkerPool<'a> {
+    todo: &'a [&'a PlannedRun],
+    held: HeldRuns,
+    state: &'a SweepState,
+    progress: &'a dyn SweepProgress,
+    heartbeat: Heartbeat,
+    next: AtomicUsize,
+    ran: AtomicUsize,
+    done_meanwhile: AtomicUsize,
+    env_steps: AtomicU64,
+    reports: Mutex<Reports>,
+}
+
+impl WorkerPool<'_> {
+    /// One worker's loop.
+    fn work(&self) {
+        while !crate::run::stop::stop_requested() {
+            let i = self.next.fetch_add(1, Ordering::Relaxed);
+            let Some(run) = self.todo.get(i) else { break };
+            let Some(claim) = self.claim(run) else { continue };
+            if !self.run_claimed(run, claim) {
+                break;
+            }
+        }
+    }
+
+    /// Claims `run`, or reports why it is not this worker's to run.
+    fn claim(&self, run: &PlannedRun) -> Option<Claim> {
+        match claim_run(run, self.held) {
+            Ok(Claimed::Yes(c, set_aside)) => {
+                if let Some(line) = set_aside {
+                    self.progress.note(&line);
+                }
+                Some(c)
+            }
+            Ok(Claimed::Elsewhere(holder, named)) => {
+                let line = format!("held elsewhere ({holder}) {}", run.list_line());
+                self.progress.note(&line);
+                let mut reports = locked(&self.reports);
+                if !named {
+                    reports.held_unnamed.push(line.clone());
+                }
+                reports.held_elsewhere.push((run.index, line));
+                None
+            }
+            Ok(Claimed::DoneMeanwhile) => {
+                self.done_meanwhile.fetch_add(1, Ordering::Relaxed);
+                None
+            }
+            Ok(Claimed::Mismatched(why)) => {
+                // Another process finished it under another plan meanwhile.
+                let line = mismatched_line(run, &why);
+                self.progress.note(&line);
+                locked(&self.reports).mismatched.push(line);
+                None
+            }
+            Err(e) => {
+                let msg = format!("FAILED {}: {e}", run.list_line());
+                self.progress.run_finished(&msg);
+                locked(&self.reports).failed.push(msg);
+                None
+            }
+        }
+    }
+
+    /// Runs a claimed run and reports its end; false when a stop request ended it (it
+    /// resumes from its checkpoint).
+    fn run_claimed(&self, run: &PlannedRun, claim: Claim) -> bool {
+        self.heartbeat.hold(&claim);
+        self.state.begin(run.list_line(), claim.path().to_path_buf());
+        self.ran.fetch_add(1, Ordering::Relaxed);
+        let rp = RunProgress { sweep: self.progress, last: AtomicU64::new(0) };
+        // `None`: a stop request ended the run.
+        let line = match crate::run::run(&run.spec, &run.algo, &rp) {
+            Ok(s) => {
+                self.env_steps.fetch_add(s.env_steps, Ordering::Relaxed);
+                Some(format!(
+                    "done {} best_return={} env_steps={} wall_s={:.1}",
+                    run.list_line(),
+                    s.best_return,
+                    s.env_steps,
+                    s.wall_s
+                ))
+            }
+            Err(RunError::Stopped { .. }) => None,
+            Err(e) => {
+                let msg = format!("FAILED {}: {e}", run.list_line());
+                locked(&self.reports).failed.push(msg.clone());
+                Some(msg)
+            }
+        };
+        // A stopped run is listed before it leaves the in-flight list, so a second
+        // signal in between still names it.
+        if line.is_none() {
+            locked(&self.state.stopped).push(run.list_line());
+        }
+        self.heartbeat.release(&claim);
+        drop(claim);
+        self.state.end(&run.list_line());
+        let Some(line) = line else { return false };
+        self.state.finished.fetch_add(1, Ordering::Relaxed);
+        self.progress.run_finished(&line);
+        true
+    }
+}
+
+/// Refreshes the claims `heartbeat` holds every [`HEARTBEAT`] until no worker is left.
+fn beat_while_working(heartbeat: &Heartbeat, workers_left: &AtomicUsize) {
+    let tick = Duration::from_millis(200);
+    let mut since = Duration::ZERO;
+    while workers_left.load(Ordering::Acquire) > 0 {
+        std::thread::sleep(tick);
+        since += tick;
+        if since >= HEARTBEAT {
+            heartbeat.beat();
+            since = Duration::ZERO;
+        }
+    }
 }
 
 /// Runs every run not yet complete on `jobs` workers (one run per worker at a time).
@@ -109,177 +313,35 @@ pub fn execute(
     state: &SweepState,
     progress: &dyn SweepProgress,
 ) -> Result<SweepSummary, SweepError> {
-    let mut todo: Vec<&PlannedRun> = Vec::new();
-    let mut reruns = Vec::new();
-    let mut failed_before = Vec::new();
-    let mut mismatched_before = Vec::new();
-    for r in runs {
-        match r.resume_state() {
-            ResumeState::Complete => {}
-            ResumeState::Failed => {
-                let line =
-                    format!("failed before, not rerun (--retry-failed runs it) {}", r.list_line());
-                progress.note(&line);
-                failed_before.push(line);
-            }
-            ResumeState::NotStarted => todo.push(r),
-            ResumeState::Rerun(why) => {
-                let line = format!("rerun {}: {why}", r.list_line());
-                progress.note(&line);
-                reruns.push(line);
-                todo.push(r);
-            }
-            ResumeState::Mismatched(why) => {
-                let line = mismatched_line(r, &why);
-                progress.note(&line);
-                mismatched_before.push(line);
-            }
-            ResumeState::DamagedRecord(why) => {
-                let line = format!(
-                    "rerun {}: damaged record {}: {why}",
-                    r.list_line(),
-                    r.json_path().display()
-                );
-                progress.note(&line);
-                reruns.push(line);
-                todo.push(r);
-            }
-        }
-    }
-    let mut skipped = runs.len() - todo.len() - failed_before.len() - mismatched_before.len();
+    let Triage { todo, reruns, failed_before, mismatched_before } = Triage::of(runs, progress);
+    let skipped = runs.len() - todo.len() - failed_before.len() - mismatched_before.len();
     progress.start(todo.len(), todo.iter().map(|r| r.spec.steps).sum());
-    let next = AtomicUsize::new(0);
-    let failed = Mutex::new(Vec::new());
-    let stopped = Mutex::new(Vec::new());
-    let held_elsewhere: Mutex<Vec<(usize, String)>> = Mutex::new(Vec::new());
-    let held_unnamed = Mutex::new(Vec::new());
-    let mismatched = Mutex::new(mismatched_before);
-    let done_meanwhile = AtomicUsize::new(0);
-    let ran = AtomicUsize::new(0);
-    let steps = AtomicU64::new(0);
-    let heartbeat = crate::sweep::claim::Heartbeat::default();
+    let pool = WorkerPool {
+        todo: &todo,
+        held,
+        state,
+        progress,
+        heartbeat: Heartbeat::default(),
+        next: AtomicUsize::new(0),
+        ran: AtomicUsize::new(0),
+        done_meanwhile: AtomicUsize::new(0),
+        env_steps: AtomicU64::new(0),
+        reports: Mutex::new(Reports { mismatched: mismatched_before, ..Reports::default() }),
+    };
     let workers_left = AtomicUsize::new(jobs.max(1).min(todo.len().max(1)));
-    let started = std::time::Instant::now();
+    let started = Instant::now();
     std::thread::scope(|scope| {
-        scope.spawn(|| {
-            let tick = std::time::Duration::from_millis(200);
-            let mut since = std::time::Duration::ZERO;
-            while workers_left.load(Ordering::Acquire) > 0 {
-                std::thread::sleep(tick);
-                since += tick;
-                if since >= crate::sweep::claim::HEARTBEAT {
-                    heartbeat.beat();
-                    since = std::time::Duration::ZERO;
-                }
-            }
-        });
+        scope.spawn(|| beat_while_working(&pool.heartbeat, &workers_left));
         for _ in 0..workers_left.load(Ordering::Acquire) {
             scope.spawn(|| {
-                loop {
-                    if crate::run::stop::stop_requested() {
-                        break;
-                    }
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(run) = todo.get(i) else { break };
-                    let claim = match claim_run(run, held) {
-                        Ok(Claimed::Yes(c, set_aside)) => {
-                            if let Some(line) = set_aside {
-                                progress.note(&line);
-                            }
-                            c
-                        }
-                        Ok(Claimed::Elsewhere(holder, named)) => {
-                            let line = format!("held elsewhere ({holder}) {}", run.list_line());
-                            progress.note(&line);
-                            if !named {
-                                held_unnamed
-                                    .lock()
-                                    .expect("no panics under the lock")
-                                    .push(line.clone());
-                            }
-                            held_elsewhere
-                                .lock()
-                                .expect("no panics under the lock")
-                                .push((run.index, line));
-                            continue;
-                        }
-                        Ok(Claimed::DoneMeanwhile) => {
-                            done_meanwhile.fetch_add(1, Ordering::Relaxed);
-                            continue;
-                        }
-                        Ok(Claimed::Mismatched(why)) => {
-                            // Another process finished it under another plan meanwhile.
-                            let line = mismatched_line(run, &why);
-                            progress.note(&line);
-                            mismatched.lock().expect("no panics under the lock").push(line);
-                            continue;
-                        }
-                        Err(e) => {
-                            let msg = format!("FAILED {}: {e}", run.list_line());
-                            progress.run_finished(&msg);
-                            failed.lock().expect("no panics under the lock").push(msg);
-                            continue;
-                        }
-                    };
-                    heartbeat.hold(&claim);
-                    state
-                        .in_flight
-                        .lock()
-                        .expect("no panics under the lock")
-                        .push((run.list_line(), claim.path().to_path_buf()));
-                    ran.fetch_add(1, Ordering::Relaxed);
-                    let rp = RunProgress { sweep: progress, last: AtomicU64::new(0) };
-                    // `None`: a stop request ended the run (it resumes from its checkpoint).
-                    let line = match crate::run::run(&run.spec, &run.algo, &rp) {
-                        Ok(s) => {
-                            steps.fetch_add(s.env_steps, Ordering::Relaxed);
-                            Some(format!(
-                                "done {} best_return={} env_steps={} wall_s={:.1}",
-                                run.list_line(),
-                                s.best_return,
-                                s.env_steps,
-                                s.wall_s
-                            ))
-                        }
-                        Err(RunError::Stopped { .. }) => None,
-                        Err(e) => {
-                            let msg = format!("FAILED {}: {e}", run.list_line());
-                            failed.lock().expect("no panics under the lock").push(msg.clone());
-                            Some(msg)
-                        }
-                    };
-                    // A stopped run is listed before it leaves the in-flight list, so a
-                    // second signal in between still names it.
-                    if line.is_none() {
-                        state
-                            .stopped
-                            .lock()
-                            .expect("no panics under the lock")
-                            .push(run.list_line());
-                    }
-                    heartbeat.release(&claim);
-                    drop(claim);
-                    state
-                        .in_flight
-                        .lock()
-                        .expect("no panics under the lock")
-                        .retain(|(l, _)| *l != run.list_line());
-                    let Some(line) = line else {
-                        stopped.lock().expect("no panics under the lock").push(run.list_line());
-                        break;
-                    };
-                    state.finished.fetch_add(1, Ordering::Relaxed);
-                    progress.run_finished(&line);
-                }
+                pool.work();
                 workers_left.fetch_sub(1, Ordering::AcqRel);
             });
         }
     });
-    skipped += done_meanwhile.into_inner();
-    let held_elsewhere = held_elsewhere.into_inner().expect("workers done");
-    let mismatched = mismatched.into_inner().expect("workers done");
-    let failed = failed.into_inner().expect("workers done");
-    let stopped = stopped.into_inner().expect("workers done");
+    let Reports { failed, held_elsewhere, held_unnamed, mismatched } =
+        pool.reports.into_inner().expect("workers done");
+    let stopped = locked(&state.stopped).clone();
     // A held run its holder finished meanwhile is done; every other run listed is not.
     let held_undone = held_elsewhere
         .iter()
@@ -290,17 +352,17 @@ pub fn execute(
     let undone =
         failed.len() + failed_before.len() + mismatched.len() + stopped.len() + held_undone;
     Ok(SweepSummary {
-        ran: ran.into_inner(),
-        skipped_complete: skipped,
+        ran: pool.ran.into_inner(),
+        skipped_complete: skipped + pool.done_meanwhile.into_inner(),
         held_elsewhere: held_elsewhere.into_iter().map(|(_, l)| l).collect(),
-        held_unnamed: held_unnamed.into_inner().expect("workers done"),
+        held_unnamed,
         undone,
         failed_before,
         reruns,
         mismatched,
         failed,
         stopped,
-        env_steps: steps.into_inner(),
+        env_steps: pool.env_steps.into_inner(),
         wall_s: started.elapsed().as_secs_f64(),
     })
 }
