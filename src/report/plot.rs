@@ -12,6 +12,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use thiserror::Error;
 
@@ -187,35 +188,7 @@ impl Figure {
         options: &PlotOptions,
     ) -> Result<Figure, PlotError> {
         let summary = Summary::new(records);
-        let mut envs = summary.envs();
-        if let Some(wanted) = &options.envs {
-            for w in wanted {
-                if !envs.contains(&w.as_str()) {
-                    return Err(PlotError::Select(format!(
-                        "--envs {w}: no such env in the records (they have: {})",
-                        envs.join(", ")
-                    )));
-                }
-            }
-            envs = wanted
-                .iter()
-                .filter_map(|w| envs.iter().find(|e| **e == w.as_str()).copied())
-                .collect();
-        }
-        if let Some(wanted) = &options.configs {
-            for w in wanted {
-                let named = summary.groups.iter().any(|g| {
-                    envs.contains(&g.env)
-                        && config_named(w, g.algo, g.config)
-                        && !g.complete.is_empty()
-                });
-                if !named {
-                    return Err(PlotError::Select(format!(
-                        "--configs {w}: no complete run of that config in the chosen envs"
-                    )));
-                }
-            }
-        }
+        let envs = chosen_envs(&summary, options)?;
         let mut panels = Vec::new();
         for env in envs {
             let chosen: Vec<&super::summary::Group> = match &options.configs {
@@ -234,50 +207,17 @@ impl Figure {
             let mut series = Vec::new();
             let mut counts: Vec<&str> = Vec::new();
             for g in chosen {
-                let algo = g.algo;
                 for r in &g.complete {
                     if !counts.contains(&r.count.name()) {
                         counts.push(r.count.name());
                     }
                 }
-                let budget = g.complete.iter().map(|r| r.budget).max().unwrap_or(0);
-                let grid = grid(budget);
-                let mut curves = Vec::with_capacity(g.complete.len());
-                for r in &g.complete {
-                    curves.push(step_values(&records::read_curve(r)?, budget, &grid));
+                let most = summary.most_trials(env, g.algo);
+                let mut line = series_of(env, g, options)?;
+                if options.configs.is_none() && line.n < most {
+                    line.fewer_trials_than = Some(most);
                 }
-                let goals = Statistic::Success
-                    .scores(env, &g.outcomes())
-                    .ok()
-                    .map(|s| s.iter().filter(|&&x| x > 0.0).count());
-                let points = series_points(&curves, &grid);
-                let band = band_of(&curves, &grid, &points, options.band);
-                let trial_lines = if options.trials {
-                    curves
-                        .iter()
-                        .map(|c| {
-                            grid.iter()
-                                .zip(c)
-                                .filter_map(|(&x, v)| v.map(|v| (x as f64, v)))
-                                .collect()
-                        })
-                        .collect()
-                } else {
-                    Vec::new()
-                };
-                let most = summary.most_trials(env, algo);
-                let chosen_as_best = options.configs.is_none();
-                series.push(Series {
-                    fewer_trials_than: (chosen_as_best && g.complete.len() < most).then_some(most),
-                    algo: algo.to_string(),
-                    config: g.config.to_string(),
-                    n: g.complete.len(),
-                    goals,
-                    budget,
-                    points,
-                    band,
-                    trial_lines,
-                });
+                series.push(line);
             }
             if !series.is_empty() {
                 panels.push(Panel { env: env.to_string(), series, count: counts.join(" and ") });
@@ -370,6 +310,82 @@ const PANEL_H: u32 = 380;
 /// Height of one legend line under a panel.
 const LEGEND_LINE_H: u32 = 18;
 
+/// The records' envs to draw: all of them, or those `--envs` names in its order; and
+/// every `--configs` entry must name a complete run in one of them.
+fn chosen_envs<'a>(
+    summary: &Summary<'a>,
+    options: &PlotOptions,
+) -> Result<Vec<&'a str>, PlotError> {
+    let mut envs = summary.envs();
+    if let Some(wanted) = &options.envs {
+        for w in wanted {
+            if !envs.contains(&w.as_str()) {
+                return Err(PlotError::Select(format!(
+                    "--envs {w}: no such env in the records (they have: {})",
+                    envs.join(", ")
+                )));
+            }
+        }
+        envs = wanted
+            .iter()
+            .filter_map(|w| envs.iter().find(|e| **e == w.as_str()).copied())
+            .collect();
+    }
+    if let Some(wanted) = &options.configs {
+        for w in wanted {
+            let named = summary.groups.iter().any(|g| {
+                envs.contains(&g.env) && config_named(w, g.algo, g.config) && !g.complete.is_empty()
+            });
+            if !named {
+                return Err(PlotError::Select(format!(
+                    "--configs {w}: no complete run of that config in the chosen envs"
+                )));
+            }
+        }
+    }
+    Ok(envs)
+}
+
+/// The curve of group `g` in `env`: its mean best return on a common grid, with its band
+/// and, with `--trials`, each trial's line.
+fn series_of(
+    env: &str,
+    g: &super::summary::Group<'_>,
+    options: &PlotOptions,
+) -> Result<Series, PlotError> {
+    let budget = g.complete.iter().map(|r| r.budget).max().unwrap_or(0);
+    let grid = grid(budget);
+    let mut curves = Vec::with_capacity(g.complete.len());
+    for r in &g.complete {
+        curves.push(step_values(&records::read_curve(r)?, budget, &grid));
+    }
+    let goals = Statistic::Success
+        .scores(env, &g.outcomes())
+        .ok()
+        .map(|s| s.iter().filter(|&&x| x > 0.0).count());
+    let points = series_points(&curves, &grid);
+    let band = band_of(&curves, &grid, &points, options.band);
+    let trial_lines = if options.trials {
+        curves
+            .iter()
+            .map(|c| grid.iter().zip(c).filter_map(|(&x, v)| v.map(|v| (x as f64, v))).collect())
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Series {
+        algo: g.algo.to_string(),
+        config: g.config.to_string(),
+        n: g.complete.len(),
+        goals,
+        budget,
+        points,
+        band,
+        trial_lines,
+        fewer_trials_than: None,
+    })
+}
+
 /// The x coordinate of `steps`: the steps themselves, or log10 of them.
 fn x_of(steps: f64, logx: bool) -> f64 {
     if logx { steps.max(1.0).log10() } else { steps }
@@ -398,24 +414,7 @@ fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>
         } else {
             0.0
         };
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in &panel.series {
-            for &(_, m, _) in &s.points {
-                lo = lo.min(m);
-                hi = hi.max(m);
-            }
-            for &(l, h) in &s.band {
-                lo = lo.min(l);
-                hi = hi.max(h);
-            }
-            for &(_, v) in s.trial_lines.iter().flatten() {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-        }
-        if !lo.is_finite() {
-            (lo, hi) = (0.0, 1.0);
-        }
+        let (lo, hi) = y_range(panel);
         let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.1 * hi.abs().max(1.0) };
         let x_hi = x_of(x_max, logx);
         let x_lo = if x_min < x_hi { x_min } else { x_hi - 1.0 };
@@ -471,27 +470,60 @@ fn draw(fig: &Figure, svg: &mut String) -> Result<(), Box<dyn std::error::Error>
                 colour.stroke_width(2),
             ))?;
         }
-        for (i, s) in panel.series.iter().enumerate() {
-            let colour = family_colour(&s.algo);
-            let y = 4 + LEGEND_LINE_H as i32 * i as i32 + LEGEND_LINE_H as i32 / 2;
-            let mut label = match s.goals {
-                Some(k) => {
-                    format!("{} {} (goal in {k} of {})", family_name(&s.algo), s.config, s.n)
-                }
-                None => format!("{} {} (n={})", family_name(&s.algo), s.config, s.n),
-            };
-            if let Some(most) = s.fewer_trials_than {
-                label.push_str(&format!(", fewer trials than its family's {most}"));
-            }
-            legend_area.draw(&PathElement::new(vec![(74, y), (98, y)], colour.stroke_width(2)))?;
-            legend_area.draw(&Text::new(
-                label,
-                (104, y - 7),
-                ("sans-serif", 13).into_font().color(&BLACK),
-            ))?;
-        }
+        draw_legend(panel, &legend_area)?;
     }
     root.present()?;
+    Ok(())
+}
+
+/// The lowest and highest value a panel draws (means, band, trial lines); 0 to 1 when it
+/// has none.
+fn y_range(panel: &Panel) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in &panel.series {
+        for &(_, m, _) in &s.points {
+            lo = lo.min(m);
+            hi = hi.max(m);
+        }
+        for &(l, h) in &s.band {
+            lo = lo.min(l);
+            hi = hi.max(h);
+        }
+        for &(_, v) in s.trial_lines.iter().flatten() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 1.0);
+    }
+    (lo, hi)
+}
+
+/// A panel's legend under its axes: one line a series, in its family's colour.
+fn draw_legend(
+    panel: &Panel,
+    legend_area: &DrawingArea<SVGBackend<'_>, Shift>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    for (i, s) in panel.series.iter().enumerate() {
+        let colour = family_colour(&s.algo);
+        let y = 4 + LEGEND_LINE_H as i32 * i as i32 + LEGEND_LINE_H as i32 / 2;
+        let mut label = match s.goals {
+            Some(k) => {
+                format!("{} {} (goal in {k} of {})", family_name(&s.algo), s.config, s.n)
+            }
+            None => format!("{} {} (n={})", family_name(&s.algo), s.config, s.n),
+        };
+        if let Some(most) = s.fewer_trials_than {
+            label.push_str(&format!(", fewer trials than its family's {most}"));
+        }
+        legend_area.draw(&PathElement::new(vec![(74, y), (98, y)], colour.stroke_width(2)))?;
+        legend_area.draw(&Text::new(
+            label,
+            (104, y - 7),
+            ("sans-serif", 13).into_font().color(&BLACK),
+        ))?;
+    }
     Ok(())
 }
 

@@ -185,9 +185,8 @@ impl Table {
 
     /// Markdown: the table, a legend line, then the incomplete runs if any.
     pub fn to_markdown(&self) -> String {
-        let TableOptions { stat, stderr, ci, min_trials } = self.options;
+        let TableOptions { stat, stderr, .. } = self.options;
         let common_n = self.common_n();
-        let mut marked = false;
         let mut s = String::from("| Algorithm | Config |");
         for env in &self.envs {
             let _ = write!(s, " {env} |");
@@ -202,39 +201,23 @@ impl Table {
             for cell in &row.cells {
                 let text = match cell {
                     None => "—".to_string(),
-                    Some(c) => {
-                        let mut t = cell_number(stat, c.value);
-                        if stderr && let Some(se) = c.std_error {
-                            let _ = write!(t, " ± {}", format_sig(se, MD_DIGITS));
-                        }
-                        if let Some(i) = c.interval {
-                            let _ = write!(
-                                t,
-                                " [{}, {}]",
-                                cell_number(stat, i.low),
-                                cell_number(stat, i.high)
-                            );
-                        }
-                        if c.best {
-                            t = format!("**{t}**");
-                        }
-                        if let Some(k) = c.successes {
-                            let _ = write!(t, " ({k}/{})", c.n);
-                        } else if common_n.is_none() {
-                            let _ = write!(t, " (n={})", c.n);
-                        }
-                        if c.best_on_fewer_trials {
-                            t.push_str(FEWER_TRIALS_MARK);
-                            marked = true;
-                        }
-                        t
-                    }
+                    Some(c) => markdown_cell(stat, stderr, common_n, c),
                 };
                 let _ = write!(s, " {text} |");
             }
             s.push('\n');
         }
         s.push('\n');
+        self.markdown_notes(&mut s, common_n);
+        s
+    }
+
+    /// What the markdown table's numbers are, then the notes on old records and on the
+    /// runs left out.
+    fn markdown_notes(&self, s: &mut String, common_n: Option<usize>) {
+        let TableOptions { stat, stderr, ci, min_trials } = self.options;
+        let marked =
+            self.rows.iter().flat_map(|r| r.cells.iter().flatten()).any(|c| c.best_on_fewer_trials);
         s.push_str(stat_legend(stat));
         if stderr {
             s.push_str(" ± standard error (sample std / sqrt(n))");
@@ -303,7 +286,6 @@ impl Table {
                 let _ = writeln!(s, "- {line}");
             }
         }
-        s
     }
 
     /// CSV: `algo,config,<env>...`, after each env `<env>_stderr` (with `--stderr`),
@@ -451,4 +433,28 @@ fn mark_best(rows: &mut [Row], n_envs: usize, stat: Statistic, min_trials: usize
             }
         }
     }
+}
+
+/// One markdown cell: the statistic, its standard error and interval when asked for,
+/// bold when best, and its successes or trial count.
+fn markdown_cell(stat: Statistic, stderr: bool, common_n: Option<usize>, c: &Cell) -> String {
+    let mut t = cell_number(stat, c.value);
+    if stderr && let Some(se) = c.std_error {
+        let _ = write!(t, " ± {}", format_sig(se, MD_DIGITS));
+    }
+    if let Some(i) = c.interval {
+        let _ = write!(t, " [{}, {}]", cell_number(stat, i.low), cell_number(stat, i.high));
+    }
+    if c.best {
+        t = format!("**{t}**");
+    }
+    if let Some(k) = c.successes {
+        let _ = write!(t, " ({k}/{})", c.n);
+    } else if common_n.is_none() {
+        let _ = write!(t, " (n={})", c.n);
+    }
+    if c.best_on_fewer_trials {
+        t.push_str(FEWER_TRIALS_MARK);
+    }
+    t
 }
