@@ -14,6 +14,7 @@ mod deep_ga;
 mod difficulty;
 mod docs;
 mod env_state;
+mod function_length;
 mod goal_and_failure;
 mod layers;
 mod mctspo_parallel;
