@@ -15,9 +15,6 @@ const MAX_LINES: usize = 100;
 /// no longer needs its place fails the test too, so this list only shrinks.
 const ALLOWED: &[(&str, &str, &str)] = &[];
 
-/// Functions over the limit in code another change is reworking; checked once it lands.
-const NOT_YET_CHECKED: &[&str] = &["algos/mctspo/", "algos/trpo/"];
-
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<PathBuf> =
         std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
@@ -96,8 +93,7 @@ fn no_function_in_src_is_over_100_lines() {
     let mut wrong = Vec::new();
     for (file, name, lines) in &long {
         let allowed = ALLOWED.iter().any(|(f, n, _)| f == file && n == name);
-        let elsewhere = NOT_YET_CHECKED.iter().any(|dir| file.starts_with(dir));
-        if !allowed && !elsewhere {
+        if !allowed {
             wrong.push(format!("src/{file}: fn {name} is {lines} lines (at most {MAX_LINES})"));
         }
     }
