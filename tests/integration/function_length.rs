@@ -15,17 +15,10 @@ const MAX_LINES: usize = 100;
 /// no longer needs its place fails the test too, so this list only shrinks.
 const ALLOWED: &[(&str, &str, &str)] = &[];
 
+/// The `.rs` files under `dir`, sorted.
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> =
-        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
-    entries.sort();
-    for path in entries {
-        if path.is_dir() {
-            rust_files(&path, out);
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
+    let files = crate::support::files_under(dir);
+    out.extend(files.into_iter().filter(|p| p.extension().is_some_and(|e| e == "rs")));
 }
 
 /// Each function of a file with the lines it spans.
