@@ -85,7 +85,9 @@ fn write_loop(shared: &Shared) {
         if let Some(files) = slot.pending.take() {
             slot.writing = true;
             drop(slot);
-            write_all(files);
+            // A panic must not end the thread with `writing` set: wait_idle would wait
+            // for ever. The rewrites are best effort, so it is dropped like an error.
+            let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| write_all(files)));
             slot = shared.lock();
             slot.writing = false;
             shared.changed.notify_all();
