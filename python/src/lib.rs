@@ -29,6 +29,19 @@ use mctspo::run::recorder::Count;
 create_exception!(_mctspo, BudgetExhausted, PyException, "The trial's step budget is spent.");
 create_exception!(_mctspo, ResetNeeded, PyRuntimeError, "step() before reset() or after the end.");
 
+/// A vector step's actions and its optional `active` mask as slices (contiguous arrays).
+fn step_inputs<'a>(
+    actions: &'a PyReadonlyArray2<'_, f64>,
+    active: Option<&'a PyReadonlyArray1<'_, bool>>,
+) -> PyResult<(&'a [f64], Option<&'a [bool]>)> {
+    let actions = actions.as_slice().map_err(|e| value_error(format!("actions: {e}")))?;
+    let active = match active {
+        Some(a) => Some(a.as_slice().map_err(|e| value_error(format!("active: {e}")))?),
+        None => None,
+    };
+    Ok((actions, active))
+}
+
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -427,11 +440,7 @@ impl Vector {
         mut cut: PyReadwriteArray1<'_, u8>,
         active: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
-        let actions = actions.as_slice().map_err(|e| value_error(format!("actions: {e}")))?;
-        let active = match &active {
-            Some(a) => Some(a.as_slice().map_err(|e| value_error(format!("active: {e}")))?),
-            None => None,
-        };
+        let (actions, active) = step_inputs(&actions, active.as_ref())?;
         let out = vector_outputs(
             &mut obs,
             &mut rewards,
@@ -661,11 +670,7 @@ impl VectorTrialCore {
         mut cut: PyReadwriteArray1<'_, u8>,
         active: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
-        let actions = actions.as_slice().map_err(|e| value_error(format!("actions: {e}")))?;
-        let active = match &active {
-            Some(a) => Some(a.as_slice().map_err(|e| value_error(format!("active: {e}")))?),
-            None => None,
-        };
+        let (actions, active) = step_inputs(&actions, active.as_ref())?;
         let out = vector_outputs(
             &mut obs,
             &mut rewards,

@@ -131,7 +131,7 @@ impl EpisodeStore {
 
     /// Stores a copy of `ep` as `node`'s episode (replacing any older one).
     pub fn insert_copy(&mut self, node: NodeId, ep: &Episode) {
-        let mut stored = self.spare.pop().unwrap_or_default();
+        let mut stored = self.spare_buffer();
         stored.copy_from(ep);
         self.insert(node, stored);
     }

@@ -388,6 +388,7 @@ pub fn run_window(
     let begun = Instant::now();
     let mut idle = Idle::default();
     let not_started = AtomicUsize::new(0);
+    let threads = pool.current_num_threads();
     if resume.is_none() {
         if !evaluate_root(tree, state, own)? {
             return Ok(0);
@@ -441,7 +442,6 @@ pub fn run_window(
             }
             undo_blocked(tree, scratch);
             let Some(head) = in_flight.pop_front() else { break };
-            let threads = pool.current_num_threads();
             let done = wait_for(head.index, &mut arrived, &rx, &not_started, threads, &mut idle)?;
             record_leaf(tree, state, scratch, &head, done);
             evaluated += 1;
