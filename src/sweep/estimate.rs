@@ -102,19 +102,12 @@ fn scratch_dir(cell: usize) -> PathBuf {
     std::env::temp_dir().join(format!("mctspo-estimate-{}-{nanos}-{cell}", std::process::id()))
 }
 
-/// Linux's USER_HZ: the unit of the CPU times in `/proc/self/stat`.
-const CLOCK_TICKS_PER_S: f64 = 100.0;
-
 /// This process's CPU seconds (user + system, every thread), if the system says.
 fn process_cpu_s() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the command name (which may hold spaces, so split after its `)`):
-    // state is field 3, utime field 14, stime field 15.
-    let rest = &stat[stat.rfind(')')? + 1..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = f.get(11)?.parse().ok()?;
-    let stime: f64 = f.get(12)?.parse().ok()?;
-    Some((utime + stime) / CLOCK_TICKS_PER_S)
+    // CLOCK_PROCESS_CPUTIME_ID: every thread's CPU time, exited ones included, to the
+    // nanosecond (/proc/self/stat counts in 10 ms ticks, longer than a tiny slice).
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+    Some(t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9)
 }
 
 /// A clock: process CPU seconds where available, else wall seconds.
