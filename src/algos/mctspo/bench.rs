@@ -33,7 +33,9 @@ use rand_chacha::ChaCha8Rng;
 
 use super::config::MctspoConfig;
 use super::node_worker::NodeWorker;
-use super::parallel_leaves::{WindowHooks, WindowScratch, WindowSearch, WindowTimes, run_window};
+use super::parallel_leaves::{
+    WindowHooks, WindowScratch, WindowSearch, WindowTimes, run_window, window_order_speedup,
+};
 use super::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
 };
@@ -136,7 +138,7 @@ fn window_phase(
     steps: u64,
     width: usize,
     threads: usize,
-) -> Result<(WindowTimes, f64), BenchError> {
+) -> Result<(WindowTimes, Vec<Duration>, f64), BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
     let algo = Configured::<super::runner::MctspoAlgorithm>::new(cfg);
     let out =
@@ -158,6 +160,7 @@ fn window_phase(
         EvaluationState::new(shape.clone(), &mut recorder, 0, cfg.dmax, DEFAULT_CACHE_BYTES);
     let mut tree = Tree::new(cfg.n_ca, cfg.q0.value());
     let mut scratch = WindowScratch::default();
+    scratch.task_log = Some(Vec::new());
     let search = WindowSearch {
         params: SearchParams { k: cfg.k, alpha: cfg.alpha, c: cfg.c },
         pool: &pool,
@@ -173,7 +176,7 @@ fn window_phase(
     drop(recorder);
     let _ = std::fs::remove_dir_all(&out);
     searched.map_err(run)?;
-    Ok((scratch.times, wall))
+    Ok((scratch.times, scratch.task_log.unwrap_or_default(), wall))
 }
 
 pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
@@ -235,12 +238,13 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
     let window_steps = ((steps as f64 / wall) * seconds).max(1e4) as u64;
     let shape = MlpShape::paper(config.spec.obs_dim, config.spec.act_dim, cfg.hidden_activation)
         .map_err(|e| BenchError::Run(e.to_string()))?;
-    let (one, wall_1) = window_phase(config, cfg, &shape, window_steps, 4, 1)?;
-    let (_, wall_2) = window_phase(config, cfg, &shape, window_steps, 4, 2)?;
+    let (one, tasks, wall_1) = window_phase(config, cfg, &shape, window_steps, 4, 1)?;
+    let (_, _, wall_2) = window_phase(config, cfg, &shape, window_steps, 4, 2)?;
     let share = one.serial_share();
+    let order_2 = window_order_speedup(&tasks, 4, 2);
     let amdahl = |n| WindowTimes::amdahl_speedup(share, n);
     Ok(format!(
-        "bench=mctspo env={} window_width=4 window_leaves={} window_serial_share={:.4} window_amdahl_4={:.2} window_amdahl_8={:.2} window_amdahl_16={:.2} window_steps_per_s_1={:.0} window_steps_per_s_2={:.0} window_speedup_2={:.2} overhead_share={:.4} rollout_share={:.4} rerun_share={:.4} safe_mutation_share={:.4} candidates_drawn={} candidates_computed={} candidates_used={} root_children={} episode_store_hits={} episode_reruns={} episode_store_peak_bytes={} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={} checkpoint_nodes={} checkpoint_bytes={} checkpoint_write_s={:.4} checkpoint_read_s={:.4}",
+        "bench=mctspo env={} window_width=4 window_leaves={} window_serial_share={:.4} window_amdahl_4={:.2} window_amdahl_8={:.2} window_amdahl_16={:.2} window_steps_per_s_1={:.0} window_steps_per_s_2={:.0} window_speedup_2={:.2} window_order_bound_2={:.2} overhead_share={:.4} rollout_share={:.4} rerun_share={:.4} safe_mutation_share={:.4} candidates_drawn={} candidates_computed={} candidates_used={} root_children={} episode_store_hits={} episode_reruns={} episode_store_peak_bytes={} bytes_per_node={:.1} steps_per_s={:.0} nodes={} synthetic_nodes={} checkpoint_nodes={} checkpoint_bytes={} checkpoint_write_s={:.4} checkpoint_read_s={:.4}",
         config.label(),
         one.leaves,
         share,
@@ -250,6 +254,7 @@ pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchErr
         window_steps as f64 / wall_1,
         window_steps as f64 / wall_2,
         wall_1 / wall_2,
+        order_2,
         (1.0 - inside / wall).max(0.0),
         rollouts / wall,
         reruns / wall,

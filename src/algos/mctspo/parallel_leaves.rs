@@ -24,10 +24,12 @@
 //! copy. The coordinating thread is one of the pool's: its serial part (selection, the
 //! parents' routes, refills with its own worker, recording, backups) is a few per cent
 //! of a round (`bench --what mctspo` measures it); while it waits for the oldest leaf it
-//! runs a task that no other thread has started, if another is still waiting, and
-//! otherwise sleeps, so a core is free when it wakes. Selection never reads a magnitude (a leaf in flight is not
-//! selectable, and nothing below it exists), so the leaf enters the tree with its
-//! magnitude unknown (NaN) and gets it when it is recorded, in index order: the tree at
+//! runs the oldest task that no thread has started (tasks are taken first in, first
+//! out by every thread, so the leaf the window waits on is never left behind newer
+//! ones), and sleeps only once every task has been started. Selection never reads a
+//! magnitude (a leaf in flight is not selectable, and nothing below it exists), so the
+//! leaf enters the tree with its magnitude unknown (NaN) and gets it when it is
+//! recorded, in index order: the tree at
 //! every safe point, and so every checkpoint, is the same whatever finished first.
 //! A candidate depends only on its parent's parameters, episode, seed and slot, so
 //! computing it on a worker gives the sequential search's bits.
@@ -63,6 +65,9 @@ pub struct WindowScratch {
     param_buffers: Vec<Vec<f32>>,
     /// Where the window's time went, summed over calls of [`run_window`].
     pub times: WindowTimes,
+    /// Each recorded leaf's task time, in index order, when `Some` (the bench's
+    /// schedule bound; a run keeps none).
+    pub task_log: Option<Vec<Duration>>,
 }
 
 /// Where a window search's time goes: the coordinator's own work (the serial part of
@@ -92,6 +97,32 @@ impl WindowTimes {
     pub fn amdahl_speedup(serial_share: f64, threads: usize) -> f64 {
         1.0 / (serial_share + (1.0 - serial_share) / threads.max(1) as f64)
     }
+}
+
+/// The speed-up over one thread that the window's order alone allows `threads` workers
+/// for leaf tasks of the times in `tasks` (index order): leaf j starts once a worker is
+/// free and leaf j - width has finished (records are in index order, so that is once
+/// every leaf before it has). The coordinator's own work is left out (Amdahl's law
+/// charges it), so this is what unequal episodes cost a window of `width`.
+pub fn window_order_speedup(tasks: &[Duration], width: usize, threads: usize) -> f64 {
+    let mut free_at = vec![0.0f64; threads.max(1)];
+    let mut recorded_at: Vec<f64> = Vec::with_capacity(tasks.len());
+    let mut last_record = 0.0f64;
+    for (j, task) in tasks.iter().enumerate() {
+        let admitted = if j >= width { recorded_at[j - width] } else { 0.0 };
+        let (w, free) = free_at
+            .iter()
+            .copied()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("at least one worker");
+        let finish = admitted.max(free) + task.as_secs_f64();
+        free_at[w] = finish;
+        last_record = last_record.max(finish);
+        recorded_at.push(last_record);
+    }
+    let work: f64 = tasks.iter().map(Duration::as_secs_f64).sum();
+    if last_record > 0.0 { work / last_record } else { 1.0 }
 }
 
 /// The coordinator's buffers for refills.
@@ -388,17 +419,18 @@ pub fn run_window(
     let begun = Instant::now();
     let mut idle = Idle::default();
     let not_started = AtomicUsize::new(0);
-    let threads = pool.current_num_threads();
     if resume.is_none() {
         if !evaluate_root(tree, state, own)? {
             return Ok(0);
         }
         on_leaf(NodeId::ROOT, &[], state, tree);
     }
-    // The coordinator is one of the pool's threads: between its own steps it runs leaf
-    // tasks, and it sleeps only when every task has been started, so a core is free
-    // when it wakes (a coordinator beside busy workers waits for the scheduler's slice).
-    let evaluated = pool.scope(|scope| -> Result<u64, RunError> {
+    // The coordinator is one of the pool's threads: between its own steps it runs the
+    // oldest leaf task not yet started, and it sleeps only when every task has been
+    // started. Tasks go first in, first out (`scope_fifo`): with rayon's default, the
+    // coordinator's own thread takes its newest task, and the oldest leaf, which the
+    // window waits on, ran last (1.5x at 2 threads, against 1.75x first in, first out).
+    let evaluated = pool.scope_fifo(|scope| -> Result<u64, RunError> {
         let (tx, rx) = mpsc::channel::<(usize, LeafOutcome)>();
         let spawn = |index: usize, task: LeafTask| {
             spawn_leaf(scope, workers, &not_started, tx.clone(), index, task)
@@ -442,7 +474,7 @@ pub fn run_window(
             }
             undo_blocked(tree, scratch);
             let Some(head) = in_flight.pop_front() else { break };
-            let done = wait_for(head.index, &mut arrived, &rx, &not_started, threads, &mut idle)?;
+            let done = wait_for(head.index, &mut arrived, &rx, &not_started, &mut idle)?;
             record_leaf(tree, state, scratch, &head, done);
             evaluated += 1;
             let pending: Vec<NodeId> = in_flight.iter().map(|f| f.leaf).collect();
@@ -487,7 +519,7 @@ struct Idle {
 /// Spawns leaf `index`'s task: expand (route, safe mutation, fold step), roll out, and
 /// send the outcome back on `tx`.
 fn spawn_leaf<'scope>(
-    scope: &rayon::Scope<'scope>,
+    scope: &rayon::ScopeFifo<'scope>,
     workers: &'scope Workers<NodeWorker>,
     not_started: &'scope AtomicUsize,
     tx: mpsc::Sender<(usize, LeafOutcome)>,
@@ -495,7 +527,7 @@ fn spawn_leaf<'scope>(
     mut task: LeafTask,
 ) {
     not_started.fetch_add(1, Ordering::Relaxed);
-    scope.spawn(move |_| {
+    scope.spawn_fifo(move |_| {
         not_started.fetch_sub(1, Ordering::Relaxed);
         // A panicking task still answers, so the coordinator never waits forever; the
         // run ends with the panic as its error.
@@ -516,15 +548,13 @@ fn spawn_leaf<'scope>(
     });
 }
 
-/// Leaf `index`'s outcome: until it is back, run tasks no other thread has started (only
-/// while another still waits, so the coordinator is seldom busy when it arrives, unless
-/// the pool is this thread alone), then sleep.
+/// Leaf `index`'s outcome: until it is back, run the oldest task no other thread has
+/// started, then sleep.
 fn wait_for(
     index: usize,
     arrived: &mut HashMap<usize, LeafOutcome>,
     rx: &mpsc::Receiver<(usize, LeafOutcome)>,
     not_started: &AtomicUsize,
-    pool_threads: usize,
     idle: &mut Idle,
 ) -> LeafOutcome {
     loop {
@@ -536,7 +566,7 @@ fn wait_for(
             continue;
         }
         let t0 = Instant::now();
-        if (pool_threads == 1 || not_started.load(Ordering::Relaxed) > 1)
+        if not_started.load(Ordering::Relaxed) > 0
             && let Some(rayon::Yield::Executed) = rayon::yield_local()
         {
             idle.working += t0.elapsed();
@@ -560,6 +590,9 @@ fn record_leaf(
 ) {
     scratch.times.tasks += done.took;
     scratch.times.leaves += 1;
+    if let Some(log) = &mut scratch.task_log {
+        log.push(done.took);
+    }
     let r = done.rollout;
     tree.set_magnitude(head.leaf, done.magnitude);
     state.add_candidate_stats(done.stats);
@@ -612,4 +645,33 @@ fn resumed_start(
         parent: Route::at(parent_params),
         episode: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ms(times: &[u64]) -> Vec<Duration> {
+        times.iter().map(|&t| Duration::from_millis(t)).collect()
+    }
+
+    #[test]
+    fn equal_tasks_in_a_window_as_wide_as_the_pool_keep_every_worker_busy() {
+        assert_eq!(window_order_speedup(&ms(&[1; 8]), 4, 2), 2.0);
+        assert_eq!(window_order_speedup(&ms(&[1; 8]), 2, 2), 2.0);
+        assert_eq!(window_order_speedup(&ms(&[3; 9]), 4, 3), 3.0);
+    }
+
+    #[test]
+    fn a_window_of_one_is_the_sequential_search() {
+        assert_eq!(window_order_speedup(&ms(&[5, 1, 2, 9]), 1, 4), 1.0);
+    }
+
+    #[test]
+    fn a_long_oldest_leaf_holds_back_the_window() {
+        // Leaf 0 (10 ms) on one worker, leaves 1-3 (1 ms each) on the other by 3 ms;
+        // leaf 4 waits for leaf 0's record at 10 ms and ends at 11 ms: 14 ms of work.
+        let s = window_order_speedup(&ms(&[10, 1, 1, 1, 1]), 4, 2);
+        assert!((s - 14.0 / 11.0).abs() < 1e-12, "{s}");
+    }
 }
