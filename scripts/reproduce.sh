@@ -13,6 +13,10 @@
 #   best     the paper's bold cells at the paper's trial counts (`--preset table1-best`
 #            as it plans them, 270 runs; the parts above hold 228 of them): Ant MCTSPO
 #            first, then the TRPO cells from the cheapest (results/table1)
+#   grid     the rest of the preset's 720 runs (`--preset table1` at its stable indices),
+#            the cells that decide a bold choice first: TRPO max KL 1 on Ant and
+#            HalfCheetah, max KL 0.1 on the walker and Hopper, then Ant's other cells,
+#            then the walker's, then a pass over the whole preset (results/table1)
 #   difficulty  the paper's difficulty remark (`--preset difficulty`): MountainCar over
 #            power and Hopper over target_x, 5 trials of MCTSPO and Deep GA, TRPO with 3
 #            at target_x 1.5, 2 and 3 and 2 at 2.5; the paper's mitigation (MCTSPO at
@@ -20,7 +24,7 @@
 #            target_x 1.5; then results/difficulty/{mountain-car,hopper}-*.{md,svg}.
 #            Hopper at target_x 3 is Table 1's task: its records are linked trial by
 #            trial from results/table1, so run `best` first (results/difficulty)
-#   all      the five in that order
+#   all      the six in that order
 #   pictures the GIFs of docs/media/ from the records (`mctspo video`): the README's
 #            Hopper MCTSPO walk (k = alpha = 0.3, trial 0), each task's best published
 #            policy, and TRPO's best Hopper policy beside MCTSPO's. Runs nothing else.
@@ -29,16 +33,16 @@
 # steps-to-goal}.md and figure2.svg over all six tasks (results/table1/acrobot and
 # mountain-car link to the classic runs).
 #
-# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|difficulty|all|pictures]   (default all)
+# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|grid|difficulty|all|pictures]   (default all)
 # Environment: JOBS (default: all cores), ANT_TRIALS (default 5).
 # `--estimate` of each piece: ESTIMATE=1 scripts/reproduce.sh walker (runs nothing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 part=${1:-all}
 case "$part" in
-  classic | walker | mujoco | best | difficulty | all | pictures) ;;
+  classic | walker | mujoco | best | grid | difficulty | all | pictures) ;;
   *)
-    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best, difficulty, all or pictures" >&2
+    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best, grid, difficulty, all or pictures" >&2
     exit 2
     ;;
 esac
@@ -91,6 +95,18 @@ best() {
   done
   # Everything else the preset plans is complete already; this checks it.
   sweep "$out" "${b[@]}"
+}
+
+grid() {
+  local p=(--preset table1)
+  sweep "$out" "${p[@]}" --envs ant --configs trpo-kl1
+  sweep "$out" "${p[@]}" --envs half-cheetah --configs trpo-kl1
+  sweep "$out" "${p[@]}" --envs bipedal-walker --configs trpo-kl0.1
+  sweep "$out" "${p[@]}" --envs hopper --configs trpo-kl0.1
+  sweep "$out" "${p[@]}" --envs ant
+  sweep "$out" "${p[@]}" --envs bipedal-walker
+  # Every run of the preset: this reports skipped_complete=720 once the grid is whole.
+  sweep "$out" "${p[@]}"
 }
 
 # Links results/difficulty/hopper/<cell>/trial-<k>.* to Table 1's record of the same run
@@ -186,12 +202,14 @@ case "$part" in
   walker) walker ;;
   mujoco) mujoco ;;
   best) best ;;
+  grid) grid ;;
   difficulty) difficulty ;;
   all)
     classic
     walker
     mujoco
     best
+    grid
     difficulty
     ;;
 esac
