@@ -30,17 +30,22 @@ pub(crate) fn bad(path: &Path, message: impl Into<String>) -> RunError {
 
 /// The env a record ran on: the base name of its label plus the params in `config`.
 pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
-    let label = record.env.as_str();
+    let label = record.identity.env.as_str();
     let name = label.split('@').next().unwrap_or(label);
     let spec = registry::find(name)?;
     let params: Vec<(String, f64)> = spec
         .all_params()
         .iter()
         .filter_map(|p| {
-            record.config.get(p.name).and_then(|v| v.as_f64()).map(|v| (p.name.to_string(), v))
+            record
+                .identity
+                .config
+                .get(p.name)
+                .and_then(|v| v.as_f64())
+                .map(|v| (p.name.to_string(), v))
         })
         .collect();
-    let model = record.config.get("model").and_then(|v| v.as_str()).map(PathBuf::from);
+    let model = record.identity.config.get("model").and_then(|v| v.as_str()).map(PathBuf::from);
     let env = EnvConfig::new(name, &params, model)?;
     // A record of a `--model` run names its file's digest: replaying on a file that has
     // changed since would rerun another body.
@@ -48,7 +53,9 @@ pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
         && env.model_digest() != Some(recorded)
     {
         return Err(RunError::Replay {
-            path: PathBuf::from(record.config.get("model").and_then(|v| v.as_str()).unwrap_or("")),
+            path: PathBuf::from(
+                record.identity.config.get("model").and_then(|v| v.as_str()).unwrap_or(""),
+            ),
             message: format!(
                 "the run's model had SHA-256 {recorded}..., the file now has {}...: it changed \
                  since the run",
@@ -86,7 +93,7 @@ pub fn replay_seed_chain_record(
     let Some(BestPolicy::SeedChain { chain, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
         ));
     };
     let episode = replay_seed_chain(record, chain, env, path, hidden)?;
@@ -162,7 +169,7 @@ pub fn seed_chain_actor(
     let Some(BestPolicy::SeedChain { chain, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
         ));
     };
     if record.noise != noise_identity() {
@@ -187,7 +194,7 @@ pub fn replay_params_file(
     let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
         ));
     };
     let mut actor = params_file_mlp(path, params_file, env, hidden)?;
@@ -215,7 +222,7 @@ pub fn params_file_actor(
     let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
         ));
     };
     Ok(Box::new(params_file_mlp(path, params_file, env, hidden)?))

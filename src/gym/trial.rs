@@ -15,7 +15,9 @@ use thiserror::Error;
 use super::episode::{EpisodeEnv, StepError, Transition};
 use crate::envs::{EnvConfig, EnvError};
 use crate::run::record::{RunRecord, Status};
-use crate::run::recorder::{Count, NoProgress, RecordWriteError, Recorder, RunInfo, RunSummary};
+use crate::run::recorder::{
+    Count, NoProgress, RecordWriteError, Recorder, RunIdentity, RunInfo, RunSummary,
+};
 use crate::sweep::claim::HeldClaim;
 
 #[derive(Debug, Error)]
@@ -119,14 +121,16 @@ impl TrialSpec {
         }
         let horizon = self.env.horizon() as u64;
         RunInfo {
-            env: self.env.label(),
-            algo: self.algo.clone(),
-            config_label: self.config_label.clone(),
-            config,
-            trial: self.trial,
-            seed: self.seed,
-            budget: self.budget,
-            threads: 1,
+            identity: RunIdentity {
+                env: self.env.label(),
+                algo: self.algo.clone(),
+                config_label: self.config_label.clone(),
+                config,
+                trial: self.trial,
+                seed: self.seed,
+                budget: self.budget,
+                threads: 1,
+            },
             noise: json!("external"),
             forward_kernel: "external".into(),
             count: self.count,
@@ -157,8 +161,8 @@ pub(crate) fn open_record(spec: &TrialSpec) -> Result<(Recorder<'static>, HeldCl
     if let Ok(r) = RunRecord::read(&json_path)
         && r.status == Status::Complete
         && !spec.overwrite
-        && (r.budget, r.seed, r.count, &r.config)
-            != (info.budget, info.seed, info.count, &info.config)
+        && (r.identity.budget, r.identity.seed, r.count, &r.identity.config)
+            != (info.identity.budget, info.identity.seed, info.count, &info.identity.config)
     {
         return Err(TrialError::Exists { path: json_path });
     }
@@ -340,7 +344,7 @@ mod tests {
         );
         // Abandoned episodes have no return.
         assert_eq!(rec.best_return, None);
-        assert_eq!(rec.algo, "my-method");
+        assert_eq!(rec.identity.algo, "my-method");
     }
 
     #[test]

@@ -31,7 +31,7 @@ pub use runnable::RunnableAlgorithm;
 
 use crate::envs::{EnvConfig, Family};
 use record::Status;
-use recorder::{Count, Progress, RunInfo, RunSummary};
+use recorder::{Count, Progress, RunIdentity, RunInfo, RunSummary};
 
 /// The paper's budgets (its figure axes): 5e6 env steps classic, 2e7 MuJoCo.
 pub fn default_budget(family: Family) -> u64 {
@@ -149,14 +149,16 @@ impl RunSpec {
         forward_kernel: String,
     ) -> RunInfo {
         RunInfo {
-            env: self.env.label(),
-            algo: algo.name().to_string(),
-            config_label: self.config_label(algo),
-            config: self.config_json(algo),
-            trial: self.trial,
-            seed: self.seed,
-            budget: self.steps,
-            threads: self.threads,
+            identity: RunIdentity {
+                env: self.env.label(),
+                algo: algo.name().to_string(),
+                config_label: self.config_label(algo),
+                config: self.config_json(algo),
+                trial: self.trial,
+                seed: self.seed,
+                budget: self.steps,
+                threads: self.threads,
+            },
             noise,
             forward_kernel,
             count: self.count,

@@ -94,13 +94,14 @@ impl BestPolicy {
     }
 }
 
-/// One run's `trial-<k>.json`.
+/// Who a run is: the record's leading keys, as the caller hands them to the recorder
+/// (`RunInfo`) and the record states them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
+pub struct RunIdentity {
     /// The env label (`mountain-car`, or `mountain-car@power=0.002`).
     pub env: String,
-    /// The algorithm's name, kept as text so a record of an algorithm this build does
-    /// not have still reads.
+    /// The algorithm's name (`mctspo`, or a Python method's own), kept as text so a
+    /// record of an algorithm this build does not have still reads.
     pub algo: String,
     pub config_label: String,
     /// Every algorithm setting, defaults included, plus the env params and (for a run on
@@ -111,6 +112,21 @@ pub struct RunRecord {
     pub budget: u64,
     #[serde(default)]
     pub threads: usize,
+}
+
+impl RunIdentity {
+    /// Where this run lives.
+    pub fn location(&self) -> RunLocation {
+        RunLocation::new(&self.env, &self.algo, &self.config_label, self.trial)
+    }
+}
+
+/// One run's `trial-<k>.json`. Flattened parts write their keys at their own position,
+/// so the key order is this declaration order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    #[serde(flatten)]
+    pub identity: RunIdentity,
     pub version: String,
     pub git_commit: String,
     pub status: Status,
@@ -172,7 +188,7 @@ impl RunRecord {
 
     /// Where this record's run lives.
     pub fn location(&self) -> RunLocation {
-        RunLocation::new(&self.env, &self.algo, &self.config_label, self.trial)
+        self.identity.location()
     }
 
     /// The env steps that ran.

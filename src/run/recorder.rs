@@ -21,7 +21,7 @@ use thiserror::Error;
 use super::background_writer::BackgroundWriter;
 
 pub use crate::rollout::Cut;
-pub use crate::run::record::{BestPolicy, Count, RunLocation, RunRecord, Status};
+pub use crate::run::record::{BestPolicy, Count, RunIdentity, RunLocation, RunRecord, Status};
 
 /// Why the recorder could not write a run's files, or refuses to call the run complete.
 #[derive(Debug, Error)]
@@ -55,17 +55,7 @@ impl Progress for NoProgress {}
 /// Who a run is: everything the JSON record states besides the results.
 #[derive(Clone, Debug)]
 pub struct RunInfo {
-    /// The env label (`mountain-car` or `mountain-car@power=0.002`).
-    pub env: String,
-    /// The algorithm's name as records spell it (`mctspo`, or a Python method's own).
-    pub algo: String,
-    pub config_label: String,
-    /// Every setting, defaults included, plus the env params.
-    pub config: Map<String, Value>,
-    pub trial: u32,
-    pub seed: u32,
-    pub budget: u64,
-    pub threads: usize,
+    pub identity: RunIdentity,
     /// The direction source's identity (`crate::policy` records it).
     pub noise: Value,
     /// Which SIMD path the forward pass ran.
@@ -78,7 +68,7 @@ pub struct RunInfo {
 
 impl RunInfo {
     pub fn location(&self) -> RunLocation {
-        RunLocation::new(&self.env, &self.algo, &self.config_label, self.trial)
+        self.identity.location()
     }
 }
 
@@ -185,7 +175,7 @@ impl<'p> Recorder<'p> {
         info: RunInfo,
         progress: &'p dyn Progress,
     ) -> Result<Self, RecordWriteError> {
-        if info.budget == 0 {
+        if info.identity.budget == 0 {
             return Err(RecordWriteError::ZeroBudget(0));
         }
         let location = info.location();
@@ -201,7 +191,7 @@ impl<'p> Recorder<'p> {
         ] {
             crate::atomic_write::remove_stale_tmps(&path);
         }
-        let periodic_every = info.budget.div_ceil(100).max(1);
+        let periodic_every = info.identity.budget.div_ceil(100).max(1);
         let rec = Recorder {
             json_path: location.json_path(out),
             csv_path: location.csv_path(out),
@@ -303,7 +293,11 @@ impl<'p> Recorder<'p> {
         if periodic || self.last_refresh.elapsed() >= REFRESH_EVERY {
             self.refresh();
         }
-        self.progress.on_episode(self.counts.env_steps, self.info.budget, self.counts.best_return);
+        self.progress.on_episode(
+            self.counts.env_steps,
+            self.info.identity.budget,
+            self.counts.best_return,
+        );
         new_best
     }
 
@@ -323,7 +317,11 @@ impl<'p> Recorder<'p> {
             self.push_row();
             self.refresh();
         }
-        self.progress.on_episode(self.counts.env_steps, self.info.budget, self.counts.best_return);
+        self.progress.on_episode(
+            self.counts.env_steps,
+            self.info.identity.budget,
+            self.counts.best_return,
+        );
     }
 
     /// Ends the run as `failed` with `message` (what the method raised): the curve so far
@@ -386,15 +384,15 @@ impl<'p> Recorder<'p> {
         self.counts.best_return
     }
     pub fn budget(&self) -> u64 {
-        self.info.budget
+        self.info.identity.budget
     }
     /// Charged steps left before the cap.
     pub fn remaining(&self) -> u64 {
-        self.info.budget.saturating_sub(self.counts.env_steps)
+        self.info.identity.budget.saturating_sub(self.counts.env_steps)
     }
     /// The cap, checked between episodes.
     pub fn exhausted(&self) -> bool {
-        self.counts.env_steps >= self.info.budget
+        self.counts.env_steps >= self.info.identity.budget
     }
     pub fn info(&self) -> &RunInfo {
         &self.info
@@ -454,10 +452,10 @@ impl<'p> Recorder<'p> {
         for r in rows {
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
-                self.info.env,
-                self.info.algo,
-                self.info.config_label,
-                self.info.trial,
+                self.info.identity.env,
+                self.info.identity.algo,
+                self.info.identity.config_label,
+                self.info.identity.trial,
                 r.env_steps,
                 r.episodes,
                 r.best_return,
@@ -482,14 +480,7 @@ impl<'p> Recorder<'p> {
     ) -> RunRecord {
         let i = &self.info;
         RunRecord {
-            env: i.env.clone(),
-            algo: i.algo.clone(),
-            config_label: i.config_label.clone(),
-            config: i.config.clone(),
-            trial: i.trial,
-            seed: i.seed,
-            budget: i.budget,
-            threads: i.threads,
+            identity: i.identity.clone(),
             version: env!("CARGO_PKG_VERSION").to_string(),
             git_commit: option_env!("MCTSPO_GIT_COMMIT").unwrap_or("unknown").to_string(),
             status,
@@ -566,14 +557,16 @@ mod tests {
 
     fn info(budget: u64) -> RunInfo {
         RunInfo {
-            env: "acrobot".into(),
-            algo: "mctspo".into(),
-            config_label: "k0.5_a0.5_c1.414".into(),
-            config: Map::new(),
-            trial: 3,
-            seed: 3,
-            budget,
-            threads: 1,
+            identity: RunIdentity {
+                env: "acrobot".into(),
+                algo: "mctspo".into(),
+                config_label: "k0.5_a0.5_c1.414".into(),
+                config: Map::new(),
+                trial: 3,
+                seed: 3,
+                budget,
+                threads: 1,
+            },
             noise: serde_json::json!("test"),
             forward_kernel: "scalar".into(),
             count: Count::Real,

@@ -90,7 +90,7 @@ pub fn replay_params(
             noise_json()
         )));
     }
-    let seed = record.seed;
+    let seed = record.identity.seed;
     let recorded =
         record.best_return.ok_or_else(|| err("the record has no best_return".to_string()))?;
     let bytes = std::fs::read(side).map_err(|e| err(format!("{}: {e}", side.display())))?;

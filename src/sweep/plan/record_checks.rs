@@ -14,14 +14,14 @@ use crate::sweep::*;
 /// Such a record is damaged, not of another plan: resume sets it aside
 /// ([`set_aside_damaged`]) and reruns the run.
 pub fn record_damage(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> Option<String> {
-    if !(1..=MAX_BUDGET).contains(&record.budget) {
+    if !(1..=MAX_BUDGET).contains(&record.identity.budget) {
         return Some(format!(
             "budget is {}: expected 1 to {MAX_BUDGET:e} env steps",
-            record.budget
+            record.identity.budget
         ));
     }
     let family = spec.env.spec.family;
-    if let Err(e) = AlgoConfig::from_record(algo.algo(), family, &record.config) {
+    if let Err(e) = AlgoConfig::from_record(algo.algo(), family, &record.identity.config) {
         use crate::algos::settings::{ConfigError, json_key};
         return Some(match e {
             ConfigError::BadRecordValue { key, value } => {
@@ -34,7 +34,7 @@ pub fn record_damage(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> O
         });
     }
     for p in spec.env.spec.all_params() {
-        if let Some(v) = record.config.get(p.name)
+        if let Some(v) = record.identity.config.get(p.name)
             && !v.as_f64().is_some_and(f64::is_finite)
         {
             return Some(format!("config.{} is {v}: expected a finite number", p.name));
@@ -93,18 +93,24 @@ pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> O
             spec.count.name()
         ));
     }
-    if record.budget != planned.budget || record.seed != planned.seed {
+    if record.identity.budget != planned.identity.budget
+        || record.identity.seed != planned.identity.seed
+    {
         return Some(format!(
             "recorded budget {} seed {}, planned budget {} seed {}",
-            record.budget, record.seed, planned.budget, planned.seed
+            record.identity.budget,
+            record.identity.seed,
+            planned.identity.budget,
+            planned.identity.seed
         ));
     }
-    if record.config != planned.config {
+    if record.identity.config != planned.identity.config {
         let mut keys: Vec<&String> = record
+            .identity
             .config
             .iter()
-            .chain(planned.config.iter())
-            .filter(|(k, _)| record.config.get(*k) != planned.config.get(*k))
+            .chain(planned.identity.config.iter())
+            .filter(|(k, _)| record.identity.config.get(*k) != planned.identity.config.get(*k))
             .map(|(k, _)| k)
             .collect();
         keys.sort();
@@ -144,10 +150,10 @@ fn curve_ends_at_record(record: &RunRecord, csv: &Path, text: &str) -> Result<()
     let last = lines.last().ok_or_else(|| format!("{} has no rows", csv.display()))?;
     let cells: Vec<&str> = last.split(',').collect();
     let expected = [
-        record.env.clone(),
-        record.algo.clone(),
-        record.config_label.clone(),
-        record.trial.to_string(),
+        record.identity.env.clone(),
+        record.identity.algo.clone(),
+        record.identity.config_label.clone(),
+        record.identity.trial.to_string(),
         record.env_steps.to_string(),
         record.episodes.to_string(),
         record.best_return.map_or(String::new(), |b| b.to_string()),
