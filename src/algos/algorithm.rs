@@ -28,18 +28,9 @@ pub use crate::run::Outcome;
 use crate::run::RunError;
 use crate::run::RunSpec;
 use crate::run::driver::Run;
+pub use crate::run::record::Identity;
 use crate::run::record::RunRecord;
 use crate::run::recorder::Count;
-
-/// What a record states about where its randomness and its floats come from: replay is
-/// exact only where both match this build's.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Identity {
-    /// The record's `noise`: the direction source (noise table, action-noise streams).
-    pub noise: Value,
-    /// The record's `forward_kernel`: which arithmetic the policy passes ran.
-    pub forward_kernel: String,
-}
 
 impl Identity {
     /// The identity of an algorithm whose directions come from the shared noise table and

@@ -31,12 +31,12 @@ pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, R
 
 /// The settings and task of a record that has a best policy to rebuild.
 fn replayable(record: &RunRecord, path: &Path) -> Result<(AlgoConfig, EnvConfig), RunError> {
-    let Some(algo) = Algo::parse(&record.identity.algo) else {
+    let Some(algo) = Algo::parse(&record.setup.algo) else {
         return Err(bad(
             path,
             format!(
                 "its algorithm `{}` is not in this build (known: {}), so it cannot be replayed",
-                record.identity.algo,
+                record.setup.algo,
                 ALGO_NAMES.join(", ")
             ),
         ));
@@ -57,6 +57,6 @@ fn replayable(record: &RunRecord, path: &Path) -> Result<(AlgoConfig, EnvConfig)
         return Err(bad(path, "the record has no best_policy"));
     }
     let env = env_from_record(record)?;
-    let settings = AlgoConfig::from_record(algo, env.spec.family, &record.identity.config)?;
+    let settings = AlgoConfig::from_record(algo, env.spec.family, &record.setup.config)?;
     Ok((settings, env))
 }

@@ -30,7 +30,7 @@ pub(crate) fn bad(path: &Path, message: impl Into<String>) -> RunError {
 
 /// The env a record ran on: the base name of its label plus the params in `config`.
 pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
-    let label = record.identity.env.as_str();
+    let label = record.setup.env.as_str();
     let name = label.split('@').next().unwrap_or(label);
     let spec = registry::find(name)?;
     let params: Vec<(String, f64)> = spec
@@ -38,14 +38,14 @@ pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
         .iter()
         .filter_map(|p| {
             record
-                .identity
+                .setup
                 .config
                 .get(p.name)
                 .and_then(|v| v.as_f64())
                 .map(|v| (p.name.to_string(), v))
         })
         .collect();
-    let model = record.identity.config.get("model").and_then(|v| v.as_str()).map(PathBuf::from);
+    let model = record.setup.config.get("model").and_then(|v| v.as_str()).map(PathBuf::from);
     let env = EnvConfig::new(name, &params, model)?;
     // A record of a `--model` run names its file's digest: replaying on a file that has
     // changed since would rerun another body.
@@ -54,7 +54,7 @@ pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
     {
         return Err(RunError::Replay {
             path: PathBuf::from(
-                record.identity.config.get("model").and_then(|v| v.as_str()).unwrap_or(""),
+                record.setup.config.get("model").and_then(|v| v.as_str()).unwrap_or(""),
             ),
             message: format!(
                 "the run's model had SHA-256 {recorded}..., the file now has {}...: it changed \
@@ -93,7 +93,7 @@ pub fn replay_seed_chain_record(
     let Some(BestPolicy::SeedChain { chain, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.setup.algo),
         ));
     };
     let episode = replay_seed_chain(record, chain, env, path, hidden)?;
@@ -102,7 +102,7 @@ pub fn replay_seed_chain_record(
         recorded,
         mean_policy_return: None,
         forward_kernel: crate::policy::forward_kernel(),
-        recorded_kernel: record.forward_kernel.clone(),
+        recorded_kernel: record.identity.forward_kernel.clone(),
         episode,
     })
 }
@@ -115,7 +115,7 @@ fn replay_seed_chain(
     path: &Path,
     hidden: Activation,
 ) -> Result<Episode, RunError> {
-    if record.noise != noise_identity() {
+    if record.identity.noise != noise_identity() {
         return Err(bad(
             path,
             "the record's noise table differs from this build's; its seed chain means other directions",
@@ -169,10 +169,10 @@ pub fn seed_chain_actor(
     let Some(BestPolicy::SeedChain { chain, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.setup.algo),
         ));
     };
-    if record.noise != noise_identity() {
+    if record.identity.noise != noise_identity() {
         return Err(bad(
             path,
             "the record's noise table differs from this build's; its seed chain means other directions",
@@ -194,7 +194,7 @@ pub fn replay_params_file(
     let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.setup.algo),
         ));
     };
     let mut actor = params_file_mlp(path, params_file, env, hidden)?;
@@ -206,7 +206,7 @@ pub fn replay_params_file(
         recorded,
         mean_policy_return: None,
         forward_kernel: crate::policy::forward_kernel(),
-        recorded_kernel: record.forward_kernel.clone(),
+        recorded_kernel: record.identity.forward_kernel.clone(),
         episode: ep,
     })
 }
@@ -222,7 +222,7 @@ pub fn params_file_actor(
     let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
         return Err(bad(
             path,
-            format!("best_policy is not of the kind --algo {} writes", record.identity.algo),
+            format!("best_policy is not of the kind --algo {} writes", record.setup.algo),
         ));
     };
     Ok(Box::new(params_file_mlp(path, params_file, env, hidden)?))

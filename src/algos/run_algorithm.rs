@@ -59,7 +59,7 @@ pub fn run_algorithm<A: Algorithm>(
     let id = A::identity();
     let algo = Configured::<A>::new(settings);
     let checkpoints = spec.checkpointer(&algo, &id.noise, &id.forward_kernel)?;
-    let info = spec.run_info(&algo, id.noise, id.forward_kernel);
+    let info = spec.run_info(&algo, id);
     let check = |state: &A::State| A::check_resume(spec, settings, state);
     drive::<A::State, _>(
         info,

@@ -16,7 +16,7 @@ use super::episode::{EpisodeEnv, StepError, Transition};
 use crate::envs::{EnvConfig, EnvError};
 use crate::run::record::{RunRecord, Status};
 use crate::run::recorder::{
-    Count, NoProgress, RecordWriteError, Recorder, RunIdentity, RunInfo, RunSummary,
+    Count, Identity, NoProgress, RecordWriteError, Recorder, RunInfo, RunSetup, RunSummary,
 };
 use crate::sweep::claim::HeldClaim;
 
@@ -121,7 +121,7 @@ impl TrialSpec {
         }
         let horizon = self.env.horizon() as u64;
         RunInfo {
-            identity: RunIdentity {
+            setup: RunSetup {
                 env: self.env.label(),
                 algo: self.algo.clone(),
                 config_label: self.config_label.clone(),
@@ -131,8 +131,7 @@ impl TrialSpec {
                 budget: self.budget,
                 threads: 1,
             },
-            noise: json!("external"),
-            forward_kernel: "external".into(),
+            identity: Identity { noise: json!("external"), forward_kernel: "external".into() },
             count: self.count,
             charge_per_episode: match self.count {
                 Count::Nominal => Some(horizon),
@@ -161,8 +160,8 @@ pub(crate) fn open_record(spec: &TrialSpec) -> Result<(Recorder<'static>, HeldCl
     if let Ok(r) = RunRecord::read(&json_path)
         && r.status == Status::Complete
         && !spec.overwrite
-        && (r.identity.budget, r.identity.seed, r.count, &r.identity.config)
-            != (info.identity.budget, info.identity.seed, info.count, &info.identity.config)
+        && (r.setup.budget, r.setup.seed, r.count, &r.setup.config)
+            != (info.setup.budget, info.setup.seed, info.count, &info.setup.config)
     {
         return Err(TrialError::Exists { path: json_path });
     }
@@ -344,7 +343,7 @@ mod tests {
         );
         // Abandoned episodes have no return.
         assert_eq!(rec.best_return, None);
-        assert_eq!(rec.identity.algo, "my-method");
+        assert_eq!(rec.setup.algo, "my-method");
     }
 
     #[test]

@@ -104,7 +104,7 @@ pub fn export(dir: &Path) -> Result<Export, ExportError> {
             .map_err(|e| ScanError::Io { path: s.json_path.clone(), reason: e.to_string() })?;
         let names = param_names(&s.env);
         let (mut params, mut settings) = (Vec::new(), Vec::new());
-        for (k, v) in &record.identity.config {
+        for (k, v) in &record.setup.config {
             if names.contains(&k.as_str()) {
                 params.push((k.clone(), value_text(v)));
             } else {
@@ -144,10 +144,10 @@ pub fn export(dir: &Path) -> Result<Export, ExportError> {
         };
         let opt = |v: Option<String>| v.unwrap_or_default();
         cells.extend([
-            rec.identity.seed.to_string(),
+            rec.setup.seed.to_string(),
             rec.status.name().to_string(),
             rec.count.name().to_string(),
-            rec.identity.budget.to_string(),
+            rec.setup.budget.to_string(),
             rec.env_steps.to_string(),
             opt(rec.real_env_steps.map(|v| v.to_string())),
             opt(rec.best_return.map(|v| v.to_string())),

@@ -31,7 +31,7 @@ pub use runnable::RunnableAlgorithm;
 
 use crate::envs::{EnvConfig, Family};
 use record::Status;
-use recorder::{Count, Progress, RunIdentity, RunInfo, RunSummary};
+use recorder::{Count, Identity, Progress, RunInfo, RunSetup, RunSummary};
 
 /// The paper's budgets (its figure axes): 5e6 env steps classic, 2e7 MuJoCo.
 pub fn default_budget(family: Family) -> u64 {
@@ -140,16 +140,11 @@ impl RunSpec {
         ))
     }
 
-    /// The run record's identity fields, with the algorithm's direction or noise source
-    /// and forward kernel.
-    pub fn run_info(
-        &self,
-        algo: &dyn RunnableAlgorithm,
-        noise: Value,
-        forward_kernel: String,
-    ) -> RunInfo {
+    /// The run record's setup, with the algorithm's direction or noise source and forward
+    /// kernel.
+    pub fn run_info(&self, algo: &dyn RunnableAlgorithm, identity: Identity) -> RunInfo {
         RunInfo {
-            identity: RunIdentity {
+            setup: RunSetup {
                 env: self.env.label(),
                 algo: algo.name().to_string(),
                 config_label: self.config_label(algo),
@@ -159,8 +154,7 @@ impl RunSpec {
                 budget: self.steps,
                 threads: self.threads,
             },
-            noise,
-            forward_kernel,
+            identity,
             count: self.count,
             charge_per_episode: self.charge_per_episode(algo),
         }

@@ -94,10 +94,10 @@ impl BestPolicy {
     }
 }
 
-/// Who a run is: the record's leading keys, as the caller hands them to the recorder
-/// (`RunInfo`) and the record states them.
+/// What a run was asked to do: the record's leading keys, as the caller hands them to
+/// the recorder (`RunInfo`) and the record states them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunIdentity {
+pub struct RunSetup {
     /// The env label (`mountain-car`, or `mountain-car@power=0.002`).
     pub env: String,
     /// The algorithm's name (`mctspo`, or a Python method's own), kept as text so a
@@ -114,11 +114,21 @@ pub struct RunIdentity {
     pub threads: usize,
 }
 
-impl RunIdentity {
+impl RunSetup {
     /// Where this run lives.
     pub fn location(&self) -> RunLocation {
         RunLocation::new(&self.env, &self.algo, &self.config_label, self.trial)
     }
+}
+
+/// What a record states about where its randomness and its floats come from: replay is
+/// exact only where both match this build's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Identity {
+    /// The record's `noise`: the direction source (noise table, action-noise streams).
+    pub noise: Value,
+    /// The record's `forward_kernel`: which arithmetic the policy passes ran.
+    pub forward_kernel: String,
 }
 
 /// One run's `trial-<k>.json`. Flattened parts write their keys at their own position,
@@ -126,7 +136,7 @@ impl RunIdentity {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     #[serde(flatten)]
-    pub identity: RunIdentity,
+    pub setup: RunSetup,
     pub version: String,
     pub git_commit: String,
     pub status: Status,
@@ -154,8 +164,8 @@ pub struct RunRecord {
     /// Episodes cut short by another engine warning (a full contact buffer, say).
     #[serde(default)]
     pub engine_warnings: u64,
-    pub noise: Value,
-    pub forward_kernel: String,
+    #[serde(flatten)]
+    pub identity: Identity,
     pub best_policy: Option<BestPolicy>,
     /// Why a `failed` run stopped (the error's message); absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -188,7 +198,7 @@ impl RunRecord {
 
     /// Where this record's run lives.
     pub fn location(&self) -> RunLocation {
-        self.identity.location()
+        self.setup.location()
     }
 
     /// The env steps that ran.

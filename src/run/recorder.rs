@@ -21,7 +21,9 @@ use thiserror::Error;
 use super::background_writer::BackgroundWriter;
 
 pub use crate::rollout::Cut;
-pub use crate::run::record::{BestPolicy, Count, RunIdentity, RunLocation, RunRecord, Status};
+pub use crate::run::record::{
+    BestPolicy, Count, Identity, RunLocation, RunRecord, RunSetup, Status,
+};
 
 /// Why the recorder could not write a run's files, or refuses to call the run complete.
 #[derive(Debug, Error)]
@@ -55,11 +57,8 @@ impl Progress for NoProgress {}
 /// Who a run is: everything the JSON record states besides the results.
 #[derive(Clone, Debug)]
 pub struct RunInfo {
-    pub identity: RunIdentity,
-    /// The direction source's identity (`crate::policy` records it).
-    pub noise: Value,
-    /// Which SIMD path the forward pass ran.
-    pub forward_kernel: String,
+    pub setup: RunSetup,
+    pub identity: Identity,
     pub count: Count,
     /// What one episode is charged, whatever its length (`--count nominal` for MCTSPO
     /// and Deep GA: the horizon); `None` charges the steps that ran.
@@ -68,7 +67,7 @@ pub struct RunInfo {
 
 impl RunInfo {
     pub fn location(&self) -> RunLocation {
-        self.identity.location()
+        self.setup.location()
     }
 }
 
@@ -175,7 +174,7 @@ impl<'p> Recorder<'p> {
         info: RunInfo,
         progress: &'p dyn Progress,
     ) -> Result<Self, RecordWriteError> {
-        if info.identity.budget == 0 {
+        if info.setup.budget == 0 {
             return Err(RecordWriteError::ZeroBudget(0));
         }
         let location = info.location();
@@ -191,7 +190,7 @@ impl<'p> Recorder<'p> {
         ] {
             crate::atomic_write::remove_stale_tmps(&path);
         }
-        let periodic_every = info.identity.budget.div_ceil(100).max(1);
+        let periodic_every = info.setup.budget.div_ceil(100).max(1);
         let rec = Recorder {
             json_path: location.json_path(out),
             csv_path: location.csv_path(out),
@@ -295,7 +294,7 @@ impl<'p> Recorder<'p> {
         }
         self.progress.on_episode(
             self.counts.env_steps,
-            self.info.identity.budget,
+            self.info.setup.budget,
             self.counts.best_return,
         );
         new_best
@@ -319,7 +318,7 @@ impl<'p> Recorder<'p> {
         }
         self.progress.on_episode(
             self.counts.env_steps,
-            self.info.identity.budget,
+            self.info.setup.budget,
             self.counts.best_return,
         );
     }
@@ -384,15 +383,15 @@ impl<'p> Recorder<'p> {
         self.counts.best_return
     }
     pub fn budget(&self) -> u64 {
-        self.info.identity.budget
+        self.info.setup.budget
     }
     /// Charged steps left before the cap.
     pub fn remaining(&self) -> u64 {
-        self.info.identity.budget.saturating_sub(self.counts.env_steps)
+        self.info.setup.budget.saturating_sub(self.counts.env_steps)
     }
     /// The cap, checked between episodes.
     pub fn exhausted(&self) -> bool {
-        self.counts.env_steps >= self.info.identity.budget
+        self.counts.env_steps >= self.info.setup.budget
     }
     pub fn info(&self) -> &RunInfo {
         &self.info
@@ -452,10 +451,10 @@ impl<'p> Recorder<'p> {
         for r in rows {
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
-                self.info.identity.env,
-                self.info.identity.algo,
-                self.info.identity.config_label,
-                self.info.identity.trial,
+                self.info.setup.env,
+                self.info.setup.algo,
+                self.info.setup.config_label,
+                self.info.setup.trial,
                 r.env_steps,
                 r.episodes,
                 r.best_return,
@@ -480,7 +479,7 @@ impl<'p> Recorder<'p> {
     ) -> RunRecord {
         let i = &self.info;
         RunRecord {
-            identity: i.identity.clone(),
+            setup: i.setup.clone(),
             version: env!("CARGO_PKG_VERSION").to_string(),
             git_commit: option_env!("MCTSPO_GIT_COMMIT").unwrap_or("unknown").to_string(),
             status,
@@ -496,8 +495,7 @@ impl<'p> Recorder<'p> {
             first_goal_env_steps: self.counts.first_goal_env_steps,
             nan_resets: self.counts.nan_resets,
             engine_warnings: self.counts.engine_warnings,
-            noise: i.noise.clone(),
-            forward_kernel: i.forward_kernel.clone(),
+            identity: i.identity.clone(),
             best_policy,
             error: None,
             extra: extra.clone(),
@@ -557,7 +555,7 @@ mod tests {
 
     fn info(budget: u64) -> RunInfo {
         RunInfo {
-            identity: RunIdentity {
+            setup: RunSetup {
                 env: "acrobot".into(),
                 algo: "mctspo".into(),
                 config_label: "k0.5_a0.5_c1.414".into(),
@@ -567,8 +565,10 @@ mod tests {
                 budget,
                 threads: 1,
             },
-            noise: serde_json::json!("test"),
-            forward_kernel: "scalar".into(),
+            identity: Identity {
+                noise: serde_json::json!("test"),
+                forward_kernel: "scalar".into(),
+            },
             count: Count::Real,
             charge_per_episode: None,
         }

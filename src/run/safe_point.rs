@@ -31,8 +31,7 @@ pub fn start_recorder<'p, S: Resumable>(
     check: &dyn Fn(&S) -> Result<(), String>,
 ) -> Result<(Recorder<'p>, Option<S>), RunError> {
     let saved = ck.load::<S>(progress).and_then(|saved| {
-        let fits =
-            saved.recorder().check_restored(info.identity.budget).and_then(|()| check(&saved));
+        let fits = saved.recorder().check_restored(info.setup.budget).and_then(|()| check(&saved));
         match fits {
             Ok(()) => Some(saved),
             Err(why) => {

@@ -98,7 +98,7 @@ pub struct CurvePoint {
 /// a run's files with it).
 pub fn scanned_run(raw: RunRecord, path: &Path) -> Result<ScannedRun, ScanError> {
     let invalid = |message: String| ScanError::Invalid { path: path.to_path_buf(), message };
-    if raw.identity.budget == 0 {
+    if raw.setup.budget == 0 {
         return Err(invalid("budget 0: expected a step cap >= 1".into()));
     }
     if let Some(b) = raw.best_return {
@@ -115,31 +115,31 @@ pub fn scanned_run(raw: RunRecord, path: &Path) -> Result<ScannedRun, ScanError>
     if !path.ends_with(&expected) {
         return Err(invalid(format!(
             "its keys (env {}, algo {}, config_label {}, trial {}) say it belongs at {}",
-            raw.identity.env,
-            raw.identity.algo,
-            raw.identity.config_label,
-            raw.identity.trial,
+            raw.setup.env,
+            raw.setup.algo,
+            raw.setup.config_label,
+            raw.setup.trial,
             expected.display()
         )));
     }
     let suffix = format!("_count{}", Count::Real.name());
-    let config = if raw.count == Count::Real && !raw.identity.config_label.ends_with(&suffix) {
-        format!("{}{suffix}", raw.identity.config_label)
+    let config = if raw.count == Count::Real && !raw.setup.config_label.ends_with(&suffix) {
+        format!("{}{suffix}", raw.setup.config_label)
     } else {
-        raw.identity.config_label.clone()
+        raw.setup.config_label.clone()
     };
     Ok(ScannedRun {
         csv_path: path.with_file_name(location.file_name(".csv")),
         json_path: path.to_path_buf(),
-        env: raw.identity.env,
-        algo: raw.identity.algo.clone(),
+        env: raw.setup.env,
+        algo: raw.setup.algo.clone(),
         config,
-        config_label: raw.identity.config_label,
-        trial: raw.identity.trial,
+        config_label: raw.setup.config_label,
+        trial: raw.setup.trial,
         status: raw.status,
         count: raw.count,
         env_steps: raw.env_steps,
-        budget: raw.identity.budget,
+        budget: raw.setup.budget,
         best_return: raw.best_return,
         goal: raw.best_reached_goal.map(|best_reached_goal| GoalOutcome {
             best_reached_goal,

@@ -83,7 +83,7 @@ fn table_check_and_replay_read_the_previous_release_records() {
         let recorded = record.best_return.unwrap();
         let o = mctspo_in(tmp.path(), &["replay", p.to_str().unwrap()]);
         let first = text(&o.stdout).lines().next().unwrap_or("").to_string();
-        if record.identity.algo == Algo::Trpo.name() {
+        if record.setup.algo == Algo::Trpo.name() {
             // TRPO's arithmetic changed (f32 batched products): the record is read and
             // replayed, the return agrees to f32 rounding, and replay says why it is not
             // bit for bit.
@@ -132,7 +132,7 @@ fn a_trpo_run_on_a_relative_model_path_replays_from_another_directory() {
     let record =
         work.path().join(format!("out/hopper@model={digest}/trpo-kl0.1_batch500/trial-0.json"));
     let r = RunRecord::read(&record).unwrap();
-    let recorded_model = r.identity.config["model"].as_str().unwrap();
+    let recorded_model = r.setup.config["model"].as_str().unwrap();
     assert!(Path::new(recorded_model).is_absolute(), "{recorded_model}");
     let elsewhere = tempfile::tempdir().unwrap();
     let o = mctspo_in(elsewhere.path(), &["replay", record.to_str().unwrap()]);

@@ -182,11 +182,11 @@ fn a_complete_run_of_another_plan_is_kept_unless_replaced() {
     assert_eq!(RunRecord::read(&json).unwrap().count, mctspo::run::recorder::Count::Nominal);
     // Another budget (a sweep with another --scale into the same directory): kept too,
     // and a `run` of another budget at the same place is refused as well.
-    let budget = RunRecord::read(&json).unwrap().identity.budget;
+    let budget = RunRecord::read(&json).unwrap().setup.budget;
     let o = one("nominal", "0.004", &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains(&format!("recorded budget {budget} seed 0, planned budget")));
-    assert_eq!(RunRecord::read(&json).unwrap().identity.budget, budget);
+    assert_eq!(RunRecord::read(&json).unwrap().setup.budget, budget);
     let o = run(&[
         "run",
         "--env",
@@ -201,7 +201,7 @@ fn a_complete_run_of_another_plan_is_kept_unless_replaced() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("is a complete run of another plan"), "{}", stderr(&o));
-    assert_eq!(RunRecord::read(&json).unwrap().identity.budget, budget);
+    assert_eq!(RunRecord::read(&json).unwrap().setup.budget, budget);
 }
 
 /// What resume keeps is what the reports accept: a curve damaged in the middle (the last
@@ -508,7 +508,7 @@ fn sigterm_stops_a_sweep_with_one_line_and_progress_in_its_records() {
     assert!(line.contains("0 run(s) finished") && line.contains("rerun on resume: 0"), "{line}");
     let r = RunRecord::read(&json).unwrap();
     assert_eq!(r.status, Status::Running);
-    assert!(r.env_steps > 0 && r.env_steps < r.identity.budget);
+    assert!(r.env_steps > 0 && r.env_steps < r.setup.budget);
     let csv = std::fs::read_to_string(json.with_extension("csv")).unwrap();
     assert!(csv.lines().count() > 1, "the curve so far is in the file");
     assert!(line.ends_with("(from their checkpoints)"), "{line}");
@@ -974,7 +974,7 @@ fn a_damaged_record_is_named_set_aside_and_rerun() {
     let (json, csv) = (cell.join("trial-0.json"), cell.join("trial-0.csv"));
     let whole = curve_without_wall(&csv);
     let original = std::fs::read_to_string(&json).unwrap();
-    let budget = RunRecord::read(&json).unwrap().identity.budget;
+    let budget = RunRecord::read(&json).unwrap().setup.budget;
     let damages: [(&str, String, &str); 3] = [
         (
             "budget 0",
@@ -1015,10 +1015,7 @@ fn a_damaged_record_is_named_set_aside_and_rerun() {
         assert_eq!(&std::fs::read_to_string(cell.join(&kept)).unwrap(), damaged, "{what}: kept");
         assert_eq!(curve_without_wall(&csv), whole, "{what}: rerun to the same curve");
         let r = RunRecord::read(&json).unwrap();
-        assert!(
-            r.status == Status::Complete && r.identity.budget == budget,
-            "{what}: a new record"
-        );
+        assert!(r.status == Status::Complete && r.setup.budget == budget, "{what}: a new record");
     }
     // `run` of the same run.
     std::fs::write(&json, &damages[0].1).unwrap();

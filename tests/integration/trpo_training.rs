@@ -164,7 +164,7 @@ fn replay_reproduces_the_best_return_exactly() {
     assert!(e.to_string().contains("trial-7.params.bin"), "{e}");
     // So is a record whose noise stream is not this build's.
     let mut other = rec.clone();
-    other.noise = Value::String("another generator".into());
+    other.identity.noise = Value::String("another generator".into());
     assert!(trpo::replay_with_env(&r.summary.json_path, &other, &make_env, HORIZON).is_err());
 }
 

@@ -31,7 +31,7 @@ pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchEr
     loop {
         let spec = RunSpec::for_bench(config, generations * gen_steps, &out);
         let id = super::DeepGaAlgorithm::identity();
-        let info = spec.run_info(&algo, id.noise, id.forward_kernel);
+        let info = spec.run_info(&algo, id);
         let mut recorder = Recorder::start(&out, info, &NoProgress).map_err(|e| run(e.into()))?;
         let t0 = Instant::now();
         let (_, stats) = pool.install(|| evolve(config, cfg, 0, &mut recorder)).map_err(run)?;

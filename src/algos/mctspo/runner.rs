@@ -24,7 +24,7 @@ use crate::algos::run_algorithm::Configured;
 use crate::algos::settings::RawSettings;
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
-use crate::policy::{MlpShape, forward_kernel, noise_identity};
+use crate::policy::MlpShape;
 use crate::rollout::EpisodeRunner;
 use crate::run::driver::{Run, SafePoints, drive};
 use crate::run::record::RunRecord;
@@ -38,7 +38,7 @@ pub fn chain_json(chain: &[TreeAction]) -> Value {
 
 /// The run record's identity fields shared by the seed-chain algorithms.
 pub fn run_info(spec: &RunSpec, algo: &dyn RunnableAlgorithm) -> RunInfo {
-    spec.run_info(algo, noise_identity(), forward_kernel())
+    spec.run_info(algo, Identity::shared_noise_table())
 }
 
 /// An MCTSPO run's own part of a checkpoint, between two iterations (or two recorded
@@ -179,7 +179,7 @@ pub fn run_mctspo_mode(
 ) -> Result<RunSummary, RunError> {
     let algo = Configured::<MctspoAlgorithm>::new(cfg);
     let info = run_info(spec, &algo);
-    let ck = spec.checkpointer(&algo, &info.noise, &info.forward_kernel)?;
+    let ck = spec.checkpointer(&algo, &info.identity.noise, &info.identity.forward_kernel)?;
     let check = |state: &MctspoState| state.check_restored(spec, cfg, mode);
     drive::<MctspoState, _>(info, &spec.out, ck, progress, Map::new(), &check, |run, resume| {
         search(spec, cfg, run, resume, mode)

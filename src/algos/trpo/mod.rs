@@ -127,7 +127,7 @@ fn search(
     resume: Option<TrpoState>,
 ) -> Result<(Outcome, Vec<IterationStats>), RunError> {
     let Run { recorder: rec, points } = run;
-    let mut trpo = Trpo::new(make_env, horizon, cfg, rec.info().identity.seed)?;
+    let mut trpo = Trpo::new(make_env, horizon, cfg, rec.info().setup.seed)?;
     if let Some(saved) = resume {
         trpo.restore(saved);
     }

@@ -83,14 +83,14 @@ pub fn replay_params(
     horizon: usize,
 ) -> Result<ReplayOutcome, RunError> {
     let err = |m: String| RunError::Replay { path: path.to_path_buf(), message: m };
-    if record.noise != noise_json() {
+    if record.identity.noise != noise_json() {
         return Err(err(format!(
             "the record's noise stream {} is not this build's {}",
-            record.noise,
+            record.identity.noise,
             noise_json()
         )));
     }
-    let seed = record.identity.seed;
+    let seed = record.setup.seed;
     let recorded =
         record.best_return.ok_or_else(|| err("the record has no best_return".to_string()))?;
     let bytes = std::fs::read(side).map_err(|e| err(format!("{}: {e}", side.display())))?;
@@ -119,7 +119,7 @@ pub fn replay_params(
         recorded,
         mean_policy_return: Some(ep.ret),
         forward_kernel: forward_kernel(),
-        recorded_kernel: record.forward_kernel.clone(),
+        recorded_kernel: record.identity.forward_kernel.clone(),
         episode,
     })
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use crate::algos::AlgoConfig;
 use crate::run::RunSpec;
-use crate::run::recorder::RunRecord;
+use crate::run::recorder::{Identity, RunRecord};
 use crate::sweep::*;
 
 /// Why the complete record at `spec`'s place is a record of no plan at all: a field no
@@ -14,14 +14,14 @@ use crate::sweep::*;
 /// Such a record is damaged, not of another plan: resume sets it aside
 /// ([`set_aside_damaged`]) and reruns the run.
 pub fn record_damage(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> Option<String> {
-    if !(1..=MAX_BUDGET).contains(&record.identity.budget) {
+    if !(1..=MAX_BUDGET).contains(&record.setup.budget) {
         return Some(format!(
             "budget is {}: expected 1 to {MAX_BUDGET:e} env steps",
-            record.identity.budget
+            record.setup.budget
         ));
     }
     let family = spec.env.spec.family;
-    if let Err(e) = AlgoConfig::from_record(algo.algo(), family, &record.identity.config) {
+    if let Err(e) = AlgoConfig::from_record(algo.algo(), family, &record.setup.config) {
         use crate::algos::settings::{ConfigError, json_key};
         return Some(match e {
             ConfigError::BadRecordValue { key, value } => {
@@ -34,7 +34,7 @@ pub fn record_damage(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> O
         });
     }
     for p in spec.env.spec.all_params() {
-        if let Some(v) = record.identity.config.get(p.name)
+        if let Some(v) = record.setup.config.get(p.name)
             && !v.as_f64().is_some_and(f64::is_finite)
         {
             return Some(format!("config.{} is {v}: expected a finite number", p.name));
@@ -85,7 +85,8 @@ pub fn set_aside_damaged(json: &Path) -> std::io::Result<Vec<PathBuf>> {
 /// How a complete record at a run's place differs from the plan `spec` (count, budget,
 /// seed, settings, task parameters, body), or `None` when it is the planned run.
 pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> Option<String> {
-    let planned = spec.run_info(algo, serde_json::Value::Null, String::new());
+    let unrecorded = Identity { noise: serde_json::Value::Null, forward_kernel: String::new() };
+    let planned = spec.run_info(algo, unrecorded);
     if record.count != spec.count {
         return Some(format!(
             "recorded with --count {}, planned --count {}",
@@ -93,24 +94,19 @@ pub fn plan_mismatch(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> O
             spec.count.name()
         ));
     }
-    if record.identity.budget != planned.identity.budget
-        || record.identity.seed != planned.identity.seed
-    {
+    if record.setup.budget != planned.setup.budget || record.setup.seed != planned.setup.seed {
         return Some(format!(
             "recorded budget {} seed {}, planned budget {} seed {}",
-            record.identity.budget,
-            record.identity.seed,
-            planned.identity.budget,
-            planned.identity.seed
+            record.setup.budget, record.setup.seed, planned.setup.budget, planned.setup.seed
         ));
     }
-    if record.identity.config != planned.identity.config {
+    if record.setup.config != planned.setup.config {
         let mut keys: Vec<&String> = record
-            .identity
+            .setup
             .config
             .iter()
-            .chain(planned.identity.config.iter())
-            .filter(|(k, _)| record.identity.config.get(*k) != planned.identity.config.get(*k))
+            .chain(planned.setup.config.iter())
+            .filter(|(k, _)| record.setup.config.get(*k) != planned.setup.config.get(*k))
             .map(|(k, _)| k)
             .collect();
         keys.sort();
@@ -150,10 +146,10 @@ fn curve_ends_at_record(record: &RunRecord, csv: &Path, text: &str) -> Result<()
     let last = lines.last().ok_or_else(|| format!("{} has no rows", csv.display()))?;
     let cells: Vec<&str> = last.split(',').collect();
     let expected = [
-        record.identity.env.clone(),
-        record.identity.algo.clone(),
-        record.identity.config_label.clone(),
-        record.identity.trial.to_string(),
+        record.setup.env.clone(),
+        record.setup.algo.clone(),
+        record.setup.config_label.clone(),
+        record.setup.trial.to_string(),
         record.env_steps.to_string(),
         record.episodes.to_string(),
         record.best_return.map_or(String::new(), |b| b.to_string()),

@@ -8,7 +8,7 @@
 use mctspo::algos::RawSettings;
 use mctspo::algos::config::{AlgoConfig, TrpoConfig};
 use mctspo::envs::{Env, EnvError, Family, Step};
-use mctspo::run::recorder::{RunIdentity, RunInfo};
+use mctspo::run::recorder::{Identity, RunInfo, RunSetup};
 use serde_json::Map;
 
 pub const HORIZON: usize = 50;
@@ -58,7 +58,7 @@ pub fn trpo_config(batch: usize, max_kl: f64) -> TrpoConfig {
 
 pub fn run_info(budget: u64, seed: u32, threads: usize) -> RunInfo {
     RunInfo {
-        identity: RunIdentity {
+        setup: RunSetup {
             env: "point".into(),
             algo: "trpo".into(),
             config_label: "test".into(),
@@ -68,8 +68,10 @@ pub fn run_info(budget: u64, seed: u32, threads: usize) -> RunInfo {
             budget,
             threads,
         },
-        noise: mctspo::algos::trpo::noise_json(),
-        forward_kernel: mctspo::algos::trpo::forward_kernel(),
+        identity: Identity {
+            noise: mctspo::algos::trpo::noise_json(),
+            forward_kernel: mctspo::algos::trpo::forward_kernel(),
+        },
         count: mctspo::run::recorder::Count::Nominal,
         charge_per_episode: None,
     }
