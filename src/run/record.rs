@@ -322,4 +322,50 @@ mod tests {
         let text = serde_json::to_string(&BestPolicy::seed_chain([(7, 0.5f32)], None)).unwrap();
         assert_eq!(text, r#"{"kind":"seed_chain","chain":[[7,0.5]],"depth":1}"#);
     }
+
+    #[test]
+    fn a_record_reads_and_writes_back_byte_for_byte() {
+        // The flattened parts (setup, identity, extra) keep every key at its place: the
+        // text a reader writes back is the text the recorder wrote.
+        let text = r#"{
+  "env": "acrobot",
+  "algo": "mctspo",
+  "config_label": "k0.5_a0.5_c1.414",
+  "config": {
+    "horizon": 100.0,
+    "k": 0.5,
+    "n_ca": 4
+  },
+  "trial": 1,
+  "seed": 1,
+  "budget": 20000,
+  "threads": 2,
+  "version": "0.1.0",
+  "git_commit": "unknown",
+  "status": "failed",
+  "count": "nominal",
+  "env_steps": 300,
+  "real_env_steps": 123,
+  "episodes": 3,
+  "wall_s": 0.25,
+  "best_return": null,
+  "best_reached_goal": false,
+  "first_goal_env_steps": null,
+  "nan_resets": 3,
+  "engine_warnings": 0,
+  "noise": {
+    "kind": "shared-table",
+    "len": 4194304
+  },
+  "forward_kernel": "scalar",
+  "best_policy": null,
+  "error": "every episode diverged",
+  "iterations": 3,
+  "tree_nodes": 4
+}"#;
+        let record: RunRecord = serde_json::from_str(text).unwrap();
+        assert_eq!(record.to_json_pretty(), text);
+        assert_eq!(record.location().name(), "acrobot mctspo-k0.5_a0.5_c1.414 trial-1");
+        assert_eq!(record.extra.keys().collect::<Vec<_>>(), ["iterations", "tree_nodes"]);
+    }
 }

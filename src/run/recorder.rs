@@ -292,11 +292,7 @@ impl<'p> Recorder<'p> {
         if periodic || self.last_refresh.elapsed() >= REFRESH_EVERY {
             self.refresh();
         }
-        self.progress.on_episode(
-            self.counts.env_steps,
-            self.info.setup.budget,
-            self.counts.best_return,
-        );
+        self.progress.on_episode(self.counts.env_steps, self.budget(), self.counts.best_return);
         new_best
     }
 
@@ -316,11 +312,7 @@ impl<'p> Recorder<'p> {
             self.push_row();
             self.refresh();
         }
-        self.progress.on_episode(
-            self.counts.env_steps,
-            self.info.setup.budget,
-            self.counts.best_return,
-        );
+        self.progress.on_episode(self.counts.env_steps, self.budget(), self.counts.best_return);
     }
 
     /// Ends the run as `failed` with `message` (what the method raised): the curve so far
