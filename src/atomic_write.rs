@@ -11,14 +11,14 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// `NAME.tmp`: the temporary name of builds before 2026-12-22 (cleaned up, never written).
-pub fn tmp_path(path: &Path) -> PathBuf {
+pub(crate) fn tmp_path(path: &Path) -> PathBuf {
     let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
     name.push(".tmp");
     path.with_file_name(name)
 }
 
 /// A temporary sibling of `path` no other writer uses: `NAME.<pid>-<n>.tmp`.
-pub fn unique_tmp_path(path: &Path) -> PathBuf {
+pub(crate) fn unique_tmp_path(path: &Path) -> PathBuf {
     static NEXT: AtomicU64 = AtomicU64::new(0);
     let n = NEXT.fetch_add(1, Ordering::Relaxed);
     let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
@@ -28,7 +28,7 @@ pub fn unique_tmp_path(path: &Path) -> PathBuf {
 
 /// Removes the temporaries a killed writer of `path` may have left (`NAME.tmp`,
 /// `NAME.<pid>-<n>.tmp`). Only for a caller that holds the file alone (a run's claim).
-pub fn remove_stale_tmps(path: &Path) {
+pub(crate) fn remove_stale_tmps(path: &Path) {
     let _ = fs::remove_file(tmp_path(path));
     let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else { return };
     let prefix = format!("{}.", name.to_string_lossy());
@@ -60,7 +60,7 @@ where
 
 /// [`write_atomically`] through a given temporary name (one unique to the writer when
 /// several processes may write `path` at once).
-pub fn write_atomically_via<T, E>(
+pub(crate) fn write_atomically_via<T, E>(
     tmp: &Path,
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> Result<T, E>,
@@ -84,7 +84,7 @@ where
 }
 
 /// Writes `bytes` to `path` atomically.
-pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+pub(crate) fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
     write_atomically(path, |w| w.write_all(bytes))
 }
 

@@ -4,7 +4,7 @@
 //! file name or an error line hundreds of digits long.
 
 /// The text of `v` in labels and messages.
-pub fn shortest(v: f64) -> String {
+pub(crate) fn shortest(v: f64) -> String {
     let plain = v.to_string();
     if plain.len() > 12 { format!("{v:e}") } else { plain }
 }

@@ -18,8 +18,8 @@ pub trait Actor {
 /// The stored episode. Row t of `obs` is the observation the actor saw before action t.
 #[derive(Clone, Debug, Default)]
 pub struct Episode {
-    pub obs_dim: usize,
-    pub act_dim: usize,
+    pub(crate) obs_dim: usize,
+    pub(crate) act_dim: usize,
     pub obs: Vec<f32>,
     pub actions: Vec<f32>,
     pub rewards: Vec<f64>,
@@ -50,7 +50,7 @@ pub enum Cut {
 
 impl Cut {
     /// The cut an env error means, if it is one (other errors end the run).
-    pub fn of(e: &EnvError) -> Option<Cut> {
+    pub(crate) fn of(e: &EnvError) -> Option<Cut> {
         match e {
             // A NaN action breaks the simulation as a NaN state does.
             EnvError::Diverged(_) | EnvError::NonFiniteAction { .. } => Some(Cut::Diverged),
@@ -67,7 +67,7 @@ impl Episode {
     pub fn is_empty(&self) -> bool {
         self.rewards.is_empty()
     }
-    pub fn obs_row(&self, t: usize) -> &[f32] {
+    pub(crate) fn obs_row(&self, t: usize) -> &[f32] {
         &self.obs[t * self.obs_dim..(t + 1) * self.obs_dim]
     }
     pub fn action_row(&self, t: usize) -> &[f32] {
@@ -113,7 +113,7 @@ impl EpisodeRunner {
         Ok(Self::from_env(config.build()?, config.horizon()))
     }
 
-    pub fn from_env(env: Box<dyn Env>, horizon: usize) -> Self {
+    pub(crate) fn from_env(env: Box<dyn Env>, horizon: usize) -> Self {
         let (o, a) = (env.obs_dim(), env.act_dim());
         EpisodeRunner {
             env,
@@ -125,13 +125,13 @@ impl EpisodeRunner {
         }
     }
 
-    pub fn obs_dim(&self) -> usize {
+    pub(crate) fn obs_dim(&self) -> usize {
         self.obs64.len()
     }
-    pub fn act_dim(&self) -> usize {
+    pub(crate) fn act_dim(&self) -> usize {
         self.act64.len()
     }
-    pub fn horizon(&self) -> usize {
+    pub(crate) fn horizon(&self) -> usize {
         self.horizon
     }
     pub fn env_mut(&mut self) -> &mut dyn Env {

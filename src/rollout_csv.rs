@@ -53,8 +53,8 @@ impl From<io::Error> for RolloutError {
 /// A parsed actions file: `len()` rows of `act_dim` values, row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Actions {
-    pub act_dim: usize,
-    pub values: Vec<f64>,
+    pub(crate) act_dim: usize,
+    pub(crate) values: Vec<f64>,
 }
 
 impl Actions {
@@ -70,12 +70,16 @@ impl Actions {
 }
 
 /// `a0,a1,...,a{n-1}`.
-pub fn action_header(act_dim: usize) -> String {
+pub(crate) fn action_header(act_dim: usize) -> String {
     (0..act_dim).map(|i| format!("a{i}")).collect::<Vec<_>>().join(",")
 }
 
 /// Parses an actions file's text for a task named `env` with `act_dim` actions.
-pub fn parse_actions(text: &str, env: &str, act_dim: usize) -> Result<Actions, RolloutError> {
+pub(crate) fn parse_actions(
+    text: &str,
+    env: &str,
+    act_dim: usize,
+) -> Result<Actions, RolloutError> {
     let expected = action_header(act_dim);
     let mut lines = text.lines().enumerate();
     let Some((_, header)) = lines.next() else {
@@ -130,13 +134,13 @@ pub fn read_actions(path: &Path, config: &EnvConfig) -> Result<Actions, RolloutE
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RolloutSummary {
     /// Env steps taken.
-    pub steps: usize,
+    pub(crate) steps: usize,
     /// Sum of the rewards.
-    pub ret: f64,
+    pub(crate) ret: f64,
     /// The task terminated (goal or failure) on the last step.
-    pub terminated: bool,
+    pub(crate) terminated: bool,
     /// The horizon ended the episode and the task did not terminate on that step.
-    pub truncated: bool,
+    pub(crate) truncated: bool,
 }
 
 /// Runs `actions` through a fresh env of `config` and writes the rollout CSV to `out`.

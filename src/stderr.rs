@@ -8,7 +8,7 @@ use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// SIGPIPE's number, whose exit status 141 (128 + 13) a closed pipe ends with.
-pub const SIGPIPE: i32 = 13;
+pub(crate) const SIGPIPE: i32 = 13;
 
 static CLOSED: AtomicBool = AtomicBool::new(false);
 

@@ -9,13 +9,13 @@ static STOP: AtomicI32 = AtomicI32::new(0);
 
 /// Asks every run of this process to checkpoint at its next safe point and stop (what
 /// SIGTERM and SIGINT do); `signal` is the one received.
-pub fn request_stop(signal: i32) {
+pub(crate) fn request_stop(signal: i32) {
     STOP.store(signal.max(1), Ordering::SeqCst);
 }
 
 /// Withdraws the stop request, so a process that goes on after a stopped run (a Python
 /// session that caught KeyboardInterrupt) can start the next one.
-pub fn clear_stop_request() {
+pub(crate) fn clear_stop_request() {
     STOP.store(0, Ordering::SeqCst);
 }
 
@@ -31,7 +31,7 @@ pub fn stop_signal() -> Option<i32> {
 }
 
 /// `SIGINT` or `SIGTERM` (the signals a run stops on), else `signal N`.
-pub fn signal_name(signal: i32) -> String {
+pub(crate) fn signal_name(signal: i32) -> String {
     match signal {
         2 => "SIGINT".into(),
         15 => "SIGTERM".into(),

@@ -4,11 +4,11 @@
 use std::time::{Duration, Instant};
 
 /// Rows of the batched pass (one classic episode).
-pub const BATCH_ROWS: usize = 100;
+pub(crate) const BATCH_ROWS: usize = 100;
 
 /// Seconds per call of `f`: ten rounds within `seconds`, the fastest round's mean (the
 /// machine is shared, and interference only ever slows a round down).
-pub fn time_per_call(seconds: f64, mut f: impl FnMut()) -> f64 {
+pub(crate) fn time_per_call(seconds: f64, mut f: impl FnMut()) -> f64 {
     let t0 = Instant::now();
     let mut calls = 0u64;
     // Calibrate: about a twentieth of the budget.

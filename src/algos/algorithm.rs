@@ -24,7 +24,7 @@ use super::ReplayOutcome;
 use super::settings::{AlgoSettings, RawSettings};
 use crate::algos::bench_error::BenchError;
 use crate::envs::{EnvConfig, Family};
-pub use crate::run::Outcome;
+pub(crate) use crate::run::Outcome;
 use crate::run::RunError;
 use crate::run::RunSpec;
 use crate::run::driver::Run;
@@ -35,7 +35,7 @@ use crate::run::recorder::Count;
 impl Identity {
     /// The identity of an algorithm whose directions come from the shared noise table and
     /// whose policy passes run this build's forward kernel.
-    pub fn shared_noise_table() -> Identity {
+    pub(crate) fn shared_noise_table() -> Identity {
         Identity {
             noise: crate::policy::noise_identity(),
             forward_kernel: crate::policy::forward_kernel(),
@@ -45,7 +45,7 @@ impl Identity {
 
 /// The authors' accounting for episode-based searches: under `--count nominal` every
 /// episode is charged a full horizon however early it ended; under `real`, what ran.
-pub fn horizon_when_nominal(count: Count, horizon: u64) -> Option<u64> {
+pub(crate) fn horizon_when_nominal(count: Count, horizon: u64) -> Option<u64> {
     match count {
         Count::Nominal => Some(horizon),
         Count::Real => None,

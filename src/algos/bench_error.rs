@@ -6,7 +6,7 @@ use thiserror::Error;
 use crate::envs::EnvError;
 
 /// The longest measurement `--seconds` asks for: an hour (a bench is a probe, not a run).
-pub const MAX_SECONDS: f64 = 3600.0;
+pub(crate) const MAX_SECONDS: f64 = 3600.0;
 
 #[derive(Debug, Error)]
 pub enum BenchError {

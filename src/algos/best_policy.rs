@@ -24,7 +24,7 @@ pub fn load_best_policy(
 
 /// Reruns the best policy of a complete record read from `path`, through its
 /// algorithm's own replay.
-pub fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, RunError> {
+pub(crate) fn replay_record(record: &RunRecord, path: &Path) -> Result<ReplayOutcome, RunError> {
     let (settings, env) = replayable(record, path)?;
     settings.replay(record, &env, path)
 }

@@ -6,11 +6,8 @@
 //! where callers find them, with the limits they share.
 
 pub use super::deep_ga::config::{DeepGaConfig, MAX_POPULATION};
-pub use super::mctspo::config::{MAX_CANDIDATE_SLOTS, MAX_PARALLEL_LEAVES, MctspoConfig};
 pub use super::registry::{ALGO_NAMES, Algo, AlgoConfig};
 pub use super::trpo::config::{MAX_TRPO_BATCH, TrpoConfig};
-
-pub use super::settings::MAX_ITERATIONS_SETTING;
 
 #[cfg(test)]
 mod tests {

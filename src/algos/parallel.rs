@@ -19,14 +19,14 @@ impl<W: Send> Workers<W> {
 
     /// Runs `f` with the calling thread's worker. Each pool thread has its own slot, so
     /// the lock is never contended.
-    pub fn with<R>(&self, f: impl FnOnce(&mut W) -> R) -> R {
+    pub(crate) fn with<R>(&self, f: impl FnOnce(&mut W) -> R) -> R {
         let i = rayon::current_thread_index().unwrap_or(0) % self.slots.len();
         let mut guard = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
         f(&mut guard)
     }
 
     /// The workers, for their accumulated statistics.
-    pub fn into_inner(self) -> Vec<W> {
+    pub(crate) fn into_inner(self) -> Vec<W> {
         self.slots.into_iter().map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner())).collect()
     }
 }
@@ -35,7 +35,11 @@ impl<W: Send> Workers<W> {
 /// left under the cap and each item takes at most `max_steps_per_item`: item j runs iff
 /// the steps counted before it are below `remaining`, which is certain while
 /// j * max_steps_per_item < remaining.
-pub fn items_certain_to_run(remaining: u64, max_steps_per_item: u64, available: usize) -> usize {
+pub(crate) fn items_certain_to_run(
+    remaining: u64,
+    max_steps_per_item: u64,
+    available: usize,
+) -> usize {
     if remaining == 0 {
         return 0;
     }

@@ -8,20 +8,20 @@ use crate::run::RunError;
 use crate::run::recorder::{BestPolicy, Recorder, write_atomic};
 
 /// The parameters as the side file stores them: little-endian f32.
-pub fn params_bytes(params: &[f32]) -> Vec<u8> {
+pub(crate) fn params_bytes(params: &[f32]) -> Vec<u8> {
     params.iter().flat_map(|v| v.to_le_bytes()).collect()
 }
 
 /// The parameters a side file's bytes hold (a trailing partial value is dropped; readers
 /// check the length against their policy's first).
-pub fn params_from_bytes(bytes: &[u8]) -> Vec<f32> {
+pub(crate) fn params_from_bytes(bytes: &[u8]) -> Vec<f32> {
     bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
 }
 
 /// Writes `params` as the side file of the run `recorder` records (beside its record),
 /// and returns the record's `best_policy` naming it: the episode `episode` of
 /// iteration or generation `iteration`.
-pub fn write_best_params(
+pub(crate) fn write_best_params(
     recorder: &Recorder<'_>,
     params: &[f32],
     iteration: u64,

@@ -152,7 +152,7 @@ macro_rules! algorithms {
             }
 
             /// The best policy of `record` (which these settings came from) as an actor.
-            pub(crate) fn best_actor(
+            pub fn best_actor(
                 &self,
                 record: &RunRecord,
                 env: &EnvConfig,
@@ -164,7 +164,7 @@ macro_rules! algorithms {
             }
 
             /// Reruns the best policy of `record`, which these settings came from.
-            pub(crate) fn replay(
+            pub fn replay(
                 &self,
                 record: &RunRecord,
                 env: &EnvConfig,

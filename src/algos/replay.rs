@@ -29,7 +29,7 @@ pub(crate) fn bad(path: &Path, message: impl Into<String>) -> RunError {
 }
 
 /// The env a record ran on: the base name of its label plus the params in `config`.
-pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
+pub(crate) fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
     let label = record.setup.env.as_str();
     let name = label.split('@').next().unwrap_or(label);
     let spec = registry::find(name)?;
@@ -68,7 +68,7 @@ pub fn env_from_record(record: &RunRecord) -> Result<EnvConfig, RunError> {
 
 /// The side file a record names, which must be a plain file name in the record's own
 /// directory (a record cannot make replay read anything else).
-pub fn side_file(path: &Path, name: &str) -> Result<PathBuf, RunError> {
+pub(crate) fn side_file(path: &Path, name: &str) -> Result<PathBuf, RunError> {
     let plain =
         Path::new(name).file_name().is_some_and(|f| f == name) && name != ".." && name != ".";
     if !plain {
@@ -82,7 +82,7 @@ pub fn side_file(path: &Path, name: &str) -> Result<PathBuf, RunError> {
 
 /// The replay of a seed-chain record (MCTSPO, Deep GA): the chain folded into the
 /// deterministic MLP of `hidden` activation, rerun once.
-pub fn replay_seed_chain_record(
+pub(crate) fn replay_seed_chain_record(
     record: &RunRecord,
     env: &EnvConfig,
     path: &Path,
@@ -160,7 +160,7 @@ fn seed_chain_mlp(
 }
 
 /// The best policy of a seed-chain record (MCTSPO, Deep GA) as an actor.
-pub fn seed_chain_actor(
+pub(crate) fn seed_chain_actor(
     record: &RunRecord,
     env: &EnvConfig,
     path: &Path,
@@ -183,7 +183,7 @@ pub fn seed_chain_actor(
 
 /// The replay of a record whose best policy is a deterministic MLP's parameters in a
 /// side file (little-endian f32, as `params_file::params_bytes` writes them): one episode.
-pub fn replay_params_file(
+pub(crate) fn replay_params_file(
     record: &RunRecord,
     env: &EnvConfig,
     path: &Path,
@@ -213,7 +213,7 @@ pub fn replay_params_file(
 
 /// The best policy of a record whose parameters sit in a side file (OpenAI-ES, novelty
 /// search) as an actor.
-pub fn params_file_actor(
+pub(crate) fn params_file_actor(
     record: &RunRecord,
     env: &EnvConfig,
     path: &Path,

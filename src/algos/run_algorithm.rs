@@ -16,14 +16,14 @@ use crate::run::recorder::{Count, Progress, RunSummary};
 use crate::run::{RunError, RunSpec, RunnableAlgorithm};
 
 /// Algorithm `A` with its checked settings, as the run layer asks for it.
-pub struct Configured<'a, A: Algorithm> {
+pub(crate) struct Configured<'a, A: Algorithm> {
     settings: &'a A::Settings,
     // `fn() -> A`: the marker is Sync whatever `A` is; no `A` is held.
     algorithm: PhantomData<fn() -> A>,
 }
 
 impl<'a, A: Algorithm> Configured<'a, A> {
-    pub fn new(settings: &'a A::Settings) -> Self {
+    pub(crate) fn new(settings: &'a A::Settings) -> Self {
         Configured { settings, algorithm: PhantomData }
     }
 }
@@ -51,7 +51,7 @@ impl<A: Algorithm> RunnableAlgorithm for Configured<'_, A> {
 }
 
 /// `mctspo run` of algorithm `A`, inside the pool [`crate::run::run`] installed.
-pub fn run_algorithm<A: Algorithm>(
+pub(crate) fn run_algorithm<A: Algorithm>(
     spec: &RunSpec,
     settings: &A::Settings,
     progress: &dyn Progress,
@@ -75,7 +75,10 @@ pub fn run_algorithm<A: Algorithm>(
 /// A `bench` line for an algorithm without a measurement of its own: whole runs at its
 /// default settings on one thread, the budget doubled until a run lasts `seconds`;
 /// `steps_per_s` is charged env steps per second of the last run.
-pub fn bench_by_running<A: Algorithm>(env: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
+pub(crate) fn bench_by_running<A: Algorithm>(
+    env: &EnvConfig,
+    seconds: f64,
+) -> Result<String, BenchError> {
     let run_err = |e: RunError| BenchError::Run(e.to_string());
     let settings = A::Settings::from_settings(env.spec.family, &RawSettings::new())
         .map_err(|e| run_err(e.into()))?;

@@ -34,14 +34,14 @@ pub const MAX_TRIES: u32 = 15;
 /// Damping added to the curvature: `1e-5 |d|^2`.
 pub const DAMPING: f64 = 1e-5;
 /// Guard added to the curvature in the first step's denominator.
-pub const CURVATURE_EPS: f64 = 1e-8;
+pub(crate) const CURVATURE_EPS: f64 = 1e-8;
 
 /// The parent's stored steps: `steps` rows of observations and of the actions it took.
 #[derive(Clone, Copy, Debug)]
 pub struct ParentBatch<'a> {
-    pub obs: &'a [f32],
-    pub actions: &'a [f32],
-    pub steps: usize,
+    pub(crate) obs: &'a [f32],
+    pub(crate) actions: &'a [f32],
+    pub(crate) steps: usize,
 }
 
 impl<'a> ParentBatch<'a> {
@@ -149,7 +149,7 @@ fn check_batch(shape: &MlpShape, parent: &[f32], batch: &ParentBatch) -> Result<
 }
 
 /// `(1/T) sum_t sum_dims (y_t - a_t)^2`, summed in f64 in row order.
-pub fn mean_squared_gap(y: &[f32], actions: &[f32], steps: usize) -> f64 {
+pub(crate) fn mean_squared_gap(y: &[f32], actions: &[f32], steps: usize) -> f64 {
     let s: f64 = y
         .iter()
         .zip(actions)

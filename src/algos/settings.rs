@@ -20,11 +20,11 @@ use serde_json::{Map, Value};
 
 /// The most iterations a per-step count setting takes (episodes per evaluation, CG
 /// iterations): beyond it a single step would outlast any budget.
-pub const MAX_ITERATIONS_SETTING: usize = 1000;
+pub(crate) const MAX_ITERATIONS_SETTING: usize = 1000;
 
 /// A type a hyperparameter can have: parsed from its flag's text, written to and read
 /// from the record's JSON, and shown in a config label.
-pub trait SettingValue: Sized + Clone + PartialEq + std::fmt::Debug {
+pub(crate) trait SettingValue: Sized + Clone + PartialEq + std::fmt::Debug {
     /// What a parse failure says was expected.
     const EXPECTED: &'static str;
     /// The values a choice-valued setting can take (shown in `--help`), if it is one.
@@ -39,7 +39,7 @@ pub trait SettingValue: Sized + Clone + PartialEq + std::fmt::Debug {
 /// A number in a config label: Rust's shortest round-trip form, or the exponent form
 /// when that is longer than 12 characters, so any accepted value gives a short, valid
 /// file name (`1e300`, never three hundred digits).
-pub fn label_number(v: f64) -> String {
+pub(crate) fn label_number(v: f64) -> String {
     crate::number_text::shortest(v)
 }
 
@@ -86,13 +86,13 @@ pub enum Q0 {
 }
 
 impl Q0 {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Q0::Zero => "zero",
             Q0::NegInf => "neg-inf",
         }
     }
-    pub fn value(self) -> f64 {
+    pub(crate) fn value(self) -> f64 {
         match self {
             Q0::Zero => 0.0,
             Q0::NegInf => f64::NEG_INFINITY,
@@ -143,7 +143,7 @@ choice_setting!(Activation, "relu or tanh", ["relu" => Activation::Relu, "tanh" 
 
 /// A setting's range, checked once when the settings are built.
 #[derive(Clone, Copy, Debug)]
-pub enum Check {
+pub(crate) enum Check {
     /// Any value of the type.
     Any,
     /// A finite number > 0.
@@ -159,7 +159,7 @@ pub enum Check {
 }
 
 /// Implemented by the types [`Check`] applies to.
-pub trait Checkable {
+pub(crate) trait Checkable {
     fn check(&self, flag: &'static str, check: Check) -> Result<(), ConfigError>;
 }
 
@@ -199,7 +199,7 @@ impl Checkable for usize {
 
 /// Where a setting stands in the config label.
 #[derive(Clone, Copy, Debug)]
-pub enum Label {
+pub(crate) enum Label {
     /// Always, as `<prefix><value>` (the family's grid settings: `k0.5_a0.5_c1.414`).
     Grid(&'static str),
     /// As `_<prefix><value>` when the value differs from the family's default.
@@ -239,7 +239,7 @@ impl RawSettings {
     }
 
     /// Sets (or replaces) a flag's text.
-    pub fn set(&mut self, flag: &str, text: &str) {
+    pub(crate) fn set(&mut self, flag: &str, text: &str) {
         self.values.insert(flag.to_string(), text.to_string());
     }
 
@@ -265,7 +265,10 @@ impl RawSettings {
     }
 
     /// The flag's value parsed as `T`, if given.
-    pub fn get<T: SettingValue>(&self, flag: &'static str) -> Result<Option<T>, ConfigError> {
+    pub(crate) fn get<T: SettingValue>(
+        &self,
+        flag: &'static str,
+    ) -> Result<Option<T>, ConfigError> {
         match self.values.get(flag) {
             None => Ok(None),
             Some(text) => T::parse_text(text).map(Some).ok_or_else(|| ConfigError::Unparsable {
@@ -277,7 +280,11 @@ impl RawSettings {
     }
 
     /// An error naming the first given flag that `flags` does not hold.
-    pub fn reject_others(&self, algo: &'static str, flags: &[FlagDef]) -> Result<(), ConfigError> {
+    pub(crate) fn reject_others(
+        &self,
+        algo: &'static str,
+        flags: &[FlagDef],
+    ) -> Result<(), ConfigError> {
         match self.values.keys().find(|k| !flags.iter().any(|f| f.flag == k.as_str())) {
             Some(flag) => Err(ConfigError::NotForAlgo { flag: flag.clone(), algo }),
             None => Ok(()),
@@ -287,7 +294,7 @@ impl RawSettings {
 
 /// Reads a setting from a record's `config` object (the flag name with `-` as `_`);
 /// a key a record does not have takes the default.
-pub fn from_record<T: SettingValue>(
+pub(crate) fn from_record<T: SettingValue>(
     config: &Map<String, Value>,
     key: &str,
     default: T,
@@ -302,7 +309,7 @@ pub fn from_record<T: SettingValue>(
 }
 
 /// The JSON key of a flag: `n-ca` -> `n_ca`.
-pub fn json_key(flag: &str) -> String {
+pub(crate) fn json_key(flag: &str) -> String {
     flag.replace('-', "_")
 }
 
@@ -500,7 +507,7 @@ macro_rules! hidden_activation_setting {
 pub(crate) use hidden_activation_setting;
 
 /// The family-dependent defaults.
-pub fn by_family<T>(classic: T, mujoco: T) -> impl Fn(Family) -> T
+pub(crate) fn by_family<T>(classic: T, mujoco: T) -> impl Fn(Family) -> T
 where
     T: Copy,
 {

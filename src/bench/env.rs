@@ -22,15 +22,17 @@ const ACTION_SEED: u64 = 0x6d63_7473;
 
 /// One env measurement.
 #[derive(Clone, Debug)]
-pub struct EnvBench {
-    pub env: String,
-    pub steps: u64,
-    pub episodes: u64,
-    pub elapsed: Duration,
+pub(crate) struct EnvBench {
+    pub(crate) env: String,
+    pub(crate) steps: u64,
+    // Counted with the steps; no report prints it yet.
+    #[allow(dead_code)]
+    pub(crate) episodes: u64,
+    pub(crate) elapsed: Duration,
 }
 
 impl EnvBench {
-    pub fn steps_per_s(&self) -> f64 {
+    pub(crate) fn steps_per_s(&self) -> f64 {
         self.steps as f64 / self.elapsed.as_secs_f64().max(1e-9)
     }
 }
@@ -42,14 +44,14 @@ impl fmt::Display for EnvBench {
 }
 
 /// Deterministic pseudo-random actions in [-1, 1], `rows` x `act_dim`, row-major.
-pub fn random_actions(act_dim: usize, rows: usize, seed: u64) -> Vec<f64> {
+pub(crate) fn random_actions(act_dim: usize, rows: usize, seed: u64) -> Vec<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..rows * act_dim).map(|_| rng.random_range(-1.0..=1.0)).collect()
 }
 
 /// Steps `config`'s task with pre-drawn random actions for about `seconds` (at least one
 /// batch of 256 steps).
-pub fn bench_env(config: &EnvConfig, seconds: f64) -> Result<EnvBench, EnvError> {
+pub(crate) fn bench_env(config: &EnvConfig, seconds: f64) -> Result<EnvBench, EnvError> {
     let mut env = config.build()?;
     let (obs_dim, act_dim) = (env.obs_dim(), env.act_dim());
     let horizon = config.horizon();

@@ -13,7 +13,7 @@ pub mod walker_env;
 
 // Each algorithm's own measurement lives in its folder (`Algorithm::bench`); the error
 // they all return sits beside the contract that names it.
-pub use crate::algos::bench_error::{BenchError, MAX_SECONDS};
+pub(crate) use crate::algos::bench_error::{BenchError, MAX_SECONDS};
 use crate::envs::{EnvConfig, registry};
 
 /// What `bench` can measure (`--what`): the env, the policy and the frames, then every
@@ -87,7 +87,7 @@ pub fn run(
 }
 
 /// The `bench=env ...` line(s) for one task, each measurement bounded by `seconds`.
-pub fn env_lines(config: &EnvConfig, seconds: f64) -> Result<Vec<String>, BenchError> {
+pub(crate) fn env_lines(config: &EnvConfig, seconds: f64) -> Result<Vec<String>, BenchError> {
     match config.name() {
         // bench:env-dispatch: one arm per task with its own env bench.
         "bipedal-walker" => Ok(vec![

@@ -20,9 +20,9 @@ use crate::envs::mujoco::robots;
 use crate::envs::{Env, EnvConfig, EnvError};
 
 /// Timed block pairs (env, raw); at least 5 by the issue, odd for a clean median.
-pub const BLOCKS: usize = 7;
+pub(crate) const BLOCKS: usize = 7;
 /// Seed of the benchmark's random actions.
-pub const ACTION_SEED: u64 = 12345;
+pub(crate) const ACTION_SEED: u64 = 12345;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -86,7 +86,7 @@ fn raw_run(data: &mut Data, init_qpos: &[f64], s: &Schedule) -> Result<(), EnvEr
 
 /// Runs the measurement for a MuJoCo task and returns the `bench=env ...` line.
 /// `seconds` bounds the whole measurement (roughly).
-pub fn bench_mujoco_env(config: &EnvConfig, seconds: f64) -> Result<String, EnvError> {
+pub(crate) fn bench_mujoco_env(config: &EnvConfig, seconds: f64) -> Result<String, EnvError> {
     if !seconds.is_finite() || seconds <= 0.0 {
         return Err(EnvError::ParamOutOfRange {
             env: config.label(),

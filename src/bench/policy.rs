@@ -22,13 +22,13 @@ use crate::policy::{
     Activation, MlpShape, Mutation, Workspace, apply_mutation, batched_kernel, forward,
     forward_batched, glorot_init, single_step_kernel, warm_up,
 };
-pub use crate::timing::{BATCH_ROWS, time_per_call};
+pub(crate) use crate::timing::{BATCH_ROWS, time_per_call};
 
 /// Candidates per safe-mutation call (MCTSPO's n_ca).
-pub const CANDIDATES: usize = 4;
+pub(crate) const CANDIDATES: usize = 4;
 
 #[derive(Debug, Error)]
-pub enum BenchError {
+pub(crate) enum BenchError {
     #[error(transparent)]
     Env(#[from] crate::envs::EnvError),
     #[error("--seconds must be finite and positive, got {0}")]
@@ -39,7 +39,11 @@ pub enum BenchError {
 
 /// Runs the measurements for `env` (all tasks if `None`), calling `emit` with one
 /// `key=value` line per task as soon as it is measured.
-pub fn run(env: Option<&str>, seconds: f64, emit: &mut dyn FnMut(&str)) -> Result<(), BenchError> {
+pub(crate) fn run(
+    env: Option<&str>,
+    seconds: f64,
+    emit: &mut dyn FnMut(&str),
+) -> Result<(), BenchError> {
     if !(seconds.is_finite() && seconds > 0.0) {
         return Err(BenchError::BadSeconds(seconds));
     }
@@ -59,7 +63,7 @@ pub fn run(env: Option<&str>, seconds: f64, emit: &mut dyn FnMut(&str)) -> Resul
 }
 
 /// The measurements of one network, as one line.
-pub fn measure(name: &str, shape: &MlpShape, seconds: f64) -> Result<String, BenchError> {
+pub(crate) fn measure(name: &str, shape: &MlpShape, seconds: f64) -> Result<String, BenchError> {
     let (o, a, p) = (shape.obs_dim(), shape.act_dim(), shape.num_params());
     let mut rng = ChaCha8Rng::seed_from_u64(0x0062_656e_6368);
     let mut params = vec![0.0f32; p];

@@ -13,12 +13,12 @@ use crate::envs::{EnvConfig, Family};
 use crate::render::{Frame, RenderOptions, TaskRenderer};
 
 /// The sizes measured (gymnasium's MuJoCo default is 480 x 480).
-pub const SIZES: [(u32, u32); 2] = [(320, 240), (480, 480)];
+pub(crate) const SIZES: [(u32, u32); 2] = [(320, 240), (480, 480)];
 const ACTION_ROWS: usize = 1024;
 const ACTION_SEED: u64 = 0x7265_6e64;
 
 /// One line per size for `config`'s task, each measured for about `seconds`.
-pub fn bench_render(config: &EnvConfig, seconds: f64) -> Result<Vec<String>, BenchError> {
+pub(crate) fn bench_render(config: &EnvConfig, seconds: f64) -> Result<Vec<String>, BenchError> {
     let backend = match config.spec.family {
         Family::Mujoco => crate::render::mujoco::egl::describe()
             .map_err(|e| BenchError::Run(e.to_string()))?

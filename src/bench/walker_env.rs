@@ -12,7 +12,7 @@ use crate::envs::{Env, EnvConfig, EnvError};
 /// Runs episodes of uniformly random actions in [-1, 1] (seeded, so every run steps the
 /// same episodes) for about `seconds`, resets included, and prints
 /// `bench=env env=<label> steps_per_s=<n> box2d_share=<fraction>`.
-pub fn bench_walker_env(config: &EnvConfig, seconds: f64) -> Result<String, EnvError> {
+pub(crate) fn bench_walker_env(config: &EnvConfig, seconds: f64) -> Result<String, EnvError> {
     let mut env = BipedalWalker::from_config(config)?;
     let horizon = config.horizon();
     let mut rng = ChaCha8Rng::seed_from_u64(0);

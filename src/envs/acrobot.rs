@@ -20,7 +20,7 @@ use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
 /// The length of each link (the tip height `-cos θ1 - cos(θ1 + θ2)` is in these units).
-pub const LINK_LENGTH_1: f64 = 1.0;
+pub(crate) const LINK_LENGTH_1: f64 = 1.0;
 const LINK_MASS_1: f64 = 1.0;
 const LINK_MASS_2: f64 = 1.0;
 const LINK_COM_POS_1: f64 = 0.5;
@@ -28,7 +28,7 @@ const LINK_COM_POS_2: f64 = 0.5;
 const LINK_MOI: f64 = 1.0;
 const GRAVITY: f64 = 9.8;
 /// Seconds per step.
-pub const DT: f64 = 0.2;
+pub(crate) const DT: f64 = 0.2;
 const MAX_VEL_1: f64 = 4.0 * PI;
 const MAX_VEL_2: f64 = 9.0 * PI;
 /// The authors' `max_path_length`, which scales their reward: `(-|a|/10 + T·[goal]) / T`.
@@ -36,7 +36,7 @@ const MAX_VEL_2: f64 = 9.0 * PI;
 pub(crate) const REWARD_T: f64 = 100.0;
 
 /// Default goal height of the tip, in link lengths (the paper's `y_goal`).
-pub const DEFAULT_Y_GOAL: f64 = 1.999;
+pub(crate) const DEFAULT_Y_GOAL: f64 = 1.999;
 
 static PARAMS: [ParamSpec; 1] = [ParamSpec {
     name: "y_goal",
@@ -47,7 +47,7 @@ static PARAMS: [ParamSpec; 1] = [ParamSpec {
     help: "tip height (link lengths, at most 2) that ends the episode with +1",
 }];
 
-pub static SPEC: EnvSpec = EnvSpec {
+pub(crate) static SPEC: EnvSpec = EnvSpec {
     name: "acrobot",
     obs_dim: 6,
     act_dim: 1,
@@ -87,7 +87,7 @@ impl Acrobot {
     }
 
     /// The goal height of the tip, in link lengths.
-    pub fn y_goal(&self) -> f64 {
+    pub(crate) fn y_goal(&self) -> f64 {
         self.y_goal
     }
 
@@ -124,7 +124,7 @@ fn observe(s: &[f64; 4], obs: &mut [f64]) {
 
 /// The time derivative of (θ1, θ2, θ̇1, θ̇2, τ), "book" dynamics, in the reference's
 /// evaluation order (left to right, Python precedence).
-pub fn dsdt(y: &[f64; 5]) -> [f64; 5] {
+pub(crate) fn dsdt(y: &[f64; 5]) -> [f64; 5] {
     let (m1, m2) = (LINK_MASS_1, LINK_MASS_2);
     let l1 = LINK_LENGTH_1;
     let (lc1, lc2) = (LINK_COM_POS_1, LINK_COM_POS_2);
@@ -147,7 +147,7 @@ pub fn dsdt(y: &[f64; 5]) -> [f64; 5] {
 }
 
 /// One classic RK4 step of size `h` (the reference's `rk4` over the time grid [0, h]).
-pub fn rk4_step(y0: &[f64; 5], h: f64) -> [f64; 5] {
+pub(crate) fn rk4_step(y0: &[f64; 5], h: f64) -> [f64; 5] {
     let h2 = h / 2.0;
     let k1 = dsdt(y0);
     let k2 = dsdt(&axpy(y0, h2, &k1));

@@ -16,15 +16,15 @@ use super::acrobot::REWARD_T;
 use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
-pub const MIN_POSITION: f64 = -1.2;
-pub const MAX_POSITION: f64 = 0.6;
+pub(crate) const MIN_POSITION: f64 = -1.2;
+pub(crate) const MAX_POSITION: f64 = 0.6;
 const MAX_SPEED: f64 = 0.07;
 /// The goal: the car's position reaches this.
-pub const GOAL_POSITION: f64 = 0.45;
+pub(crate) const GOAL_POSITION: f64 = 0.45;
 const START_POSITION: f64 = -0.5;
 
 /// Default engine power (the paper's).
-pub const DEFAULT_POWER: f64 = 0.0015;
+pub(crate) const DEFAULT_POWER: f64 = 0.0015;
 
 static PARAMS: [ParamSpec; 1] = [ParamSpec {
     name: "power",
@@ -35,7 +35,7 @@ static PARAMS: [ParamSpec; 1] = [ParamSpec {
     help: "velocity gained per step at full throttle",
 }];
 
-pub static SPEC: EnvSpec = EnvSpec {
+pub(crate) static SPEC: EnvSpec = EnvSpec {
     name: "mountain-car",
     obs_dim: 2,
     act_dim: 1,
@@ -68,12 +68,12 @@ impl MountainCar {
     }
 
     /// The valley's height at `x` (what the car rides on).
-    pub fn height(x: f64) -> f64 {
+    pub(crate) fn height(x: f64) -> f64 {
         0.45 * (3.0 * x).sin() + 0.55
     }
 
     /// The current (position, velocity).
-    pub fn state(&self) -> [f64; 2] {
+    pub(crate) fn state(&self) -> [f64; 2] {
         [self.position, self.velocity]
     }
 

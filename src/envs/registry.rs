@@ -79,7 +79,7 @@ pub struct EnvSpec {
     /// The behaviour characteristic (docs/tasks.md §7): the names of the coordinates
     /// [`super::Env::behaviour`] writes for the state an episode ends in.
     pub behaviour: &'static [&'static str],
-    pub build: fn(&EnvConfig) -> Result<Box<dyn Env>, EnvError>,
+    pub(crate) build: fn(&EnvConfig) -> Result<Box<dyn Env>, EnvError>,
 }
 
 impl std::fmt::Debug for EnvSpec {
@@ -255,7 +255,7 @@ impl EnvConfig {
     }
 
     /// The `--model` file's digest as the label shows it (`None`: the embedded body).
-    pub fn model_digest(&self) -> Option<&str> {
+    pub(crate) fn model_digest(&self) -> Option<&str> {
         self.model_digest.as_deref()
     }
 
@@ -265,7 +265,7 @@ impl EnvConfig {
 
     /// The MJCF the task runs: the `--model` file's bytes, or the embedded robot's;
     /// `None` for a task whose dynamics are code.
-    pub fn model_bytes(&self) -> Result<Option<Vec<u8>>, EnvError> {
+    pub(crate) fn model_bytes(&self) -> Result<Option<Vec<u8>>, EnvError> {
         if let Some(path) = &self.model {
             let bytes = std::fs::read(path)
                 .map_err(|e| EnvError::Model(format!("cannot read {}: {e}", path.display())))?;
@@ -291,12 +291,12 @@ pub fn model_digest(bytes: &[u8]) -> String {
 }
 
 /// The `@model=` digest an env label names, if any.
-pub fn label_model_digest(label: &str) -> Option<&str> {
+pub(crate) fn label_model_digest(label: &str) -> Option<&str> {
     label.split('@').skip(1).find_map(|part| part.strip_prefix("model="))
 }
 
 /// Parses one `KEY=VALUE` env parameter.
-pub fn parse_param(_env: &str, kv: &str) -> Result<(String, f64), EnvError> {
+pub(crate) fn parse_param(_env: &str, kv: &str) -> Result<(String, f64), EnvError> {
     let Some((k, v)) = kv.split_once('=').filter(|(k, _)| !k.trim().is_empty()) else {
         return Err(EnvError::ParamSyntax { arg: kv.to_string() });
     };

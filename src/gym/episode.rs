@@ -91,7 +91,7 @@ impl EpisodeEnv {
         self.name
     }
     /// The task itself, read-only (what a renderer draws).
-    pub fn task(&self) -> &dyn Env {
+    pub(crate) fn task(&self) -> &dyn Env {
         self.env.as_ref()
     }
     /// Steps taken in the current episode.
@@ -108,7 +108,7 @@ impl EpisodeEnv {
     }
 
     /// Gives the episode in progress up: the next step needs a reset.
-    pub fn abandon(&mut self) {
+    pub(crate) fn abandon(&mut self) {
         self.phase = Phase::NotReset;
     }
 

@@ -22,8 +22,8 @@ use thiserror::Error;
 
 use crate::envs::EnvError;
 
-pub const MAGIC: &[u8] = b"mctspo-env-state\n";
-pub const VERSION: u32 = 1;
+pub(crate) const MAGIC: &[u8] = b"mctspo-env-state\n";
+pub(crate) const VERSION: u32 = 1;
 
 #[derive(Debug, Error)]
 pub enum StateError {
@@ -55,17 +55,17 @@ pub enum Kind {
 /// A saved env, decoded.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SavedEnv {
-    pub label: String,
+    pub(crate) label: String,
     /// 0 not reset, 1 in an episode, 2 the episode ended.
-    pub phase: u8,
-    pub steps: u64,
+    pub(crate) phase: u8,
+    pub(crate) steps: u64,
     pub kind: Kind,
-    pub task: Vec<u8>,
+    pub(crate) task: Vec<u8>,
     pub actions: Vec<f64>,
 }
 
 impl SavedEnv {
-    pub fn encode(&self) -> Vec<u8> {
+    pub(crate) fn encode(&self) -> Vec<u8> {
         let mut out = Vec::with_capacity(64 + self.task.len() + 8 * self.actions.len());
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&VERSION.to_le_bytes());

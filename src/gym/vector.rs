@@ -21,7 +21,7 @@ pub struct VectorOutputs<'a> {
 
 impl VectorOutputs<'_> {
     /// The same buffers, borrowed again: a caller that reads them after the step.
-    pub fn reborrow(&mut self) -> VectorOutputs<'_> {
+    pub(crate) fn reborrow(&mut self) -> VectorOutputs<'_> {
         VectorOutputs {
             obs: self.obs,
             rewards: self.rewards,
@@ -34,7 +34,7 @@ impl VectorOutputs<'_> {
 }
 
 /// A cut as the vector's `cut` column spells it.
-pub fn cut_code(cut: Option<Cut>) -> u8 {
+pub(crate) fn cut_code(cut: Option<Cut>) -> u8 {
     match cut {
         None => 0,
         Some(Cut::Diverged) => 1,

@@ -9,7 +9,7 @@ pub enum Activation {
 }
 
 impl Activation {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Activation::Relu => "relu",
             Activation::Tanh => "tanh",
@@ -18,7 +18,7 @@ impl Activation {
 
     /// Applies the activation in place. ReLU keeps a NaN a NaN (it is not hidden as 0).
     #[inline]
-    pub fn apply(self, xs: &mut [f32]) {
+    pub(crate) fn apply(self, xs: &mut [f32]) {
         match self {
             Activation::Relu => {
                 for x in xs.iter_mut() {
@@ -37,7 +37,7 @@ impl Activation {
     /// The derivative f'(z) written through the output a = f(z): ReLU 1 if a > 0 else 0,
     /// tanh 1 - a^2. Multiplies `dz` by it in place (the forward-mode chain rule).
     #[inline]
-    pub fn chain(self, a: &[f32], dz: &mut [f32]) {
+    pub(crate) fn chain(self, a: &[f32], dz: &mut [f32]) {
         match self {
             Activation::Relu => {
                 for (d, &y) in dz.iter_mut().zip(a) {

@@ -42,11 +42,11 @@ impl MlpActor {
         &self.params
     }
     /// The parameters, to overwrite in place (the length is fixed).
-    pub fn params_mut(&mut self) -> &mut [f32] {
+    pub(crate) fn params_mut(&mut self) -> &mut [f32] {
         &mut self.params
     }
     /// Copies `params` in (length `shape.num_params()`).
-    pub fn set_params(&mut self, params: &[f32]) -> Result<(), PolicyError> {
+    pub(crate) fn set_params(&mut self, params: &[f32]) -> Result<(), PolicyError> {
         check_len("parameter vector", params.len(), self.shape.num_params())?;
         self.params.copy_from_slice(params);
         Ok(())

@@ -109,20 +109,20 @@ pub fn forward_batched(
 /// A read-only matrix in a slice with arbitrary row and column strides.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Strided<'a> {
-    pub data: &'a [f32],
-    pub rows: usize,
-    pub cols: usize,
-    pub rs: usize,
-    pub cs: usize,
+    pub(crate) data: &'a [f32],
+    pub(crate) rows: usize,
+    pub(crate) cols: usize,
+    pub(crate) rs: usize,
+    pub(crate) cs: usize,
 }
 
 impl<'a> Strided<'a> {
     /// A row-major `rows x cols` matrix.
-    pub fn row_major(data: &'a [f32], rows: usize, cols: usize) -> Self {
+    pub(crate) fn row_major(data: &'a [f32], rows: usize, cols: usize) -> Self {
         Strided { data: &data[..rows * cols], rows, cols, rs: cols, cs: 1 }
     }
     /// The transpose of a row-major `rows x cols` matrix (a `cols x rows` matrix).
-    pub fn row_major_t(data: &'a [f32], rows: usize, cols: usize) -> Self {
+    pub(crate) fn row_major_t(data: &'a [f32], rows: usize, cols: usize) -> Self {
         Strided { data: &data[..rows * cols], rows: cols, cols: rows, rs: 1, cs: cols }
     }
     fn at(&self, i: usize, j: usize) -> f32 {

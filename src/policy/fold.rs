@@ -20,7 +20,7 @@ use super::simd::wide_fn;
 /// (safe mutation makes it negative: `-0.8^j * v`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mutation {
-    pub seed: u32,
+    pub(crate) seed: u32,
     pub magnitude: f32,
 }
 

@@ -31,18 +31,18 @@ use super::{Activation, MlpShape, Workspace};
 use crate::rollout::Actor;
 
 /// TRPO's hidden sizes (docs/algorithms.md §5.3).
-pub const TRPO_HIDDEN: [usize; 3] = [128, 64, 32];
+pub(crate) const TRPO_HIDDEN: [usize; 3] = [128, 64, 32];
 
 /// rllab's `min_std`: the log-std is floored at ln(1e-6) (zero gradient below it).
-pub const MIN_STD: f64 = 1e-6;
+pub(crate) const MIN_STD: f64 = 1e-6;
 
 /// The log-std actually used for a stored value `rho`.
-pub fn effective_log_std(rho: f64) -> f64 {
+pub(crate) fn effective_log_std(rho: f64) -> f64 {
     rho.max(MIN_STD.ln())
 }
 
 /// Whether `rho` is above the floor (so it has a gradient).
-pub fn log_std_is_live(rho: f64) -> bool {
+pub(crate) fn log_std_is_live(rho: f64) -> bool {
     rho > MIN_STD.ln()
 }
 
@@ -112,12 +112,12 @@ impl GaussianMlp {
     }
 
     /// W_l, row-major `(in, out)`.
-    pub fn weights<'a, T>(&self, p: &'a [T], l: usize) -> &'a [T] {
+    pub(crate) fn weights<'a, T>(&self, p: &'a [T], l: usize) -> &'a [T] {
         let (nin, nout) = self.layer_dims(l);
         &p[self.w_off[l]..self.w_off[l] + nin * nout]
     }
 
-    pub fn bias<'a, T>(&self, p: &'a [T], l: usize) -> &'a [T] {
+    pub(crate) fn bias<'a, T>(&self, p: &'a [T], l: usize) -> &'a [T] {
         &p[self.b_off[l]..self.b_off[l] + self.sizes[l + 1]]
     }
 
@@ -150,7 +150,7 @@ impl GaussianMlp {
 
     /// The mean network as the crate's deterministic MLP shape: the same flat layout, tanh
     /// hidden layers and tanh output, so the log-std block is all that is left over.
-    pub fn mean_shape(&self) -> MlpShape {
+    pub(crate) fn mean_shape(&self) -> MlpShape {
         MlpShape::new(&self.sizes, Activation::Tanh).expect("a Gaussian MLP's sizes are valid")
     }
 
@@ -162,7 +162,7 @@ impl GaussianMlp {
     /// Every layer's activations for `rows` row-major observations: `acts[l]` becomes the
     /// `rows x out_l` output of layer l (the last is the mean). The same products and
     /// tanh as [`crate::policy::forward_batched`], so the mean is bit-identical to it.
-    pub fn forward_rows(&self, p: &[f32], obs: &[f32], rows: usize, acts: &mut [Vec<f32>]) {
+    pub(crate) fn forward_rows(&self, p: &[f32], obs: &[f32], rows: usize, acts: &mut [Vec<f32>]) {
         forward_rows_wide(self, p, obs, rows, acts);
     }
 }
@@ -192,7 +192,7 @@ wide_fn! {
 /// Rows below this are padded up to it before a sampling forward pass, so that every
 /// product with sides above 5 goes through sgemm whatever the number of rows, and each
 /// row's mean is the same bits alone or in any group (replay runs one episode alone).
-pub const SAMPLER_MIN_ROWS: usize = 6;
+pub(crate) const SAMPLER_MIN_ROWS: usize = 6;
 
 /// The sampler's forward pass: the means of `rows` observations computed together.
 #[derive(Clone, Debug)]
@@ -224,12 +224,17 @@ impl MeanRows {
 }
 
 /// The sampling standard deviations exp(max(rho, ln 1e-6)) of parameters `params`.
-pub fn sampling_std(net: &GaussianMlp, params: &[f32]) -> Vec<f64> {
+pub(crate) fn sampling_std(net: &GaussianMlp, params: &[f32]) -> Vec<f64> {
     net.log_std(params).iter().map(|&r| effective_log_std(f64::from(r)).exp()).collect()
 }
 
 /// One sampled action: mean + std * N(0, 1) per dim in order (or the mean alone), as f32.
-pub fn sample_action(mu: &[f32], std: &[f64], noise: Option<&mut ChaCha8Rng>, action: &mut [f32]) {
+pub(crate) fn sample_action(
+    mu: &[f32],
+    std: &[f64],
+    noise: Option<&mut ChaCha8Rng>,
+    action: &mut [f32],
+) {
     match noise {
         Some(rng) => {
             for ((a, m), s) in action.iter_mut().zip(mu).zip(std) {

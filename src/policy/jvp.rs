@@ -111,7 +111,7 @@ impl Jvp {
 
     /// [`Jvp::apply_many`] reading the prepared pass only, with the tangent buffers
     /// supplied by the caller: several threads can share one prepared pass.
-    pub fn apply_many_shared(
+    pub(crate) fn apply_many_shared(
         &self,
         shape: &MlpShape,
         params: &[f32],

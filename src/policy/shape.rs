@@ -18,7 +18,7 @@ pub struct LayerSpec {
     pub fan_in: usize,
     pub fan_out: usize,
     /// Offset of `W[0][0]`; the weights span `fan_in * fan_out` entries.
-    pub w_offset: usize,
+    pub(crate) w_offset: usize,
     /// Offset of `b[0]`, right after the weights; the biases span `fan_out` entries.
     pub b_offset: usize,
 }
@@ -89,7 +89,7 @@ impl MlpShape {
     pub fn act_dim(&self) -> usize {
         self.sizes[self.sizes.len() - 1]
     }
-    pub fn num_layers(&self) -> usize {
+    pub(crate) fn num_layers(&self) -> usize {
         self.layers.len()
     }
     pub fn layers(&self) -> &[LayerSpec] {
@@ -103,15 +103,15 @@ impl MlpShape {
         self.num_params
     }
     /// The widest layer (input and output included): the scratch width a pass needs.
-    pub fn max_width(&self) -> usize {
+    pub(crate) fn max_width(&self) -> usize {
         self.sizes.iter().copied().max().unwrap_or(0)
     }
     /// Multiply-adds of the matrix products for one input row.
-    pub fn macs_per_row(&self) -> usize {
+    pub(crate) fn macs_per_row(&self) -> usize {
         self.layers.iter().map(|l| l.fan_in * l.fan_out).sum()
     }
     /// FLOPs of one forward row as docs/design.md §4 counts them: 2 x the multiply-adds.
-    pub fn flops_per_row(&self) -> usize {
+    pub(crate) fn flops_per_row(&self) -> usize {
         2 * self.macs_per_row()
     }
     /// `"6-128-64-32-1 relu/tanh"`.

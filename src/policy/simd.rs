@@ -20,10 +20,10 @@ use pulp::Arch;
 
 /// Set to `baseline` (`MCTSPO_SIMD=baseline`), it keeps every loop at the build's
 /// baseline width: for checking that the width changes nothing, or for timing without it.
-pub const BASELINE_ENV: &str = "MCTSPO_SIMD";
+pub(crate) const BASELINE_ENV: &str = "MCTSPO_SIMD";
 
 /// The feature set every [`wide_fn!`] runs at, detected once per process.
-pub fn arch() -> Arch {
+pub(crate) fn arch() -> Arch {
     static ARCH: OnceLock<Arch> = OnceLock::new();
     *ARCH.get_or_init(|| match std::env::var(BASELINE_ENV) {
         Ok(v) if v == "baseline" => Arch::Scalar,
@@ -33,7 +33,7 @@ pub fn arch() -> Arch {
 
 /// The feature set [`wide_fn!`]s run at: `avx512` (x86-64-v4), `avx2` (x86-64-v3) or the
 /// build's baseline (`sse2` on x86-64, `neon` on aarch64, else `scalar`).
-pub fn width_name() -> &'static str {
+pub(crate) fn width_name() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
         match arch() {

@@ -16,7 +16,7 @@ impl Frame {
 
     /// Resizes to `width` x `height`, keeping the buffer's capacity (so a video's frames
     /// reuse one allocation).
-    pub fn resize(&mut self, width: u32, height: u32) {
+    pub(crate) fn resize(&mut self, width: u32, height: u32) {
         self.width = width;
         self.height = height;
         self.rgb.resize(3 * width as usize * height as usize, 0);

@@ -20,7 +20,7 @@ use crate::envs::{Env, EnvSpec, Family, View};
 pub use frame::Frame;
 
 /// Largest frame side accepted (MuJoCo's offscreen buffer is allocated at this size).
-pub const MAX_SIDE: u32 = 4096;
+pub(crate) const MAX_SIDE: u32 = 4096;
 
 #[derive(Debug, Error)]
 pub enum RenderError {
@@ -71,7 +71,7 @@ pub struct RenderOptions {
 impl RenderOptions {
     /// The task's own frame size (gymnasium's for the classic tasks, 480 x 480 for the
     /// robots, as gymnasium's MuJoCo envs), tracking camera.
-    pub fn default_for(spec: &EnvSpec) -> RenderOptions {
+    pub(crate) fn default_for(spec: &EnvSpec) -> RenderOptions {
         let (width, height) = default_size(spec);
         RenderOptions { width, height, camera: CameraChoice::Track }
     }
@@ -87,7 +87,7 @@ impl RenderOptions {
 }
 
 /// (width, height) a task's frames have unless asked otherwise.
-pub fn default_size(spec: &EnvSpec) -> (u32, u32) {
+pub(crate) fn default_size(spec: &EnvSpec) -> (u32, u32) {
     match spec.family {
         Family::Mujoco => (480, 480),
         Family::Classic => classic::native_size(spec.name),
@@ -97,7 +97,7 @@ pub fn default_size(spec: &EnvSpec) -> (u32, u32) {
 /// Frames per second at a task's control rate (one frame per env step): the robots' is
 /// 1 / (frame skip x the model's timestep), the classic tasks' that of their dynamics
 /// (MountainCar has no time step: gymnasium's 30).
-pub fn control_rate(env: &dyn Env) -> f64 {
+pub(crate) fn control_rate(env: &dyn Env) -> f64 {
     match env.view() {
         View::Locomotion(task) => {
             1.0 / (crate::envs::mujoco::locomotion::FRAME_SKIP as f64 * task.model().timestep())
@@ -133,7 +133,7 @@ impl TaskRenderer {
         }
     }
 
-    pub fn options(&self) -> RenderOptions {
+    pub(crate) fn options(&self) -> RenderOptions {
         match self {
             TaskRenderer::Classic(p) => p.options(),
             TaskRenderer::Mujoco(m) => m.options().clone(),

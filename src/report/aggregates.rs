@@ -20,7 +20,7 @@ pub fn mean(values: &[f64]) -> Option<f64> {
 }
 
 /// Sample standard deviation over sqrt(n); `None` for fewer than two values.
-pub fn std_error(values: &[f64]) -> Option<f64> {
+pub(crate) fn std_error(values: &[f64]) -> Option<f64> {
     let n = values.len();
     if n < 2 {
         return None;
@@ -32,7 +32,7 @@ pub fn std_error(values: &[f64]) -> Option<f64> {
 
 /// Formats `x` with `sig` significant digits in plain decimal notation (no exponent),
 /// the way the paper's Table 1 prints its numbers (0.684, -14.3, 741).
-pub fn format_sig(x: f64, sig: usize) -> String {
+pub(crate) fn format_sig(x: f64, sig: usize) -> String {
     if !x.is_finite() {
         return x.to_string();
     }

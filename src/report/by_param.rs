@@ -38,35 +38,35 @@ pub enum ByParamError {
 
 /// One (algorithm, config) of a panel: its cell at each of the panel's values.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ParamRow {
-    pub algo: String,
-    pub config: String,
-    pub cells: Vec<Option<Cell>>,
+pub(crate) struct ParamRow {
+    pub(crate) algo: String,
+    pub(crate) config: String,
+    pub(crate) cells: Vec<Option<Cell>>,
     /// The largest budget of the cell's trials (where a censored median is drawn).
-    pub budgets: Vec<Option<u64>>,
+    pub(crate) budgets: Vec<Option<u64>>,
 }
 
 /// One task variant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamPanel {
     /// The env label without its KEY part.
-    pub task: String,
+    pub(crate) task: String,
     /// KEY's values, ascending.
-    pub values: Vec<f64>,
-    pub rows: Vec<ParamRow>,
+    pub(crate) values: Vec<f64>,
+    pub(crate) rows: Vec<ParamRow>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamStudy {
-    pub key: String,
-    pub options: TableOptions,
+    pub(crate) key: String,
+    pub(crate) options: TableOptions,
     pub panels: Vec<ParamPanel>,
     /// Runs of the study not complete: named, not counted.
     pub incomplete: Vec<String>,
 }
 
 /// The task variant and KEY's value of an env label; `None` for a task without KEY.
-pub fn split_label(label: &str, key: &str) -> Option<(String, f64)> {
+pub(crate) fn split_label(label: &str, key: &str) -> Option<(String, f64)> {
     let mut parts = label.split('@');
     let base = parts.next().unwrap_or(label);
     let mut rest = Vec::new();
@@ -300,7 +300,7 @@ impl ParamStudy {
     /// The figure: one panel per task variant, x = KEY, y = the statistic, one line per
     /// (algorithm, config) in its family's colour. A censored steps-to-goal median is an
     /// open circle at the cell's budget.
-    pub fn to_svg(&self) -> Result<String, ByParamError> {
+    pub(crate) fn to_svg(&self) -> Result<String, ByParamError> {
         let mut svg = String::new();
         draw(self, &mut svg).map_err(|e| ByParamError::Draw(e.to_string()))?;
         Ok(svg)

@@ -28,21 +28,21 @@ pub enum CheckError {
 }
 
 /// The header a thresholds file must start with.
-pub const THRESHOLD_COLUMNS: [&str; 4] = ["env", "algo", "config", "min_mean_best_return"];
+pub(crate) const THRESHOLD_COLUMNS: [&str; 4] = ["env", "algo", "config", "min_mean_best_return"];
 
 /// One row of a thresholds file.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Threshold {
-    pub line: u64,
-    pub env: String,
-    pub algo: String,
+pub(crate) struct Threshold {
+    pub(crate) line: u64,
+    pub(crate) env: String,
+    pub(crate) algo: String,
     /// A config label, or `*` for every config of `env` and `algo`.
-    pub config: String,
-    pub min: f64,
+    pub(crate) config: String,
+    pub(crate) min: f64,
 }
 
 /// Reads and validates a thresholds file.
-pub fn read_thresholds(path: &Path) -> Result<Vec<Threshold>, CheckError> {
+pub(crate) fn read_thresholds(path: &Path) -> Result<Vec<Threshold>, CheckError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CheckError::Io { path: path.to_path_buf(), reason: e.to_string() })?;
     parse_thresholds(path, &text)
@@ -120,28 +120,28 @@ fn parse_thresholds(path: &Path, text: &str) -> Result<Vec<Threshold>, CheckErro
 
 /// One (env, algo, config) compared with one threshold row.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Comparison {
-    pub env: String,
-    pub algo: String,
-    pub config: String,
+pub(crate) struct Comparison {
+    pub(crate) env: String,
+    pub(crate) algo: String,
+    pub(crate) config: String,
     /// Complete trials averaged.
-    pub n: usize,
-    pub mean: f64,
-    pub min: f64,
+    pub(crate) n: usize,
+    pub(crate) mean: f64,
+    pub(crate) min: f64,
     /// The thresholds file line it came from.
-    pub line: u64,
+    pub(crate) line: u64,
 }
 
 impl Comparison {
-    pub fn passed(&self) -> bool {
+    pub(crate) fn passed(&self) -> bool {
         self.mean >= self.min
     }
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckReport {
-    pub thresholds: usize,
-    pub comparisons: Vec<Comparison>,
+    pub(crate) thresholds: usize,
+    pub(crate) comparisons: Vec<Comparison>,
     /// Runs of a checked env and algo that are not complete (not averaged).
     pub incomplete: Vec<String>,
 }

@@ -40,14 +40,14 @@ pub enum CompareError {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
+pub(crate) enum Verdict {
     Better,
     Worse,
     Same,
 }
 
 impl Verdict {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Verdict::Better => "better",
             Verdict::Worse => "worse",
@@ -56,7 +56,7 @@ impl Verdict {
     }
 
     /// `worse` iff the interval lies wholly below zero, `better` iff wholly above.
-    pub fn of(interval: Interval) -> Verdict {
+    pub(crate) fn of(interval: Interval) -> Verdict {
         if interval.high < 0.0 {
             Verdict::Worse
         } else if interval.low > 0.0 {
@@ -69,27 +69,27 @@ impl Verdict {
 
 /// One judged cell.
 #[derive(Clone, Debug, PartialEq)]
-pub struct CellComparison {
-    pub env: String,
-    pub algo: String,
-    pub config: String,
-    pub n_base: usize,
-    pub n_new: usize,
-    pub base: f64,
-    pub new: f64,
+pub(crate) struct CellComparison {
+    pub(crate) env: String,
+    pub(crate) algo: String,
+    pub(crate) config: String,
+    pub(crate) n_base: usize,
+    pub(crate) n_new: usize,
+    pub(crate) base: f64,
+    pub(crate) new: f64,
     /// `new - base`.
-    pub diff: f64,
-    pub interval: Interval,
-    pub p_improve: f64,
-    pub verdict: Verdict,
+    pub(crate) diff: f64,
+    pub(crate) interval: Interval,
+    pub(crate) p_improve: f64,
+    pub(crate) verdict: Verdict,
     /// `compare --by-env`: the BASE cell (`algo-config`) this NEW cell was judged
     /// against; `None` when both are the same cell.
-    pub base_cell: Option<String>,
+    pub(crate) base_cell: Option<String>,
 }
 
 impl CellComparison {
     /// `compare env=... algo=... config=... n_base=... ... verdict=...`.
-    pub fn line(&self) -> String {
+    pub(crate) fn line(&self) -> String {
         format!(
             "compare env={} algo={} config={} n_base={} n_new={} base={} new={} diff={} \
              ci_low={} ci_high={} p_improve={} verdict={}",
@@ -112,7 +112,7 @@ impl CellComparison {
 /// Every judged cell in report order, and the notes on what was not judged.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Comparison {
-    pub cells: Vec<CellComparison>,
+    pub(crate) cells: Vec<CellComparison>,
     /// One line each, in report order: runs not complete, cells not judged, budgets that
     /// differ.
     pub notes: Vec<String>,
@@ -139,7 +139,7 @@ fn note_lines(notes: &[String]) -> String {
 
 /// A number in a compare line: rounded to 6 significant digits, printed in its shortest
 /// plain form (`0.302`, `-0.333333`, `1000.5`).
-pub fn number(x: f64) -> String {
+pub(crate) fn number(x: f64) -> String {
     if !x.is_finite() {
         return x.to_string();
     }

@@ -32,7 +32,7 @@ pub enum ExportError {
 }
 
 /// Grid points per curve: one at every 1% of the budget.
-pub const CURVE_POINTS: u64 = 100;
+pub(crate) const CURVE_POINTS: u64 = 100;
 
 /// The columns of the runs file before the `param.*` and `setting.*` ones.
 const KEY_COLUMNS: [&str; 4] = ["env", "algo", "config", "trial"];
@@ -55,8 +55,8 @@ const OUTCOME_COLUMNS: [&str; 12] = [
 /// The two files' text.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Export {
-    pub runs_csv: String,
-    pub curves_csv: String,
+    pub(crate) runs_csv: String,
+    pub(crate) curves_csv: String,
 }
 
 /// One run's record with the scan's view of it.

@@ -15,7 +15,7 @@ pub enum GoalError {
 }
 
 /// The goal bonus of the task behind `env_label`.
-pub fn goal_bonus(env_label: &str) -> Result<f64, GoalError> {
+pub(crate) fn goal_bonus(env_label: &str) -> Result<f64, GoalError> {
     let task = env_label.split_once('@').map_or(env_label, |(base, _)| base);
     let spec = registry::find(task).map_err(|_| GoalError::UnknownTask(env_label.to_string()))?;
     spec.goal_bonus.ok_or_else(|| GoalError::NoGoal(task.to_string()))

@@ -10,11 +10,11 @@ use std::cmp::Ordering;
 
 /// The task names in the registry's canonical order. Fixed here rather than read from
 /// the registry so the reports do not depend on which tasks a build links in.
-pub const ENV_ORDER: [&str; 6] =
+pub(crate) const ENV_ORDER: [&str; 6] =
     ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
 
 /// The algorithm families in report order: the order the algorithm configs list them.
-pub use crate::algos::config::ALGO_NAMES as ALGO_ORDER;
+pub(crate) use crate::algos::config::ALGO_NAMES as ALGO_ORDER;
 
 fn rank(list: &[&str], name: &str) -> usize {
     list.iter().position(|n| *n == name).unwrap_or(list.len())
@@ -22,7 +22,7 @@ fn rank(list: &[&str], name: &str) -> usize {
 
 /// Orders env labels: base task by canonical rank (unknown bases after, by name), the bare
 /// task before its parameterised labels, those by their parameter text.
-pub fn cmp_env(a: &str, b: &str) -> Ordering {
+pub(crate) fn cmp_env(a: &str, b: &str) -> Ordering {
     let (base_a, params_a) = a.split_once('@').map_or((a, None), |(b, p)| (b, Some(p)));
     let (base_b, params_b) = b.split_once('@').map_or((b, None), |(b, p)| (b, Some(p)));
     rank(&ENV_ORDER, base_a)
@@ -37,12 +37,12 @@ pub fn cmp_env(a: &str, b: &str) -> Ordering {
 }
 
 /// Orders algorithm names: mctspo, deep-ga, trpo, then anything else by name.
-pub fn cmp_algo(a: &str, b: &str) -> Ordering {
+pub(crate) fn cmp_algo(a: &str, b: &str) -> Ordering {
     rank(&ALGO_ORDER, a).cmp(&rank(&ALGO_ORDER, b)).then_with(|| a.cmp(b))
 }
 
 /// Orders config labels naturally; see [`cmp_natural`].
-pub fn cmp_config(a: &str, b: &str) -> Ordering {
+pub(crate) fn cmp_config(a: &str, b: &str) -> Ordering {
     cmp_natural(a, b)
 }
 
@@ -84,7 +84,7 @@ fn tokens(s: &str) -> Vec<Token<'_>> {
 /// Natural order: token by token, numbers by value, text by bytes, a number before text,
 /// a prefix first; equal-valued spellings (`1` and `1.0`) fall back to plain string order
 /// so the order is total and consistent with string equality.
-pub fn cmp_natural(a: &str, b: &str) -> Ordering {
+pub(crate) fn cmp_natural(a: &str, b: &str) -> Ordering {
     let (ta, tb) = (tokens(a), tokens(b));
     for (x, y) in ta.iter().zip(tb.iter()) {
         let o = match (x, y) {

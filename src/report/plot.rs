@@ -36,7 +36,7 @@ pub enum PlotError {
 }
 
 /// Points of the common grid of each curve.
-pub const GRID_POINTS: usize = 200;
+pub(crate) const GRID_POINTS: usize = 200;
 
 /// One family's curve in a panel.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,7 +46,7 @@ pub struct Series {
     /// Complete trials averaged.
     pub n: usize,
     /// Of those, the trials that reached the goal (`None` for a task without one).
-    pub goals: Option<usize>,
+    pub(crate) goals: Option<usize>,
     /// The largest budget of those trials: the grid's end.
     pub budget: u64,
     /// (env steps, mean, std error) at each grid point where every trial has a value;
@@ -105,17 +105,17 @@ pub struct Figure {
     pub panels: Vec<Panel>,
     /// Runs not complete: named, not drawn.
     pub incomplete: Vec<String>,
-    pub logx: bool,
+    pub(crate) logx: bool,
 }
 
 /// The grid env steps for `budget`: budget * i / 200, i = 1..=200.
-pub fn grid(budget: u64) -> Vec<u64> {
+pub(crate) fn grid(budget: u64) -> Vec<u64> {
     (1..=GRID_POINTS as u128).map(|i| (budget as u128 * i / GRID_POINTS as u128) as u64).collect()
 }
 
 /// A trial's best-so-far return at each (ascending) grid point: the value of the last row
 /// with `min(env_steps, budget) <= x`, `None` before the first row or the first episode.
-pub fn step_values(curve: &[CurvePoint], budget: u64, grid: &[u64]) -> Vec<Option<f64>> {
+pub(crate) fn step_values(curve: &[CurvePoint], budget: u64, grid: &[u64]) -> Vec<Option<f64>> {
     let mut out = Vec::with_capacity(grid.len());
     let mut next = 0;
     let mut current = None;
@@ -129,7 +129,7 @@ pub fn step_values(curve: &[CurvePoint], budget: u64, grid: &[u64]) -> Vec<Optio
     out
 }
 
-pub use crate::run::record::config_named;
+pub(crate) use crate::run::record::config_named;
 
 /// The band around `points` (which come from `curves` on `grid`).
 fn band_of(
@@ -251,7 +251,7 @@ impl Figure {
     }
 
     /// The figure as an SVG document.
-    pub fn to_svg(&self) -> Result<String, PlotError> {
+    pub(crate) fn to_svg(&self) -> Result<String, PlotError> {
         let mut svg = String::new();
         draw(self, &mut svg).map_err(|e| PlotError::Draw(e.to_string()))?;
         Ok(svg)
@@ -268,7 +268,7 @@ impl Figure {
 
 /// The family's colour, as the registry states it (TRPO blue, Deep GA green, MCTSPO
 /// red, ...); an algorithm this build does not know is drawn grey.
-pub fn family_colour(algo: &str) -> RGBColor {
+pub(crate) fn family_colour(algo: &str) -> RGBColor {
     match crate::algos::Algo::parse(algo) {
         Some(a) => {
             let (r, g, b) = a.colour();
@@ -280,7 +280,7 @@ pub fn family_colour(algo: &str) -> RGBColor {
 
 /// The family's name as the registry writes it (the paper's `Deep GA`); an unknown
 /// algorithm under its own name.
-pub fn family_name(algo: &str) -> &str {
+pub(crate) fn family_name(algo: &str) -> &str {
     crate::algos::Algo::parse(algo).map_or(algo, |a| a.display_name())
 }
 

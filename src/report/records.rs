@@ -12,11 +12,11 @@ use std::path::{Path, PathBuf};
 
 use super::order;
 
-pub use crate::run::record::{Count, Status};
+pub(crate) use crate::run::record::Status;
 // A record and its curve as every reader checks them: the run layer's, so a sweep that
 // resumes checks a run's files the same way without going through the reports.
-pub use crate::run::scanned_run::{
-    CurvePoint, GoalOutcome, ScanError, ScannedRun, parse_curve, read_curve, scanned_run,
+pub(crate) use crate::run::scanned_run::{
+    CurvePoint, GoalOutcome, ScanError, ScannedRun, read_curve, scanned_run,
 };
 
 /// Gives each complete record written before the recorder counted goal episodes the goal

@@ -42,7 +42,7 @@ impl Statistic {
     }
 
     /// Whether a higher value of this statistic is the better one.
-    pub fn higher_is_better(self) -> bool {
+    pub(crate) fn higher_is_better(self) -> bool {
         self != Statistic::StepsToGoal
     }
 
@@ -50,7 +50,11 @@ impl Statistic {
     /// `success` reads the goal from the record, or for an older record without it the
     /// rule "final best >= half the goal bonus", and fails for a task without a goal;
     /// `steps-to-goal` gives NaN for an older record, which cannot tell.
-    pub fn scores(self, env_label: &str, trials: &[TrialOutcome]) -> Result<Vec<f64>, GoalError> {
+    pub(crate) fn scores(
+        self,
+        env_label: &str,
+        trials: &[TrialOutcome],
+    ) -> Result<Vec<f64>, GoalError> {
         match self {
             Statistic::Success => {
                 let bonus = goal_bonus(env_label)?;
@@ -80,7 +84,7 @@ impl Statistic {
     }
 
     /// The statistic of the scores; `None` for no scores.
-    pub fn aggregate(self, scores: &[f64]) -> Option<f64> {
+    pub(crate) fn aggregate(self, scores: &[f64]) -> Option<f64> {
         match self {
             Statistic::Mean | Statistic::Success => mean(scores),
             Statistic::Median => median::median(scores),

@@ -7,33 +7,33 @@ use super::records::{GoalOutcome, ScannedRun};
 
 /// What a report reads of one complete trial.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrialOutcome {
-    pub best_return: f64,
+pub(crate) struct TrialOutcome {
+    pub(crate) best_return: f64,
     /// `None` for a record written before the recorder counted goal episodes.
-    pub goal: Option<GoalOutcome>,
+    pub(crate) goal: Option<GoalOutcome>,
 }
 
 /// One (env, algo, config) cell.
 #[derive(Clone, Debug)]
-pub struct Group<'a> {
-    pub env: &'a str,
-    pub algo: &'a str,
-    pub config: &'a str,
+pub(crate) struct Group<'a> {
+    pub(crate) env: &'a str,
+    pub(crate) algo: &'a str,
+    pub(crate) config: &'a str,
     /// Complete trials, by trial index.
-    pub complete: Vec<&'a ScannedRun>,
+    pub(crate) complete: Vec<&'a ScannedRun>,
     /// Trials not complete, by trial index: named in notes, never averaged.
-    pub incomplete: Vec<&'a ScannedRun>,
+    pub(crate) incomplete: Vec<&'a ScannedRun>,
 }
 
 impl Group<'_> {
     /// The final best return of each complete trial, by trial index.
-    pub fn finals(&self) -> Vec<f64> {
+    pub(crate) fn finals(&self) -> Vec<f64> {
         // A complete record always carries a best return (records::scan checks it).
         self.complete.iter().filter_map(|r| r.best_return).collect()
     }
 
     /// The outcome of each complete trial, by trial index.
-    pub fn outcomes(&self) -> Vec<TrialOutcome> {
+    pub(crate) fn outcomes(&self) -> Vec<TrialOutcome> {
         self.complete
             .iter()
             .filter_map(|r| {
@@ -43,24 +43,20 @@ impl Group<'_> {
     }
 
     /// Mean final best return over the complete trials.
-    pub fn mean(&self) -> Option<f64> {
+    pub(crate) fn mean(&self) -> Option<f64> {
         aggregates::mean(&self.finals())
-    }
-
-    pub fn std_error(&self) -> Option<f64> {
-        aggregates::std_error(&self.finals())
     }
 }
 
 /// All groups, in report order (records arrive sorted from `records::scan`).
 #[derive(Clone, Debug)]
-pub struct Summary<'a> {
-    pub groups: Vec<Group<'a>>,
+pub(crate) struct Summary<'a> {
+    pub(crate) groups: Vec<Group<'a>>,
 }
 
 impl<'a> Summary<'a> {
     /// Groups `records`, which must be in report order (as `records::scan` returns them).
-    pub fn new(records: &'a [ScannedRun]) -> Self {
+    pub(crate) fn new(records: &'a [ScannedRun]) -> Self {
         let mut groups: Vec<Group<'a>> = Vec::new();
         for r in records {
             let same = groups.last().is_some_and(|g| {
@@ -82,7 +78,7 @@ impl<'a> Summary<'a> {
     }
 
     /// The env labels present, in report order.
-    pub fn envs(&self) -> Vec<&'a str> {
+    pub(crate) fn envs(&self) -> Vec<&'a str> {
         let mut v: Vec<&'a str> = Vec::new();
         for g in &self.groups {
             if v.last() != Some(&g.env) {
@@ -93,7 +89,7 @@ impl<'a> Summary<'a> {
     }
 
     /// The (algo, config) rows present in any env, in report order.
-    pub fn rows(&self) -> Vec<(&'a str, &'a str)> {
+    pub(crate) fn rows(&self) -> Vec<(&'a str, &'a str)> {
         let mut v: Vec<(&'a str, &'a str)> =
             self.groups.iter().map(|g| (g.algo, g.config)).collect();
         v.sort_by(|a, b| {
@@ -103,12 +99,12 @@ impl<'a> Summary<'a> {
         v
     }
 
-    pub fn get(&self, env: &str, algo: &str, config: &str) -> Option<&Group<'a>> {
+    pub(crate) fn get(&self, env: &str, algo: &str, config: &str) -> Option<&Group<'a>> {
         self.groups.iter().find(|g| g.env == env && g.algo == algo && g.config == config)
     }
 
     /// The algorithms present in `env`, in report order.
-    pub fn algos_in(&self, env: &str) -> Vec<&'a str> {
+    pub(crate) fn algos_in(&self, env: &str) -> Vec<&'a str> {
         let mut v: Vec<&'a str> = Vec::new();
         for g in self.groups.iter().filter(|g| g.env == env) {
             if v.last() != Some(&g.algo) {
@@ -120,7 +116,7 @@ impl<'a> Summary<'a> {
 
     /// The highest mean final best return of `algo` in `env` over its configs with at
     /// least `min_trials` complete trials (and at least one); `None` if it has none.
-    pub fn best_mean(&self, env: &str, algo: &str, min_trials: usize) -> Option<f64> {
+    pub(crate) fn best_mean(&self, env: &str, algo: &str, min_trials: usize) -> Option<f64> {
         self.groups
             .iter()
             .filter(|g| g.env == env && g.algo == algo && g.complete.len() >= min_trials)
@@ -130,7 +126,12 @@ impl<'a> Summary<'a> {
 
     /// The config of `algo` with the highest mean final best return in `env` among those
     /// with at least `min_trials` complete trials; on a tie the first in report order.
-    pub fn best_group(&self, env: &str, algo: &str, min_trials: usize) -> Option<&Group<'a>> {
+    pub(crate) fn best_group(
+        &self,
+        env: &str,
+        algo: &str,
+        min_trials: usize,
+    ) -> Option<&Group<'a>> {
         let best = self.best_mean(env, algo, min_trials)?;
         self.groups.iter().find(|g| {
             g.env == env
@@ -141,7 +142,7 @@ impl<'a> Summary<'a> {
     }
 
     /// The most complete trials any config of `algo` has in `env`.
-    pub fn most_trials(&self, env: &str, algo: &str) -> usize {
+    pub(crate) fn most_trials(&self, env: &str, algo: &str) -> usize {
         self.groups
             .iter()
             .filter(|g| g.env == env && g.algo == algo)
@@ -151,7 +152,7 @@ impl<'a> Summary<'a> {
     }
 
     /// Every run that is not complete, in report order.
-    pub fn incomplete(&self) -> impl Iterator<Item = &'a ScannedRun> + '_ {
+    pub(crate) fn incomplete(&self) -> impl Iterator<Item = &'a ScannedRun> + '_ {
         self.groups.iter().flat_map(|g| g.incomplete.iter().copied())
     }
 }

@@ -46,10 +46,10 @@ impl Format {
 }
 
 /// Significant digits of the Markdown cells (Table 1 prints three: 0.684, -14.3, 741).
-pub const MD_DIGITS: usize = 3;
+pub(crate) const MD_DIGITS: usize = 3;
 
 /// The two-sided level of `--ci`: 95% intervals.
-pub const CI_ALPHA: f64 = 0.05;
+pub(crate) const CI_ALPHA: f64 = 0.05;
 
 /// What a table shows.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,48 +73,48 @@ impl Default for TableOptions {
 
 /// The mark after a bold cell that won with fewer trials than its family's largest cell
 /// in that env.
-pub const FEWER_TRIALS_MARK: &str = "†";
+pub(crate) const FEWER_TRIALS_MARK: &str = "†";
 
 /// One cell's statistics over the complete trials.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cell {
-    pub n: usize,
+pub(crate) struct Cell {
+    pub(crate) n: usize,
     /// The table's statistic.
-    pub value: f64,
+    pub(crate) value: f64,
     /// Sample std / sqrt(n) of the final best returns; `None` for a single trial.
-    pub std_error: Option<f64>,
+    pub(crate) std_error: Option<f64>,
     /// Trials that reached the goal (success tables only).
-    pub successes: Option<usize>,
+    pub(crate) successes: Option<usize>,
     /// The 95% percentile-bootstrap interval of the statistic (with `--ci`).
-    pub interval: Option<Interval>,
+    pub(crate) interval: Option<Interval>,
     /// The best config of its algorithm in this env (ties all count as best).
-    pub best: bool,
+    pub(crate) best: bool,
     /// Best, with fewer complete trials than the largest cell of its algorithm in this
     /// env: a choice made between cells of unequal size.
-    pub best_on_fewer_trials: bool,
+    pub(crate) best_on_fewer_trials: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
-pub struct Row {
-    pub algo: String,
-    pub config: String,
+pub(crate) struct Row {
+    pub(crate) algo: String,
+    pub(crate) config: String,
     /// One per env column; `None` where the row has no complete trial in that env.
-    pub cells: Vec<Option<Cell>>,
+    pub(crate) cells: Vec<Option<Cell>>,
 }
 
 /// Table 1 built from run records.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table {
-    pub options: TableOptions,
-    pub envs: Vec<String>,
-    pub rows: Vec<Row>,
+    pub(crate) options: TableOptions,
+    pub(crate) envs: Vec<String>,
+    pub(crate) rows: Vec<Row>,
     /// One line per run still running or interrupted, in report order.
     pub incomplete: Vec<String>,
     /// One line per failed run, with its error when the record gives it.
     pub failed: Vec<String>,
     /// Complete records written before the recorder counted goal episodes (their success
     /// is read from the best return; their steps to the goal are unknown).
-    pub legacy_goal_records: usize,
+    pub(crate) legacy_goal_records: usize,
 }
 
 impl Table {
@@ -184,7 +184,7 @@ impl Table {
     }
 
     /// Markdown: the table, a legend line, then the incomplete runs if any.
-    pub fn to_markdown(&self) -> String {
+    pub(crate) fn to_markdown(&self) -> String {
         let TableOptions { stat, stderr, .. } = self.options;
         let common_n = self.common_n();
         let mut s = String::from("| Algorithm | Config |");
@@ -292,7 +292,7 @@ impl Table {
     /// `<env>_successes,<env>_trials` (success tables), `<env>_ci_low,<env>_ci_high`
     /// (with `--ci`); full-precision numbers, empty cells where a row has no complete
     /// trial. Notes about incomplete runs are not part of it (see [`Table::incomplete`]).
-    pub fn to_csv(&self) -> String {
+    pub(crate) fn to_csv(&self) -> String {
         let TableOptions { stat, stderr, ci, .. } = self.options;
         let counts = stat == Statistic::Success;
         let mut s = String::from("algo,config");

@@ -11,7 +11,7 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 
 /// Files to write, each whole: (path, content).
-pub type Snapshot = Vec<(PathBuf, Vec<u8>)>;
+pub(crate) type Snapshot = Vec<(PathBuf, Vec<u8>)>;
 
 #[derive(Default)]
 struct Slot {
@@ -35,7 +35,7 @@ impl Shared {
 
 /// A writer thread started at the first snapshot and joined on drop.
 #[derive(Default)]
-pub struct BackgroundWriter {
+pub(crate) struct BackgroundWriter {
     shared: Arc<Shared>,
     thread: Option<JoinHandle<()>>,
 }
@@ -44,7 +44,7 @@ impl BackgroundWriter {
     /// Queues `files` to be written atomically, replacing a snapshot not yet begun.
     /// Best effort, as the rewrites it serves: a failed write is left for the final one
     /// (written inline) to report. If no thread can be started, writes inline.
-    pub fn submit(&mut self, files: Snapshot) {
+    pub(crate) fn submit(&mut self, files: Snapshot) {
         if self.thread.is_none() {
             let shared = Arc::clone(&self.shared);
             match std::thread::Builder::new()
@@ -61,7 +61,7 @@ impl BackgroundWriter {
 
     /// Waits until every submitted snapshot is written or superseded and none is being
     /// written: a write after this is never overtaken.
-    pub fn wait_idle(&self) {
+    pub(crate) fn wait_idle(&self) {
         let mut slot = self.shared.lock();
         while slot.writing || (slot.pending.is_some() && self.thread.is_some()) {
             slot = self.shared.changed.wait(slot).unwrap_or_else(|e| e.into_inner());

@@ -31,7 +31,7 @@ use crate::stop::stop_requested;
 
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
-pub const FORMAT: u32 = 3;
+pub(crate) const FORMAT: u32 = 3;
 /// Why a text or a number is no checkpoint period (`--checkpoint-every`,
 /// `checkpoint_every=`), in one message for every front end.
 #[derive(Clone, Copy, Debug, Error, PartialEq, Eq)]
@@ -54,7 +54,7 @@ pub fn period(seconds: f64) -> Option<Duration> {
 }
 
 /// This build's identity as checkpoints state it.
-pub fn build_id() -> String {
+pub(crate) fn build_id() -> String {
     format!(
         "mctspo {} {}",
         env!("CARGO_PKG_VERSION"),
@@ -64,7 +64,7 @@ pub fn build_id() -> String {
 
 /// Why a checkpoint file was not used.
 #[derive(Debug, Error, PartialEq, Eq)]
-pub enum Refused {
+pub(crate) enum Refused {
     #[error("not a checkpoint file")]
     NotACheckpoint,
     #[error("checkpoint format {found}, this build reads {FORMAT}")]
@@ -101,8 +101,8 @@ pub struct Checkpointer {
     every: Option<Duration>,
     last: Instant,
     /// Bytes and seconds of the last write (for `bench` and the record).
-    pub last_bytes: usize,
-    pub last_write_s: f64,
+    pub(crate) last_bytes: usize,
+    pub(crate) last_write_s: f64,
 }
 
 impl Checkpointer {
@@ -119,16 +119,16 @@ impl Checkpointer {
         }
     }
 
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.path
     }
-    pub fn enabled(&self) -> bool {
+    pub(crate) fn enabled(&self) -> bool {
         self.every.is_some()
     }
 
     /// Whether the run should write a checkpoint now: its period has passed, or a stop
     /// was requested. Always false when checkpoints are off.
-    pub fn due(&self) -> bool {
+    pub(crate) fn due(&self) -> bool {
         match self.every {
             Some(every) => stop_requested() || self.last.elapsed() >= every,
             None => false,
@@ -136,7 +136,7 @@ impl Checkpointer {
     }
 
     /// Writes `state` atomically and restarts the period.
-    pub fn save<T: Serialize>(&mut self, state: &T) -> Result<(), CheckpointError> {
+    pub(crate) fn save<T: Serialize>(&mut self, state: &T) -> Result<(), CheckpointError> {
         let t0 = Instant::now();
         let bytes = encode(&build_id(), &self.settings_hash, state)
             .map_err(|message| CheckpointError::Encode { path: self.path.clone(), message })?;
@@ -150,7 +150,7 @@ impl Checkpointer {
     /// The saved state, if a usable checkpoint is there. A file that cannot be used is
     /// reported through `progress` in one line, and `None` returned: the run starts from
     /// zero (and overwrites it at its first checkpoint).
-    pub fn load<T: DeserializeOwned>(&self, progress: &dyn Progress) -> Option<T> {
+    pub(crate) fn load<T: DeserializeOwned>(&self, progress: &dyn Progress) -> Option<T> {
         let bytes = match std::fs::read(&self.path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return None,
@@ -176,14 +176,14 @@ impl Checkpointer {
 
     /// Deletes the checkpoint (the run is complete), and the temporary file a write
     /// killed midway may have left.
-    pub fn remove(&self) {
+    pub(crate) fn remove(&self) {
         let _ = std::fs::remove_file(&self.path);
         crate::atomic_write::remove_stale_tmps(&self.path);
     }
 }
 
 /// The file's bytes for `state`.
-pub fn encode<T: Serialize>(
+pub(crate) fn encode<T: Serialize>(
     build: &str,
     settings_hash: &[u8; 32],
     state: &T,
@@ -225,7 +225,7 @@ impl<'a> Reader<'a> {
 }
 
 /// The state in `bytes`, if they are a whole checkpoint of this build and these settings.
-pub fn decode<T: DeserializeOwned>(
+pub(crate) fn decode<T: DeserializeOwned>(
     bytes: &[u8],
     build: &str,
     settings_hash: &[u8; 32],
@@ -281,34 +281,34 @@ pub fn decode<T: DeserializeOwned>(
 /// The SHA-256 of everything that decides a run's numbers, fed in as labelled parts so
 /// that no two different settings hash the same bytes.
 #[derive(Default)]
-pub struct SettingsHash(Sha256);
+pub(crate) struct SettingsHash(Sha256);
 
 impl SettingsHash {
-    pub fn part(&mut self, label: &str, bytes: &[u8]) -> &mut Self {
+    pub(crate) fn part(&mut self, label: &str, bytes: &[u8]) -> &mut Self {
         self.0.update((label.len() as u64).to_le_bytes());
         self.0.update(label.as_bytes());
         self.0.update((bytes.len() as u64).to_le_bytes());
         self.0.update(bytes);
         self
     }
-    pub fn finish(self) -> [u8; 32] {
+    pub(crate) fn finish(self) -> [u8; 32] {
         self.0.finalize().into()
     }
 }
 
 /// A ChaCha8 stream's exact position: its key, stream and word position restore it.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct RngState {
+pub(crate) struct RngState {
     seed: [u8; 32],
     stream: u64,
     word_pos: u128,
 }
 
 impl RngState {
-    pub fn of(rng: &ChaCha8Rng) -> Self {
+    pub(crate) fn of(rng: &ChaCha8Rng) -> Self {
         RngState { seed: rng.get_seed(), stream: rng.get_stream(), word_pos: rng.get_word_pos() }
     }
-    pub fn restore(&self) -> ChaCha8Rng {
+    pub(crate) fn restore(&self) -> ChaCha8Rng {
         use rand::SeedableRng;
         let mut rng = ChaCha8Rng::from_seed(self.seed);
         rng.set_stream(self.stream);

@@ -17,9 +17,9 @@ use super::safe_point::{Resumable, safe_point, start_recorder};
 
 #[derive(Serialize, Deserialize)]
 #[serde(bound(serialize = "S: Serialize", deserialize = "S: DeserializeOwned"))]
-pub struct SavedRun<S> {
-    pub recorder: RecorderState,
-    pub algorithm: S,
+pub(crate) struct SavedRun<S> {
+    pub(crate) recorder: RecorderState,
+    pub(crate) algorithm: S,
 }
 
 impl<S: Serialize + DeserializeOwned> Resumable for SavedRun<S> {
@@ -38,7 +38,7 @@ impl SafePoints {
     /// Called between two steps of a search, where `state()` is everything the rest of
     /// the run reads besides the recorder: writes the checkpoint when it is due, and
     /// after SIGTERM or SIGINT ends the search with [`RunError::Stopped`].
-    pub fn reach<S: Serialize>(
+    pub(crate) fn reach<S: Serialize>(
         &mut self,
         recorder: &Recorder<'_>,
         state: impl FnOnce() -> S,
@@ -54,14 +54,14 @@ impl SafePoints {
 /// points. Separate fields, so a search can lend the recorder out and still reach a
 /// safe point.
 pub struct Run<'p> {
-    pub recorder: Recorder<'p>,
-    pub points: SafePoints,
+    pub(crate) recorder: Recorder<'p>,
+    pub(crate) points: SafePoints,
 }
 
 /// Runs `search` from a fresh recorder, or from the checkpoint `checkpoints` holds,
 /// to the end: the final curve and record with the outcome's best policy and `extra`
 /// (after `extra_first`, keys an algorithm's caller adds), then the checkpoint removed.
-pub fn drive<S, F>(
+pub(crate) fn drive<S, F>(
     info: RunInfo,
     out: &Path,
     checkpoints: Checkpointer,

@@ -51,7 +51,7 @@ pub enum RunError {
 
 impl RunError {
     /// The error for a caught panic, with its message when it has one.
-    pub fn from_panic(payload: &(dyn std::any::Any + Send)) -> RunError {
+    pub(crate) fn from_panic(payload: &(dyn std::any::Any + Send)) -> RunError {
         let message = payload
             .downcast_ref::<&str>()
             .map(|s| s.to_string())

@@ -26,15 +26,15 @@ pub use error::RunError;
 // The process's stop request sits below every layer (stderr sets it on a closed pipe);
 // runs read it at their safe points.
 pub use crate::stop;
-pub use outcome::Outcome;
-pub use runnable::RunnableAlgorithm;
+pub(crate) use outcome::Outcome;
+pub(crate) use runnable::RunnableAlgorithm;
 
 use crate::envs::{EnvConfig, Family};
 use record::Status;
 use recorder::{Count, Identity, Progress, RunInfo, RunSetup, RunSummary};
 
 /// The paper's budgets (its figure axes): 5e6 env steps classic, 2e7 MuJoCo.
-pub fn default_budget(family: Family) -> u64 {
+pub(crate) fn default_budget(family: Family) -> u64 {
     match family {
         Family::Classic => 5_000_000,
         Family::Mujoco => 20_000_000,
@@ -63,7 +63,7 @@ pub struct RunSpec {
 impl RunSpec {
     /// A measurement's run (`mctspo bench`): seed and trial 0, one thread, real steps
     /// counted, no checkpoints, files under `out` (a scratch directory).
-    pub fn for_bench(env: &EnvConfig, steps: u64, out: &Path) -> RunSpec {
+    pub(crate) fn for_bench(env: &EnvConfig, steps: u64, out: &Path) -> RunSpec {
         RunSpec {
             env: env.clone(),
             steps,
@@ -77,7 +77,7 @@ impl RunSpec {
     }
 
     /// The algorithm's label, with `_countreal` when the count is not the default.
-    pub fn config_label(&self, algo: &dyn RunnableAlgorithm) -> String {
+    pub(crate) fn config_label(&self, algo: &dyn RunnableAlgorithm) -> String {
         let mut label = algo.label(self.env.spec.family);
         if self.count != Count::Nominal {
             label.push_str("_count");
@@ -88,7 +88,7 @@ impl RunSpec {
 
     /// What one episode is charged: each algorithm states it (`Algorithm::charge`);
     /// `None` charges the steps that ran.
-    pub fn charge_per_episode(&self, algo: &dyn RunnableAlgorithm) -> Option<u64> {
+    pub(crate) fn charge_per_episode(&self, algo: &dyn RunnableAlgorithm) -> Option<u64> {
         algo.charge(self.count, self.env.horizon() as u64)
     }
 
@@ -104,7 +104,7 @@ impl RunSpec {
 
     /// The SHA-256 of everything that decides this run's numbers (docs/design.md §5
     /// "Checkpoints"): a checkpoint written under another hash is refused.
-    pub fn settings_hash(
+    pub(crate) fn settings_hash(
         &self,
         algo: &dyn RunnableAlgorithm,
         noise: &Value,
@@ -127,7 +127,7 @@ impl RunSpec {
     }
 
     /// This run's checkpoint file, at `--checkpoint-every`.
-    pub fn checkpointer(
+    pub(crate) fn checkpointer(
         &self,
         algo: &dyn RunnableAlgorithm,
         noise: &Value,
@@ -142,7 +142,7 @@ impl RunSpec {
 
     /// The run record's setup, with the algorithm's direction or noise source and forward
     /// kernel.
-    pub fn run_info(&self, algo: &dyn RunnableAlgorithm, identity: Identity) -> RunInfo {
+    pub(crate) fn run_info(&self, algo: &dyn RunnableAlgorithm, identity: Identity) -> RunInfo {
         RunInfo {
             setup: RunSetup {
                 env: self.env.label(),
@@ -162,7 +162,10 @@ impl RunSpec {
 
     /// The JSON `config` object: every algorithm setting plus the env params, and the
     /// model file's absolute path for a run on another MJCF file.
-    pub fn config_json(&self, algo: &dyn RunnableAlgorithm) -> serde_json::Map<String, Value> {
+    pub(crate) fn config_json(
+        &self,
+        algo: &dyn RunnableAlgorithm,
+    ) -> serde_json::Map<String, Value> {
         let mut m = algo.settings_json();
         for (k, v) in self.env.params() {
             m.insert(k.clone(), serde_json::json!(v));

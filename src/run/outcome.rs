@@ -8,6 +8,6 @@ use super::recorder::BestPolicy;
 /// record (keys beside the standard ones, so they must not reuse one).
 #[derive(Clone, Debug, Default)]
 pub struct Outcome {
-    pub best_policy: Option<BestPolicy>,
-    pub extra: Map<String, Value>,
+    pub(crate) best_policy: Option<BestPolicy>,
+    pub(crate) extra: Map<String, Value>,
 }

@@ -26,7 +26,7 @@ pub enum Status {
 }
 
 impl Status {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Status::Running => "running",
             Status::Complete => "complete",
@@ -50,7 +50,7 @@ pub enum Count {
 }
 
 impl Count {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Count::Nominal => "nominal",
             Count::Real => "real",
@@ -88,7 +88,10 @@ pub enum SeedChainKind {
 }
 
 impl BestPolicy {
-    pub fn seed_chain(chain: impl IntoIterator<Item = (u32, f32)>, node: Option<usize>) -> Self {
+    pub(crate) fn seed_chain(
+        chain: impl IntoIterator<Item = (u32, f32)>,
+        node: Option<usize>,
+    ) -> Self {
         let chain: Vec<(u32, f64)> = chain.into_iter().map(|(s, m)| (s, f64::from(m))).collect();
         BestPolicy::SeedChain { kind: SeedChainKind::SeedChain, depth: chain.len(), chain, node }
     }
@@ -99,19 +102,19 @@ impl BestPolicy {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSetup {
     /// The env label (`mountain-car`, or `mountain-car@power=0.002`).
-    pub env: String,
+    pub(crate) env: String,
     /// The algorithm's name (`mctspo`, or a Python method's own), kept as text so a
     /// record of an algorithm this build does not have still reads.
     pub algo: String,
-    pub config_label: String,
+    pub(crate) config_label: String,
     /// Every algorithm setting, defaults included, plus the env params and (for a run on
     /// another MJCF file) `model`, the file's absolute path.
     pub config: Map<String, Value>,
-    pub trial: u32,
-    pub seed: u32,
+    pub(crate) trial: u32,
+    pub(crate) seed: u32,
     pub budget: u64,
     #[serde(default)]
-    pub threads: usize,
+    pub(crate) threads: usize,
 }
 
 impl RunSetup {
@@ -137,8 +140,8 @@ pub struct Identity {
 pub struct RunRecord {
     #[serde(flatten)]
     pub setup: RunSetup,
-    pub version: String,
-    pub git_commit: String,
+    pub(crate) version: String,
+    pub(crate) git_commit: String,
     pub status: Status,
     #[serde(default = "Count::legacy")]
     pub count: Count,
@@ -146,9 +149,9 @@ pub struct RunRecord {
     pub env_steps: u64,
     /// The env.step calls that ran (equal to `env_steps` under `--count real`).
     #[serde(default)]
-    pub real_env_steps: Option<u64>,
+    pub(crate) real_env_steps: Option<u64>,
     pub episodes: u64,
-    pub wall_s: f64,
+    pub(crate) wall_s: f64,
     /// `None` before any episode ended.
     pub best_return: Option<f64>,
     /// The best episode ended on the task's goal; absent in records written before the
@@ -163,7 +166,7 @@ pub struct RunRecord {
     pub nan_resets: u64,
     /// Episodes cut short by another engine warning (a full contact buffer, say).
     #[serde(default)]
-    pub engine_warnings: u64,
+    pub(crate) engine_warnings: u64,
     #[serde(flatten)]
     pub identity: Identity,
     pub best_policy: Option<BestPolicy>,
@@ -197,7 +200,7 @@ impl RunRecord {
     }
 
     /// Where this record's run lives.
-    pub fn location(&self) -> RunLocation {
+    pub(crate) fn location(&self) -> RunLocation {
         self.setup.location()
     }
 
@@ -208,11 +211,11 @@ impl RunRecord {
 }
 
 /// The header line of every curve file (`trial-<k>.csv`): its columns, in this order.
-pub const CSV_HEADER: &str = "env,algo,config,trial,env_steps,episodes,best_return,wall_s";
+pub(crate) const CSV_HEADER: &str = "env,algo,config,trial,env_steps,episodes,best_return,wall_s";
 
 /// Whether a `--configs` entry `wanted` names `config` of `algo`: the label, or
 /// `algo-label` as in a run's directory (`sweep`, `table` and `plot` read entries alike).
-pub fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
+pub(crate) fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
     wanted == config || wanted.strip_prefix(algo).and_then(|r| r.strip_prefix('-')) == Some(config)
 }
 
@@ -220,14 +223,14 @@ pub fn config_named(wanted: &str, algo: &str, config: &str) -> bool {
 /// `<out>/<env>/<algo>-<config>/trial-<k>.{json,csv,params.bin}`.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct RunLocation {
-    pub env: String,
-    pub algo: String,
-    pub config: String,
-    pub trial: u32,
+    pub(crate) env: String,
+    pub(crate) algo: String,
+    pub(crate) config: String,
+    pub(crate) trial: u32,
 }
 
 impl RunLocation {
-    pub fn new(env: &str, algo: &str, config: &str, trial: u32) -> Self {
+    pub(crate) fn new(env: &str, algo: &str, config: &str, trial: u32) -> Self {
         RunLocation {
             env: env.to_string(),
             algo: algo.to_string(),
@@ -236,26 +239,26 @@ impl RunLocation {
         }
     }
     /// `<env>/<algo>-<config>` relative to the output directory.
-    pub fn relative_dir(&self) -> PathBuf {
+    pub(crate) fn relative_dir(&self) -> PathBuf {
         Path::new(&self.env).join(format!("{}-{}", self.algo, self.config))
     }
-    pub fn dir(&self, out: &Path) -> PathBuf {
+    pub(crate) fn dir(&self, out: &Path) -> PathBuf {
         out.join(self.relative_dir())
     }
     fn file(&self, out: &Path, suffix: &str) -> PathBuf {
         self.dir(out).join(self.file_name(suffix))
     }
     /// `trial-<k><suffix>`.
-    pub fn file_name(&self, suffix: &str) -> String {
+    pub(crate) fn file_name(&self, suffix: &str) -> String {
         format!("trial-{}{suffix}", self.trial)
     }
-    pub fn json_path(&self, out: &Path) -> PathBuf {
+    pub(crate) fn json_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".json")
     }
-    pub fn csv_path(&self, out: &Path) -> PathBuf {
+    pub(crate) fn csv_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".csv")
     }
-    pub fn params_path(&self, out: &Path) -> PathBuf {
+    pub(crate) fn params_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".params.bin")
     }
     /// The checkpoint a run in progress writes (`checkpoint_file`).
@@ -263,12 +266,12 @@ impl RunLocation {
         self.file(out, ".ckpt")
     }
     /// The claim a process holds while it runs this run.
-    pub fn claim_path(&self, out: &Path) -> PathBuf {
+    pub(crate) fn claim_path(&self, out: &Path) -> PathBuf {
         self.file(out, ".claim")
     }
     /// The record's path relative to the output directory, which a record found under
     /// a directory must end with.
-    pub fn relative_json(&self) -> PathBuf {
+    pub(crate) fn relative_json(&self) -> PathBuf {
         self.relative_dir().join(self.file_name(".json"))
     }
     /// `env algo-config trial-k`: how notes name a run (no path).

@@ -20,7 +20,7 @@ use thiserror::Error;
 
 use super::background_writer::BackgroundWriter;
 
-pub use crate::rollout::Cut;
+pub(crate) use crate::rollout::Cut;
 pub use crate::run::record::{
     BestPolicy, Count, Identity, RunLocation, RunRecord, RunSetup, Status,
 };
@@ -66,7 +66,7 @@ pub struct RunInfo {
 }
 
 impl RunInfo {
-    pub fn location(&self) -> RunLocation {
+    pub(crate) fn location(&self) -> RunLocation {
         self.setup.location()
     }
 }
@@ -74,10 +74,10 @@ impl RunInfo {
 /// One row of the learning curve.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CurveRow {
-    pub env_steps: u64,
-    pub episodes: u64,
-    pub best_return: f64,
-    pub wall_s: f64,
+    pub(crate) env_steps: u64,
+    pub(crate) episodes: u64,
+    pub(crate) best_return: f64,
+    pub(crate) wall_s: f64,
 }
 
 /// What a finished run reports.
@@ -94,11 +94,11 @@ pub struct RunSummary {
     pub json_path: PathBuf,
 }
 
-pub use super::record::CSV_HEADER;
+pub(crate) use super::record::CSV_HEADER;
 
 /// How often a run in flight rewrites its files with the curve so far, at the latest
 /// (besides every 1% of the budget), so its progress can be watched from them.
-pub const REFRESH_EVERY: Duration = Duration::from_secs(30);
+pub(crate) const REFRESH_EVERY: Duration = Duration::from_secs(30);
 
 pub struct Recorder<'p> {
     info: RunInfo,
@@ -119,29 +119,29 @@ pub struct Recorder<'p> {
 
 /// Everything the recorder has counted, as a checkpoint saves it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RecorderState {
+pub(crate) struct RecorderState {
     /// Charged against the budget.
-    pub env_steps: u64,
-    pub real_env_steps: u64,
-    pub episodes: u64,
-    pub best_return: f64,
+    pub(crate) env_steps: u64,
+    pub(crate) real_env_steps: u64,
+    pub(crate) episodes: u64,
+    pub(crate) best_return: f64,
     /// The best episode ended on the task's goal.
-    pub best_reached_goal: bool,
+    pub(crate) best_reached_goal: bool,
     /// Charged env steps when the first goal episode was counted.
-    pub first_goal_env_steps: Option<u64>,
-    pub nan_resets: u64,
-    pub engine_warnings: u64,
-    pub rows: Vec<CurveRow>,
+    pub(crate) first_goal_env_steps: Option<u64>,
+    pub(crate) nan_resets: u64,
+    pub(crate) engine_warnings: u64,
+    pub(crate) rows: Vec<CurveRow>,
     /// The next env-step count at which a periodic row is due (every 1% of the budget).
-    pub next_periodic: u64,
+    pub(crate) next_periodic: u64,
     /// Search seconds so far: the resumed clock starts there.
-    pub wall_s: f64,
+    pub(crate) wall_s: f64,
 }
 
 impl RecorderState {
     /// Whether saved counts can go on under `budget`: the curve's steps and bests never
     /// go back, and it ends at or before the counts.
-    pub fn check_restored(&self, budget: u64) -> Result<(), String> {
+    pub(crate) fn check_restored(&self, budget: u64) -> Result<(), String> {
         if self.real_env_steps > 0 && self.episodes == 0 {
             return Err("env steps without an episode".into());
         }
@@ -223,7 +223,7 @@ impl<'p> Recorder<'p> {
     /// As [`Recorder::start`], going on from a checkpoint's counts and curve: the
     /// `running` files are rewritten with the saved rows, and the search clock goes on
     /// from the saved seconds.
-    pub fn resume(
+    pub(crate) fn resume(
         out: &Path,
         info: RunInfo,
         progress: &'p dyn Progress,
@@ -236,13 +236,13 @@ impl<'p> Recorder<'p> {
     }
 
     /// The counts and curve so far, for a checkpoint.
-    pub fn state(&self) -> RecorderState {
+    pub(crate) fn state(&self) -> RecorderState {
         RecorderState { wall_s: self.wall_s(), ..self.counts.clone() }
     }
 
     /// Starts the search clock (`wall_s` covers the search loop only). Called by the
     /// algorithm right before its first env step; otherwise the first episode starts it.
-    pub fn mark_search_start(&mut self) {
+    pub(crate) fn mark_search_start(&mut self) {
         if self.started.is_none() {
             self.started = Some(Instant::now());
         }
@@ -253,7 +253,7 @@ impl<'p> Recorder<'p> {
     }
 
     /// What an episode of `steps` env steps is charged.
-    pub fn charge(&self, steps: u64) -> u64 {
+    pub(crate) fn charge(&self, steps: u64) -> u64 {
         self.info.charge_per_episode.unwrap_or(steps)
     }
 
@@ -262,7 +262,7 @@ impl<'p> Recorder<'p> {
     /// greater), so the caller can keep that policy. Every 1% of the budget (or
     /// [`REFRESH_EVERY`]) the files are rewritten with the curve so far; a failed rewrite
     /// is left for the final write to report.
-    pub fn episode(&mut self, steps: u64, ret: f64, reached_goal: bool) -> bool {
+    pub(crate) fn episode(&mut self, steps: u64, ret: f64, reached_goal: bool) -> bool {
         self.mark_search_start();
         self.counts.env_steps += self.charge(steps);
         self.counts.real_env_steps += steps;
@@ -299,7 +299,7 @@ impl<'p> Recorder<'p> {
     /// Counts an episode the caller gave up before the task ended it or the horizon came
     /// (a Python method that reset mid-episode): its steps are charged as any episode's,
     /// but a prefix of an episode is not an episode's return, so it never sets a best.
-    pub fn abandoned_episode(&mut self, steps: u64) {
+    pub(crate) fn abandoned_episode(&mut self, steps: u64) {
         self.cut_pending = false;
         self.mark_search_start();
         self.counts.env_steps += self.charge(steps);
@@ -317,7 +317,7 @@ impl<'p> Recorder<'p> {
 
     /// Ends the run as `failed` with `message` (what the method raised): the curve so far
     /// and a record that states no result, so no sweep or table takes it for a result.
-    pub fn fail(mut self, message: &str) -> Result<(), RecordWriteError> {
+    pub(crate) fn fail(mut self, message: &str) -> Result<(), RecordWriteError> {
         self.push_row();
         self.write_csv()?;
         let mut record = self.record(Status::Failed, None, &Map::new());
@@ -339,7 +339,7 @@ impl<'p> Recorder<'p> {
 
     /// Counts an episode the physics engine cut short, by why; call it right before that
     /// episode's [`Recorder::episode`].
-    pub fn note_cut(&mut self, cut: Cut) {
+    pub(crate) fn note_cut(&mut self, cut: Cut) {
         self.cut_pending = true;
         match cut {
             Cut::Diverged => self.counts.nan_resets += 1,
@@ -371,30 +371,30 @@ impl<'p> Recorder<'p> {
     pub fn episodes(&self) -> u64 {
         self.counts.episodes
     }
-    pub fn best_return(&self) -> f64 {
+    pub(crate) fn best_return(&self) -> f64 {
         self.counts.best_return
     }
-    pub fn budget(&self) -> u64 {
+    pub(crate) fn budget(&self) -> u64 {
         self.info.setup.budget
     }
     /// Charged steps left before the cap.
-    pub fn remaining(&self) -> u64 {
+    pub(crate) fn remaining(&self) -> u64 {
         self.info.setup.budget.saturating_sub(self.counts.env_steps)
     }
     /// The cap, checked between episodes.
-    pub fn exhausted(&self) -> bool {
+    pub(crate) fn exhausted(&self) -> bool {
         self.counts.env_steps >= self.info.setup.budget
     }
-    pub fn info(&self) -> &RunInfo {
+    pub(crate) fn info(&self) -> &RunInfo {
         &self.info
     }
     pub fn rows(&self) -> &[CurveRow] {
         &self.counts.rows
     }
-    pub fn progress(&self) -> &'p dyn Progress {
+    pub(crate) fn progress(&self) -> &'p dyn Progress {
         self.progress
     }
-    pub fn json_path(&self) -> &Path {
+    pub(crate) fn json_path(&self) -> &Path {
         &self.json_path
     }
 
@@ -402,7 +402,7 @@ impl<'p> Recorder<'p> {
     /// `replay` needs; `extra` adds algorithm-specific keys (tree size, failed line
     /// searches, ...). A run whose every episode the engine cut short has no result worth
     /// a table cell: it is recorded as `failed` and returns an error.
-    pub fn finish(
+    pub(crate) fn finish(
         mut self,
         best_policy: Option<BestPolicy>,
         extra: Map<String, Value>,
@@ -463,7 +463,7 @@ impl<'p> Recorder<'p> {
     }
 
     /// The record as it stands.
-    pub fn record(
+    pub(crate) fn record(
         &self,
         status: Status,
         best_policy: Option<BestPolicy>,
@@ -510,7 +510,7 @@ impl<'p> Recorder<'p> {
 /// (`<path>.<pid>-<n>.tmp`, [`crate::atomic_write`]) and a rename, so readers never see a
 /// half-written file. A writer killed mid-write leaves its temporary, which the run's
 /// next start removes under its claim.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordWriteError> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordWriteError> {
     crate::atomic_write::write_bytes_atomically(path, bytes)
         .map_err(|source| RecordWriteError::Io { path: path.to_path_buf(), source })
 }

@@ -13,7 +13,7 @@ use crate::run::recorder::{Progress, Recorder, RecorderState, RunInfo};
 use crate::stop::stop_signal;
 
 /// An algorithm's saved state: its own part and the recorder's.
-pub trait Resumable: Serialize + DeserializeOwned {
+pub(crate) trait Resumable: Serialize + DeserializeOwned {
     fn recorder(&self) -> &RecorderState;
 }
 
@@ -23,7 +23,7 @@ pub trait Resumable: Serialize + DeserializeOwned {
 /// is usable only if its decoded state passes `check` (every index in range, every
 /// invariant the search relies on): a damaged payload whose checksum was recomputed
 /// gives the usual one-line warning and a start from zero, never a panic later.
-pub fn start_recorder<'p, S: Resumable>(
+pub(crate) fn start_recorder<'p, S: Resumable>(
     out: &Path,
     info: RunInfo,
     progress: &'p dyn Progress,
@@ -62,7 +62,7 @@ pub fn start_recorder<'p, S: Resumable>(
 /// run depends on: writes the checkpoint when it is due, and after a stop request
 /// (SIGTERM, SIGINT) ends the run with [`RunError::Stopped`], its checkpoint written
 /// first when checkpoints are on.
-pub fn safe_point<S: Serialize>(
+pub(crate) fn safe_point<S: Serialize>(
     ck: &mut Checkpointer,
     record: &Path,
     state: impl FnOnce() -> S,

@@ -29,59 +29,59 @@ pub enum ScanError {
 /// ([`RunRecord`]), plus where its files are.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScannedRun {
-    pub env: String,
-    pub algo: String,
+    pub(crate) env: String,
+    pub(crate) algo: String,
     /// The cell's config: the record's label, with `_countreal` added for a record that
     /// was charged real steps without saying so in its label (records written before
     /// `--count` existed), so runs of different counts never share a cell.
-    pub config: String,
+    pub(crate) config: String,
     /// The label as the record and its curve file state it.
-    pub config_label: String,
-    pub trial: u32,
-    pub status: Status,
-    pub count: Count,
+    pub(crate) config_label: String,
+    pub(crate) trial: u32,
+    pub(crate) status: Status,
+    pub(crate) count: Count,
     /// Env steps charged so far (the final count for a complete run).
-    pub env_steps: u64,
+    pub(crate) env_steps: u64,
     /// The run's step cap.
-    pub budget: u64,
+    pub(crate) budget: u64,
     /// The best single-episode return found; `None` before any episode finished
     /// (a complete run always has one).
-    pub best_return: Option<f64>,
+    pub(crate) best_return: Option<f64>,
     /// What the run's recorder knew of the goal; `None` for records written before it
     /// recorded that (their success is read from the best return).
-    pub goal: Option<GoalOutcome>,
+    pub(crate) goal: Option<GoalOutcome>,
     /// `goal` was read from the curve by the older rule (the reports' `infer_legacy_goals`), not
     /// from the record.
-    pub goal_inferred: bool,
+    pub(crate) goal_inferred: bool,
     /// Why a failed run stopped, when its record says.
-    pub error: Option<String>,
-    pub json_path: PathBuf,
-    pub csv_path: PathBuf,
+    pub(crate) error: Option<String>,
+    pub(crate) json_path: PathBuf,
+    pub(crate) csv_path: PathBuf,
 }
 
 impl ScannedRun {
-    pub fn is_complete(&self) -> bool {
+    pub(crate) fn is_complete(&self) -> bool {
         self.status == Status::Complete
     }
 
     /// `env algo-config trial-k`: how notes name a run (no path).
-    pub fn name(&self) -> String {
+    pub(crate) fn name(&self) -> String {
         format!("{} {}-{} trial-{}", self.env, self.algo, self.config_label, self.trial)
     }
 }
 
 /// A run's goal episodes, as its recorder counted them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct GoalOutcome {
+pub(crate) struct GoalOutcome {
     /// The best episode ended on the goal.
-    pub best_reached_goal: bool,
+    pub(crate) best_reached_goal: bool,
     /// Charged env steps when the first goal episode was counted.
-    pub first_goal_env_steps: Option<u64>,
+    pub(crate) first_goal_env_steps: Option<u64>,
 }
 
 impl GoalOutcome {
     /// The run found an episode that ended on the goal, whatever its return.
-    pub fn reached(&self) -> bool {
+    pub(crate) fn reached(&self) -> bool {
         self.best_reached_goal || self.first_goal_env_steps.is_some()
     }
 }
@@ -89,14 +89,14 @@ impl GoalOutcome {
 /// One learning-curve row: the best return known after `env_steps` steps (`None` before
 /// the first episode finished).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CurvePoint {
-    pub env_steps: u64,
-    pub best_return: Option<f64>,
+pub(crate) struct CurvePoint {
+    pub(crate) env_steps: u64,
+    pub(crate) best_return: Option<f64>,
 }
 
 /// A record already read from `path`, checked as the reports' `scan` checks it (sweep resume checks
 /// a run's files with it).
-pub fn scanned_run(raw: RunRecord, path: &Path) -> Result<ScannedRun, ScanError> {
+pub(crate) fn scanned_run(raw: RunRecord, path: &Path) -> Result<ScannedRun, ScanError> {
     let invalid = |message: String| ScanError::Invalid { path: path.to_path_buf(), message };
     if raw.setup.budget == 0 {
         return Err(invalid("budget 0: expected a step cap >= 1".into()));
@@ -153,7 +153,7 @@ pub fn scanned_run(raw: RunRecord, path: &Path) -> Result<ScannedRun, ScanError>
 /// Reads a run's curve, checking that it belongs to the run, that env steps never go
 /// back, that the best return never drops, and (for a complete run) that the last row
 /// agrees with the record's `best_return`.
-pub fn read_curve(record: &ScannedRun) -> Result<Vec<CurvePoint>, ScanError> {
+pub(crate) fn read_curve(record: &ScannedRun) -> Result<Vec<CurvePoint>, ScanError> {
     let path = &record.csv_path;
     let text = fs::read_to_string(path)
         .map_err(|e| ScanError::Io { path: path.clone(), reason: e.to_string() })?;
@@ -161,7 +161,7 @@ pub fn read_curve(record: &ScannedRun) -> Result<Vec<CurvePoint>, ScanError> {
 }
 
 /// [`read_curve`] of a curve's text already read from `record.csv_path`.
-pub fn parse_curve(record: &ScannedRun, text: &str) -> Result<Vec<CurvePoint>, ScanError> {
+pub(crate) fn parse_curve(record: &ScannedRun, text: &str) -> Result<Vec<CurvePoint>, ScanError> {
     let path = &record.csv_path;
     let at = |line: u64, message: String| ScanError::Curve { path: path.clone(), line, message };
     let mut reader = csv::ReaderBuilder::new().from_reader(text.as_bytes());

@@ -14,13 +14,13 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
 /// How often a holder refreshes its claims.
-pub const HEARTBEAT: Duration = Duration::from_secs(10);
+pub(crate) const HEARTBEAT: Duration = Duration::from_secs(10);
 /// How long a claim may go unrefreshed before it counts as abandoned.
-pub const STALE_AFTER: Duration = Duration::from_secs(60);
+pub(crate) const STALE_AFTER: Duration = Duration::from_secs(60);
 
 /// What an attempt to claim a run found.
 #[derive(Debug)]
-pub enum ClaimOutcome {
+pub(crate) enum ClaimOutcome {
     /// This process now holds the run.
     Claimed(Claim),
     /// Another holder has it: `holder` says who (the claim's or the takeover lock's
@@ -33,17 +33,17 @@ pub enum ClaimOutcome {
 
 /// A held claim; dropping it releases the run.
 #[derive(Debug)]
-pub struct Claim {
+pub(crate) struct Claim {
     path: PathBuf,
 }
 
 impl Claim {
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.path
     }
 
     /// Marks the holder alive.
-    pub fn refresh(&self) {
+    pub(crate) fn refresh(&self) {
         if let Ok(f) = OpenOptions::new().write(true).open(&self.path) {
             let _ = f.set_modified(SystemTime::now());
         }
@@ -128,12 +128,12 @@ fn holder_of(path: &Path, what: &str, stale_after: Duration) -> (String, bool) {
 }
 
 /// Tries to claim the run whose claim file is `path` (its directory must exist).
-pub fn try_claim(path: &Path) -> std::io::Result<ClaimOutcome> {
+pub(crate) fn try_claim(path: &Path) -> std::io::Result<ClaimOutcome> {
     try_claim_with(path, STALE_AFTER)
 }
 
 /// [`try_claim`] with another staleness limit (tests).
-pub fn try_claim_with(path: &Path, stale_after: Duration) -> std::io::Result<ClaimOutcome> {
+pub(crate) fn try_claim_with(path: &Path, stale_after: Duration) -> std::io::Result<ClaimOutcome> {
     let held = |file: &Path, what: &str| {
         let (holder, named) = holder_of(file, what, stale_after);
         Ok(ClaimOutcome::HeldElsewhere { holder, named })
@@ -194,7 +194,10 @@ fn create_takeover_lock(lock: &Path, stale_after: Duration) -> std::io::Result<b
 /// every [`HEARTBEAT`] until `work` returns: what `mctspo run` does, so a `run` and a
 /// sweep (or two `run`s) of one run never write its files at once. `Err(holder)` when a
 /// live holder has the run.
-pub fn run_claimed<T>(path: &Path, work: impl FnOnce() -> T) -> std::io::Result<Result<T, String>> {
+pub(crate) fn run_claimed<T>(
+    path: &Path,
+    work: impl FnOnce() -> T,
+) -> std::io::Result<Result<T, String>> {
     if let Some(dir) = path.parent() {
         fs::create_dir_all(dir)?;
     }
@@ -223,7 +226,7 @@ pub fn run_claimed<T>(path: &Path, work: impl FnOnce() -> T) -> std::io::Result<
 /// thread of its own: what a run driven from outside (a Python trial, call by call)
 /// holds, where [`run_claimed`] holds one for the length of a closure.
 #[derive(Debug)]
-pub struct HeldClaim {
+pub(crate) struct HeldClaim {
     claim: Option<Claim>,
     stop: Option<std::sync::mpsc::Sender<()>>,
     beat: Option<std::thread::JoinHandle<()>>,
@@ -233,7 +236,7 @@ impl HeldClaim {
     /// Claims the run at `path` (its directory is created) and starts its heartbeat;
     /// `Err(holder)` when a live holder has it (a dead one's claim is taken over, as
     /// [`try_claim`] takes it over).
-    pub fn take(path: &Path) -> std::io::Result<Result<HeldClaim, String>> {
+    pub(crate) fn take(path: &Path) -> std::io::Result<Result<HeldClaim, String>> {
         if let Some(dir) = path.parent() {
             fs::create_dir_all(dir)?;
         }
@@ -254,7 +257,8 @@ impl HeldClaim {
         Ok(Ok(HeldClaim { claim: Some(claim), stop: Some(stop), beat: Some(beat) }))
     }
 
-    pub fn path(&self) -> &Path {
+    #[cfg(test)]
+    pub(crate) fn path(&self) -> &Path {
         self.claim.as_ref().map_or(Path::new(""), |c| c.path())
     }
 }
@@ -285,19 +289,19 @@ fn create_claim(path: &Path) -> std::io::Result<Option<Claim>> {
 /// Keeps the claims a process holds alive: every [`HEARTBEAT`], each registered claim
 /// file gets a fresh modification time.
 #[derive(Default)]
-pub struct Heartbeat {
+pub(crate) struct Heartbeat {
     held: std::sync::Mutex<Vec<PathBuf>>,
 }
 
 impl Heartbeat {
-    pub fn hold(&self, claim: &Claim) {
+    pub(crate) fn hold(&self, claim: &Claim) {
         self.held.lock().expect("heartbeat lock").push(claim.path.clone());
     }
-    pub fn release(&self, claim: &Claim) {
+    pub(crate) fn release(&self, claim: &Claim) {
         self.held.lock().expect("heartbeat lock").retain(|p| p != &claim.path);
     }
     /// Refreshes every held claim once.
-    pub fn beat(&self) {
+    pub(crate) fn beat(&self) {
         for p in self.held.lock().expect("heartbeat lock").iter() {
             if let Ok(f) = File::options().write(true).open(p) {
                 let _ = f.set_modified(SystemTime::now());

@@ -26,24 +26,24 @@ use crate::run::recorder::NoProgress;
 use crate::sweep::{PlannedRun, SweepError};
 
 /// The share of a cell's budget its slice runs.
-pub const SLICE_FRACTION: f64 = 0.01;
+pub(crate) const SLICE_FRACTION: f64 = 0.01;
 /// A slice shorter than this (in measured seconds) is run again with more steps.
-pub const MIN_SLICE_S: f64 = 0.5;
+pub(crate) const MIN_SLICE_S: f64 = 0.5;
 
 /// One cell's measurement and extrapolation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellEstimate {
-    pub env: String,
-    pub algo: String,
-    pub config: String,
-    pub runs: usize,
+    pub(crate) env: String,
+    pub(crate) algo: String,
+    pub(crate) config: String,
+    pub(crate) runs: usize,
     /// Env steps the (last) slice ran, and its (CPU) seconds.
-    pub slice_steps: u64,
-    pub slice_s: f64,
+    pub(crate) slice_steps: u64,
+    pub(crate) slice_s: f64,
     /// Seconds (as measured: CPU or wall) of one run at its full budget.
-    pub run_s: f64,
+    pub(crate) run_s: f64,
     /// Core seconds of all the cell's runs (rounded to 1 ms, as printed).
-    pub core_s: f64,
+    pub(crate) core_s: f64,
 }
 
 impl CellEstimate {
@@ -67,13 +67,13 @@ impl CellEstimate {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Estimate {
     pub cells: Vec<CellEstimate>,
-    pub jobs: usize,
-    pub wall_s: f64,
+    pub(crate) jobs: usize,
+    pub(crate) wall_s: f64,
 }
 
 impl Estimate {
     /// The sum of the cells' (printed) core seconds, in hours.
-    pub fn total_core_hours(&self) -> f64 {
+    pub(crate) fn total_core_hours(&self) -> f64 {
         self.cells.iter().map(|c| c.core_s).sum::<f64>() / 3600.0
     }
     /// `estimate total_core_hours=... jobs=<n> wall_hours=...`.

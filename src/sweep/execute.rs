@@ -23,29 +23,29 @@ pub trait SweepProgress: Sync {
 /// What a sweep did.
 #[derive(Clone, Debug, Default)]
 pub struct SweepSummary {
-    pub ran: usize,
-    pub skipped_complete: usize,
+    pub(crate) ran: usize,
+    pub(crate) skipped_complete: usize,
     /// Runs recorded as failed by an earlier sweep, not run again.
-    pub failed_before: Vec<String>,
+    pub(crate) failed_before: Vec<String>,
     /// Runs another process holds (its sweep will finish them).
-    pub held_elsewhere: Vec<String>,
+    pub(crate) held_elsewhere: Vec<String>,
     /// Of those, the runs whose claim or takeover lock names no holder (a crash between
     /// creating and writing it): nobody may be running them, and the file is judged by
     /// its age alone ([`super::claim::STALE_AFTER`]).
-    pub held_unnamed: Vec<String>,
+    pub(crate) held_unnamed: Vec<String>,
     /// The planned runs without a complete record when the sweep ended (failed, of
     /// another plan, stopped, or held elsewhere and not finished meanwhile).
-    pub undone: usize,
+    pub(crate) undone: usize,
     /// Runs whose record was there but did not count, with the reason.
     pub reruns: Vec<String>,
     /// Runs whose complete record is of another plan: not overwritten (one line each).
-    pub mismatched: Vec<String>,
-    pub failed: Vec<String>,
+    pub(crate) mismatched: Vec<String>,
+    pub(crate) failed: Vec<String>,
     /// Runs a stop request (SIGTERM, SIGINT) ended before their budget; they resume
     /// from their checkpoints.
-    pub stopped: Vec<String>,
-    pub env_steps: u64,
-    pub wall_s: f64,
+    pub(crate) stopped: Vec<String>,
+    pub(crate) env_steps: u64,
+    pub(crate) wall_s: f64,
 }
 
 /// Forwards one run's episodes to the sweep's overall counter.
@@ -77,13 +77,13 @@ pub enum HeldRuns {
 /// What the sweep's workers share: for the progress line on a signal.
 #[derive(Debug, Default)]
 pub struct SweepState {
-    pub finished: AtomicUsize,
+    pub(crate) finished: AtomicUsize,
     /// The `--list` lines of the runs in flight, with the claim each holds.
-    pub in_flight: Mutex<Vec<(String, PathBuf)>>,
+    pub(crate) in_flight: Mutex<Vec<(String, PathBuf)>>,
     /// The `--list` lines of the runs a stop request ended: their records stay `running`
     /// and they resume from their checkpoints. The one list of them: the summary's
     /// `stopped` is read from here.
-    pub stopped: Mutex<Vec<String>>,
+    pub(crate) stopped: Mutex<Vec<String>>,
 }
 
 /// A lock no code panics under: poisoning would mean a bug, not a state to recover.
@@ -93,7 +93,7 @@ fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 
 impl SweepState {
     /// The indices of the runs a resume reruns: those in flight and those stopped.
-    pub fn left_running(&self) -> Vec<String> {
+    pub(crate) fn left_running(&self) -> Vec<String> {
         let index = |l: &str| l.split(' ').next().unwrap_or("?").to_string();
         let mut out: Vec<String> =
             self.stopped.lock().map(|v| v.iter().map(|l| index(l)).collect()).unwrap_or_default();

@@ -42,14 +42,14 @@ pub enum SweepError {
 }
 
 /// The largest step budget a run accepts (as `run --steps`).
-pub const MAX_BUDGET: u64 = 1_000_000_000_000_000;
+pub(crate) const MAX_BUDGET: u64 = 1_000_000_000_000_000;
 
 /// The most trials per setting a sweep takes (`--trials`).
-pub const MAX_TRIALS: u32 = 10_000;
+pub(crate) const MAX_TRIALS: u32 = 10_000;
 
 /// The most runs one plan holds: a plan is listed and written whole, so its size is
 /// bounded before any of it is built.
-pub const MAX_PLANNED_RUNS: usize = 1_000_000;
+pub(crate) const MAX_PLANNED_RUNS: usize = 1_000_000;
 
 /// Why a text or a number is no step budget: the one message every front end shows after
 /// the argument's name in its own syntax (`--steps 0: ...`, `steps=0: ...`).
@@ -69,12 +69,12 @@ pub fn parse_budget(s: &str) -> Result<u64, BudgetError> {
 }
 
 /// A budget from 1 to [`MAX_BUDGET`], as a number (what [`parse_budget`] checks of text).
-pub fn check_budget(n: u64) -> Result<u64, BudgetError> {
+pub(crate) fn check_budget(n: u64) -> Result<u64, BudgetError> {
     if (1..=MAX_BUDGET).contains(&n) { Ok(n) } else { Err(BudgetError) }
 }
 
 /// The most worker threads or side-by-side runs a process starts (`--threads`, `--jobs`).
-pub const MAX_WORKERS: usize = 1024;
+pub(crate) const MAX_WORKERS: usize = 1024;
 
 /// Why a text or a number is no worker count (`--threads`, `--jobs`, `threads=`,
 /// `num_threads=`), in one message for every front end.

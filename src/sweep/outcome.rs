@@ -7,8 +7,8 @@ use crate::run::stop::signal_name;
 /// `--only I` and `--shard I/N`: the part of a plan this process runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Subset {
-    pub only: Option<usize>,
-    pub shard: Option<(usize, usize)>,
+    pub(crate) only: Option<usize>,
+    pub(crate) shard: Option<(usize, usize)>,
 }
 
 impl Subset {

@@ -11,32 +11,32 @@ use crate::run::default_budget;
 
 /// One algorithm setting of a preset's grid.
 #[derive(Clone, Debug)]
-pub struct GridSetting {
-    pub algo: Algo,
-    pub settings: RawSettings,
+pub(crate) struct GridSetting {
+    pub(crate) algo: Algo,
+    pub(crate) settings: RawSettings,
 }
 
 /// Per-env budget and trial count of a preset.
 #[derive(Clone, Copy, Debug)]
-pub struct EnvPlan {
-    pub env: &'static str,
-    pub steps: u64,
-    pub trials: u32,
+pub(crate) struct EnvPlan {
+    pub(crate) env: &'static str,
+    pub(crate) steps: u64,
+    pub(crate) trials: u32,
 }
 
 /// The settings of one algorithm on one task (its registry name and family).
-pub type SettingsOf = fn(Algo, &str, Family) -> Vec<RawSettings>;
+pub(crate) type SettingsOf = fn(Algo, &str, Family) -> Vec<RawSettings>;
 
 /// A part of a preset's grid: some algorithms and their settings per task.
 #[derive(Clone, Debug)]
-pub struct Block {
-    pub algos: Vec<Algo>,
-    pub settings: SettingsOf,
+pub(crate) struct Block {
+    pub(crate) algos: Vec<Algo>,
+    pub(crate) settings: SettingsOf,
 }
 
 impl Block {
     /// The block's settings on a task, algorithm by algorithm in the block's order.
-    pub fn grid(&self, env: &str, family: Family) -> Vec<GridSetting> {
+    pub(crate) fn grid(&self, env: &str, family: Family) -> Vec<GridSetting> {
         self.algos
             .iter()
             .flat_map(|&algo| {
@@ -57,27 +57,27 @@ impl Block {
 /// line or Slurm array written before moves.
 #[derive(Clone, Debug)]
 pub struct Preset {
-    pub name: &'static str,
-    pub envs: Vec<EnvPlan>,
+    pub(crate) name: &'static str,
+    pub(crate) envs: Vec<EnvPlan>,
     /// The grid, in the order its parts joined the preset.
-    pub blocks: Vec<Block>,
+    pub(crate) blocks: Vec<Block>,
     /// Task-parameter grids of the preset: (env, parameter, values). A `--param` grid of
     /// the same parameter replaces the preset's.
-    pub params: &'static [(&'static str, &'static str, &'static [f64])],
+    pub(crate) params: &'static [(&'static str, &'static str, &'static [f64])],
 }
 
 impl Preset {
     /// Every setting of the preset on a task, in index order.
-    pub fn grid(&self, env: &str, family: Family) -> Vec<GridSetting> {
+    pub(crate) fn grid(&self, env: &str, family: Family) -> Vec<GridSetting> {
         self.blocks.iter().flat_map(|b| b.grid(env, family)).collect()
     }
 }
 
 /// The paper's three families, in the order of its Table 1.
-pub const PAPER_ALGOS: [Algo; 3] = [Algo::Mctspo, Algo::DeepGa, Algo::Trpo];
+pub(crate) const PAPER_ALGOS: [Algo; 3] = [Algo::Mctspo, Algo::DeepGa, Algo::Trpo];
 
 /// The baselines added beside the paper's families, in the order they were added.
-pub const BASELINE_ALGOS: [Algo; 2] = [Algo::OpenAiEs, Algo::NoveltySearch];
+pub(crate) const BASELINE_ALGOS: [Algo; 2] = [Algo::OpenAiEs, Algo::NoveltySearch];
 
 /// Each algorithm's own grid of `--preset table1` (`Algorithm::table1_grid`: the paper's
 /// MCTSPO k = alpha in {0.3, 0.5, 0.8}, Deep GA population {100, 500, 1000}, TRPO max KL
@@ -147,7 +147,7 @@ pub enum PresetName {
 }
 
 impl PresetName {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             PresetName::Table1 => "table1",
             PresetName::Table1Best => "table1-best",
@@ -162,13 +162,13 @@ impl PresetName {
 }
 
 /// The preset called `name`.
-pub fn preset(name: &str) -> Result<Preset, SweepError> {
+pub(crate) fn preset(name: &str) -> Result<Preset, SweepError> {
     preset_of(name, &Algo::ALL)
 }
 
 /// The preset called `name` in a build that registers the algorithms `registered` (in
 /// registry order): the presets that take every algorithm (`quick`) take these.
-pub fn preset_of(name: &str, registered: &[Algo]) -> Result<Preset, SweepError> {
+pub(crate) fn preset_of(name: &str, registered: &[Algo]) -> Result<Preset, SweepError> {
     let all_envs = ["acrobot", "mountain-car", "bipedal-walker", "hopper", "half-cheetah", "ant"];
     // The paper's budgets and trials: 20 trials of each classic task, 10 of each robot.
     let paper_envs = || -> Vec<EnvPlan> {

@@ -92,7 +92,7 @@ pub fn prepare_out_dir(out: &Path) -> Result<(), SingleRunError> {
 }
 
 /// A complete record of this run made under another plan is kept unless `replace`.
-pub fn refuse_mismatched_record(
+pub(crate) fn refuse_mismatched_record(
     spec: &RunSpec,
     algo: &AlgoConfig,
     replace: bool,
@@ -117,7 +117,7 @@ pub fn refuse_mismatched_record(
 /// plan, [`super::record_damage`]) is damaged: said so on `progress`, and set aside as
 /// `.damaged` with its curve and side file ([`super::set_aside_damaged`]), so the run
 /// replaces nothing. Call it holding the run's claim.
-pub fn set_aside_damaged_record(
+pub(crate) fn set_aside_damaged_record(
     spec: &RunSpec,
     algo: &AlgoConfig,
     progress: &dyn Progress,

@@ -14,14 +14,14 @@ use crate::render::Frame;
 
 /// The container a file name asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VideoFormat {
+pub(crate) enum VideoFormat {
     Mp4,
     Gif,
 }
 
 impl VideoFormat {
     /// From the output's extension: `.mp4` or `.gif`.
-    pub fn of(path: &Path) -> Result<VideoFormat, VideoError> {
+    pub(crate) fn of(path: &Path) -> Result<VideoFormat, VideoError> {
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("mp4") => Ok(VideoFormat::Mp4),
@@ -33,7 +33,7 @@ impl VideoFormat {
 
 /// GIF frame delays are whole hundredths of a second: the nearest to 1 / fps, at least 2
 /// (browsers slow a delay of 0 or 1 to 10).
-pub fn gif_delay_cs(fps: f64) -> u16 {
+pub(crate) fn gif_delay_cs(fps: f64) -> u16 {
     (100.0 / fps).round().clamp(2.0, 65535.0) as u16
 }
 
@@ -47,7 +47,7 @@ enum Sink {
 }
 
 /// An open video file that frames of one size are appended to.
-pub struct VideoWriter {
+pub(crate) struct VideoWriter {
     sink: Sink,
     /// Where the frames go until `finish` renames the file to `path`.
     partial: PathBuf,
@@ -68,7 +68,12 @@ fn partial_path(path: &Path) -> PathBuf {
 impl VideoWriter {
     /// Opens `path` (its extension picks the format) for `width` x `height` frames at
     /// `fps`.
-    pub fn create(path: &Path, width: u32, height: u32, fps: f64) -> Result<Self, VideoError> {
+    pub(crate) fn create(
+        path: &Path,
+        width: u32,
+        height: u32,
+        fps: f64,
+    ) -> Result<Self, VideoError> {
         let format = VideoFormat::of(path)?;
         if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
             return Err(VideoError::Fps { fps });
@@ -118,7 +123,7 @@ impl VideoWriter {
     }
 
     /// Appends one frame (of the size the writer was opened with).
-    pub fn push(&mut self, frame: &Frame) -> Result<(), VideoError> {
+    pub(crate) fn push(&mut self, frame: &Frame) -> Result<(), VideoError> {
         if (frame.width, frame.height) != (self.width, self.height) {
             return Err(VideoError::FrameSize {
                 expected: (self.width, self.height),
@@ -171,7 +176,7 @@ impl VideoWriter {
     }
 
     /// Ends the file and moves it to its name; returns the frame count.
-    pub fn finish(mut self) -> Result<usize, VideoError> {
+    pub(crate) fn finish(mut self) -> Result<usize, VideoError> {
         let path = self.path.clone();
         match &mut self.sink {
             Sink::Ffmpeg { child, stdin } => {

@@ -21,7 +21,7 @@ use crate::render::{CameraChoice, Frame, RenderError, RenderOptions, TaskRendere
 use crate::rollout::Cut;
 use crate::rollout_csv::{Actions, RolloutError};
 use crate::run::RunError;
-pub use encode::{VideoFormat, VideoWriter};
+pub(crate) use encode::{VideoFormat, VideoWriter};
 
 #[derive(Debug, Error)]
 pub enum VideoError {
@@ -85,7 +85,7 @@ pub struct VideoSummary {
 }
 
 /// Told after each frame: (frames drawn, frames in all). Returns false to stop.
-pub type Progress<'a> = &'a mut dyn FnMut(usize, usize) -> bool;
+pub(crate) type Progress<'a> = &'a mut dyn FnMut(usize, usize) -> bool;
 
 /// The best episode of the complete record at `record_path`, drawn into `out`.
 pub fn record_video(

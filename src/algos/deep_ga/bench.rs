@@ -14,7 +14,7 @@ use crate::envs::EnvConfig;
 use crate::run::recorder::{NoProgress, Recorder};
 use crate::run::{RunError, RunSpec};
 
-pub fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
+pub(crate) fn bench_deep_ga(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
     let cfg = &DeepGaConfig::from_settings(config.spec.family, &RawSettings::new())
         .map_err(|e| run(e.into()))?;

@@ -39,7 +39,7 @@ use crate::run::checkpoint_file::RngState;
 use crate::run::driver::{Run, SafePoints};
 use crate::run::record::RunRecord;
 use crate::run::recorder::{BestPolicy, Count, Recorder};
-pub use config::DeepGaConfig;
+pub(crate) use config::DeepGaConfig;
 
 fn policy_err(e: crate::policy::PolicyError) -> RunError {
     RunError::Policy(e)
@@ -138,7 +138,7 @@ impl GaWorker {
 
 /// The parents of the next generation's slots: slots 0..T-1 take the top T in rank
 /// order, later slots a parent drawn uniformly from the top T.
-pub fn assign_parents(
+pub(crate) fn assign_parents(
     ranked: &[usize],
     population: usize,
     truncation: usize,
@@ -159,7 +159,7 @@ pub fn assign_parents(
 
 /// The slots from `elites` on (the mutated ones) grouped by parent: one entry per distinct
 /// parent in order of its first slot, with its slots in order.
-pub fn children_by_parent(parents: &[usize], elites: usize) -> Vec<(usize, Vec<usize>)> {
+pub(crate) fn children_by_parent(parents: &[usize], elites: usize) -> Vec<(usize, Vec<usize>)> {
     let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
     for (slot, &p) in parents.iter().enumerate().skip(elites) {
         match groups.iter_mut().find(|(q, _)| *q == p) {
@@ -185,14 +185,14 @@ pub fn rank(fitness: &[f64]) -> Vec<usize> {
 /// What a Deep GA run did besides its curve.
 #[derive(Clone, Debug, Default)]
 pub struct GaStats {
-    pub generations: u64,
-    pub mutations: u64,
-    pub failed_mutations: u64,
+    pub(crate) generations: u64,
+    pub(crate) mutations: u64,
+    pub(crate) failed_mutations: u64,
     /// Individuals whose fitness was NaN (ranked last).
-    pub nan_fitnesses: u64,
+    pub(crate) nan_fitnesses: u64,
     /// Summed over workers: time in rollouts and in safe-mutation passes.
-    pub rollout_time: Duration,
-    pub mutation_time: Duration,
+    pub(crate) rollout_time: Duration,
+    pub(crate) mutation_time: Duration,
 }
 
 /// A Deep GA run's own part of a checkpoint, between two waves of evaluations: the
@@ -327,7 +327,7 @@ impl Algorithm for DeepGaAlgorithm {
 }
 
 /// The GA loop proper, on the current rayon pool. Returns the best episode's chain.
-pub fn evolve(
+pub(crate) fn evolve(
     env: &EnvConfig,
     cfg: &DeepGaConfig,
     seed: u32,
@@ -338,7 +338,7 @@ pub fn evolve(
 }
 
 /// Shown each fully evaluated generation: chains by slot and their fitness.
-pub type GenerationObserver<'a> = dyn FnMut(&[Vec<Mutation>], &[f64]) + 'a;
+pub(crate) type GenerationObserver<'a> = dyn FnMut(&[Vec<Mutation>], &[f64]) + 'a;
 
 /// One evolution: the task, the settings and run seed, the recorder every episode goes
 /// through, who is shown each generation, and where it goes on from and may stop.

@@ -4,12 +4,12 @@
 
 use serde::{Deserialize, Serialize};
 
-pub const BETA1: f64 = 0.9;
-pub const BETA2: f64 = 0.999;
-pub const EPSILON: f64 = 1e-8;
+pub(crate) const BETA1: f64 = 0.9;
+pub(crate) const BETA2: f64 = 0.999;
+pub(crate) const EPSILON: f64 = 1e-8;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Adam {
+pub(crate) struct Adam {
     learning_rate: f64,
     m: Vec<f64>,
     v: Vec<f64>,
@@ -18,7 +18,7 @@ pub struct Adam {
 
 impl Adam {
     /// Whether saved moments fit parameters of `dim`.
-    pub fn check_dim(&self, dim: usize) -> Result<(), String> {
+    pub(crate) fn check_dim(&self, dim: usize) -> Result<(), String> {
         if self.m.len() != dim || self.v.len() != dim {
             return Err(format!(
                 "Adam moments of {} and {} for {dim} parameters",
@@ -29,17 +29,17 @@ impl Adam {
         Ok(())
     }
 
-    pub fn new(dim: usize, learning_rate: f64) -> Self {
+    pub(crate) fn new(dim: usize, learning_rate: f64) -> Self {
         Adam { learning_rate, m: vec![0.0; dim], v: vec![0.0; dim], t: 0 }
     }
 
     /// Steps taken so far.
-    pub fn steps(&self) -> u64 {
+    pub(crate) fn steps(&self) -> u64 {
         self.t
     }
 
     /// One descent step of `theta` along the gradient `g`.
-    pub fn step(&mut self, theta: &mut [f32], g: &[f64]) {
+    pub(crate) fn step(&mut self, theta: &mut [f32], g: &[f64]) {
         self.t += 1;
         let t = self.t as i32;
         let a = self.learning_rate * (1.0 - BETA2.powi(t)).sqrt() / (1.0 - BETA1.powi(t));

@@ -9,13 +9,13 @@ pub mod perturbation;
 mod ranks;
 pub mod search;
 
-pub use adam::Adam;
-pub use ranks::centred_ranks;
+pub(crate) use adam::Adam;
+pub(crate) use ranks::centred_ranks;
 
 use crate::policy::direction;
 
 /// The most antithetic pairs a generation may have (`--pairs`).
-pub const MAX_PAIRS: usize = 500_000;
+pub(crate) const MAX_PAIRS: usize = 500_000;
 
 /// `shared es_step_settings;`: the settings of the update both ES algorithms take
 /// (pairs, Adam's step size, weight decay), declared once.
@@ -50,7 +50,7 @@ pub(crate) use es_step_settings;
 /// g = sum_i (w+_i - w-_i) eps_i / (2n): `weights` holds each pair's two episodes'
 /// weights in seed order (centred ranks of the returns for OpenAI-ES, of novelty and
 /// reward for novelty search), eps_i the direction of `seeds[i]`.
-pub fn antithetic_step(
+pub(crate) fn antithetic_step(
     theta: &mut [f32],
     adam: &mut Adam,
     seeds: &[u32],

@@ -9,28 +9,28 @@ use crate::rollout::{Cut, Episode, EpisodeRunner};
 use crate::run::RunError;
 
 /// Episode `j` of a generation: direction `j / 2`, `+sigma` for even `j`, `-sigma` odd.
-pub fn perturbation(seeds: &[u32], sigma: f32, j: usize) -> Mutation {
+pub(crate) fn perturbation(seeds: &[u32], sigma: f32, j: usize) -> Mutation {
     Mutation::new(seeds[j / 2], if j.is_multiple_of(2) { sigma } else { -sigma })
 }
 
 /// What the recorder needs of one episode.
 #[derive(Clone, Copy, Debug)]
-pub struct EsRollout {
-    pub steps: u64,
-    pub ret: f64,
-    pub reached_goal: bool,
-    pub cut: Option<Cut>,
+pub(crate) struct EsRollout {
+    pub(crate) steps: u64,
+    pub(crate) ret: f64,
+    pub(crate) reached_goal: bool,
+    pub(crate) cut: Option<Cut>,
 }
 
 /// One thread's env, actor and episode buffer (reused: no allocation per episode).
-pub struct PerturbationWorker {
+pub(crate) struct PerturbationWorker {
     runner: EpisodeRunner,
     actor: MlpActor,
     episode: Episode,
 }
 
 impl PerturbationWorker {
-    pub fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
+    pub(crate) fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
         Ok(PerturbationWorker {
             runner: EpisodeRunner::new(env)?,
             actor: MlpActor::zeros(shape.clone()),
@@ -39,7 +39,7 @@ impl PerturbationWorker {
     }
 
     /// One episode of `theta` moved by `m`, or of `theta` itself.
-    pub fn evaluate(
+    pub(crate) fn evaluate(
         &mut self,
         shape: &MlpShape,
         theta: &[f32],
@@ -60,7 +60,7 @@ impl PerturbationWorker {
     }
 
     /// The behaviour characteristic of the last episode (the task's, docs/tasks.md §7).
-    pub fn behaviour(&self) -> &[f64] {
+    pub(crate) fn behaviour(&self) -> &[f64] {
         &self.episode.behaviour
     }
 }

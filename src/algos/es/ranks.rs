@@ -4,7 +4,7 @@
 /// rank / (n - 1) - 0.5. Equal values take ranks in index order (the earlier lower), and
 /// NaN ranks below every number, so a broken episode counts as the worst. A single value
 /// gets 0.
-pub fn centred_ranks(values: &[f64]) -> Vec<f64> {
+pub(crate) fn centred_ranks(values: &[f64]) -> Vec<f64> {
     let n = values.len();
     if n < 2 {
         return vec![0.0; n];

@@ -22,31 +22,31 @@ use crate::run::recorder::{BestPolicy, Recorder};
 const WAVE_PER_THREAD: usize = 16;
 
 /// What stays fixed through an ES run.
-pub struct EsSearch {
-    pub shape: MlpShape,
-    pub workers: Workers<PerturbationWorker>,
+pub(crate) struct EsSearch {
+    pub(crate) shape: MlpShape,
+    pub(crate) workers: Workers<PerturbationWorker>,
     /// The policy's parameter count.
-    pub np: usize,
+    pub(crate) np: usize,
     /// Episodes a generation: two per antithetic pair.
-    pub episodes: usize,
-    pub sigma: f32,
+    pub(crate) episodes: usize,
+    pub(crate) sigma: f32,
     /// The most steps one episode may take.
-    pub horizon: u64,
+    pub(crate) horizon: u64,
     /// The most episodes in one wave.
-    pub wave_cap: usize,
+    pub(crate) wave_cap: usize,
 }
 
 /// The generation in progress as [`EsSearch::perturbations`] reads it from a state: the
 /// mean its perturbations move, their directions, and how many episodes are done.
-pub struct Perturbed<'s> {
-    pub theta: &'s [f32],
-    pub seeds: &'s [u32],
-    pub done: usize,
+pub(crate) struct Perturbed<'s> {
+    pub(crate) theta: &'s [f32],
+    pub(crate) seeds: &'s [u32],
+    pub(crate) done: usize,
 }
 
 impl EsSearch {
     /// The workers and sizes of a run of `pairs` antithetic pairs a generation.
-    pub fn new(
+    pub(crate) fn new(
         spec: &RunSpec,
         activation: Activation,
         pairs: usize,
@@ -72,7 +72,7 @@ impl EsSearch {
     /// certain to run under the budget, a safe point (saving `state`) before each wave.
     /// Episode `j` is `evaluate` of its perturbation on a worker; `record` takes each
     /// one's result in index order. False when the budget ended before the last episode.
-    pub fn perturbations<S, R>(
+    pub(crate) fn perturbations<S, R>(
         &self,
         recorder: &mut Recorder<'_>,
         points: &mut SafePoints,
@@ -110,14 +110,14 @@ impl EsSearch {
 /// The best episode so far and its parameters: `episode` numbers it inside its
 /// generation (each algorithm says how).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct BestEpisode {
-    pub generation: u64,
-    pub episode: u64,
-    pub params: Vec<f32>,
+pub(crate) struct BestEpisode {
+    pub(crate) generation: u64,
+    pub(crate) episode: u64,
+    pub(crate) params: Vec<f32>,
 }
 
 /// Counts one episode; a new best keeps `params()` as the best policy.
-pub fn count_episode(
+pub(crate) fn count_episode(
     recorder: &mut Recorder<'_>,
     best: &mut Option<BestEpisode>,
     r: &EsRollout,
@@ -135,7 +135,7 @@ pub fn count_episode(
 }
 
 /// The best episode's parameters written to the run's side file, if there was one.
-pub fn best_params_file(
+pub(crate) fn best_params_file(
     recorder: &Recorder<'_>,
     best: &Option<BestEpisode>,
 ) -> Result<Option<BestPolicy>, RunError> {

@@ -6,7 +6,7 @@
 use super::tree::{NodeId, Tree};
 
 /// Backs `q` up through the edge into `child`; returns the value to pass upwards.
-pub fn max_backup(tree: &mut Tree, child: NodeId, q: f64) -> f64 {
+pub(crate) fn max_backup(tree: &mut Tree, child: NodeId, q: f64) -> f64 {
     let updated = tree.edge_q(child).max(q);
     let visits = tree.edge_visits(child) + 1;
     tree.set_edge(child, visits, updated);
@@ -16,14 +16,14 @@ pub fn max_backup(tree: &mut Tree, child: NodeId, q: f64) -> f64 {
 /// When a search counts N(s,a): the sequential search at backup, the window search when
 /// a descent passes the edge (a virtual visit), so its backup changes Q only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EdgeVisits {
+pub(crate) enum EdgeVisits {
     CountedAtBackup,
     CountedAtDescent,
 }
 
 /// Backs a new leaf's `value` up its `path` (the edges from the root's child to the
 /// leaf), deepest edge first, each edge taking the value its child passed up.
-pub fn back_up_path(tree: &mut Tree, path: &[NodeId], value: f64, visits: EdgeVisits) {
+pub(crate) fn back_up_path(tree: &mut Tree, path: &[NodeId], value: f64, visits: EdgeVisits) {
     let mut q = value;
     for &child in path.iter().rev() {
         q = match visits {

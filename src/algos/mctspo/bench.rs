@@ -98,7 +98,7 @@ fn synthetic_tree(iterations: usize) -> Tree {
 }
 
 /// Heap bytes per node after `iterations` synthetic iterations at k = alpha = 0.5.
-pub fn bytes_per_node(iterations: usize) -> (f64, usize) {
+pub(crate) fn bytes_per_node(iterations: usize) -> (f64, usize) {
     let tree = synthetic_tree(iterations);
     (tree.heap_bytes() as f64 / tree.len() as f64, tree.len())
 }
@@ -179,7 +179,7 @@ fn window_phase(
     Ok((scratch.times, scratch.task_log.unwrap_or_default(), wall))
 }
 
-pub fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
+pub(crate) fn bench_mctspo(config: &EnvConfig, seconds: f64) -> Result<String, BenchError> {
     let run = |e: RunError| BenchError::Run(e.to_string());
     let cfg = &MctspoConfig::from_settings(config.spec.family, &RawSettings::new())
         .map_err(|e| run(e.into()))?;

@@ -6,8 +6,8 @@ use crate::algos::settings::{
 
 /// The largest sizes a run accepts: beyond them buffers would not fit in memory, or a
 /// single step would outlast any budget.
-pub const MAX_CANDIDATE_SLOTS: usize = 1024;
-pub const MAX_PARALLEL_LEAVES: usize = 1024;
+pub(crate) const MAX_CANDIDATE_SLOTS: usize = 1024;
+pub(crate) const MAX_PARALLEL_LEAVES: usize = 1024;
 
 algo_settings! {
     /// MCTSPO (`--algo mctspo`).

@@ -12,7 +12,7 @@ use crate::algos::RunError;
 
 /// Where a descent step at a node led.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DescentStep {
+pub(crate) enum DescentStep {
     /// The node widened: `child` is the new node, not yet evaluated.
     Widened(NodeId),
     /// UCB picked an existing child to descend into.
@@ -26,13 +26,13 @@ pub enum DescentStep {
 
 /// Supplies a widening's action (a candidate's seed with its computed magnitude): `None`
 /// when the budget no longer allows one.
-pub type TakeCandidate<'a> =
+pub(crate) type TakeCandidate<'a> =
     dyn FnMut(&mut Tree, NodeId) -> Result<Option<TreeAction>, RunError> + 'a;
 
 /// One descent step at `s`. `take_candidate` supplies the widening's action (a popped
 /// candidate seed, after a refill if the buffer is empty, see [`pop_or_refill`], with its
 /// magnitude), or `None` when the budget no longer allows it.
-pub fn descent_step(
+pub(crate) fn descent_step(
     tree: &mut Tree,
     s: NodeId,
     params: &SearchParams,

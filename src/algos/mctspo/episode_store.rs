@@ -18,11 +18,11 @@ use crate::rollout::Episode;
 
 /// 512 MiB of episodes: every episode of a classic run at the paper's budget (100 steps,
 /// at most 11 KiB each), the last 7,000 or so of a MuJoCo one.
-pub const DEFAULT_EPISODE_BYTES: usize = 512 << 20;
+pub(crate) const DEFAULT_EPISODE_BYTES: usize = 512 << 20;
 
 /// A parent's stored steps: what safe mutation reads of its episode.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct StoredEpisode {
+pub(crate) struct StoredEpisode {
     obs: Vec<f32>,
     actions: Vec<f32>,
     steps: usize,
@@ -30,14 +30,14 @@ pub struct StoredEpisode {
 
 impl StoredEpisode {
     /// A copy of `ep`'s observations and actions.
-    pub fn of(ep: &Episode) -> Self {
+    pub(crate) fn of(ep: &Episode) -> Self {
         let mut s = StoredEpisode::default();
         s.copy_from(ep);
         s
     }
 
     /// Overwrites this episode with `ep`'s, reusing the buffers.
-    pub fn copy_from(&mut self, ep: &Episode) {
+    pub(crate) fn copy_from(&mut self, ep: &Episode) {
         self.obs.clear();
         self.obs.extend_from_slice(&ep.obs);
         self.actions.clear();
@@ -45,7 +45,7 @@ impl StoredEpisode {
         self.steps = ep.len();
     }
 
-    pub fn batch(&self) -> ParentBatch<'_> {
+    pub(crate) fn batch(&self) -> ParentBatch<'_> {
         ParentBatch::new(&self.obs, &self.actions, self.steps)
     }
 
@@ -59,13 +59,13 @@ impl StoredEpisode {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EpisodeStoreStats {
     /// Candidates computed on a stored episode.
-    pub hits: u64,
+    pub(crate) hits: u64,
     /// Candidates whose parent's episode had been dropped and was rolled out again.
     pub reruns: u64,
     /// Episodes dropped to keep the bound.
-    pub evicted: u64,
+    pub(crate) evicted: u64,
     /// The most bytes held at once.
-    pub peak_bytes: usize,
+    pub(crate) peak_bytes: usize,
 }
 
 /// A stored episode is shared: the window search hands it to the worker that computes a
@@ -115,13 +115,13 @@ impl EpisodeStore {
     }
 
     /// An empty episode buffer, reused from a dropped episode when there is one.
-    pub fn spare_buffer(&mut self) -> StoredEpisode {
+    pub(crate) fn spare_buffer(&mut self) -> StoredEpisode {
         self.spare.pop().unwrap_or_default()
     }
 
     /// Takes back a shared episode a worker read: its buffer is reused if no one else
     /// holds it.
-    pub fn give_back(&mut self, episode: Arc<StoredEpisode>) {
+    pub(crate) fn give_back(&mut self, episode: Arc<StoredEpisode>) {
         if self.spare.len() < MAX_SPARE
             && let Ok(buffer) = Arc::try_unwrap(episode)
         {
@@ -130,7 +130,7 @@ impl EpisodeStore {
     }
 
     /// Stores a copy of `ep` as `node`'s episode (replacing any older one).
-    pub fn insert_copy(&mut self, node: NodeId, ep: &Episode) {
+    pub(crate) fn insert_copy(&mut self, node: NodeId, ep: &Episode) {
         let mut stored = self.spare_buffer();
         stored.copy_from(ep);
         self.insert(node, stored);
@@ -138,7 +138,7 @@ impl EpisodeStore {
 
     /// Stores `episode` as `node`'s episode (replacing any older one), then drops the
     /// least recently used others while the bound is exceeded.
-    pub fn insert(&mut self, node: NodeId, episode: StoredEpisode) {
+    pub(crate) fn insert(&mut self, node: NodeId, episode: StoredEpisode) {
         self.remove(node);
         self.clock += 1;
         self.bytes += episode.bytes();
@@ -154,12 +154,12 @@ impl EpisodeStore {
     }
 
     /// `node`'s stored episode, marking it used.
-    pub fn get(&mut self, node: NodeId) -> Option<&StoredEpisode> {
+    pub(crate) fn get(&mut self, node: NodeId) -> Option<&StoredEpisode> {
         self.get_shared(node).map(|e| &**e)
     }
 
     /// `node`'s stored episode as a shared handle (for a worker), marking it used.
-    pub fn get_shared(&mut self, node: NodeId) -> Option<&Arc<StoredEpisode>> {
+    pub(crate) fn get_shared(&mut self, node: NodeId) -> Option<&Arc<StoredEpisode>> {
         let entry = self.entries.get_mut(&node)?;
         self.by_use.remove(&entry.last_used);
         self.clock += 1;
@@ -169,7 +169,7 @@ impl EpisodeStore {
     }
 
     /// Drops `node`'s episode, if stored.
-    pub fn remove(&mut self, node: NodeId) {
+    pub(crate) fn remove(&mut self, node: NodeId) {
         if let Some(entry) = self.entries.remove(&node) {
             self.by_use.remove(&entry.last_used);
             self.release(entry);

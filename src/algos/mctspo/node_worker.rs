@@ -20,10 +20,10 @@ use crate::rollout::{Episode, EpisodeRunner};
 /// of a parent whose stored episode was dropped) and in batched policy passes (safe
 /// mutation's JVP and line search); the rest of a run is overhead.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct EvaluatorTimes {
-    pub rollouts: Duration,
-    pub reruns: Duration,
-    pub safe_mutation: Duration,
+pub(crate) struct EvaluatorTimes {
+    pub(crate) rollouts: Duration,
+    pub(crate) reruns: Duration,
+    pub(crate) safe_mutation: Duration,
 }
 
 impl std::ops::AddAssign for EvaluatorTimes {
@@ -36,19 +36,19 @@ impl std::ops::AddAssign for EvaluatorTimes {
 
 /// One counted rollout.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RolloutCount {
-    pub steps: u64,
-    pub ret: f64,
-    pub reached_goal: bool,
-    pub cut: Option<crate::rollout::Cut>,
+pub(crate) struct RolloutCount {
+    pub(crate) steps: u64,
+    pub(crate) ret: f64,
+    pub(crate) reached_goal: bool,
+    pub(crate) cut: Option<crate::rollout::Cut>,
 }
 
 /// Safe-mutation statistics of one batch of candidates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CandidateStats {
     pub mutations: u64,
-    pub failures: u64,
-    pub tries: u64,
+    pub(crate) failures: u64,
+    pub(crate) tries: u64,
 }
 
 impl std::ops::AddAssign for CandidateStats {
@@ -65,7 +65,7 @@ impl std::ops::AddAssign for CandidateStats {
 /// for the task and sent back with its outcome, so memory is allocated and freed on one
 /// thread (freeing another thread's blocks makes the allocator trim, and its TLB
 /// shootdowns stall every core).
-pub enum LeafStart {
+pub(crate) enum LeafStart {
     /// A child of the root: the initialisation `seed` (its magnitude is Dmax, unused).
     Initialisation { seed: u32, magnitude: f32 },
     /// Candidate `seed`, slot `slot` = (index, n_ca), of the node at the end of `parent`:
@@ -90,7 +90,7 @@ pub struct NodeWorker {
     actor: MlpActor,
     episode: Episode,
     safe: SafeMutationWorkspace,
-    pub times: EvaluatorTimes,
+    pub(crate) times: EvaluatorTimes,
 }
 
 impl NodeWorker {
@@ -98,7 +98,7 @@ impl NodeWorker {
         Ok(Self::from_runner(EpisodeRunner::new(env)?, shape))
     }
 
-    pub fn from_runner(runner: EpisodeRunner, shape: &MlpShape) -> Self {
+    pub(crate) fn from_runner(runner: EpisodeRunner, shape: &MlpShape) -> Self {
         NodeWorker {
             shape: shape.clone(),
             runner,
@@ -115,7 +115,7 @@ impl NodeWorker {
     }
 
     /// One no-mutation rollout of `params`; the episode stays in the worker.
-    pub fn rollout(&mut self, params: &[f32]) -> Result<RolloutCount, RunError> {
+    pub(crate) fn rollout(&mut self, params: &[f32]) -> Result<RolloutCount, RunError> {
         let t0 = Instant::now();
         self.actor.set_params(params).map_err(policy_err)?;
         let steps = self.runner.run(&mut self.actor, &mut self.episode)?;
@@ -131,7 +131,7 @@ impl NodeWorker {
 
     /// Rolls `params` out again to reproduce an episode the store dropped: not counted
     /// (the run was charged for it once), the same steps as the first time.
-    pub fn rerun(&mut self, params: &[f32]) -> Result<(), RunError> {
+    pub(crate) fn rerun(&mut self, params: &[f32]) -> Result<(), RunError> {
         let t0 = Instant::now();
         self.actor.set_params(params).map_err(policy_err)?;
         self.runner.run(&mut self.actor, &mut self.episode)?;
@@ -142,7 +142,7 @@ impl NodeWorker {
     /// The action of candidate `seed`, slot `index` of `count`, of the node whose
     /// parameters are `params` and whose episode is `batch` (a stored one): its magnitude
     /// by safe mutation at `params`, the floats of computing all `count` at once.
-    pub fn candidate(
+    pub(crate) fn candidate(
         &mut self,
         params: &[f32],
         batch: &ParentBatch,
@@ -169,7 +169,7 @@ impl NodeWorker {
     /// The parameters of a window leaf into `out` (its parent's into `parent_params` on
     /// the way), and its magnitude and safe-mutation count: the floats of the sequential
     /// search's rebuild, candidate and fold step.
-    pub fn expand(
+    pub(crate) fn expand(
         &mut self,
         start: &LeafStart,
         parent_params: &mut Vec<f32>,
@@ -203,7 +203,7 @@ impl NodeWorker {
     }
 
     /// As [`NodeWorker::candidate`] on the worker's last episode (a rerun of the node).
-    pub fn candidate_on_last_episode(
+    pub(crate) fn candidate_on_last_episode(
         &mut self,
         params: &[f32],
         seed: u32,

@@ -64,10 +64,10 @@ pub struct WindowScratch {
     /// Parameter buffers lent to leaf tasks and given back with their outcomes.
     param_buffers: Vec<Vec<f32>>,
     /// Where the window's time went, summed over calls of [`run_window`].
-    pub times: WindowTimes,
+    pub(crate) times: WindowTimes,
     /// Each recorded leaf's task time, in index order, when `Some` (the bench's
     /// schedule bound; a run keeps none).
-    pub task_log: Option<Vec<Duration>>,
+    pub(crate) task_log: Option<Vec<Duration>>,
 }
 
 /// Where a window search's time goes: the coordinator's own work (the serial part of
@@ -75,17 +75,17 @@ pub struct WindowScratch {
 /// it slept waiting for the oldest leaf, and the time the leaf tasks took on the
 /// workers (safe mutation, fold step, rollout).
 #[derive(Clone, Copy, Debug, Default)]
-pub struct WindowTimes {
-    pub coordinator: Duration,
-    pub waiting: Duration,
-    pub tasks: Duration,
-    pub leaves: u64,
+pub(crate) struct WindowTimes {
+    pub(crate) coordinator: Duration,
+    pub(crate) waiting: Duration,
+    pub(crate) tasks: Duration,
+    pub(crate) leaves: u64,
 }
 
 impl WindowTimes {
     /// The coordinator's share of all the work done: the serial fraction s of Amdahl's
     /// law, if every task could run beside every other.
-    pub fn serial_share(&self) -> f64 {
+    pub(crate) fn serial_share(&self) -> f64 {
         let serial = self.coordinator.as_secs_f64();
         let total = serial + self.tasks.as_secs_f64();
         if total > 0.0 { serial / total } else { 0.0 }
@@ -94,7 +94,7 @@ impl WindowTimes {
     /// Amdahl's law: the speed-up over one thread that `threads` workers give when a
     /// share `serial_share` of the work cannot be spread (a window at least as wide as
     /// the pool).
-    pub fn amdahl_speedup(serial_share: f64, threads: usize) -> f64 {
+    pub(crate) fn amdahl_speedup(serial_share: f64, threads: usize) -> f64 {
         1.0 / (serial_share + (1.0 - serial_share) / threads.max(1) as f64)
     }
 }
@@ -104,7 +104,7 @@ impl WindowTimes {
 /// free and leaf j - width has finished (records are in index order, so that is once
 /// every leaf before it has). The coordinator's own work is left out (Amdahl's law
 /// charges it), so this is what unequal episodes cost a window of `width`.
-pub fn window_order_speedup(tasks: &[Duration], width: usize, threads: usize) -> f64 {
+pub(crate) fn window_order_speedup(tasks: &[Duration], width: usize, threads: usize) -> f64 {
     let mut free_at = vec![0.0f64; threads.max(1)];
     let mut recorded_at: Vec<f64> = Vec::with_capacity(tasks.len());
     let mut last_record = 0.0f64;
@@ -279,7 +279,7 @@ fn evaluate_root(
 }
 
 /// Told each evaluated leaf, the leaves still in flight, the state and the tree.
-pub type LeafObserver<'a> =
+pub(crate) type LeafObserver<'a> =
     dyn FnMut(NodeId, &[NodeId], &EvaluationState<'_, '_>, &Tree) + Send + 'a;
 
 /// A leaf being evaluated by the window search.
@@ -296,7 +296,7 @@ struct InFlight {
 /// recorded. A resume evaluates it again (its candidate and episode depend only on its
 /// parent's parameters, its seed and slot) and records it in its turn.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SavedLeaf {
+pub(crate) struct SavedLeaf {
     index: usize,
     leaf: NodeId,
     path: Vec<NodeId>,
@@ -320,7 +320,7 @@ impl WindowPosition {
     /// in flight, in selection order with distinct indices below `next_index` (the
     /// coordinator waits for each index once), every node in range, each path ending at
     /// its leaf, `n_ca` seeds a leaf.
-    pub fn check_restored(&self, tree: &Tree, width: usize) -> Result<(), String> {
+    pub(crate) fn check_restored(&self, tree: &Tree, width: usize) -> Result<(), String> {
         if self.in_flight.len() > width {
             return Err(format!(
                 "{} leaves in flight in a window of {width}",
@@ -356,7 +356,7 @@ impl WindowPosition {
 
 /// Called between two recorded leaves with the tree, the state and the window's
 /// position: where a checkpoint is taken (and a stop request ends the search).
-pub type SafePoint<'a> =
+pub(crate) type SafePoint<'a> =
     dyn FnMut(&Tree, &EvaluationState<'_, '_>, WindowPosition) -> Result<(), RunError> + Send + 'a;
 
 /// A leaf's task: where its parameters come from, and the coordinator's buffers its

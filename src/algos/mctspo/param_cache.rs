@@ -16,13 +16,13 @@ use super::tree::NodeId;
 /// saves of it. The parameters are rebuilt from the nodes' seed chains on resume, so the
 /// resumed cache evicts and hits exactly as the saved one would have.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CacheOrder {
+pub(crate) struct CacheOrder {
     owners: Vec<NodeId>,
     last_used: Vec<u64>,
     clock: u64,
 }
 
-pub struct ParamCache {
+pub(crate) struct ParamCache {
     num_params: usize,
     capacity: usize,
     /// Slot i's parameters, shared: the window search lends an entry to the worker that
@@ -36,7 +36,7 @@ pub struct ParamCache {
 
 impl ParamCache {
     /// A cache holding at most `max_bytes` of parameters (at least one entry).
-    pub fn new(num_params: usize, max_bytes: usize) -> Self {
+    pub(crate) fn new(num_params: usize, max_bytes: usize) -> Self {
         let capacity = (max_bytes / (num_params.max(1) * std::mem::size_of::<f32>())).max(1);
         ParamCache {
             num_params,
@@ -50,7 +50,7 @@ impl ParamCache {
     }
 
     /// The slots' owners and use times.
-    pub fn order(&self) -> CacheOrder {
+    pub(crate) fn order(&self) -> CacheOrder {
         CacheOrder {
             owners: self.owner.clone(),
             last_used: self.last_used.clone(),
@@ -61,7 +61,7 @@ impl ParamCache {
     /// A cache in the state `order` describes, each slot's parameters written by `fill`.
     /// Whether a saved cache order fits a cache of `max_bytes` over a tree of `nodes`
     /// nodes: at most the capacity, one time stamp per entry, distinct nodes in range.
-    pub fn check_order(
+    pub(crate) fn check_order(
         num_params: usize,
         max_bytes: usize,
         order: &CacheOrder,
@@ -87,7 +87,7 @@ impl ParamCache {
         Ok(())
     }
 
-    pub fn restore<E>(
+    pub(crate) fn restore<E>(
         num_params: usize,
         max_bytes: usize,
         order: &CacheOrder,
@@ -106,30 +106,29 @@ impl ParamCache {
         Ok(cache)
     }
 
-    pub fn capacity(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn capacity(&self) -> usize {
         self.capacity
     }
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.owner.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.owner.is_empty()
     }
 
     /// The cached parameters of `node`, marking it used.
-    pub fn get(&mut self, node: NodeId) -> Option<&[f32]> {
+    #[cfg(test)]
+    pub(crate) fn get(&mut self, node: NodeId) -> Option<&[f32]> {
         self.get_shared(node).map(|p| &p[..])
     }
 
     /// As [`ParamCache::get`], the entry itself (to lend to another thread).
-    pub fn get_shared(&mut self, node: NodeId) -> Option<&Arc<Vec<f32>>> {
+    pub(crate) fn get_shared(&mut self, node: NodeId) -> Option<&Arc<Vec<f32>>> {
         let slot = *self.slot_of.get(&node)?;
         self.clock += 1;
         self.last_used[slot] = self.clock;
         Some(&self.slots[slot])
     }
 
-    pub fn contains(&self, node: NodeId) -> bool {
+    pub(crate) fn contains(&self, node: NodeId) -> bool {
         self.slot_of.contains_key(&node)
     }
 
@@ -156,7 +155,7 @@ impl ParamCache {
 
     /// Stores a copy of `params` for `node`, evicting the least recently used entry when
     /// full.
-    pub fn insert(&mut self, node: NodeId, params: &[f32]) {
+    pub(crate) fn insert(&mut self, node: NodeId, params: &[f32]) {
         debug_assert_eq!(params.len(), self.num_params);
         match self.slot_for(node) {
             None => self.slots.push(Arc::new(params.to_vec())),
@@ -172,7 +171,7 @@ impl ParamCache {
 
     /// Stores `params` itself for `node` (as [`ParamCache::insert`], without the copy),
     /// and gives back the evicted or replaced entry's buffer when no one else holds it.
-    pub fn insert_owned(&mut self, node: NodeId, params: Vec<f32>) -> Option<Vec<f32>> {
+    pub(crate) fn insert_owned(&mut self, node: NodeId, params: Vec<f32>) -> Option<Vec<f32>> {
         debug_assert_eq!(params.len(), self.num_params);
         match self.slot_for(node) {
             None => {
@@ -185,14 +184,6 @@ impl ParamCache {
                 Arc::try_unwrap(old).ok()
             }
         }
-    }
-
-    /// Heap bytes held by the cache.
-    pub fn heap_bytes(&self) -> usize {
-        self.slots.iter().map(|s| s.capacity() * 4).sum::<usize>()
-            + self.owner.capacity() * 4
-            + self.last_used.capacity() * 8
-            + self.slot_of.capacity() * 16
     }
 }
 

@@ -35,11 +35,11 @@ use crate::run::checkpoint_file::RngState;
 use crate::run::recorder::Recorder;
 
 /// 64 MiB of cached parameters: about 1,400 nodes of the paper's networks.
-pub const DEFAULT_CACHE_BYTES: usize = 64 << 20;
+pub(crate) const DEFAULT_CACHE_BYTES: usize = 64 << 20;
 
 /// What a checkpoint saves of an [`EvaluationState`] (the recorder is saved apart).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct EvaluationSnapshot {
+pub(crate) struct EvaluationSnapshot {
     seeds: RngState,
     best_node: Option<NodeId>,
     candidate_stats: CandidateStats,
@@ -50,7 +50,7 @@ pub struct EvaluationSnapshot {
 impl EvaluationSnapshot {
     /// Whether a snapshot read back from a checkpoint fits `tree`, policies of
     /// `num_params` and a cache of `cache_bytes`.
-    pub fn check_restored(
+    pub(crate) fn check_restored(
         &self,
         tree: &Tree,
         num_params: usize,
@@ -136,7 +136,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     }
 
     /// The state a checkpoint saves.
-    pub fn snapshot(&self) -> EvaluationSnapshot {
+    pub(crate) fn snapshot(&self) -> EvaluationSnapshot {
         EvaluationSnapshot {
             seeds: RngState::of(&self.seeds),
             best_node: self.best_node,
@@ -148,7 +148,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
 
     /// Goes on from `snap` (taken of a run of the same settings on `tree`): the seed
     /// stream, counters and best node as saved, the cache's parameters rebuilt.
-    pub fn restore(
+    pub(crate) fn restore(
         &mut self,
         tree: &Tree,
         snap: &EvaluationSnapshot,
@@ -178,10 +178,10 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     pub fn best_node(&self) -> Option<NodeId> {
         self.best_node
     }
-    pub fn cache(&self) -> &ParamCache {
+    pub(crate) fn cache(&self) -> &ParamCache {
         &self.cache
     }
-    pub fn dmax(&self) -> f64 {
+    pub(crate) fn dmax(&self) -> f64 {
         self.dmax
     }
 
@@ -219,7 +219,12 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
 
     /// Rebuilds the parameters of `node` into `out`: from its deepest cached ancestor (or
     /// the root) down, one fold step per edge.
-    pub fn rebuild(&mut self, tree: &Tree, node: NodeId, out: &mut [f32]) -> Result<(), RunError> {
+    pub(crate) fn rebuild(
+        &mut self,
+        tree: &Tree,
+        node: NodeId,
+        out: &mut [f32],
+    ) -> Result<(), RunError> {
         let mut steps = std::mem::take(&mut self.steps);
         let base = self.route(tree, node, &mut steps);
         let walked = walk(&self.shape, base.as_deref().map(|b| &b[..]), &steps, out);
@@ -227,17 +232,21 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         walked
     }
 
-    pub fn cache_insert(&mut self, node: NodeId, params: &[f32]) {
+    pub(crate) fn cache_insert(&mut self, node: NodeId, params: &[f32]) {
         self.cache.insert(node, params);
     }
 
     /// Caches `params` itself for `node`; gives back a buffer the cache let go of.
-    pub fn cache_insert_owned(&mut self, node: NodeId, params: Vec<f32>) -> Option<Vec<f32>> {
+    pub(crate) fn cache_insert_owned(
+        &mut self,
+        node: NodeId,
+        params: Vec<f32>,
+    ) -> Option<Vec<f32>> {
         self.cache.insert_owned(node, params)
     }
 
     /// Counts one rollout of `node`; keeps `node` if it set a new best.
-    pub fn count_rollout(&mut self, node: NodeId, r: RolloutCount) {
+    pub(crate) fn count_rollout(&mut self, node: NodeId, r: RolloutCount) {
         if let Some(cut) = r.cut {
             self.recorder.note_cut(cut);
         }
@@ -247,14 +256,14 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     }
 
     /// Draws `out.len()` candidate seeds from the stream.
-    pub fn draw_candidate_seeds(&mut self, out: &mut [u32]) {
+    pub(crate) fn draw_candidate_seeds(&mut self, out: &mut [u32]) {
         for s in out {
             *s = self.seeds.random::<u32>();
         }
     }
 
     /// The next `n` candidate seeds of the stream.
-    pub fn draw_seeds(&mut self, n: usize) -> &[u32] {
+    pub(crate) fn draw_seeds(&mut self, n: usize) -> &[u32] {
         self.seed_buf.clear();
         for _ in 0..n {
             let s = self.seeds.random::<u32>();
@@ -269,7 +278,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     /// store or rolled out again on `worker` if the store dropped it. The parent's
     /// parameters stay for the child's evaluation ([`EvaluationState::child_params`]);
     /// its episode goes once its last candidate is taken.
-    pub fn candidate_action(
+    pub(crate) fn candidate_action(
         &mut self,
         tree: &Tree,
         parent: NodeId,
@@ -299,7 +308,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     /// mutation and the fold step move to the worker. A parent whose stored episode was
     /// dropped is rerun here, on the coordinator's `own` worker (rare: the store holds
     /// 512 MiB); otherwise the worker walks the parent's route itself.
-    pub fn take_for_worker(
+    pub(crate) fn take_for_worker(
         &mut self,
         tree: &Tree,
         parent: NodeId,
@@ -353,7 +362,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     }
 
     /// Adds a window leaf's safe-mutation count, when the leaf is recorded.
-    pub fn add_candidate_stats(&mut self, stats: CandidateStats) {
+    pub(crate) fn add_candidate_stats(&mut self, stats: CandidateStats) {
         self.candidate_stats += stats;
     }
 
@@ -391,7 +400,7 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     /// The parameters of `node` into `out`: the parent its candidate was just computed at
     /// plus one fold step, or (a node whose candidate was not the last computed: the
     /// root, a resumed leaf) a rebuild.
-    pub fn child_params(
+    pub(crate) fn child_params(
         &mut self,
         tree: &Tree,
         node: NodeId,
@@ -431,7 +440,7 @@ impl<'r, 'p> PolicyEvaluator<'r, 'p> {
 /// One counted rollout of `node` at `params` on `worker`, and its `seeds.len()` candidate
 /// seeds; a non-root node's episode is stored for its candidates. Both searches evaluate
 /// and refill through it. Returns the rollout's return.
-pub fn evaluate_node(
+pub(crate) fn evaluate_node(
     state: &mut EvaluationState<'_, '_>,
     worker: &mut NodeWorker,
     node: NodeId,

@@ -14,35 +14,35 @@ use crate::policy::{MlpShape, Mutation, apply_mutation, build_policy};
 /// One fold step of a route: the action into a node, and whether the node is a child of
 /// the root (an initialisation) rather than a mutation.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FoldStep {
-    pub action: TreeAction,
-    pub initialisation: bool,
+pub(crate) struct FoldStep {
+    pub(crate) action: TreeAction,
+    pub(crate) initialisation: bool,
 }
 
 /// A start and the steps down from it.
 #[derive(Clone, Debug, Default)]
-pub struct Route {
+pub(crate) struct Route {
     /// The deepest cached ancestor's parameters; `None` starts from the zero network.
-    pub base: Option<Arc<Vec<f32>>>,
+    pub(crate) base: Option<Arc<Vec<f32>>>,
     /// Top to bottom.
-    pub steps: Vec<FoldStep>,
+    pub(crate) steps: Vec<FoldStep>,
 }
 
 impl Route {
     /// A route that starts at `params` and takes no step.
-    pub fn at(params: Vec<f32>) -> Self {
+    pub(crate) fn at(params: Vec<f32>) -> Self {
         Route { base: Some(Arc::new(params)), steps: Vec::new() }
     }
 
     /// Walks the route into `out`: the base copied (or zeros), then each step in place,
     /// the fold's own steps, so the bytes equal any other route's to the same node.
-    pub fn walk(&self, shape: &MlpShape, out: &mut [f32]) -> Result<(), RunError> {
+    pub(crate) fn walk(&self, shape: &MlpShape, out: &mut [f32]) -> Result<(), RunError> {
         walk(shape, self.base.as_deref().map(|b| &b[..]), &self.steps, out)
     }
 }
 
 /// [`Route::walk`] from borrowed parts.
-pub fn walk(
+pub(crate) fn walk(
     shape: &MlpShape,
     base: Option<&[f32]>,
     steps: &[FoldStep],

@@ -56,7 +56,7 @@ impl MctspoState {
     /// Whether the search can go on from this state (see [`Algorithm::check_resume`]):
     /// the tree's arenas and links, the parameter cache's entries, the best node, and the
     /// window's leaves in flight for a window search (a sequential one has none).
-    pub fn check_restored(
+    pub(crate) fn check_restored(
         &self,
         spec: &RunSpec,
         cfg: &MctspoConfig,
@@ -74,7 +74,7 @@ impl MctspoState {
     }
 
     /// The state of a sequential search (`bench` measures what a checkpoint costs).
-    pub fn sequential(tree: Tree, evaluation: EvaluationSnapshot, iterations: u64) -> Self {
+    pub(crate) fn sequential(tree: Tree, evaluation: EvaluationSnapshot, iterations: u64) -> Self {
         MctspoState { tree, evaluation, iterations, window: None }
     }
 }

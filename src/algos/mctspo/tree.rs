@@ -26,7 +26,7 @@ impl NodeId {
     pub const ROOT: NodeId = NodeId(0);
     const NONE: u32 = u32::MAX;
 
-    pub fn index(self) -> usize {
+    pub(crate) fn index(self) -> usize {
         self.0 as usize
     }
 }
@@ -124,7 +124,7 @@ impl Tree {
 
     /// Sets the magnitude of the action into `n`: the window search adds a leaf before its
     /// worker has computed the magnitude, and sets it when the leaf is recorded.
-    pub fn set_magnitude(&mut self, n: NodeId, magnitude: f32) {
+    pub(crate) fn set_magnitude(&mut self, n: NodeId, magnitude: f32) {
         self.nodes[n.index()].action.magnitude = magnitude;
     }
 
@@ -134,24 +134,24 @@ impl Tree {
     pub fn is_empty(&self) -> bool {
         false
     }
-    pub fn n_ca(&self) -> usize {
+    pub(crate) fn n_ca(&self) -> usize {
         self.n_ca
     }
     pub fn q0(&self) -> f64 {
         self.q0
     }
 
-    pub fn parent(&self, n: NodeId) -> Option<NodeId> {
+    pub(crate) fn parent(&self, n: NodeId) -> Option<NodeId> {
         let p = self.nodes[n.index()].parent;
         (p != NodeId::NONE).then_some(NodeId(p))
     }
-    pub fn action(&self, n: NodeId) -> TreeAction {
+    pub(crate) fn action(&self, n: NodeId) -> TreeAction {
         self.nodes[n.index()].action
     }
-    pub fn depth(&self, n: NodeId) -> usize {
+    pub(crate) fn depth(&self, n: NodeId) -> usize {
         self.nodes[n.index()].depth as usize
     }
-    pub fn num_children(&self, n: NodeId) -> usize {
+    pub(crate) fn num_children(&self, n: NodeId) -> usize {
         self.nodes[n.index()].num_children as usize
     }
     pub fn visits(&self, n: NodeId) -> u32 {
@@ -160,7 +160,7 @@ impl Tree {
     pub fn edge_visits(&self, child: NodeId) -> u32 {
         self.edges[child.index()].edge_visits
     }
-    pub fn edge_q(&self, child: NodeId) -> f64 {
+    pub(crate) fn edge_q(&self, child: NodeId) -> f64 {
         self.edges[child.index()].edge_q
     }
     pub fn value(&self, n: NodeId) -> f64 {
@@ -214,7 +214,7 @@ impl Tree {
     }
 
     /// The candidate seed slots of `n`, to be filled by the evaluator.
-    pub fn candidate_slots_mut(&mut self, n: NodeId) -> &mut [u32] {
+    pub(crate) fn candidate_slots_mut(&mut self, n: NodeId) -> &mut [u32] {
         let s = n.index() * self.n_ca;
         &mut self.candidates[s..s + self.n_ca]
     }
@@ -224,7 +224,7 @@ impl Tree {
         self.nodes[n.index()].candidates_left = self.n_ca as u32;
     }
 
-    pub fn candidates_left(&self, n: NodeId) -> usize {
+    pub(crate) fn candidates_left(&self, n: NodeId) -> usize {
         self.nodes[n.index()].candidates_left as usize
     }
 
@@ -246,7 +246,7 @@ impl Tree {
     /// list, the candidate buffers sized `n_ca` per node, and the `n_ca` and Q0 of this
     /// run. The search indexes through these fields without checks, so a checkpoint whose
     /// payload was damaged (its checksum recomputed) must fail here, not there.
-    pub fn check_restored(&self, n_ca: usize, q0: f64) -> Result<(), String> {
+    pub(crate) fn check_restored(&self, n_ca: usize, q0: f64) -> Result<(), String> {
         let n = self.nodes.len();
         if n == 0 || self.edges.len() != n {
             return Err(format!("{} nodes but {} edge records", n, self.edges.len()));

@@ -12,14 +12,14 @@ pub fn ucb_score(q: f64, c: f64, parent_visits: u32, edge_visits: u32) -> f64 {
 
 /// [`ucb_score`] with ln N(s) given (the same for every child of a node).
 #[inline]
-pub fn ucb_score_ln(q: f64, c: f64, ln_parent_visits: f64, edge_visits: u32) -> f64 {
+pub(crate) fn ucb_score_ln(q: f64, c: f64, ln_parent_visits: f64, edge_visits: u32) -> f64 {
     q + c * (ln_parent_visits / f64::from(edge_visits)).sqrt()
 }
 
 /// The child of `node` UCB picks among its evaluated children, or `None` when it has
 /// none. (A child is unevaluated only while parallel leaves evaluate it, or after the
 /// budget ran out.)
-pub fn select_child(tree: &Tree, node: NodeId, c: f64) -> Option<NodeId> {
+pub(crate) fn select_child(tree: &Tree, node: NodeId, c: f64) -> Option<NodeId> {
     let ln_n = f64::from(tree.visits(node)).ln();
     let mut best: Option<(NodeId, f64)> = None;
     for child in tree.children(node).filter(|&ch| tree.is_evaluated(ch)) {

@@ -4,7 +4,12 @@
 
 /// Whether a node with `num_children` edges, visited for the `visits`-th time, gets a new
 /// child on this visit.
-pub fn progressive_widening_allows(num_children: usize, visits: u32, k: f64, alpha: f64) -> bool {
+pub(crate) fn progressive_widening_allows(
+    num_children: usize,
+    visits: u32,
+    k: f64,
+    alpha: f64,
+) -> bool {
     (num_children as f64) < k * f64::from(visits).powf(alpha)
 }
 

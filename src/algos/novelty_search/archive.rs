@@ -3,7 +3,7 @@
 /// The mean Euclidean distance from `bc` to its `k` nearest entries of `archive` (all
 /// of them when it holds fewer). A non-finite distance (a behaviour cut short by the
 /// engine) counts as no novelty, so a broken episode is never the most novel.
-pub fn novelty(archive: &[Vec<f64>], bc: &[f64], k: usize) -> f64 {
+pub(crate) fn novelty(archive: &[Vec<f64>], bc: &[f64], k: usize) -> f64 {
     let mut d: Vec<f64> = archive
         .iter()
         .map(|a| a.iter().zip(bc).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt())
@@ -19,7 +19,7 @@ pub fn novelty(archive: &[Vec<f64>], bc: &[f64], k: usize) -> f64 {
 /// The agent `u` in [0, 1) draws when agent i has probability novelty_i / sum: the
 /// first whose cumulative share exceeds `u`. With no novelty at all, every agent is as
 /// likely.
-pub fn select_agent(novelties: &[f64], u: f64) -> usize {
+pub(crate) fn select_agent(novelties: &[f64], u: f64) -> usize {
     let total: f64 = novelties.iter().sum();
     let m = novelties.len();
     if !(total.is_finite() && total > 0.0) {

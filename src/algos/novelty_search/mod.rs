@@ -23,7 +23,7 @@
 
 mod archive;
 
-pub use archive::{novelty, select_agent};
+pub(crate) use archive::{novelty, select_agent};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -51,7 +51,7 @@ use crate::run::driver::Run;
 use crate::run::recorder::Recorder;
 
 /// The most agents a run may have (pairs: the ES family's [`MAX_PAIRS`](crate::algos::es::MAX_PAIRS)).
-pub const MAX_AGENTS: usize = 1000;
+pub(crate) const MAX_AGENTS: usize = 1000;
 
 /// What weights a perturbation: its novelty alone, or novelty and reward.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -63,7 +63,7 @@ pub enum Variant {
 }
 
 impl Variant {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Variant::NsEs => "ns-es",
             Variant::NsrEs => "nsr-es",
@@ -118,7 +118,7 @@ fn evaluate(
 
 /// One meta-population member.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Agent {
+pub(crate) struct Agent {
     theta: Vec<f32>,
     adam: Adam,
     /// The BC of `theta` (rolled out once whenever `theta` changes).
@@ -128,7 +128,7 @@ pub struct Agent {
 /// The generation in progress: the agent drawn, the directions and what their episodes
 /// gave so far.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Generation {
+pub(crate) struct Generation {
     agent: usize,
     seeds: Vec<u32>,
     returns: Vec<f64>,

@@ -16,7 +16,7 @@
 //! its parameters go to `trial-<k>.params.bin`, which `replay` reruns.
 
 // Where the ES family's shared parts were found before they moved to `algos::es`.
-pub use crate::algos::es::{Adam, MAX_PAIRS, centred_ranks, perturbation};
+pub(crate) use crate::algos::es::{Adam, centred_ranks};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

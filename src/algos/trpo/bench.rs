@@ -33,29 +33,29 @@ use crate::run::RunError;
 use crate::timing::{BATCH_ROWS, time_per_call};
 
 /// The env `bench --what trpo` uses without `--env`.
-pub const DEFAULT_ENV: &str = "acrobot";
+pub(crate) const DEFAULT_ENV: &str = "acrobot";
 
 /// Summed phase times over the measured iterations.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrpoTimes {
     pub iterations: usize,
     pub env_steps: u64,
-    pub sampling_s: f64,
-    pub baseline_s: f64,
-    pub cg_s: f64,
-    pub linesearch_s: f64,
-    pub total_s: f64,
+    pub(crate) sampling_s: f64,
+    pub(crate) baseline_s: f64,
+    pub(crate) cg_s: f64,
+    pub(crate) linesearch_s: f64,
+    pub(crate) total_s: f64,
     /// env.step seconds (about wall time: the mean over each wave's parallel groups).
-    pub env_step_s: f64,
+    pub(crate) env_step_s: f64,
     pub policy_macs: u64,
     /// Line-search candidates tried.
     pub tries: u64,
     /// Fisher-vector products taken (CG's and the step size's).
     pub fisher_products: u64,
     /// The sampler's multiply-adds (per-step forwards).
-    pub sampling_macs: u64,
+    pub(crate) sampling_macs: u64,
     /// The updates' multiply-adds, by pass.
-    pub pass_macs: PassMacs,
+    pub(crate) pass_macs: PassMacs,
 }
 
 impl TrpoTimes {
@@ -74,11 +74,11 @@ impl TrpoTimes {
     pub fn linesearch_share(&self) -> f64 {
         self.share(self.linesearch_s)
     }
-    pub fn steps_per_s(&self) -> f64 {
+    pub(crate) fn steps_per_s(&self) -> f64 {
         if self.total_s > 0.0 { self.env_steps as f64 / self.total_s } else { 0.0 }
     }
     /// 2 x multiply-adds over the time not spent in env.step, in GFLOP/s.
-    pub fn policy_gflops(&self) -> f64 {
+    pub(crate) fn policy_gflops(&self) -> f64 {
         let t = self.total_s - self.env_step_s;
         if t > 0.0 { 2.0 * self.policy_macs as f64 / t / 1e9 } else { 0.0 }
     }
@@ -136,7 +136,7 @@ pub fn measure(
 }
 
 /// The bench line for `env` (default [`DEFAULT_ENV`]) with TRPO's defaults for its family.
-pub fn run(env: Option<&str>, seconds: f64) -> Result<String, RunError> {
+pub(crate) fn run(env: Option<&str>, seconds: f64) -> Result<String, RunError> {
     let name = env.unwrap_or(DEFAULT_ENV);
     let env = EnvConfig::new(name, &[], None)?;
     let cfg = TrpoConfig::from_settings(env.spec.family, &RawSettings::new())?;
@@ -153,7 +153,7 @@ pub fn run(env: Option<&str>, seconds: f64) -> Result<String, RunError> {
 }
 
 /// The one-thread iterations `t1` against the floor of their FLOPs at `batched_gflops`.
-pub fn floor_fields(t1: &TrpoTimes, batched_gflops: f64) -> String {
+pub(crate) fn floor_fields(t1: &TrpoTimes, batched_gflops: f64) -> String {
     let per_iter = |macs: u64| 2.0 * macs as f64 / t1.iterations.max(1) as f64 / 1e9;
     let p = t1.pass_macs;
     let gflop = per_iter(t1.sampling_macs + p.total());
@@ -174,7 +174,7 @@ pub fn floor_fields(t1: &TrpoTimes, batched_gflops: f64) -> String {
 }
 
 /// GFLOP/s of the mean network's batched forward over [`BATCH_ROWS`] rows on this thread.
-pub fn batched_gflops(net: &GaussianMlp, seconds: f64) -> Result<f64, RunError> {
+pub(crate) fn batched_gflops(net: &GaussianMlp, seconds: f64) -> Result<f64, RunError> {
     let shape = net.mean_shape();
     let params = net.init(1);
     let params = &params[..net.log_std_offset()];

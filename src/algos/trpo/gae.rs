@@ -4,7 +4,7 @@
 //! r_(t+l); advantages standardised over the whole batch.
 
 /// `out[t] = x[t] + gamma * out[t + 1]`, summed from the end.
-pub fn discount_cumsum(x: &[f64], gamma: f64, out: &mut [f64]) {
+pub(crate) fn discount_cumsum(x: &[f64], gamma: f64, out: &mut [f64]) {
     assert_eq!(x.len(), out.len());
     let mut acc = 0.0;
     for (o, v) in out.iter_mut().zip(x).rev() {
@@ -14,7 +14,13 @@ pub fn discount_cumsum(x: &[f64], gamma: f64, out: &mut [f64]) {
 }
 
 /// Generalised advantage estimates of one path; `baseline[t]` is b(s_t).
-pub fn gae_advantages(rewards: &[f64], baseline: &[f64], gamma: f64, lambda: f64, out: &mut [f64]) {
+pub(crate) fn gae_advantages(
+    rewards: &[f64],
+    baseline: &[f64],
+    gamma: f64,
+    lambda: f64,
+    out: &mut [f64],
+) {
     assert_eq!(rewards.len(), baseline.len());
     let n = rewards.len();
     for t in 0..n {
@@ -30,7 +36,7 @@ pub fn gae_advantages(rewards: &[f64], baseline: &[f64], gamma: f64, lambda: f64
 
 /// `(x - mean) / (std + 1e-8)` with the population standard deviation (numpy's default),
 /// summed in index order.
-pub fn standardize(x: &mut [f64]) {
+pub(crate) fn standardize(x: &mut [f64]) {
     if x.is_empty() {
         return;
     }

@@ -29,28 +29,28 @@ pub struct IterationStats {
     pub mean_return: f64,
     /// The update; None when the budget ran out with this batch (no update is needed).
     pub step: Option<StepOutcome>,
-    pub sampling_s: f64,
+    pub(crate) sampling_s: f64,
     /// Seconds in env.step while sampling: per wave, the mean over its parallel groups
     /// (so about the wall time the steps took).
-    pub env_step_s: f64,
+    pub(crate) env_step_s: f64,
     /// Multiply-adds of the policy's matrix products in this iteration: the sampler's rows
     /// and the update's passes.
-    pub policy_macs: u64,
+    pub(crate) policy_macs: u64,
     /// Baseline predictions, advantages and the baseline fit.
-    pub baseline_s: f64,
+    pub(crate) baseline_s: f64,
 }
 
 /// The best sampled episode so far and the parameters that sampled it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct BestEpisode {
-    pub iteration: u64,
-    pub episode: u64,
-    pub ret: f64,
-    pub params: Vec<f32>,
+pub(crate) struct BestEpisode {
+    pub(crate) iteration: u64,
+    pub(crate) episode: u64,
+    pub(crate) ret: f64,
+    pub(crate) params: Vec<f32>,
 }
 
 /// The TRPO learner: policy, baseline, per-worker envs and episode buffers.
-pub struct Trpo<'f> {
+pub(crate) struct Trpo<'f> {
     cfg: TrpoConfig,
     net: GaussianMlp,
     params: Vec<f32>,
@@ -72,7 +72,7 @@ fn widen(p: &[f32]) -> Vec<f64> {
 }
 
 impl<'f> Trpo<'f> {
-    pub fn new(
+    pub(crate) fn new(
         make_env: EnvFactory<'f>,
         horizon: usize,
         cfg: &TrpoConfig,
@@ -100,37 +100,33 @@ impl<'f> Trpo<'f> {
         })
     }
 
-    pub fn net(&self) -> &GaussianMlp {
+    pub(crate) fn net(&self) -> &GaussianMlp {
         &self.net
     }
     /// The current policy parameters (network, then log-std).
-    pub fn params(&self) -> &[f32] {
+    pub(crate) fn params(&self) -> &[f32] {
         &self.params
     }
     /// The next iteration's index.
-    pub fn iteration(&self) -> u64 {
+    pub(crate) fn iteration(&self) -> u64 {
         self.iteration
     }
-    pub fn best(&self) -> Option<&BestEpisode> {
+    pub(crate) fn best(&self) -> Option<&BestEpisode> {
         self.best.as_ref()
     }
     /// Updates whose line search found no acceptable step.
-    pub fn rejected_updates(&self) -> u64 {
+    pub(crate) fn rejected_updates(&self) -> u64 {
         self.rejected
     }
     /// Of the rejected updates, those whose batch had a non-finite loss or gradient.
-    pub fn non_finite_updates(&self) -> u64 {
+    pub(crate) fn non_finite_updates(&self) -> u64 {
         self.non_finite
-    }
-    /// The episodes of the last batch (buffers beyond it are stale).
-    pub fn episodes(&self) -> &[Episode] {
-        &self.episodes
     }
 
     /// What a checkpoint saves: parameters, baseline, iteration, best episode and the
     /// count of rejected updates. (The action noise needs no state: each episode's
     /// stream is keyed by seed, iteration and episode.)
-    pub fn saved_state(&self) -> TrpoState {
+    pub(crate) fn saved_state(&self) -> TrpoState {
         TrpoState {
             params: self.params.clone(),
             baseline: self.baseline.clone(),
@@ -142,7 +138,7 @@ impl<'f> Trpo<'f> {
     }
 
     /// Goes on from a saved state of a run of the same settings.
-    pub fn restore(&mut self, saved: TrpoState) {
+    pub(crate) fn restore(&mut self, saved: TrpoState) {
         self.params = saved.params;
         self.baseline = saved.baseline;
         self.iteration = saved.iteration;
@@ -152,7 +148,10 @@ impl<'f> Trpo<'f> {
     }
 
     /// Samples one batch, then updates the policy (unless the budget is spent).
-    pub fn iterate(&mut self, sink: &mut dyn EpisodeSink) -> Result<IterationStats, RunError> {
+    pub(crate) fn iterate(
+        &mut self,
+        sink: &mut dyn EpisodeSink,
+    ) -> Result<IterationStats, RunError> {
         let t0 = Instant::now();
         let (n, cost) = self.sample(sink)?;
         let sampling_s = t0.elapsed().as_secs_f64();
@@ -304,7 +303,7 @@ pub struct TrpoState {
 impl TrpoState {
     /// Whether a learner of `n_params` parameters over `obs_dim` observations can go on
     /// from this state: the parameters', the best episode's and the baseline's sizes.
-    pub fn check_restored(&self, n_params: usize, obs_dim: usize) -> Result<(), String> {
+    pub(crate) fn check_restored(&self, n_params: usize, obs_dim: usize) -> Result<(), String> {
         if self.params.len() != n_params
             || self.best.as_ref().is_some_and(|b| b.params.len() != n_params)
         {

@@ -12,23 +12,23 @@ use nalgebra::{DMatrix, DVector};
 use crate::rollout::Episode;
 
 /// rllab's `reg_coeff`.
-pub const RIDGE: f64 = 1e-5;
+pub(crate) const RIDGE: f64 = 1e-5;
 const TRIES: usize = 5;
 
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct LinearBaseline {
+pub(crate) struct LinearBaseline {
     obs_dim: usize,
     coeffs: Option<Vec<f64>>,
 }
 
 impl LinearBaseline {
-    pub fn new(obs_dim: usize) -> Self {
+    pub(crate) fn new(obs_dim: usize) -> Self {
         LinearBaseline { obs_dim, coeffs: None }
     }
 
     /// Whether a saved baseline fits observations of `obs_dim`: its coefficients, if
     /// fitted, one per feature and finite.
-    pub fn check_restored(&self, obs_dim: usize) -> Result<(), String> {
+    pub(crate) fn check_restored(&self, obs_dim: usize) -> Result<(), String> {
         if self.obs_dim != obs_dim {
             return Err(format!("a baseline of {} observations, not {obs_dim}", self.obs_dim));
         }
@@ -40,16 +40,12 @@ impl LinearBaseline {
         }
     }
 
-    pub fn n_features(&self) -> usize {
+    pub(crate) fn n_features(&self) -> usize {
         2 * self.obs_dim + 4
     }
 
-    pub fn coeffs(&self) -> Option<&[f64]> {
-        self.coeffs.as_deref()
-    }
-
     /// The features of step `t` of a path with observation `obs`.
-    pub fn features(&self, obs: &[f32], t: usize, out: &mut [f64]) {
+    pub(crate) fn features(&self, obs: &[f32], t: usize, out: &mut [f64]) {
         let d = self.obs_dim;
         for (i, &o) in obs.iter().enumerate() {
             let c = f64::from(o).clamp(-10.0, 10.0);
@@ -64,7 +60,7 @@ impl LinearBaseline {
     }
 
     /// The baseline of every step of `ep` into `out` (resized to the episode length).
-    pub fn predict(&self, ep: &Episode, out: &mut Vec<f64>) {
+    pub(crate) fn predict(&self, ep: &Episode, out: &mut Vec<f64>) {
         out.clear();
         out.resize(ep.len(), 0.0);
         let Some(c) = &self.coeffs else { return };
@@ -77,7 +73,7 @@ impl LinearBaseline {
 
     /// Fits on `episodes` with `returns` their discounted returns, concatenated in episode
     /// order.
-    pub fn fit(&mut self, episodes: &[Episode], returns: &[f64]) {
+    pub(crate) fn fit(&mut self, episodes: &[Episode], returns: &[f64]) {
         let nf = self.n_features();
         let n: usize = episodes.iter().map(Episode::len).sum();
         assert_eq!(n, returns.len(), "one return per step");

@@ -20,7 +20,7 @@ use crate::rollout::Episode;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GroupCost {
     /// Seconds in the envs' `step` calls.
-    pub env_step_s: f64,
+    pub(crate) env_step_s: f64,
     /// Rows that went through the policy (one per env step).
     pub policy_rows: u64,
 }

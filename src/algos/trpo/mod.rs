@@ -47,8 +47,8 @@ use crate::run::RunSpec;
 use crate::run::checkpoint_file::Checkpointer;
 use crate::run::driver::{Run, drive};
 use crate::run::recorder::{Count, Progress, Recorder, RunInfo, RunRecord, RunSummary};
-pub use config::TrpoConfig;
-pub use learner::{BestEpisode, IterationStats, Trpo, TrpoState};
+pub(crate) use config::TrpoConfig;
+pub(crate) use learner::{IterationStats, Trpo, TrpoState};
 pub use noise::{action_noise, forward_kernel, noise_json};
 pub use replay::{MeanPolicy, mean_policy_actor, replay_params, replay_with_env};
 
@@ -56,7 +56,7 @@ pub use replay::{MeanPolicy, mean_policy_actor, replay_params, replay_with_env};
 pub type EnvFactory<'a> = &'a (dyn Fn() -> Result<Box<dyn Env>, EnvError> + Sync);
 
 /// Where sampled episodes are counted: the run's [`Recorder`], or a bench counter.
-pub trait EpisodeSink {
+pub(crate) trait EpisodeSink {
     /// Env steps left in the budget.
     fn remaining(&self) -> u64;
     /// Counts one episode (`reached_goal`: it ended on the task's goal); true when it is

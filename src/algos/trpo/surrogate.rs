@@ -33,12 +33,12 @@ use crate::policy::{MlpShape, Workspace, forward_batched};
 pub const CHUNK_ROWS: usize = 256;
 
 /// rllab's 1e-8 in the KL's denominator 2 sigma_new^2 + 1e-8.
-pub const KL_EPS: f64 = 1e-8;
+pub(crate) const KL_EPS: f64 = 1e-8;
 
 const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
 
 /// The log-likelihood of `a` under N(mu, diag(std^2)) with `rho` = ln std.
-pub fn log_likelihood(a: &[f32], mu: &[f32], rho: &[f64], std: &[f64]) -> f64 {
+pub(crate) fn log_likelihood(a: &[f32], mu: &[f32], rho: &[f64], std: &[f64]) -> f64 {
     let mut s = 0.0;
     for i in 0..a.len() {
         let z = (f64::from(a[i]) - f64::from(mu[i])) / std[i];
@@ -48,7 +48,7 @@ pub fn log_likelihood(a: &[f32], mu: &[f32], rho: &[f64], std: &[f64]) -> f64 {
 }
 
 /// rllab's KL(old || new) of two diagonal Gaussians, summed over action dims.
-pub fn kl_diag(
+pub(crate) fn kl_diag(
     mu_old: &[f32],
     rho_old: &[f64],
     std_old: &[f64],
@@ -106,19 +106,19 @@ struct Chunk {
 /// Multiply-adds of a batch's matrix products, by pass (`bench --what trpo` sets them
 /// against the batched GEMM rate: the floor of the update's time).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct PassMacs {
+pub(crate) struct PassMacs {
     /// The forward pass at theta_old and the mean's sensitivities.
-    pub build: u64,
+    pub(crate) build: u64,
     /// J^T u of the loss gradient.
-    pub gradient: u64,
+    pub(crate) gradient: u64,
     /// The Fisher-vector products (J v and J^T u each).
-    pub fisher: u64,
+    pub(crate) fisher: u64,
     /// The line search's forward passes (the chunks a rejection proof left out excluded).
-    pub line_search: u64,
+    pub(crate) line_search: u64,
 }
 
 impl PassMacs {
-    pub fn total(&self) -> u64 {
+    pub(crate) fn total(&self) -> u64 {
         self.build + self.gradient + self.fisher + self.line_search
     }
 }
@@ -222,15 +222,15 @@ impl SurrogateBatch {
     pub fn net(&self) -> &GaussianMlp {
         &self.net
     }
-    pub fn theta_old(&self) -> &[f64] {
+    pub(crate) fn theta_old(&self) -> &[f64] {
         &self.theta_old
     }
     /// Multiply-adds of the matrix products taken so far (construction included).
-    pub fn macs(&self) -> u64 {
+    pub(crate) fn macs(&self) -> u64 {
         self.macs.total()
     }
     /// The same, by pass.
-    pub fn pass_macs(&self) -> PassMacs {
+    pub(crate) fn pass_macs(&self) -> PassMacs {
         self.macs
     }
 
@@ -296,7 +296,7 @@ impl SurrogateBatch {
 
     /// The surrogate loss at theta_old (from the activations kept there; the same value
     /// `loss_kl(theta_old)` gives, without a forward pass).
-    pub fn loss_old(&mut self) -> f64 {
+    pub(crate) fn loss_old(&mut self) -> f64 {
         let (old_rho, old_std) = (&self.old_rho, &self.old_std);
         let last = self.net.n_layers() - 1;
         self.chunks.par_iter_mut().for_each(|c| {

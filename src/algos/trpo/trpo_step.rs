@@ -20,8 +20,8 @@ use super::surrogate::{PassMacs, SurrogateBatch};
 
 /// rllab's `reg_coeff` (damping of the Fisher matrix).
 pub const DAMPING: f64 = 1e-5;
-pub const BACKTRACK_RATIO: f64 = 0.8;
-pub const MAX_BACKTRACKS: usize = 15;
+pub(crate) const BACKTRACK_RATIO: f64 = 0.8;
+pub(crate) const MAX_BACKTRACKS: usize = 15;
 
 /// What one update did.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,15 +36,15 @@ pub struct StepOutcome {
     pub tries: usize,
     /// beta = sqrt(2 delta / x^T A x).
     pub step_size: f64,
-    pub cg_products: usize,
+    pub(crate) cg_products: usize,
     /// Seconds in the gradient, CG and step size.
-    pub cg_s: f64,
+    pub(crate) cg_s: f64,
     /// Seconds in the line search (the loss at theta_old included).
-    pub linesearch_s: f64,
+    pub(crate) linesearch_s: f64,
     /// Multiply-adds of the batch's matrix products (its construction included).
-    pub policy_macs: u64,
+    pub(crate) policy_macs: u64,
     /// The same, by pass.
-    pub pass_macs: PassMacs,
+    pub(crate) pass_macs: PassMacs,
     /// Rejected because the batch's loss or gradient at theta_old is not finite.
     pub non_finite: bool,
 }

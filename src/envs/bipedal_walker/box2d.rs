@@ -24,9 +24,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use thiserror::Error;
 
 /// Box2D's `b2_maxPolygonVertices` in 2.4.
-pub const MAX_POLYGON_VERTICES: usize = 8;
+pub(crate) const MAX_POLYGON_VERTICES: usize = 8;
 /// Box2D's `b2_linearSlop`.
-pub const LINEAR_SLOP: f32 = 0.005;
+pub(crate) const LINEAR_SLOP: f32 = 0.005;
 
 #[repr(C)]
 struct RawWorld {
@@ -136,7 +136,7 @@ unsafe extern "C" {
 }
 
 #[derive(Debug, Error, Clone, PartialEq)]
-pub enum Box2dError {
+pub(crate) enum Box2dError {
     #[error("Box2D could not allocate a {0}")]
     Alloc(&'static str),
     #[error("Box2D refused the {0} fixture")]
@@ -157,7 +157,7 @@ static CONTACT_TABLES_OK: AtomicBool = AtomicBool::new(false);
 /// Fills Box2D's lazily built contact-function table once, on the calling thread, before
 /// any world exists (Box2D fills it without a lock on the first contact otherwise).
 /// [`World::new`] calls this, so every world is created after it.
-pub fn init_contact_tables() -> Result<(), Box2dError> {
+pub(crate) fn init_contact_tables() -> Result<(), Box2dError> {
     CONTACT_TABLES.call_once(|| {
         // SAFETY: the shim builds, steps and drops a private world. No other Box2D call
         // runs concurrently: every `World` is created after `call_once` has returned,
@@ -169,23 +169,25 @@ pub fn init_contact_tables() -> Result<(), Box2dError> {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct BodyId(usize);
+pub(crate) struct BodyId(usize);
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct JointId(usize);
+pub(crate) struct JointId(usize);
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BodyKind {
+pub(crate) enum BodyKind {
     Static,
+    // Box2D's three body types, mirrored whole: the walker creates no kinematic body.
+    #[allow(dead_code)]
     Kinematic,
     Dynamic,
 }
 
 /// Collision filter: two fixtures collide iff each one's category meets the other's mask.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Filter {
-    pub category: u16,
-    pub mask: u16,
+pub(crate) struct Filter {
+    pub(crate) category: u16,
+    pub(crate) mask: u16,
 }
 
 impl Default for Filter {
@@ -195,11 +197,11 @@ impl Default for Filter {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Material {
-    pub density: f32,
-    pub friction: f32,
-    pub restitution: f32,
-    pub filter: Filter,
+pub(crate) struct Material {
+    pub(crate) density: f32,
+    pub(crate) friction: f32,
+    pub(crate) restitution: f32,
+    pub(crate) filter: Filter,
 }
 
 /// A body's state: origin position, angle, centre-of-mass velocity, angular velocity.
@@ -208,9 +210,9 @@ pub struct BodyState {
     pub x: f32,
     pub y: f32,
     pub angle: f32,
-    pub vx: f32,
-    pub vy: f32,
-    pub omega: f32,
+    pub(crate) vx: f32,
+    pub(crate) vy: f32,
+    pub(crate) omega: f32,
 }
 
 /// Mass, inertia about the body origin (Box2D's `GetInertia`), local centre of mass.
@@ -223,25 +225,25 @@ pub struct MassProps {
 
 /// A revolute joint's definition (Box2D's `b2RevoluteJointDef` without `Initialize`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RevoluteDef {
-    pub anchor_a: (f32, f32),
-    pub anchor_b: (f32, f32),
-    pub reference_angle: f32,
-    pub enable_motor: bool,
-    pub motor_speed: f32,
-    pub max_motor_torque: f32,
-    pub enable_limit: bool,
-    pub lower: f32,
-    pub upper: f32,
+pub(crate) struct RevoluteDef {
+    pub(crate) anchor_a: (f32, f32),
+    pub(crate) anchor_b: (f32, f32),
+    pub(crate) reference_angle: f32,
+    pub(crate) enable_motor: bool,
+    pub(crate) motor_speed: f32,
+    pub(crate) max_motor_torque: f32,
+    pub(crate) enable_limit: bool,
+    pub(crate) lower: f32,
+    pub(crate) upper: f32,
 }
 
 /// What the contact events said about one body.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ContactFlags {
+pub(crate) struct ContactFlags {
     /// The last event involving the body was a begin (gym's `ground_contact`).
-    pub touching: bool,
+    pub(crate) touching: bool,
     /// Some contact involving the body began since the world was built (gym's `game_over`).
-    pub began: bool,
+    pub(crate) began: bool,
 }
 
 /// Per-body contact flags, indexed by body tag. Reached from Box2D's callback through
@@ -271,7 +273,7 @@ unsafe extern "C" fn on_contact(ctx: *mut c_void, begin: c_int, tag_a: usize, ta
 }
 
 /// One Box2D world and everything in it.
-pub struct World {
+pub(crate) struct World {
     raw: NonNull<RawWorld>,
     bodies: Vec<NonNull<RawBody>>,
     joints: Vec<NonNull<RawJoint>>,
@@ -289,7 +291,7 @@ unsafe impl Send for World {}
 impl World {
     /// A world with the given gravity. `allow_sleep` is Box2D's (and pybox2d's
     /// `doSleep`) default `true`; warm starting and continuous physics are on.
-    pub fn new(gravity: (f32, f32), allow_sleep: bool) -> Result<World, Box2dError> {
+    pub(crate) fn new(gravity: (f32, f32), allow_sleep: bool) -> Result<World, Box2dError> {
         if !(gravity.0.is_finite() && gravity.1.is_finite()) {
             return Err(invalid("gravity", format!("{gravity:?}")));
         }
@@ -325,11 +327,7 @@ impl World {
         self.joints[id.0]
     }
 
-    pub fn body_count(&self) -> usize {
-        self.bodies.len()
-    }
-
-    pub fn create_body(
+    pub(crate) fn create_body(
         &mut self,
         kind: BodyKind,
         position: (f32, f32),
@@ -359,7 +357,7 @@ impl World {
     /// A convex polygon fixture: 3 to 8 vertices in either winding, strictly convex,
     /// vertices further apart than half Box2D's linear slop (Box2D's own hull
     /// computation would otherwise drop or weld them, or assert).
-    pub fn add_polygon(
+    pub(crate) fn add_polygon(
         &mut self,
         body: BodyId,
         vertices: &[(f32, f32)],
@@ -391,7 +389,7 @@ impl World {
     }
 
     /// An axis-aligned box centred on the body origin, half-extents `hx`, `hy`.
-    pub fn add_box(
+    pub(crate) fn add_box(
         &mut self,
         body: BodyId,
         hx: f32,
@@ -424,7 +422,7 @@ impl World {
     }
 
     /// A two-sided edge from `p1` to `p2` (Box2D 2.3's `b2EdgeShape::Set`).
-    pub fn add_edge(
+    pub(crate) fn add_edge(
         &mut self,
         body: BodyId,
         p1: (f32, f32),
@@ -454,7 +452,7 @@ impl World {
         if rc == 0 { Ok(()) } else { Err(Box2dError::Fixture("edge")) }
     }
 
-    pub fn state(&self, body: BodyId) -> BodyState {
+    pub(crate) fn state(&self, body: BodyId) -> BodyState {
         let b = self.body_ptr(body);
         let mut out = [0.0f32; 6];
         // SAFETY: `b` belongs to this live world; `out` has the 6 floats the shim writes.
@@ -462,7 +460,7 @@ impl World {
         BodyState { x: out[0], y: out[1], angle: out[2], vx: out[3], vy: out[4], omega: out[5] }
     }
 
-    pub fn mass(&self, body: BodyId) -> MassProps {
+    pub(crate) fn mass(&self, body: BodyId) -> MassProps {
         let b = self.body_ptr(body);
         let mut out = [0.0f32; 4];
         // SAFETY: `b` belongs to this live world; `out` has the 4 floats the shim writes.
@@ -471,14 +469,14 @@ impl World {
     }
 
     /// Box2D's `ApplyForceToCenter`: the force acts during the next step only.
-    pub fn apply_force_to_center(&mut self, body: BodyId, force: (f32, f32), wake: bool) {
+    pub(crate) fn apply_force_to_center(&mut self, body: BodyId, force: (f32, f32), wake: bool) {
         debug_assert!(force.0.is_finite() && force.1.is_finite());
         let b = self.body_ptr(body);
         // SAFETY: `b` belongs to this live world; the arguments are plain values.
         unsafe { b2s_body_apply_force_to_center(b.as_ptr(), force.0, force.1, c_int::from(wake)) };
     }
 
-    pub fn is_awake(&self, body: BodyId) -> bool {
+    pub(crate) fn is_awake(&self, body: BodyId) -> bool {
         let b = self.body_ptr(body);
         // SAFETY: `b` belongs to this live world.
         unsafe { b2s_body_is_awake(b.as_ptr()) != 0 }
@@ -486,13 +484,13 @@ impl World {
 
     /// Box2D 2.4's `SetAwake` (which, unlike 2.3's, also restarts the sleep timer of a
     /// body that is already awake).
-    pub fn set_awake(&mut self, body: BodyId, awake: bool) {
+    pub(crate) fn set_awake(&mut self, body: BodyId, awake: bool) {
         let b = self.body_ptr(body);
         // SAFETY: `b` belongs to this live world.
         unsafe { b2s_body_set_awake(b.as_ptr(), c_int::from(awake)) };
     }
 
-    pub fn create_revolute(
+    pub(crate) fn create_revolute(
         &mut self,
         a: BodyId,
         b: BodyId,
@@ -540,7 +538,7 @@ impl World {
 
     /// `SetMotorSpeed` then `SetMaxMotorTorque` (each wakes the bodies in 2.4 only when
     /// the value changes).
-    pub fn set_motor(&mut self, joint: JointId, speed: f32, max_torque: f32) {
+    pub(crate) fn set_motor(&mut self, joint: JointId, speed: f32, max_torque: f32) {
         debug_assert!(speed.is_finite() && max_torque.is_finite());
         let j = self.joint_ptr(joint);
         // SAFETY: `j` belongs to this live world; the arguments are plain values.
@@ -548,28 +546,28 @@ impl World {
     }
 
     /// `EnableLimit`: a change wakes both bodies and zeroes the limit impulses.
-    pub fn enable_limit(&mut self, joint: JointId, enable: bool) {
+    pub(crate) fn enable_limit(&mut self, joint: JointId, enable: bool) {
         let j = self.joint_ptr(joint);
         // SAFETY: `j` belongs to this live world.
         unsafe { b2s_revolute_enable_limit(j.as_ptr(), c_int::from(enable)) };
     }
 
     /// angle_B - angle_A - reference angle.
-    pub fn joint_angle(&self, joint: JointId) -> f32 {
+    pub(crate) fn joint_angle(&self, joint: JointId) -> f32 {
         let j = self.joint_ptr(joint);
         // SAFETY: `j` belongs to this live world.
         unsafe { b2s_revolute_angle(j.as_ptr()) }
     }
 
     /// omega_B - omega_A.
-    pub fn joint_speed(&self, joint: JointId) -> f32 {
+    pub(crate) fn joint_speed(&self, joint: JointId) -> f32 {
         let j = self.joint_ptr(joint);
         // SAFETY: `j` belongs to this live world.
         unsafe { b2s_revolute_speed(j.as_ptr()) }
     }
 
     /// `b2World::Step`. Contact events raised during it update [`World::contact`].
-    pub fn step(&mut self, dt: f32, velocity_iterations: i32, position_iterations: i32) {
+    pub(crate) fn step(&mut self, dt: f32, velocity_iterations: i32, position_iterations: i32) {
         // SAFETY: `self.raw` is a live world; `&mut self` guarantees that nothing else
         // touches the world or its contact table while Box2D (and the callback) runs.
         unsafe { b2s_world_step(self.raw.as_ptr(), dt, velocity_iterations, position_iterations) };
@@ -578,7 +576,7 @@ impl World {
     /// The closest fixture along `p1 -> p2` whose category bits meet `mask`, as a
     /// fraction of the segment (gym v3's lidar); 1.0 when nothing is hit, and for a
     /// zero-length or non-finite segment (which Box2D would assert on).
-    pub fn ray_cast_closest(&mut self, p1: (f32, f32), p2: (f32, f32), mask: u16) -> f32 {
+    pub(crate) fn ray_cast_closest(&mut self, p1: (f32, f32), p2: (f32, f32), mask: u16) -> f32 {
         let (dx, dy) = (p2.0 - p1.0, p2.1 - p1.1);
         let len2 = dx * dx + dy * dy;
         if !(len2 > 0.0 && len2.is_finite() && p1.0.is_finite() && p1.1.is_finite()) {
@@ -589,7 +587,7 @@ impl World {
         unsafe { b2s_world_ray_cast_closest(self.raw.as_ptr(), p1.0, p1.1, p2.0, p2.1, mask) }
     }
 
-    pub fn contact(&self, body: BodyId) -> ContactFlags {
+    pub(crate) fn contact(&self, body: BodyId) -> ContactFlags {
         // SAFETY: no Box2D call is running (they all need `&mut self`, we hold `&self`),
         // so the callback cannot be writing the table.
         let table = unsafe { self.contacts.as_ref() };

@@ -56,49 +56,49 @@ use self::seeding::{RandomState, SeedingError};
 use super::registry::{EnvConfig, EnvSpec, Family, ObsBounds, ParamSpec};
 use super::{Env, EnvError, Step};
 
-pub const NAME: &str = "bipedal-walker";
-pub const OBS_DIM: usize = 24;
-pub const ACT_DIM: usize = 4;
-pub const HORIZON: usize = 100;
-pub const DEFAULT_TERRAIN_LENGTH: usize = 30;
-pub const MIN_TERRAIN_LENGTH: usize = 21;
-pub const MAX_TERRAIN_LENGTH: usize = 200;
+pub(crate) const NAME: &str = "bipedal-walker";
+pub(crate) const OBS_DIM: usize = 24;
+pub(crate) const ACT_DIM: usize = 4;
+pub(crate) const HORIZON: usize = 100;
+pub(crate) const DEFAULT_TERRAIN_LENGTH: usize = 30;
+pub(crate) const MIN_TERRAIN_LENGTH: usize = 21;
+pub(crate) const MAX_TERRAIN_LENGTH: usize = 200;
 
 // gym's constants, as Python computes them (f64; `/` is true division).
-pub const FPS: f64 = 50.0;
+pub(crate) const FPS: f64 = 50.0;
 pub const SCALE: f64 = 30.0;
-pub const MOTORS_TORQUE: f64 = 80.0;
-pub const SPEED_HIP: f64 = 4.0;
-pub const SPEED_KNEE: f64 = 6.0;
-pub const LIDAR_RANGE: f64 = 160.0 / SCALE;
-pub const LIDAR_RAYS: usize = 10;
-pub const INITIAL_RANDOM: f64 = 5.0;
+pub(crate) const MOTORS_TORQUE: f64 = 80.0;
+pub(crate) const SPEED_HIP: f64 = 4.0;
+pub(crate) const SPEED_KNEE: f64 = 6.0;
+pub(crate) const LIDAR_RANGE: f64 = 160.0 / SCALE;
+pub(crate) const LIDAR_RAYS: usize = 10;
+pub(crate) const INITIAL_RANDOM: f64 = 5.0;
 /// The hull polygon in pixels; divided by SCALE for metres.
 pub const HULL_POLY: [(f64, f64); 5] =
     [(-30.0, 9.0), (6.0, 9.0), (34.0, 1.0), (34.0, -8.0), (-30.0, -8.0)];
-pub const LEG_DOWN: f64 = -8.0 / SCALE;
+pub(crate) const LEG_DOWN: f64 = -8.0 / SCALE;
 pub const LEG_W: f64 = 8.0 / SCALE;
 pub const LEG_H: f64 = 34.0 / SCALE;
-pub const VIEWPORT_W: f64 = 600.0;
-pub const VIEWPORT_H: f64 = 400.0;
-pub const TERRAIN_STEP: f64 = 14.0 / SCALE;
+pub(crate) const VIEWPORT_W: f64 = 600.0;
+pub(crate) const VIEWPORT_H: f64 = 400.0;
+pub(crate) const TERRAIN_STEP: f64 = 14.0 / SCALE;
 pub const TERRAIN_HEIGHT: f64 = VIEWPORT_H / SCALE / 4.0;
-pub const TERRAIN_GRASS: usize = 10;
-pub const TERRAIN_STARTPAD: usize = 20;
-pub const FRICTION: f64 = 2.5;
+pub(crate) const TERRAIN_GRASS: usize = 10;
+pub(crate) const TERRAIN_STARTPAD: usize = 20;
+pub(crate) const FRICTION: f64 = 2.5;
 /// `init_x`, `init_y`: where the hull starts.
-pub const INIT_X: f64 = TERRAIN_STEP * TERRAIN_STARTPAD as f64 / 2.0;
-pub const INIT_Y: f64 = TERRAIN_HEIGHT + 2.0 * LEG_H;
+pub(crate) const INIT_X: f64 = TERRAIN_STEP * TERRAIN_STARTPAD as f64 / 2.0;
+pub(crate) const INIT_Y: f64 = TERRAIN_HEIGHT + 2.0 * LEG_H;
 /// Box2D velocity iterations gym asks for (6·30).
 pub const GYM_VELOCITY_ITERATIONS: i32 = 180;
 /// The velocity iterations this port uses by default (8·30; see the module docs:
 /// Box2D 2.4 solves a revolute joint's limit and point constraints one after the other
 /// where 2.3 solved them as one 3x3 block, and needs more sweeps to reach 2.3's impulses).
-pub const VELOCITY_ITERATIONS: i32 = 240;
+pub(crate) const VELOCITY_ITERATIONS: i32 = 240;
 /// Box2D position iterations, gym's 2·30.
-pub const POSITION_ITERATIONS: i32 = 60;
+pub(crate) const POSITION_ITERATIONS: i32 = 60;
 /// The authors' reset seed (SeedEnv(reset_seed=0)).
-pub const RESET_SEED: u64 = 0;
+pub(crate) const RESET_SEED: u64 = 0;
 
 /// Terrain fixtures are category 1 (what the lidar sees); the walker's are 0x20 and
 /// collide with category 1 only.
@@ -107,7 +107,7 @@ const LIMITS: [(f32, f32); 4] = [(-0.8, 1.1), (-1.6, -0.1), (-0.8, 1.1), (-1.6, 
 const WALKER_FILTER: Filter = Filter { category: 0x0020, mask: 0x0001 };
 
 /// The goal: hull x beyond this many metres.
-pub fn goal_x(terrain_length: usize) -> f64 {
+pub(crate) fn goal_x(terrain_length: usize) -> f64 {
     (terrain_length - TERRAIN_GRASS) as f64 * TERRAIN_STEP
 }
 
@@ -120,7 +120,7 @@ const PARAMS: &[ParamSpec] = &[ParamSpec {
     help: "terrain points (goal at (terrain_length - 10) * 14/30 m; paper 30, also 25; gym 200)",
 }];
 
-pub static SPEC: EnvSpec = EnvSpec {
+pub(crate) static SPEC: EnvSpec = EnvSpec {
     name: NAME,
     obs_dim: OBS_DIM,
     act_dim: ACT_DIM,
@@ -280,8 +280,8 @@ fn engine(e: Box2dError) -> EnvError {
 }
 
 /// Half-extents (metres) of the upper and lower leg boxes; gym's boxes.
-pub const UPPER_LEG_HALF: (f64, f64) = (LEG_W / 2.0, LEG_H / 2.0);
-pub const LOWER_LEG_HALF: (f64, f64) = (0.8 * LEG_W / 2.0, LEG_H / 2.0);
+pub(crate) const UPPER_LEG_HALF: (f64, f64) = (LEG_W / 2.0, LEG_H / 2.0);
+pub(crate) const LOWER_LEG_HALF: (f64, f64) = (0.8 * LEG_W / 2.0, LEG_H / 2.0);
 
 fn build_world(plan: &ResetPlan, push: f64) -> Result<Bodies, Box2dError> {
     // pybox2d's b2World(): gravity (0, -10), sleeping allowed.
@@ -470,12 +470,12 @@ impl BipedalWalker {
     }
 
     /// Time the Box2D world steps and ray casts (for `bench`); off by default.
-    pub fn set_profiling(&mut self, on: bool) {
+    pub(crate) fn set_profiling(&mut self, on: bool) {
         self.profiling = on;
     }
 
     /// Seconds spent inside Box2D's world steps and ray casts while profiling.
-    pub fn box2d_seconds(&self) -> f64 {
+    pub(crate) fn box2d_seconds(&self) -> f64 {
         self.box2d_seconds
     }
 

@@ -77,7 +77,7 @@ impl RandomState {
     }
 
     /// MT19937 `init_by_array(key)` (what `RandomState.seed(list)` calls).
-    pub fn init_by_array(key: &[u32]) -> Result<RandomState, SeedingError> {
+    pub(crate) fn init_by_array(key: &[u32]) -> Result<RandomState, SeedingError> {
         if key.is_empty() {
             return Err(SeedingError::EmptyKey);
         }
@@ -132,7 +132,7 @@ impl RandomState {
     }
 
     /// The next tempered 32-bit MT19937 output.
-    pub fn next_u32(&mut self) -> u32 {
+    pub(crate) fn next_u32(&mut self) -> u32 {
         if self.pos >= N {
             self.generate();
         }
@@ -146,7 +146,7 @@ impl RandomState {
     }
 
     /// `random_sample()`: a double in [0, 1) with 53 random bits.
-    pub fn random_sample(&mut self) -> f64 {
+    pub(crate) fn random_sample(&mut self) -> f64 {
         let a = self.next_u32() >> 5;
         let b = self.next_u32() >> 6;
         (f64::from(a) * 67_108_864.0 + f64::from(b)) / 9_007_199_254_740_992.0

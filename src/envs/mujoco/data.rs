@@ -13,7 +13,7 @@ use super::error::MjError;
 use super::model::{Model, last_warning, one_line, slice, slice_mut};
 
 /// Number of MuJoCo warning kinds (`mjNWARNING`).
-pub const NWARNING: usize = sys::mjNWARNING as usize;
+pub(crate) const NWARNING: usize = sys::mjNWARNING as usize;
 
 /// MuJoCo's warning kinds (`mjtWarning`), in counter order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,7 +29,7 @@ pub enum Warning {
 }
 
 impl Warning {
-    pub const ALL: [Warning; NWARNING] = [
+    pub(crate) const ALL: [Warning; NWARNING] = [
         Warning::Inertia,
         Warning::ContactFull,
         Warning::ConstraintFull,
@@ -40,7 +40,7 @@ impl Warning {
         Warning::BadCtrl,
     ];
 
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Warning::Inertia => "near-singular inertia matrix",
             Warning::ContactFull => "contact buffer full (raise <size nconmax>)",
@@ -55,7 +55,7 @@ impl Warning {
 
     /// The warnings MuJoCo raises when it found a NaN/Inf/huge state and silently reset
     /// the simulation (`mj_checkPos`, `mj_checkVel`, `mj_checkAcc`).
-    pub fn is_nan_reset(self) -> bool {
+    pub(crate) fn is_nan_reset(self) -> bool {
         matches!(self, Warning::BadQpos | Warning::BadQvel | Warning::BadQacc)
     }
 }
@@ -63,9 +63,9 @@ impl Warning {
 /// What one guarded stepping call saw: how often each warning fired during it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct StepReport {
-    pub counts: [u32; NWARNING],
+    pub(crate) counts: [u32; NWARNING],
     /// `lastinfo` of each warning that fired (the DOF, or the buffer size, MuJoCo names).
-    pub info: [i32; NWARNING],
+    pub(crate) info: [i32; NWARNING],
 }
 
 impl StepReport {
@@ -103,7 +103,7 @@ pub struct Contact {
     pub geom1: usize,
     pub geom2: usize,
     /// Signed distance (negative: penetration).
-    pub dist: f64,
+    pub(crate) dist: f64,
     /// Whether the solver acts on it (mjContact.exclude == 0).
     pub active: bool,
 }
@@ -156,13 +156,13 @@ impl Data {
         }
     }
 
-    pub fn model(&self) -> &Arc<Model> {
+    pub(crate) fn model(&self) -> &Arc<Model> {
         &self.model
     }
 
     /// Makes this state a copy of `src`, every field (`mj_copyData`): what is computed from
     /// it next is what `src` gives. Both must be states of the same model (one `Arc`).
-    pub fn copy_from(&mut self, src: &Data) -> Result<(), MjError> {
+    pub(crate) fn copy_from(&mut self, src: &Data) -> Result<(), MjError> {
         if !Arc::ptr_eq(&self.model, &src.model) {
             return Err(MjError::Invalid {
                 what: "mjData copy",
@@ -191,7 +191,7 @@ impl Data {
     /// All of it, not only the integration state: `mj_step1` normalises the free joints'
     /// quaternions in `qpos` in place, so recomputing the derived quantities from a saved
     /// `qpos` is not the same bits as the step that made them.
-    pub fn write_state(&self, out: &mut Vec<u8>) {
+    pub(crate) fn write_state(&self, out: &mut Vec<u8>) {
         let d = self.d();
         out.push(u8::from(self.fresh));
         let ints = [
@@ -224,13 +224,13 @@ impl Data {
     }
 
     /// How many bytes [`Data::write_state`] writes.
-    pub fn state_len(&self) -> usize {
+    pub(crate) fn state_len(&self) -> usize {
         1 + 4 * (12 + 2 * NWARNING) + 8 * 5 + self.buffer_len()
     }
 
     /// Puts back a state [`Data::write_state`] wrote for a model of these sizes (the
     /// sizes are checked): the next steps are the same bits as after the save.
-    pub fn read_state(&mut self, bytes: &[u8]) -> Result<(), MjError> {
+    pub(crate) fn read_state(&mut self, bytes: &[u8]) -> Result<(), MjError> {
         let refuse = |why: String| MjError::Invalid {
             what: "saved physics state",
             value: why,
@@ -283,7 +283,7 @@ impl Data {
     }
 
     /// Bytes of the main buffer (every array of the state).
-    pub fn buffer_len(&self) -> usize {
+    pub(crate) fn buffer_len(&self) -> usize {
         self.d().nbuffer as usize
     }
 
@@ -346,7 +346,7 @@ impl Data {
     }
 
     /// `n` calls of `mj_step` with no warning bookkeeping (the benchmarks' raw loop).
-    pub fn step_bare(&mut self, n: usize) -> Result<(), MjError> {
+    pub(crate) fn step_bare(&mut self, n: usize) -> Result<(), MjError> {
         self.fresh = false;
         // SAFETY: as in run().
         let rc = unsafe { sys::mjg_step(self.model.as_ptr(), self.raw.as_ptr(), n as c_int) };
@@ -379,7 +379,7 @@ impl Data {
     }
 
     /// `mj_step1`: the position- and velocity-dependent quantities for the current state.
-    pub fn step1(&mut self) -> Result<StepReport, MjError> {
+    pub(crate) fn step1(&mut self) -> Result<StepReport, MjError> {
         let r = self.run("mj_step1", sys::mjg_step1);
         self.fresh = r.is_ok();
         r
@@ -423,7 +423,7 @@ impl Data {
         // SAFETY: nv entries.
         unsafe { slice(self.d().qacc, self.model.nv()) }
     }
-    pub fn ctrl(&self) -> &[f64] {
+    pub(crate) fn ctrl(&self) -> &[f64] {
         // SAFETY: nu entries.
         unsafe { slice(self.d().ctrl, self.model.nu()) }
     }
@@ -440,7 +440,7 @@ impl Data {
         unsafe { slice(self.d().xpos, 3 * self.model.nbody()) }
     }
     /// Body frame orientations (w, x, y, z), nbody x 4.
-    pub fn xquat(&self) -> &[f64] {
+    pub(crate) fn xquat(&self) -> &[f64] {
         // SAFETY: nbody x 4.
         unsafe { slice(self.d().xquat, 4 * self.model.nbody()) }
     }
@@ -450,7 +450,7 @@ impl Data {
         unsafe { slice(self.d().xipos, 3 * self.model.nbody()) }
     }
     /// Orientations of the bodies' principal inertia frames (row-major 3x3), nbody x 9.
-    pub fn ximat(&self) -> &[f64] {
+    pub(crate) fn ximat(&self) -> &[f64] {
         // SAFETY: nbody x 9.
         unsafe { slice(self.d().ximat, 9 * self.model.nbody()) }
     }
@@ -479,7 +479,7 @@ impl Data {
     }
     /// (angular, linear) velocity of body `b` at its centre of mass, in world axes
     /// (`mj_objectVelocity`, needs a current velocity stage).
-    pub fn body_com_velocity(&self, b: usize) -> [f64; 6] {
+    pub(crate) fn body_com_velocity(&self, b: usize) -> [f64; 6] {
         assert!(b < self.model.nbody(), "body {b} out of range");
         let mut res = [0.0; 6];
         // SAFETY: a valid model/data pair, a body id in range and a 6-element output.

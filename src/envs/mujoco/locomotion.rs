@@ -28,33 +28,33 @@ use crate::envs::{Env, EnvConfig, EnvError, Step};
 /// Physics substeps per env step (Roboschool's frame skip).
 pub const FRAME_SKIP: usize = 4;
 /// Seed of the fixed reset draw (each ordered joint uniform in [-0.1, 0.1)).
-pub const RESET_SEED: u64 = 0;
+pub(crate) const RESET_SEED: u64 = 0;
 /// Half-width of the reset draw of each joint position.
-pub const RESET_NOISE: f64 = 0.1;
+pub(crate) const RESET_NOISE: f64 = 0.1;
 /// Reward on the step the body (x, y) comes within the target radius.
 pub const GOAL_BONUS: f64 = 1000.0;
-pub const ELECTRICITY_COST: f64 = -2.0;
-pub const STALL_TORQUE_COST: f64 = -0.1;
-pub const JOINTS_AT_LIMIT_COST: f64 = -0.2;
-pub const FOOT_COLLISION_COST: f64 = -1.0;
+pub(crate) const ELECTRICITY_COST: f64 = -2.0;
+pub(crate) const STALL_TORQUE_COST: f64 = -0.1;
+pub(crate) const JOINTS_AT_LIMIT_COST: f64 = -0.2;
+pub(crate) const FOOT_COLLISION_COST: f64 = -1.0;
 /// Reward on the step the robot falls.
-pub const FALL_PENALTY: f64 = -1.0;
+pub(crate) const FALL_PENALTY: f64 = -1.0;
 /// |relative position| above which a joint counts as at its limit.
-pub const AT_LIMIT: f64 = 0.99;
+pub(crate) const AT_LIMIT: f64 = 0.99;
 /// Observation clip.
-pub const OBS_CLIP: f64 = 5.0;
+pub(crate) const OBS_CLIP: f64 = 5.0;
 /// Scale of the relative joint speed (Roboschool, revolute joints).
-pub const SPEED_SCALE: f64 = 0.1;
+pub(crate) const SPEED_SCALE: f64 = 0.1;
 
 /// The robot is alive while all of these hold (Roboschool's alive_bonus).
 #[derive(Clone, Copy, Debug)]
-pub struct AliveRule {
+pub(crate) struct AliveRule {
     /// Torso z must stay above this.
-    pub min_z: Option<f64>,
+    pub(crate) min_z: Option<f64>,
     /// |pitch| must stay below this.
-    pub max_abs_pitch: Option<f64>,
+    pub(crate) max_abs_pitch: Option<f64>,
     /// Indices into the foot list that must not touch the floor (previous step's contacts).
-    pub no_floor_contact: &'static [usize],
+    pub(crate) no_floor_contact: &'static [usize],
 }
 
 /// Per-robot facts; the task is the same for all.
@@ -62,16 +62,16 @@ pub struct Robot {
     /// The registry name.
     pub name: &'static str,
     /// The embedded MJCF's file name and text.
-    pub file: &'static str,
+    pub(crate) file: &'static str,
     pub xml: &'static str,
-    pub torso: &'static str,
+    pub(crate) torso: &'static str,
     /// Roboschool's ordered joints: action n drives `joints[n]` (through actuator n).
     pub joints: &'static [&'static str],
     /// Bodies whose contacts are tracked, in Roboschool's foot_list order.
     pub feet: &'static [&'static str],
     pub power: f64,
     pub power_coef: &'static [f64],
-    pub alive: AliveRule,
+    pub(crate) alive: AliveRule,
     /// The embedded model, compiled once per process.
     pub(crate) cache: OnceLock<Result<Arc<Model>, MjError>>,
 }
@@ -129,7 +129,7 @@ fn model_err(robot: &Robot, model: &Model, what: String) -> EnvError {
 impl Locomotion {
     /// Builds the task for `robot`: the embedded model, or `config.model` if set, with the
     /// target at x = `target_x`.
-    pub fn new(robot: &'static Robot, config: &EnvConfig) -> Result<Self, EnvError> {
+    pub(crate) fn new(robot: &'static Robot, config: &EnvConfig) -> Result<Self, EnvError> {
         let model = match &config.model {
             Some(path) => Arc::new(Model::from_file(path)?),
             None => robot.embedded_model()?,
@@ -140,7 +140,7 @@ impl Locomotion {
     /// Builds the task on a loaded model. The model must name the robot's torso, ordered
     /// joints (actuator n on joint n), feet, a geom `floor` and a site `target` (whose y
     /// and size, the goal radius, are used; x is `target_x`).
-    pub fn with_model(
+    pub(crate) fn with_model(
         robot: &'static Robot,
         model: Arc<Model>,
         target_x: f64,

@@ -23,6 +23,6 @@ pub use data::{Contact, Data, StepReport, Warning};
 pub use error::MjError;
 pub use locomotion::{Locomotion, Robot};
 pub use model::{JointType, Model, ObjType};
-pub use robots::{
+pub(crate) use robots::{
     ANT_GYM_SPEC, ANT_SPEC, HALF_CHEETAH_GYM_SPEC, HALF_CHEETAH_SPEC, HOPPER_GYM_SPEC, HOPPER_SPEC,
 };

@@ -220,7 +220,7 @@ impl Model {
     }
 
     /// Where the model came from (a path or `<embedded NAME>`).
-    pub fn source(&self) -> &str {
+    pub(crate) fn source(&self) -> &str {
         &self.source
     }
 
@@ -232,7 +232,7 @@ impl Model {
     /// A copy of this model whose offscreen framebuffer (`<visual><global offwidth
     /// offheight>`) is at least `width` x `height`: what an OpenGL context made for
     /// frames of that size needs (`mjr_makeContext` sizes its buffer from the model).
-    pub fn with_offscreen_size(&self, width: u32, height: u32) -> Result<Model, MjError> {
+    pub(crate) fn with_offscreen_size(&self, width: u32, height: u32) -> Result<Model, MjError> {
         let mut raw: *mut sys::mjModel = std::ptr::null_mut();
         // SAFETY: a valid model; `raw` is a valid out-pointer that stays null on failure.
         let rc = unsafe { sys::mjg_copy_model(self.as_ptr(), &mut raw) };
@@ -278,13 +278,13 @@ impl Model {
     pub fn nmocap(&self) -> usize {
         self.m().nmocap as usize
     }
-    pub fn njnt(&self) -> usize {
+    pub(crate) fn njnt(&self) -> usize {
         self.m().njnt as usize
     }
-    pub fn ngeom(&self) -> usize {
+    pub(crate) fn ngeom(&self) -> usize {
         self.m().ngeom as usize
     }
-    pub fn nsite(&self) -> usize {
+    pub(crate) fn nsite(&self) -> usize {
         self.m().nsite as usize
     }
     /// The `<size>` limits: (njmax, nconmax).
@@ -336,7 +336,7 @@ impl Model {
         unsafe { slice(self.m().body_mass, self.nbody()) }
     }
     /// Principal moments of inertia of each body about its centre of mass, nbody x 3.
-    pub fn body_inertia(&self) -> &[f64] {
+    pub(crate) fn body_inertia(&self) -> &[f64] {
         // SAFETY: nbody x 3.
         unsafe { slice(self.m().body_inertia, 3 * self.nbody()) }
     }
@@ -439,7 +439,7 @@ impl Model {
         let p = unsafe { slice(self.m().site_size, 3 * self.nsite()) };
         [p[3 * s], p[3 * s + 1], p[3 * s + 2]]
     }
-    pub fn site_bodyid(&self, s: usize) -> usize {
+    pub(crate) fn site_bodyid(&self, s: usize) -> usize {
         // SAFETY: nsite x 1.
         let ids = unsafe { slice(self.m().site_bodyid, self.nsite()) };
         ids[s] as usize

@@ -18,9 +18,9 @@ use crate::envs::{Env, EnvError};
 pub const DROP_STEPS: usize = 100;
 /// How far the robot is lifted for the joint-response test, so that no part touches the
 /// floor during the step (m).
-pub const RESPONSE_LIFT: f64 = 1.0;
+pub(crate) const RESPONSE_LIFT: f64 = 1.0;
 /// Episode horizon of the random-action test (the task's).
-pub const HORIZON: usize = 500;
+pub(crate) const HORIZON: usize = 500;
 /// x of the target in the drops: out of reach, so a drop ends only by a fall.
 const FAR_TARGET_X: f64 = 1000.0;
 /// x of the task's target (the 2 m goal).

@@ -80,7 +80,7 @@ pub static ANT_GYM: Robot =
     ant("ant-gym", "gym_ant.xml", include_str!("../../../models/gym/ant.xml"));
 
 /// Every robot, in registry order.
-pub static ROBOTS: [&Robot; 6] =
+pub(crate) static ROBOTS: [&Robot; 6] =
     [&HOPPER, &HALF_CHEETAH, &ANT, &HOPPER_GYM, &HALF_CHEETAH_GYM, &ANT_GYM];
 
 /// The robot behind a registry name.
@@ -122,13 +122,14 @@ const fn spec(
     }
 }
 
-pub static HOPPER_SPEC: EnvSpec = spec("hopper", 15, 3, |c| build(&HOPPER, c));
-pub static HALF_CHEETAH_SPEC: EnvSpec = spec("half-cheetah", 26, 6, |c| build(&HALF_CHEETAH, c));
-pub static ANT_SPEC: EnvSpec = spec("ant", 28, 8, |c| build(&ANT, c));
-pub static HOPPER_GYM_SPEC: EnvSpec = spec("hopper-gym", 15, 3, |c| build(&HOPPER_GYM, c));
-pub static HALF_CHEETAH_GYM_SPEC: EnvSpec =
+pub(crate) static HOPPER_SPEC: EnvSpec = spec("hopper", 15, 3, |c| build(&HOPPER, c));
+pub(crate) static HALF_CHEETAH_SPEC: EnvSpec =
+    spec("half-cheetah", 26, 6, |c| build(&HALF_CHEETAH, c));
+pub(crate) static ANT_SPEC: EnvSpec = spec("ant", 28, 8, |c| build(&ANT, c));
+pub(crate) static HOPPER_GYM_SPEC: EnvSpec = spec("hopper-gym", 15, 3, |c| build(&HOPPER_GYM, c));
+pub(crate) static HALF_CHEETAH_GYM_SPEC: EnvSpec =
     spec("half-cheetah-gym", 26, 6, |c| build(&HALF_CHEETAH_GYM, c));
-pub static ANT_GYM_SPEC: EnvSpec = spec("ant-gym", 28, 8, |c| build(&ANT_GYM, c));
+pub(crate) static ANT_GYM_SPEC: EnvSpec = spec("ant-gym", 28, 8, |c| build(&ANT_GYM, c));
 
 /// Builds the concrete task for a MuJoCo registry entry (the benchmark and tests need
 /// more than the `Env` trait shows).

@@ -5,7 +5,7 @@
 use super::{Canvas, place};
 use crate::envs::acrobot::{Acrobot, LINK_LENGTH_1};
 
-pub const CANVAS: u32 = 500;
+pub(crate) const CANVAS: u32 = 500;
 const LINK_LENGTH_2: f64 = LINK_LENGTH_1;
 const LINK: (u8, u8, u8) = (0, 204, 204);
 const JOINT: (u8, u8, u8) = (204, 204, 0);

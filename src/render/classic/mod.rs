@@ -12,7 +12,7 @@ use super::{CameraChoice, Frame, RenderError, RenderOptions};
 use crate::envs::View;
 
 /// gymnasium's canvas of a classic task: (width, height).
-pub fn native_size(env: &str) -> (u32, u32) {
+pub(crate) fn native_size(env: &str) -> (u32, u32) {
     match env {
         "acrobot" => (acrobot::CANVAS, acrobot::CANVAS),
         _ => (600, 400),
@@ -20,7 +20,7 @@ pub fn native_size(env: &str) -> (u32, u32) {
 }
 
 /// Frames per second at the task's control rate.
-pub fn control_rate(view: &View<'_>) -> f64 {
+pub(crate) fn control_rate(view: &View<'_>) -> f64 {
     match view {
         View::Acrobot(_) => 1.0 / crate::envs::acrobot::DT,
         View::BipedalWalker(_) => crate::envs::bipedal_walker::FPS,
@@ -35,13 +35,13 @@ pub struct Painter {
 }
 
 impl Painter {
-    pub fn new(width: u32, height: u32) -> Painter {
+    pub(crate) fn new(width: u32, height: u32) -> Painter {
         // The size was checked (1..=MAX_SIDE each side), so the pixmap exists.
         let pixmap = Pixmap::new(width, height).expect("a checked, non-zero frame size");
         Painter { pixmap }
     }
 
-    pub fn options(&self) -> RenderOptions {
+    pub(crate) fn options(&self) -> RenderOptions {
         RenderOptions {
             width: self.pixmap.width(),
             height: self.pixmap.height(),
@@ -49,7 +49,7 @@ impl Painter {
         }
     }
 
-    pub fn draw(&mut self, view: &View<'_>, frame: &mut Frame) -> Result<(), RenderError> {
+    pub(crate) fn draw(&mut self, view: &View<'_>, frame: &mut Frame) -> Result<(), RenderError> {
         let (w, h) = (self.pixmap.width(), self.pixmap.height());
         let env = match view {
             View::Acrobot(_) => "acrobot",

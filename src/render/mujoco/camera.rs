@@ -6,10 +6,10 @@
 /// along azimuth and elevation (degrees; azimuth 90 looks along +y, so +x runs right).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FreeCamera {
-    pub lookat: [f64; 3],
-    pub distance: f64,
-    pub azimuth: f64,
-    pub elevation: f64,
+    pub(crate) lookat: [f64; 3],
+    pub(crate) distance: f64,
+    pub(crate) azimuth: f64,
+    pub(crate) elevation: f64,
 }
 
 /// Nearest the camera comes (metres): a robot fills about half the frame.
@@ -69,7 +69,13 @@ pub fn tracking(
 }
 
 /// Fixed: the start (the origin, where every robot resets) and the goal sphere.
-pub fn overview(goal: [f64; 2], radius: f64, aspect: f64, fovy: f64, elevation: f64) -> FreeCamera {
+pub(crate) fn overview(
+    goal: [f64; 2],
+    radius: f64,
+    aspect: f64,
+    fovy: f64,
+    elevation: f64,
+) -> FreeCamera {
     let x0 = (-MARGIN).min(goal[0] - radius) - MARGIN;
     let x1 = MARGIN.max(goal[0] + radius) + MARGIN;
     let y0 = (-MARGIN).min(goal[1] - radius);
@@ -80,7 +86,7 @@ pub fn overview(goal: [f64; 2], radius: f64, aspect: f64, fovy: f64, elevation: 
 impl FreeCamera {
     /// The camera's position and unit forward, right and up vectors (MuJoCo's free
     /// camera: forward from azimuth and elevation, up from world z).
-    pub fn frame(&self) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {
+    pub(crate) fn frame(&self) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {
         let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
         let forward = [el.cos() * az.cos(), el.cos() * az.sin(), el.sin()];
         let right = [az.sin(), -az.cos(), 0.0];

@@ -86,7 +86,7 @@ fn display() -> Result<&'static Display, RenderError> {
 }
 
 /// Which EGL platform and vendor draw the frames, or why there is none.
-pub fn describe() -> Result<String, RenderError> {
+pub(crate) fn describe() -> Result<String, RenderError> {
     display().map(|d| d.description.clone())
 }
 
@@ -253,7 +253,7 @@ impl Display {
 
 /// One OpenGL context of the process's EGL display, current on no thread between calls
 /// of [`GlContext::make_current`] and [`GlContext::release`].
-pub struct GlContext {
+pub(crate) struct GlContext {
     display: &'static Display,
     context: EglContext,
 }
@@ -263,7 +263,7 @@ pub struct GlContext {
 unsafe impl Send for GlContext {}
 
 impl GlContext {
-    pub fn new() -> Result<GlContext, RenderError> {
+    pub(crate) fn new() -> Result<GlContext, RenderError> {
         let display = display()?;
         let api = &display.api;
         // SAFETY: EGL_OPENGL_API is a valid API; binding is per thread and only affects
@@ -290,7 +290,7 @@ impl GlContext {
 
     /// Makes the context current on this thread, with no surface (MuJoCo draws into its
     /// own framebuffer object).
-    pub fn make_current(&mut self) -> Result<(), RenderError> {
+    pub(crate) fn make_current(&mut self) -> Result<(), RenderError> {
         let api = &self.display.api;
         let none = std::ptr::null_mut();
         // SAFETY: a live context of this display, current on no other thread (&mut self).
@@ -302,7 +302,7 @@ impl GlContext {
     }
 
     /// Leaves no context current on this thread, so another thread may take this one.
-    pub fn release(&mut self) {
+    pub(crate) fn release(&mut self) {
         let api = &self.display.api;
         let none = std::ptr::null_mut();
         // SAFETY: releasing the calling thread's current context is always allowed.

@@ -30,20 +30,20 @@ impl MujocoRenderer {
     /// it (triton, which torch imports when an optimizer is made) crashes the process;
     /// so an env made with `render_mode="rgb_array"` that never draws (stable-baselines3's
     /// `make_vec_env` default) loads none of it. A missing GL is an error at that frame.
-    pub fn new(env: &'static str, options: RenderOptions) -> Result<Self, RenderError> {
+    pub(crate) fn new(env: &'static str, options: RenderOptions) -> Result<Self, RenderError> {
         Ok(MujocoRenderer { env, options, scene: None })
     }
 
-    pub fn options(&self) -> &RenderOptions {
+    pub(crate) fn options(&self) -> &RenderOptions {
         &self.options
     }
 
-    pub fn env_name(&self) -> &'static str {
+    pub(crate) fn env_name(&self) -> &'static str {
         self.env
     }
 
     /// The camera for `task`'s current state.
-    pub fn camera_for(&self, task: &Locomotion) -> Result<SceneCamera, RenderError> {
+    pub(crate) fn camera_for(&self, task: &Locomotion) -> Result<SceneCamera, RenderError> {
         let model = task.model();
         let (goal, radius) = task.target();
         let aspect = f64::from(self.options.width) / f64::from(self.options.height);
@@ -76,7 +76,7 @@ impl MujocoRenderer {
         })
     }
 
-    pub fn draw(&mut self, task: &Locomotion, frame: &mut Frame) -> Result<(), RenderError> {
+    pub(crate) fn draw(&mut self, task: &Locomotion, frame: &mut Frame) -> Result<(), RenderError> {
         let camera = self.camera_for(task)?;
         let model = task.model();
         if !self.scene.as_ref().is_some_and(|s| Arc::ptr_eq(s.model(), model)) {

@@ -28,7 +28,7 @@ fn guard_message() -> String {
 
 /// How the scene is looked at for the next frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SceneCamera {
+pub(crate) enum SceneCamera {
     Free {
         lookat: [f64; 3],
         distance: f64,
@@ -40,7 +40,7 @@ pub enum SceneCamera {
 }
 
 /// One model's scene and OpenGL resources, drawing `width` x `height` frames offscreen.
-pub struct Scene {
+pub(crate) struct Scene {
     gl: GlContext,
     model: Arc<Model>,
     scratch: Data,
@@ -61,7 +61,7 @@ pub struct Scene {
 unsafe impl Send for Scene {}
 
 impl Scene {
-    pub fn new(model: Arc<Model>, width: u32, height: u32) -> Result<Scene, RenderError> {
+    pub(crate) fn new(model: Arc<Model>, width: u32, height: u32) -> Result<Scene, RenderError> {
         let mut gl = GlContext::new()?;
         let sized = model
             .with_offscreen_size(width, height)
@@ -147,12 +147,12 @@ impl Scene {
         }
     }
 
-    pub fn model(&self) -> &Arc<Model> {
+    pub(crate) fn model(&self) -> &Arc<Model> {
         &self.model
     }
 
     /// Whether the model's sites (the goal marker among them) are drawn.
-    pub fn show_sites(&mut self, on: bool) {
+    pub(crate) fn show_sites(&mut self, on: bool) {
         for g in self.option.sitegroup.iter_mut() {
             *g = u8::from(on);
         }
@@ -161,7 +161,7 @@ impl Scene {
     /// Draws `state` (a state of this scene's model) seen through `camera` into
     /// `frame`; the scene geom of site `moved_site`, if given, is drawn at that position
     /// instead of the model's (the goal, which the task places at run time).
-    pub fn draw(
+    pub(crate) fn draw(
         &mut self,
         state: &Data,
         camera: SceneCamera,

@@ -35,17 +35,17 @@ impl Interval {
 }
 
 /// Draws resamples from one seeded stream.
-pub struct Resampler {
+pub(crate) struct Resampler {
     rng: ChaCha8Rng,
 }
 
 impl Resampler {
-    pub fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         Resampler { rng: ChaCha8Rng::seed_from_u64(seed) }
     }
 
     /// A uniform index in `0..n` (`1 <= n <= 2^32`, any trial count).
-    pub fn index(&mut self, n: usize) -> usize {
+    pub(crate) fn index(&mut self, n: usize) -> usize {
         assert!(n >= 1 && n as u64 <= 1 << 32, "resampling {n} values");
         let n = n as u64;
         let mut m = u64::from(self.rng.next_u32()) * n;
@@ -60,7 +60,7 @@ impl Resampler {
     }
 
     /// Replaces `out` with `values.len()` values drawn with replacement from `values`.
-    pub fn resample_into(&mut self, values: &[f64], out: &mut Vec<f64>) {
+    pub(crate) fn resample_into(&mut self, values: &[f64], out: &mut Vec<f64>) {
         out.resize(values.len(), 0.0);
         for slot in out.iter_mut() {
             *slot = values[self.index(values.len())];

@@ -4,7 +4,7 @@
 //! the Mann-Whitney U statistic over n_base n_new.
 
 /// P(new > base) + P(new = base) / 2 over all pairs; `None` if either side is empty.
-pub fn probability_of_improvement(base: &[f64], new: &[f64]) -> Option<f64> {
+pub(crate) fn probability_of_improvement(base: &[f64], new: &[f64]) -> Option<f64> {
     if base.is_empty() || new.is_empty() {
         return None;
     }

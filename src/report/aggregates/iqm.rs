@@ -7,7 +7,7 @@ use super::mean;
 /// `scipy.stats.trim_mean(values, proportion)`: sort, drop floor(n * proportion) values
 /// from each end, mean the rest; `None` for no values. `proportion` must lie in
 /// [0, 0.5), so at least one value always remains.
-pub fn trim_mean(values: &[f64], proportion: f64) -> Option<f64> {
+pub(crate) fn trim_mean(values: &[f64], proportion: f64) -> Option<f64> {
     assert!((0.0..0.5).contains(&proportion), "trim proportion {proportion} outside [0, 0.5)");
     let n = values.len();
     let cut = (n as f64 * proportion).floor() as usize;
@@ -17,7 +17,7 @@ pub fn trim_mean(values: &[f64], proportion: f64) -> Option<f64> {
 }
 
 /// The interquartile mean: [`trim_mean`] with proportion 0.25.
-pub fn iqm(values: &[f64]) -> Option<f64> {
+pub(crate) fn iqm(values: &[f64]) -> Option<f64> {
     trim_mean(values, 0.25)
 }
 

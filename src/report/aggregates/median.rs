@@ -2,7 +2,7 @@
 //! values when their number is even.
 
 /// The median of `values` (any order); `None` for no values.
-pub fn median(values: &[f64]) -> Option<f64> {
+pub(crate) fn median(values: &[f64]) -> Option<f64> {
     let n = values.len();
     if n == 0 {
         return None;

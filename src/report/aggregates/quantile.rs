@@ -4,7 +4,7 @@
 
 /// The `q`-quantile of `sorted` (ascending); `None` for no values. `q` is clamped to
 /// [0, 1].
-pub fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
+pub(crate) fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
     let n = sorted.len();
     if n == 0 {
         return None;

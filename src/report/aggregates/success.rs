@@ -4,7 +4,7 @@
 //! not.
 
 /// Whether a final best return counts as reaching the goal: `best >= goal_bonus / 2`.
-pub fn reached_goal(final_best: f64, goal_bonus: f64) -> bool {
+pub(crate) fn reached_goal(final_best: f64, goal_bonus: f64) -> bool {
     final_best >= 0.5 * goal_bonus
 }
 

@@ -111,7 +111,7 @@ pub(super) fn expand_sets(g: &GridSetting, sets: &[AlgoSet]) -> Vec<RawSettings>
 }
 
 /// Parses `I/N` for `--shard`: the runs whose index is congruent to I mod N.
-pub fn parse_shard(s: &str) -> Result<(usize, usize), SweepError> {
+pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize), SweepError> {
     let bad = || SweepError::Bad(format!("--shard {s}: expected I/N with 0 <= I < N"));
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (i.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);

@@ -9,8 +9,8 @@ pub mod planned_run;
 pub mod planner;
 pub mod record_checks;
 
-pub use flags::parse_shard;
+pub(crate) use flags::parse_shard;
 pub use plan_file::write_plan;
 pub use planned_run::{PlannedRun, ResumeState, total_line};
 pub use planner::{SweepOptions, plan};
-pub use record_checks::{plan_mismatch, record_damage, set_aside_damaged};
+pub(crate) use record_checks::{plan_mismatch, record_damage, set_aside_damaged};

@@ -11,14 +11,14 @@ use crate::run::recorder::{RunRecord, Status};
 /// One planned run.
 #[derive(Clone, Debug)]
 pub struct PlannedRun {
-    pub index: usize,
-    pub spec: RunSpec,
+    pub(crate) index: usize,
+    pub(crate) spec: RunSpec,
     /// The run's algorithm with its checked settings.
-    pub algo: AlgoConfig,
+    pub(crate) algo: AlgoConfig,
     /// Resume runs a `failed` record again (`--retry-failed`).
-    pub retry_failed: bool,
+    pub(crate) retry_failed: bool,
     /// A complete record that differs from the plan is replaced (`--rerun-mismatched`).
-    pub rerun_mismatched: bool,
+    pub(crate) rerun_mismatched: bool,
 }
 
 impl PlannedRun {
@@ -34,12 +34,12 @@ impl PlannedRun {
             self.spec.steps
         )
     }
-    pub fn json_path(&self) -> PathBuf {
+    pub(crate) fn json_path(&self) -> PathBuf {
         self.spec.location(&self.algo).json_path(&self.spec.out)
     }
 
     /// Whether this run is done, and if not, why a record that is there does not count.
-    pub fn resume_state(&self) -> ResumeState {
+    pub(crate) fn resume_state(&self) -> ResumeState {
         let path = self.json_path();
         if !path.exists() {
             return ResumeState::NotStarted;
@@ -84,7 +84,7 @@ impl PlannedRun {
     }
 
     /// Whether this run's record exists, is complete and matches the plan.
-    pub fn is_complete(&self) -> bool {
+    pub(crate) fn is_complete(&self) -> bool {
         self.resume_state() == ResumeState::Complete
     }
 }
