@@ -6,20 +6,20 @@
 //! ([`crate::run::driver`]), which owns the recorder and the checkpoint. [`replay`]
 //! rebuilds a recorded best policy and reruns it.
 
-pub mod algorithm;
-pub mod bench_error;
+pub(crate) mod algorithm;
+pub(crate) mod bench_error;
 pub mod best_policy;
 pub mod config;
 pub mod deep_ga;
-pub mod es;
+pub(crate) mod es;
 pub mod mctspo;
-pub mod novelty_search;
-pub mod openai_es;
+pub(crate) mod novelty_search;
+pub(crate) mod openai_es;
 pub mod parallel;
-pub mod params_file;
+pub(crate) mod params_file;
 pub mod registry;
-pub mod replay;
-pub mod run_algorithm;
+pub(crate) mod replay;
+pub(crate) mod run_algorithm;
 pub mod safe_mutation;
 pub mod settings;
 pub mod trpo;

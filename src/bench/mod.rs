@@ -5,11 +5,11 @@
 //! keys such as the engine's share) get an arm there, every other task the generic
 //! [`env::bench_env`].
 
-pub mod env;
-pub mod mujoco_env;
-pub mod policy;
-pub mod render;
-pub mod walker_env;
+pub(crate) mod env;
+pub(crate) mod mujoco_env;
+pub(crate) mod policy;
+pub(crate) mod render;
+pub(crate) mod walker_env;
 
 // Each algorithm's own measurement lives in its folder (`Algorithm::bench`); the error
 // they all return sits beside the contract that names it.

@@ -8,7 +8,7 @@
 
 pub mod acrobot;
 pub mod bipedal_walker;
-pub mod error;
+pub(crate) mod error;
 pub mod mountain_car;
 pub mod mujoco;
 pub mod registry;

@@ -5,12 +5,12 @@
 //! converts and calls these; nothing of a task's physics, reward or step accounting is
 //! written again there.
 
-pub mod episode;
+pub(crate) mod episode;
 pub mod render;
 pub mod state;
 pub mod trial;
 pub mod vector;
-pub mod vector_trial;
+pub(crate) mod vector_trial;
 
 pub use episode::{EpisodeEnv, StepError, Transition};
 pub use render::EnvRenderer;

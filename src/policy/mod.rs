@@ -23,7 +23,7 @@ mod init;
 mod jvp;
 mod noise;
 mod shape;
-pub mod simd;
+pub(crate) mod simd;
 mod workspace;
 
 pub use activation::{Activation, OUTPUT_ACTIVATION, tanh};

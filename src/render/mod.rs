@@ -10,8 +10,8 @@
 //! A renderer only reads the task ([`crate::envs::Env::view`]): an episode steps the same
 //! bits with rendering on or off.
 
-pub mod classic;
-pub mod frame;
+pub(crate) mod classic;
+pub(crate) mod frame;
 pub mod mujoco;
 
 use thiserror::Error;

@@ -5,11 +5,11 @@
 //! in the submodules.
 
 pub mod bootstrap;
-pub mod improvement;
-pub mod iqm;
-pub mod median;
-pub mod quantile;
-pub mod success;
+pub(crate) mod improvement;
+pub(crate) mod iqm;
+pub(crate) mod median;
+pub(crate) mod quantile;
+pub(crate) mod success;
 
 /// The arithmetic mean; `None` for no values.
 pub fn mean(values: &[f64]) -> Option<f64> {

@@ -5,17 +5,17 @@
 //! and the process's stop request ([`stop`]). The algorithms sit above this
 //! layer (docs/design.md §1), and so do grids of runs (the sweep).
 
-pub mod background_writer;
+pub(crate) mod background_writer;
 pub mod checkpoint_file;
-pub mod config_error;
-pub mod driver;
-pub mod error;
-pub mod outcome;
-pub mod record;
+pub(crate) mod config_error;
+pub(crate) mod driver;
+pub(crate) mod error;
+pub(crate) mod outcome;
+pub(crate) mod record;
 pub mod recorder;
-pub mod runnable;
-pub mod safe_point;
-pub mod scanned_run;
+pub(crate) mod runnable;
+pub(crate) mod safe_point;
+pub(crate) mod scanned_run;
 
 use std::path::{Path, PathBuf};
 

@@ -13,12 +13,12 @@
 
 use thiserror::Error;
 
-pub mod claim;
+pub(crate) mod claim;
 pub mod estimate;
-pub mod execute;
+pub(crate) mod execute;
 pub mod outcome;
-pub mod plan;
-pub mod preset;
+pub(crate) mod plan;
+pub(crate) mod preset;
 pub mod signals;
 pub mod single;
 

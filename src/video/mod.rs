@@ -10,7 +10,7 @@
 //! there are ceil(N / skip) frames and the last is the state the episode ended in (the
 //! goal, where it was reached). The default rate is the task's control rate over `skip`.
 
-pub mod encode;
+pub(crate) mod encode;
 
 use std::path::{Path, PathBuf};
 

@@ -9,8 +9,8 @@
 //! ordered by slot index and reach the recorder in that order, so the result does not
 //! depend on the thread count.
 
-pub mod bench;
-pub mod config;
+pub(crate) mod bench;
+pub(crate) mod config;
 
 use std::time::{Duration, Instant};
 

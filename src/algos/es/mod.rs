@@ -5,9 +5,9 @@
 //! its state and what it does between generations.
 
 mod adam;
-pub mod perturbation;
+pub(crate) mod perturbation;
 mod ranks;
-pub mod search;
+pub(crate) mod search;
 
 pub(crate) use adam::Adam;
 pub(crate) use ranks::centred_ranks;

@@ -29,18 +29,18 @@
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`;
 //! - [`config`]: its settings; [`bench`]: `bench --what mctspo`.
 
-pub mod backup;
+pub(crate) mod backup;
 pub mod bench;
-pub mod config;
+pub(crate) mod config;
 pub mod descent;
 pub mod episode_store;
 pub mod node_worker;
 pub mod parallel_leaves;
-pub mod param_cache;
+pub(crate) mod param_cache;
 pub mod policy_evaluator;
-pub mod route;
+pub(crate) mod route;
 pub mod runner;
 pub mod search;
 pub mod tree;
-pub mod ucb;
-pub mod widening;
+pub(crate) mod ucb;
+pub(crate) mod widening;

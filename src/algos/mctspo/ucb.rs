@@ -6,7 +6,8 @@ use super::tree::{NodeId, Tree};
 
 /// The UCB score of one edge. Every edge has been visited (N(s,a) >= 1) by the time UCB
 /// runs, since each new edge is followed on the visit that adds it.
-pub fn ucb_score(q: f64, c: f64, parent_visits: u32, edge_visits: u32) -> f64 {
+#[cfg(test)]
+pub(crate) fn ucb_score(q: f64, c: f64, parent_visits: u32, edge_visits: u32) -> f64 {
     ucb_score_ln(q, c, f64::from(parent_visits).ln(), edge_visits)
 }
 

@@ -24,14 +24,14 @@ use std::path::Path;
 use serde_json::{Map, Value, json};
 
 pub mod bench;
-pub mod config;
+pub(crate) mod config;
 pub mod conjugate_gradient;
-pub mod gae;
-pub mod learner;
-pub mod linear_baseline;
+pub(crate) mod gae;
+pub(crate) mod learner;
+pub(crate) mod linear_baseline;
 pub mod lockstep;
-pub mod noise;
-pub mod replay;
+pub(crate) mod noise;
+pub(crate) mod replay;
 pub mod surrogate;
 pub mod trpo_step;
 

@@ -43,7 +43,7 @@
 //! Numbers cross into Box2D as f32 and come back as f32 widened to f64, with the
 //! observation arithmetic done in f64 in gym's order, as Python did.
 
-pub mod box2d;
+pub(crate) mod box2d;
 pub mod seeding;
 
 use std::time::Instant;

@@ -12,8 +12,8 @@
 //!   through an in-memory mjVFS.
 //! - [`probe`]: the measurements compared with pybullet's robots (`tests/data/bullet/`).
 
-pub mod data;
-pub mod error;
+pub(crate) mod data;
+pub(crate) mod error;
 pub mod locomotion;
 pub mod model;
 pub mod probe;

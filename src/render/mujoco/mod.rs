@@ -6,8 +6,8 @@
 //! (`target_x`), not where the MJCF file has it.
 
 pub mod camera;
-pub mod egl;
-pub mod scene;
+pub(crate) mod egl;
+pub(crate) mod scene;
 
 use std::sync::Arc;
 

@@ -9,12 +9,14 @@ pub(crate) fn reached_goal(final_best: f64, goal_bonus: f64) -> bool {
 }
 
 /// How many of `finals` reached the goal.
-pub fn success_count(finals: &[f64], goal_bonus: f64) -> usize {
+#[cfg(test)]
+pub(crate) fn success_count(finals: &[f64], goal_bonus: f64) -> usize {
     finals.iter().filter(|&&f| reached_goal(f, goal_bonus)).count()
 }
 
 /// 1.0 for each final best return that reached the goal, 0.0 for the others, in order.
-pub fn indicators(finals: &[f64], goal_bonus: f64) -> Vec<f64> {
+#[cfg(test)]
+pub(crate) fn indicators(finals: &[f64], goal_bonus: f64) -> Vec<f64> {
     finals.iter().map(|&f| if reached_goal(f, goal_bonus) { 1.0 } else { 0.0 }).collect()
 }
 

@@ -3,11 +3,11 @@
 //! record at its place in [`record_checks`]), the flags with a grammar of their own
 //! ([`flags`]) and the plan files under `<out>/.sweep/` ([`plan_file`]).
 
-pub mod flags;
-pub mod plan_file;
-pub mod planned_run;
-pub mod planner;
-pub mod record_checks;
+pub(crate) mod flags;
+pub(crate) mod plan_file;
+pub(crate) mod planned_run;
+pub(crate) mod planner;
+pub(crate) mod record_checks;
 
 pub(crate) use flags::parse_shard;
 pub use plan_file::write_plan;
