@@ -16,6 +16,7 @@
 //! - [`sweep`]: grids of runs (presets, plan, execution, claims, cost estimates);
 //!   [`report`]: Table 1, Figure 2, the threshold check and the comparisons.
 #![deny(unsafe_code)]
+#![warn(unreachable_pub, missing_docs)]
 
 pub mod algos;
 pub mod atomic_write;

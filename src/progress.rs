@@ -10,6 +10,7 @@ pub struct RunBar {
 }
 
 impl RunBar {
+    /// A bar for a run of `budget` steps; `hidden` draws nothing.
     pub fn new(budget: u64, hidden: bool) -> Self {
         let bar = ProgressBar::with_draw_target(
             Some(budget),
@@ -25,6 +26,7 @@ impl RunBar {
         RunBar { bar }
     }
 
+    /// Leaves the bar at its last state.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
     }
@@ -55,6 +57,7 @@ pub struct SweepBar {
 }
 
 impl SweepBar {
+    /// A sweep's bar; `hidden` draws nothing.
     pub fn new(hidden: bool) -> Self {
         let bar = ProgressBar::with_draw_target(
             Some(0),
@@ -73,6 +76,7 @@ impl SweepBar {
             done: std::sync::atomic::AtomicUsize::new(0),
         }
     }
+    /// Leaves the bar at its last state.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
     }
@@ -108,6 +112,7 @@ pub struct CountBar {
 }
 
 impl CountBar {
+    /// A bar counting `unit`s; `hidden` draws nothing.
     pub fn new(unit: &str, hidden: bool) -> Self {
         let bar = ProgressBar::with_draw_target(
             None,
@@ -123,11 +128,13 @@ impl CountBar {
         CountBar { bar }
     }
 
+    /// `done` of `total`.
     pub fn set(&self, done: u64, total: u64) {
         self.bar.set_length(total);
         self.bar.set_position(done);
     }
 
+    /// Leaves the bar at its last state.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
     }

@@ -12,6 +12,7 @@ use crate::envs::{Env, EnvConfig, EnvError};
 /// sampler, a scripted test actor). `action` is the raw output the env receives (widened
 /// to f64) and the episode records.
 pub trait Actor {
+    /// Writes the action for observation `obs` into `action`.
     fn act(&mut self, obs: &[f32], action: &mut [f32]);
 }
 
@@ -20,8 +21,11 @@ pub trait Actor {
 pub struct Episode {
     pub(crate) obs_dim: usize,
     pub(crate) act_dim: usize,
+    /// Observations, one row per step.
     pub obs: Vec<f32>,
+    /// Actions, one row per step.
     pub actions: Vec<f32>,
+    /// Rewards, one per step.
     pub rewards: Vec<f64>,
     /// Undiscounted sum of rewards.
     pub ret: f64,
@@ -61,15 +65,18 @@ impl Cut {
 }
 
 impl Episode {
+    /// Steps in the episode.
     pub fn len(&self) -> usize {
         self.rewards.len()
     }
+    /// Whether the episode has no step.
     pub fn is_empty(&self) -> bool {
         self.rewards.is_empty()
     }
     pub(crate) fn obs_row(&self, t: usize) -> &[f32] {
         &self.obs[t * self.obs_dim..(t + 1) * self.obs_dim]
     }
+    /// The action of step `t`.
     pub fn action_row(&self, t: usize) -> &[f32] {
         &self.actions[t * self.act_dim..(t + 1) * self.act_dim]
     }
@@ -109,6 +116,7 @@ pub struct EpisodeRunner {
 }
 
 impl EpisodeRunner {
+    /// A runner for the env `config` describes.
     pub fn new(config: &EnvConfig) -> Result<Self, EnvError> {
         Ok(Self::from_env(config.build()?, config.horizon()))
     }
@@ -134,6 +142,7 @@ impl EpisodeRunner {
     pub(crate) fn horizon(&self) -> usize {
         self.horizon
     }
+    /// The env, to reset or set its state.
     pub fn env_mut(&mut self) -> &mut dyn Env {
         self.env.as_mut()
     }

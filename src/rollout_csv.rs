@@ -21,24 +21,69 @@ use thiserror::Error;
 
 use crate::envs::{EnvConfig, EnvError};
 
+/// Why an actions file could not be run.
 #[derive(Debug, Error)]
 pub enum RolloutError {
+    /// The file could not be read.
     #[error("cannot read actions file {path}: {cause}")]
-    Read { path: PathBuf, cause: io::Error },
+    Read {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        cause: io::Error,
+    },
+    /// The file is empty.
     #[error("actions file is empty: expected the header `{expected}`")]
-    Empty { expected: String },
+    Empty {
+        /// What was expected.
+        expected: String,
+    },
     #[error(
         "actions file line 1: header `{found}` does not fit env `{env}`: expected `{expected}`"
     )]
-    Header { env: String, found: String, expected: String },
+    /// The header does not fit the task.
+    Header {
+        /// The task's name.
+        env: String,
+        /// What was found.
+        found: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// A line with the wrong number of values.
     #[error("actions file line {line}: {found} values, expected {expected} (one per action)")]
-    Width { line: usize, found: usize, expected: usize },
+    Width {
+        /// The line number.
+        line: usize,
+        /// What was found.
+        found: usize,
+        /// What was expected.
+        expected: usize,
+    },
+    /// A value that is not a finite number.
     #[error("actions file line {line}, column a{column}: `{value}` is not a finite number")]
-    NotANumber { line: usize, column: usize, value: String },
+    NotANumber {
+        /// The line number.
+        line: usize,
+        /// The column number.
+        column: usize,
+        /// The value given.
+        value: String,
+    },
+    /// A `EnvError`, passed through.
     #[error(transparent)]
     Build(EnvError),
+    /// The task failed at a step.
     #[error("env `{env}` at step {step}: {cause}")]
-    Env { env: String, step: usize, cause: EnvError },
+    Env {
+        /// The task's name.
+        env: String,
+        /// The step number.
+        step: usize,
+        /// The underlying error.
+        cause: EnvError,
+    },
+    /// The rollout could not be written.
     #[error("writing the rollout: {0}")]
     Write(io::Error),
 }
@@ -58,12 +103,15 @@ pub struct Actions {
 }
 
 impl Actions {
+    /// Steps (rows).
     pub fn len(&self) -> usize {
         self.values.len().checked_div(self.act_dim).unwrap_or(0)
     }
+    /// Whether there is no step.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()
     }
+    /// The actions of step `t`.
     pub fn row(&self, t: usize) -> &[f64] {
         &self.values[t * self.act_dim..(t + 1) * self.act_dim]
     }

@@ -19,6 +19,7 @@ pub enum BenchError {
         crate::number_text::shortest(*.value)
     )]
     BadSeconds { value: f64 },
+    /// A `EnvError`, passed through.
     #[error(transparent)]
     Env(#[from] EnvError),
     #[error("{0}")]

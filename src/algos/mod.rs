@@ -37,6 +37,7 @@ pub use crate::run::RunError;
 pub struct ReplayOutcome {
     /// The rerun's return, to compare with the record's `best_return`.
     pub ret: f64,
+    /// The record's `best_return`.
     pub recorded: f64,
     /// TRPO: the return of the mean (noise-free) policy.
     pub mean_policy_return: Option<f64>,
@@ -44,6 +45,7 @@ pub struct ReplayOutcome {
     /// only where they agree (another CPU's SIMD path, or another release's arithmetic,
     /// gives other floats).
     pub forward_kernel: String,
+    /// The forward kernel the record states.
     pub recorded_kernel: String,
     /// The rerun best episode itself: its observations, the actions the task received
     /// (widened to f64 they step it again to the same return: `mctspo video`) and its

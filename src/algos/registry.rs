@@ -26,7 +26,10 @@ macro_rules! algorithms {
         /// An algorithm of this build (`--algo`).
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Algo {
-            $($variant),+
+            $(
+                #[doc = concat!("The algorithm `", stringify!($ty), "` implements.")]
+                $variant
+            ),+
         }
 
         /// How many algorithms this build has.
@@ -36,8 +39,10 @@ macro_rules! algorithms {
         pub const ALGO_NAMES: [&str; ALGO_COUNT] = [$(<$ty as Algorithm>::NAME),+];
 
         impl Algo {
+            /// Every algorithm, in registry order.
             pub const ALL: [Algo; ALGO_COUNT] = [$(Algo::$variant),+];
 
+            /// The `--algo` value.
             pub fn name(self) -> &'static str {
                 match self {
                     $(Algo::$variant => <$ty as Algorithm>::NAME),+
@@ -102,7 +107,10 @@ macro_rules! algorithms {
         /// One algorithm with its checked settings.
         #[derive(Clone, Debug, PartialEq)]
         pub enum AlgoConfig {
-            $($variant(<$ty as Algorithm>::Settings)),+
+            $(
+                #[doc = concat!("The settings of [`Algo::", stringify!($variant), "`].")]
+                $variant(<$ty as Algorithm>::Settings)
+            ),+
         }
 
         impl AlgoConfig {
@@ -129,12 +137,14 @@ macro_rules! algorithms {
                 })
             }
 
+            /// The algorithm these settings belong to.
             pub fn algo(&self) -> Algo {
                 match self {
                     $(AlgoConfig::$variant(_) => Algo::$variant),+
                 }
             }
 
+            /// The algorithm's `--algo` value.
             pub fn algo_name(&self) -> &'static str {
                 self.algo().name()
             }

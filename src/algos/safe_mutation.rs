@@ -45,9 +45,11 @@ pub struct ParentBatch<'a> {
 }
 
 impl<'a> ParentBatch<'a> {
+    /// The batch of `steps` steps whose observations and actions are `obs` and `actions`.
     pub fn new(obs: &'a [f32], actions: &'a [f32], steps: usize) -> Self {
         ParentBatch { obs, actions, steps }
     }
+    /// The batch of an episode's steps.
     pub fn from_episode(ep: &'a Episode) -> Self {
         ParentBatch { obs: &ep.obs, actions: &ep.actions, steps: ep.len() }
     }
@@ -56,6 +58,7 @@ impl<'a> ParentBatch<'a> {
 /// One candidate's result.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SafeMutationOutcome {
+    /// The mutation direction's seed.
     pub seed: u32,
     /// `m = -0.8^j v` (f32): the child is `parent + m d(seed)`.
     pub magnitude: f32,
@@ -86,6 +89,7 @@ pub struct SafeMutationWorkspace {
 }
 
 impl SafeMutationWorkspace {
+    /// Empty buffers, sized on first use.
     pub fn new() -> Self {
         Self::default()
     }
@@ -99,6 +103,7 @@ pub struct PreparedParent {
 }
 
 impl PreparedParent {
+    /// Empty buffers, sized on first use.
     pub fn new() -> Self {
         Self::default()
     }
@@ -127,6 +132,7 @@ pub struct CandidateScratch {
 }
 
 impl CandidateScratch {
+    /// Empty buffers, sized on first use.
     pub fn new() -> Self {
         Self::default()
     }

@@ -211,9 +211,11 @@ pub(crate) enum Label {
 pub struct FlagDef {
     /// The flag without `--` (`n-ca`).
     pub flag: &'static str,
+    /// The `--help` text.
     pub help: &'static str,
     /// The default, as `--help` states it.
     pub default: &'static str,
+    /// The accepted values, for a choice setting.
     pub choices: Option<&'static [&'static str]>,
 }
 
@@ -225,6 +227,7 @@ pub struct RawSettings {
 }
 
 impl RawSettings {
+    /// No settings given.
     pub fn new() -> Self {
         Self::default()
     }
@@ -256,10 +259,12 @@ impl RawSettings {
         Ok(())
     }
 
+    /// Whether no setting was given.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()
     }
 
+    /// Whether `--flag` was given.
     pub fn contains(&self, flag: &str) -> bool {
         self.values.contains_key(flag)
     }

@@ -29,10 +29,12 @@ pub(crate) const CANDIDATES: usize = 4;
 
 #[derive(Debug, Error)]
 pub(crate) enum BenchError {
+    /// A `EnvError`, passed through.
     #[error(transparent)]
     Env(#[from] crate::envs::EnvError),
     #[error("--seconds must be finite and positive, got {0}")]
     BadSeconds(f64),
+    /// A `PolicyError`, passed through.
     #[error(transparent)]
     Policy(#[from] crate::policy::PolicyError),
 }

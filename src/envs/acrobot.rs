@@ -82,6 +82,7 @@ pub struct Acrobot {
 }
 
 impl Acrobot {
+    /// An Acrobot whose goal is the tip above height `y_goal`.
     pub fn new(y_goal: f64) -> Self {
         Acrobot { state: [0.0; 4], y_goal }
     }

@@ -29,6 +29,7 @@ pub use registry::{ACTION_BOUND, EnvConfig, EnvSpec, Family, ObsBounds, ParamSpe
 /// What one environment step reports.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Step {
+    /// The step's reward.
     pub reward: f64,
     /// The task terminated on this step (goal reached or failure), not the horizon.
     pub done: bool,
@@ -41,9 +42,13 @@ pub struct Step {
 /// task itself, read-only, so drawing a frame cannot change an episode.
 #[derive(Clone, Copy)]
 pub enum View<'a> {
+    /// Acrobot.
     Acrobot(&'a acrobot::Acrobot),
+    /// Mountain Car.
     MountainCar(&'a mountain_car::MountainCar),
+    /// Bipedal Walker.
     BipedalWalker(&'a bipedal_walker::BipedalWalker),
+    /// A MuJoCo locomotion task.
     Locomotion(&'a mujoco::Locomotion),
     /// A task with nothing to draw (a test double).
     Nothing,
@@ -51,7 +56,9 @@ pub enum View<'a> {
 
 /// One task. Built once per worker thread; `step` must not allocate.
 pub trait Env: Send {
+    /// Observation length.
     fn obs_dim(&self) -> usize;
+    /// Action length.
     fn act_dim(&self) -> usize;
     /// Restores the task's fixed initial state and writes the first observation.
     fn reset(&mut self, obs: &mut [f64]);

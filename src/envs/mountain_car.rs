@@ -63,6 +63,7 @@ pub struct MountainCar {
 }
 
 impl MountainCar {
+    /// A Mountain Car with engine power `power`.
     pub fn new(power: f64) -> Self {
         MountainCar { position: START_POSITION, velocity: 0.0, power }
     }

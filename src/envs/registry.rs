@@ -12,11 +12,14 @@ use super::{Env, EnvError};
 /// Picks algorithm defaults such as the UCB constant c (1.414 classic, 10 MuJoCo).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Family {
+    /// Acrobot, Mountain Car and Bipedal Walker.
     Classic,
+    /// The MuJoCo locomotion tasks.
     Mujoco,
 }
 
 impl Family {
+    /// The family's name.
     pub fn name(self) -> &'static str {
         match self {
             Family::Classic => "classic",
@@ -28,12 +31,17 @@ impl Family {
 /// One env parameter with its default and inclusive range.
 #[derive(Clone, Copy, Debug)]
 pub struct ParamSpec {
+    /// The `--param` key.
     pub name: &'static str,
+    /// The default value.
     pub default: f64,
+    /// The smallest value accepted.
     pub min: f64,
+    /// The largest value accepted.
     pub max: f64,
     /// Only whole numbers are accepted.
     pub integer: bool,
+    /// The `--help` text.
     pub help: &'static str,
 }
 
@@ -60,11 +68,17 @@ impl ObsBounds {
     }
 }
 
+/// A task of the registry: its name, sizes, horizon, family and parameters.
 pub struct EnvSpec {
+    /// The `--env` name.
     pub name: &'static str,
+    /// Observation length.
     pub obs_dim: usize,
+    /// Action length.
     pub act_dim: usize,
+    /// Default episode length cap.
     pub horizon: usize,
+    /// Classic or MuJoCo.
     pub family: Family,
     /// Task parameters other than `horizon` (which every task has).
     pub params: &'static [ParamSpec],
@@ -102,10 +116,12 @@ static ALL: &[&EnvSpec] = &[
     &super::mujoco::ANT_GYM_SPEC,
 ];
 
+/// Every task, in registry order.
 pub fn all() -> &'static [&'static EnvSpec] {
     ALL
 }
 
+/// The task named `name`.
 pub fn find(name: &str) -> Result<&'static EnvSpec, EnvError> {
     ALL.iter().copied().find(|s| s.name == name).ok_or_else(|| EnvError::UnknownEnv {
         name: name.to_string(),
@@ -132,11 +148,13 @@ impl EnvSpec {
 /// A task with its parameters checked: the value every worker builds its env from.
 #[derive(Clone, Debug)]
 pub struct EnvConfig {
+    /// The task.
     pub spec: &'static EnvSpec,
     /// Every parameter, defaults included.
     params: BTreeMap<String, f64>,
     /// Parameters the user set to something other than the default, for labels.
     overridden: BTreeMap<String, f64>,
+    /// The `--model` file that replaces the task's body, if any.
     pub model: Option<PathBuf>,
     /// The first 8 hex digits of the `--model` file's SHA-256, read once here: the env
     /// label carries it, so a run on another body never shares a directory or a table
@@ -218,6 +236,7 @@ impl EnvConfig {
         Self::new(name, &parsed, model)
     }
 
+    /// The task's name.
     pub fn name(&self) -> &'static str {
         self.spec.name
     }
@@ -231,10 +250,12 @@ impl EnvConfig {
         }
     }
 
+    /// Every parameter, defaults included.
     pub fn params(&self) -> &BTreeMap<String, f64> {
         &self.params
     }
 
+    /// The episode length cap.
     pub fn horizon(&self) -> usize {
         self.param("horizon") as usize
     }
@@ -259,6 +280,7 @@ impl EnvConfig {
         self.model_digest.as_deref()
     }
 
+    /// The env this config describes.
     pub fn build(&self) -> Result<Box<dyn Env>, EnvError> {
         (self.spec.build)(self)
     }

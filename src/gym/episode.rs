@@ -10,14 +10,24 @@ use super::state::{Kind, SavedEnv, StateError};
 use crate::envs::{Env, EnvConfig, EnvError};
 use crate::rollout::Cut;
 
+/// Why a step was refused.
 #[derive(Debug, Error)]
 pub enum StepError {
+    /// `step` before any `reset`.
     #[error("step() before reset(): call reset() first")]
     NotReset,
+    /// `step` after the episode ended.
     #[error("step() after the episode ended (terminated or truncated): call reset() first")]
     Ended,
+    /// An action of the wrong length.
     #[error("the action has {got} values, expected {expected} (the task's action dimension)")]
-    ActionLength { expected: usize, got: usize },
+    ActionLength {
+        /// What was expected.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// A `EnvError`, passed through.
     #[error(transparent)]
     Env(#[from] EnvError),
 }
@@ -25,6 +35,7 @@ pub enum StepError {
 /// What one step gives back besides the observation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transition {
+    /// The step's reward.
     pub reward: f64,
     /// The task ended the episode (goal, fall) or the engine cut it.
     pub terminated: bool,
@@ -37,6 +48,7 @@ pub struct Transition {
 }
 
 impl Transition {
+    /// Whether the episode ended here (terminated or truncated).
     pub fn ended(&self) -> bool {
         self.terminated || self.truncated
     }
@@ -65,6 +77,7 @@ pub struct EpisodeEnv {
 }
 
 impl EpisodeEnv {
+    /// The env `config` describes, not yet reset.
     pub fn new(config: &EnvConfig) -> Result<Self, EnvError> {
         Ok(EpisodeEnv {
             name: config.spec.name,
@@ -77,12 +90,15 @@ impl EpisodeEnv {
         })
     }
 
+    /// Observation length.
     pub fn obs_dim(&self) -> usize {
         self.env.obs_dim()
     }
+    /// Action length.
     pub fn act_dim(&self) -> usize {
         self.env.act_dim()
     }
+    /// The episode length cap.
     pub fn horizon(&self) -> usize {
         self.horizon
     }

@@ -25,22 +25,57 @@ use crate::envs::EnvError;
 pub(crate) const MAGIC: &[u8] = b"mctspo-env-state\n";
 pub(crate) const VERSION: u32 = 1;
 
+/// Why a saved state could not be restored.
 #[derive(Debug, Error)]
 pub enum StateError {
+    /// The bytes are not a saved env state.
     #[error("not a saved mctspo env state (it does not start with the state's magic bytes)")]
     NotAState,
+    /// A state of another format version.
     #[error("a saved env state of version {found}; this build reads version {VERSION}")]
-    Version { found: u32 },
+    Version {
+        /// What was found.
+        found: u32,
+    },
+    /// A state of another task.
     #[error("a saved state of `{state}`, not of this env's `{env}`")]
-    OtherTask { state: String, env: String },
+    OtherTask {
+        /// The state given.
+        state: String,
+        /// The task's name.
+        env: String,
+    },
+    /// The bytes end before the state does.
     #[error("the saved state ends at byte {at}, inside its {field}: the bytes were cut")]
-    Truncated { field: &'static str, at: usize },
+    Truncated {
+        /// The field concerned.
+        field: &'static str,
+        /// The byte offset.
+        at: usize,
+    },
+    /// Bytes after the state's end.
     #[error("the saved state has {extra} bytes after its end")]
-    Trailing { extra: usize },
+    Trailing {
+        /// Bytes left over.
+        extra: usize,
+    },
+    /// A field with a value no state has.
     #[error("the saved state's {field} is {value}, which no state has")]
-    Field { field: &'static str, value: u64 },
+    Field {
+        /// The field concerned.
+        field: &'static str,
+        /// The value given.
+        value: u64,
+    },
+    /// Replaying the saved actions failed.
     #[error("replaying the saved episode, step {step}: {cause}")]
-    Replay { step: usize, cause: String },
+    Replay {
+        /// The step number.
+        step: usize,
+        /// The underlying error.
+        cause: String,
+    },
+    /// The task refused the restored state.
     #[error("restoring the saved state: {0}")]
     Task(#[from] EnvError),
 }
@@ -48,7 +83,9 @@ pub enum StateError {
 /// How the task's state is carried.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
+    /// The task's own state, stored exactly.
     Exact = 1,
+    /// The episode's actions, replayed from the reset.
     Replay = 2,
 }
 
@@ -59,8 +96,10 @@ pub struct SavedEnv {
     /// 0 not reset, 1 in an episode, 2 the episode ended.
     pub(crate) phase: u8,
     pub(crate) steps: u64,
+    /// How the task's state is carried.
     pub kind: Kind,
     pub(crate) task: Vec<u8>,
+    /// The episode's actions so far, row after row.
     pub actions: Vec<f64>,
 }
 
@@ -83,6 +122,7 @@ impl SavedEnv {
         out
     }
 
+    /// Decodes a saved env.
     pub fn decode(bytes: &[u8]) -> Result<SavedEnv, StateError> {
         if !bytes.starts_with(MAGIC) {
             return Err(StateError::NotAState);

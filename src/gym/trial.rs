@@ -20,42 +20,92 @@ use crate::run::recorder::{
 };
 use crate::sweep::claim::HeldClaim;
 
+/// Why a trial refused a call or could not record.
 #[derive(Debug, Error)]
 pub enum TrialError {
     #[error(
         "the budget of {budget} env steps is spent ({env_steps} charged): a new episode is refused"
     )]
-    BudgetExhausted { budget: u64, env_steps: u64 },
+    /// A new episode after the budget was spent.
+    BudgetExhausted {
+        /// The step budget.
+        budget: u64,
+        /// Env steps counted.
+        env_steps: u64,
+    },
+    /// A call after the trial ended.
     #[error("the trial has ended (finish() or fail() was called)")]
     Finished,
+    /// A name (method or config label) that cannot name files.
     #[error("{what} `{text}`: {why}")]
-    Name { what: &'static str, text: String, why: &'static str },
+    Name {
+        /// What was checked.
+        what: &'static str,
+        /// The text given.
+        text: String,
+        /// Why it was refused.
+        why: &'static str,
+    },
+    /// A budget that does not parse or is out of range.
     #[error("budget={got}: {source}")]
-    Budget { got: u64, source: crate::sweep::BudgetError },
+    Budget {
+        /// What was given.
+        got: u64,
+        /// The underlying error.
+        source: crate::sweep::BudgetError,
+    },
     #[error(
         "{} is a complete record of another plan (budget, seed, count or settings); pass \
          overwrite=True to replace it",
         path.display()
     )]
-    Exists { path: PathBuf },
+    /// A complete record of another plan is in the way.
+    Exists {
+        /// The file concerned.
+        path: PathBuf,
+    },
     #[error(
         "the trial stopped after {env_steps} of its {budget} charged env steps: recorded as \
          failed, not complete"
     )]
-    Unspent { env_steps: u64, budget: u64 },
+    /// The trial ended before its budget was spent.
+    Unspent {
+        /// Env steps counted.
+        env_steps: u64,
+        /// The step budget.
+        budget: u64,
+    },
+    /// Another process is running the trial.
     #[error("{} is being run by another process ({holder}); its claim is {}", record.display(), claim.display())]
-    Held { record: PathBuf, holder: String, claim: PathBuf },
+    Held {
+        /// The run's record.
+        record: PathBuf,
+        /// The claim's holder.
+        holder: String,
+        /// The claim file.
+        claim: PathBuf,
+    },
+    /// The trial could not be claimed.
     #[error("cannot claim the trial at {}: {source}", path.display())]
-    Claim { path: PathBuf, source: std::io::Error },
+    Claim {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A vector env error, as text.
     #[error("{0}")]
     Vector(String),
     /// What `close_record` returns after recording a failure it was asked to record.
     #[error("the trial was recorded as failed")]
     Failed,
+    /// A `StepError`, passed through.
     #[error(transparent)]
     Step(#[from] StepError),
+    /// A `EnvError`, passed through.
     #[error(transparent)]
     Env(#[from] EnvError),
+    /// A `RecordWriteError`, passed through.
     #[error(transparent)]
     Record(#[from] RecordWriteError),
 }
@@ -63,9 +113,13 @@ pub enum TrialError {
 /// Who a trial is: what its record states besides the results.
 #[derive(Clone, Debug)]
 pub struct TrialSpec {
+    /// The task.
     pub env: EnvConfig,
+    /// The step budget, in charged env steps.
     pub budget: u64,
+    /// How episodes are charged against the budget.
     pub count: Count,
+    /// The trial index.
     pub trial: u32,
     /// The seed the method used (the record's `seed`).
     pub seed: u32,
@@ -75,6 +129,7 @@ pub struct TrialSpec {
     pub config_label: String,
     /// The method's settings, as the record's `config` (the env parameters are added).
     pub settings: Map<String, Value>,
+    /// The directory the trial's record and curve go to.
     pub out: PathBuf,
     /// Replace a complete record of this trial.
     pub overwrite: bool,
@@ -272,12 +327,15 @@ impl Trial {
         }
     }
 
+    /// Observation length.
     pub fn obs_dim(&self) -> usize {
         self.env.obs_dim()
     }
+    /// Action length.
     pub fn act_dim(&self) -> usize {
         self.env.act_dim()
     }
+    /// The episode length cap.
     pub fn horizon(&self) -> usize {
         self.env.horizon()
     }
@@ -285,15 +343,19 @@ impl Trial {
     pub fn env_steps(&self) -> u64 {
         self.recorder.as_ref().map_or(0, |r| r.env_steps())
     }
+    /// The step budget.
     pub fn budget(&self) -> u64 {
         self.recorder.as_ref().map_or(0, |r| r.budget())
     }
+    /// The best episode's return so far.
     pub fn best_return(&self) -> f64 {
         self.recorder.as_ref().map_or(f64::NEG_INFINITY, |r| r.best_return())
     }
+    /// Whether the budget is spent.
     pub fn exhausted(&self) -> bool {
         self.recorder.as_ref().is_none_or(|r| r.exhausted())
     }
+    /// The record's path, once the trial has one.
     pub fn json_path(&self) -> Option<PathBuf> {
         self.recorder.as_ref().map(|r| r.json_path().to_path_buf())
     }

@@ -10,10 +10,15 @@ use crate::rollout::Cut;
 
 /// The caller's buffers one vector step writes (row-major, one row per sub-env).
 pub struct VectorOutputs<'a> {
+    /// Observations, `num_envs x obs_dim`.
     pub obs: &'a mut [f64],
+    /// Rewards, one per sub-env.
     pub rewards: &'a mut [f64],
+    /// Whether each sub-env's task terminated.
     pub terminated: &'a mut [bool],
+    /// Whether each sub-env reached its horizon.
     pub truncated: &'a mut [bool],
+    /// Whether each sub-env reached its goal.
     pub goal: &'a mut [bool],
     /// 0 no cut, 1 diverged, 2 engine warning ([`cut_code`]).
     pub cut: &'a mut [u8],
@@ -42,6 +47,7 @@ pub(crate) fn cut_code(cut: Option<Cut>) -> u8 {
     }
 }
 
+/// Several envs of one task stepped together, in parallel, with their outputs in the caller's buffers.
 pub struct VectorEnv {
     envs: Vec<EpisodeEnv>,
     /// Every sub-env, for a step with no `active` mask (kept, so a step allocates nothing).
@@ -55,22 +61,63 @@ pub struct VectorEnv {
     pool: Option<rayon::ThreadPool>,
 }
 
+/// Why a vector env could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
 pub enum VectorError {
+    /// `num_envs` of zero.
     #[error("num_envs must be at least 1, got {0}")]
     NoEnvs(usize),
+    /// A thread count out of range.
     #[error("num_threads={got}: {source}")]
-    Threads { got: usize, source: crate::sweep::WorkersError },
+    Threads {
+        /// What was given.
+        got: usize,
+        /// The underlying error.
+        source: crate::sweep::WorkersError,
+    },
+    /// The worker pool could not start.
     #[error("cannot start {threads} worker threads: {message}")]
-    ThreadPool { threads: usize, message: String },
+    ThreadPool {
+        /// The thread count asked for.
+        threads: usize,
+        /// What went wrong.
+        message: String,
+    },
+    /// A buffer of the wrong length.
     #[error("{what} has {got} values, expected {expected}")]
-    Length { what: &'static str, expected: usize, got: usize },
+    Length {
+        /// What was checked.
+        what: &'static str,
+        /// What was expected.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// A sub-env refused a step.
     #[error("sub-env {index}: {source}")]
-    Step { index: usize, source: StepError },
+    Step {
+        /// The index concerned.
+        index: usize,
+        /// The underlying error.
+        source: StepError,
+    },
+    /// A sub-env could not restore its state.
     #[error("sub-env {index}: {source}")]
-    State { index: usize, source: super::state::StateError },
+    State {
+        /// The index concerned.
+        index: usize,
+        /// The underlying error.
+        source: super::state::StateError,
+    },
+    /// A sub-env index out of range.
     #[error("sub-env {index}: the vector has {num_envs}")]
-    Index { index: usize, num_envs: usize },
+    Index {
+        /// The index concerned.
+        index: usize,
+        /// Envs in the vector.
+        num_envs: usize,
+    },
+    /// A `EnvError`, passed through.
     #[error(transparent)]
     Env(#[from] EnvError),
 }
@@ -86,6 +133,7 @@ impl VectorError {
 }
 
 impl VectorEnv {
+    /// `num_envs` envs of `config` on `threads` worker threads.
     pub fn new(config: &EnvConfig, num_envs: usize, threads: usize) -> Result<Self, VectorError> {
         if num_envs == 0 {
             return Err(VectorError::NoEnvs(num_envs));
@@ -115,15 +163,19 @@ impl VectorEnv {
         })
     }
 
+    /// Sub-envs.
     pub fn num_envs(&self) -> usize {
         self.envs.len()
     }
+    /// Observation length.
     pub fn obs_dim(&self) -> usize {
         self.obs_dim
     }
+    /// Action length.
     pub fn act_dim(&self) -> usize {
         self.act_dim
     }
+    /// Worker threads.
     pub fn threads(&self) -> usize {
         self.threads
     }

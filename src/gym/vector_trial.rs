@@ -24,6 +24,7 @@ use crate::rollout::Cut;
 use crate::run::recorder::{Recorder, RunSummary};
 use crate::sweep::claim::HeldClaim;
 
+/// A vector env whose episodes are counted as one trial: the budget, the record and the claim.
 pub struct VectorTrial {
     envs: VectorEnv,
     recorder: Option<Recorder<'static>>,
@@ -60,6 +61,7 @@ impl VectorTrial {
         })
     }
 
+    /// The vector env.
     pub fn envs(&self) -> &VectorEnv {
         &self.envs
     }
@@ -176,18 +178,23 @@ impl VectorTrial {
         Ok(())
     }
 
+    /// Charged env steps so far.
     pub fn env_steps(&self) -> u64 {
         self.recorder.as_ref().map_or(0, |r| r.env_steps())
     }
+    /// The step budget.
     pub fn budget(&self) -> u64 {
         self.recorder.as_ref().map_or(0, |r| r.budget())
     }
+    /// The best episode's return so far.
     pub fn best_return(&self) -> f64 {
         self.recorder.as_ref().map_or(f64::NEG_INFINITY, |r| r.best_return())
     }
+    /// Whether the budget is spent or the trial closed.
     pub fn exhausted(&self) -> bool {
         self.closed || self.recorder.as_ref().is_none_or(|r| r.exhausted())
     }
+    /// The record's path, once the trial has one.
     pub fn json_path(&self) -> Option<std::path::PathBuf> {
         self.recorder.as_ref().map(|r| r.json_path().to_path_buf())
     }

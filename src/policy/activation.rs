@@ -1,5 +1,6 @@
 //! Hidden-layer activations.
 
+/// A hidden layer's activation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Activation {
     /// The authors' code (garage's DeterministicMLPPolicy default).

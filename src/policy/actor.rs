@@ -35,9 +35,11 @@ impl MlpActor {
         a
     }
 
+    /// The policy's shape.
     pub fn shape(&self) -> &MlpShape {
         &self.shape
     }
+    /// The policy's parameters.
     pub fn params(&self) -> &[f32] {
         &self.params
     }

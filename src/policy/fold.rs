@@ -21,10 +21,12 @@ use super::simd::wide_fn;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mutation {
     pub(crate) seed: u32,
+    /// The step along the direction.
     pub magnitude: f32,
 }
 
 impl Mutation {
+    /// The mutation along direction `seed` of size `magnitude`.
     pub fn new(seed: u32, magnitude: f32) -> Self {
         Mutation { seed, magnitude }
     }

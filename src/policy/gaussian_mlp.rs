@@ -81,12 +81,15 @@ impl GaussianMlp {
         Self::new(obs_dim, &TRPO_HIDDEN, act_dim)
     }
 
+    /// Observation length.
     pub fn obs_dim(&self) -> usize {
         self.sizes[0]
     }
+    /// Action length.
     pub fn act_dim(&self) -> usize {
         self.sizes[self.sizes.len() - 1]
     }
+    /// Layer sizes, input to output.
     pub fn sizes(&self) -> &[usize] {
         &self.sizes
     }
@@ -121,6 +124,7 @@ impl GaussianMlp {
         &p[self.b_off[l]..self.b_off[l] + self.sizes[l + 1]]
     }
 
+    /// The log standard deviations within parameters `p`.
     pub fn log_std<'a, T>(&self, p: &'a [T]) -> &'a [T] {
         &p[self.log_std_off..self.n_params]
     }
@@ -204,6 +208,7 @@ pub struct MeanRows {
 }
 
 impl MeanRows {
+    /// Buffers for the mean network of `net`.
     pub fn new(net: &GaussianMlp) -> Self {
         MeanRows { shape: net.mean_shape(), obs: Vec::new(), out: Vec::new(), ws: Workspace::new() }
     }

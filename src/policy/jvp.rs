@@ -26,6 +26,7 @@ use super::workspace::ensure;
 #[derive(Clone, Debug, Default)]
 pub struct JvpTangents([Vec<f32>; 2]);
 
+/// Jacobian-vector products of an MLP over a batch, with the forward pass's activations kept.
 #[derive(Clone, Debug, Default)]
 pub struct Jvp {
     /// Every layer's output `A_1 .. A_L`, each `rows x fan_out`, one after another.
@@ -39,6 +40,7 @@ pub struct Jvp {
 }
 
 impl Jvp {
+    /// Empty buffers, sized on first use.
     pub fn new() -> Self {
         Self::default()
     }

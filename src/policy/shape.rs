@@ -15,7 +15,9 @@ pub const PAPER_HIDDEN: [usize; 3] = [128, 64, 32];
 /// Where one layer's weights and biases live in the flat vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LayerSpec {
+    /// Inputs.
     pub fan_in: usize,
+    /// Outputs.
     pub fan_out: usize,
     /// Offset of `W[0][0]`; the weights span `fan_in * fan_out` entries.
     pub(crate) w_offset: usize,
@@ -24,9 +26,11 @@ pub struct LayerSpec {
 }
 
 impl LayerSpec {
+    /// The weights' range within the parameters.
     pub fn weights(&self) -> std::ops::Range<usize> {
         self.w_offset..self.w_offset + self.fan_in * self.fan_out
     }
+    /// The biases' range within the parameters.
     pub fn biases(&self) -> std::ops::Range<usize> {
         self.b_offset..self.b_offset + self.fan_out
     }
@@ -77,24 +81,30 @@ impl MlpShape {
         Self::new(&sizes, hidden)
     }
 
+    /// Layer sizes, input to output.
     pub fn sizes(&self) -> &[usize] {
         &self.sizes
     }
+    /// The hidden layers' activation.
     pub fn hidden(&self) -> Activation {
         self.hidden
     }
+    /// Observation length.
     pub fn obs_dim(&self) -> usize {
         self.sizes[0]
     }
+    /// Action length.
     pub fn act_dim(&self) -> usize {
         self.sizes[self.sizes.len() - 1]
     }
     pub(crate) fn num_layers(&self) -> usize {
         self.layers.len()
     }
+    /// Every layer, input side first.
     pub fn layers(&self) -> &[LayerSpec] {
         &self.layers
     }
+    /// Layer `l`.
     pub fn layer(&self, l: usize) -> &LayerSpec {
         &self.layers[l]
     }

@@ -11,6 +11,7 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Empty buffers, sized on first use.
     pub fn new() -> Self {
         Self::default()
     }

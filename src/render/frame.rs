@@ -1,8 +1,11 @@
 //! One RGB frame: `height` rows of `width` pixels, top row first, 3 bytes a pixel.
 
+/// An RGB frame.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Frame {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// Row-major RGB bytes, `3 * width * height` of them.
     pub rgb: Vec<u8>,

@@ -22,19 +22,39 @@ pub use frame::Frame;
 /// Largest frame side accepted (MuJoCo's offscreen buffer is allocated at this size).
 pub(crate) const MAX_SIDE: u32 = 4096;
 
+/// Why a frame could not be drawn.
 #[derive(Debug, Error)]
 pub enum RenderError {
     /// No OpenGL context could be had (no libEGL, no usable display).
     #[error("cannot render the robots: {0}")]
     Gl(String),
+    /// MuJoCo's renderer failed.
     #[error("MuJoCo could not render: {0}")]
     Mujoco(String),
+    /// A frame size out of range.
     #[error("frame size {width}x{height}: expected each side from 1 to {MAX_SIDE} pixels")]
-    Size { width: u32, height: u32 },
+    Size {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+    /// A camera the task does not have.
     #[error("camera `{name}` of task `{env}`: {why}")]
-    Camera { env: &'static str, name: String, why: String },
+    Camera {
+        /// The task's name.
+        env: &'static str,
+        /// The name given.
+        name: String,
+        /// Why it was refused.
+        why: String,
+    },
+    /// A task with nothing to draw.
     #[error("task `{env}` has nothing to draw")]
-    Nothing { env: &'static str },
+    Nothing {
+        /// The task's name.
+        env: &'static str,
+    },
 }
 
 /// Which way a robot is looked at.
@@ -63,8 +83,11 @@ impl CameraChoice {
 /// Size and camera of the frames a renderer draws.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RenderOptions {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// Which camera the robots are seen from.
     pub camera: CameraChoice,
 }
 
@@ -109,11 +132,14 @@ pub(crate) fn control_rate(env: &dyn Env) -> f64 {
 /// Draws one task's frames. The robots' renderer holds an OpenGL context, made when the
 /// renderer is; it is bound to the env's model on the first frame.
 pub enum TaskRenderer {
+    /// The classic tasks' painter.
     Classic(classic::Painter),
+    /// MuJoCo's renderer.
     Mujoco(Box<mujoco::MujocoRenderer>),
 }
 
 impl TaskRenderer {
+    /// The renderer for task `spec`.
     pub fn new(spec: &'static EnvSpec, options: RenderOptions) -> Result<Self, RenderError> {
         options.check()?;
         match spec.family {

@@ -20,20 +20,45 @@ use super::table::{self, Cell, TableError, TableOptions};
 use crate::envs::registry;
 use crate::run::record::config_named;
 
+/// Why a parameter study could not be made.
 #[derive(Debug, Error)]
 pub enum ByParamError {
+    /// No run's task has the parameter.
     #[error("--by-param {key}: no run's task has that parameter (the tasks here: {tasks})")]
-    NoSuchParam { key: String, tasks: String },
+    NoSuchParam {
+        /// The parameter's name.
+        key: String,
+        /// The tasks that declare it.
+        tasks: String,
+    },
+    /// No complete run.
     #[error("--by-param {key}: no complete run to report")]
-    NothingComplete { key: String },
+    NothingComplete {
+        /// The parameter's name.
+        key: String,
+    },
+    /// No config of that name.
     #[error("--configs {wanted}: no config of the study is named so (here: {known})")]
-    NoSuchConfig { wanted: String, known: String },
+    NoSuchConfig {
+        /// The name asked for.
+        wanted: String,
+        /// The names known.
+        known: String,
+    },
+    /// A `TableError`, passed through.
     #[error(transparent)]
     Table(#[from] TableError),
+    /// Drawing the figure failed.
     #[error("drawing the figure failed: {0}")]
     Draw(String),
+    /// The output could not be written.
     #[error("cannot write {}: {reason}", path.display())]
-    Write { path: std::path::PathBuf, reason: String },
+    Write {
+        /// The file concerned.
+        path: std::path::PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
 }
 
 /// One (algorithm, config) of a panel: its cell at each of the panel's values.
@@ -56,10 +81,12 @@ pub struct ParamPanel {
     pub(crate) rows: Vec<ParamRow>,
 }
 
+/// Final returns against one task parameter, a panel per task.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamStudy {
     pub(crate) key: String,
     pub(crate) options: TableOptions,
+    /// One panel per task.
     pub panels: Vec<ParamPanel>,
     /// Runs of the study not complete: named, not counted.
     pub incomplete: Vec<String>,
@@ -203,6 +230,7 @@ impl ParamStudy {
         Ok(())
     }
 
+    /// The study as a Markdown table.
     pub fn to_markdown(&self) -> String {
         let stat = self.options.stat;
         let mut s = String::new();
@@ -306,6 +334,7 @@ impl ParamStudy {
         Ok(svg)
     }
 
+    /// Writes the study's figure to `out` as SVG.
     pub fn write_svg(&self, out: &Path) -> Result<(), ByParamError> {
         let svg = self.to_svg()?;
         crate::atomic_write::write_bytes_atomically(out, svg.as_bytes())

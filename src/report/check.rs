@@ -14,17 +14,44 @@ use thiserror::Error;
 use super::records::ScannedRun;
 use super::summary::Summary;
 
+/// Why the thresholds could not be checked.
 #[derive(Debug, Error)]
 pub enum CheckError {
+    /// The thresholds file could not be read.
     #[error("cannot read thresholds file {}: {reason}", path.display())]
-    Io { path: PathBuf, reason: String },
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// A line of the thresholds file does not parse.
     #[error("thresholds file {} line {line}: {message}", path.display())]
-    Malformed { path: PathBuf, line: u64, message: String },
+    Malformed {
+        /// The file concerned.
+        path: PathBuf,
+        /// The line number.
+        line: u64,
+        /// What went wrong.
+        message: String,
+    },
     #[error(
         "thresholds file {} line {line}: env={env} algo={algo} config={config} matches no complete run",
         path.display()
     )]
-    Unmatched { path: PathBuf, line: u64, env: String, algo: String, config: String },
+    /// A threshold no run matches.
+    Unmatched {
+        /// The file concerned.
+        path: PathBuf,
+        /// The line number.
+        line: u64,
+        /// The task's name.
+        env: String,
+        /// The algorithm's name.
+        algo: String,
+        /// The config label.
+        config: String,
+    },
 }
 
 /// The header a thresholds file must start with.
@@ -138,6 +165,7 @@ impl Comparison {
     }
 }
 
+/// The thresholds checked and how each cell compared.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckReport {
     pub(crate) thresholds: usize,
@@ -147,6 +175,7 @@ pub struct CheckReport {
 }
 
 impl CheckReport {
+    /// Whether every cell met its threshold.
     pub fn passed(&self) -> bool {
         self.comparisons.iter().all(Comparison::passed)
     }

@@ -21,12 +21,14 @@ use super::records::ScannedRun;
 use super::statistic::Statistic;
 use super::summary::{Group, Summary};
 
+/// Why two sets of runs could not be compared.
 #[derive(Debug, Error)]
 pub enum CompareError {
     #[error(
         "--alpha {}: expected a number strictly between 0 and 1",
         crate::number_text::shortest(*.0)
     )]
+    /// A significance level outside (0, 1).
     Alpha(f64),
     /// With the notes on what was left out, one `note:` line each after the error.
     #[error(
@@ -34,7 +36,15 @@ pub enum CompareError {
          such cells, new: {new}){}",
         note_lines(.notes)
     )]
-    NoSharedCell { base: usize, new: usize, notes: Vec<String> },
+    NoSharedCell {
+        /// Runs in the base set.
+        base: usize,
+        /// Runs in the new set.
+        new: usize,
+        /// How the sets differ.
+        notes: Vec<String>,
+    },
+    /// A `GoalError`, passed through.
     #[error(transparent)]
     Goal(#[from] GoalError),
 }
@@ -119,6 +129,7 @@ pub struct Comparison {
 }
 
 impl Comparison {
+    /// Whether any cell is judged worse.
     pub fn any_worse(&self) -> bool {
         self.cells.iter().any(|c| c.verdict == Verdict::Worse)
     }

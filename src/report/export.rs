@@ -23,12 +23,20 @@ use super::summary::TrialOutcome;
 use crate::envs::registry;
 use crate::run::record::RunRecord;
 
+/// Why the runs could not be exported.
 #[derive(Debug, Error)]
 pub enum ExportError {
+    /// A `ScanError`, passed through.
     #[error(transparent)]
     Records(#[from] ScanError),
+    /// The output could not be written.
     #[error("cannot write {}: {reason}", path.display())]
-    Write { path: PathBuf, reason: String },
+    Write {
+        /// The file concerned.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
 }
 
 /// Grid points per curve: one at every 1% of the budget.

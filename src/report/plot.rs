@@ -21,18 +21,32 @@ use super::records::{self, CurvePoint, ScanError, ScannedRun};
 use super::statistic::Statistic;
 use super::summary::Summary;
 
+/// Why a figure could not be made.
 #[derive(Debug, Error)]
 pub enum PlotError {
+    /// A `ScanError`, passed through.
     #[error(transparent)]
     Records(#[from] ScanError),
+    /// No complete run.
     #[error("no complete runs to plot (runs still running: {running})")]
-    NothingComplete { running: usize },
+    NothingComplete {
+        /// Runs still running.
+        running: usize,
+    },
+    /// Drawing the figure failed.
     #[error("drawing the figure failed: {0}")]
     Draw(String),
+    /// The selection matches no series.
     #[error("{0}")]
     Select(String),
+    /// The output could not be written.
     #[error("cannot write {}: {reason}", path.display())]
-    Write { path: PathBuf, reason: String },
+    Write {
+        /// The file concerned.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
 }
 
 /// Points of the common grid of each curve.
@@ -41,7 +55,9 @@ pub(crate) const GRID_POINTS: usize = 200;
 /// One family's curve in a panel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Series {
+    /// The algorithm's name.
     pub algo: String,
+    /// The config label.
     pub config: String,
     /// Complete trials averaged.
     pub n: usize,
@@ -84,6 +100,7 @@ pub struct PlotOptions {
     pub envs: Option<Vec<String>>,
     /// A logarithmic x axis.
     pub logx: bool,
+    /// What the band around each mean shows.
     pub band: Band,
     /// Thin per-trial lines under each mean.
     pub trials: bool,
@@ -92,16 +109,21 @@ pub struct PlotOptions {
     pub min_trials: usize,
 }
 
+/// One task's curves.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panel {
+    /// The task's label.
     pub env: String,
+    /// One series per config.
     pub series: Vec<Series>,
     /// How the panel's steps were charged (`nominal`, `real`, or `nominal and real`).
     pub count: String,
 }
 
+/// Figure 2: a panel per task.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Figure {
+    /// The panels, in report order.
     pub panels: Vec<Panel>,
     /// Runs not complete: named, not drawn.
     pub incomplete: Vec<String>,

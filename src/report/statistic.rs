@@ -15,12 +15,16 @@ use super::summary::TrialOutcome;
 /// `compare --stat`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Statistic {
+    /// Mean final best return.
     #[value(help = "Mean final best return")]
     Mean,
+    /// Median final best return.
     #[value(help = "Median final best return")]
     Median,
+    /// Interquartile mean.
     #[value(help = "Interquartile mean: floor(n/4) trials dropped from each end")]
     Iqm,
+    /// Fraction of trials that reached the goal.
     #[value(help = "Fraction of trials that reached the goal")]
     Success,
     /// Median over trials of `first_goal_env_steps`, a trial that never reached the
@@ -31,6 +35,7 @@ pub enum Statistic {
 }
 
 impl Statistic {
+    /// The statistic's name, as `--stat` spells it.
     pub fn name(self) -> &'static str {
         match self {
             Statistic::Mean => "mean",

@@ -17,12 +17,16 @@ use super::records::ScannedRun;
 use super::statistic::Statistic;
 use super::summary::{Summary, TrialOutcome};
 
+/// Why a table could not be made.
 #[derive(Debug, Error)]
 pub enum TableError {
+    /// An unknown table format.
     #[error("unknown table format `{0}`: expected md or csv")]
     Format(String),
+    /// `--stderr` with a statistic other than the mean.
     #[error("--stderr is the standard error of the mean: it goes with --stat mean, not {0}")]
     StderrNeedsMean(&'static str),
+    /// A `GoalError`, passed through.
     #[error(transparent)]
     Goal(#[from] GoalError),
 }
@@ -30,12 +34,15 @@ pub enum TableError {
 /// `table --format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
+    /// A Markdown table.
     #[value(name = "md")]
     Markdown,
+    /// CSV.
     Csv,
 }
 
 impl Format {
+    /// Parses `md` or `csv`.
     pub fn parse(s: &str) -> Result<Self, TableError> {
         match s {
             "md" => Ok(Format::Markdown),
@@ -54,6 +61,7 @@ pub(crate) const CI_ALPHA: f64 = 0.05;
 /// What a table shows.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TableOptions {
+    /// The statistic of each cell.
     pub stat: Statistic,
     /// +- standard error (mean only).
     pub stderr: bool,
@@ -169,6 +177,7 @@ impl Table {
         })
     }
 
+    /// The table in `format`.
     pub fn render(&self, format: Format) -> String {
         match format {
             Format::Markdown => self.to_markdown(),

@@ -86,10 +86,17 @@ pub(crate) enum Refused {
 /// Why a checkpoint could not be written.
 #[derive(Debug, Error)]
 pub enum CheckpointError {
+    /// The checkpoint file could not be written.
     #[error(transparent)]
     Write(#[from] RecordWriteError),
+    /// The search state could not be encoded for the checkpoint of `path`.
     #[error("cannot encode the checkpoint of {path}: {message}")]
-    Encode { path: PathBuf, message: String },
+    Encode {
+        /// The file concerned.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 /// The checkpoint file of one run, and when it is due.

@@ -7,14 +7,50 @@ use thiserror::Error;
 /// algorithm, given twice, or a record's value this build cannot read.
 #[derive(Debug, Error, PartialEq)]
 pub enum ConfigError {
+    /// A setting's value is outside its allowed range.
     #[error("--{flag} {value} is out of range: expected {expected}")]
-    OutOfRange { flag: &'static str, value: String, expected: String },
+    OutOfRange {
+        /// The flag, without `--`.
+        flag: &'static str,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// A setting's value does not parse as its type.
     #[error("--{flag} {value}: expected {expected}")]
-    Unparsable { flag: &'static str, value: String, expected: &'static str },
+    Unparsable {
+        /// The flag, without `--`.
+        flag: &'static str,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// A flag the chosen algorithm does not take.
     #[error("--{flag} does not apply to --algo {algo}")]
-    NotForAlgo { flag: String, algo: &'static str },
+    NotForAlgo {
+        /// The flag, without `--`.
+        flag: String,
+        /// The algorithm's name.
+        algo: &'static str,
+    },
+    /// A flag given twice with different values.
     #[error("--{flag} is given twice ({first} and {second})")]
-    Repeated { flag: String, first: String, second: String },
+    Repeated {
+        /// The flag, without `--`.
+        flag: String,
+        /// The first value given.
+        first: String,
+        /// The second value given.
+        second: String,
+    },
+    /// A record's config holds a value this build cannot read back.
     #[error("the record's config has {key} = {value}, which this build cannot read")]
-    BadRecordValue { key: String, value: String },
+    BadRecordValue {
+        /// The parameter's name.
+        key: String,
+        /// The value given.
+        value: String,
+    },
 }

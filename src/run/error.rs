@@ -16,28 +16,55 @@ use crate::policy::PolicyError;
 /// tell a policy error from an engine error from an I/O error.
 #[derive(Debug, Error)]
 pub enum RunError {
+    /// The env failed (model, parameters, stepping).
     #[error(transparent)]
     Env(#[from] EnvError),
+    /// The policy could not be built or evaluated.
     #[error(transparent)]
     Policy(#[from] PolicyError),
+    /// The run's files could not be written.
     #[error(transparent)]
     Record(#[from] RecordWriteError),
+    /// A run record could not be read.
     #[error(transparent)]
     ReadRecord(#[from] RecordReadError),
+    /// An invalid setting.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// The worker thread pool could not start.
     #[error("cannot start {threads} worker threads: {message}")]
-    ThreadPool { threads: usize, message: String },
+    ThreadPool {
+        /// The thread count asked for.
+        threads: usize,
+        /// What went wrong.
+        message: String,
+    },
+    /// A step budget of zero.
     #[error("the step budget must be at least 1 env step (got {0})")]
     ZeroBudget(u64),
+    /// The algorithm needs a behaviour characteristic the task does not declare.
     #[error("--algo {algo} needs a behaviour characteristic, and task {env} declares none")]
-    NoBehaviour { env: String, algo: &'static str },
+    NoBehaviour {
+        /// The task's name.
+        env: String,
+        /// The algorithm's name.
+        algo: &'static str,
+    },
+    /// A horizon of zero steps.
     #[error("the horizon must be at least 1 step (got 0)")]
     ZeroHorizon,
+    /// The record at `path` could not be replayed.
     #[error("cannot replay {path}: {message}")]
-    Replay { path: PathBuf, message: String },
+    Replay {
+        /// The file concerned.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A worker task panicked (its message).
     #[error("a worker task panicked: {0}")]
     WorkerPanicked(String),
+    /// The checkpoint could not be written or encoded.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
     /// A stop was requested (SIGTERM, SIGINT): the run saved its checkpoint, when
@@ -46,7 +73,15 @@ pub enum RunError {
         Some(c) => format!("checkpoint {} resumes it", c.display()),
         None => "checkpoints are off, a resume starts it from zero".to_string(),
     })]
-    Stopped { signal: i32, record: PathBuf, checkpoint: Option<PathBuf> },
+    /// The run was stopped by a signal at a safe point; `checkpoint` resumes it, if any.
+    Stopped {
+        /// The signal's number.
+        signal: i32,
+        /// The run's record.
+        record: PathBuf,
+        /// The checkpoint that resumes the run, if one was written.
+        checkpoint: Option<PathBuf>,
+    },
 }
 
 impl RunError {

@@ -46,14 +46,19 @@ pub(crate) fn default_budget(family: Family) -> u64 {
 /// travel beside it as a [`RunnableAlgorithm`] (the algorithms sit above this layer).
 #[derive(Clone, Debug)]
 pub struct RunSpec {
+    /// The task and its parameters.
     pub env: EnvConfig,
     /// The env-step cap, checked between episodes, in charged steps.
     pub steps: u64,
     /// How episodes are charged against `steps`.
     pub count: Count,
+    /// The run seed every random stream derives from.
     pub seed: u32,
+    /// The trial index (names the run's files).
     pub trial: u32,
+    /// Worker threads (never changes the result).
     pub threads: usize,
+    /// The directory the run's record, curve and checkpoint go to.
     pub out: PathBuf,
     /// Search time between checkpoints; `None` turns them off. Run-level: in no label,
     /// config or settings hash.

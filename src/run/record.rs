@@ -68,8 +68,11 @@ impl Count {
 pub enum BestPolicy {
     /// MCTSPO and Deep GA: the fold of `(seed, magnitude)` steps from the root.
     SeedChain {
+        /// Which search built the chain.
         kind: SeedChainKind,
+        /// The `(seed, magnitude)` steps from the root, in order.
         chain: Vec<(u32, f64)>,
+        /// The chain's depth in the search tree.
         depth: usize,
         /// MCTSPO: the tree node that holds it.
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -77,7 +80,14 @@ pub enum BestPolicy {
     },
     /// TRPO: the parameters in a side file beside the record, and which sampled episode
     /// of which iteration scored the best return.
-    ParamsFile { params_file: String, iteration: u64, episode: u64 },
+    ParamsFile {
+        /// The side file's name, beside the record.
+        params_file: String,
+        /// The iteration.
+        iteration: u64,
+        /// The episode within the iteration.
+        episode: u64,
+    },
 }
 
 /// The tag `"kind": "seed_chain"` of a seed chain.
@@ -112,6 +122,7 @@ pub struct RunSetup {
     pub config: Map<String, Value>,
     pub(crate) trial: u32,
     pub(crate) seed: u32,
+    /// The step budget, in charged env steps.
     pub budget: u64,
     #[serde(default)]
     pub(crate) threads: usize,
@@ -138,11 +149,14 @@ pub struct Identity {
 /// so the key order is this declaration order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// What the run was asked to do: env, algorithm, settings, trial, seed, budget.
     #[serde(flatten)]
     pub setup: RunSetup,
     pub(crate) version: String,
     pub(crate) git_commit: String,
+    /// `running`, `complete` or `failed`.
     pub status: Status,
+    /// How episodes were charged against the budget.
     #[serde(default = "Count::legacy")]
     pub count: Count,
     /// The env steps charged against the budget: the curve's x axis.
@@ -150,6 +164,7 @@ pub struct RunRecord {
     /// The env.step calls that ran (equal to `env_steps` under `--count real`).
     #[serde(default)]
     pub(crate) real_env_steps: Option<u64>,
+    /// Episodes that ran.
     pub episodes: u64,
     pub(crate) wall_s: f64,
     /// `None` before any episode ended.
@@ -163,12 +178,15 @@ pub struct RunRecord {
     /// (and in older records, which cannot tell).
     #[serde(default)]
     pub first_goal_env_steps: Option<u64>,
+    /// Episodes whose observations went non-finite and were reset.
     pub nan_resets: u64,
     /// Episodes cut short by another engine warning (a full contact buffer, say).
     #[serde(default)]
     pub(crate) engine_warnings: u64,
+    /// The algorithm's noise source and forward kernel.
     #[serde(flatten)]
     pub identity: Identity,
+    /// What rebuilds the best policy; `None` before any episode ended.
     pub best_policy: Option<BestPolicy>,
     /// Why a `failed` run stopped (the error's message); absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -188,6 +206,7 @@ pub enum RecordReadError {
 }
 
 impl RunRecord {
+    /// Reads and parses the record at `path`.
     pub fn read(path: &Path) -> Result<RunRecord, RecordReadError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| RecordReadError::Io { path: path.to_path_buf(), source })?;
@@ -195,6 +214,7 @@ impl RunRecord {
             .map_err(|source| RecordReadError::Json { path: path.to_path_buf(), source })
     }
 
+    /// The record as pretty-printed JSON, as it is written to disk.
     pub fn to_json_pretty(&self) -> String {
         serde_json::to_string_pretty(self).expect("a run record serialises")
     }

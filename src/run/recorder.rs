@@ -28,8 +28,15 @@ pub use crate::run::record::{
 /// Why the recorder could not write a run's files, or refuses to call the run complete.
 #[derive(Debug, Error)]
 pub enum RecordWriteError {
+    /// A run file could not be written.
     #[error("cannot write {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A step budget of zero.
     #[error("the step budget must be at least 1 env step, got {0}")]
     ZeroBudget(u64),
     #[error(
@@ -37,12 +44,20 @@ pub enum RecordWriteError {
          (diverged or warned); the run is recorded as failed in {}",
         path.display()
     )]
-    AllEpisodesCut { episodes: u64, path: PathBuf },
+    /// Every episode was cut short by the physics engine; the run is recorded as failed.
+    AllEpisodesCut {
+        /// Episodes that ran.
+        episodes: u64,
+        /// The file concerned.
+        path: PathBuf,
+    },
 }
 
 /// Notified as a run progresses (a progress bar, a sweep's overall counter).
 pub trait Progress: Sync {
+    /// After each episode: charged steps so far, the budget and the best return.
     fn on_episode(&self, _env_steps: u64, _budget: u64, _best_return: f64) {}
+    /// A line for the user (a refused checkpoint, a warning).
     fn on_message(&self, _message: &str) {}
     /// A line the user must see (a resumed run, a checkpoint not used): stderr.
     fn on_note(&self, line: &str) {
@@ -57,8 +72,11 @@ impl Progress for NoProgress {}
 /// Who a run is: everything the JSON record states besides the results.
 #[derive(Clone, Debug)]
 pub struct RunInfo {
+    /// What the run was asked to do.
     pub setup: RunSetup,
+    /// The algorithm's noise source and forward kernel.
     pub identity: Identity,
+    /// How episodes are charged against the budget.
     pub count: Count,
     /// What one episode is charged, whatever its length (`--count nominal` for MCTSPO
     /// and Deep GA: the horizon); `None` charges the steps that ran.
@@ -87,10 +105,15 @@ pub struct RunSummary {
     pub env_steps: u64,
     /// The env.step calls that ran.
     pub real_env_steps: u64,
+    /// Episodes that ran.
     pub episodes: u64,
+    /// The best episode's return.
     pub best_return: f64,
+    /// Search time in seconds (setup excluded).
     pub wall_s: f64,
+    /// Episodes whose observations went non-finite and were reset.
     pub nan_resets: u64,
+    /// The record's path.
     pub json_path: PathBuf,
 }
 
@@ -100,6 +123,7 @@ pub(crate) use super::record::CSV_HEADER;
 /// (besides every 1% of the budget), so its progress can be watched from them.
 pub(crate) const REFRESH_EVERY: Duration = Duration::from_secs(30);
 
+/// A run's bookkeeping: counts every episode against the budget, keeps the best return and writes the record and the curve.
 pub struct Recorder<'p> {
     info: RunInfo,
     json_path: PathBuf,
@@ -365,9 +389,11 @@ impl<'p> Recorder<'p> {
     pub fn env_steps(&self) -> u64 {
         self.counts.env_steps
     }
+    /// The env.step calls that ran (beside the charged count).
     pub fn real_env_steps(&self) -> u64 {
         self.counts.real_env_steps
     }
+    /// Episodes counted so far.
     pub fn episodes(&self) -> u64 {
         self.counts.episodes
     }
@@ -388,6 +414,7 @@ impl<'p> Recorder<'p> {
     pub(crate) fn info(&self) -> &RunInfo {
         &self.info
     }
+    /// The learning-curve rows so far.
     pub fn rows(&self) -> &[CurveRow] {
         &self.counts.rows
     }

@@ -47,6 +47,7 @@ pub struct CellEstimate {
 }
 
 impl CellEstimate {
+    /// The cell's line of the estimate table.
     pub fn line(&self) -> String {
         format!(
             "estimate env={} algo={} config={} runs={} core_s={:.3} slice_steps={} slice_s={:.2} \
@@ -66,6 +67,7 @@ impl CellEstimate {
 /// The whole grid's estimate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Estimate {
+    /// One estimate per cell.
     pub cells: Vec<CellEstimate>,
     pub(crate) jobs: usize,
     pub(crate) wall_s: f64,

@@ -13,8 +13,11 @@ use crate::sweep::claim::{Claim, HEARTBEAT, Heartbeat};
 
 /// Told about a sweep's progress.
 pub trait SweepProgress: Sync {
+    /// The sweep starts: runs and their env steps.
     fn start(&self, _runs: usize, _env_steps: u64) {}
+    /// A run took `delta` more env steps.
     fn run_steps(&self, _delta: u64) {}
+    /// A run finished; `line` reports it.
     fn run_finished(&self, _line: &str) {}
     /// A line to show as it is (a run that resume will run again, and why).
     fn note(&self, _line: &str) {}

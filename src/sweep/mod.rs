@@ -29,14 +29,19 @@ pub use preset::*;
 use crate::algos::RunError;
 use crate::envs::EnvError;
 
+/// Why a sweep could not be planned or run.
 #[derive(Debug, Error)]
 pub enum SweepError {
+    /// An unknown preset name.
     #[error("unknown preset `{0}` (known: table1, table1-best, baselines, quick, difficulty)")]
     UnknownPreset(String),
+    /// A `EnvError`, passed through.
     #[error(transparent)]
     Env(#[from] EnvError),
+    /// A `RunError`, passed through.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// An invalid option, as text.
     #[error("{0}")]
     Bad(String),
 }

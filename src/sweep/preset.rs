@@ -156,6 +156,7 @@ impl PresetName {
             PresetName::Difficulty => "difficulty",
         }
     }
+    /// The preset this name stands for.
     pub fn preset(self) -> Preset {
         preset(self.name()).expect("every preset name has a preset")
     }

@@ -16,16 +16,23 @@ use crate::run::recorder::{Count, Progress, RunSummary};
 /// `mctspo run`'s arguments as the command line and `mctspo.run` both have them once
 /// each front end has read its own syntax; [`SingleRunArgs::plan`] makes the run.
 pub struct SingleRunArgs<'a> {
+    /// The task.
     pub env: EnvConfig,
+    /// The algorithm.
     pub algo: Algo,
+    /// The algorithm's flags as given.
     pub settings: &'a RawSettings,
     /// The budget as given (`5e6`); `None`: the paper's budget for the task's family.
     pub steps: Option<&'a str>,
+    /// How episodes are charged against the budget.
     pub count: Count,
+    /// The run seed.
     pub seed: u32,
     /// The trial index of the file names; `None`: the seed.
     pub trial: Option<u32>,
+    /// Worker threads.
     pub threads: usize,
+    /// The output directory.
     pub out: PathBuf,
     /// Seconds of search between checkpoints, already checked; 0 turns them off.
     pub checkpoint_every_s: f64,
@@ -34,8 +41,15 @@ pub struct SingleRunArgs<'a> {
 /// Why [`SingleRunArgs::plan`] refused; each front end names the argument its way.
 #[derive(Debug, Error)]
 pub enum SingleRunArgsError {
+    /// The budget does not parse or is out of range.
     #[error("{source}")]
-    Steps { given: String, source: super::BudgetError },
+    Steps {
+        /// The text given.
+        given: String,
+        /// The underlying error.
+        source: super::BudgetError,
+    },
+    /// A `ConfigError`, passed through.
     #[error(transparent)]
     Settings(#[from] ConfigError),
 }
@@ -64,20 +78,55 @@ impl SingleRunArgs<'_> {
     }
 }
 
+/// Why a single run could not be made.
 #[derive(Debug, Error)]
 pub enum SingleRunError {
+    /// `--out` is not a directory.
     #[error("--out {}: not a directory", .0.display())]
     OutNotADirectory(PathBuf),
+    /// `--out` could not be created.
     #[error("--out {}: cannot create the directory: {source}", path.display())]
-    OutCannotCreate { path: PathBuf, source: std::io::Error },
+    OutCannotCreate {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A complete record of another plan is in the way.
     #[error("{} is a complete run of another plan ({why}); --rerun-mismatched replaces it", path.display())]
-    Mismatched { path: PathBuf, why: String },
+    Mismatched {
+        /// The file concerned.
+        path: PathBuf,
+        /// Why it was refused.
+        why: String,
+    },
+    /// The run could not be claimed.
     #[error("cannot claim the run at {}: {source}", path.display())]
-    Claim { path: PathBuf, source: std::io::Error },
+    Claim {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// Another process is running it.
     #[error("{} is being run by another process ({holder}); its claim is {}", record.display(), claim.display())]
-    Held { record: PathBuf, holder: String, claim: PathBuf },
+    Held {
+        /// The run's record.
+        record: PathBuf,
+        /// The claim's holder.
+        holder: String,
+        /// The claim file.
+        claim: PathBuf,
+    },
+    /// A damaged record could not be set aside.
     #[error("cannot set aside the damaged record {}: {source}", path.display())]
-    SetAside { path: PathBuf, source: std::io::Error },
+    SetAside {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A `RunError`, passed through.
     #[error(transparent)]
     Run(#[from] RunError),
 }

@@ -23,37 +23,88 @@ use crate::rollout_csv::{Actions, RolloutError};
 use crate::run::RunError;
 pub(crate) use encode::{VideoFormat, VideoWriter};
 
+/// Why a video could not be made.
 #[derive(Debug, Error)]
 pub enum VideoError {
+    /// An output name that is not `.mp4` or `.gif`.
     #[error("{}: expected an output ending in .mp4 or .gif (of at most 65535 pixels a side)", path.display())]
-    Format { path: PathBuf },
+    Format {
+        /// The file concerned.
+        path: PathBuf,
+    },
+    /// No ffmpeg for an `.mp4`.
     #[error("ffmpeg not found: install Debian's ffmpeg (scripts/setup.sh does) or write a .gif")]
     NoFfmpeg,
+    /// ffmpeg failed.
     #[error("ffmpeg could not write {}: {message}", path.display())]
-    Ffmpeg { path: PathBuf, message: String },
+    Ffmpeg {
+        /// The file concerned.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The output could not be written.
     #[error("cannot write {}: {cause}", path.display())]
-    Write { path: PathBuf, cause: std::io::Error },
+    Write {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        cause: std::io::Error,
+    },
+    /// A frame rate out of range.
     #[error("--fps {fps}: expected a rate above 0 and at most 1000 frames per second")]
-    Fps { fps: f64 },
+    Fps {
+        /// The frame rate given.
+        fps: f64,
+    },
+    /// A frame skip out of range.
     #[error("--frame-skip {skip}: expected a whole number of steps from 1 to 1000000")]
-    Skip { skip: usize },
+    Skip {
+        /// The frame skip given.
+        skip: usize,
+    },
+    /// A frame of another size than the video's.
     #[error("a frame of {got:?} pixels in a video of {expected:?}")]
-    FrameSize { expected: (u32, u32), got: (u32, u32) },
+    FrameSize {
+        /// What was expected.
+        expected: (u32, u32),
+        /// What was given.
+        got: (u32, u32),
+    },
     #[error(
         "the best episode stepped again returned {got}, the replay {expected}: the task does \
          not repeat this episode, so no video is written"
     )]
-    NotRepeated { expected: f64, got: f64 },
+    /// The rerun best episode did not return what the replay did.
+    NotRepeated {
+        /// What was expected.
+        expected: f64,
+        /// What was given.
+        got: f64,
+    },
+    /// An episode of no step.
     #[error("the episode has no step to draw")]
     Empty,
+    /// The task failed at a step.
     #[error("env `{env}` at step {step}: {cause}")]
-    Env { env: String, step: usize, cause: EnvError },
+    Env {
+        /// The task's name.
+        env: String,
+        /// The step number.
+        step: usize,
+        /// The underlying error.
+        cause: EnvError,
+    },
+    /// A `RenderError`, passed through.
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// A `RunError`, passed through.
     #[error(transparent)]
     Replay(#[from] RunError),
+    /// A `RolloutError`, passed through.
     #[error(transparent)]
     Actions(#[from] RolloutError),
+    /// Stopped by a signal before the end.
     #[error("stopped before the video was complete: no file written")]
     Stopped,
 }
@@ -62,25 +113,34 @@ pub enum VideoError {
 /// is the task's control rate over `frame_skip`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct VideoOptions {
+    /// Width in pixels (`None`: the task's default).
     pub width: Option<u32>,
+    /// Height in pixels (`None`: the task's default).
     pub height: Option<u32>,
+    /// Frames per second (`None`: the task's control rate over `frame_skip`).
     pub fps: Option<f64>,
     /// Draw every this-many steps (1: every step).
     pub frame_skip: usize,
+    /// Which camera the robots are seen from.
     pub camera: CameraChoice,
 }
 
 /// What was written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VideoSummary {
+    /// The file written.
     pub path: PathBuf,
+    /// Frames written.
     pub frames: usize,
     /// Env steps of the episode drawn.
     pub steps: usize,
     /// The episode's return.
     pub ret: f64,
+    /// Frames per second.
     pub fps: f64,
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
 }
 

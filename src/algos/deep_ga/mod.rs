@@ -343,9 +343,13 @@ pub(crate) type GenerationObserver<'a> = dyn FnMut(&[Vec<Mutation>], &[f64]) + '
 /// One evolution: the task, the settings and run seed, the recorder every episode goes
 /// through, who is shown each generation, and where it goes on from and may stop.
 pub struct Evolution<'a, 'p, 'o> {
+    /// The task.
     pub env: &'a EnvConfig,
+    /// The Deep GA settings.
     pub cfg: &'a DeepGaConfig,
+    /// The run seed.
     pub seed: u32,
+    /// The run's recorder: every episode is counted through it.
     pub recorder: &'a mut Recorder<'p>,
     /// Shown every fully evaluated generation: the individuals' chains by slot and their
     /// fitness.

@@ -60,6 +60,7 @@ pub struct SyntheticEvaluator {
 }
 
 impl SyntheticEvaluator {
+    /// An evaluator whose values are drawn from a ChaCha8 stream seeded with `seed`.
     pub fn new(seed: u64) -> Self {
         SyntheticEvaluator { rng: ChaCha8Rng::seed_from_u64(seed) }
     }

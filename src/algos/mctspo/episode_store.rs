@@ -75,6 +75,7 @@ struct Entry {
     last_used: u64,
 }
 
+/// The episodes of evaluated nodes, kept within a byte budget (least recently used dropped first), for the safe mutation of their children.
 pub struct EpisodeStore {
     max_bytes: usize,
     bytes: usize,
@@ -84,6 +85,7 @@ pub struct EpisodeStore {
     clock: u64,
     /// Buffers of dropped episodes, reused by the next insertions.
     spare: Vec<StoredEpisode>,
+    /// Hits, misses and evictions so far.
     pub stats: EpisodeStoreStats,
 }
 
@@ -104,12 +106,15 @@ impl EpisodeStore {
         }
     }
 
+    /// Episodes held.
     pub fn len(&self) -> usize {
         self.entries.len()
     }
+    /// Whether no episode is held.
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()
     }
+    /// Bytes the held episodes take, as the budget counts them.
     pub fn bytes(&self) -> usize {
         self.bytes
     }

@@ -46,6 +46,7 @@ pub(crate) struct RolloutCount {
 /// Safe-mutation statistics of one batch of candidates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CandidateStats {
+    /// Candidates computed.
     pub mutations: u64,
     pub(crate) failures: u64,
     pub(crate) tries: u64,
@@ -84,6 +85,7 @@ pub(crate) fn policy_err(e: PolicyError) -> RunError {
     RunError::Policy(e)
 }
 
+/// One worker's buffers for evaluating nodes: an episode runner, an actor, an episode and the safe-mutation workspace.
 pub struct NodeWorker {
     shape: MlpShape,
     runner: EpisodeRunner,
@@ -94,6 +96,7 @@ pub struct NodeWorker {
 }
 
 impl NodeWorker {
+    /// A worker for the task `env` and policies of shape `shape`.
     pub fn new(env: &EnvConfig, shape: &MlpShape) -> Result<Self, RunError> {
         Ok(Self::from_runner(EpisodeRunner::new(env)?, shape))
     }

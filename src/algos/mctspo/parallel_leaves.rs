@@ -384,16 +384,23 @@ type LeafOutcome = Result<LeafDone, RunError>;
 /// What a window search runs on: its constants, the pool and per-thread workers that
 /// evaluate leaves, the window's width B and the longest a leaf's episode can be.
 pub struct WindowSearch<'a> {
+    /// The search constants.
     pub params: SearchParams,
+    /// The pool the leaves run on.
     pub pool: &'a rayon::ThreadPool,
+    /// One node worker per pool thread.
     pub workers: &'a Workers<NodeWorker>,
+    /// The window's width B: leaves in flight at once.
     pub width: usize,
+    /// The most env steps one leaf's episode can take.
     pub max_leaf_steps: u64,
 }
 
 /// What a window search tells its caller: each recorded leaf, and each safe point.
 pub struct WindowHooks<'h, 'a> {
+    /// Called for each leaf, in the order it is recorded.
     pub on_leaf: &'h mut LeafObserver<'a>,
+    /// Called at each safe point.
     pub safe_point: &'h mut SafePoint<'a>,
 }
 

@@ -85,6 +85,7 @@ pub fn rebuild_from_root(
     Ok(())
 }
 
+/// What MCTSPO's evaluation keeps across nodes: the recorder, the parameter cache, the candidate-seed stream and the best node so far.
 pub struct EvaluationState<'r, 'p> {
     shape: MlpShape,
     recorder: &'r mut Recorder<'p>,
@@ -97,6 +98,7 @@ pub struct EvaluationState<'r, 'p> {
     seed_buf: Vec<u32>,
     dmax: f64,
     best_node: Option<NodeId>,
+    /// Safe-mutation statistics of every candidate so far.
     pub candidate_stats: CandidateStats,
     /// Fold steps (initialisations and mutations) applied while rebuilding parameters.
     pub rebuild_steps: u64,
@@ -109,6 +111,7 @@ pub struct EvaluationState<'r, 'p> {
 }
 
 impl<'r, 'p> EvaluationState<'r, 'p> {
+    /// The state at the start of a search.
     pub fn new(
         shape: MlpShape,
         recorder: &'r mut Recorder<'p>,
@@ -169,12 +172,15 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         Ok(())
     }
 
+    /// The policies' shape.
     pub fn shape(&self) -> &MlpShape {
         &self.shape
     }
+    /// The run's recorder.
     pub fn recorder(&self) -> &Recorder<'p> {
         self.recorder
     }
+    /// The node whose episode had the best return so far.
     pub fn best_node(&self) -> Option<NodeId> {
         self.best_node
     }
@@ -424,13 +430,17 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     }
 }
 
+/// MCTSPO's evaluator on one thread: the evaluation state and one node worker.
 pub struct PolicyEvaluator<'r, 'p> {
+    /// The state shared across nodes.
     pub state: EvaluationState<'r, 'p>,
+    /// The buffers the evaluations run in.
     pub worker: NodeWorker,
     node_params: Vec<f32>,
 }
 
 impl<'r, 'p> PolicyEvaluator<'r, 'p> {
+    /// The evaluator of `state` on `worker`.
     pub fn new(state: EvaluationState<'r, 'p>, worker: NodeWorker) -> Self {
         let p = state.shape().num_params();
         PolicyEvaluator { state, worker, node_params: vec![0.0; p] }

@@ -13,8 +13,11 @@ use crate::algos::RunError;
 /// The search constants of one run.
 #[derive(Clone, Copy, Debug)]
 pub struct SearchParams {
+    /// Widening coefficient: a node widens while it has fewer than `k N^alpha` children.
     pub k: f64,
+    /// Widening exponent, in (0, 1].
     pub alpha: f64,
+    /// UCB exploration constant.
     pub c: f64,
 }
 
@@ -52,7 +55,12 @@ pub trait Evaluator {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Iteration {
     /// A new node was evaluated and its value backed up.
-    Expanded { node: NodeId, value: f64 },
+    Expanded {
+        /// The new node.
+        node: NodeId,
+        /// The value given.
+        value: f64,
+    },
     /// The budget ran out before the iteration's rollout; nothing was backed up.
     BudgetExhausted,
 }

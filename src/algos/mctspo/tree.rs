@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 /// root's children the seed is an initialisation seed and the magnitude is ignored.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TreeAction {
+    /// The mutation direction's seed (at the root's children, the initialisation seed).
     pub seed: u32,
+    /// The step along the direction.
     pub magnitude: f32,
 }
 
@@ -23,6 +25,7 @@ pub struct TreeAction {
 pub struct NodeId(u32);
 
 impl NodeId {
+    /// The root: the empty chain.
     pub const ROOT: NodeId = NodeId(0);
     const NONE: u32 = u32::MAX;
 
@@ -128,15 +131,18 @@ impl Tree {
         self.nodes[n.index()].action.magnitude = magnitude;
     }
 
+    /// Nodes in the tree.
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
+    /// Whether the tree has no node.
     pub fn is_empty(&self) -> bool {
         false
     }
     pub(crate) fn n_ca(&self) -> usize {
         self.n_ca
     }
+    /// The Q value a new edge starts with.
     pub fn q0(&self) -> f64 {
         self.q0
     }
@@ -154,18 +160,22 @@ impl Tree {
     pub(crate) fn num_children(&self, n: NodeId) -> usize {
         self.nodes[n.index()].num_children as usize
     }
+    /// Visits of node `n`, N(s).
     pub fn visits(&self, n: NodeId) -> u32 {
         self.nodes[n.index()].visits
     }
+    /// Visits of the edge into `child`, N(s,a).
     pub fn edge_visits(&self, child: NodeId) -> u32 {
         self.edges[child.index()].edge_visits
     }
     pub(crate) fn edge_q(&self, child: NodeId) -> f64 {
         self.edges[child.index()].edge_q
     }
+    /// The value of node `n`'s evaluation (NaN until evaluated).
     pub fn value(&self, n: NodeId) -> f64 {
         self.edges[n.index()].value
     }
+    /// Whether node `n` has been evaluated.
     pub fn is_evaluated(&self, n: NodeId) -> bool {
         !self.edges[n.index()].value.is_nan()
     }

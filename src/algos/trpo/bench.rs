@@ -38,7 +38,9 @@ pub(crate) const DEFAULT_ENV: &str = "acrobot";
 /// Summed phase times over the measured iterations.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrpoTimes {
+    /// Iterations measured.
     pub iterations: usize,
+    /// Env steps sampled.
     pub env_steps: u64,
     pub(crate) sampling_s: f64,
     pub(crate) baseline_s: f64,
@@ -47,6 +49,7 @@ pub struct TrpoTimes {
     pub(crate) total_s: f64,
     /// env.step seconds (about wall time: the mean over each wave's parallel groups).
     pub(crate) env_step_s: f64,
+    /// Policy multiply-adds.
     pub policy_macs: u64,
     /// Line-search candidates tried.
     pub tries: u64,
@@ -62,15 +65,19 @@ impl TrpoTimes {
     fn share(&self, x: f64) -> f64 {
         if self.total_s > 0.0 { x / self.total_s } else { 0.0 }
     }
+    /// Sampling's share of the total time.
     pub fn sampling_share(&self) -> f64 {
         self.share(self.sampling_s)
     }
+    /// The baseline fit's share of the total time.
     pub fn baseline_share(&self) -> f64 {
         self.share(self.baseline_s)
     }
+    /// Conjugate gradient's share of the total time.
     pub fn cg_share(&self) -> f64 {
         self.share(self.cg_s)
     }
+    /// The line search's share of the total time.
     pub fn linesearch_share(&self) -> f64 {
         self.share(self.linesearch_s)
     }

@@ -7,6 +7,7 @@
 /// rllab's residual tolerance, compared with r.r.
 pub const RESIDUAL_TOL: f64 = 1e-10;
 
+/// The dot product of `a` and `b`.
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

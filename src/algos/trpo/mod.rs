@@ -80,13 +80,17 @@ impl EpisodeSink for Recorder<'_> {
 /// A finished run: the recorder's summary and every iteration's statistics.
 #[derive(Clone, Debug)]
 pub struct TrpoRun {
+    /// The recorder's summary.
     pub summary: RunSummary,
+    /// Each iteration's statistics.
     pub iterations: Vec<IterationStats>,
 }
 
 /// Where a run writes: the output directory, and its checkpoint file.
 pub struct RunOutput<'a> {
+    /// The output directory.
     pub dir: &'a Path,
+    /// Writes the checkpoint at safe points.
     pub checkpoints: Checkpointer,
 }
 

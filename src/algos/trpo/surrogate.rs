@@ -216,9 +216,11 @@ impl SurrogateBatch {
     pub fn len(&self) -> usize {
         self.n
     }
+    /// Whether the batch has no step.
     pub fn is_empty(&self) -> bool {
         self.n == 0
     }
+    /// The Gaussian MLP the batch was built for.
     pub fn net(&self) -> &GaussianMlp {
         &self.net
     }

@@ -26,11 +26,13 @@ pub(crate) const MAX_BACKTRACKS: usize = 15;
 /// What one update did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepOutcome {
+    /// The surrogate loss at the old parameters.
     pub loss_before: f64,
     /// The loss of the kept parameters (the accepted candidate's, else `loss_before`).
     pub loss_after: f64,
     /// Mean KL(old || kept): the accepted candidate's, else 0.
     pub kl: f64,
+    /// Whether a candidate passed the line search.
     pub accepted: bool,
     /// Candidates tried (1 = the full step was accepted).
     pub tries: usize,

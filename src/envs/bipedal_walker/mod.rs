@@ -66,6 +66,7 @@ pub(crate) const MAX_TERRAIN_LENGTH: usize = 200;
 
 // gym's constants, as Python computes them (f64; `/` is true division).
 pub(crate) const FPS: f64 = 50.0;
+/// Box2D units per world unit (gym's `SCALE`).
 pub const SCALE: f64 = 30.0;
 pub(crate) const MOTORS_TORQUE: f64 = 80.0;
 pub(crate) const SPEED_HIP: f64 = 4.0;
@@ -77,11 +78,14 @@ pub(crate) const INITIAL_RANDOM: f64 = 5.0;
 pub const HULL_POLY: [(f64, f64); 5] =
     [(-30.0, 9.0), (6.0, 9.0), (34.0, 1.0), (34.0, -8.0), (-30.0, -8.0)];
 pub(crate) const LEG_DOWN: f64 = -8.0 / SCALE;
+/// A leg's width.
 pub const LEG_W: f64 = 8.0 / SCALE;
+/// A leg's length.
 pub const LEG_H: f64 = 34.0 / SCALE;
 pub(crate) const VIEWPORT_W: f64 = 600.0;
 pub(crate) const VIEWPORT_H: f64 = 400.0;
 pub(crate) const TERRAIN_STEP: f64 = 14.0 / SCALE;
+/// The terrain's base height.
 pub const TERRAIN_HEIGHT: f64 = VIEWPORT_H / SCALE / 4.0;
 pub(crate) const TERRAIN_GRASS: usize = 10;
 pub(crate) const TERRAIN_STARTPAD: usize = 20;
@@ -143,14 +147,32 @@ fn build_boxed(config: &EnvConfig) -> Result<Box<dyn Env>, EnvError> {
 /// One random draw of the reset, as the JSON golden file lists them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Draw {
-    RandInt { low: i64, high: i64, value: i64 },
-    Uniform { low: f64, high: f64, value: f64 },
+    /// `np_random.randint(low, high)`.
+    RandInt {
+        /// The lower bound.
+        low: i64,
+        /// The upper bound (exclusive).
+        high: i64,
+        /// The value drawn.
+        value: i64,
+    },
+    /// `np_random.uniform(low, high)`.
+    Uniform {
+        /// The lower bound.
+        low: f64,
+        /// The upper bound (exclusive).
+        high: f64,
+        /// The value drawn.
+        value: f64,
+    },
 }
 
 /// Everything random about a reset: the terrain, the draws made, and the push.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ResetPlan {
+    /// The terrain's x coordinates.
     pub terrain_x: Vec<f64>,
+    /// The terrain's y coordinates.
     pub terrain_y: Vec<f64>,
     /// Every draw in order: terrain, clouds, push.
     pub draws: Vec<Draw>,
@@ -239,7 +261,9 @@ impl ResetPlan {
 /// another push (docs/engines.md §2.6 suggests it) to make situations.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WalkerOptions {
+    /// Terrain points.
     pub terrain_length: usize,
+    /// The reset's random seed.
     pub seed: u64,
     /// Use this horizontal push (N) instead of the drawn one (the draw is still made).
     pub push_override: Option<f64>,
@@ -263,7 +287,9 @@ impl Default for WalkerOptions {
 /// [upper(-1), lower(-1), upper(+1), lower(+1)].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Part {
+    /// The hull.
     Hull,
+    /// Leg body `k`, in the order above.
     Leg(usize),
 }
 
@@ -367,12 +393,14 @@ pub struct BipedalWalker {
 }
 
 impl BipedalWalker {
+    /// The walker of a registry config.
     pub fn from_config(config: &EnvConfig) -> Result<Self, EnvError> {
         let tl = config.param("terrain_length");
         let opts = WalkerOptions { terrain_length: tl as usize, ..WalkerOptions::default() };
         Self::new(opts)
     }
 
+    /// The walker `options` describe.
     pub fn new(options: WalkerOptions) -> Result<Self, EnvError> {
         let tl = options.terrain_length;
         if !(MIN_TERRAIN_LENGTH..=MAX_TERRAIN_LENGTH).contains(&tl) {
@@ -426,6 +454,7 @@ impl BipedalWalker {
         Ok(env)
     }
 
+    /// The options it was built with.
     pub fn options(&self) -> &WalkerOptions {
         &self.options
     }
@@ -435,6 +464,7 @@ impl BipedalWalker {
         &self.plan
     }
 
+    /// The hull x at which the goal is reached.
     pub fn goal_x(&self) -> f64 {
         self.goal_x
     }
@@ -444,10 +474,12 @@ impl BipedalWalker {
         self.resets
     }
 
+    /// The position and velocity of `part`.
     pub fn body_state(&self, part: Part) -> BodyState {
         self.bodies.world.state(self.body(part))
     }
 
+    /// The mass properties of `part`.
     pub fn mass(&self, part: Part) -> MassProps {
         self.bodies.world.mass(self.body(part))
     }

@@ -21,14 +21,34 @@ const MATRIX_A: u32 = 0x9908_b0df;
 const UPPER_MASK: u32 = 0x8000_0000;
 const LOWER_MASK: u32 = 0x7fff_ffff;
 
+/// Arguments numpy's seeding would refuse.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SeedingError {
+    /// `randint` with `low >= high`.
     #[error("randint({low}, {high}): expected low < high")]
-    EmptyRange { low: i64, high: i64 },
+    EmptyRange {
+        /// The lower bound.
+        low: i64,
+        /// The upper bound (exclusive).
+        high: i64,
+    },
+    /// `randint` over more than 2^32 values.
     #[error("randint({low}, {high}): ranges wider than 2^32 are not supported")]
-    WideRange { low: i64, high: i64 },
+    WideRange {
+        /// The lower bound.
+        low: i64,
+        /// The upper bound (exclusive).
+        high: i64,
+    },
+    /// `uniform` with a non-finite bound.
     #[error("uniform({low}, {high}): the range must be finite")]
-    InfiniteRange { low: f64, high: f64 },
+    InfiniteRange {
+        /// The lower bound.
+        low: f64,
+        /// The upper bound (exclusive).
+        high: f64,
+    },
+    /// `init_by_array` with no key.
     #[error("init_by_array needs at least one key word")]
     EmptyKey,
 }

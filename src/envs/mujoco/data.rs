@@ -18,13 +18,21 @@ pub(crate) const NWARNING: usize = sys::mjNWARNING as usize;
 /// MuJoCo's warning kinds (`mjtWarning`), in counter order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Warning {
+    /// `mjWARN_INERTIA`.
     Inertia,
+    /// `mjWARN_CONTACTFULL`.
     ContactFull,
+    /// `mjWARN_CNSTRFULL`.
     ConstraintFull,
+    /// `mjWARN_VGEOMFULL`.
     VGeomFull,
+    /// `mjWARN_BADQPOS`.
     BadQpos,
+    /// `mjWARN_BADQVEL`.
     BadQvel,
+    /// `mjWARN_BADQACC`.
     BadQacc,
+    /// `mjWARN_BADCTRL`.
     BadCtrl,
 }
 
@@ -100,7 +108,9 @@ impl StepReport {
 /// One contact MuJoCo found, reduced to what the tasks read.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Contact {
+    /// The first geom.
     pub geom1: usize,
+    /// The second geom.
     pub geom2: usize,
     /// Signed distance (negative: penetration).
     pub(crate) dist: f64,
@@ -396,29 +406,35 @@ impl Data {
         self.totals
     }
 
+    /// Simulation time (s).
     pub fn time(&self) -> f64 {
         self.d().time
     }
+    /// Joint positions (`nq`).
     pub fn qpos(&self) -> &[f64] {
         // SAFETY: qpos has nq entries; &self excludes writers.
         unsafe { slice(self.d().qpos, self.model.nq()) }
     }
+    /// Joint positions, to set.
     pub fn qpos_mut(&mut self) -> &mut [f64] {
         self.fresh = false;
         let nq = self.model.nq();
         // SAFETY: qpos has nq entries; &mut self gives exclusive access.
         unsafe { slice_mut(self.raw.as_ref().qpos, nq) }
     }
+    /// Joint velocities (`nv`).
     pub fn qvel(&self) -> &[f64] {
         // SAFETY: nv entries.
         unsafe { slice(self.d().qvel, self.model.nv()) }
     }
+    /// Joint velocities, to set.
     pub fn qvel_mut(&mut self) -> &mut [f64] {
         self.fresh = false;
         let nv = self.model.nv();
         // SAFETY: nv entries; exclusive through &mut self.
         unsafe { slice_mut(self.raw.as_ref().qvel, nv) }
     }
+    /// Joint accelerations (`nv`).
     pub fn qacc(&self) -> &[f64] {
         // SAFETY: nv entries.
         unsafe { slice(self.d().qacc, self.model.nv()) }
@@ -463,6 +479,7 @@ impl Data {
     pub fn ncon(&self) -> usize {
         self.d().ncon.max(0) as usize
     }
+    /// Active constraints.
     pub fn nefc(&self) -> usize {
         self.d().nefc.max(0) as usize
     }

@@ -63,13 +63,16 @@ pub struct Robot {
     pub name: &'static str,
     /// The embedded MJCF's file name and text.
     pub(crate) file: &'static str,
+    /// The MJCF text.
     pub xml: &'static str,
     pub(crate) torso: &'static str,
     /// Roboschool's ordered joints: action n drives `joints[n]` (through actuator n).
     pub joints: &'static [&'static str],
     /// Bodies whose contacts are tracked, in Roboschool's foot_list order.
     pub feet: &'static [&'static str],
+    /// Roboschool's `power`: the torque scale of every joint.
     pub power: f64,
+    /// Per-joint torque scale, in `joints` order.
     pub power_coef: &'static [f64],
     pub(crate) alive: AliveRule,
     /// The embedded model, compiled once per process.
@@ -77,9 +80,11 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// Observation length: 8 + 2 per joint + 1 per foot.
     pub fn obs_dim(&self) -> usize {
         8 + 2 * self.joints.len() + self.feet.len()
     }
+    /// Action length: one per joint.
     pub fn act_dim(&self) -> usize {
         self.joints.len()
     }
@@ -230,9 +235,11 @@ impl Locomotion {
         Ok(env)
     }
 
+    /// The robot this task runs.
     pub fn robot(&self) -> &'static Robot {
         self.robot
     }
+    /// The compiled model.
     pub fn model(&self) -> &Arc<Model> {
         self.data.model()
     }

@@ -31,11 +31,17 @@ pub fn init() -> Result<(), MjError> {
 /// MuJoCo object kinds used by name lookups.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ObjType {
+    /// `mjOBJ_BODY`.
     Body,
+    /// `mjOBJ_JOINT`.
     Joint,
+    /// `mjOBJ_GEOM`.
     Geom,
+    /// `mjOBJ_SITE`.
     Site,
+    /// `mjOBJ_ACTUATOR`.
     Actuator,
+    /// `mjOBJ_CAMERA`.
     Camera,
 }
 
@@ -55,9 +61,13 @@ impl ObjType {
 /// The joint kinds of `jnt_type`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointType {
+    /// `mjJNT_FREE`.
     Free,
+    /// `mjJNT_BALL`.
     Ball,
+    /// `mjJNT_SLIDE`.
     Slide,
+    /// `mjJNT_HINGE`.
     Hinge,
 }
 
@@ -260,21 +270,27 @@ impl Model {
         unsafe { self.raw.as_ref() }
     }
 
+    /// Position coordinates, `nq`.
     pub fn nq(&self) -> usize {
         self.m().nq as usize
     }
+    /// Degrees of freedom, `nv`.
     pub fn nv(&self) -> usize {
         self.m().nv as usize
     }
+    /// Actuators, `nu`.
     pub fn nu(&self) -> usize {
         self.m().nu as usize
     }
+    /// Bodies, `nbody` (the world included).
     pub fn nbody(&self) -> usize {
         self.m().nbody as usize
     }
+    /// Activation states, `na`.
     pub fn na(&self) -> usize {
         self.m().na as usize
     }
+    /// Mocap bodies, `nmocap`.
     pub fn nmocap(&self) -> usize {
         self.m().nmocap as usize
     }
@@ -295,9 +311,11 @@ impl Model {
     pub fn visual_fovy(&self) -> f64 {
         f64::from(self.m().vis.global.fovy)
     }
+    /// The simulation timestep (s).
     pub fn timestep(&self) -> f64 {
         self.m().opt.timestep
     }
+    /// Gravity (world axes).
     pub fn gravity(&self) -> [f64; 3] {
         self.m().opt.gravity
     }
@@ -327,10 +345,12 @@ impl Model {
         unsafe { CStr::from_ptr(p) }.to_str().ok()
     }
 
+    /// The reference joint positions, `qpos0`.
     pub fn qpos0(&self) -> &[f64] {
         // SAFETY: qpos0 has nq entries (mjmodel.h) and lives as long as self.
         unsafe { slice(self.m().qpos0, self.nq()) }
     }
+    /// Body masses, `body_mass`.
     pub fn body_mass(&self) -> &[f64] {
         // SAFETY: nbody x 1.
         unsafe { slice(self.m().body_mass, self.nbody()) }
@@ -340,10 +360,12 @@ impl Model {
         // SAFETY: nbody x 3.
         unsafe { slice(self.m().body_inertia, 3 * self.nbody()) }
     }
+    /// Each body's parent, `body_parentid`.
     pub fn body_parentid(&self) -> &[i32] {
         // SAFETY: nbody x 1.
         unsafe { slice(self.m().body_parentid, self.nbody()) }
     }
+    /// The type of joint `j`.
     pub fn jnt_type(&self, j: usize) -> JointType {
         // SAFETY: njnt x 1; the index is checked by the slice.
         let t = unsafe { slice(self.m().jnt_type, self.njnt()) }[j] as u32;
@@ -354,18 +376,22 @@ impl Model {
             _ => JointType::Hinge,
         }
     }
+    /// Each joint's first address in `qpos`, `jnt_qposadr`.
     pub fn jnt_qposadr(&self) -> &[i32] {
         // SAFETY: njnt x 1.
         unsafe { slice(self.m().jnt_qposadr, self.njnt()) }
     }
+    /// Each joint's first address in `qvel`, `jnt_dofadr`.
     pub fn jnt_dofadr(&self) -> &[i32] {
         // SAFETY: njnt x 1.
         unsafe { slice(self.m().jnt_dofadr, self.njnt()) }
     }
+    /// Each joint's body, `jnt_bodyid`.
     pub fn jnt_bodyid(&self) -> &[i32] {
         // SAFETY: njnt x 1.
         unsafe { slice(self.m().jnt_bodyid, self.njnt()) }
     }
+    /// Whether joint `j` has limits.
     pub fn jnt_limited(&self, j: usize) -> bool {
         // SAFETY: njnt x 1.
         let s = unsafe { slice(self.m().jnt_limited, self.njnt()) };
@@ -398,6 +424,7 @@ impl Model {
         // SAFETY: nv x 1.
         unsafe { slice(self.m().dof_armature, self.nv()) }
     }
+    /// Each geom's body, `geom_bodyid`.
     pub fn geom_bodyid(&self) -> &[i32] {
         // SAFETY: ngeom x 1.
         unsafe { slice(self.m().geom_bodyid, self.ngeom()) }
@@ -434,6 +461,7 @@ impl Model {
         let p = unsafe { slice(self.m().site_pos, 3 * self.nsite()) };
         [p[3 * s], p[3 * s + 1], p[3 * s + 2]]
     }
+    /// The size of site `s`.
     pub fn site_size(&self, s: usize) -> [f64; 3] {
         // SAFETY: nsite x 3.
         let p = unsafe { slice(self.m().site_size, 3 * self.nsite()) };

@@ -35,6 +35,7 @@ pub struct ActionStream {
 }
 
 impl ActionStream {
+    /// The stream seeded with `seed`.
     pub fn new(seed: u64) -> Self {
         ActionStream { state: seed }
     }
@@ -86,8 +87,11 @@ pub fn reset_angles(robot: &'static Robot) -> Result<Vec<(&'static str, f64)>, E
 /// initial pose (all joints at zero).
 #[derive(Clone, Debug)]
 pub struct LinkInertia {
+    /// The body's name.
     pub body: String,
+    /// Mass (kg).
     pub mass: f64,
+    /// Centre of mass, world axes.
     pub com: [f64; 3],
     /// (xx, yy, zz, xy, xz, yz) about the centre of mass, world axes.
     pub inertia: [f64; 6],
@@ -183,6 +187,7 @@ pub enum DropStart {
 }
 
 impl DropStart {
+    /// The start's name, as the reports print it.
     pub fn name(self) -> &'static str {
         match self {
             DropStart::Reset => "reset",
@@ -195,11 +200,15 @@ impl DropStart {
 /// [`DROP_STEPS`] steps, and the first step (1-based) at which the robot is not alive.
 #[derive(Clone, Debug)]
 pub struct Drop {
+    /// Torso height after each step.
     pub z: Vec<f64>,
+    /// Torso pitch after each step.
     pub pitch: Vec<f64>,
+    /// The first step (1-based) at which the robot is not alive.
     pub first_not_alive: Option<usize>,
 }
 
+/// Drops `robot` with zero actions from `start` for [`DROP_STEPS`] steps.
 pub fn zero_action_drop(robot: &'static Robot, start: DropStart) -> Result<Drop, EnvError> {
     let mut env = task(robot, FAR_TARGET_X)?;
     let mut obs = vec![0.0; env.obs_dim()];
@@ -226,8 +235,11 @@ pub fn zero_action_drop(robot: &'static Robot, start: DropStart) -> Result<Drop,
 /// One random-action episode of the task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Episode {
+    /// Steps it ran.
     pub length: usize,
+    /// Whether it ended on a fall.
     pub fell: bool,
+    /// Whether it ended on the goal.
     pub goal: bool,
 }
 

@@ -60,22 +60,28 @@ const fn ant(name: &'static str, file: &'static str, xml: &'static str) -> Robot
     }
 }
 
+/// Roboschool's Hopper.
 pub static HOPPER: Robot =
     hopper("hopper", "hopper.xml", include_str!("../../../models/hopper.xml"));
+/// Roboschool's HalfCheetah.
 pub static HALF_CHEETAH: Robot = half_cheetah(
     "half-cheetah",
     "half_cheetah.xml",
     include_str!("../../../models/half_cheetah.xml"),
 );
+/// Roboschool's Ant.
 pub static ANT: Robot = ant("ant", "ant.xml", include_str!("../../../models/ant.xml"));
 
+/// Gym's Hopper body under the same task.
 pub static HOPPER_GYM: Robot =
     hopper("hopper-gym", "gym_hopper.xml", include_str!("../../../models/gym/hopper.xml"));
+/// Gym's HalfCheetah body under the same task.
 pub static HALF_CHEETAH_GYM: Robot = half_cheetah(
     "half-cheetah-gym",
     "gym_half_cheetah.xml",
     include_str!("../../../models/gym/half_cheetah.xml"),
 );
+/// Gym's Ant body under the same task.
 pub static ANT_GYM: Robot =
     ant("ant-gym", "gym_ant.xml", include_str!("../../../models/gym/ant.xml"));
 

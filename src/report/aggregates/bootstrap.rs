@@ -24,11 +24,14 @@ pub const SEED: u64 = 2021;
 /// A two-sided interval `[low, high]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interval {
+    /// The lower end.
     pub low: f64,
+    /// The upper end.
     pub high: f64,
 }
 
 impl Interval {
+    /// Whether `x` is in `[low, high]`.
     pub fn contains(&self, x: f64) -> bool {
         self.low <= x && x <= self.high
     }

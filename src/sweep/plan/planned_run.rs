@@ -92,7 +92,9 @@ impl PlannedRun {
 /// What resume finds for a planned run.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ResumeState {
+    /// No record yet.
     NotStarted,
+    /// A complete record of this plan.
     Complete,
     /// Recorded as failed: listed, and run again only with `--retry-failed`.
     Failed,

@@ -14,9 +14,13 @@ use crate::sweep::*;
 /// What the user asked of a sweep besides the preset.
 #[derive(Clone, Debug, Default)]
 pub struct SweepOptions {
+    /// Only these tasks (`None`: the preset's).
     pub envs: Option<Vec<String>>,
+    /// Only these algorithms (`None`: the preset's).
     pub algos: Option<Vec<Algo>>,
+    /// Trials per cell (`None`: the preset's).
     pub trials: Option<u32>,
+    /// `--scale`: a factor on every budget (`None`: the preset's budgets).
     pub scale: Option<f64>,
     /// `KEY=V1,V2` grids over env parameters.
     pub params: Vec<String>,
