@@ -19,12 +19,12 @@ pub(crate) fn clear_stop_request() {
     STOP.store(0, Ordering::SeqCst);
 }
 
-/// Whether [`request_stop`] was called.
+/// Whether `request_stop` was called.
 pub fn stop_requested() -> bool {
     STOP.load(Ordering::SeqCst) != 0
 }
 
-/// The signal passed to [`request_stop`], if any.
+/// The signal passed to `request_stop`, if any.
 pub fn stop_signal() -> Option<i32> {
     let s = STOP.load(Ordering::SeqCst);
     (s != 0).then_some(s)

@@ -1,11 +1,11 @@
 //! The run contract (docs/extending.md): what every algorithm implements. The one driver
-//! that owns the skeleton around it is [`crate::run::driver`].
+//! that owns the skeleton around it is `crate::run::driver`.
 //!
 //! An algorithm states its name, its settings type, its checkpoint state, how an
-//! episode is charged, its search (a loop of steps with a [`SafePoints::reach`](crate::run::driver::SafePoints::reach) between
+//! episode is charged, its search (a loop of steps with a `SafePoints::reach` between
 //! two of them), the best policy and statistics it ends with, and its replay. The driver
 //! (`run_algorithm`, beside the registry, and
-//! [`drive`](crate::run::driver::drive)) does the rest the same way for all of them: the run
+//! `drive` (`run/driver.rs`)) does the rest the same way for all of them: the run
 //! record's identity, the checkpoint file and resume, the recorder, the stop signal,
 //! the record's `extra`, the final write and the checkpoint's removal.
 //!

@@ -1,5 +1,5 @@
 //! A record's best policy through the record's own algorithm: `mctspo replay` reruns it
-//! ([`replay_record`]), `mctspo.load_policy` hands it out as an actor
+//! (`replay_record`), `mctspo.load_policy` hands it out as an actor
 //! ([`load_best_policy`]). A record of an algorithm this build lacks, or one without a
 //! best policy, is refused.
 
@@ -13,7 +13,7 @@ use crate::run::RunError;
 use crate::run::record::{RunRecord, Status};
 
 /// A record's best policy as an actor, with the task it ran on: what
-/// `mctspo.load_policy` hands out. The same checks as [`replay_record`].
+/// `mctspo.load_policy` hands out. The same checks as `replay_record`.
 pub fn load_best_policy(
     path: &Path,
 ) -> Result<(Box<dyn crate::rollout::Actor + Send>, EnvConfig), RunError> {

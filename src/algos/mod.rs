@@ -3,10 +3,10 @@
 //!
 //! [`crate::run::run`] is the one entry point the CLI and the sweep call: it builds the
 //! run's thread pool and hands over to the algorithm through the driver
-//! ([`crate::run::driver`]), which owns the recorder and the checkpoint. [`replay`]
+//! (`crate::run::driver`), which owns the recorder and the checkpoint. [`replay`]
 //! rebuilds a recorded best policy and reruns it.
 
-pub(crate) mod algorithm;
+pub mod algorithm;
 pub(crate) mod bench_error;
 pub mod best_policy;
 pub mod config;

@@ -338,7 +338,7 @@ pub fn candidate_magnitudes_into(
 }
 
 /// How many directions shared the JVP of the `index`-th of `count` seeds in
-/// [`safe_mutation_magnitudes_into`] (it takes them in groups of [`JVP_GROUP`]).
+/// [`safe_mutation_magnitudes_into`] (it takes them in groups of `JVP_GROUP`).
 pub fn jvp_group_of(index: usize, count: usize) -> usize {
     assert!(index < count, "seed {index} of {count}");
     JVP_GROUP.min(count - index / JVP_GROUP * JVP_GROUP)

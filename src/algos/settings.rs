@@ -1,6 +1,6 @@
 //! The machinery behind every algorithm's hyperparameters: one declaration per setting.
 //!
-//! [`algo_settings!`] declares an algorithm's checked settings type. Each setting is
+//! `algo_settings!` declares an algorithm's checked settings type. Each setting is
 //! written once, as a line of that declaration (its field, type, flag, default per task
 //! family, label rule, check and `--help` text), and everything else follows from the
 //! line: the command-line flag (`AlgoFlags` in the binary registers the registry's
@@ -319,7 +319,7 @@ pub(crate) fn json_key(flag: &str) -> String {
 }
 
 /// What the registry and the driver use of an algorithm's settings type; implemented by
-/// [`algo_settings!`].
+/// `algo_settings!`.
 pub trait AlgoSettings: Clone + PartialEq + std::fmt::Debug + Sized + Send + Sync {
     /// The command-line flags, one per setting.
     fn flags() -> &'static [FlagDef];

@@ -1,9 +1,9 @@
 //! `mctspo bench`: throughput measurements printed as `key=value` lines (docs/design.md §6).
 //!
 //! [`run`] validates the request and emits each line as soon as its measurement ends.
-//! [`env_lines`] picks the env measurement for a task: tasks with their own bench (extra
+//! `env_lines` picks the env measurement for a task: tasks with their own bench (extra
 //! keys such as the engine's share) get an arm there, every other task the generic
-//! [`env::bench_env`].
+//! `env::bench_env`.
 
 pub(crate) mod env;
 pub(crate) mod mujoco_env;

@@ -1,6 +1,6 @@
 //! Name -> constructor, dimensions, default horizon, parameters and family.
 //!
-//! Every task adds one `&EnvSpec` line to [`ALL`]. `horizon` is a parameter of every
+//! Every task adds one `&EnvSpec` line to `ALL`. `horizon` is a parameter of every
 //! task (it belongs to the rollout, the registry only supplies its default).
 
 use std::collections::BTreeMap;

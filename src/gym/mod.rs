@@ -1,5 +1,5 @@
 //! The tasks stepped from outside, under gymnasium's contract: one episode at a time
-//! with `terminated` and `truncated` apart ([`episode`]), many at once on worker threads
+//! with `terminated` and `truncated` apart (`episode`), many at once on worker threads
 //! with next-step autoreset ([`vector`]), their frames ([`render`]), and a trial that charges and records every
 //! episode as a run of the harness does ([`trial`]). The Python package (`python/`)
 //! converts and calls these; nothing of a task's physics, reward or step accounting is

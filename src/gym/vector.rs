@@ -20,7 +20,7 @@ pub struct VectorOutputs<'a> {
     pub truncated: &'a mut [bool],
     /// Whether each sub-env reached its goal.
     pub goal: &'a mut [bool],
-    /// 0 no cut, 1 diverged, 2 engine warning ([`cut_code`]).
+    /// 0 no cut, 1 diverged, 2 engine warning (`cut_code`).
     pub cut: &'a mut [u8],
 }
 

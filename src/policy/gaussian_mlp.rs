@@ -18,7 +18,7 @@
 //! Passes:
 //! - [`MeanRows`]: the sampler's means for a group of observations (the episodes of a
 //!   batch stepped in lockstep, or one episode alone in `replay`: the same bits);
-//! - [`GaussianMlp::forward_rows`]: every layer's activations over a batch (TRPO's
+//! - `GaussianMlp::forward_rows`: every layer's activations over a batch (TRPO's
 //!   update, which differentiates through them).
 
 use rand::{RngExt, SeedableRng};

@@ -22,7 +22,7 @@ use super::workspace::ensure;
 
 /// The primal cache and tangent scratch of a batched JVP. Reusable across calls and
 /// shapes; buffers only grow.
-/// Scratch tangents of [`Jvp::apply_many_shared`] (one per thread).
+/// Scratch tangents of `Jvp::apply_many_shared` (one per thread).
 #[derive(Clone, Debug, Default)]
 pub struct JvpTangents([Vec<f32>; 2]);
 

@@ -4,7 +4,7 @@
 //! - The robots through MuJoCo 2.2.2's own renderer (`mjv_`/`mjr_`) on an EGL context that
 //!   needs no display ([`mujoco`]): Mesa's software rasterizer on a CPU machine, a GPU's
 //!   driver where there is one. The camera tracks the torso and keeps the goal in view.
-//! - Acrobot, MountainCar and BipedalWalker drawn with tiny-skia ([`classic`]), laid out
+//! - Acrobot, MountainCar and BipedalWalker drawn with tiny-skia (`classic`), laid out
 //!   as gymnasium draws them.
 //!
 //! A renderer only reads the task ([`crate::envs::Env::view`]): an episode steps the same

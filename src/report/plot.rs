@@ -5,7 +5,7 @@
 //!
 //! Each trial's curve is a right-continuous step function: at env step x its value is the
 //! best return of the last curve row at or before x (rows past the budget count at the
-//! budget). It is sampled on a common grid of [`GRID_POINTS`] points, budget * i / 200 for
+//! budget). It is sampled on a common grid of `GRID_POINTS` points, budget * i / 200 for
 //! i = 1..=200, the last value carried forward; a grid point is drawn once every trial has
 //! a value there, so n is the same along a curve.
 

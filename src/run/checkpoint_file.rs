@@ -4,7 +4,7 @@
 //! A run writes its checkpoint at a point between two steps of its search (an MCTSPO
 //! iteration, a Deep GA wave of evaluations, a TRPO iteration) once `--checkpoint-every`
 //! seconds have passed since the last one, and at the next such point after SIGTERM or
-//! SIGINT ([`crate::stop::request_stop`]), after which it stops with [`crate::run::RunError::Stopped`].
+//! SIGINT (`crate::stop::request_stop`), after which it stops with [`crate::run::RunError::Stopped`].
 //! The state saved is everything the rest of the run reads, so a resumed run ends with
 //! the bytes an uninterrupted one writes (wall times aside).
 //!

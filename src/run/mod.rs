@@ -1,7 +1,7 @@
 //! One run, from its spec to its files: what a run is ([`RunSpec`]), the driver every
-//! algorithm runs under ([`driver`]), the recorder that counts and writes the curve
-//! ([`recorder`]), the record it leaves ([`record`]: `trial-<k>.json` and where a run's
-//! files go), its checkpoint file ([`checkpoint_file`]) and safe points ([`safe_point`]),
+//! algorithm runs under (`driver`), the recorder that counts and writes the curve
+//! ([`recorder`]), the record it leaves (`record`: `trial-<k>.json` and where a run's
+//! files go), its checkpoint file ([`checkpoint_file`]) and safe points (`safe_point`),
 //! and the process's stop request ([`stop`]). The algorithms sit above this
 //! layer (docs/design.md §1), and so do grids of runs (the sweep).
 
@@ -43,7 +43,7 @@ pub(crate) fn default_budget(family: Family) -> u64 {
 
 /// Everything one run needs but its algorithm: the task, the budget, the trial and the
 /// run-level settings that never enter the config label. The algorithm and its settings
-/// travel beside it as a [`RunnableAlgorithm`] (the algorithms sit above this layer).
+/// travel beside it as a `RunnableAlgorithm` (the algorithms sit above this layer).
 #[derive(Clone, Debug)]
 pub struct RunSpec {
     /// The task and its parameters.

@@ -1,9 +1,9 @@
 //! The step budget and the learning-curve recorder (docs/design.md §2 "Counting", §3).
 //!
 //! Every env step an algorithm takes reaches the recorder as part of an episode
-//! ([`Recorder::episode`]); the recorder counts them, tracks the best episode return, and
+//! (`Recorder::episode`); the recorder counts them, tracks the best episode return, and
 //! keeps the curve rows: one at each new best, one at least every 1% of the budget, and a
-//! final one. The budget is a cap checked between episodes ([`Recorder::exhausted`]): the
+//! final one. The budget is a cap checked between episodes (`Recorder::exhausted`): the
 //! episode in progress finishes and is counted.
 //!
 //! Files: `trial-<k>.json` and `trial-<k>.csv` under `<out>/<env>/<algo>-<config>/`, both

@@ -1,14 +1,14 @@
 //! `mctspo sweep ... --estimate`: what a grid will cost before it is run.
 //!
 //! Every distinct (env, algo, config) cell of the planned runs gets one short slice: its
-//! first run (trial 0's seed) at [`SLICE_FRACTION`] of its budget, and never less than one
+//! first run (trial 0's seed) at `SLICE_FRACTION` of its budget, and never less than one
 //! horizon (one episode), each in a temporary directory removed afterwards: nothing is
 //! written under the sweep's `--out`.
 //!
 //! The slices run one at a time and are timed in the process's CPU seconds (on Linux;
 //! wall seconds elsewhere), so other users of the machine do not inflate the figures:
 //! they are core seconds, what a cluster bills. The clock ticks in hundredths of a
-//! second, so a slice that takes less than [`MIN_SLICE_S`] is run again at four times
+//! second, so a slice that takes less than `MIN_SLICE_S` is run again at four times
 //! the steps (up to the full budget) until it takes longer. A cell then costs
 //! `core_s = runs x budget x seconds per step of its slice`. The wall time is the sweep's
 //! own schedule replayed with those durations: `jobs` workers taking the runs in plan

@@ -306,7 +306,7 @@ fn beat_while_working(heartbeat: &Heartbeat, workers_left: &AtomicUsize) {
 }
 
 /// Runs every run not yet complete on `jobs` workers (one run per worker at a time).
-/// Each run is claimed first (see [`super::claim`]), so processes sharing the output
+/// Each run is claimed first (see `super::claim`), so processes sharing the output
 /// directory never run one run twice; whether it is still to do is decided under the
 /// claim.
 pub fn execute(

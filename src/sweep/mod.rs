@@ -1,5 +1,5 @@
-//! Sweeps: grid presets ([`preset`]), the plan of runs ([`plan`]), the parallel runner and
-//! resume ([`execute`]), run claims ([`claim`]), cost estimates ([`estimate`]), the part
+//! Sweeps: grid presets (`preset`), the plan of runs ([`plan`]), the parallel runner and
+//! resume ([`execute`]), run claims (`claim`), cost estimates ([`estimate`]), the part
 //! of a plan a process runs and what it exits with ([`outcome`]), the signal handlers
 //! ([`signals`]) and one run as `mctspo run` starts it ([`single`]) (docs/design.md §2-3,
 //! §6).
@@ -63,7 +63,7 @@ pub(crate) const MAX_PLANNED_RUNS: usize = 1_000_000;
 pub struct BudgetError;
 
 /// A budget as `--steps` takes it (`5e6`, `200000`): a whole number from 1 to
-/// [`MAX_BUDGET`].
+/// `MAX_BUDGET`.
 pub fn parse_budget(s: &str) -> Result<u64, BudgetError> {
     let v: f64 = s.trim().parse().map_err(|_| BudgetError)?;
     if v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= MAX_BUDGET as f64 {
@@ -87,19 +87,19 @@ pub(crate) const MAX_WORKERS: usize = 1024;
 #[error("expected a whole number of workers from 1 to {MAX_WORKERS}")]
 pub struct WorkersError;
 
-/// `--threads` / `--jobs`: a whole number of workers in 1..=[`MAX_WORKERS`].
+/// `--threads` / `--jobs`: a whole number of workers in 1..=`MAX_WORKERS`.
 pub fn parse_workers(s: &str) -> Result<usize, WorkersError> {
     s.trim().parse::<usize>().map_err(|_| WorkersError).and_then(check_workers)
 }
 
-/// A worker count from 1 to [`MAX_WORKERS`], as a number (what [`parse_workers`] checks of
+/// A worker count from 1 to `MAX_WORKERS`, as a number (what [`parse_workers`] checks of
 /// text, for a front end that has the number already).
 pub fn check_workers(n: usize) -> Result<usize, WorkersError> {
     if (1..=MAX_WORKERS).contains(&n) { Ok(n) } else { Err(WorkersError) }
 }
 
 /// The workers a process starts when not told: `RAYON_NUM_THREADS` when set (and
-/// positive), else every core, at most [`MAX_WORKERS`].
+/// positive), else every core, at most `MAX_WORKERS`.
 pub fn default_threads() -> usize {
     std::env::var("RAYON_NUM_THREADS")
         .ok()

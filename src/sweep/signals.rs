@@ -14,7 +14,7 @@ pub fn signal_exit_code(signal: i32) -> u8 {
 }
 
 /// Installs the handlers. On the first SIGINT or SIGTERM every run of the process writes
-/// its checkpoint at its next safe point and stops ([`request_stop`]); a sweep starts no
+/// its checkpoint at its next safe point and stops (`request_stop`); a sweep starts no
 /// more runs, says how far it got, and exits with 128 + the signal's number (the caller
 /// does, from [`super::outcome::conclude`]). A second signal exits at once: a sweep's runs
 /// in flight (`state`) give up their claims, so a resume reruns them from their last

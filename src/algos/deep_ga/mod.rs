@@ -360,7 +360,7 @@ pub struct Evolution<'a, 'p, 'o> {
     pub points: Option<&'a mut SafePoints>,
 }
 
-/// [`evolve`], showing `observe` every fully evaluated generation.
+/// `evolve`, showing `observe` every fully evaluated generation.
 pub fn evolve_observed(
     evolution: Evolution<'_, '_, '_>,
 ) -> Result<(Option<Vec<Mutation>>, GaStats), RunError> {

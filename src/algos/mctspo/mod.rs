@@ -8,9 +8,9 @@
 //!
 //! Where each concept lives:
 //! - [`tree`]: the arena of nodes and edges addressed by typed ids, candidate seed buffers;
-//! - [`widening`]: progressive widening `|A(s)| < k N(s)^alpha`;
-//! - [`ucb`]: UCB selection, ties to the oldest edge;
-//! - [`backup`]: the MaxUCT backup that returns the updated Q, along a whole path;
+//! - `widening`: progressive widening `|A(s)| < k N(s)^alpha`;
+//! - `ucb`: UCB selection, ties to the oldest edge;
+//! - `backup`: the MaxUCT backup that returns the updated Q, along a whole path;
 //! - [`descent`]: one descent step (count the visit, widen or pick by UCB, refill an empty
 //!   candidate buffer), the part both search loops share;
 //! - [`search`]: the paper's sequential loop, one iteration (selection, expansion,
@@ -18,16 +18,16 @@
 //! - [`parallel_leaves`]: the window loop over the same parts, B leaves in flight with
 //!   virtual visits (B = 1 gives the sequential search's bytes);
 //! - [`policy_evaluator`]: the real evaluator: rebuilds parameters along the path (with a
-//!   bounded cache of hot nodes), [`policy_evaluator::evaluate_node`], the rollout and
+//!   bounded cache of hot nodes), `policy_evaluator::evaluate_node`, the rollout and
 //!   candidate seeds both loops evaluate and refill with, and
-//!   [`policy_evaluator::EvaluationState::candidate_action`], the safe mutation of a
+//!   `policy_evaluator::EvaluationState::candidate_action`, the safe mutation of a
 //!   candidate computed when widening first takes it;
-//! - [`route`]: the way to a node's parameters (a cached ancestor and the fold steps
+//! - `route`: the way to a node's parameters (a cached ancestor and the fold steps
 //!   below it), which the window search's workers walk;
 //! - [`episode_store`]: the parents' episodes those candidates are computed on, bounded in
 //!   bytes (a dropped one is rolled out again, uncharged);
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`;
-//! - [`config`]: its settings; [`bench`]: `bench --what mctspo`.
+//! - `config`: its settings; [`bench`]: `bench --what mctspo`.
 
 pub(crate) mod backup;
 pub mod bench;

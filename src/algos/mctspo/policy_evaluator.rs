@@ -3,12 +3,12 @@
 //!
 //! An evaluation draws the node's `n_ca` candidate seeds and keeps its episode in the
 //! [`EpisodeStore`]; a candidate's magnitude is computed only when widening first takes
-//! it ([`EvaluationState::candidate_action`]). A candidate depends only on the parent's
+//! it (`EvaluationState::candidate_action`). A candidate depends only on the parent's
 //! parameters, its episode and the seed, so this gives the bits of computing all `n_ca`
 //! at the evaluation, for the work of the ones that become children.
 //!
 //! Parameters are never stored per node. A node's parameters are rebuilt from its
-//! deepest ancestor in the [`ParamCache`] by the policy fold, and each newly evaluated
+//! deepest ancestor in the `ParamCache` by the policy fold, and each newly evaluated
 //! node is cached (it is the next place widening is likely to happen). The parent a
 //! candidate was computed at is rebuilt for it, and the new child is that parent plus
 //! one fold step: the rebuild the child's evaluation would have made, split in two.

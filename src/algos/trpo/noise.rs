@@ -32,7 +32,7 @@ pub fn noise_json() -> Value {
 /// The record's `forward_kernel`: every policy pass is f32 through the crate's kernels
 /// (the single-row kernel for products with a side of 5 or less, sgemm otherwise, whose
 /// SIMD path follows the CPU); the sampler pads its row groups to at least
-/// [`SAMPLER_MIN_ROWS`] rows, so replay (one episode alone) gives the sampled bits on the
+/// `SAMPLER_MIN_ROWS` rows, so replay (one episode alone) gives the sampled bits on the
 /// same machine.
 pub fn forward_kernel() -> String {
     format!(

@@ -28,7 +28,7 @@
 //!   sequence, which converges more slowly: with gym's 180 velocity iterations the
 //!   impact when the knees lock (zero-action rollout, step 16) differs from 2.3 by 0.13
 //!   in the observation, with 240 by 0.07, with 300 by 0.03, and the first steps after
-//!   the reset get closer too. The port uses 240 ([`VELOCITY_ITERATIONS`]), inside the
+//!   the reset get closer too. The port uses 240 (`VELOCITY_ITERATIONS`), inside the
 //!   golden envelope of 0.1 at about 1.25x gym's step cost (300 costs about 1.5x);
 //!   [`WalkerOptions::velocity_iterations`] sets any other count (180: gym's).
 //! - Box2D 2.4 wakes bodies on `SetMotorSpeed`/`SetMaxMotorTorque` only when the value
@@ -267,7 +267,7 @@ pub struct WalkerOptions {
     pub seed: u64,
     /// Use this horizontal push (N) instead of the drawn one (the draw is still made).
     pub push_override: Option<f64>,
-    /// Box2D velocity iterations per step ([`VELOCITY_ITERATIONS`]; gym's is
+    /// Box2D velocity iterations per step (`VELOCITY_ITERATIONS`; gym's is
     /// [`GYM_VELOCITY_ITERATIONS`]).
     pub velocity_iterations: i32,
 }

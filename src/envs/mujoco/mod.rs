@@ -1,6 +1,6 @@
 //! MuJoCo 2.2.2 behind a safe layer, and the locomotion tasks on it.
 //!
-//! - [`model`] / [`data`]: `Model` (owned mjModel, `Send + Sync`, shared as
+//! - [`model`] / `data`: `Model` (owned mjModel, `Send + Sync`, shared as
 //!   `Arc<Model>`) and `Data` (owned mjData, `Send`, holds its `Arc<Model>`). All
 //!   stepping goes through the C guard of `mujoco-sys`: a MuJoCo fatal error comes back as
 //!   [`MjError::Fatal`] (never "Press Enter", exit or MUJOCO_LOG.TXT), and each call

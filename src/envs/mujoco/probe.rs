@@ -157,7 +157,7 @@ fn response_start(env: &Locomotion) -> Vec<f64> {
 }
 
 /// For each ordered joint n: the joint's velocity after one env step (`FRAME_SKIP` substeps) of
-/// action +1 on joint n alone, gravity off, from [`response_start`]. rad/s, action order.
+/// action +1 on joint n alone, gravity off, from `response_start`. rad/s, action order.
 pub fn joint_response(robot: &'static Robot) -> Result<Vec<(&'static str, f64)>, EnvError> {
     let mut env = Locomotion::with_model(robot, weightless_model(robot)?, FAR_TARGET_X)?;
     let start = response_start(&env);

@@ -1,5 +1,5 @@
 //! The robots' frames through MuJoCo 2.2.2's own renderer on an EGL context with no
-//! display: [`egl`] (the context), [`scene`] (MuJoCo's scene and GL resources, owned),
+//! display: `egl` (the context), `scene` (MuJoCo's scene and GL resources, owned),
 //! [`camera`] (where the camera stands).
 //!
 //! The goal sphere is the model's `target` site, drawn where the task puts the goal

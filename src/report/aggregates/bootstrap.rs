@@ -1,5 +1,5 @@
 //! The percentile bootstrap, deterministic: a statistic's (1 - alpha) interval is the
-//! alpha/2 and 1 - alpha/2 quantiles (linear interpolation, see [`quantile_sorted`]) of the
+//! alpha/2 and 1 - alpha/2 quantiles (linear interpolation, see `quantile_sorted`) of the
 //! statistic over `resamples` resamples, each drawn with replacement from the trials.
 //!
 //! The draws come from one `ChaCha8Rng::seed_from_u64(seed)` stream: a uniform index in
