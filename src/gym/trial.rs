@@ -46,7 +46,7 @@ pub enum TrialError {
         /// Why it was refused.
         why: &'static str,
     },
-    /// A budget that does not parse or is out of range.
+    /// A budget out of range.
     #[error("budget={got}: {source}")]
     Budget {
         /// What was given.

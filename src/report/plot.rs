@@ -36,7 +36,7 @@ pub enum PlotError {
     /// Drawing the figure failed.
     #[error("drawing the figure failed: {0}")]
     Draw(String),
-    /// The selection matches no series.
+    /// `--envs` or `--configs` names something the records do not have.
     #[error("{0}")]
     Select(String),
     /// The output could not be written.

@@ -85,7 +85,7 @@ pub struct EpisodeStore {
     clock: u64,
     /// Buffers of dropped episodes, reused by the next insertions.
     spare: Vec<StoredEpisode>,
-    /// Hits, misses and evictions so far.
+    /// Hits, reruns and evictions so far.
     pub stats: EpisodeStoreStats,
 }
 

@@ -46,7 +46,7 @@ pub(crate) struct RolloutCount {
 /// Safe-mutation statistics of one batch of candidates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CandidateStats {
-    /// Candidates computed.
+    /// Safe mutations computed.
     pub mutations: u64,
     pub(crate) failures: u64,
     pub(crate) tries: u64,
