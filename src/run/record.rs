@@ -112,24 +112,24 @@ impl BestPolicy {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSetup {
     /// The env label (`mountain-car`, or `mountain-car@power=0.002`).
-    pub(crate) env: String,
+    pub env: String,
     /// The algorithm's name (`mctspo`, or a Python method's own), kept as text so a
     /// record of an algorithm this build does not have still reads.
     pub algo: String,
     /// The config label (the settings that vary in the grid).
-    pub(crate) config_label: String,
+    pub config_label: String,
     /// Every algorithm setting, defaults included, plus the env params and (for a run on
     /// another MJCF file) `model`, the file's absolute path.
     pub config: Map<String, Value>,
     /// The trial index.
-    pub(crate) trial: u32,
+    pub trial: u32,
     /// The run seed.
-    pub(crate) seed: u32,
+    pub seed: u32,
     /// The step budget, in charged env steps.
     pub budget: u64,
     /// Worker threads the run used.
     #[serde(default)]
-    pub(crate) threads: usize,
+    pub threads: usize,
 }
 
 impl RunSetup {

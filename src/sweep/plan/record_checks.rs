@@ -13,7 +13,11 @@ use crate::sweep::*;
 /// task parameter that does not read as one). `None` when every field could be a run's.
 /// Such a record is damaged, not of another plan: resume sets it aside
 /// ([`set_aside_damaged`]) and reruns the run.
-pub(crate) fn record_damage(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> Option<String> {
+pub(crate) fn record_damage(
+    record: &RunRecord,
+    spec: &RunSpec,
+    algo: &AlgoConfig,
+) -> Option<String> {
     if !(1..=MAX_BUDGET).contains(&record.setup.budget) {
         return Some(format!(
             "budget is {}: expected 1 to {MAX_BUDGET:e} env steps",
@@ -84,7 +88,11 @@ pub(crate) fn set_aside_damaged(json: &Path) -> std::io::Result<Vec<PathBuf>> {
 
 /// How a complete record at a run's place differs from the plan `spec` (count, budget,
 /// seed, settings, task parameters, body), or `None` when it is the planned run.
-pub(crate) fn plan_mismatch(record: &RunRecord, spec: &RunSpec, algo: &AlgoConfig) -> Option<String> {
+pub(crate) fn plan_mismatch(
+    record: &RunRecord,
+    spec: &RunSpec,
+    algo: &AlgoConfig,
+) -> Option<String> {
     let unrecorded = Identity { noise: serde_json::Value::Null, forward_kernel: String::new() };
     let planned = spec.run_info(algo, unrecorded);
     if record.count != spec.count {
