@@ -664,9 +664,11 @@ mod tests {
 
     #[test]
     fn equal_tasks_in_a_window_as_wide_as_the_pool_keep_every_worker_busy() {
-        assert_eq!(window_order_speedup(&ms(&[1; 8]), 4, 2), 2.0);
-        assert_eq!(window_order_speedup(&ms(&[1; 8]), 2, 2), 2.0);
-        assert_eq!(window_order_speedup(&ms(&[3; 9]), 4, 3), 3.0);
+        // Sums of milliseconds in seconds are not exact in binary: a tolerance, not ==.
+        let close = |s: f64, expected: f64| assert!((s - expected).abs() < 1e-12, "{s}");
+        close(window_order_speedup(&ms(&[1; 8]), 4, 2), 2.0);
+        close(window_order_speedup(&ms(&[1; 8]), 2, 2), 2.0);
+        close(window_order_speedup(&ms(&[3; 9]), 4, 3), 3.0);
     }
 
     #[test]
