@@ -1,4 +1,4 @@
-//! A saved [`EpisodeEnv`]: what `get_state`, `set_state`, `copy.deepcopy` and `pickle`
+//! A saved [`EpisodeEnv`](crate::gym::episode::EpisodeEnv): what `get_state`, `set_state`, `copy.deepcopy` and `pickle`
 //! carry. Restored, the episode goes on bit for bit as the original would, mid-episode
 //! included.
 //!

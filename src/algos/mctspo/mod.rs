@@ -27,7 +27,7 @@
 //! - [`episode_store`]: the parents' episodes those candidates are computed on, bounded in
 //!   bytes (a dropped one is rolled out again, uncharged);
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`;
-//! - `config`: its settings; [`bench`]: `bench --what mctspo`.
+//! - `config`: its settings; [`bench`](mod@bench): `bench --what mctspo`.
 
 pub(crate) mod backup;
 pub mod bench;

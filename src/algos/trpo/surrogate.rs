@@ -9,9 +9,9 @@
 //! backpropagated sensitivities at theta_old, delta_l^(i) = d mu_i / d z_l (z_l the
 //! pre-activation of layer l) for every step and action dim, are computed once per batch;
 //! then with H_l the activations at theta_old and V_l, vb_l the blocks of v:
-//! - J v, row n, dim i: sum_l delta_l^(i)[n] . (H_(l-1) V_l + vb_l)[n], one product per layer;
+//! - J v, row n, dim i: sum_l `delta_l^(i)[n] . (H_(l-1) V_l + vb_l)[n]`, one product per layer;
 //! - J^T u: the W_l block is H_(l-1)^T M_l, the b_l block the column sums of M_l, with
-//!   M_l[n] = sum_i u[n, i] delta_l^(i)[n], one product per layer.
+//!   `M_l[n] = sum_i u[n, i] delta_l^(i)[n]`, one product per layer.
 //!
 //! A Fisher-vector product thus costs two forward passes' multiply-adds whatever the
 //! action dimension.

@@ -12,7 +12,7 @@
 //! 3. the observation, with the foot contacts of the previous step;
 //! 4. alive test (HalfCheetah's uses the previous step's contacts), then the foot
 //!    contacts are refreshed from the current contacts;
-//! 5. reward = min(alive, 0) + 1000 [goal] + electricity + joints-at-limit + feet
+//! 5. reward = min(alive, 0) + 1000 `[goal]` + electricity + joints-at-limit + feet
 //!    collision; done on a fall or the goal.
 
 use std::sync::{Arc, OnceLock};
