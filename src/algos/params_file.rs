@@ -27,10 +27,19 @@ pub(crate) fn write_best_params(
     iteration: u64,
     episode: u64,
 ) -> Result<BestPolicy, RunError> {
+    let file = write_params_side_file(recorder, params)?;
+    Ok(BestPolicy::ParamsFile { params_file: file, iteration, episode })
+}
+
+/// Writes `params` as the side file of the run `recorder` records and returns its name.
+pub(crate) fn write_params_side_file(
+    recorder: &Recorder<'_>,
+    params: &[f32],
+) -> Result<String, RunError> {
     let file = recorder.info().location().file_name(".params.bin");
     let dir = recorder.json_path().parent().unwrap_or(Path::new(""));
     write_atomic(&dir.join(&file), &params_bytes(params))?;
-    Ok(BestPolicy::ParamsFile { params_file: file, iteration, episode })
+    Ok(file)
 }
 
 #[cfg(test)]

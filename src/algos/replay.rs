@@ -230,7 +230,7 @@ pub(crate) fn params_file_actor(
 
 /// The deterministic MLP whose little-endian f32 parameters the side file `params_file`
 /// beside the record at `path` holds.
-fn params_file_mlp(
+pub(crate) fn params_file_mlp(
     path: &Path,
     params_file: &str,
     env: &EnvConfig,

@@ -204,6 +204,19 @@ pub(crate) enum Label {
     Grid(&'static str),
     /// As `_<prefix><value>` when the value differs from the family's default.
     IfChanged(&'static str),
+    /// As `IfChanged`, and the record's `config` holds the key only when the value
+    /// differs from the default, so the records of runs that leave it alone keep the bytes
+    /// they had before the setting existed (MCTSPO's gradient rollout). Its default must
+    /// not depend on the family (`to_json` compares against the classic default; a unit
+    /// test checks each such setting).
+    Optional(&'static str),
+}
+
+impl Label {
+    /// Whether a default value stays out of the record's `config`.
+    pub(crate) fn omits_default(self) -> bool {
+        matches!(self, Label::Optional(_))
+    }
 }
 
 /// One command-line flag of one algorithm.
@@ -440,11 +453,19 @@ macro_rules! algo_settings {
                 Ok(c)
             }
 
-            /// Every setting, keyed by flag name with `-` as `_`.
+            /// Every setting, keyed by flag name with `-` as `_` (a `Label::Optional` one
+            /// only when it is not its default).
             pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
-                use $crate::algos::settings::SettingValue;
+                use $crate::algos::settings::{Label, SettingValue};
+                let d = Self::defaults($crate::envs::Family::Classic);
+                let _ = &d;
                 let mut m = serde_json::Map::new();
-                $( m.insert($crate::algos::settings::json_key($flag), self.$field.to_json()); )+
+                $(
+                    let label: Label = $label;
+                    if !label.omits_default() || self.$field != d.$field {
+                        m.insert($crate::algos::settings::json_key($flag), self.$field.to_json());
+                    }
+                )+
                 m
             }
 
@@ -456,7 +477,7 @@ macro_rules! algo_settings {
                 $(
                     match $label {
                         Label::Grid(prefix) => parts.push(format!("{prefix}{}", self.$field.label())),
-                        Label::IfChanged(prefix) => {
+                        Label::IfChanged(prefix) | Label::Optional(prefix) => {
                             if self.$field != d.$field {
                                 parts.push(format!("{prefix}{}", self.$field.label()));
                             }

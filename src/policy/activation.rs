@@ -35,6 +35,22 @@ impl Activation {
         }
     }
 
+    /// f'(z) at one output a = f(z): ReLU 1 if a > 0 else 0, tanh 1 - a^2 (the same
+    /// arithmetic as [`Activation::chain`]).
+    #[inline(always)]
+    pub(crate) fn derivative_at(self, a: f32) -> f32 {
+        match self {
+            Activation::Relu => {
+                if a > 0.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Activation::Tanh => 1.0 - a * a,
+        }
+    }
+
     /// The derivative f'(z) written through the output a = f(z): ReLU 1 if a > 0 else 0,
     /// tanh 1 - a^2. Multiplies `dz` by it in place (the forward-mode chain rule).
     #[inline]

@@ -55,6 +55,10 @@ pub struct GaussianMlp {
     b_off: Vec<usize>,
     log_std_off: usize,
     n_params: usize,
+    /// The hidden layers' activation: tanh for TRPO; MCTSPO's gradient rollout
+    /// (docs/algorithms.md §2.9) takes its deterministic MLP's, so the leaf's parameters
+    /// are the mean network as they are.
+    hidden: Activation,
 }
 
 impl GaussianMlp {
@@ -73,7 +77,25 @@ impl GaussianMlp {
             b_off.push(off);
             off += sizes[l + 1];
         }
-        GaussianMlp { sizes, w_off, b_off, log_std_off: off, n_params: off + act_dim }
+        GaussianMlp {
+            sizes,
+            w_off,
+            b_off,
+            log_std_off: off,
+            n_params: off + act_dim,
+            hidden: Activation::Tanh,
+        }
+    }
+
+    /// The same network with `hidden` after each hidden layer (the output stays tanh).
+    pub fn with_hidden_activation(mut self, hidden: Activation) -> Self {
+        self.hidden = hidden;
+        self
+    }
+
+    /// The hidden layers' activation.
+    pub fn hidden_activation(&self) -> Activation {
+        self.hidden
     }
 
     /// TRPO's network: obs -> 128 -> 64 -> 32 -> act.
@@ -152,10 +174,10 @@ impl GaussianMlp {
         p
     }
 
-    /// The mean network as the crate's deterministic MLP shape: the same flat layout, tanh
-    /// hidden layers and tanh output, so the log-std block is all that is left over.
+    /// The mean network as the crate's deterministic MLP shape: the same flat layout, the
+    /// hidden activation and tanh output, so the log-std block is all that is left over.
     pub(crate) fn mean_shape(&self) -> MlpShape {
-        MlpShape::new(&self.sizes, Activation::Tanh).expect("a Gaussian MLP's sizes are valid")
+        MlpShape::new(&self.sizes, self.hidden).expect("a Gaussian MLP's sizes are valid")
     }
 
     /// Multiply-adds of one row's mean (the matrix products only).
@@ -188,7 +210,8 @@ wide_fn! {
             let y = &mut rest[0];
             y.resize(rows * nout, 0.0);
             dense_batch(input, rows, net.weights(p, l), net.bias(p, l), y);
-            Activation::Tanh.apply(y);
+            let f = if l + 1 == net.n_layers() { Activation::Tanh } else { net.hidden };
+            f.apply(y);
         }
     }
 }

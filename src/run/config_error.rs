@@ -53,4 +53,10 @@ pub enum ConfigError {
         /// The value given.
         value: String,
     },
+    /// Settings that are valid alone but not together.
+    #[error("{message}")]
+    Conflict {
+        /// Which settings, and why.
+        message: String,
+    },
 }

@@ -78,6 +78,25 @@ pub enum BestPolicy {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         node: Option<usize>,
     },
+    /// MCTSPO with the gradient rollout (docs/algorithms.md §2.9): the exact parameters
+    /// of the best episode's policy in a side file beside the record. Listed before
+    /// `ParamsFile`, which would read it too (this one has `policy` and `node`).
+    RolloutParamsFile {
+        /// The side file's name, beside the record.
+        params_file: String,
+        /// `deterministic`: the file holds a deterministic MLP and the episode is its
+        /// noise-free one; `gaussian`: a Gaussian MLP (mean network, then log-std) whose
+        /// episode drew TRPO's action noise of (run seed, `iteration`, `episode`).
+        policy: RolloutPolicy,
+        /// The tree node whose evaluation (or refill) ran the episode.
+        node: usize,
+        /// A `gaussian` episode's noise key: its TRPO iteration.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        iteration: Option<u64>,
+        /// A `gaussian` episode's noise key: its index in the iteration's batch.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        episode: Option<u64>,
+    },
     /// TRPO: the parameters in a side file beside the record, and which sampled episode
     /// of which iteration scored the best return.
     ParamsFile {
@@ -88,6 +107,16 @@ pub enum BestPolicy {
         /// The episode within the iteration.
         episode: u64,
     },
+}
+
+/// Which policy a [`BestPolicy::RolloutParamsFile`] holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RolloutPolicy {
+    /// The deterministic MLP, run noise-free.
+    Deterministic,
+    /// TRPO's Gaussian MLP, run with the recorded action noise.
+    Gaussian,
 }
 
 /// The tag `"kind": "seed_chain"` of a seed chain.

@@ -1,7 +1,7 @@
 //! Pins what checkpoints promise (docs/design.md §5 "Checkpoints"). A run SIGKILLed at
 //! several points of its search and run again ends with the curve, record and side file
-//! of an uninterrupted run, byte for byte but the wall times: MCTSPO (sequential and
-//! with parallel leaves), Deep GA (classic and MuJoCo), TRPO, OpenAI-ES and novelty
+//! of an uninterrupted run, byte for byte but the wall times: MCTSPO (sequential, with
+//! parallel leaves, and with gradient rollouts in both modes), Deep GA (classic and MuJoCo), TRPO, OpenAI-ES and novelty
 //! search. SIGTERM writes a
 //! checkpoint before the process exits with 143. A truncated or corrupted checkpoint,
 //! or one written for other settings, is reported in one line and the run starts from
@@ -159,6 +159,29 @@ fn parallel_mctspo_killed_three_times_resumes_to_the_same_bytes() {
         "--threads",
         "2",
     ]);
+}
+
+#[test]
+fn mctspo_gradient_rollout_killed_three_times_resumes_to_the_same_bytes() {
+    // Both modes: `policy` also restores the pinned parameters of improved nodes.
+    for keep in ["value", "policy"] {
+        killed_runs_resume_to_the_same_bytes(&[
+            "--env",
+            "acrobot",
+            "--algo",
+            "mctspo",
+            "--rollout",
+            "gradient",
+            "--rollout-keep",
+            keep,
+            "--rollout-episodes",
+            "2",
+            "--steps",
+            "3e5",
+            "--threads",
+            "2",
+        ]);
+    }
 }
 
 #[test]

@@ -17,6 +17,7 @@ mod env_state;
 mod function_length;
 mod goal_and_failure;
 mod layers;
+mod mctspo_gradient_rollout;
 mod mctspo_parallel;
 mod mctspo_search;
 mod mujoco_bullet_reference;

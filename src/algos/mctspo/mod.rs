@@ -27,6 +27,8 @@
 //! - [`episode_store`]: the parents' episodes those candidates are computed on, bounded in
 //!   bytes (a dropped one is rolled out again, uncharged);
 //! - [`runner`]: a whole run (recorder, best policy, JSON) and `replay`;
+//! - `gradient_rollout`: `--rollout gradient`, TRPO iterations in a new leaf's rollout
+//!   (docs/algorithms.md §2.9), its best policy and replay;
 //! - `config`: its settings; [`bench`](mod@bench): `bench --what mctspo`.
 
 pub(crate) mod backup;
@@ -34,6 +36,7 @@ pub mod bench;
 pub(crate) mod config;
 pub mod descent;
 pub mod episode_store;
+pub(crate) mod gradient_rollout;
 pub mod node_worker;
 pub mod parallel_leaves;
 pub(crate) mod param_cache;

@@ -21,6 +21,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use super::episode_store::{DEFAULT_EPISODE_BYTES, EpisodeStore, StoredEpisode};
@@ -45,6 +46,50 @@ pub(crate) struct EvaluationSnapshot {
     candidate_stats: CandidateStats,
     rebuild_steps: u64,
     cache: CacheOrder,
+    /// The gradient rollout's part (docs/algorithms.md §2.9); empty without it.
+    rollout: RolloutSnapshot,
+}
+
+/// What a checkpoint saves of the gradient rollout: the parameters of every node whose
+/// policy it replaced (`--rollout-keep policy`: no seed chain rebuilds them), the best
+/// episode when it was not a node's own, and the counters.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub(crate) struct RolloutSnapshot {
+    pinned: Vec<(NodeId, Vec<f32>)>,
+    best: Option<RolloutBest>,
+    counts: RolloutCounts,
+}
+
+/// The best episode when a gradient rollout ran it rather than a node's own policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) enum RolloutBest {
+    /// The noise-free episode of an improved mean (`--rollout-keep value`): the
+    /// deterministic MLP's parameters.
+    Improved(Vec<f32>),
+    /// A sampled TRPO episode: the Gaussian MLP's parameters (mean network, log-std) and
+    /// its action-noise key.
+    Sampled {
+        /// The Gaussian MLP's parameters.
+        params: Vec<f32>,
+        /// The TRPO iteration (noise key).
+        iteration: u64,
+        /// The episode in the iteration's batch (noise key).
+        episode: u64,
+    },
+}
+
+/// The gradient rollout's counters, in the record's `extra`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub(crate) struct RolloutCounts {
+    /// Leaves whose TRPO iterations ran (at least one batch).
+    pub(crate) leaves: u64,
+    /// Episodes the iterations sampled.
+    pub(crate) episodes: u64,
+    /// What those episodes were charged.
+    pub(crate) env_steps: u64,
+    /// TRPO updates made, and of them those the line search rejected.
+    pub(crate) updates: u64,
+    pub(crate) rejected_updates: u64,
 }
 
 impl EvaluationSnapshot {
@@ -61,6 +106,18 @@ impl EvaluationSnapshot {
         {
             return Err(format!("best node {} of {}", b.index(), tree.len()));
         }
+        if let Some((n, p)) =
+            self.rollout.pinned.iter().find(|(n, p)| {
+                n.index() >= tree.len() || *n == NodeId::ROOT || p.len() != num_params
+            })
+        {
+            return Err(format!(
+                "pinned node {} of {} with {} parameters",
+                n.index(),
+                tree.len(),
+                p.len()
+            ));
+        }
         ParamCache::check_order(num_params, cache_bytes, &self.cache, tree.len())
     }
 }
@@ -73,8 +130,33 @@ pub fn rebuild_from_root(
     node: NodeId,
     out: &mut [f32],
 ) -> Result<(), RunError> {
-    out.fill(0.0);
-    for (i, a) in tree.path_actions(node).iter().enumerate() {
+    rebuild_from_pinned(shape, tree, &BTreeMap::new(), node, out)
+}
+
+/// Rebuilds the parameters of `node` from its deepest ancestor in `pinned` (the nodes a
+/// gradient rollout gave a policy of their own), or from the root.
+fn rebuild_from_pinned(
+    shape: &MlpShape,
+    tree: &Tree,
+    pinned: &BTreeMap<NodeId, Arc<Vec<f32>>>,
+    node: NodeId,
+    out: &mut [f32],
+) -> Result<(), RunError> {
+    let path = tree.path_actions(node);
+    let mut cur = node;
+    let mut first = 0;
+    while cur != NodeId::ROOT {
+        if let Some(p) = pinned.get(&cur) {
+            out.copy_from_slice(p);
+            first = tree.depth(cur);
+            break;
+        }
+        cur = tree.parent(cur).expect("a non-root node has a parent");
+    }
+    if first == 0 {
+        out.fill(0.0);
+    }
+    for (i, a) in path.iter().enumerate().skip(first) {
         let m = Mutation::new(a.seed, a.magnitude);
         if i == 0 {
             build_policy(shape, &[m], out).map_err(policy_err)?;
@@ -108,6 +190,13 @@ pub struct EvaluationState<'r, 'p> {
     /// the next child's evaluation starts from them.
     parent_params: Vec<f32>,
     candidate_parent: Option<NodeId>,
+    /// `--rollout-keep policy`: each improved node's own parameters, which the route to
+    /// its descendants starts from like a cached ancestor (never evicted).
+    pinned: BTreeMap<NodeId, Arc<Vec<f32>>>,
+    /// The best episode when a gradient rollout ran it (None: `best_node`'s own policy).
+    rollout_best: Option<RolloutBest>,
+    /// The gradient rollout's counters.
+    pub(crate) rollout_counts: RolloutCounts,
 }
 
 impl<'r, 'p> EvaluationState<'r, 'p> {
@@ -133,6 +222,9 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             episodes: EpisodeStore::new(DEFAULT_EPISODE_BYTES),
             parent_params: vec![0.0; p],
             candidate_parent: None,
+            pinned: BTreeMap::new(),
+            rollout_best: None,
+            rollout_counts: RolloutCounts::default(),
             shape,
             recorder,
         }
@@ -146,6 +238,11 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
             candidate_stats: self.candidate_stats,
             rebuild_steps: self.rebuild_steps,
             cache: self.cache.order(),
+            rollout: RolloutSnapshot {
+                pinned: self.pinned.iter().map(|(n, p)| (*n, p.to_vec())).collect(),
+                best: self.rollout_best.clone(),
+                counts: self.rollout_counts,
+            },
         }
     }
 
@@ -158,9 +255,13 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         cache_bytes: usize,
     ) -> Result<(), RunError> {
         let shape = self.shape.clone();
+        self.pinned = snap.rollout.pinned.iter().map(|(n, p)| (*n, Arc::new(p.clone()))).collect();
+        self.rollout_best = snap.rollout.best.clone();
+        self.rollout_counts = snap.rollout.counts;
+        let pinned = &self.pinned;
         self.cache =
             ParamCache::restore(shape.num_params(), cache_bytes, &snap.cache, |node, out| {
-                rebuild_from_root(&shape, tree, node, out)
+                rebuild_from_pinned(&shape, tree, pinned, node, out)
             })?;
         self.seeds = snap.seeds.restore();
         self.best_node = snap.best_node;
@@ -184,6 +285,29 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
     pub fn best_node(&self) -> Option<NodeId> {
         self.best_node
     }
+    /// The run's recorder, to count episodes that are not a node's own rollout.
+    pub(crate) fn recorder_mut(&mut self) -> &mut Recorder<'p> {
+        self.recorder
+    }
+    /// The best episode when a gradient rollout ran it (None: the best node's own).
+    pub(crate) fn rollout_best(&self) -> Option<&RolloutBest> {
+        self.rollout_best.as_ref()
+    }
+
+    /// Makes `params` the parameters of `node` for good (`--rollout-keep policy`).
+    pub(crate) fn pin(&mut self, node: NodeId, params: &[f32]) {
+        self.pinned.insert(node, Arc::new(params.to_vec()));
+    }
+    /// How many nodes have parameters of their own.
+    pub(crate) fn pinned_nodes(&self) -> usize {
+        self.pinned.len()
+    }
+
+    /// Records that a gradient rollout of `node` ran the best episode so far.
+    pub(crate) fn note_rollout_best(&mut self, node: NodeId, best: RolloutBest) {
+        self.best_node = Some(node);
+        self.rollout_best = Some(best);
+    }
     pub(crate) fn cache(&self) -> &ParamCache {
         &self.cache
     }
@@ -204,14 +328,17 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         let mut cur = node;
         let mut start: Option<NodeId> = None;
         while cur != NodeId::ROOT {
-            if self.cache.contains(cur) {
+            if self.cache.contains(cur) || self.pinned.contains_key(&cur) {
                 start = Some(cur);
                 break;
             }
             self.chain.push(cur);
             cur = tree.parent(cur).expect("a non-root node has a parent");
         }
-        let base = start.map(|c| Arc::clone(self.cache.get_shared(c).expect("present")));
+        let base = start.map(|c| match self.cache.get_shared(c) {
+            Some(p) => Arc::clone(p),
+            None => Arc::clone(&self.pinned[&c]),
+        });
         self.rebuild_steps += self.chain.len() as u64;
         steps.clear();
         steps.extend(
@@ -251,14 +378,17 @@ impl<'r, 'p> EvaluationState<'r, 'p> {
         self.cache.insert_owned(node, params)
     }
 
-    /// Counts one rollout of `node`; keeps `node` if it set a new best.
-    pub(crate) fn count_rollout(&mut self, node: NodeId, r: RolloutCount) {
+    /// Counts one rollout of `node`; keeps `node` if it set a new best (and says so).
+    pub(crate) fn count_rollout(&mut self, node: NodeId, r: RolloutCount) -> bool {
         if let Some(cut) = r.cut {
             self.recorder.note_cut(cut);
         }
-        if self.recorder.episode(r.steps, r.ret, r.reached_goal) {
+        let best = self.recorder.episode(r.steps, r.ret, r.reached_goal);
+        if best {
             self.best_node = Some(node);
+            self.rollout_best = None;
         }
+        best
     }
 
     /// Draws `out.len()` candidate seeds from the stream.
@@ -436,7 +566,7 @@ pub struct PolicyEvaluator<'r, 'p> {
     pub state: EvaluationState<'r, 'p>,
     /// The buffers the evaluations run in.
     pub worker: NodeWorker,
-    node_params: Vec<f32>,
+    pub(crate) node_params: Vec<f32>,
 }
 
 impl<'r, 'p> PolicyEvaluator<'r, 'p> {

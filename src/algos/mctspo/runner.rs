@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
+use super::gradient_rollout::GradientEvaluator;
 use super::node_worker::NodeWorker;
 use super::parallel_leaves::{
     WindowHooks, WindowPosition, WindowScratch, WindowSearch, run_window,
@@ -11,7 +12,7 @@ use super::parallel_leaves::{
 use super::policy_evaluator::{
     DEFAULT_CACHE_BYTES, EvaluationSnapshot, EvaluationState, PolicyEvaluator,
 };
-use super::search::{Iteration, SearchParams, SearchScratch, iterate};
+use super::search::{Evaluator, Iteration, SearchParams, SearchScratch, iterate};
 use super::tree::NodeId;
 use super::tree::{Tree, TreeAction};
 use std::path::Path;
@@ -142,6 +143,9 @@ impl Algorithm for MctspoAlgorithm {
         env: &EnvConfig,
         path: &Path,
     ) -> Result<ReplayOutcome, RunError> {
+        if matches!(record.best_policy, Some(BestPolicy::RolloutParamsFile { .. })) {
+            return super::gradient_rollout::replay(record, env, path, cfg.hidden_activation);
+        }
         crate::algos::replay::replay_seed_chain_record(record, env, path, cfg.hidden_activation)
     }
 
@@ -151,6 +155,9 @@ impl Algorithm for MctspoAlgorithm {
         env: &EnvConfig,
         path: &Path,
     ) -> Result<Box<dyn crate::rollout::Actor + Send>, RunError> {
+        if matches!(record.best_policy, Some(BestPolicy::RolloutParamsFile { .. })) {
+            return super::gradient_rollout::best_actor(record, env, path, cfg.hidden_activation);
+        }
         crate::algos::replay::seed_chain_actor(record, env, path, cfg.hidden_activation)
     }
 
@@ -189,24 +196,41 @@ pub fn run_mctspo_mode(
 /// Told every 64 iterations (or leaves): the progress message.
 type Report<'a> = dyn Fn(u64, &EvaluationState<'_, '_>, &Tree) + Sync + 'a;
 
+/// A sequential loop's evaluator: the paper's, or the one with gradient rollouts.
+trait SequentialEvaluator<'r, 'p>: Evaluator {
+    fn state(&self) -> &EvaluationState<'r, 'p>;
+}
+
+impl<'r, 'p> SequentialEvaluator<'r, 'p> for PolicyEvaluator<'r, 'p> {
+    fn state(&self) -> &EvaluationState<'r, 'p> {
+        &self.state
+    }
+}
+
+impl<'r, 'p> SequentialEvaluator<'r, 'p> for GradientEvaluator<'_, 'r, 'p> {
+    fn state(&self) -> &EvaluationState<'r, 'p> {
+        &self.inner.state
+    }
+}
+
 /// The paper's loop, one leaf an iteration, with a safe point before each.
-fn search_sequential(
+fn search_sequential<'r, 'p: 'r>(
     tree: &mut Tree,
     params: &SearchParams,
-    ev: &mut PolicyEvaluator<'_, '_>,
+    ev: &mut dyn SequentialEvaluator<'r, 'p>,
     points: &mut SafePoints,
     iterations: &mut u64,
     report: &Report<'_>,
 ) -> Result<(), RunError> {
     let mut scratch = SearchScratch::default();
     loop {
-        points.reach(ev.state.recorder(), || {
-            MctspoState::sequential(tree.clone(), ev.state.snapshot(), *iterations)
+        points.reach(ev.state().recorder(), || {
+            MctspoState::sequential(tree.clone(), ev.state().snapshot(), *iterations)
         })?;
         match iterate(tree, params, ev, &mut scratch)? {
             Iteration::Expanded { .. } => {
                 *iterations += 1;
-                report(*iterations, &ev.state, tree);
+                report(*iterations, ev.state(), tree);
             }
             Iteration::BudgetExhausted => return Ok(()),
         }
@@ -291,7 +315,17 @@ fn search(
         }
     };
     let worker = NodeWorker::from_runner(runner, &shape);
+    let mut rollout_best = None;
     match mode {
+        SearchMode::Sequential if cfg.gradient_rollout() => {
+            let make_env = || spec.env.build();
+            let ev = PolicyEvaluator::new(state, worker);
+            let mut ev = GradientEvaluator::new(ev, &make_env, horizon as usize, cfg, spec.seed)?;
+            search_sequential(&mut tree, &params, &mut ev, points, &mut iterations, &report)?;
+            let mut ev = ev.inner;
+            rollout_best = Some(super::gradient_rollout::best_policy(&mut ev, &tree)?);
+            state = ev.state;
+        }
         SearchMode::Sequential => {
             let mut ev = PolicyEvaluator::new(state, worker);
             search_sequential(&mut tree, &params, &mut ev, points, &mut iterations, &report)?;
@@ -308,11 +342,25 @@ fn search(
     let stats = state.candidate_stats;
     let cache_entries = state.cache().len();
     let rebuild_steps = state.rebuild_steps;
+    let (rollout_counts, pinned_nodes) = (state.rollout_counts, state.pinned_nodes());
     drop(state);
-    let best_policy = best.as_ref().map(|(node, chain)| {
-        BestPolicy::seed_chain(chain.iter().map(|a| (a.seed, a.magnitude)), Some(node.index()))
-    });
+    let best_policy = match rollout_best {
+        Some(b) => b,
+        None => best.as_ref().map(|(node, chain)| {
+            BestPolicy::seed_chain(chain.iter().map(|a| (a.seed, a.magnitude)), Some(node.index()))
+        }),
+    };
     let mut extra = Map::new();
+    if cfg.gradient_rollout() {
+        // Only with the variant, so every other record keeps its bytes.
+        let c = rollout_counts;
+        extra.insert("gradient_rollouts".into(), json!(c.leaves));
+        extra.insert("gradient_episodes".into(), json!(c.episodes));
+        extra.insert("gradient_env_steps".into(), json!(c.env_steps));
+        extra.insert("gradient_updates".into(), json!(c.updates));
+        extra.insert("gradient_rejected_updates".into(), json!(c.rejected_updates));
+        extra.insert("pinned_nodes".into(), json!(pinned_nodes));
+    }
     extra.insert("iterations".into(), json!(iterations));
     extra.insert("tree_nodes".into(), json!(tree.len()));
     extra.insert("safe_mutations".into(), json!(stats.mutations));

@@ -14,6 +14,7 @@ use super::noise::action_noise;
 use super::surrogate::SurrogateBatch;
 use super::trpo_step::{StepOutcome, trpo_step};
 use super::{EnvFactory, EpisodeSink};
+use crate::algos::parallel::items_certain_to_run;
 use crate::envs::{Env, EnvError};
 use crate::policy::gaussian_mlp::GaussianMlp;
 use crate::rollout::Episode;
@@ -65,6 +66,9 @@ pub(crate) struct Trpo<'f> {
     best: Option<BestEpisode>,
     rejected: u64,
     non_finite: u64,
+    /// A batch of this many episodes instead of `cfg.batch` env steps (MCTSPO's gradient
+    /// rollout, whose episodes are charged as MCTSPO's own).
+    batch_episodes: Option<usize>,
 }
 
 fn widen(p: &[f32]) -> Vec<f64> {
@@ -97,7 +101,45 @@ impl<'f> Trpo<'f> {
             best: None,
             rejected: 0,
             non_finite: 0,
+            batch_episodes: None,
         })
+    }
+
+    /// A learner of `net` for MCTSPO's gradient rollouts (docs/algorithms.md §2.9): each
+    /// batch is `episodes` episodes; [`Trpo::start_from`] sets the point each rollout
+    /// starts at.
+    pub(crate) fn for_rollouts(
+        make_env: EnvFactory<'f>,
+        horizon: usize,
+        cfg: &TrpoConfig,
+        seed: u32,
+        net: GaussianMlp,
+        episodes: usize,
+    ) -> Result<Self, RunError> {
+        let mut t = Self::new(make_env, horizon, cfg, seed)?;
+        debug_assert_eq!((net.obs_dim(), net.act_dim()), (t.net.obs_dim(), t.net.act_dim()));
+        t.params = vec![0.0; net.n_params()];
+        t.baseline = LinearBaseline::new(net.obs_dim());
+        t.net = net;
+        t.batch_episodes = Some(episodes);
+        Ok(t)
+    }
+
+    /// A fresh learner at `mean` (the mean network's parameters) with log-std 0, as TRPO
+    /// starts, and a zero baseline; its iterations are numbered from `iteration` (which
+    /// keys their action noise). Counters go on.
+    pub(crate) fn start_from(&mut self, mean: &[f32], iteration: u64) {
+        let at = self.net.log_std_offset();
+        self.params[..at].copy_from_slice(mean);
+        self.params[at..].fill(0.0);
+        self.baseline = LinearBaseline::new(self.net.obs_dim());
+        self.iteration = iteration;
+        self.best = None;
+    }
+
+    /// The best episode since [`Trpo::start_from`], taken out.
+    pub(crate) fn take_best(&mut self) -> Option<BestEpisode> {
+        self.best.take()
     }
 
     pub(crate) fn net(&self) -> &GaussianMlp {
@@ -189,66 +231,87 @@ impl<'f> Trpo<'f> {
     }
 
     /// Runs the batch's episodes in waves and counts them in index order; returns how many
-    /// and what sampling cost.
+    /// and what sampling cost. A batch of a fixed number of episodes (MCTSPO's gradient
+    /// rollout) is one wave: those of them the budget is certain to cover.
     fn sample(&mut self, sink: &mut dyn EpisodeSink) -> Result<(usize, GroupCost), RunError> {
-        let limit = (self.cfg.batch as u64).min(sink.remaining());
-        let (net, envs, make_env, params) = (&self.net, &self.envs, self.make_env, &self.params);
-        let (horizon, seed, it) = (self.horizon, self.seed, self.iteration);
-        let threads = rayon::current_num_threads().max(1);
-        let (mut used, mut n) = (0u64, 0usize);
         let mut total = GroupCost::default();
+        if let Some(episodes) = self.batch_episodes {
+            let wave = items_certain_to_run(sink.remaining(), self.horizon as u64, episodes);
+            if wave > 0 {
+                self.run_wave(sink, 0, wave, &mut total)?;
+            }
+            return Ok((wave, total));
+        }
+        let limit = (self.cfg.batch as u64).min(sink.remaining());
+        let (mut used, mut n) = (0u64, 0usize);
         while used < limit {
-            let wave = (limit - used).div_ceil(horizon as u64) as usize;
-            if self.episodes.len() < n + wave {
-                self.episodes.resize_with(n + wave, Episode::default);
-            }
-            let group = wave.div_ceil(threads.min(wave));
-            let results: Vec<Result<GroupCost, EnvError>> = self.episodes[n..n + wave]
-                .par_chunks_mut(group)
-                .enumerate()
-                .map(|(g, eps)| {
-                    let first = n + g * group;
-                    let mut mine = {
-                        let mut idle = envs.lock().unwrap_or_else(|e| e.into_inner());
-                        let take = idle.len().min(eps.len());
-                        let at = idle.len() - take;
-                        idle.split_off(at)
-                    };
-                    while mine.len() < eps.len() {
-                        mine.push(make_env()?);
-                    }
-                    let noise = (0..eps.len())
-                        .map(|j| action_noise(seed, it, (first + j) as u64))
-                        .collect();
-                    let r = super::lockstep::run_group(&mut mine, horizon, net, params, noise, eps);
-                    envs.lock().unwrap_or_else(|e| e.into_inner()).extend(mine);
-                    r
-                })
-                .collect();
-            let groups = results.len() as f64;
-            for r in results {
-                let c = r?;
-                total.env_step_s += c.env_step_s / groups;
-                total.policy_rows += c.policy_rows;
-            }
-            for j in n..n + wave {
-                let ep = &self.episodes[j];
-                if let Some(cut) = ep.cut {
-                    sink.note_cut(cut);
-                }
-                if sink.episode(ep.len() as u64, ep.ret, ep.reached_goal) {
-                    self.best = Some(BestEpisode {
-                        iteration: it,
-                        episode: j as u64,
-                        ret: ep.ret,
-                        params: self.params.clone(),
-                    });
-                }
-                used += ep.len() as u64;
-            }
+            let wave = (limit - used).div_ceil(self.horizon as u64) as usize;
+            used += self.run_wave(sink, n, wave, &mut total)?;
             n += wave;
         }
         Ok((n, total))
+    }
+
+    /// Runs episodes `n..n + wave` of the batch in lockstep groups, one per thread, and
+    /// counts them in index order; adds their cost to `total` and returns their env steps.
+    fn run_wave(
+        &mut self,
+        sink: &mut dyn EpisodeSink,
+        n: usize,
+        wave: usize,
+        total: &mut GroupCost,
+    ) -> Result<u64, RunError> {
+        let (net, envs, make_env, params) = (&self.net, &self.envs, self.make_env, &self.params);
+        let (horizon, seed, it) = (self.horizon, self.seed, self.iteration);
+        let threads = rayon::current_num_threads().max(1);
+        if self.episodes.len() < n + wave {
+            self.episodes.resize_with(n + wave, Episode::default);
+        }
+        let group = wave.div_ceil(threads.min(wave));
+        let results: Vec<Result<GroupCost, EnvError>> = self.episodes[n..n + wave]
+            .par_chunks_mut(group)
+            .enumerate()
+            .map(|(g, eps)| {
+                let first = n + g * group;
+                let mut mine = {
+                    let mut idle = envs.lock().unwrap_or_else(|e| e.into_inner());
+                    let take = idle.len().min(eps.len());
+                    let at = idle.len() - take;
+                    idle.split_off(at)
+                };
+                while mine.len() < eps.len() {
+                    mine.push(make_env()?);
+                }
+                let noise =
+                    (0..eps.len()).map(|j| action_noise(seed, it, (first + j) as u64)).collect();
+                let r = super::lockstep::run_group(&mut mine, horizon, net, params, noise, eps);
+                envs.lock().unwrap_or_else(|e| e.into_inner()).extend(mine);
+                r
+            })
+            .collect();
+        let groups = results.len() as f64;
+        for r in results {
+            let c = r?;
+            total.env_step_s += c.env_step_s / groups;
+            total.policy_rows += c.policy_rows;
+        }
+        let mut used = 0;
+        for j in n..n + wave {
+            let ep = &self.episodes[j];
+            if let Some(cut) = ep.cut {
+                sink.note_cut(cut);
+            }
+            if sink.episode(ep.len() as u64, ep.ret, ep.reached_goal) {
+                self.best = Some(BestEpisode {
+                    iteration: it,
+                    episode: j as u64,
+                    ret: ep.ret,
+                    params: self.params.clone(),
+                });
+            }
+            used += ep.len() as u64;
+        }
+        Ok(used)
     }
 
     /// Advantages, baseline fit and one TRPO step on the first `n` episodes.

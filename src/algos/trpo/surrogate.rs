@@ -456,13 +456,15 @@ fn loss_kl_sums(
 
 /// `delta[i][l]` = d mu_i / d z_l at the point whose activations are `acts`, for the `m`
 /// rows: the output layer's is (1 - mu_i^2) e_i, and
-/// delta_(l-1) = (delta_l W_l^T) . (1 - H_(l-1)^2).
+/// delta_(l-1) = (delta_l W_l^T) . f'(H_(l-1)), f' the hidden activation's derivative
+/// (1 - H^2 for tanh).
 #[inline(always)]
 fn sensitivities(net: &GaussianMlp, p: &[f32], m: usize, acts: &[Vec<f32>]) -> Vec<Vec<Vec<f32>>> {
     let layers = net.n_layers();
     let last = layers - 1;
     let ad = net.act_dim();
     let mu = &acts[last];
+    let f = net.hidden_activation();
     (0..ad)
         .map(|i| {
             let mut d: Vec<Vec<f32>> =
@@ -482,7 +484,7 @@ fn sensitivities(net: &GaussianMlp, p: &[f32], m: usize, acts: &[Vec<f32>]) -> V
                     .zip(acts[last - 1].chunks_exact(nin))
                 {
                     for j in 0..nin {
-                        drow[j] = top[i] * w[j * ad + i] * (1.0 - hrow[j] * hrow[j]);
+                        drow[j] = top[i] * w[j * ad + i] * f.derivative_at(hrow[j]);
                     }
                 }
             }
@@ -493,7 +495,7 @@ fn sensitivities(net: &GaussianMlp, p: &[f32], m: usize, acts: &[Vec<f32>]) -> V
                 let wt = Strided::row_major_t(net.weights(p, l), nin, nout);
                 gemm_into(a, wt, 0.0, &mut lo[l - 1]);
                 for (dv, hv) in lo[l - 1].iter_mut().zip(&acts[l - 1]) {
-                    *dv *= 1.0 - hv * hv;
+                    *dv *= f.derivative_at(*hv);
                 }
             }
             d
