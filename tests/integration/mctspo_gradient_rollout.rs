@@ -54,7 +54,9 @@ fn assert_replays(json: &Path) {
     let o = mctspo().arg("replay").arg(json).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let line = String::from_utf8(o.stdout).unwrap();
-    assert_eq!(line.trim(), format!("return={}", record["best_return"]), "{}", json.display());
+    let ret: f64 = line.trim().strip_prefix("return=").expect(&line).parse().unwrap();
+    let recorded = record["best_return"].as_f64().unwrap();
+    assert_eq!(ret.to_bits(), recorded.to_bits(), "{}: {line}", json.display());
 }
 
 const ACROBOT: &[&str] = &["--env", "acrobot", "--steps", "3e4", "--seed", "2"];
