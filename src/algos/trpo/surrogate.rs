@@ -591,4 +591,72 @@ mod tests {
         assert!((k - exact).abs() < 1e-8, "{k} vs {exact}");
         assert_eq!(kl_diag(&[m0], &[s0.ln()], &[s0], &[m0], &[s0.ln()], &[s0]), 0.0);
     }
+
+    /// A batch of `n` rows for `net` at `theta`: observations in [-2, 2], actions from
+    /// the Gaussian, advantages favouring the first dim's noise.
+    fn relu_batch(net: &GaussianMlp, theta: &[f64], n: usize) -> (Vec<f32>, Vec<f32>, Vec<f64>) {
+        use rand::{RngExt, SeedableRng};
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (od, ad) = (net.obs_dim(), net.act_dim());
+        let obs: Vec<f32> = (0..n * od).map(|_| rng.random_range(-2.0f32..2.0)).collect();
+        let mut acts = vec![Vec::new(); net.n_layers()];
+        net.forward_rows(&narrow(theta), &obs, n, &mut acts);
+        let (mut actions, mut adv) = (Vec::new(), Vec::new());
+        for mu in acts[net.n_layers() - 1].chunks_exact(ad) {
+            let e: Vec<f64> = (0..ad).map(|_| StandardNormal.sample(&mut rng)).collect();
+            actions.extend(mu.iter().zip(&e).map(|(m, e)| (f64::from(*m) + e) as f32));
+            adv.push(e[0] + 0.3 * rng.random_range(-1.0..1.0));
+        }
+        (obs, actions, adv)
+    }
+
+    /// Which ReLU units are on, over every row and hidden layer.
+    fn relu_pattern(net: &GaussianMlp, theta: &[f64], obs: &[f32], n: usize) -> Vec<bool> {
+        let mut acts = vec![Vec::new(); net.n_layers()];
+        net.forward_rows(&narrow(theta), obs, n, &mut acts);
+        acts[..net.n_layers() - 1].iter().flatten().map(|&a| a > 0.0).collect()
+    }
+
+    /// MCTSPO's gradient rollout differentiates a mean network of ReLU hidden layers
+    /// (docs/algorithms.md §2.9). A central difference across a ReLU kink is not the
+    /// derivative, so probes whose nudge switches a unit are skipped (and counted).
+    #[test]
+    fn relu_gradient_matches_central_differences_where_no_unit_switches() {
+        use crate::policy::Activation;
+        let net = GaussianMlp::new(3, &[16, 8], 2).with_hidden_activation(Activation::Relu);
+        let mut theta: Vec<f64> = net.init(11).iter().map(|&v| f64::from(v)).collect();
+        for (i, t) in theta.iter_mut().enumerate().take(net.log_std_offset()) {
+            *t += 0.01 * ((i % 7) as f64 - 3.0);
+            *t = f64::from(*t as f32);
+        }
+        let n = 60;
+        let (obs, actions, adv) = relu_batch(&net, &theta, n);
+        let mut batch = SurrogateBatch::new(&net, &theta, &obs, &actions, &adv);
+        let mut g = vec![0.0; net.n_params()];
+        batch.loss_grad(&mut g);
+        let base = relu_pattern(&net, &theta, &obs, n);
+        let h = 1e-3;
+        let (mut checked, mut skipped) = (0, 0);
+        for i in (0..net.n_params()).step_by(3) {
+            let (mut tp, mut tm) = (theta.clone(), theta.clone());
+            tp[i] = f64::from((theta[i] + h) as f32);
+            tm[i] = f64::from((theta[i] - h) as f32);
+            if relu_pattern(&net, &tp, &obs, n) != base || relu_pattern(&net, &tm, &obs, n) != base
+            {
+                skipped += 1;
+                continue;
+            }
+            let fd = (batch.loss_kl(&tp).0 - batch.loss_kl(&tm).0) / (tp[i] - tm[i]);
+            assert!(
+                (fd - g[i]).abs() < 2e-6 + 2e-3 * fd.abs(),
+                "param {i}: analytic {} vs finite difference {fd}",
+                g[i]
+            );
+            checked += 1;
+        }
+        assert!(checked > 5 * skipped.max(1), "checked {checked}, skipped {skipped}");
+        // The gradient is not trivially zero.
+        assert!(g.iter().any(|&x| x != 0.0));
+    }
 }
