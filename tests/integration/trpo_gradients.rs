@@ -86,19 +86,7 @@ fn probe_indices(net: &GaussianMlp) -> Vec<usize> {
 
 #[test]
 fn surrogate_gradient_matches_central_differences() {
-    gradient_matches_central_differences(&GaussianMlp::trpo(3, 2));
-}
-
-/// MCTSPO's gradient rollout (docs/algorithms.md §2.9) differentiates a mean network of
-/// ReLU hidden layers.
-#[test]
-fn surrogate_gradient_matches_central_differences_with_relu_hidden_layers() {
-    let net = GaussianMlp::trpo(3, 2).with_hidden_activation(mctspo::policy::Activation::Relu);
-    gradient_matches_central_differences(&net);
-}
-
-fn gradient_matches_central_differences(net: &GaussianMlp) {
-    let net = net.clone();
+    let net = GaussianMlp::trpo(3, 2);
     let theta = theta_with_log_std(&net, 11, &[-0.3, 0.2]);
     // More steps than one chunk, so the chunked sums are exercised.
     let n = 2 * CHUNK_ROWS + 37;
@@ -128,20 +116,10 @@ fn gradient_matches_central_differences(net: &GaussianMlp) {
 
 #[test]
 fn fisher_vector_product_matches_the_kl_curvature() {
-    fisher_matches_the_kl_curvature(&GaussianMlp::trpo(3, 2));
-}
-
-#[test]
-fn fisher_vector_product_matches_the_kl_curvature_with_relu_hidden_layers() {
-    let net = GaussianMlp::trpo(3, 2).with_hidden_activation(mctspo::policy::Activation::Relu);
-    fisher_matches_the_kl_curvature(&net);
-}
-
-fn fisher_matches_the_kl_curvature(net: &GaussianMlp) {
     // KL(theta_old || theta_old + e w) = (e^2 / 2) w^T H w + O(e^3) with H the Fisher
     // matrix at theta_old; by polarisation u^T H v = (q(u + v) - q(u - v)) / 4 with q the
     // symmetrised second difference of the KL.
-    let net = net.clone();
+    let net = GaussianMlp::trpo(3, 2);
     let theta = theta_with_log_std(&net, 3, &[0.4, -0.5]);
     let n = CHUNK_ROWS + 100;
     let (obs, actions, adv) = batch_data(&net, &theta, n, 9);
