@@ -163,11 +163,13 @@ fn parallel_mctspo_killed_three_times_resumes_to_the_same_bytes() {
 
 #[test]
 fn mctspo_gradient_rollout_killed_three_times_resumes_to_the_same_bytes() {
-    // Both modes: `policy` also restores the pinned parameters of improved nodes.
+    // Both modes: `policy` also restores the pinned parameters of improved nodes. Hopper
+    // under real counting: returns differ from the first leaf, and sampled episodes set
+    // bests.
     for keep in ["value", "policy"] {
         killed_runs_resume_to_the_same_bytes(&[
             "--env",
-            "acrobot",
+            "hopper",
             "--algo",
             "mctspo",
             "--rollout",
@@ -175,9 +177,13 @@ fn mctspo_gradient_rollout_killed_three_times_resumes_to_the_same_bytes() {
             "--rollout-keep",
             keep,
             "--rollout-episodes",
+            "4",
+            "--rollout-iterations",
             "2",
+            "--count",
+            "real",
             "--steps",
-            "3e5",
+            "6e4",
             "--threads",
             "2",
         ]);

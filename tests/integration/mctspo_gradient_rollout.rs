@@ -59,16 +59,20 @@ fn assert_replays(json: &Path) {
     assert_eq!(ret.to_bits(), recorded.to_bits(), "{}: {line}", json.display());
 }
 
-const ACROBOT: &[&str] = &["--env", "acrobot", "--steps", "3e4", "--seed", "2"];
+/// Hopper under real counting: returns differ from the first leaf on, so the curve and
+/// the best policy (often a sampled episode) depend on every rollout.
+const HOPPER: &[&str] = &["--env", "hopper", "--count", "real", "--steps", "2e4", "--seed", "3"];
 
 #[test]
 fn each_mode_gives_the_same_bytes_on_one_thread_and_on_two() {
     for keep in ["value", "policy"] {
         let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-        let args = [ACROBOT, &["--rollout-keep", keep, "--rollout-iterations", "2"]].concat();
+        let args = [HOPPER, &["--rollout-keep", keep, "--rollout-iterations", "2"]].concat();
+        let args = [&args[..], &["--rollout-episodes", "4"]].concat();
         let one = result(&run(a.path(), &[&args[..], &["--threads", "1"]].concat()));
         let two = result(&run(b.path(), &[&args[..], &["--threads", "2"]].concat()));
         assert_eq!(one, two, "{keep}");
+        assert!(one.1.lines().count() > 20, "{keep}: a curve that moves");
         let config = &one.0["config"];
         assert_eq!(
             (config["rollout"].as_str(), config["rollout_keep"].as_str()),
