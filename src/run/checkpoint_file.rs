@@ -31,7 +31,7 @@ use crate::stop::stop_requested;
 
 const MAGIC: &[u8; 8] = b"MCTSPOCK";
 /// Bumped whenever any saved state changes shape.
-pub(crate) const FORMAT: u32 = 3;
+pub(crate) const FORMAT: u32 = 4;
 /// Why a text or a number is no checkpoint period (`--checkpoint-every`,
 /// `checkpoint_every=`), in one message for every front end.
 #[derive(Clone, Copy, Debug, Error, PartialEq, Eq)]
