@@ -24,7 +24,12 @@
 #            target_x 1.5; then results/difficulty/{mountain-car,hopper}-*.{md,svg}.
 #            Hopper at target_x 3 is Table 1's task: its records are linked trial by
 #            trial from results/table1, so run `best` first (results/difficulty)
-#   all      the six in that order
+#   gradient the paper's future work (issue 48): MCTSPO with TRPO iterations in its
+#            rollouts (`--rollout gradient`), the pilot: K in {1, 3} x both modes
+#            (`--rollout-keep value|policy`) at Table 1's bold MCTSPO setting (k = alpha =
+#            0.5) on Acrobot and MountainCar, 5 trials; then its tables, the compare
+#            against MCTSPO's published cell and the figure (results/gradient-rollouts)
+#   all      the six above (not gradient) in that order
 #   pictures the GIFs of docs/media/ from the records (`mctspo video`): the README's
 #            Hopper MCTSPO walk (k = alpha = 0.3, trial 0), each task's best published
 #            policy, and TRPO's best Hopper policy beside MCTSPO's. Runs nothing else.
@@ -33,16 +38,16 @@
 # steps-to-goal}.md and figure2.svg over all six tasks (results/table1/acrobot and
 # mountain-car link to the classic runs).
 #
-# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|grid|difficulty|all|pictures]   (default all)
+# Usage: scripts/reproduce.sh [classic|walker|mujoco|best|grid|difficulty|gradient|all|pictures]   (default all)
 # Environment: JOBS (default: all cores), ANT_TRIALS (default 5).
 # `--estimate` of each piece: ESTIMATE=1 scripts/reproduce.sh walker (runs nothing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 part=${1:-all}
 case "$part" in
-  classic | walker | mujoco | best | grid | difficulty | all | pictures) ;;
+  classic | walker | mujoco | best | grid | difficulty | gradient | all | pictures) ;;
   *)
-    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best, grid, difficulty, all or pictures" >&2
+    echo "error: unknown part \`$part\`: expected classic, walker, mujoco, best, grid, difficulty, gradient, all or pictures" >&2
     exit 2
     ;;
 esac
@@ -156,6 +161,38 @@ difficulty() {
   echo "wrote $d/{mountain-car,hopper}-{success,steps-to-goal}.{md,svg}"
 }
 
+gradient() {
+  local d=results/gradient-rollouts
+  local g=(--algos mctspo --set mctspo.k=0.5 --set mctspo.alpha=0.5 --set mctspo.rollout=gradient
+    --set mctspo.rollout-iterations=1,3 --set mctspo.rollout-keep=value,policy)
+  sweep "$d" --preset table1 --envs acrobot,mountain-car "${g[@]}" --trials 5
+  [ "${ESTIMATE:-0}" = 1 ] && return
+  # The variant's cells beside MCTSPO's published cell of the same setting and TRPO's bold
+  # cell (max KL 0.1), read through links in a scratch directory: nothing is copied.
+  local tmp env cell
+  tmp=$(mktemp -d)
+  for env in acrobot mountain-car; do
+    mkdir -p "$tmp/base/$env" "$tmp/all/$env"
+    ln -s "$PWD/results/table1-classic-20/$env/mctspo-k0.5_a0.5_c1.414" "$tmp/base/$env/"
+    for cell in mctspo-k0.5_a0.5_c1.414 trpo-kl0.1; do
+      ln -s "$PWD/results/table1-classic-20/$env/$cell" "$tmp/all/$env/"
+    done
+    for cell in "$d/$env"/*/; do
+      ln -s "$PWD/${cell%/}" "$tmp/all/$env/"
+    done
+  done
+  "$bin" table "$tmp/all" --stderr >"$d/table.md"
+  "$bin" table "$tmp/all" --stat success >"$d/success.md"
+  "$bin" table "$tmp/all" --stat steps-to-goal >"$d/steps-to-goal.md"
+  # compare exits 1 when a cell is worse than its base: that is a finding here, not a failure.
+  local stat
+  for stat in mean success; do
+    "$bin" compare "$tmp/base" "$d" --by-env --stat "$stat" >"$d/compare-$stat.txt" || [ $? -eq 1 ]
+  done
+  "$bin" plot "$tmp/all" --out "$d/figure.svg" --configs "$(cd "$tmp/all/acrobot" && ls | paste -sd,)" >/dev/null
+  echo "wrote $d/{table,success,steps-to-goal}.md, $d/compare-{mean,success}.txt, $d/figure.svg"
+}
+
 # The complete record of $out with the highest best_return among the rows of
 # `mctspo export` whose env is $1 and (if given) algo is $2; the first such in the
 # export's order on a tie.
@@ -204,6 +241,7 @@ case "$part" in
   best) best ;;
   grid) grid ;;
   difficulty) difficulty ;;
+  gradient) gradient ;;
   all)
     classic
     walker
@@ -213,7 +251,7 @@ case "$part" in
     difficulty
     ;;
 esac
-[ "${ESTIMATE:-0}" = 1 ] || [ "$part" = difficulty ] && exit 0
+[ "${ESTIMATE:-0}" = 1 ] || [ "$part" = difficulty ] || [ "$part" = gradient ] && exit 0
 
 # The six-column reports read the classic runs through links, so no record is copied.
 mkdir -p "$out"
