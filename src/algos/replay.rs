@@ -19,13 +19,47 @@ use crate::envs::{EnvConfig, registry};
 use crate::policy::{
     Activation, MlpActor, MlpShape, Mutation, build_policy, first_non_finite_link, noise_identity,
 };
-use crate::rollout::{Episode, EpisodeRunner};
+use crate::rollout::{Actor, Episode, EpisodeRunner};
 use crate::run::RunError;
 use crate::run::record::{BestPolicy, RunRecord};
 
 /// A record that cannot be replayed, with why.
 pub(crate) fn bad(path: &Path, message: impl Into<String>) -> RunError {
     RunError::Replay { path: path.to_path_buf(), message: message.into() }
+}
+
+/// The record's `best_return`, which a replay reruns.
+fn recorded_best_return(record: &RunRecord, path: &Path) -> Result<f64, RunError> {
+    record.best_return.ok_or_else(|| bad(path, "a complete record without best_return"))
+}
+
+/// What a replay found: the rerun `episode` beside the record's `recorded` return and
+/// forward kernel.
+fn outcome(record: &RunRecord, recorded: f64, episode: Episode) -> ReplayOutcome {
+    ReplayOutcome {
+        ret: episode.ret,
+        recorded,
+        mean_policy_return: None,
+        forward_kernel: crate::policy::forward_kernel(),
+        recorded_kernel: record.identity.forward_kernel.clone(),
+        episode,
+    }
+}
+
+/// The replay of a record whose best episode is the first episode of the actor
+/// `make_actor` builds (after the record's `best_return` is read).
+pub(crate) fn replay_first_episode<'a>(
+    record: &RunRecord,
+    env: &EnvConfig,
+    path: &Path,
+    make_actor: impl FnOnce() -> Result<Box<dyn Actor + 'a>, RunError>,
+) -> Result<ReplayOutcome, RunError> {
+    let recorded = recorded_best_return(record, path)?;
+    let mut actor = make_actor()?;
+    let mut runner = EpisodeRunner::new(env)?;
+    let mut episode = Episode::default();
+    runner.run(actor.as_mut(), &mut episode)?;
+    Ok(outcome(record, recorded, episode))
 }
 
 /// The env a record ran on: the base name of its label plus the params in `config`.
@@ -88,8 +122,7 @@ pub(crate) fn replay_seed_chain_record(
     path: &Path,
     hidden: Activation,
 ) -> Result<ReplayOutcome, RunError> {
-    let recorded =
-        record.best_return.ok_or_else(|| bad(path, "a complete record without best_return"))?;
+    let recorded = recorded_best_return(record, path)?;
     let Some(BestPolicy::SeedChain { chain, .. }) = &record.best_policy else {
         return Err(bad(
             path,
@@ -97,14 +130,7 @@ pub(crate) fn replay_seed_chain_record(
         ));
     };
     let episode = replay_seed_chain(record, chain, env, path, hidden)?;
-    Ok(ReplayOutcome {
-        ret: episode.ret,
-        recorded,
-        mean_policy_return: None,
-        forward_kernel: crate::policy::forward_kernel(),
-        recorded_kernel: record.identity.forward_kernel.clone(),
-        episode,
-    })
+    Ok(outcome(record, recorded, episode))
 }
 
 /// The episode of the seed-chain policy `chain`.
@@ -189,25 +215,14 @@ pub(crate) fn replay_params_file(
     path: &Path,
     hidden: Activation,
 ) -> Result<ReplayOutcome, RunError> {
-    let recorded =
-        record.best_return.ok_or_else(|| bad(path, "a complete record without best_return"))?;
-    let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
-        return Err(bad(
-            path,
-            format!("best_policy is not of the kind --algo {} writes", record.setup.algo),
-        ));
-    };
-    let mut actor = params_file_mlp(path, params_file, env, hidden)?;
-    let mut runner = EpisodeRunner::new(env)?;
-    let mut ep = Episode::default();
-    runner.run(&mut actor, &mut ep)?;
-    Ok(ReplayOutcome {
-        ret: ep.ret,
-        recorded,
-        mean_policy_return: None,
-        forward_kernel: crate::policy::forward_kernel(),
-        recorded_kernel: record.identity.forward_kernel.clone(),
-        episode: ep,
+    replay_first_episode(record, env, path, || {
+        let Some(BestPolicy::ParamsFile { params_file, .. }) = &record.best_policy else {
+            return Err(bad(
+                path,
+                format!("best_policy is not of the kind --algo {} writes", record.setup.algo),
+            ));
+        };
+        Ok(Box::new(params_file_mlp(path, params_file, env, hidden)?))
     })
 }
 

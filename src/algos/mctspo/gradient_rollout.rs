@@ -25,13 +25,13 @@ use super::policy_evaluator::{PolicyEvaluator, RolloutBest, evaluate_node};
 use super::search::Evaluator;
 use super::tree::{NodeId, Tree, TreeAction};
 use crate::algos::params_file::{params_from_bytes, write_params_side_file};
-use crate::algos::replay::{bad, params_file_mlp, side_file};
+use crate::algos::replay::{bad, params_file_mlp, replay_first_episode, side_file};
 use crate::algos::trpo::{EnvFactory, Trpo, TrpoConfig, action_noise};
 use crate::algos::{ReplayOutcome, RunError};
 use crate::envs::{EnvConfig, Family};
 use crate::policy::Activation;
 use crate::policy::gaussian_mlp::{GaussianMlp, MeanRows, sample_action, sampling_std};
-use crate::rollout::{Actor, Episode, EpisodeRunner};
+use crate::rollout::Actor;
 use crate::run::record::{BestPolicy, RolloutPolicy, RunRecord};
 
 /// Noise-key iterations set aside per node: more than `--rollout-iterations` allows.
@@ -294,19 +294,8 @@ pub(crate) fn replay(
     path: &Path,
     hidden: Activation,
 ) -> Result<ReplayOutcome, RunError> {
-    let recorded =
-        record.best_return.ok_or_else(|| bad(path, "a complete record without best_return"))?;
-    let mut actor = best_actor(record, env, path, hidden)?;
-    let mut runner = EpisodeRunner::new(env)?;
-    let mut episode = Episode::default();
-    runner.run(actor.as_mut(), &mut episode)?;
-    Ok(ReplayOutcome {
-        ret: episode.ret,
-        recorded,
-        mean_policy_return: None,
-        forward_kernel: crate::policy::forward_kernel(),
-        recorded_kernel: record.identity.forward_kernel.clone(),
-        episode,
+    replay_first_episode(record, env, path, || {
+        best_actor(record, env, path, hidden).map(|a| a as Box<dyn Actor>)
     })
 }
 
